@@ -1,0 +1,1 @@
+//! Trim, linearization, modal analysis and LQR design on the model of [`crate::model`].

@@ -1,0 +1,13 @@
+//! waverider: a control-oriented model of a flexible air-breathing hypersonic vehicle.
+//!
+//! The model is the rigid/aeroelastic longitudinal model of Xiao, Zhang & Lu (2015), an SI
+//! restatement of the Bolender-Doman model, specified equation by equation in MODEL.md.
+//!
+//! Data flows one way: [`model`] (pure physics) knows nothing of [`analysis`] (trim,
+//! linearization, modes, LQR) or [`sim`] (integrators, the sampled-data closed loop); both use
+//! `model`. The FMI layer and the CLI use all three.
+#![deny(unsafe_op_in_unsafe_fn)]
+
+pub mod analysis;
+pub mod model;
+pub mod sim;

@@ -1,0 +1,140 @@
+//! External aerodynamics on the vehicle's panels, MODEL.md §6: lower forebody, inlet turning
+//! force, upper surface, nacelle bottom, aftbody (external nozzle) and elevator.
+//!
+//! Each panel returns its body-axis force (per metre of span, x forward, z down) and its pitching
+//! moment about the CG, M = z F_x − x F_z with (x, z) measured from the CG (seed Eqs. (11), (14), (17)).
+
+use super::constants::GAMMA;
+use super::error::{ModelError, Surface};
+use super::gas::{Flow, turn, turn_flow, oblique_shock};
+use super::params::Params;
+
+/// Force and moment of one panel.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Load {
+    /// Body-axis force along x_B (forward) [N/m].
+    pub fx: f64,
+    /// Body-axis force along z_B (down) [N/m].
+    pub fz: f64,
+    /// Pitching moment about the CG, nose-up positive [N m/m].
+    pub m: f64,
+}
+
+impl Load {
+    /// A force applied at (x, z) relative to the CG.
+    #[inline]
+    pub fn at(fx: f64, fz: f64, x: f64, z: f64) -> Self {
+        Load { fx, fz, m: z * fx - x * fz }
+    }
+}
+
+impl std::ops::Add for Load {
+    type Output = Load;
+    fn add(self, o: Load) -> Load {
+        Load { fx: self.fx + o.fx, fz: self.fz + o.fz, m: self.m + o.m }
+    }
+}
+
+/// Geometry derived once per parameter set, MODEL.md §5 (nose-origin frame, x fwd, z down).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Geometry {
+    pub l_n: f64,
+    pub tan_tau1l: f64,
+    pub tan_tau1u: f64,
+    /// Aft ramp inclination τ_a = τ2 + τ1u (S-5.4).
+    pub tau_a: f64,
+    pub tan_tau_a: f64,
+    /// Engine exit / start of the aft ramp E (S-5.3).
+    pub x_exit: f64,
+    pub z_exit: f64,
+}
+
+impl Geometry {
+    pub fn new(p: &Params) -> Self {
+        let l_n = p.l_n();
+        let tau_a = p.tau2 + p.tau1u;
+        Geometry {
+            l_n,
+            tan_tau1l: p.tau1l.tan(),
+            tan_tau1u: p.tau1u.tan(),
+            tau_a,
+            tan_tau_a: tau_a.tan(),
+            x_exit: -(p.L_f + l_n),
+            z_exit: p.L_f * p.tau1l.tan(),
+        }
+    }
+}
+
+/// Lower forebody, MODEL.md (S-6.1)-(S-6.3): the bow shock (or expansion) by α_f + τ1l.
+/// Returns the post-shock flow (M_s, P_s, T_s) and the load.
+pub fn forebody(free: Flow, alpha_f: f64, p: &Params, g: &Geometry) -> Result<(Flow, Load), ModelError> {
+    let s = turn_flow(free, alpha_f + p.tau1l, Surface::LowerForebody)?;
+    let fx = -s.p * p.L_f * g.tan_tau1l;
+    let fz = -s.p * p.L_f;
+    let load = Load::at(fx, fz, -0.5 * p.L_f - p.x_cg, 0.5 * p.L_f * g.tan_tau1l - p.z_cg);
+    Ok((s, load))
+}
+
+/// Cowl shock to station 1, MODEL.md (S-6.4), and the inlet flow-turning force (S-6.5)-(S-6.6).
+pub fn inlet(s: Flow, alpha_f: f64, p: &Params, g: &Geometry) -> Result<(Flow, Load), ModelError> {
+    let st1 = oblique_shock(s, p.tau1l, Surface::Cowl)?;
+    let mom = GAMMA * st1.mach * st1.mach * st1.p * p.h_i;
+    let turn_angle = p.tau1l + alpha_f;
+    let fx = mom * (1.0 - turn_angle.cos());
+    let fz = mom * turn_angle.sin();
+    Ok((st1, Load::at(fx, fz, -p.L_f - p.x_cg, g.z_exit - p.z_cg)))
+}
+
+/// Upper surface, MODEL.md (S-6.7)-(S-6.9). Returns P_u and the load.
+pub fn upper(free: Flow, alpha: f64, p: &Params, g: &Geometry) -> Result<(f64, Load), ModelError> {
+    let pu = turn(free, p.tau1u - alpha, Surface::UpperSurface)?.p;
+    let fx = -pu * p.L_v * g.tan_tau1u;
+    let fz = pu * p.L_v;
+    Ok((pu, Load::at(fx, fz, -0.5 * p.L_v - p.x_cg, -0.5 * p.L_v * g.tan_tau1u - p.z_cg)))
+}
+
+/// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12). Returns P_n and the load.
+pub fn nacelle(free: Flow, alpha: f64, p: &Params, g: &Geometry) -> Result<(f64, Load), ModelError> {
+    let pn = turn(free, alpha, Surface::Nacelle)?.p;
+    let fz = -pn * g.l_n;
+    Ok((pn, Load::at(0.0, fz, -p.L_f - 0.5 * g.l_n - p.x_cg, 0.0)))
+}
+
+/// Aftbody pressure law (S-6.13)-(S-6.16): mean pressure P̄ and centre of pressure s̄.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aftbody {
+    /// k = P_e/P∞ − 1.
+    pub k: f64,
+    pub p_bar: f64,
+    pub s_bar: f64,
+}
+
+/// Aftbody / external nozzle, MODEL.md (S-6.13)-(S-6.16); seed Eqs. (15)-(17).
+pub fn aftbody(p_inf: f64, p_e: f64, p: &Params, g: &Geometry) -> (Aftbody, Load) {
+    let r = p_e / p_inf;
+    let k = r - 1.0;
+    let p_bar = if k.abs() <= 1e-8 { p_inf * (1.0 + k / 2.0 - k * k / 6.0) } else { p_inf * r * r.ln() / k };
+    let s_bar = if k.abs() > 1e-6 {
+        let l = k.ln_1p();
+        p.L_a * (k - l) / (k * l)
+    } else {
+        0.5 * p.L_a
+    };
+    let fx = p_bar * p.L_a * g.tan_tau_a;
+    let fz = -p_bar * p.L_a;
+    let load = Load::at(fx, fz, g.x_exit - s_bar - p.x_cg, g.z_exit - s_bar * g.tan_tau_a - p.z_cg);
+    (Aftbody { k, p_bar, s_bar }, load)
+}
+
+/// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward.
+/// Returns the net normal pressure P_cs and the load.
+pub fn elevator(free: Flow, alpha: f64, delta_e_eff: f64, p: &Params) -> Result<(f64, Load), ModelError> {
+    let delta_cs = alpha + delta_e_eff;
+    let pw = turn(free, delta_cs, Surface::ElevatorWindward)?.p;
+    let pl = turn(free, -delta_cs, Surface::ElevatorLeeward)?.p;
+    let pcs = pw - pl;
+    let (s, c) = delta_e_eff.sin_cos();
+    let fx = -pcs * p.S_e * s;
+    let fz = -pcs * p.S_e * c;
+    Ok((pcs, Load::at(fx, fz, p.x_e - p.x_cg, p.z_e - p.z_cg)))
+}

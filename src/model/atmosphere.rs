@@ -1,0 +1,104 @@
+//! US Standard Atmosphere 1976, 0-84.852 km geopotential, MODEL.md §2.
+
+use super::constants::{G0_US76, GAMMA, R0_US76, R_AIR};
+use super::error::ModelError;
+use std::sync::LazyLock;
+
+/// Layer bases (H_b [m'], T_b [K], L_b [K/m']), MODEL.md (S-2.2).
+const LAYERS: [(f64, f64, f64); 8] = [
+    (0.0, 288.15, -0.0065),
+    (11000.0, 216.65, 0.0),
+    (20000.0, 216.65, 0.001),
+    (32000.0, 228.65, 0.0028),
+    (47000.0, 270.65, 0.0),
+    (51000.0, 270.65, -0.0028),
+    (71000.0, 214.65, -0.002),
+    (84852.0, 186.946, 0.0),
+];
+
+/// Top of the model in geopotential metres.
+pub const H_TOP: f64 = 84852.0;
+
+/// Base pressures, propagated once in double precision from 101325 Pa (S-2.2).
+static BASE_PRESSURES: LazyLock<[f64; 8]> = LazyLock::new(|| {
+    let mut p = [0.0; 8];
+    p[0] = 101_325.0;
+    for i in 1..8 {
+        let (hb, tb, lb) = LAYERS[i - 1];
+        p[i] = layer_pressure(p[i - 1], tb, lb, LAYERS[i].0 - hb);
+    }
+    p
+});
+
+/// (S-2.4)/(S-2.5): pressure at height dh above a layer base.
+fn layer_pressure(pb: f64, tb: f64, lb: f64, dh: f64) -> f64 {
+    if lb != 0.0 {
+        let t = tb + lb * dh;
+        pb * (tb / t).powf(G0_US76 / (R_AIR * lb))
+    } else {
+        pb * (-G0_US76 * dh / (R_AIR * tb)).exp()
+    }
+}
+
+/// The atmosphere at one altitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Air {
+    /// Static temperature T [K].
+    pub t: f64,
+    /// Static pressure P [Pa].
+    pub p: f64,
+    /// Density ρ [kg/m³].
+    pub rho: f64,
+    /// Speed of sound a [m/s].
+    pub a: f64,
+}
+
+/// The US76 atmosphere at geometric altitude `h` [m], MODEL.md (S-2.1)-(S-2.6).
+pub fn us76(h: f64) -> Result<Air, ModelError> {
+    if !h.is_finite() || h < 0.0 {
+        return Err(ModelError::OutsideAtmosphere { h });
+    }
+    let hgp = R0_US76 * h / (R0_US76 + h); // (S-2.1)
+    if hgp > H_TOP {
+        return Err(ModelError::OutsideAtmosphere { h });
+    }
+    let i = LAYERS.iter().rposition(|l| hgp >= l.0).unwrap_or(0); // (S-2.3)
+    let (hb, tb, lb) = LAYERS[i];
+    let t = tb + lb * (hgp - hb);
+    let p = layer_pressure(BASE_PRESSURES[i], tb, lb, hgp - hb);
+    Ok(Air { t, p, rho: p / (R_AIR * t), a: (GAMMA * R_AIR * t).sqrt() }) // (S-2.6)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// MODEL.md §2 check values at 26 km (10 significant digits given; 1e-9 relative).
+    #[test]
+    fn check_values_26km() {
+        let air = us76(26_000.0).unwrap();
+        let rel = |a: f64, b: f64| ((a - b) / b).abs();
+        assert!(rel(air.t, 222.54408980) < 1e-9, "{}", air.t);
+        assert!(rel(air.p, 2188.3715587) < 1e-9, "{}", air.p);
+        assert!(rel(air.rho, 0.0342565090) < 1e-8, "{}", air.rho);
+        assert!(rel(air.a, 299.05632839) < 1e-9, "{}", air.a);
+    }
+
+    #[test]
+    fn outside_is_an_error() {
+        assert!(matches!(us76(-1.0), Err(ModelError::OutsideAtmosphere { .. })));
+        assert!(matches!(us76(90_000.0), Err(ModelError::OutsideAtmosphere { .. })));
+        assert!(matches!(us76(f64::NAN), Err(ModelError::OutsideAtmosphere { .. })));
+        assert!(us76(0.0).is_ok());
+    }
+
+    #[test]
+    fn pressure_is_continuous_at_layer_bases() {
+        for &(hb, _, _) in &LAYERS[1..7] {
+            let h = R0_US76 * hb / (R0_US76 - hb);
+            let below = us76(h * (1.0 - 1e-12)).unwrap().p;
+            let above = us76(h * (1.0 + 1e-12)).unwrap().p;
+            assert!(((below - above) / above).abs() < 1e-9);
+        }
+    }
+}

@@ -1,0 +1,280 @@
+//! Gas dynamics for a calorically perfect gas with γ = 1.4: the weak oblique shock (MODEL.md §3),
+//! the Prandtl-Meyer expansion and its inverse (§4), the turn operator (S-4.5) and the
+//! supersonic root of the isentropic area rule (S-7.1, S-7.7).
+//!
+//! Every iterative solve is a unique root converged to 1e-14 relative or better, kept inside a
+//! bracket (bisection whenever a Newton step leaves it), so no input can make it loop or return a
+//! point outside the model's domain.
+
+use super::constants::GAMMA;
+use super::error::{ModelError, Surface};
+use std::f64::consts::PI;
+
+/// A uniform flow state (Mach number, static pressure [Pa], static temperature [K]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Flow {
+    pub mach: f64,
+    pub p: f64,
+    pub t: f64,
+}
+
+const GM1: f64 = GAMMA - 1.0;
+const GP1: f64 = GAMMA + 1.0;
+const MAX_ITER: usize = 200;
+
+/// Shock-angle function f(β) of (S-3.1) and its derivative f′(β) of (S-3.2).
+#[inline]
+fn shock_f(beta: f64, m2: f64, tan_d: f64) -> (f64, f64) {
+    let (s, c) = beta.sin_cos();
+    let s2 = s * s;
+    let f = 2.0 * c / s * (m2 * s2 - 1.0) - tan_d * (m2 * (GP1 - 2.0 * s2) + 2.0);
+    let df = -2.0 * (m2 * s2 - 1.0) / s2 + 4.0 * m2 * c * c + 4.0 * tan_d * m2 * s * c;
+    (f, df)
+}
+
+/// Shock angle of maximum deflection β_max, MODEL.md (S-3.3).
+pub fn beta_max(mach: f64) -> f64 {
+    let m2 = mach * mach;
+    let s2 = (GP1 * m2 - 4.0 + (GP1 * (GP1 * m2 * m2 + 8.0 * GM1 * m2 + 16.0)).sqrt()) / (4.0 * GAMMA * m2);
+    s2.min(1.0).sqrt().asin()
+}
+
+/// Maximum deflection θ_max(M) = θ(β_max), MODEL.md (S-3.3).
+pub fn theta_max(mach: f64) -> f64 {
+    let b = beta_max(mach);
+    let m2 = mach * mach;
+    let s2 = b.sin().powi(2);
+    (2.0 / b.tan() * (m2 * s2 - 1.0) / (m2 * (GAMMA + (2.0 * b).cos()) + 2.0)).atan()
+}
+
+/// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
+///
+/// Thompson's closed form (S-3.2) gives the start value only; the root is then kept in the bracket
+/// (μ, β_max) by safeguarded Newton, valid for every δ > 0 down to the smallest positive double.
+pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, ModelError> {
+    if !(mach > 1.0) || !mach.is_finite() {
+        return Err(ModelError::SubsonicShock { surface, mach });
+    }
+    let m2 = mach * mach;
+    let tan_d = delta.tan();
+    let mu = (1.0 / mach).asin();
+    let b_max = beta_max(mach);
+    let (f_hi, _) = shock_f(b_max, m2, tan_d);
+    if !(delta < PI / 2.0) || f_hi < 0.0 {
+        return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
+    }
+    let (mut lo, mut hi) = (mu, b_max);
+    // Thompson's closed form (S-3.2) as the start value.
+    let a1 = 1.0 + 0.5 * GM1 * m2;
+    let t2 = tan_d * tan_d;
+    let lam2 = (m2 - 1.0).powi(2) - 3.0 * a1 * (1.0 + 0.5 * GP1 * m2) * t2;
+    let mut beta = f64::NAN;
+    if lam2 > 0.0 {
+        let lam = lam2.sqrt();
+        let chi = (((m2 - 1.0).powi(3) - 9.0 * a1 * (a1 + 0.25 * GP1 * m2 * m2) * t2) / (lam * lam * lam)).clamp(-1.0, 1.0);
+        let tb = (m2 - 1.0 + 2.0 * lam * ((4.0 * PI + chi.acos()) / 3.0).cos()) / (3.0 * a1 * tan_d);
+        beta = tb.atan();
+    }
+    if !(beta > lo && beta < hi) {
+        beta = 0.5 * (lo + hi);
+    }
+    for _ in 0..MAX_ITER {
+        let (f, df) = shock_f(beta, m2, tan_d);
+        if f == 0.0 {
+            return Ok(beta);
+        }
+        if f < 0.0 { lo = beta } else { hi = beta }
+        let mut next = beta - f / df;
+        if !(next > lo && next < hi) || !next.is_finite() {
+            next = 0.5 * (lo + hi);
+        }
+        let step = (next - beta).abs();
+        beta = next;
+        if step <= 1e-16 * beta || hi - lo <= 4.0 * f64::EPSILON * beta {
+            return Ok(beta);
+        }
+    }
+    Err(ModelError::NoConvergence {
+        equation: "weak shock angle (S-3.2)",
+        what: "bracketed Newton",
+        detail: format!("{surface}: M = {mach}, delta = {delta}"),
+    })
+}
+
+/// Flow behind the weak oblique shock, MODEL.md (S-3.4); seed Eqs. (2)-(4).
+pub fn oblique_shock(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> {
+    let beta = shock_angle(up.mach, delta, surface)?;
+    let mn2 = (up.mach * beta.sin()).powi(2);
+    let p_ratio = 1.0 + 2.0 * GAMMA / GP1 * (mn2 - 1.0);
+    let t_ratio = p_ratio * (2.0 + GM1 * mn2) / (GP1 * mn2);
+    let mach = ((1.0 + 0.5 * GM1 * mn2) / (GAMMA * mn2 - 0.5 * GM1)).sqrt() / (beta - delta).sin();
+    Ok(Flow { mach, p: up.p * p_ratio, t: up.t * t_ratio })
+}
+
+const K_PM: f64 = 2.449489742783178; // √((γ+1)/(γ−1)) = √6 for γ = 1.4
+
+/// Prandtl-Meyer function ν(M), MODEL.md (S-4.1) (the seed's Eq. (5) corrected).
+pub fn prandtl_meyer(mach: f64) -> f64 {
+    let b = (mach * mach - 1.0).max(0.0).sqrt();
+    K_PM * (b / K_PM).atan() - b.atan()
+}
+
+/// ν_max = (π/2)(k − 1), MODEL.md (S-4.3).
+pub const NU_MAX: f64 = 0.5 * PI * (K_PM - 1.0);
+
+/// dν/dM, MODEL.md (S-4.2).
+#[inline]
+fn d_prandtl_meyer(mach: f64) -> f64 {
+    (mach * mach - 1.0).sqrt() / (mach * (1.0 + 0.5 * GM1 * mach * mach))
+}
+
+/// Inverse Prandtl-Meyer function: the M with ν(M) = `nu`, 0 < nu < ν_max, MODEL.md (S-4.2).
+/// Started from Hall's (1975) approximation, safeguarded Newton in [1, 2^n].
+pub fn inverse_prandtl_meyer(nu: f64) -> Result<f64, ModelError> {
+    if !(nu > 0.0 && nu < NU_MAX) {
+        return Err(ModelError::NoConvergence {
+            equation: "inverse Prandtl-Meyer (S-4.2)",
+            what: "target outside (0, nu_max)",
+            detail: format!("nu = {nu}"),
+        });
+    }
+    let y = (nu / NU_MAX).powf(2.0 / 3.0);
+    let mut m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
+    let mut lo = 1.0;
+    let mut hi = 2.0;
+    while prandtl_meyer(hi) < nu {
+        lo = hi;
+        hi *= 2.0;
+        if hi > 1e300 {
+            break;
+        }
+    }
+    if !(m > lo && m < hi) {
+        m = 0.5 * (lo + hi);
+    }
+    for _ in 0..MAX_ITER {
+        let g = prandtl_meyer(m) - nu;
+        if g == 0.0 {
+            return Ok(m);
+        }
+        if g < 0.0 { lo = m } else { hi = m }
+        let mut next = m - g / d_prandtl_meyer(m);
+        if !(next > lo && next < hi) || !next.is_finite() {
+            next = 0.5 * (lo + hi);
+        }
+        let step = (next - m).abs();
+        m = next;
+        if step <= 1e-16 * m || hi - lo <= 4.0 * f64::EPSILON * m {
+            return Ok(m);
+        }
+    }
+    Err(ModelError::NoConvergence {
+        equation: "inverse Prandtl-Meyer (S-4.2)",
+        what: "bracketed Newton",
+        detail: format!("nu = {nu}"),
+    })
+}
+
+/// Outcome of a Prandtl-Meyer expansion: a flow, or vacuum (S-4.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Expansion {
+    Flow(Flow),
+    /// ν(M) + |δ| ≥ ν_max: P2 = 0, T2 = 0 and no downstream Mach number.
+    Vacuum,
+}
+
+/// Prandtl-Meyer expansion by `turn` > 0, MODEL.md (S-4.2)-(S-4.4).
+pub fn expansion(up: Flow, turn: f64) -> Result<Expansion, ModelError> {
+    let target = prandtl_meyer(up.mach) + turn;
+    if target >= NU_MAX {
+        return Ok(Expansion::Vacuum);
+    }
+    let mach = inverse_prandtl_meyer(target)?;
+    let r = (1.0 + 0.5 * GM1 * up.mach * up.mach) / (1.0 + 0.5 * GM1 * mach * mach);
+    Ok(Expansion::Flow(Flow { mach, p: up.p * r.powf(GAMMA / GM1), t: up.t * r }))
+}
+
+/// The turn operator of MODEL.md (S-4.5): shock for δ > 0, expansion for δ < 0, unchanged at 0.
+/// δ is the angle by which the flow is turned into the surface. A vacuum expansion gives
+/// P = T = 0 and an infinite Mach number; callers that need the downstream flow must use
+/// [`turn_flow`].
+pub fn turn(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> {
+    if delta > 0.0 {
+        oblique_shock(up, delta, surface)
+    } else if delta < 0.0 {
+        match expansion(up, -delta)? {
+            Expansion::Flow(f) => Ok(f),
+            Expansion::Vacuum => Ok(Flow { mach: f64::INFINITY, p: 0.0, t: 0.0 }),
+        }
+    } else if delta == 0.0 {
+        Ok(up)
+    } else {
+        Err(ModelError::NonFinite { quantity: "turn angle", value: delta, detail: surface.to_string() })
+    }
+}
+
+/// [`turn`] for surfaces whose downstream flow feeds further stations: vacuum is an error.
+pub fn turn_flow(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> {
+    let f = turn(up, delta, surface)?;
+    if f.p == 0.0 {
+        return Err(ModelError::ExpansionToVacuum { surface, mach: up.mach, delta });
+    }
+    Ok(f)
+}
+
+/// F(M) = ((γ+1)/(γ−1)) ln(1 + (γ−1)/2 M²) − 2 ln M, MODEL.md (S-7.7).
+#[inline]
+pub fn area_function(mach: f64) -> f64 {
+    GP1 / GM1 * (0.5 * GM1 * mach * mach).ln_1p() - 2.0 * mach.ln()
+}
+
+/// Supersonic root M_out ≥ 1 of F(M_out) − F(M_in) = 2 ln(area_ratio), MODEL.md (S-7.1), (S-7.7).
+/// Newton with a step that would go below the bracket replaced by bisection.
+pub fn supersonic_area_mach(
+    mach_in: f64,
+    area_ratio: f64,
+    surface: Surface,
+    equation: &'static str,
+) -> Result<f64, ModelError> {
+    if area_ratio == 1.0 {
+        return Ok(mach_in);
+    }
+    let target = area_function(mach_in) + 2.0 * area_ratio.ln();
+    // F has its minimum F(1) at M = 1 and grows monotonically for M > 1.
+    if !(target >= area_function(1.0)) || !(mach_in >= 1.0) {
+        return Err(ModelError::NoSupersonicRoot { surface, equation, mach_in, area_ratio });
+    }
+    let mut lo = 1.0;
+    let mut hi = mach_in.max(2.0);
+    while area_function(hi) < target {
+        lo = hi;
+        hi *= 2.0;
+    }
+    // Large-M asymptote A ∝ M^(2/(γ−1)) as the start value.
+    let mut m = (mach_in * area_ratio.powf(0.5 * GM1)).clamp(lo, hi);
+    if !(m > lo && m < hi) {
+        m = 0.5 * (lo + hi);
+    }
+    for _ in 0..MAX_ITER {
+        let g = area_function(m) - target;
+        if g == 0.0 {
+            return Ok(m);
+        }
+        if g < 0.0 { lo = m } else { hi = m }
+        let dg = 2.0 * (m * m - 1.0) / (m * (1.0 + 0.5 * GM1 * m * m));
+        let mut next = m - g / dg;
+        if !(next > lo && next < hi) || !next.is_finite() {
+            next = 0.5 * (lo + hi);
+        }
+        let step = (next - m).abs();
+        m = next;
+        if step <= 1e-16 * m || hi - lo <= 4.0 * f64::EPSILON * m {
+            return Ok(m);
+        }
+    }
+    Err(ModelError::NoConvergence {
+        equation,
+        what: "bracketed Newton",
+        detail: format!("{surface}: M_in = {mach_in}, area ratio = {area_ratio}"),
+    })
+}

@@ -1,0 +1,1 @@
+//! Integrators and the native sampled-data closed loop.
