@@ -36,7 +36,7 @@ impl fmt::Display for Surface {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ModelError {
     #[error(
-        "{surface} shock detaches (MODEL.md S-3.3): M = {mach:.4}, deflection {delta:.4} rad > maximum {delta_max:.4} rad"
+        "{surface} shock detaches (MODEL.md S-3.3): M = {mach:.4}, deflection {delta:.6} rad > maximum {delta_max:.6} rad"
     )]
     DetachedShock { surface: Surface, mach: f64, delta: f64, delta_max: f64 },
     #[error("{surface}: upstream flow is not supersonic (M = {mach}), an oblique shock needs M > 1 (MODEL.md S-3.1)")]

@@ -81,6 +81,18 @@ impl Vehicle {
         &self.modes
     }
 
+    /// The same vehicle with the elastic angle increments (S-8.5) scaled by `s` ∈ [0, 1]: at 0 the
+    /// bending does not feed back on the aerodynamics. Used by the trim continuation, which
+    /// follows the flexible trim branch from the rigid trim (s = 0) to the model (s = 1).
+    pub fn with_coupling_scale(&self, s: f64) -> Vehicle {
+        let mut v = self.clone();
+        for i in 0..3 {
+            v.modes.nose_slope[i] *= s;
+            v.modes.elevator_slope[i] *= s;
+        }
+        v
+    }
+
     /// Number of active states: 5 + 2·modes.
     pub fn n_states(&self) -> usize {
         5 + 2 * self.params.modes as usize

@@ -1,0 +1,216 @@
+//! LQR design, MODEL.md (S-10.4): the continuous algebraic Riccati equation
+//! AᵀP + PA − PBR⁻¹BᵀP + Q = 0 solved by the Hamiltonian matrix-sign-function method (with
+//! determinant scaling), polished by Newton-Kleinman iterations (Lyapunov equations solved
+//! exactly through their Kronecker form). K = −R⁻¹BᵀP in the paper's sign: u = u* + K (x − x*).
+
+use super::modes::eigenvalues;
+use super::trim::{TrimError, linearize, trim};
+use crate::model::{Input, State, Vehicle};
+use nalgebra::{DMatrix, DVector};
+use serde::Serialize;
+
+/// LQR weights (diagonals of Q and R), MODEL.md (S-10.4). The η weight applies to each of
+/// η_i and η̇_i of the flexible design.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Weights {
+    pub q_v: f64,
+    pub q_alpha: f64,
+    pub q_q: f64,
+    pub q_h: f64,
+    pub q_theta: f64,
+    pub q_eta: f64,
+    pub r_phi: f64,
+    pub r_delta_e: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights { q_v: 1e-2, q_alpha: 1e-4, q_q: 1e-2, q_h: 1e-4, q_theta: 1e-3, q_eta: 1e-4, r_phi: 1e3, r_delta_e: 1e3 }
+    }
+}
+
+impl Weights {
+    pub fn q_diag(&self, n: usize) -> DVector<f64> {
+        let mut d = vec![self.q_v, self.q_alpha, self.q_q, self.q_h, self.q_theta];
+        d.resize(n, self.q_eta);
+        DVector::from_vec(d)
+    }
+    pub fn r_diag(&self) -> DVector<f64> {
+        DVector::from_vec(vec![self.r_phi, self.r_delta_e])
+    }
+    /// Every weight must be finite; Q ≥ 0 and R > 0.
+    pub fn validate(&self) -> Result<(), LqrError> {
+        let q = [("q_v", self.q_v), ("q_alpha", self.q_alpha), ("q_q", self.q_q), ("q_h", self.q_h),
+                 ("q_theta", self.q_theta), ("q_eta", self.q_eta)];
+        for (name, v) in q {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number >= 0" });
+            }
+        }
+        for (name, v) in [("r_phi", self.r_phi), ("r_delta_e", self.r_delta_e)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number > 0" });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum LqrError {
+    #[error(transparent)]
+    Trim(#[from] TrimError),
+    #[error("LQR weight {name} = {value} is not allowed: {allowed}")]
+    BadWeight { name: &'static str, value: f64, allowed: &'static str },
+    #[error("CARE: {0}")]
+    Care(String),
+}
+
+/// Solution of the CARE.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CareSolution {
+    pub p: DMatrix<f64>,
+    /// ‖Res‖_F / (‖AᵀP‖_F + ‖PA‖_F + ‖PGP‖_F + ‖Q‖_F).
+    pub relative_residual: f64,
+}
+
+fn residual(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
+    let atp = a.transpose() * p;
+    let pa = p * a;
+    let pgp = p * g * p;
+    let res = &atp + &pa - &pgp + q;
+    let scale = atp.norm() + pa.norm() + pgp.norm() + q.norm();
+    let rel = res.norm() / scale.max(f64::MIN_POSITIVE);
+    (res, rel)
+}
+
+/// Solve the Lyapunov equation FᵀX + XF = −C exactly via (I⊗Fᵀ + Fᵀ⊗I) vec X = −vec C.
+fn lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    let n = f.nrows();
+    let ft = f.transpose();
+    let mut big = DMatrix::zeros(n * n, n * n);
+    // vec(FᵀX) = (I ⊗ Fᵀ) vec X ; vec(XF) = (Fᵀ ⊗ I) vec X (column-major vec)
+    for j in 0..n {
+        for i in 0..n {
+            let row = j * n + i;
+            for k in 0..n {
+                big[(row, j * n + k)] += ft[(i, k)];
+                big[(row, k * n + i)] += f[(k, j)];
+            }
+        }
+    }
+    let rhs = DVector::from_iterator(n * n, c.iter().map(|v| -v));
+    let x = big.lu().solve(&rhs)?;
+    let x = DMatrix::from_column_slice(n, n, x.as_slice());
+    Some((&x + x.transpose()) * 0.5)
+}
+
+/// Stabilizing solution of AᵀP + PA − P G P + Q = 0 with G = B R⁻¹ Bᵀ.
+pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<CareSolution, LqrError> {
+    let n = a.nrows();
+    let r_inv = r.clone().try_inverse().ok_or_else(|| LqrError::Care("R is singular".into()))?;
+    let g = b * &r_inv * b.transpose();
+    // Hamiltonian H = [[A, −G], [−Q, −Aᵀ]]
+    let mut z = DMatrix::zeros(2 * n, 2 * n);
+    z.view_mut((0, 0), (n, n)).copy_from(a);
+    z.view_mut((0, n), (n, n)).copy_from(&(-&g));
+    z.view_mut((n, 0), (n, n)).copy_from(&(-q));
+    z.view_mut((n, n), (n, n)).copy_from(&(-a.transpose()));
+    let mut converged = false;
+    for _ in 0..100 {
+        let lu = z.clone().lu();
+        let log_det: f64 = (0..2 * n).map(|i| lu.u()[(i, i)].abs().ln()).sum();
+        let zi = lu.try_inverse().ok_or_else(|| {
+            LqrError::Care("Hamiltonian has eigenvalues on the imaginary axis (not stabilizable/detectable)".into())
+        })?;
+        let c = (log_det / (2 * n) as f64).exp();
+        let next = (&z / c + &zi * c) * 0.5;
+        let change = (&next - &z).norm() / next.norm();
+        z = next;
+        if change < 1e-13 {
+            converged = true;
+            break;
+        }
+    }
+    if !converged {
+        return Err(LqrError::Care("matrix sign iteration did not converge".into()));
+    }
+    // [W12; W22 + I] P = −[W11 + I; W21]
+    let mut lhs = DMatrix::zeros(2 * n, n);
+    let mut rhs = DMatrix::zeros(2 * n, n);
+    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n)).copy_from(&(z.view((n, n), (n, n)) + DMatrix::identity(n, n)));
+    rhs.view_mut((0, 0), (n, n)).copy_from(&(-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n))));
+    rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
+    let qr = lhs.qr();
+    let qtb = qr.q().transpose() * rhs;
+    let mut p = qr.r().solve_upper_triangular(&qtb).ok_or_else(|| LqrError::Care("singular sign-function solve".into()))?;
+    p = (&p + p.transpose()) * 0.5;
+    // Newton-Kleinman polish.
+    let (_, mut rel) = residual(a, &g, q, &p);
+    for _ in 0..8 {
+        if rel < 1e-14 {
+            break;
+        }
+        let k = &r_inv * b.transpose() * &p;
+        let f = a - b * &k;
+        let c = q + k.transpose() * r * &k;
+        let Some(pn) = lyapunov(&f, &c) else { break };
+        let (_, rn) = residual(a, &g, q, &pn);
+        if rn >= rel {
+            break;
+        }
+        p = pn;
+        rel = rn;
+    }
+    Ok(CareSolution { p, relative_residual: rel })
+}
+
+/// An LQR controller about a trim point.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Lqr {
+    /// Gain, paper sign (u = u* + K (x − x*)), 2 × n.
+    pub k: DMatrix<f64>,
+    pub x_trim: State,
+    pub u_trim: Input,
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    /// Eigenvalues of A + B K.
+    pub closed_loop: Vec<(f64, f64)>,
+    pub relative_residual: f64,
+    pub trim_residual: f64,
+}
+
+impl Lqr {
+    /// Control u = u* + K (x − x*) on the design's states (the first n of x).
+    #[inline]
+    pub fn control(&self, x: &State) -> Input {
+        let mut u = self.u_trim;
+        let n = self.k.ncols();
+        for j in 0..n {
+            let dx = x[j] - self.x_trim[j];
+            u[0] += self.k[(0, j)] * dx;
+            u[1] += self.k[(1, j)] * dx;
+        }
+        u
+    }
+    pub fn max_closed_loop_re(&self) -> f64 {
+        self.closed_loop.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max)
+    }
+}
+
+/// Design an LQR on the vehicle's model (rigid if `modes = 0`) at (Mach, h): trim, linearize,
+/// CARE, MODEL.md (S-10.4).
+pub fn design(veh: &Vehicle, mach: f64, altitude: f64, w: &Weights) -> Result<Lqr, LqrError> {
+    w.validate()?;
+    let t = trim(veh, mach, altitude)?;
+    let (a, b) = linearize(veh, &t.x, &t.u).map_err(TrimError::from)?;
+    let n = a.nrows();
+    let q = DMatrix::from_diagonal(&w.q_diag(n));
+    let r = DMatrix::from_diagonal(&w.r_diag());
+    let sol = care(&a, &b, &q, &r)?;
+    let r_inv = DMatrix::from_diagonal(&w.r_diag().map(|v| 1.0 / v));
+    let k = -(r_inv * b.transpose() * &sol.p);
+    let closed_loop = eigenvalues(&(&a + &b * &k));
+    Ok(Lqr { k, x_trim: t.x, u_trim: t.u, a, b, closed_loop, relative_residual: sol.relative_residual, trim_residual: t.residual_max })
+}
