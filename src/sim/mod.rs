@@ -1,1 +1,10 @@
-//! Integrators and the native sampled-data closed loop.
+//! Integrators and the native sampled-data closed loop (MODEL.md (S-10.5)), with the same
+//! semantics as a co-simulation of the FMUs: zero-order hold on the control over each
+//! communication step, the plant integrated over each hold interval and restarted at every
+//! communication point.
+
+pub mod closed_loop;
+pub mod integrator;
+
+pub use closed_loop::{Controller, Ordering, SimConfig, SimResult, Verdict, simulate, STATE_SCALE};
+pub use integrator::{Dopri5, IntegratorSettings};

@@ -1,0 +1,202 @@
+//! The sampled-data closed loop of MODEL.md (S-10.5), the reference for every co-simulation of
+//! the FMUs.
+//!
+//! * Gauss-Seidel: u_k = u* + K (x(t_k) − x*) is applied on [t_k, t_k + h) (controller stepped
+//!   before the plant).
+//! * Jacobi: the u applied on [t_k, t_k + h) is computed from x(t_{k−1}); u_0 from x(0).
+//! * The plant starts at its own trim plus the perturbation; each controller regulates about the
+//!   trim of its own design model (the rigid gain padded with zeros on the η columns).
+//! * Diverged: |α − α*| > 0.2 rad or |q| > 2 rad/s at a communication point, or a model-domain
+//!   error inside a hold interval (reported at the interval start t_k). Converged: not diverged,
+//!   e(T) ≤ 0.1 and max e on [T−5, T] < max e on [T−10, T−5). Bounded: neither.
+
+use super::integrator::{Dopri5, IntegratorSettings, SCALE};
+use crate::analysis::Lqr;
+use crate::model::{Input, ModelError, State, Vehicle};
+
+pub use super::integrator::SCALE as STATE_SCALE;
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Ordering {
+    GaussSeidel,
+    Jacobi,
+}
+
+impl Ordering {
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "gauss-seidel" | "gauss_seidel" => Some(Ordering::GaussSeidel),
+            "jacobi" => Some(Ordering::Jacobi),
+            _ => None,
+        }
+    }
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Ordering::GaussSeidel => "gauss-seidel",
+            Ordering::Jacobi => "jacobi",
+        }
+    }
+}
+
+/// What drives the plant's inputs.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Controller {
+    /// An LQR: u = u* + K (x − x*) on its design states.
+    Lqr(Lqr),
+    /// Open loop: a fixed input.
+    Constant(Input),
+}
+
+impl Controller {
+    fn output(&self, x: &State) -> Input {
+        match self {
+            Controller::Lqr(l) => l.control(x),
+            Controller::Constant(u) => *u,
+        }
+    }
+}
+
+/// Closed-loop run settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimConfig {
+    /// Communication step h [s].
+    pub step: f64,
+    /// Horizon T [s].
+    pub duration: f64,
+    pub ordering: Ordering,
+    pub integrator: IntegratorSettings,
+    /// Stop at the first divergence (threshold or domain error).
+    pub stop_on_divergence: bool,
+}
+
+impl Default for SimConfig {
+    fn default() -> Self {
+        SimConfig {
+            step: 0.005,
+            duration: 30.0,
+            ordering: Ordering::GaussSeidel,
+            integrator: IntegratorSettings::default(),
+            stop_on_divergence: true,
+        }
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    Converged,
+    Diverged,
+    Bounded,
+}
+
+impl Verdict {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Verdict::Converged => "converged",
+            Verdict::Diverged => "diverged",
+            Verdict::Bounded => "bounded",
+        }
+    }
+}
+
+/// One row per communication point; `inputs[k]` is the input applied from `times[k]` on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SimResult {
+    pub times: Vec<f64>,
+    pub states: Vec<State>,
+    pub inputs: Vec<Input>,
+    /// e(t_k) = max_i |x_i − x*_i| / s_i over the plant's states.
+    pub errors: Vec<f64>,
+    pub verdict: Verdict,
+    pub diverged_at: Option<f64>,
+    pub reason: Option<String>,
+    /// The model error that ended the run, if any.
+    pub domain_error: Option<ModelError>,
+    /// Communication steps completed.
+    pub steps: usize,
+    pub rhs_evaluations: u64,
+}
+
+/// Run the closed loop from `x0` (the plant's trim `x_trim` plus a perturbation).
+pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, cfg: &SimConfig) -> SimResult {
+    let n = plant.n_states();
+    let err = |x: &State| (0..n).map(|i| (x[i] - x_trim[i]).abs() / SCALE[i]).fold(0.0, f64::max);
+    let n_steps = (cfg.duration / cfg.step - 1e-9).ceil().max(0.0) as usize;
+    let mut integ = Dopri5::new(cfg.integrator);
+    let mut x = *x0;
+    let mut res = SimResult {
+        times: Vec::with_capacity(n_steps + 1),
+        states: Vec::with_capacity(n_steps + 1),
+        inputs: Vec::with_capacity(n_steps + 1),
+        errors: Vec::with_capacity(n_steps + 1),
+        verdict: Verdict::Bounded,
+        diverged_at: None,
+        reason: None,
+        domain_error: None,
+        steps: 0,
+        rhs_evaluations: 0,
+    };
+    // Jacobi: the controller output computed at the previous point.
+    let mut u_prev = ctrl.output(&x);
+    for k in 0..=n_steps {
+        let t = k as f64 * cfg.step;
+        let u_now = ctrl.output(&x);
+        let u = match cfg.ordering {
+            Ordering::GaussSeidel => u_now,
+            Ordering::Jacobi => u_prev,
+        };
+        u_prev = u_now;
+        res.times.push(t);
+        res.states.push(x);
+        res.inputs.push(u);
+        res.errors.push(err(&x));
+        if res.diverged_at.is_none() {
+            let why = if (x[1] - x_trim[1]).abs() > 0.2 {
+                Some(format!("threshold: |alpha - alpha*| = {:.4} rad > 0.2 rad", (x[1] - x_trim[1]).abs()))
+            } else if x[2].abs() > 2.0 {
+                Some(format!("threshold: |q| = {:.4} rad/s > 2 rad/s", x[2].abs()))
+            } else {
+                None
+            };
+            if let Some(why) = why {
+                res.diverged_at = Some(t);
+                res.reason = Some(why);
+                if cfg.stop_on_divergence {
+                    break;
+                }
+            }
+        }
+        if k == n_steps {
+            break;
+        }
+        let h = if k + 1 == n_steps { cfg.duration - t } else { cfg.step };
+        if let Err(e) = integ.integrate(plant, &mut x, &u, h) {
+            res.diverged_at.get_or_insert(t);
+            res.reason.get_or_insert_with(|| format!("model domain error in the hold interval from t = {t:.3} s: {e}"));
+            res.domain_error = Some(e);
+            break;
+        }
+        res.steps += 1;
+    }
+    res.rhs_evaluations = integ.evaluations;
+    res.verdict = verdict(&res, cfg.duration);
+    res
+}
+
+fn verdict(r: &SimResult, duration: f64) -> Verdict {
+    if r.diverged_at.is_some() {
+        return Verdict::Diverged;
+    }
+    let last_t = *r.times.last().unwrap_or(&0.0);
+    if (last_t - duration).abs() > 1e-9 {
+        return Verdict::Bounded;
+    }
+    let (mut late, mut early) = (0.0f64, 0.0f64);
+    for (t, e) in r.times.iter().zip(&r.errors) {
+        if *t >= duration - 5.0 - 1e-9 {
+            late = late.max(*e);
+        } else if *t >= duration - 10.0 - 1e-9 {
+            early = early.max(*e);
+        }
+    }
+    if *r.errors.last().unwrap() <= 0.1 && late < early { Verdict::Converged } else { Verdict::Bounded }
+}
