@@ -1,1 +1,54 @@
-fn main(){}
+//! Criterion benchmarks (issue 2 targets): rhs rigid and flexible, trim rigid and flexible, LQR
+//! design, the 30 s flexible closed loop at h = 5 ms. `make bench` or `cargo bench --bench model`.
+
+use criterion::{Criterion, black_box, criterion_group, criterion_main};
+use std::time::Duration;
+use waverider::analysis::{Weights, design, trim};
+use waverider::model::{Params, Vehicle};
+use waverider::sim::{Controller, SimConfig, simulate};
+
+fn benches(c: &mut Criterion) {
+    let rigid = Vehicle::new(Params::rigid()).unwrap();
+    let flex = Vehicle::new(Params::default()).unwrap();
+    let tr = trim(&rigid, 8.0, 26000.0).unwrap();
+    let tf = trim(&flex, 8.0, 26000.0).unwrap();
+    // Off-trim points (non-zero modal rates), so no subnormal numbers appear.
+    let mut xr = tr.x;
+    xr[1] += 0.01;
+    let mut xf = tf.x;
+    xf[1] += 0.01;
+    xf[6] = 0.3;
+    c.bench_function("rhs_rigid", |b| {
+        b.iter(|| rigid.rhs(black_box(&xr), black_box(&tr.u)).unwrap())
+    });
+    c.bench_function("rhs_flexible", |b| {
+        b.iter(|| flex.rhs(black_box(&xf), black_box(&tf.u)).unwrap())
+    });
+    c.bench_function("trim_rigid", |b| {
+        b.iter(|| trim(black_box(&rigid), 8.0, 26000.0).unwrap())
+    });
+    c.bench_function("trim_flexible", |b| {
+        b.iter(|| trim(black_box(&flex), 8.0, 26000.0).unwrap())
+    });
+    c.bench_function("lqr_design_rigid", |b| {
+        b.iter(|| design(black_box(&rigid), 8.0, 26000.0, &Weights::default()).unwrap())
+    });
+    c.bench_function("lqr_design_flexible", |b| {
+        b.iter(|| design(black_box(&flex), 8.0, 26000.0, &Weights::default()).unwrap())
+    });
+    let lqr = design(&flex, 8.0, 26000.0, &Weights::default()).unwrap();
+    let ctrl = Controller::Lqr(Box::new(lqr));
+    let mut x0 = tf.x;
+    x0[0] += 10.0;
+    x0[1] += 0.01;
+    let cfg = SimConfig::default();
+    let mut g = c.benchmark_group("closed_loop");
+    g.sample_size(10).measurement_time(Duration::from_secs(8));
+    g.bench_function("flexible_flexible_30s_h5ms", |b| {
+        b.iter(|| simulate(&flex, &tf.x, black_box(&x0), &ctrl, &cfg))
+    });
+    g.finish();
+}
+
+criterion_group!(model, benches);
+criterion_main!(model);

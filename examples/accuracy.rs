@@ -3,29 +3,67 @@
 use std::time::Instant;
 use waverider::analysis::{Weights, design, trim};
 use waverider::model::{Params, Vehicle};
-use waverider::sim::{Controller, IntegratorSettings, Ordering, SimConfig, simulate, STATE_SCALE};
+use waverider::sim::{Controller, IntegratorSettings, Ordering, STATE_SCALE, SimConfig, simulate};
 
 fn main() {
     for (fp, fc) in [(false, false), (true, true), (true, false)] {
-        let plant = Vehicle::new(if fp { Params::default() } else { Params::rigid() }).unwrap();
-        let dv = Vehicle::new(if fc { Params::default() } else { Params::rigid() }).unwrap();
+        let plant = Vehicle::new(if fp {
+            Params::default()
+        } else {
+            Params::rigid()
+        })
+        .unwrap();
+        let dv = Vehicle::new(if fc {
+            Params::default()
+        } else {
+            Params::rigid()
+        })
+        .unwrap();
         let lqr = design(&dv, 8.0, 26000.0, &Weights::default()).unwrap();
         let t = trim(&plant, 8.0, 26000.0).unwrap();
         let mut x0 = t.x;
         x0[0] += 10.0;
         x0[1] += 0.01;
-        let ctrl = Controller::Lqr(lqr);
-        let reference = simulate(&plant, &t.x, &x0, &ctrl, &SimConfig { integrator: IntegratorSettings { tolerance: 1e-14, ..Default::default() }, ..Default::default() });
+        let ctrl = Controller::Lqr(Box::new(lqr));
+        let reference = simulate(
+            &plant,
+            &t.x,
+            &x0,
+            &ctrl,
+            &SimConfig {
+                integrator: IntegratorSettings {
+                    tolerance: 1e-14,
+                    ..Default::default()
+                },
+                ..Default::default()
+            },
+        );
         for tol in [1e-8, 1e-9, 1e-10, 1e-11, 1e-12] {
-            let cfg = SimConfig { step: 0.005, ordering: Ordering::GaussSeidel, integrator: IntegratorSettings { tolerance: tol, ..Default::default() }, ..Default::default() };
+            let cfg = SimConfig {
+                step: 0.005,
+                ordering: Ordering::GaussSeidel,
+                integrator: IntegratorSettings {
+                    tolerance: tol,
+                    ..Default::default()
+                },
+                ..Default::default()
+            };
             let t0 = Instant::now();
             let r = simulate(&plant, &t.x, &x0, &ctrl, &cfg);
             let el = t0.elapsed();
             let mut dmax: f64 = 0.0;
             for (a, b) in r.states.iter().zip(&reference.states) {
-                for i in 0..plant.n_states() { dmax = dmax.max((a[i] - b[i]).abs() / STATE_SCALE[i]); }
+                for i in 0..plant.n_states() {
+                    dmax = dmax.max((a[i] - b[i]).abs() / STATE_SCALE[i]);
+                }
             }
-            println!("plant flex={fp} ctrl flex={fc} tol {tol:e}: max |x - x_ref|/s = {dmax:.2e}, {} rhs, {:.1} ms, verdict {} {:?}", r.rhs_evaluations, el.as_secs_f64() * 1e3, r.verdict.as_str(), r.reason);
+            println!(
+                "plant flex={fp} ctrl flex={fc} tol {tol:e}: max |x - x_ref|/s = {dmax:.2e}, {} rhs, {:.1} ms, verdict {} {:?}",
+                r.rhs_evaluations,
+                el.as_secs_f64() * 1e3,
+                r.verdict.as_str(),
+                r.reason
+            );
         }
     }
 }

@@ -19,7 +19,6 @@ use crate::model::atmosphere::us76;
 use crate::model::{Input, ModelError, Params, State, Vehicle};
 use nalgebra::{DMatrix, DVector};
 
-
 /// A trim point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trim {
@@ -40,7 +39,12 @@ pub enum TrimError {
     #[error(transparent)]
     Model(#[from] ModelError),
     #[error("no trim at Mach {mach}, h = {altitude} m ({model}): {reason}")]
-    NoTrim { mach: f64, altitude: f64, model: &'static str, reason: String },
+    NoTrim {
+        mach: f64,
+        altitude: f64,
+        model: &'static str,
+        reason: String,
+    },
 }
 
 /// Required scaled residual, MODEL.md (S-10.1).
@@ -79,10 +83,16 @@ fn max_abs(r: &DVector<f64>) -> f64 {
 }
 
 /// Damped Newton on the scaled residual from `z0`.
-fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+fn newton(
+    veh: &Vehicle,
+    v: f64,
+    h: f64,
+    z0: Vec<f64>,
+) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
     let n = z0.len();
     let mut z = DVector::from_vec(z0);
-    let mut r = scaled_residual(veh, v, h, z.as_slice()).map_err(|e| format!("start point: {e}"))?;
+    let mut r =
+        scaled_residual(veh, v, h, z.as_slice()).map_err(|e| format!("start point: {e}"))?;
     let mut last_err: Option<ModelError> = None;
     for it in 0..60 {
         let norm = max_abs(&r);
@@ -101,7 +111,11 @@ fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVec
             let rm = scaled_residual(veh, v, h, zm.as_slice());
             match (rp, rm) {
                 (Ok(rp), Ok(rm)) => jac.set_column(j, &((rp - rm) / (2.0 * d))),
-                (Err(e), _) | (_, Err(e)) => return Err(format!("the model leaves its domain next to the iterate: {e}")),
+                (Err(e), _) | (_, Err(e)) => {
+                    return Err(format!(
+                        "the model leaves its domain next to the iterate: {e}"
+                    ));
+                }
             }
         }
         let Some(step) = jac.clone().lu().solve(&(-&r)) else {
@@ -128,7 +142,9 @@ fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVec
                 return Ok((z.as_slice().to_vec(), r, it));
             }
             return Err(match last_err {
-                Some(e) => format!("Newton stalls at max |r_s| = {norm:.3e}; the trim branch meets the model's domain limit: {e}"),
+                Some(e) => format!(
+                    "Newton stalls at max |r_s| = {norm:.3e}; the trim branch meets the model's domain limit: {e}"
+                ),
                 None => format!("Newton stalls at max |r_s| = {norm:.3e} (no descent direction)"),
             });
         }
@@ -137,16 +153,27 @@ fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVec
     if norm <= TRIM_TOL {
         Ok((z.as_slice().to_vec(), r, 60))
     } else {
-        Err(format!("Newton did not converge in 60 iterations (max |r_s| = {norm:.3e})"))
+        Err(format!(
+            "Newton did not converge in 60 iterations (max |r_s| = {norm:.3e})"
+        ))
     }
 }
 
 /// Undamped Newton that must converge fast: the residual must fall every iteration.
-fn local_newton(veh: &Vehicle, v: f64, h: f64, z0: &[f64]) -> Result<(Vec<f64>, DVector<f64>, usize), ModelError> {
+fn local_newton(
+    veh: &Vehicle,
+    v: f64,
+    h: f64,
+    z0: &[f64],
+) -> Result<(Vec<f64>, DVector<f64>, usize), ModelError> {
     let n = z0.len();
     let mut z = DVector::from_column_slice(z0);
     let mut r = scaled_residual(veh, v, h, z.as_slice())?;
-    let stall = || ModelError::NoConvergence { equation: "trim (S-10.1)", what: "Newton", detail: String::new() };
+    let stall = || ModelError::NoConvergence {
+        equation: "trim (S-10.1)",
+        what: "Newton",
+        detail: String::new(),
+    };
     for it in 0..12 {
         let norm = max_abs(&r);
         if norm <= 1e-14 {
@@ -174,11 +201,20 @@ fn local_newton(veh: &Vehicle, v: f64, h: f64, z0: &[f64]) -> Result<(Vec<f64>, 
         z = zt;
         r = rt;
     }
-    if max_abs(&r) <= 1e-13 { Ok((z.as_slice().to_vec(), r, 12)) } else { Err(stall()) }
+    if max_abs(&r) <= 1e-13 {
+        Ok((z.as_slice().to_vec(), r, 12))
+    } else {
+        Err(stall())
+    }
 }
 
 /// Continuation in the elastic coupling scale λ from 0 (solved by `z0`) to 1.
-fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+fn continuation(
+    veh: &Vehicle,
+    v: f64,
+    h: f64,
+    z0: Vec<f64>,
+) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
     let mut lam = 0.0;
     let mut dl: f64 = 1.0;
     let mut z = z0;
@@ -219,23 +255,40 @@ fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>
 /// Trim at (Mach, h), MODEL.md (S-10.1). The vehicle's `modes` selects rigid (0) or flexible.
 pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> {
     if !(mach.is_finite() && mach > 1.0) {
-        return Err(ModelError::InvalidInput { name: "mach", value: mach, allowed: "a finite Mach number > 1" }.into());
+        return Err(ModelError::InvalidInput {
+            name: "mach",
+            value: mach,
+            allowed: "a finite Mach number > 1",
+        }
+        .into());
     }
     let air = us76(altitude)?;
     let v = mach * air.a;
     let n = veh.params().modes as usize;
     let model = if n == 0 { "rigid" } else { "flexible" };
-    let no_trim = |reason: String| TrimError::NoTrim { mach, altitude, model, reason };
+    let no_trim = |reason: String| TrimError::NoTrim {
+        mach,
+        altitude,
+        model,
+        reason,
+    };
 
     let rigid_veh;
     let rigid_ref = if n == 0 {
         veh
     } else {
-        rigid_veh = Vehicle::new(Params { modes: 0, ..veh.params().clone() })?;
+        rigid_veh = Vehicle::new(Params {
+            modes: 0,
+            ..veh.params().clone()
+        })?;
         &rigid_veh
     };
     let (zr, rr, itr) = newton(rigid_ref, v, altitude, vec![0.02, 0.3, 0.2]).map_err(|e| {
-        if n == 0 { no_trim(e) } else { no_trim(format!("no rigid trim to start from: {e}")) }
+        if n == 0 {
+            no_trim(e)
+        } else {
+            no_trim(format!("no rigid trim to start from: {e}"))
+        }
     })?;
     let (z, r, it) = if n == 0 {
         (zr, rr, itr)
@@ -253,15 +306,29 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
     };
     let residual_max = max_abs(&r);
     if residual_max > TRIM_TOL {
-        return Err(no_trim(format!("best residual {residual_max:.3e} > {TRIM_TOL:e}")));
+        return Err(no_trim(format!(
+            "best residual {residual_max:.3e} > {TRIM_TOL:e}"
+        )));
     }
     let (x, u) = build_state(v, altitude, &z, n);
-    Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations: it })
+    Ok(Trim {
+        mach,
+        altitude,
+        x,
+        u,
+        residual: r.as_slice().to_vec(),
+        residual_max,
+        iterations: it,
+    })
 }
 
 /// Central-difference linearization A = ∂f/∂x, B = ∂f/∂u at (x, u), MODEL.md (S-10.2):
 /// d_j = 1e-6·max(1, |x_j|), over the vehicle's active states (5 + 2·modes).
-pub fn linearize(veh: &Vehicle, x: &State, u: &Input) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {
+pub fn linearize(
+    veh: &Vehicle,
+    x: &State,
+    u: &Input,
+) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {
     let n = veh.n_states();
     let mut a = DMatrix::zeros(n, n);
     let mut b = DMatrix::zeros(n, 2);

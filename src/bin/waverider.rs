@@ -1,1 +1,677 @@
-fn main() {}
+#![allow(
+    clippy::needless_range_loop,
+    clippy::neg_cmp_op_on_partial_ord,
+    clippy::nonminimal_bool
+)]
+//! `waverider`: the command line that reproduces the seed paper's analyses (DESIGN.md "The CLI").
+//!
+//! Every command takes the flight condition (`--mach`, `--altitude`), the model (`--rigid` or
+//! `--flexible`, default flexible), any parameter (`--set name=value`, MODEL.md §11 names) and
+//! `--json`. Bad input exits with status 2 and one line on stderr.
+
+mod paper;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+use serde_json::{Value, json};
+use std::process::ExitCode;
+use waverider::analysis::{self, Weights, classify, linearize, trim};
+use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
+use waverider::sim::{Controller, IntegratorSettings, Ordering, SimConfig, SimResult, simulate};
+
+#[derive(Parser)]
+#[command(
+    name = "waverider",
+    version,
+    about = "Flexible air-breathing hypersonic vehicle model (Xiao, Zhang & Lu 2015 / Bolender-Doman)"
+)]
+struct Cli {
+    #[command(flatten)]
+    common: Common,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Args, Clone)]
+struct Common {
+    /// Flight Mach number.
+    #[arg(long, global = true, default_value_t = 8.0, allow_hyphen_values = true)]
+    mach: f64,
+    /// Geometric altitude [m].
+    #[arg(
+        long,
+        global = true,
+        default_value_t = 26000.0,
+        allow_hyphen_values = true
+    )]
+    altitude: f64,
+    /// Use the rigid (5-state) model.
+    #[arg(long, global = true, conflicts_with = "flexible")]
+    rigid: bool,
+    /// Use the flexible (11-state) model (default).
+    #[arg(long, global = true)]
+    flexible: bool,
+    /// Set a model parameter, e.g. --set x_cg=-16.5 (repeatable; MODEL.md §11 names).
+    #[arg(long = "set", global = true, value_name = "NAME=VALUE")]
+    set: Vec<String>,
+    /// Print one JSON object on stdout.
+    #[arg(long, global = true)]
+    json: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Right-hand side and intermediate quantities at a state and input.
+    Eval {
+        /// State v,alpha,q,h,theta[,eta1,eta1_dot,eta2,eta2_dot,eta3,eta3_dot] (5 values: rigid model).
+        #[arg(long, allow_hyphen_values = true)]
+        x: String,
+        /// Input phi,delta_e.
+        #[arg(long, allow_hyphen_values = true)]
+        u: String,
+    },
+    /// Trim state and inputs at the flight condition.
+    Trim,
+    /// A and B of the central-difference linearization about the trim.
+    Linearize,
+    /// Open-loop eigenvalues with damping, natural frequency and mode name.
+    Modes,
+    /// LQR gain (u = u* + K (x - x*)) and closed-loop eigenvalues.
+    Lqr {
+        /// Design model.
+        #[arg(long, value_enum, default_value_t = Model::Flexible)]
+        design: Model,
+        #[command(flatten)]
+        weights: WeightArgs,
+    },
+    /// Native sampled-data closed loop (MODEL.md S-10.5).
+    Simulate(SimArgs),
+    /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
+    Paper {
+        /// Output directory.
+        #[arg(long, default_value = "out")]
+        out: std::path::PathBuf,
+    },
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum Model {
+    Rigid,
+    Flexible,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum CtrlKind {
+    Rigid,
+    Flexible,
+    None,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum OrderingArg {
+    GaussSeidel,
+    Jacobi,
+}
+
+#[derive(Args, Clone)]
+struct WeightArgs {
+    #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
+    q_v: f64,
+    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
+    q_alpha: f64,
+    #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
+    q_q: f64,
+    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
+    q_h: f64,
+    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+    q_theta: f64,
+    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
+    q_eta: f64,
+    #[arg(long, default_value_t = 1e3, allow_hyphen_values = true)]
+    r_phi: f64,
+    #[arg(long, default_value_t = 1e3, allow_hyphen_values = true)]
+    r_delta_e: f64,
+}
+
+impl WeightArgs {
+    fn weights(&self) -> Weights {
+        Weights {
+            q_v: self.q_v,
+            q_alpha: self.q_alpha,
+            q_q: self.q_q,
+            q_h: self.q_h,
+            q_theta: self.q_theta,
+            q_eta: self.q_eta,
+            r_phi: self.r_phi,
+            r_delta_e: self.r_delta_e,
+        }
+    }
+}
+
+#[derive(Args, Clone)]
+struct SimArgs {
+    /// Plant model.
+    #[arg(long, value_enum, default_value_t = Model::Flexible)]
+    plant: Model,
+    /// Controller: LQR designed on the rigid or flexible model, or none (open loop).
+    #[arg(long, value_enum, default_value_t = CtrlKind::Flexible)]
+    controller: CtrlKind,
+    /// Communication step h [s].
+    #[arg(long, default_value_t = 0.005, allow_hyphen_values = true)]
+    step: f64,
+    /// Horizon [s].
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    duration: f64,
+    /// Master algorithm.
+    #[arg(long, value_enum, default_value_t = OrderingArg::GaussSeidel)]
+    ordering: OrderingArg,
+    /// Initial speed perturbation [m/s].
+    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
+    dv0: f64,
+    /// Initial angle-of-attack perturbation [rad].
+    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    dalpha0: f64,
+    /// Initial pitch-rate perturbation [rad/s].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    dq0: f64,
+    /// Initial altitude perturbation [m].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    dh0: f64,
+    /// Initial pitch-angle perturbation [rad].
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    dtheta0: f64,
+    /// Open-loop input table (CSV with header time,phi,delta_e), with --controller none.
+    #[arg(long)]
+    inputs: Option<std::path::PathBuf>,
+    /// Integrator tolerance relative to the per-state scale of MODEL.md (S-10.5).
+    #[arg(long, default_value_t = IntegratorSettings::default().tolerance, allow_hyphen_values = true)]
+    tolerance: f64,
+    /// Write the trajectory as CSV.
+    #[arg(long)]
+    csv: Option<std::path::PathBuf>,
+    #[command(flatten)]
+    weights: WeightArgs,
+}
+
+type CliResult = Result<(), String>;
+
+fn main() -> ExitCode {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            use clap::error::ErrorKind;
+            if matches!(
+                e.kind(),
+                ErrorKind::DisplayHelp
+                    | ErrorKind::DisplayVersion
+                    | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+            ) {
+                let _ = e.print();
+                return if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand {
+                    ExitCode::from(2)
+                } else {
+                    ExitCode::SUCCESS
+                };
+            }
+            let text = e.to_string();
+            let first = text
+                .lines()
+                .next()
+                .unwrap_or("invalid arguments")
+                .trim_start_matches("error: ");
+            eprintln!("waverider: error: {first} (see waverider --help)");
+            return ExitCode::from(2);
+        }
+    };
+    match run(&cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(msg) => {
+            eprintln!("waverider: error: {}", msg.replace('\n', " "));
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Parameters from --set, with `modes` forced to 0 for the rigid model.
+fn params(common: &Common, model: Option<Model>) -> Result<Params, String> {
+    let mut p = Params::default();
+    for s in &common.set {
+        let (name, value) = s
+            .split_once('=')
+            .ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
+        p.set(name.trim(), value)
+            .map_err(|e| format!("--set {s}: {e}"))?;
+    }
+    let rigid = match model {
+        Some(m) => m == Model::Rigid,
+        None => common.rigid,
+    };
+    if rigid {
+        p.modes = 0;
+    }
+    Ok(p)
+}
+
+fn vehicle(p: Params) -> Result<Vehicle, String> {
+    Vehicle::new(p).map_err(|e| e.to_string())
+}
+
+fn parse_list(name: &str, s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("--{name}: '{v}' is not a number"))
+        })
+        .collect()
+}
+
+fn vec_json(v: &[f64]) -> Value {
+    json!(v)
+}
+
+fn state_slice(x: &State, n: usize) -> Vec<f64> {
+    x.as_slice()[..n].to_vec()
+}
+
+fn matrix_json(m: &nalgebra::DMatrix<f64>) -> Value {
+    Value::Array(
+        (0..m.nrows())
+            .map(|i| json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
+            .collect(),
+    )
+}
+
+fn model_name(n: usize) -> &'static str {
+    if n == 5 { "rigid" } else { "flexible" }
+}
+
+fn run(cli: &Cli) -> CliResult {
+    let c = &cli.common;
+    if !(c.mach.is_finite() && c.mach > 1.0) {
+        return Err(format!(
+            "--mach {}: expected a finite Mach number > 1",
+            c.mach
+        ));
+    }
+    if !c.altitude.is_finite() {
+        return Err(format!(
+            "--altitude {}: expected a finite altitude in m",
+            c.altitude
+        ));
+    }
+    match &cli.command {
+        Command::Eval { x, u } => cmd_eval(c, x, u),
+        Command::Trim => cmd_trim(c),
+        Command::Linearize => cmd_linearize(c),
+        Command::Modes => cmd_modes(c),
+        Command::Lqr { design, weights } => cmd_lqr(c, *design, &weights.weights()),
+        Command::Simulate(a) => cmd_simulate(c, a),
+        Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
+    }
+}
+
+fn cmd_eval(c: &Common, xs: &str, us: &str) -> CliResult {
+    let xv = parse_list("x", xs)?;
+    let uv = parse_list("u", us)?;
+    if xv.len() != 5 && xv.len() != 11 {
+        return Err(format!(
+            "--x: expected 5 (rigid) or 11 (flexible) values, got {}",
+            xv.len()
+        ));
+    }
+    if uv.len() != 2 {
+        return Err(format!(
+            "--u: expected 2 values (phi,delta_e), got {}",
+            uv.len()
+        ));
+    }
+    let mut p = params(c, None)?;
+    if xv.len() == 5 {
+        p.modes = 0;
+    } else if p.modes == 0 {
+        return Err("--x has 11 values but the model is rigid (--rigid or modes=0): give 5".into());
+    }
+    let veh = vehicle(p)?;
+    let mut x = State::zeros();
+    x.as_mut_slice()[..xv.len()].copy_from_slice(&xv);
+    let u = Input::new(uv[0], uv[1]);
+    let (xdot, inter) = veh.evaluate(&x, &u).map_err(|e| e.to_string())?;
+    let n = xv.len();
+    let mut obj = serde_json::to_value(&inter).map_err(|e| e.to_string())?;
+    let m = obj.as_object_mut().expect("struct");
+    m.insert("model".into(), json!(model_name(n)));
+    m.insert("x".into(), vec_json(&xv));
+    m.insert("u".into(), vec_json(&uv));
+    m.insert("xdot".into(), vec_json(&state_slice(&xdot, n)));
+    if c.json {
+        println!("{obj}");
+    } else {
+        println!("{} model", model_name(n));
+        for i in 0..n {
+            println!("  d{:<9}/dt = {:>24.16e}", STATE_NAMES[i], xdot[i]);
+        }
+        for (k, v) in m.iter() {
+            if !matches!(k.as_str(), "x" | "u" | "xdot" | "model") {
+                println!("  {k:<10} = {v}");
+            }
+        }
+    }
+    Ok(())
+}
+
+fn do_trim(c: &Common) -> Result<(Vehicle, analysis::Trim), String> {
+    let veh = vehicle(params(c, None)?)?;
+    let t = trim(&veh, c.mach, c.altitude).map_err(|e| e.to_string())?;
+    Ok((veh, t))
+}
+
+fn cmd_trim(c: &Common) -> CliResult {
+    let (veh, t) = do_trim(c)?;
+    let n = veh.n_states();
+    if c.json {
+        println!(
+            "{}",
+            json!({"model": model_name(n), "mach": c.mach, "altitude": c.altitude,
+                   "x": state_slice(&t.x, n), "u": [t.u[0], t.u[1]],
+                   "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES,
+                   "residual": t.residual, "residual_max": t.residual_max})
+        );
+    } else {
+        println!(
+            "{} trim at Mach {}, h = {} m (max scaled residual {:.2e})",
+            model_name(n),
+            c.mach,
+            c.altitude,
+            t.residual_max
+        );
+        for i in 0..n {
+            println!("  {:<9} = {:>22.15}", STATE_NAMES[i], t.x[i]);
+        }
+        println!(
+            "  {:<9} = {:>22.15}\n  {:<9} = {:>22.15}",
+            "phi", t.u[0], "delta_e", t.u[1]
+        );
+    }
+    Ok(())
+}
+
+fn cmd_linearize(c: &Common) -> CliResult {
+    let (veh, t) = do_trim(c)?;
+    let (a, b) = linearize(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
+    let n = veh.n_states();
+    if c.json {
+        println!(
+            "{}",
+            json!({"model": model_name(n), "mach": c.mach, "altitude": c.altitude,
+                   "x": state_slice(&t.x, n), "u": [t.u[0], t.u[1]],
+                   "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES,
+                   "A": matrix_json(&a), "B": matrix_json(&b)})
+        );
+    } else {
+        println!(
+            "A ({n}x{n}), rows and columns {}",
+            STATE_NAMES[..n].join(", ")
+        );
+        for i in 0..n {
+            println!(
+                "  {}",
+                (0..n)
+                    .map(|j| format!("{:>12.5e}", a[(i, j)]))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+        }
+        println!("B ({n}x2), columns phi, delta_e");
+        for i in 0..n {
+            println!("  {:>12.5e} {:>12.5e}", b[(i, 0)], b[(i, 1)]);
+        }
+    }
+    Ok(())
+}
+
+fn modes_json(m: &[analysis::Mode]) -> Value {
+    serde_json::to_value(m).expect("modes serialize")
+}
+
+fn cmd_modes(c: &Common) -> CliResult {
+    let (veh, t) = do_trim(c)?;
+    let (a, _) = linearize(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
+    let modes = classify(&a);
+    if c.json {
+        println!(
+            "{}",
+            json!({"model": model_name(veh.n_states()), "mach": c.mach, "altitude": c.altitude, "modes": modes_json(&modes)})
+        );
+    } else {
+        println!(
+            "{} model at Mach {}, h = {} m",
+            model_name(veh.n_states()),
+            c.mach,
+            c.altitude
+        );
+        println!(
+            "  {:<18} {:>12} {:>12} {:>10} {:>10}",
+            "mode", "re", "im", "damping", "omega_n"
+        );
+        for m in &modes {
+            println!(
+                "  {:<18} {:>12.5} {:>12.5} {:>10.5} {:>10.5}",
+                m.mode, m.re, m.im, m.damping, m.frequency
+            );
+        }
+    }
+    Ok(())
+}
+
+fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
+    let veh = vehicle(params(c, Some(design))?)?;
+    let l = analysis::design(&veh, c.mach, c.altitude, w).map_err(|e| e.to_string())?;
+    let n = veh.n_states();
+    let cl: Vec<Value> = l
+        .closed_loop
+        .iter()
+        .map(|(re, im)| json!({"re": re, "im": im}))
+        .collect();
+    if c.json {
+        println!(
+            "{}",
+            json!({"design": model_name(n), "mach": c.mach, "altitude": c.altitude,
+                   "K": matrix_json(&l.k), "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES,
+                   "x_trim": state_slice(&l.x_trim, n), "u_trim": [l.u_trim[0], l.u_trim[1]],
+                   "weights": w, "closed_loop": cl, "closed_loop_max_re": l.max_closed_loop_re(),
+                   "riccati_residual": l.relative_residual, "A": matrix_json(&l.a), "B": matrix_json(&l.b)})
+        );
+    } else {
+        println!(
+            "LQR on the {} model at Mach {}, h = {} m: u = u* + K (x - x*)",
+            model_name(n),
+            c.mach,
+            c.altitude
+        );
+        for (i, name) in INPUT_NAMES.iter().enumerate() {
+            println!(
+                "  K[{name}] = [{}]",
+                (0..n)
+                    .map(|j| format!("{:.6e}", l.k[(i, j)]))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            );
+        }
+        println!(
+            "  closed-loop max Re = {:.6}, relative Riccati residual = {:.2e}",
+            l.max_closed_loop_re(),
+            l.relative_residual
+        );
+    }
+    Ok(())
+}
+
+fn read_inputs(path: &std::path::Path) -> Result<Vec<(f64, Input)>, String> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("--inputs {}: {e}", path.display()))?;
+    let mut rows = Vec::new();
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || (i == 0 && line.starts_with("time")) {
+            continue;
+        }
+        let v = parse_list("inputs", line)
+            .map_err(|e| format!("{} line {}: {e}", path.display(), i + 1))?;
+        if v.len() != 3 {
+            return Err(format!(
+                "{} line {}: expected time,phi,delta_e",
+                path.display(),
+                i + 1
+            ));
+        }
+        if let Some((t_prev, _)) = rows.last() {
+            if v[0] < *t_prev {
+                return Err(format!(
+                    "{} line {}: times must not decrease",
+                    path.display(),
+                    i + 1
+                ));
+            }
+        }
+        rows.push((v[0], Input::new(v[1], v[2])));
+    }
+    if rows.is_empty() {
+        return Err(format!("--inputs {}: no rows", path.display()));
+    }
+    Ok(rows)
+}
+
+/// Run a closed loop as `simulate` does (shared with `paper`).
+pub(crate) struct LoopSpec {
+    pub plant: Params,
+    pub controller: Option<(Params, Weights)>,
+    pub inputs: Option<Vec<(f64, Input)>>,
+    pub mach: f64,
+    pub altitude: f64,
+    pub perturbation: [f64; 5],
+    pub cfg: SimConfig,
+}
+
+pub(crate) fn run_loop(s: &LoopSpec) -> Result<(State, SimResult), String> {
+    let plant = vehicle(s.plant.clone())?;
+    let t = trim(&plant, s.mach, s.altitude).map_err(|e| format!("plant: {e}"))?;
+    let ctrl = match (&s.controller, &s.inputs) {
+        (Some((p, w)), _) => {
+            let dv = vehicle(p.clone())?;
+            Controller::Lqr(Box::new(
+                analysis::design(&dv, s.mach, s.altitude, w)
+                    .map_err(|e| format!("controller: {e}"))?,
+            ))
+        }
+        (None, Some(rows)) => Controller::Table(rows.clone()),
+        (None, None) => Controller::Constant(t.u),
+    };
+    let mut x0 = t.x;
+    for i in 0..5 {
+        x0[i] += s.perturbation[i];
+    }
+    Ok((t.x, simulate(&plant, &t.x, &x0, &ctrl, &s.cfg)))
+}
+
+pub(crate) fn write_csv(path: &std::path::Path, r: &SimResult) -> std::io::Result<()> {
+    use std::io::Write;
+    let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
+    writeln!(
+        f,
+        "time,{},{}",
+        STATE_NAMES.join(","),
+        INPUT_NAMES.join(",")
+    )?;
+    for k in 0..r.times.len() {
+        let x = &r.states[k];
+        write!(f, "{}", r.times[k])?;
+        for v in x.iter() {
+            write!(f, ",{v}")?;
+        }
+        writeln!(f, ",{},{}", r.inputs[k][0], r.inputs[k][1])?;
+    }
+    f.flush()
+}
+
+fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
+    if !(a.step.is_finite() && a.step > 0.0) {
+        return Err(format!(
+            "--step {}: expected a communication step > 0 s",
+            a.step
+        ));
+    }
+    if !(a.duration.is_finite() && a.duration > 0.0) || a.duration / a.step > 1e8 {
+        return Err(format!(
+            "--duration {}: expected a horizon > 0 s of at most 1e8 steps",
+            a.duration
+        ));
+    }
+    if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1e-2) {
+        return Err(format!(
+            "--tolerance {}: expected a number in (0, 1e-2)",
+            a.tolerance
+        ));
+    }
+    for (name, v) in [
+        ("dv0", a.dv0),
+        ("dalpha0", a.dalpha0),
+        ("dq0", a.dq0),
+        ("dh0", a.dh0),
+        ("dtheta0", a.dtheta0),
+    ] {
+        if !v.is_finite() {
+            return Err(format!("--{name} {v}: expected a finite number"));
+        }
+    }
+    if a.inputs.is_some() && a.controller != CtrlKind::None {
+        return Err("--inputs needs --controller none".into());
+    }
+    let plant = params(c, Some(a.plant))?;
+    let controller = match a.controller {
+        CtrlKind::None => None,
+        CtrlKind::Rigid => Some((params(c, Some(Model::Rigid))?, a.weights.weights())),
+        CtrlKind::Flexible => Some((params(c, Some(Model::Flexible))?, a.weights.weights())),
+    };
+    let inputs = a.inputs.as_deref().map(read_inputs).transpose()?;
+    let spec = LoopSpec {
+        plant,
+        controller,
+        inputs,
+        mach: c.mach,
+        altitude: c.altitude,
+        perturbation: [a.dv0, a.dalpha0, a.dq0, a.dh0, a.dtheta0],
+        cfg: SimConfig {
+            step: a.step,
+            duration: a.duration,
+            ordering: match a.ordering {
+                OrderingArg::GaussSeidel => Ordering::GaussSeidel,
+                OrderingArg::Jacobi => Ordering::Jacobi,
+            },
+            integrator: IntegratorSettings {
+                tolerance: a.tolerance,
+                ..Default::default()
+            },
+            stop_on_divergence: true,
+        },
+    };
+    let (_, r) = run_loop(&spec)?;
+    if let Some(path) = &a.csv {
+        write_csv(path, &r).map_err(|e| format!("--csv {}: {e}", path.display()))?;
+    }
+    let e_final = *r.errors.last().unwrap_or(&f64::NAN);
+    if c.json {
+        println!(
+            "{}",
+            json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
+                   "steps": r.steps, "ordering": spec.cfg.ordering.as_str(), "step": a.step, "duration": a.duration,
+                   "e_final": e_final, "t_final": r.times.last(), "rhs_evaluations": r.rhs_evaluations})
+        );
+    } else {
+        println!("verdict: {}", r.verdict.as_str());
+        if let (Some(t), Some(why)) = (r.diverged_at, &r.reason) {
+            println!("diverged at t = {t:.3} s: {why}");
+        }
+        println!("steps: {}, e(t_end) = {:.5}", r.steps, e_final);
+    }
+    Ok(())
+}

@@ -1,6 +1,6 @@
 //! US Standard Atmosphere 1976, 0-84.852 km geopotential, MODEL.md §2.
 
-use super::constants::{G0_US76, GAMMA, R0_US76, R_AIR};
+use super::constants::{G0_US76, GAMMA, R_AIR, R0_US76};
 use super::error::ModelError;
 use std::sync::LazyLock;
 
@@ -66,7 +66,12 @@ pub fn us76(h: f64) -> Result<Air, ModelError> {
     let (hb, tb, lb) = LAYERS[i];
     let t = tb + lb * (hgp - hb);
     let p = layer_pressure(BASE_PRESSURES[i], tb, lb, hgp - hb);
-    Ok(Air { t, p, rho: p / (R_AIR * t), a: (GAMMA * R_AIR * t).sqrt() }) // (S-2.6)
+    Ok(Air {
+        t,
+        p,
+        rho: p / (R_AIR * t),
+        a: (GAMMA * R_AIR * t).sqrt(),
+    }) // (S-2.6)
 }
 
 #[cfg(test)]
@@ -86,9 +91,18 @@ mod tests {
 
     #[test]
     fn outside_is_an_error() {
-        assert!(matches!(us76(-1.0), Err(ModelError::OutsideAtmosphere { .. })));
-        assert!(matches!(us76(90_000.0), Err(ModelError::OutsideAtmosphere { .. })));
-        assert!(matches!(us76(f64::NAN), Err(ModelError::OutsideAtmosphere { .. })));
+        assert!(matches!(
+            us76(-1.0),
+            Err(ModelError::OutsideAtmosphere { .. })
+        ));
+        assert!(matches!(
+            us76(90_000.0),
+            Err(ModelError::OutsideAtmosphere { .. })
+        ));
+        assert!(matches!(
+            us76(f64::NAN),
+            Err(ModelError::OutsideAtmosphere { .. })
+        ));
         assert!(us76(0.0).is_ok());
     }
 

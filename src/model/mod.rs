@@ -17,4 +17,6 @@ pub mod vehicle;
 
 pub use error::{ModelError, Surface};
 pub use params::{ElasticCoupling, Params};
-pub use vehicle::{Input, Intermediates, State, Vehicle, N_INPUTS, N_STATES, STATE_NAMES, INPUT_NAMES};
+pub use vehicle::{
+    INPUT_NAMES, Input, Intermediates, N_INPUTS, N_STATES, STATE_NAMES, State, Vehicle,
+};

@@ -42,16 +42,37 @@ impl Ordering {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Controller {
     /// An LQR: u = u* + K (x − x*) on its design states.
-    Lqr(Lqr),
+    Lqr(Box<Lqr>),
     /// Open loop: a fixed input.
     Constant(Input),
+    /// Open loop: an input table (time, phi, delta_e), sorted by time, interpolated linearly
+    /// at each communication point and held over the step (as fmpy feeds a CS input table);
+    /// constant beyond its ends.
+    Table(Vec<(f64, Input)>),
 }
 
 impl Controller {
-    fn output(&self, x: &State) -> Input {
+    pub fn output(&self, t: f64, x: &State) -> Input {
         match self {
             Controller::Lqr(l) => l.control(x),
             Controller::Constant(u) => *u,
+            Controller::Table(rows) => interpolate(rows, t),
+        }
+    }
+}
+
+fn interpolate(rows: &[(f64, Input)], t: f64) -> Input {
+    match rows.iter().position(|r| r.0 > t) {
+        None => rows.last().map(|r| r.1).unwrap_or_else(Input::zeros),
+        Some(0) => rows[0].1,
+        Some(i) => {
+            let (t0, u0) = rows[i - 1];
+            let (t1, u1) = rows[i];
+            if t1 == t0 {
+                u1
+            } else {
+                u0 + (u1 - u0) * ((t - t0) / (t1 - t0))
+            }
         }
     }
 }
@@ -117,9 +138,19 @@ pub struct SimResult {
 }
 
 /// Run the closed loop from `x0` (the plant's trim `x_trim` plus a perturbation).
-pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, cfg: &SimConfig) -> SimResult {
+pub fn simulate(
+    plant: &Vehicle,
+    x_trim: &State,
+    x0: &State,
+    ctrl: &Controller,
+    cfg: &SimConfig,
+) -> SimResult {
     let n = plant.n_states();
-    let err = |x: &State| (0..n).map(|i| (x[i] - x_trim[i]).abs() / SCALE[i]).fold(0.0, f64::max);
+    let err = |x: &State| {
+        (0..n)
+            .map(|i| (x[i] - x_trim[i]).abs() / SCALE[i])
+            .fold(0.0, f64::max)
+    };
     let n_steps = (cfg.duration / cfg.step - 1e-9).ceil().max(0.0) as usize;
     let mut integ = Dopri5::new(cfg.integrator);
     let mut x = *x0;
@@ -136,10 +167,10 @@ pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, 
         rhs_evaluations: 0,
     };
     // Jacobi: the controller output computed at the previous point.
-    let mut u_prev = ctrl.output(&x);
+    let mut u_prev = ctrl.output(0.0, &x);
     for k in 0..=n_steps {
         let t = k as f64 * cfg.step;
-        let u_now = ctrl.output(&x);
+        let u_now = ctrl.output(t, &x);
         let u = match cfg.ordering {
             Ordering::GaussSeidel => u_now,
             Ordering::Jacobi => u_prev,
@@ -151,9 +182,15 @@ pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, 
         res.errors.push(err(&x));
         if res.diverged_at.is_none() {
             let why = if (x[1] - x_trim[1]).abs() > 0.2 {
-                Some(format!("threshold: |alpha - alpha*| = {:.4} rad > 0.2 rad", (x[1] - x_trim[1]).abs()))
+                Some(format!(
+                    "threshold: |alpha - alpha*| = {:.4} rad > 0.2 rad",
+                    (x[1] - x_trim[1]).abs()
+                ))
             } else if x[2].abs() > 2.0 {
-                Some(format!("threshold: |q| = {:.4} rad/s > 2 rad/s", x[2].abs()))
+                Some(format!(
+                    "threshold: |q| = {:.4} rad/s > 2 rad/s",
+                    x[2].abs()
+                ))
             } else {
                 None
             };
@@ -168,10 +205,16 @@ pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, 
         if k == n_steps {
             break;
         }
-        let h = if k + 1 == n_steps { cfg.duration - t } else { cfg.step };
+        let h = if k + 1 == n_steps {
+            cfg.duration - t
+        } else {
+            cfg.step
+        };
         if let Err(e) = integ.integrate(plant, &mut x, &u, h) {
             res.diverged_at.get_or_insert(t);
-            res.reason.get_or_insert_with(|| format!("model domain error in the hold interval from t = {t:.3} s: {e}"));
+            res.reason.get_or_insert_with(|| {
+                format!("model domain error in the hold interval from t = {t:.3} s: {e}")
+            });
             res.domain_error = Some(e);
             break;
         }
@@ -198,5 +241,9 @@ fn verdict(r: &SimResult, duration: f64) -> Verdict {
             early = early.max(*e);
         }
     }
-    if *r.errors.last().unwrap() <= 0.1 && late < early { Verdict::Converged } else { Verdict::Bounded }
+    if *r.errors.last().unwrap() <= 0.1 && late < early {
+        Verdict::Converged
+    } else {
+        Verdict::Bounded
+    }
 }

@@ -6,5 +6,5 @@
 pub mod closed_loop;
 pub mod integrator;
 
-pub use closed_loop::{Controller, Ordering, SimConfig, SimResult, Verdict, simulate, STATE_SCALE};
+pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate};
 pub use integrator::{Dopri5, IntegratorSettings};

@@ -1,0 +1,48 @@
+# waverider: `make demo` (the main job) and `make test` (the whole suite).
+# Both install what they need: libclang-dev (for fmi-sys' bindgen) through apt if missing,
+# and a .venv from requirements.txt.
+
+VENV    := .venv
+PY      := $(VENV)/bin/python
+CARGO   ?= cargo
+export WAVERIDER_PYTHON := $(abspath $(PY))
+
+.PHONY: all demo test fmus bench clean setup libclang venv paper build
+
+all: demo
+
+setup: libclang venv
+
+libclang:
+	@if ! ls /usr/lib/llvm-*/lib/libclang.so* /usr/lib/x86_64-linux-gnu/libclang*.so* >/dev/null 2>&1; then \
+		echo "installing libclang-dev (needed by bindgen)"; \
+		(apt-get update -qq && apt-get install -y -qq libclang-dev) || \
+		(sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev); \
+	fi
+
+venv: $(VENV)/.installed
+
+$(VENV)/.installed: requirements.txt
+	python3 -m venv $(VENV)
+	$(VENV)/bin/pip install -q --upgrade pip
+	$(VENV)/bin/pip install -q -r requirements.txt
+	touch $@
+
+build: setup
+	$(CARGO) build --release --workspace
+
+paper: build
+	./target/release/waverider paper --out out
+
+demo: paper
+
+test: setup
+	$(CARGO) test --workspace --release
+	$(PY) -m pytest -q tests/python
+
+bench: setup
+	$(CARGO) bench --bench model
+
+clean:
+	$(CARGO) clean
+	rm -rf dist out

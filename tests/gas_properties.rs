@@ -1,0 +1,108 @@
+//! Property tests of the gas dynamics (MODEL.md §3-§4), STYLE.md §4.
+
+use proptest::prelude::*;
+use waverider::model::gas::{self, Expansion, Flow};
+use waverider::model::{ModelError, Surface};
+
+const S: Surface = Surface::LowerForebody;
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The weak root lies in (μ, β_max) and solves (S-3.1) to round-off; pressure and
+    /// temperature rise and the flow slows across the shock.
+    #[test]
+    fn weak_shock_in_bracket(mach in 1.05f64..25.0, frac in 1e-6f64..0.999) {
+        let delta = frac * gas::theta_max(mach);
+        let beta = gas::shock_angle(mach, delta, S).unwrap();
+        let mu = (1.0 / mach).asin();
+        prop_assert!(beta > mu && beta <= gas::beta_max(mach), "beta {beta} mu {mu}");
+        // θ-β-M relation, seed Eq. (1)
+        let m2 = mach * mach;
+        let s2 = beta.sin().powi(2);
+        let tan_d = 2.0 / beta.tan() * (m2 * s2 - 1.0) / (m2 * (1.4 + (2.0 * beta).cos()) + 2.0);
+        prop_assert!((tan_d.atan() - delta).abs() <= 1e-12 * delta.max(1e-3), "{} vs {delta}", tan_d.atan());
+        let up = Flow { mach, p: 1000.0, t: 250.0 };
+        let down = gas::oblique_shock(up, delta, S).unwrap();
+        prop_assert!(down.p > up.p && down.t > up.t && down.mach < up.mach);
+    }
+
+    /// Beyond θ_max the shock is detached: a typed error, never a spurious root.
+    #[test]
+    fn detached_beyond_theta_max(mach in 1.05f64..25.0, extra in 1e-9f64..0.5) {
+        let delta = gas::theta_max(mach) * (1.0 + extra);
+        let detached = matches!(gas::shock_angle(mach, delta, S), Err(ModelError::DetachedShock { .. }));
+        prop_assert!(detached);
+    }
+
+    /// Vanishing deflection: β → μ and P2 → P continuously, down to the smallest doubles.
+    #[test]
+    fn vanishing_deflection(mach in 1.2f64..25.0, exp in -320.0f64..-3.0) {
+        let delta = 10f64.powf(exp).max(f64::from_bits(1));
+        let beta = gas::shock_angle(mach, delta, S).unwrap();
+        let mu = (1.0 / mach).asin();
+        prop_assert!(beta >= mu && beta - mu <= 50.0 * delta.max(1e-300) + 1e-15, "beta-mu {}", beta - mu);
+        let up = Flow { mach, p: 1000.0, t: 250.0 };
+        let down = gas::oblique_shock(up, delta, S).unwrap();
+        prop_assert!((down.p / up.p - 1.0).abs() <= 10.0 * mach * mach * delta + 1e-13);
+    }
+
+    /// Expansion lowers pressure and temperature and raises the Mach number; the inverse
+    /// Prandtl-Meyer function is exact to 1e-14 relative.
+    #[test]
+    fn expansion_properties(mach in 1.01f64..25.0, turn in 1e-8f64..0.6) {
+        let up = Flow { mach, p: 1000.0, t: 250.0 };
+        match gas::expansion(up, turn).unwrap() {
+            Expansion::Flow(down) => {
+                prop_assert!(down.p < up.p && down.t < up.t && down.mach > up.mach);
+                let nu = gas::prandtl_meyer(down.mach);
+                prop_assert!((nu - gas::prandtl_meyer(mach) - turn).abs() <= 1e-13 * nu);
+            }
+            Expansion::Vacuum => prop_assert!(gas::prandtl_meyer(mach) + turn >= gas::NU_MAX),
+        }
+    }
+
+    /// A zero turn changes nothing; turn() picks shock or expansion by sign.
+    #[test]
+    fn turn_sign(mach in 1.5f64..20.0, d in -0.3f64..0.3) {
+        let up = Flow { mach, p: 1000.0, t: 250.0 };
+        let down = gas::turn(up, d, S).unwrap();
+        if d == 0.0 { prop_assert_eq!(down, up) }
+        else if d > 0.0 { prop_assert!(down.p > up.p) }
+        else { prop_assert!(down.p < up.p) }
+    }
+
+    /// The nozzle root is supersonic and satisfies the area rule.
+    #[test]
+    fn nozzle_root(m3 in 1.0f64..8.0, an in 1.0001f64..50.0) {
+        let me = gas::supersonic_area_mach(m3, an, Surface::Nozzle, "test").unwrap();
+        prop_assert!(me > m3);
+        let lhs = gas::area_function(me) - gas::area_function(m3);
+        prop_assert!((lhs - 2.0 * an.ln()).abs() <= 1e-12 * lhs.abs().max(1.0));
+    }
+}
+
+#[test]
+fn theta_max_check_values() {
+    // MODEL.md (S-3.3): θ_max = 43.79° at M = 8, 34.07° at M = 3.
+    assert!((gas::theta_max(8.0).to_degrees() - 43.79).abs() < 0.005);
+    assert!((gas::theta_max(3.0).to_degrees() - 34.07).abs() < 0.005);
+}
+
+#[test]
+fn subsonic_and_nan_are_errors() {
+    assert!(gas::shock_angle(0.9, 0.1, S).is_err());
+    assert!(gas::shock_angle(f64::NAN, 0.1, S).is_err());
+    assert!(
+        gas::turn(
+            Flow {
+                mach: 3.0,
+                p: 1.0,
+                t: 1.0
+            },
+            f64::NAN,
+            S
+        )
+        .is_err()
+    );
+}
