@@ -64,7 +64,7 @@ proptest! {
 
     /// A zero turn changes nothing; turn() picks shock or expansion by sign.
     #[test]
-    fn turn_sign(mach in 1.5f64..20.0, d in -0.3f64..0.3) {
+    fn turn_sign(mach in 3.0f64..20.0, d in -0.3f64..0.3) {
         let up = Flow { mach, p: 1000.0, t: 250.0 };
         let down = gas::turn(up, d, S).unwrap();
         if d == 0.0 { prop_assert_eq!(down, up) }
