@@ -16,5 +16,6 @@
 )]
 
 pub mod analysis;
+pub mod fmi2;
 pub mod model;
 pub mod sim;

@@ -1,0 +1,297 @@
+//! `fmu-build`: packages `dist/HypersonicVehicle.fmu`, `dist/LqrRigid.fmu` and
+//! `dist/LqrFlexible.fmu` from the one cdylib and the hand-reviewed `modelDescription/*.xml`.
+//!
+//! Each archive holds `modelDescription.xml`, `binaries/linux64/<modelIdentifier>.so` (the
+//! stripped `libwaverider.so`, renamed), `documentation/index.html` (what it is, the variable
+//! table with units, a closed-loop or design result table computed with the same library) and
+//! `documentation/licenses/`. Forward slashes, deflate, no symlinks.
+//!
+//! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
+
+use quick_xml::Reader;
+use quick_xml::events::Event;
+use std::fmt::Write as _;
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use waverider::analysis::{Weights, design, trim};
+use waverider::model::{Params, STATE_NAMES, Vehicle};
+use waverider::sim::{Controller, SimConfig, simulate};
+
+type R<T> = Result<T, Box<dyn std::error::Error>>;
+
+const FMUS: [(&str, &str); 3] = [
+    (
+        "HypersonicVehicle",
+        "Flexible air-breathing hypersonic vehicle plant (11 states, inputs phi and delta_e).",
+    ),
+    (
+        "LqrRigid",
+        "LQR controller designed on the rigid (5-state) model.",
+    ),
+    (
+        "LqrFlexible",
+        "LQR controller designed on the flexible (11-state) model.",
+    ),
+];
+
+struct Row {
+    name: String,
+    vr: String,
+    ty: String,
+    causality: String,
+    variability: String,
+    unit: String,
+    start: String,
+    description: String,
+}
+
+fn attr(e: &quick_xml::events::BytesStart, key: &str) -> String {
+    e.attributes()
+        .flatten()
+        .find(|a| a.key.as_ref() == key.as_bytes())
+        .map(|a| {
+            a.unescape_value()
+                .map(|v| v.into_owned())
+                .unwrap_or_default()
+        })
+        .unwrap_or_default()
+}
+
+fn variables(xml: &str) -> R<Vec<Row>> {
+    let mut reader = Reader::from_str(xml);
+    let mut rows: Vec<Row> = Vec::new();
+    loop {
+        match reader.read_event()? {
+            Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
+                b"ScalarVariable" => rows.push(Row {
+                    name: attr(&e, "name"),
+                    vr: attr(&e, "valueReference"),
+                    ty: String::new(),
+                    causality: attr(&e, "causality"),
+                    variability: attr(&e, "variability"),
+                    unit: String::new(),
+                    start: String::new(),
+                    description: attr(&e, "description"),
+                }),
+                t @ (b"Real" | b"Integer" | b"Boolean" | b"String") => {
+                    if let Some(r) = rows.last_mut() {
+                        if r.ty.is_empty() {
+                            r.ty = String::from_utf8_lossy(t).into_owned();
+                            r.unit = attr(&e, "unit");
+                            r.start = attr(&e, "start");
+                        }
+                    }
+                }
+                _ => {}
+            },
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    Ok(rows)
+}
+
+fn esc(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// The closed loops of MODEL.md §13 (h = 5 ms, Gauss-Seidel, 30 s), computed with this library.
+fn loop_table() -> R<String> {
+    let mut t = String::from("<table><tr><th>plant</th><th>controller</th><th>verdict</th></tr>\n");
+    for (plant_p, ctrl_p, label_p, label_c) in [
+        (
+            Params::rigid(),
+            Params::rigid(),
+            "rigid (modes = 0)",
+            "LqrRigid",
+        ),
+        (Params::default(), Params::rigid(), "flexible", "LqrRigid"),
+        (
+            Params::default(),
+            Params::default(),
+            "flexible",
+            "LqrFlexible",
+        ),
+    ] {
+        let plant = Vehicle::new(plant_p)?;
+        let ctrl = design(&Vehicle::new(ctrl_p)?, 8.0, 26000.0, &Weights::default())?;
+        let tr = trim(&plant, 8.0, 26000.0)?;
+        let mut x0 = tr.x;
+        x0[0] += 10.0;
+        x0[1] += 0.01;
+        let r = simulate(
+            &plant,
+            &tr.x,
+            &x0,
+            &Controller::Lqr(Box::new(ctrl)),
+            &SimConfig::default(),
+        );
+        let verdict = match (&r.diverged_at, &r.reason) {
+            (Some(at), Some(why)) => format!("diverged at t = {at:.3} s: {why}"),
+            _ => format!(
+                "{} (e(30 s) = {:.4})",
+                r.verdict.as_str(),
+                r.errors.last().copied().unwrap_or(f64::NAN)
+            ),
+        };
+        writeln!(
+            t,
+            "<tr><td>{label_p}</td><td>{label_c}</td><td>{}</td></tr>",
+            esc(&verdict)
+        )?;
+    }
+    t.push_str("</table>\n");
+    Ok(t)
+}
+
+fn gain_table(flexible: bool) -> R<String> {
+    let v = Vehicle::new(if flexible {
+        Params::default()
+    } else {
+        Params::rigid()
+    })?;
+    let l = design(&v, 8.0, 26000.0, &Weights::default())?;
+    let n = l.k.ncols();
+    let mut t = String::from("<table><tr><th></th>");
+    for name in &STATE_NAMES[..n] {
+        write!(t, "<th>{name}</th>")?;
+    }
+    t.push_str("</tr>\n");
+    for (i, row) in ["phi", "delta_e"].iter().enumerate() {
+        write!(t, "<tr><td>K[{}, :] ({row})</td>", i + 1)?;
+        for j in 0..n {
+            write!(t, "<td>{:.4e}</td>", l.k[(i, j)])?;
+        }
+        t.push_str("</tr>\n");
+    }
+    write!(t, "<tr><td>x_trim</td>")?;
+    for j in 0..n {
+        write!(t, "<td>{:.6}</td>", l.x_trim[j])?;
+    }
+    writeln!(
+        t,
+        "</tr></table>\n<p>u_trim = ({:.6}, {:.6}); closed-loop max Re = {:.4}; relative Riccati residual {:.1e}.</p>",
+        l.u_trim[0],
+        l.u_trim[1],
+        l.max_closed_loop_re(),
+        l.relative_residual
+    )?;
+    Ok(t)
+}
+
+fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
+    let mut h = String::new();
+    let _ = write!(
+        h,
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title>\n<style>body{{font-family:sans-serif;max-width:70em}}\
+         table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:2px 6px;font-size:90%}}</style></head><body>\n\
+         <h1>{id}</h1>\n<p>{what}</p>\n<p>Part of waverider: the rigid/aeroelastic air-breathing hypersonic vehicle model of \
+         Xiao, Zhang &amp; Lu (2015), an SI restatement of the Bolender-Doman model. FMI 2.0 Co-Simulation; SI units, angles in rad \
+         (display unit deg). State order [v, alpha, q, h, theta, eta1, eta1_dot, eta2, eta2_dot, eta3, eta3_dot]; inputs phi \
+         (fuel equivalence ratio) and delta_e (elevator, trailing edge down positive).</p>\n"
+    );
+    if id == "HypersonicVehicle" {
+        h.push_str(
+            "<p>At initialization the plant trims at (mach0, h0) and starts there plus the perturbations dv0 .. dtheta0 \
+             (trim_start = true). Each DoStep integrates the 11-state equations with the inputs held (Dormand-Prince 5(4), \
+             error-controlled against the per-state scale, tolerance parameter). A step the model cannot complete (a detached \
+             shock, a non-finite result) returns fmi2Discard with the state unchanged and a log line naming the cause; \
+             fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) then answer.</p>\n\
+             <h2>Closed loops at Ma 8 / 26 km (dv0 = +10 m/s, dalpha0 = +0.01 rad, h = 5 ms, Gauss-Seidel, 30 s)</h2>\n",
+        );
+    } else {
+        h.push_str(
+            "<p>At initialization the controller trims and linearizes its design model at (mach0, h0) and solves the CARE; \
+             K, x_trim and u_trim are calculated parameters. DoStep(t, h) samples the inputs set before the step and makes \
+             u = u* + K (x - x*), limited, its output after the step; before the first step the outputs are u*. LqrRigid and \
+             LqrFlexible have the same inputs and outputs: swapping one for the other is a drop-in change.</p>\n\
+             <h2>Design at the defaults (Ma 8, 26 km)</h2>\n",
+        );
+    }
+    h.push_str(results);
+    h.push_str("<h2>Variables</h2>\n<table><tr><th>name</th><th>vr</th><th>type</th><th>causality</th><th>variability</th><th>unit</th><th>start</th><th>description</th></tr>\n");
+    for r in rows {
+        let _ = writeln!(
+            h,
+            "<tr><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            esc(&r.name),
+            r.vr,
+            r.ty,
+            r.causality,
+            r.variability,
+            esc(&r.unit),
+            esc(&r.start),
+            esc(&r.description)
+        );
+    }
+    h.push_str("</table>\n<p>Licence: MIT OR Apache-2.0, see licenses/.</p>\n</body></html>\n");
+    h
+}
+
+fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<PathBuf> {
+    let xml = std::fs::read_to_string(Path::new("modelDescription").join(format!("{id}.xml")))?;
+    let rows = variables(&xml)?;
+    let so = std::fs::read(lib).map_err(|e| {
+        format!(
+            "{}: {e} (build it with cargo build --release)",
+            lib.display()
+        )
+    })?;
+    let path = out.join(format!("{id}.fmu"));
+    let file = std::fs::File::create(&path)?;
+    let mut z = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("modelDescription.xml", opts)?;
+    z.write_all(xml.as_bytes())?;
+    z.start_file(
+        format!("binaries/linux64/{id}.so"),
+        opts.unix_permissions(0o755),
+    )?;
+    z.write_all(&so)?;
+    z.start_file("documentation/index.html", opts)?;
+    z.write_all(documentation(id, what, &rows, results).as_bytes())?;
+    z.start_file("documentation/licenses/LICENSE.txt", opts)?;
+    z.write_all(include_bytes!("../../LICENSE"))?;
+    z.finish()?;
+    Ok(path)
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("fmu-build: error: {e}");
+        std::process::exit(2);
+    }
+}
+
+fn run() -> R<()> {
+    let mut lib = PathBuf::from("target/release/libwaverider.so");
+    let mut out = PathBuf::from("dist");
+    let mut args = std::env::args().skip(1);
+    while let Some(a) = args.next() {
+        match a.as_str() {
+            "--lib" => lib = args.next().ok_or("--lib needs a path")?.into(),
+            "--out" => out = args.next().ok_or("--out needs a path")?.into(),
+            other => {
+                return Err(format!(
+                    "unknown argument '{other}'; usage: fmu-build [--lib PATH] [--out DIR]"
+                )
+                .into());
+            }
+        }
+    }
+    std::fs::create_dir_all(&out)?;
+    let loops = loop_table()?;
+    for (id, what) in FMUS {
+        let results = match id {
+            "HypersonicVehicle" => loops.clone(),
+            "LqrRigid" => gain_table(false)?,
+            _ => gain_table(true)?,
+        };
+        let p = package(id, what, &lib, &out, &results)?;
+        println!("wrote {}", p.display());
+    }
+    Ok(())
+}

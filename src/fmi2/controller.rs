@@ -1,0 +1,387 @@
+//! The `LqrRigid` and `LqrFlexible` controller slaves (DESIGN.md "The FMUs").
+//!
+//! At initialization each trims and linearizes its design model (rigid 5-state or flexible
+//! 11-state) at (`mach0`, `h0`), solves the CARE and exposes K, x*, u* as calculated parameters.
+//! `DoStep(t, h)` samples the inputs set before the step and makes u = u* + K (x − x*), limited
+//! to [`phi_min`, `phi_max`] × [`delta_e_min`, `delta_e_max`], its output after the step. Before
+//! the first step the outputs are u*, whatever the inputs hold.
+
+use super::description::{ModelInfo, VarType, indices, position, str_eq};
+use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta};
+use crate::analysis::{Lqr, Weights, design};
+use crate::model::atmosphere::us76;
+use crate::model::params::REAL_PARAMS;
+use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
+
+pub const WEIGHT_NAMES: [&str; 8] = [
+    "q_v",
+    "q_alpha",
+    "q_q",
+    "q_h",
+    "q_theta",
+    "q_eta",
+    "r_phi",
+    "r_delta_e",
+];
+pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
+/// Output limits (defaults never bind in MODEL.md's reference cases: there φ stays in
+/// [0.13, 0.30] and δe in [0.23, 0.85] until the rigid-LQR loop's shock detachment).
+pub const LIMIT_DEFAULTS: [f64; 4] = [0.0, 2.0, -1.2, 1.2];
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Var {
+    Input(usize),
+    Output(usize),
+    ModelParam(usize),
+    Modes,
+    Coupling,
+    Mach0,
+    H0,
+    Weight(usize),
+    Limit(usize),
+    /// K[i,j], 0-based.
+    Gain(usize, usize),
+    XTrim(usize),
+    UTrim(usize),
+    RiccatiResidual,
+    ClosedLoopMaxRe,
+}
+
+const fn resolve(name: &str, n: usize, flexible: bool) -> Option<Var> {
+    if let Some(i) = position(&STATE_NAMES, name) {
+        return Some(Var::Input(i));
+    }
+    if let Some(i) = position(&INPUT_NAMES, name) {
+        return Some(Var::Output(i));
+    }
+    if let Some(i) = position(&WEIGHT_NAMES, name) {
+        return if i == 5 && !flexible {
+            None
+        } else {
+            Some(Var::Weight(i))
+        };
+    }
+    if let Some(i) = position(&LIMIT_NAMES, name) {
+        return Some(Var::Limit(i));
+    }
+    let mut i = 0;
+    while i < REAL_PARAMS.len() {
+        if str_eq(REAL_PARAMS[i].name, name) {
+            return Some(Var::ModelParam(i));
+        }
+        i += 1;
+    }
+    if let Some((r, c)) = indices(name, "K") {
+        return if r <= 2 && c >= 1 && c <= n {
+            Some(Var::Gain(r - 1, c - 1))
+        } else {
+            None
+        };
+    }
+    if let Some((j, 0)) = indices(name, "x_trim") {
+        return if j <= n {
+            Some(Var::XTrim(j - 1))
+        } else {
+            None
+        };
+    }
+    if let Some((j, 0)) = indices(name, "u_trim") {
+        return if j <= 2 {
+            Some(Var::UTrim(j - 1))
+        } else {
+            None
+        };
+    }
+    if str_eq(name, "modes") {
+        return if flexible { Some(Var::Modes) } else { None };
+    }
+    if str_eq(name, "elastic_coupling") {
+        return Some(Var::Coupling);
+    }
+    if str_eq(name, "mach0") {
+        return Some(Var::Mach0);
+    }
+    if str_eq(name, "h0") {
+        return Some(Var::H0);
+    }
+    if str_eq(name, "riccati_residual") {
+        return Some(Var::RiccatiResidual);
+    }
+    if str_eq(name, "closed_loop_max_re") {
+        return Some(Var::ClosedLoopMaxRe);
+    }
+    None
+}
+
+/// `LqrRigid.xml` names (compile-time, see build.rs).
+pub const fn resolve_rigid(name: &str) -> Option<Var> {
+    resolve(name, 5, false)
+}
+
+/// `LqrFlexible.xml` names (compile-time, see build.rs).
+pub const fn resolve_flexible(name: &str) -> Option<Var> {
+    resolve(name, 11, true)
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSettings {
+    pub params: Params,
+    pub mach0: f64,
+    pub h0: f64,
+    pub weights: Weights,
+    pub limits: [f64; 4],
+}
+
+impl ControllerSettings {
+    pub fn new(flexible: bool) -> Self {
+        ControllerSettings {
+            params: if flexible {
+                Params::default()
+            } else {
+                Params::rigid()
+            },
+            mach0: 8.0,
+            h0: 26000.0,
+            weights: Weights::default(),
+            limits: LIMIT_DEFAULTS,
+        }
+    }
+}
+
+fn weight_mut(w: &mut Weights, i: usize) -> &mut f64 {
+    match i {
+        0 => &mut w.q_v,
+        1 => &mut w.q_alpha,
+        2 => &mut w.q_q,
+        3 => &mut w.q_h,
+        4 => &mut w.q_theta,
+        5 => &mut w.q_eta,
+        6 => &mut w.r_phi,
+        _ => &mut w.r_delta_e,
+    }
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct ControllerSlave {
+    pub flexible: bool,
+    pub settings: ControllerSettings,
+    pub x_in: State,
+    pub u_out: Input,
+    pub lqr: Option<Box<Lqr>>,
+}
+
+impl ControllerSlave {
+    pub fn new(flexible: bool) -> Self {
+        ControllerSlave {
+            flexible,
+            settings: ControllerSettings::new(flexible),
+            x_in: State::zeros(),
+            u_out: Input::zeros(),
+            lqr: None,
+        }
+    }
+
+    fn info(&self) -> &'static ModelInfo<Var> {
+        if self.flexible {
+            &super::generated::lqr_flexible::INFO
+        } else {
+            &super::generated::lqr_rigid::INFO
+        }
+    }
+
+    fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
+        self.info()
+            .find(ty, vr)
+            .map(|d| d.handler)
+            .ok_or_else(|| Fmi2Error::error(format!("unknown {ty:?} value reference {vr}")))
+    }
+
+    fn limited(&self, u: Input) -> Input {
+        let l = &self.settings.limits;
+        Input::new(u[0].clamp(l[0], l[1]), u[1].clamp(l[2], l[3]))
+    }
+
+    fn lqr(&mut self) -> Result<&Lqr> {
+        self.initialize()?;
+        Ok(self.lqr.as_deref().expect("initialized"))
+    }
+}
+
+fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
+    Fmi2Error::error(format!("{name} = {value} is not allowed: {allowed}"))
+}
+
+impl Slave for ControllerSlave {
+    fn kind(&self) -> Kind {
+        if self.flexible {
+            Kind::LqrFlexible
+        } else {
+            Kind::LqrRigid
+        }
+    }
+
+    fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
+        self.info().find(ty, vr).map(|d| VarMeta {
+            name: d.name,
+            causality: d.causality,
+            variability: d.variability,
+            initial: d.initial,
+        })
+    }
+
+    fn get_real(&mut self, vr: u32) -> Result<f64> {
+        let s = &self.settings;
+        Ok(match self.var(VarType::Real, vr)? {
+            Var::Input(i) => self.x_in[i],
+            Var::ModelParam(i) => s.params.get_real(REAL_PARAMS[i].name).expect("listed"),
+            Var::Mach0 => s.mach0,
+            Var::H0 => s.h0,
+            Var::Weight(i) => *weight_mut(&mut self.settings.weights.clone(), i),
+            Var::Limit(i) => s.limits[i],
+            Var::Output(i) => {
+                self.initialize()?;
+                self.u_out[i]
+            }
+            Var::Gain(i, j) => self.lqr()?.k[(i, j)],
+            Var::XTrim(j) => self.lqr()?.x_trim[j],
+            Var::UTrim(i) => self.lqr()?.u_trim[i],
+            Var::RiccatiResidual => self.lqr()?.relative_residual,
+            Var::ClosedLoopMaxRe => self.lqr()?.max_closed_loop_re(),
+            v => return Err(Fmi2Error::error(format!("{v:?} is not a Real"))),
+        })
+    }
+
+    fn get_integer(&mut self, vr: u32) -> Result<i32> {
+        Ok(match self.var(VarType::Integer, vr)? {
+            Var::Modes => self.settings.params.modes as i32,
+            Var::Coupling => self.settings.params.elastic_coupling.as_int(),
+            v => return Err(Fmi2Error::error(format!("{v:?} is not an Integer"))),
+        })
+    }
+
+    fn get_boolean(&mut self, vr: u32) -> Result<bool> {
+        Err(Fmi2Error::error(format!(
+            "unknown Boolean value reference {vr}"
+        )))
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        let mut s = self.settings.clone();
+        let mut x = self.x_in;
+        let mut design_changed = false;
+        for (&vr, &v) in vrs.iter().zip(values) {
+            match self.var(VarType::Real, vr)? {
+                Var::Input(i) if !v.is_finite() => {
+                    return Err(bad(STATE_NAMES[i], v, "a finite number"));
+                }
+                Var::Input(i) => {
+                    x[i] = v;
+                    continue;
+                }
+                Var::ModelParam(i) => s
+                    .params
+                    .set_real(REAL_PARAMS[i].name, v)
+                    .map_err(|e| Fmi2Error::error(e.to_string()))?,
+                Var::Mach0 if !(v.is_finite() && v > 1.0) => {
+                    return Err(bad("mach0", v, "a finite Mach number > 1"));
+                }
+                Var::Mach0 => s.mach0 = v,
+                Var::H0 if us76(v).is_err() => {
+                    return Err(bad("h0", v, "an altitude 0 .. 85999 m (US76 atmosphere)"));
+                }
+                Var::H0 => s.h0 = v,
+                Var::Weight(i) => {
+                    let w = weight_mut(&mut s.weights, i);
+                    *w = v;
+                    s.weights
+                        .validate()
+                        .map_err(|e| Fmi2Error::error(e.to_string()))?;
+                }
+                Var::Limit(i) if !v.is_finite() || (i == 0 && v < 0.0) => {
+                    return Err(bad(
+                        LIMIT_NAMES[i],
+                        v,
+                        if i == 0 {
+                            "a finite number >= 0 (phi >= 0)"
+                        } else {
+                            "a finite number"
+                        },
+                    ));
+                }
+                Var::Limit(i) => s.limits[i] = v,
+                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+            }
+            design_changed = true;
+        }
+        if s.limits[0] > s.limits[1] || s.limits[2] > s.limits[3] {
+            return Err(Fmi2Error::error(format!(
+                "output limits must satisfy phi_min <= phi_max and delta_e_min <= delta_e_max, got [{}, {}] and [{}, {}]",
+                s.limits[0], s.limits[1], s.limits[2], s.limits[3]
+            )));
+        }
+        self.settings = s;
+        self.x_in = x;
+        if design_changed {
+            self.lqr = None;
+        }
+        Ok(())
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        let mut s = self.settings.clone();
+        for (&vr, &v) in vrs.iter().zip(values) {
+            match self.var(VarType::Integer, vr)? {
+                Var::Modes if !(1..=3).contains(&v) => {
+                    return Err(bad(
+                        "modes",
+                        v,
+                        "1 .. 3 bending modes in the flexible design model",
+                    ));
+                }
+                Var::Modes => s.params.modes = v as u8,
+                Var::Coupling => {
+                    s.params.elastic_coupling =
+                        ElasticCoupling::from_int(v as i64).ok_or_else(|| {
+                            bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)")
+                        })?
+                }
+                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+            }
+        }
+        self.settings = s;
+        self.lqr = None;
+        Ok(())
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], _values: &[bool]) -> Result<()> {
+        Err(Fmi2Error::error(format!(
+            "unknown Boolean value reference {}",
+            vrs.first().copied().unwrap_or(0)
+        )))
+    }
+
+    fn initialize(&mut self) -> Result<()> {
+        if self.lqr.is_some() {
+            return Ok(());
+        }
+        let s = &self.settings;
+        let vehicle =
+            Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
+        let lqr = design(&vehicle, s.mach0, s.h0, &s.weights)
+            .map_err(|e| Fmi2Error::error(format!("LQR design failed: {e}")))?;
+        self.u_out = self.limited(lqr.u_trim);
+        self.lqr = Some(Box::new(lqr));
+        Ok(())
+    }
+
+    fn do_step(&mut self, _t: f64, _h: f64) -> Result<()> {
+        let x = self.x_in;
+        let u = self.lqr()?.control(&x);
+        self.u_out = self.limited(u);
+        Ok(())
+    }
+
+    fn reset(&mut self) {
+        *self = ControllerSlave::new(self.flexible);
+    }
+}

@@ -1,0 +1,1231 @@
+//! FMI 2.0 Co-Simulation export: the only `unsafe` code of the crate.
+//!
+//! One generic layer over the safe [`Slave`] trait, in the shape of the Reference FMUs'
+//! `fmi2Functions.c`: every exported function names its legality mask and its safe method and
+//! goes through [`call`], which does the null check, the state check against the mask (a call
+//! outside it logs "fmi2X: Illegal call sequence." and returns fmi2Error), `catch_unwind` (a
+//! panic becomes fmi2Fatal with its location logged, and the instance answers fmi2Error from then
+//! on), the log line of a failure and the status mapping.
+//!
+//! One `.so` serves the three FMUs: `fmi2Instantiate` picks the slave by GUID. Instances are
+//! independent heap objects (no global mutable state), so several instances of every FMU may run
+//! in one process and on any thread.
+//!
+//! Not implemented in this version (they log and return fmi2Error): Model Exchange, FMU state
+//! (get/set/serialize), directional derivatives, input/output derivatives, `fmi2CancelStep`;
+//! the model descriptions do not declare them.
+
+pub mod controller;
+pub mod description;
+pub mod plant;
+pub mod slave;
+
+#[allow(clippy::all)]
+pub mod generated {
+    include!(concat!(env!("OUT_DIR"), "/model_descriptions.rs"));
+}
+
+use description::{Causality, Initial, VarType, Variability};
+use fmi_sys::fmi2::*;
+use slave::{Failure, Fmi2Error, Slave};
+use std::cell::Cell;
+use std::ffi::{CStr, CString, c_char};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+/// FMI 2 states (bit set).
+pub mod st {
+    pub const INSTANTIATED: u16 = 1 << 0;
+    pub const INITIALIZATION: u16 = 1 << 1;
+    pub const STEP_COMPLETE: u16 = 1 << 2;
+    pub const STEP_FAILED: u16 = 1 << 3;
+    pub const STEP_CANCELED: u16 = 1 << 4;
+    pub const TERMINATED: u16 = 1 << 5;
+    pub const ERROR: u16 = 1 << 6;
+    pub const FATAL: u16 = 1 << 7;
+    pub const ALL_BUT_FATAL: u16 = FATAL - 1;
+    pub const ANY: u16 = u16::MAX;
+}
+
+/// The standard's legality table (FMI 2.0.5 §4.2.4, Co-Simulation), one mask per function.
+pub mod mask {
+    use super::st::*;
+    pub const SET_DEBUG_LOGGING: u16 = ALL_BUT_FATAL;
+    pub const FREE_INSTANCE: u16 = ANY;
+    pub const SETUP_EXPERIMENT: u16 = INSTANTIATED;
+    pub const ENTER_INITIALIZATION_MODE: u16 = INSTANTIATED;
+    pub const EXIT_INITIALIZATION_MODE: u16 = INITIALIZATION;
+    pub const TERMINATE: u16 = STEP_COMPLETE | STEP_FAILED;
+    pub const RESET: u16 = ALL_BUT_FATAL;
+    pub const GET: u16 =
+        INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    pub const SET: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
+    pub const FMU_STATE: u16 = ALL_BUT_FATAL;
+    pub const DIRECTIONAL_DERIVATIVE: u16 =
+        INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    pub const SET_REAL_INPUT_DERIVATIVES: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
+    pub const GET_REAL_OUTPUT_DERIVATIVES: u16 =
+        STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    pub const DO_STEP: u16 = STEP_COMPLETE;
+    pub const CANCEL_STEP: u16 = 0;
+    pub const GET_STATUS: u16 = STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED;
+    pub const MODEL_EXCHANGE: u16 = 0;
+}
+
+/// Declared log categories (modelDescription `LogCategories`), in bit order.
+pub const LOG_CATEGORIES: [&str; 6] = [
+    "logEvents",
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+    "logFmiCalls",
+];
+const CAT_EVENTS: usize = 0;
+const CAT_FMI_CALLS: usize = 5;
+
+/// One FMU instance.
+pub struct Instance {
+    name: CString,
+    logger: fmi2CallbackLogger,
+    env: fmi2ComponentEnvironment,
+    debug: bool,
+    categories: u32,
+    state: u16,
+    slave: Box<dyn Slave>,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    last_successful_time: f64,
+    /// The model could not complete a step (fmi2Terminated answers true).
+    model_terminated: bool,
+}
+
+// The callbacks' environment pointer belongs to the importer, which may call from any thread.
+unsafe impl Send for Instance {}
+
+thread_local! {
+    static PANIC_LOCATION: Cell<Option<(&'static str, u32)>> = const { Cell::new(None) };
+}
+
+fn install_panic_hook() {
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        // The FMU's own hook: record where, print nothing (the importer's logger reports it).
+        std::panic::set_hook(Box::new(|info| {
+            let loc = info.location().map(|l| (l.file(), l.line()));
+            PANIC_LOCATION.with(|p| p.set(loc.map(|(f, l)| (leak_file(f), l))));
+        }));
+    });
+}
+
+fn leak_file(f: &str) -> &'static str {
+    // Locations of panics in this crate are 'static already; keep the API simple.
+    Box::leak(f.to_owned().into_boxed_str())
+}
+
+fn cstring(s: &str) -> CString {
+    CString::new(s.replace('\0', " ")).expect("no NUL")
+}
+
+impl Instance {
+    /// Log through the importer's logger, always with "%s" as the format.
+    fn log(&self, status: fmi2Status, category: &str, msg: &str) {
+        if let Some(logger) = self.logger {
+            let cat = cstring(category);
+            let m = cstring(msg);
+            // SAFETY: the logger is the importer's variadic callback; "%s" consumes exactly the
+            // one C string passed, and every pointer is valid for the duration of the call.
+            unsafe {
+                logger(
+                    self.env,
+                    self.name.as_ptr(),
+                    status,
+                    cat.as_ptr(),
+                    c"%s".as_ptr(),
+                    m.as_ptr(),
+                )
+            };
+        }
+    }
+
+    fn category_on(&self, cat: usize) -> bool {
+        self.debug && self.categories & (1 << cat) != 0
+    }
+
+    fn log_debug(&self, cat: usize, msg: &str) {
+        if self.category_on(cat) {
+            self.log(fmi2Status_fmi2OK, LOG_CATEGORIES[cat], msg);
+        }
+    }
+
+    fn fail(&mut self, func: &str, e: &Fmi2Error) -> fmi2Status {
+        match e.status {
+            Failure::Discard => {
+                self.log(
+                    fmi2Status_fmi2Discard,
+                    "logStatusDiscard",
+                    &format!("{func}: {}", e.message),
+                );
+                fmi2Status_fmi2Discard
+            }
+            Failure::Error => {
+                self.log(
+                    fmi2Status_fmi2Error,
+                    "logStatusError",
+                    &format!("{func}: {}", e.message),
+                );
+                self.state = st::ERROR;
+                fmi2Status_fmi2Error
+            }
+        }
+    }
+}
+
+/// The generic wrapper of every instance function.
+fn call(
+    c: fmi2Component,
+    func: &str,
+    allowed: u16,
+    body: impl FnOnce(&mut Instance) -> Result<fmi2Status, Fmi2Error>,
+) -> fmi2Status {
+    if c.is_null() {
+        return fmi2Status_fmi2Error;
+    }
+    // SAFETY: a non-null component is a pointer this library returned from fmi2Instantiate and
+    // the importer has not freed (FMI 2.0 §2.1.5); instances are not shared between threads
+    // concurrently.
+    let inst = unsafe { &mut *(c as *mut Instance) };
+    if inst.state == st::FATAL {
+        return fmi2Status_fmi2Error;
+    }
+    if inst.state & allowed == 0 {
+        inst.log(
+            fmi2Status_fmi2Error,
+            "logStatusError",
+            &format!("{func}: Illegal call sequence."),
+        );
+        inst.state = st::ERROR;
+        return fmi2Status_fmi2Error;
+    }
+    inst.log_debug(CAT_FMI_CALLS, func);
+    match catch_unwind(AssertUnwindSafe(|| body(inst))) {
+        Ok(Ok(status)) => status,
+        Ok(Err(e)) => inst.fail(func, &e),
+        Err(payload) => {
+            let what = payload
+                .downcast_ref::<&str>()
+                .map(|s| s.to_string())
+                .or_else(|| payload.downcast_ref::<String>().cloned())
+                .unwrap_or_else(|| "panic".into());
+            let loc = PANIC_LOCATION
+                .with(|p| p.take())
+                .map(|(f, l)| format!(" at {f}:{l}"))
+                .unwrap_or_default();
+            inst.log(
+                fmi2Status_fmi2Fatal,
+                "logStatusFatal",
+                &format!("{func}: internal error (panic{loc}): {what}"),
+            );
+            inst.state = st::FATAL;
+            fmi2Status_fmi2Fatal
+        }
+    }
+}
+
+fn unsupported(func: &'static str) -> impl FnOnce(&mut Instance) -> Result<fmi2Status, Fmi2Error> {
+    move |_| {
+        Err(Fmi2Error::error(format!(
+            "{func} is not supported by this FMU (see its modelDescription capabilities)"
+        )))
+    }
+}
+
+/// Checked view of an importer array (null only allowed when n = 0).
+///
+/// # Safety
+/// `p` must point to `n` valid elements when non-null.
+unsafe fn slice<'a, T>(p: *const T, n: usize, what: &str) -> Result<&'a [T], Fmi2Error> {
+    if n == 0 {
+        return Ok(&[]);
+    }
+    if p.is_null() {
+        return Err(Fmi2Error::error(format!("{what} is NULL with nvr = {n}")));
+    }
+    // SAFETY: the caller guarantees n valid elements.
+    Ok(unsafe { std::slice::from_raw_parts(p, n) })
+}
+
+/// # Safety
+/// `p` must point to `n` writable elements when non-null.
+unsafe fn slice_mut<'a, T>(p: *mut T, n: usize, what: &str) -> Result<&'a mut [T], Fmi2Error> {
+    if n == 0 {
+        return Ok(&mut []);
+    }
+    if p.is_null() {
+        return Err(Fmi2Error::error(format!("{what} is NULL with nvr = {n}")));
+    }
+    // SAFETY: the caller guarantees n writable elements.
+    Ok(unsafe { std::slice::from_raw_parts_mut(p, n) })
+}
+
+/// May this variable be set in this state? (FMI 2.0.5 §4.2.4, fmi2SetXXX footnotes.)
+fn settable(state: u16, causality: Causality, variability: Variability, initial: Initial) -> bool {
+    if variability == Variability::Constant {
+        return false;
+    }
+    match state {
+        st::INSTANTIATED => {
+            causality == Causality::Input || matches!(initial, Initial::Exact | Initial::Approx)
+        }
+        st::INITIALIZATION => causality == Causality::Input || initial == Initial::Exact,
+        st::STEP_COMPLETE => {
+            causality == Causality::Input
+                || (causality == Causality::Parameter && variability == Variability::Tunable)
+        }
+        _ => false,
+    }
+}
+
+fn check_settable(inst: &Instance, ty: VarType, vrs: &[u32]) -> Result<(), Fmi2Error> {
+    for &vr in vrs {
+        let meta = inst
+            .slave
+            .describe(ty, vr)
+            .ok_or_else(|| Fmi2Error::error(format!("unknown {ty:?} value reference {vr}")))?;
+        if !settable(inst.state, meta.causality, meta.variability, meta.initial) {
+            return Err(Fmi2Error::error(format!(
+                "variable {} ({:?}, {:?}) cannot be set in state {}",
+                meta.name,
+                meta.causality,
+                meta.variability,
+                state_name(inst.state)
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn state_name(s: u16) -> &'static str {
+    match s {
+        st::INSTANTIATED => "instantiated",
+        st::INITIALIZATION => "initializationMode",
+        st::STEP_COMPLETE => "stepComplete",
+        st::STEP_FAILED => "stepFailed",
+        st::STEP_CANCELED => "stepCanceled",
+        st::TERMINATED => "terminated",
+        st::ERROR => "error",
+        _ => "fatal",
+    }
+}
+
+/// The three FMUs this library serves, by GUID.
+fn new_slave(guid: &str) -> Option<Box<dyn Slave>> {
+    if guid == generated::hypersonic_vehicle::GUID {
+        Some(Box::new(plant::PlantSlave::default()))
+    } else if guid == generated::lqr_rigid::GUID {
+        Some(Box::new(controller::ControllerSlave::new(false)))
+    } else if guid == generated::lqr_flexible::GUID {
+        Some(Box::new(controller::ControllerSlave::new(true)))
+    } else {
+        None
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Exports. Each is pinned to its header typedef so a wrong signature cannot compile.
+
+macro_rules! pin {
+    ($ty:ident, $f:ident) => {
+        const _: $ty = Some($f);
+    };
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+pin!(fmi2GetTypesPlatformTYPE, fmi2GetTypesPlatform);
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+pin!(fmi2GetVersionTYPE, fmi2GetVersion);
+
+/// # Safety
+/// FMI 2.0 `fmi2Instantiate`: C strings valid or NULL, `functions` valid or NULL.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: fmi2String,
+    fmu_type: fmi2Type,
+    guid: fmi2String,
+    _resource_location: fmi2String,
+    functions: *const fmi2CallbackFunctions,
+    _visible: fmi2Boolean,
+    logging_on: fmi2Boolean,
+) -> fmi2Component {
+    install_panic_hook();
+    let result = catch_unwind(|| {
+        if functions.is_null() {
+            return std::ptr::null_mut();
+        }
+        // SAFETY: non-null, points to the importer's callback struct; copied, not retained.
+        let cb = unsafe { *functions };
+        let name = if instance_name.is_null() {
+            c"(unnamed)".to_owned()
+        } else {
+            // SAFETY: a NUL-terminated string from the importer.
+            unsafe { CStr::from_ptr(instance_name) }.to_owned()
+        };
+        let log_fail = |msg: &str| {
+            if let Some(logger) = cb.logger {
+                let m = cstring(msg);
+                // SAFETY: as in Instance::log.
+                unsafe {
+                    logger(
+                        cb.componentEnvironment,
+                        name.as_ptr(),
+                        fmi2Status_fmi2Error,
+                        c"logStatusError".as_ptr(),
+                        c"%s".as_ptr(),
+                        m.as_ptr(),
+                    )
+                };
+            }
+        };
+        if instance_name.is_null() || unsafe { *instance_name } == 0 {
+            log_fail("fmi2Instantiate: instanceName must be a non-empty string");
+            return std::ptr::null_mut();
+        }
+        if guid.is_null() {
+            log_fail("fmi2Instantiate: GUID is NULL");
+            return std::ptr::null_mut();
+        }
+        // SAFETY: NUL-terminated string from the importer.
+        let guid = unsafe { CStr::from_ptr(guid) }
+            .to_string_lossy()
+            .into_owned();
+        let Some(slave) = new_slave(&guid) else {
+            log_fail(&format!(
+                "fmi2Instantiate: unknown GUID {guid}; this library serves HypersonicVehicle {}, LqrRigid {}, LqrFlexible {}",
+                generated::hypersonic_vehicle::GUID,
+                generated::lqr_rigid::GUID,
+                generated::lqr_flexible::GUID
+            ));
+            return std::ptr::null_mut();
+        };
+        if fmu_type != fmi2Type_fmi2CoSimulation {
+            log_fail(
+                "fmi2Instantiate: only Co-Simulation is supported by this version (fmuType must be fmi2CoSimulation)",
+            );
+            return std::ptr::null_mut();
+        }
+        let inst = Box::new(Instance {
+            name,
+            logger: cb.logger,
+            env: cb.componentEnvironment,
+            debug: logging_on != 0,
+            categories: u32::MAX,
+            state: st::INSTANTIATED,
+            slave,
+            start_time: 0.0,
+            stop_time: None,
+            time: 0.0,
+            last_successful_time: 0.0,
+            model_terminated: false,
+        });
+        let kind = inst.slave.kind();
+        inst.log_debug(CAT_EVENTS, &format!("fmi2Instantiate: {kind:?}"));
+        Box::into_raw(inst) as fmi2Component
+    });
+    result.unwrap_or(std::ptr::null_mut())
+}
+pin!(fmi2InstantiateTYPE, fmi2Instantiate);
+
+/// # Safety
+/// `c` is NULL or an instance from `fmi2Instantiate`, not used afterwards.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
+    if c.is_null() {
+        return;
+    }
+    let _ = catch_unwind(|| {
+        // SAFETY: created by Box::into_raw in fmi2Instantiate; the importer gives it up here.
+        drop(unsafe { Box::from_raw(c as *mut Instance) });
+    });
+}
+pin!(fmi2FreeInstanceTYPE, fmi2FreeInstance);
+
+/// # Safety
+/// FMI 2.0 `fmi2SetDebugLogging`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: fmi2Component,
+    on: fmi2Boolean,
+    n: usize,
+    categories: *const fmi2String,
+) -> fmi2Status {
+    call(c, "fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
+        // SAFETY: n valid C-string pointers.
+        let cats = unsafe { slice(categories, n, "categories") }?;
+        let mut bits = 0u32;
+        for &p in cats {
+            if p.is_null() {
+                return Err(Fmi2Error::error("a log category is NULL"));
+            }
+            // SAFETY: NUL-terminated string from the importer.
+            let name = unsafe { CStr::from_ptr(p) }.to_string_lossy();
+            let i = LOG_CATEGORIES
+                .iter()
+                .position(|c| *c == name)
+                .ok_or_else(|| {
+                    Fmi2Error::error(format!(
+                        "unknown log category '{name}'; declared: {}",
+                        LOG_CATEGORIES.join(", ")
+                    ))
+                })?;
+            bits |= 1 << i;
+        }
+        inst.debug = on != 0;
+        inst.categories = if n == 0 { u32::MAX } else { bits };
+        Ok(fmi2Status_fmi2OK)
+    })
+}
+pin!(fmi2SetDebugLoggingTYPE, fmi2SetDebugLogging);
+
+/// # Safety
+/// FMI 2.0 `fmi2SetupExperiment`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: fmi2Component,
+    _tolerance_defined: fmi2Boolean,
+    _tolerance: fmi2Real,
+    start_time: fmi2Real,
+    stop_time_defined: fmi2Boolean,
+    stop_time: fmi2Real,
+) -> fmi2Status {
+    call(c, "fmi2SetupExperiment", mask::SETUP_EXPERIMENT, |inst| {
+        if !start_time.is_finite() {
+            return Err(Fmi2Error::error(format!(
+                "startTime must be finite but was {start_time}"
+            )));
+        }
+        if stop_time_defined != 0 && !(stop_time.is_finite() && stop_time >= start_time) {
+            return Err(Fmi2Error::error(format!(
+                "stopTime must be finite and >= startTime = {start_time} but was {stop_time}"
+            )));
+        }
+        inst.start_time = start_time;
+        inst.time = start_time;
+        inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
+        Ok(fmi2Status_fmi2OK)
+    })
+}
+pin!(fmi2SetupExperimentTYPE, fmi2SetupExperiment);
+
+/// # Safety
+/// FMI 2.0 `fmi2EnterInitializationMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        "fmi2EnterInitializationMode",
+        mask::ENTER_INITIALIZATION_MODE,
+        |inst| {
+            inst.state = st::INITIALIZATION;
+            Ok(fmi2Status_fmi2OK)
+        },
+    )
+}
+pin!(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode);
+
+/// # Safety
+/// FMI 2.0 `fmi2ExitInitializationMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        "fmi2ExitInitializationMode",
+        mask::EXIT_INITIALIZATION_MODE,
+        |inst| {
+            inst.slave.initialize()?;
+            inst.time = inst.start_time;
+            inst.last_successful_time = inst.start_time;
+            inst.model_terminated = false;
+            inst.state = st::STEP_COMPLETE;
+            inst.log_debug(CAT_EVENTS, "fmi2ExitInitializationMode: initialized");
+            Ok(fmi2Status_fmi2OK)
+        },
+    )
+}
+pin!(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode);
+
+/// # Safety
+/// FMI 2.0 `fmi2Terminate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> fmi2Status {
+    call(c, "fmi2Terminate", mask::TERMINATE, |inst| {
+        inst.state = st::TERMINATED;
+        Ok(fmi2Status_fmi2OK)
+    })
+}
+pin!(fmi2TerminateTYPE, fmi2Terminate);
+
+/// # Safety
+/// FMI 2.0 `fmi2Reset`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
+    call(c, "fmi2Reset", mask::RESET, |inst| {
+        inst.slave.reset();
+        inst.start_time = 0.0;
+        inst.stop_time = None;
+        inst.time = 0.0;
+        inst.last_successful_time = 0.0;
+        inst.model_terminated = false;
+        inst.state = st::INSTANTIATED;
+        Ok(fmi2Status_fmi2OK)
+    })
+}
+pin!(fmi2ResetTYPE, fmi2Reset);
+
+macro_rules! getter {
+    ($name:ident, $ty:ident, $cty:ty, $method:ident, $conv:expr, $vt:expr) => {
+        /// # Safety
+        /// FMI 2.0 getter: `vr` and `value` point to `nvr` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *mut $cty,
+        ) -> fmi2Status {
+            call(c, stringify!($name), mask::GET, |inst| {
+                // SAFETY: importer arrays of nvr elements.
+                let vrs = unsafe { slice(vr, nvr, "vr") }?;
+                let out = unsafe { slice_mut(value, nvr, "value") }?;
+                for (o, &r) in out.iter_mut().zip(vrs) {
+                    *o = $conv(inst.slave.$method(r)?);
+                }
+                Ok(fmi2Status_fmi2OK)
+            })
+        }
+        pin!($ty, $name);
+    };
+}
+
+getter!(
+    fmi2GetReal,
+    fmi2GetRealTYPE,
+    fmi2Real,
+    get_real,
+    |v: f64| v,
+    VarType::Real
+);
+getter!(
+    fmi2GetInteger,
+    fmi2GetIntegerTYPE,
+    fmi2Integer,
+    get_integer,
+    |v: i32| v,
+    VarType::Integer
+);
+getter!(
+    fmi2GetBoolean,
+    fmi2GetBooleanTYPE,
+    fmi2Boolean,
+    get_boolean,
+    |v: bool| v as fmi2Boolean,
+    VarType::Boolean
+);
+
+/// # Safety
+/// FMI 2.0 `fmi2GetString`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    call(c, "fmi2GetString", mask::GET, |_| {
+        // SAFETY: importer array of nvr elements.
+        let vrs = unsafe { slice(vr, nvr, "vr") }?;
+        match vrs.first() {
+            None => Ok(fmi2Status_fmi2OK),
+            Some(r) => Err(Fmi2Error::error(format!(
+                "unknown String value reference {r} (this FMU has no String variables)"
+            ))),
+        }
+    })
+}
+pin!(fmi2GetStringTYPE, fmi2GetString);
+
+macro_rules! setter {
+    ($name:ident, $ty:ident, $cty:ty, $method:ident, $conv:expr, $vt:expr) => {
+        /// # Safety
+        /// FMI 2.0 setter: `vr` and `value` point to `nvr` elements.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(
+            c: fmi2Component,
+            vr: *const fmi2ValueReference,
+            nvr: usize,
+            value: *const $cty,
+        ) -> fmi2Status {
+            call(c, stringify!($name), mask::SET, |inst| {
+                // SAFETY: importer arrays of nvr elements.
+                let vrs = unsafe { slice(vr, nvr, "vr") }?;
+                let vals = unsafe { slice(value, nvr, "value") }?;
+                check_settable(inst, $vt, vrs)?;
+                let converted: Vec<_> = vals.iter().map(|&v| $conv(v)).collect();
+                inst.slave.$method(vrs, &converted)?;
+                Ok(fmi2Status_fmi2OK)
+            })
+        }
+        pin!($ty, $name);
+    };
+}
+
+setter!(
+    fmi2SetReal,
+    fmi2SetRealTYPE,
+    fmi2Real,
+    set_real,
+    |v: f64| v,
+    VarType::Real
+);
+setter!(
+    fmi2SetInteger,
+    fmi2SetIntegerTYPE,
+    fmi2Integer,
+    set_integer,
+    |v: i32| v,
+    VarType::Integer
+);
+setter!(
+    fmi2SetBoolean,
+    fmi2SetBooleanTYPE,
+    fmi2Boolean,
+    set_boolean,
+    |v: i32| v != 0,
+    VarType::Boolean
+);
+
+/// # Safety
+/// FMI 2.0 `fmi2SetString`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetString(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    _value: *const fmi2String,
+) -> fmi2Status {
+    call(c, "fmi2SetString", mask::SET, |_| {
+        // SAFETY: importer array of nvr elements.
+        let vrs = unsafe { slice(vr, nvr, "vr") }?;
+        match vrs.first() {
+            None => Ok(fmi2Status_fmi2OK),
+            Some(r) => Err(Fmi2Error::error(format!(
+                "unknown String value reference {r} (this FMU has no String variables)"
+            ))),
+        }
+    })
+}
+pin!(fmi2SetStringTYPE, fmi2SetString);
+
+/// # Safety
+/// FMI 2.0 `fmi2DoStep`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: fmi2Component,
+    t: fmi2Real,
+    h: fmi2Real,
+    _no_prior: fmi2Boolean,
+) -> fmi2Status {
+    call(c, "fmi2DoStep", mask::DO_STEP, |inst| {
+        let tol = 1e-9 * inst.time.abs().max(1.0);
+        if !((t - inst.time).abs() <= tol) {
+            return Err(Fmi2Error::error(format!(
+                "Expected currentCommunicationPoint = {:.16} but was {t:.16}.",
+                inst.time
+            )));
+        }
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(Fmi2Error::error(format!(
+                "Communication step size must be > 0 but was {h}."
+            )));
+        }
+        if let Some(stop) = inst.stop_time {
+            if t + h > stop + 1e-9 * stop.abs().max(1.0) {
+                return Err(Fmi2Error::error(format!(
+                    "The step from {t} by {h} s goes past stopTime = {stop}."
+                )));
+            }
+        }
+        match inst.slave.do_step(t, h) {
+            Ok(()) => {
+                inst.time = t + h;
+                inst.last_successful_time = inst.time;
+                Ok(fmi2Status_fmi2OK)
+            }
+            Err(e) if e.status == Failure::Discard => {
+                inst.last_successful_time = t;
+                inst.model_terminated = true;
+                inst.state = st::STEP_FAILED;
+                Err(e)
+            }
+            Err(e) => Err(e),
+        }
+    })
+}
+pin!(fmi2DoStepTYPE, fmi2DoStep);
+
+/// # Safety
+/// FMI 2.0 `fmi2GetRealStatus`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Real,
+) -> fmi2Status {
+    call(c, "fmi2GetRealStatus", mask::GET_STATUS, |inst| {
+        if value.is_null() {
+            return Err(Fmi2Error::error("value is NULL"));
+        }
+        if s != fmi2StatusKind_fmi2LastSuccessfulTime {
+            return Err(Fmi2Error::error(format!(
+                "fmi2GetRealStatus supports fmi2LastSuccessfulTime only, got status kind {s}"
+            )));
+        }
+        // SAFETY: non-null pointer to one fmi2Real.
+        unsafe { *value = inst.last_successful_time };
+        Ok(fmi2Status_fmi2OK)
+    })
+}
+pin!(fmi2GetRealStatusTYPE, fmi2GetRealStatus);
+
+/// # Safety
+/// FMI 2.0 `fmi2GetBooleanStatus`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    value: *mut fmi2Boolean,
+) -> fmi2Status {
+    call(c, "fmi2GetBooleanStatus", mask::GET_STATUS, |inst| {
+        if value.is_null() {
+            return Err(Fmi2Error::error("value is NULL"));
+        }
+        if s != fmi2StatusKind_fmi2Terminated {
+            return Err(Fmi2Error::error(format!(
+                "fmi2GetBooleanStatus supports fmi2Terminated only, got status kind {s}"
+            )));
+        }
+        // SAFETY: non-null pointer to one fmi2Boolean.
+        unsafe { *value = inst.model_terminated as fmi2Boolean };
+        Ok(fmi2Status_fmi2OK)
+    })
+}
+pin!(fmi2GetBooleanStatusTYPE, fmi2GetBooleanStatus);
+
+/// # Safety
+/// FMI 2.0 `fmi2GetStatus`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2Status,
+) -> fmi2Status {
+    call(c, "fmi2GetStatus", mask::GET_STATUS, |_| {
+        Err(Fmi2Error::error(format!(
+            "fmi2GetStatus: status kind {s} is not provided (no asynchronous steps)"
+        )))
+    })
+}
+pin!(fmi2GetStatusTYPE, fmi2GetStatus);
+
+/// # Safety
+/// FMI 2.0 `fmi2GetIntegerStatus`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2Integer,
+) -> fmi2Status {
+    call(c, "fmi2GetIntegerStatus", mask::GET_STATUS, |_| {
+        Err(Fmi2Error::error(format!(
+            "fmi2GetIntegerStatus: status kind {s} is not provided"
+        )))
+    })
+}
+pin!(fmi2GetIntegerStatusTYPE, fmi2GetIntegerStatus);
+
+/// # Safety
+/// FMI 2.0 `fmi2GetStringStatus`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: fmi2Component,
+    s: fmi2StatusKind,
+    _value: *mut fmi2String,
+) -> fmi2Status {
+    call(c, "fmi2GetStringStatus", mask::GET_STATUS, |_| {
+        Err(Fmi2Error::error(format!(
+            "fmi2GetStringStatus: status kind {s} is not provided (no pending status)"
+        )))
+    })
+}
+pin!(fmi2GetStringStatusTYPE, fmi2GetStringStatus);
+
+// --- Declared unsupported in the model descriptions: log and return fmi2Error. ---
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        "fmi2CancelStep",
+        st::ALL_BUT_FATAL,
+        unsupported("fmi2CancelStep"),
+    )
+}
+pin!(fmi2CancelStepTYPE, fmi2CancelStep);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *const fmi2Real,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2SetRealInputDerivatives",
+        mask::SET_REAL_INPUT_DERIVATIVES,
+        unsupported("fmi2SetRealInputDerivatives"),
+    )
+}
+pin!(fmi2SetRealInputDerivativesTYPE, fmi2SetRealInputDerivatives);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: fmi2Component,
+    _vr: *const fmi2ValueReference,
+    _nvr: usize,
+    _order: *const fmi2Integer,
+    _value: *mut fmi2Real,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetRealOutputDerivatives",
+        mask::GET_REAL_OUTPUT_DERIVATIVES,
+        unsupported("fmi2GetRealOutputDerivatives"),
+    )
+}
+pin!(
+    fmi2GetRealOutputDerivativesTYPE,
+    fmi2GetRealOutputDerivatives
+);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(
+    c: fmi2Component,
+    _state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetFMUstate",
+        mask::FMU_STATE,
+        unsupported("fmi2GetFMUstate"),
+    )
+}
+pin!(fmi2GetFMUstateTYPE, fmi2GetFMUstate);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, _state: fmi2FMUstate) -> fmi2Status {
+    call(
+        c,
+        "fmi2SetFMUstate",
+        mask::FMU_STATE,
+        unsupported("fmi2SetFMUstate"),
+    )
+}
+pin!(fmi2SetFMUstateTYPE, fmi2SetFMUstate);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(
+    c: fmi2Component,
+    _state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2FreeFMUstate",
+        mask::FMU_STATE,
+        unsupported("fmi2FreeFMUstate"),
+    )
+}
+pin!(fmi2FreeFMUstateTYPE, fmi2FreeFMUstate);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    _state: fmi2FMUstate,
+    _size: *mut usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2SerializedFMUstateSize",
+        mask::FMU_STATE,
+        unsupported("fmi2SerializedFMUstateSize"),
+    )
+}
+pin!(fmi2SerializedFMUstateSizeTYPE, fmi2SerializedFMUstateSize);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    _state: fmi2FMUstate,
+    _bytes: *mut fmi2Byte,
+    _size: usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2SerializeFMUstate",
+        mask::FMU_STATE,
+        unsupported("fmi2SerializeFMUstate"),
+    )
+}
+pin!(fmi2SerializeFMUstateTYPE, fmi2SerializeFMUstate);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    _bytes: *const fmi2Byte,
+    _size: usize,
+    _state: *mut fmi2FMUstate,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2DeSerializeFMUstate",
+        mask::FMU_STATE,
+        unsupported("fmi2DeSerializeFMUstate"),
+    )
+}
+pin!(fmi2DeSerializeFMUstateTYPE, fmi2DeSerializeFMUstate);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+    c: fmi2Component,
+    _unknown: *const fmi2ValueReference,
+    _nu: usize,
+    _known: *const fmi2ValueReference,
+    _nk: usize,
+    _dv_known: *const fmi2Real,
+    _dv_unknown: *mut fmi2Real,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetDirectionalDerivative",
+        mask::DIRECTIONAL_DERIVATIVE,
+        unsupported("fmi2GetDirectionalDerivative"),
+    )
+}
+pin!(
+    fmi2GetDirectionalDerivativeTYPE,
+    fmi2GetDirectionalDerivative
+);
+
+// Model Exchange (not declared; an ME instance cannot be created, so these never see a valid
+// ME instance and answer with the illegal-call path).
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        "fmi2EnterEventMode",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2EnterEventMode"),
+    )
+}
+pin!(fmi2EnterEventModeTYPE, fmi2EnterEventMode);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2NewDiscreteStates(
+    c: fmi2Component,
+    _info: *mut fmi2EventInfo,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2NewDiscreteStates",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2NewDiscreteStates"),
+    )
+}
+pin!(fmi2NewDiscreteStatesTYPE, fmi2NewDiscreteStates);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
+    call(
+        c,
+        "fmi2EnterContinuousTimeMode",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2EnterContinuousTimeMode"),
+    )
+}
+pin!(fmi2EnterContinuousTimeModeTYPE, fmi2EnterContinuousTimeMode);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
+    c: fmi2Component,
+    _no_prior: fmi2Boolean,
+    _enter_event: *mut fmi2Boolean,
+    _terminate: *mut fmi2Boolean,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2CompletedIntegratorStep",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2CompletedIntegratorStep"),
+    )
+}
+pin!(fmi2CompletedIntegratorStepTYPE, fmi2CompletedIntegratorStep);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
+    call(
+        c,
+        "fmi2SetTime",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2SetTime"),
+    )
+}
+pin!(fmi2SetTimeTYPE, fmi2SetTime);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetContinuousStates(
+    c: fmi2Component,
+    _x: *const fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2SetContinuousStates",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2SetContinuousStates"),
+    )
+}
+pin!(fmi2SetContinuousStatesTYPE, fmi2SetContinuousStates);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetDerivatives(
+    c: fmi2Component,
+    _dx: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetDerivatives",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2GetDerivatives"),
+    )
+}
+pin!(fmi2GetDerivativesTYPE, fmi2GetDerivatives);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetEventIndicators(
+    c: fmi2Component,
+    _z: *mut fmi2Real,
+    _nz: usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetEventIndicators",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2GetEventIndicators"),
+    )
+}
+pin!(fmi2GetEventIndicatorsTYPE, fmi2GetEventIndicators);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetContinuousStates(
+    c: fmi2Component,
+    _x: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetContinuousStates",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2GetContinuousStates"),
+    )
+}
+pin!(fmi2GetContinuousStatesTYPE, fmi2GetContinuousStates);
+
+/// # Safety
+/// FMI 2.0.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
+    c: fmi2Component,
+    _x: *mut fmi2Real,
+    _nx: usize,
+) -> fmi2Status {
+    call(
+        c,
+        "fmi2GetNominalsOfContinuousStates",
+        mask::MODEL_EXCHANGE,
+        unsupported("fmi2GetNominalsOfContinuousStates"),
+    )
+}
+pin!(
+    fmi2GetNominalsOfContinuousStatesTYPE,
+    fmi2GetNominalsOfContinuousStates
+);
+
+/// The value of an `fmi2Status` for tests and tools.
+#[allow(non_upper_case_globals)]
+pub fn status_name(s: fmi2Status) -> &'static str {
+    match s {
+        fmi2Status_fmi2OK => "fmi2OK",
+        fmi2Status_fmi2Warning => "fmi2Warning",
+        fmi2Status_fmi2Discard => "fmi2Discard",
+        fmi2Status_fmi2Error => "fmi2Error",
+        fmi2Status_fmi2Fatal => "fmi2Fatal",
+        _ => "fmi2Pending",
+    }
+}

@@ -1,0 +1,386 @@
+//! The `HypersonicVehicle` plant slave: a [`Vehicle`] and the [`Dopri5`] integrator of `sim`.
+//!
+//! At initialization it builds the vehicle from its parameters, trims at (`mach0`, `h0`) and
+//! starts at the trim plus the perturbations (`trim_start = true`), or at untrimmed level flight
+//! v = mach0·a(h0), α = θ = 0, η = 0 plus the perturbations (`trim_start = false`). Each `DoStep`
+//! integrates over the step with the inputs held; a step the model cannot complete (detached
+//! shock, non-finite result) is a Discard with the state unchanged.
+
+use super::description::{ModelInfo, VarType, position, str_eq};
+use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta};
+use crate::analysis::{Trim, trim};
+use crate::model::atmosphere::us76;
+use crate::model::params::REAL_PARAMS;
+use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
+use crate::sim::{Dopri5, IntegratorSettings};
+
+/// Diagnostic outputs, in value-reference order after the states.
+pub const DIAG_NAMES: [&str; 6] = ["mach", "gamma", "thrust", "lift", "drag", "pitching_moment"];
+/// Perturbation parameters, applied to the first five states.
+pub const PERTURBATION_NAMES: [&str; 5] = ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"];
+/// Calculated trim parameters.
+pub const TRIM_NAMES: [&str; 8] = [
+    "v_trim",
+    "alpha_trim",
+    "phi_trim",
+    "delta_e_trim",
+    "eta1_trim",
+    "eta2_trim",
+    "eta3_trim",
+    "trim_residual",
+];
+/// Input start values: the nominal flexible trim at Ma 8 / 26 km, so that the plant alone at the
+/// nominal condition starts in equilibrium (a test checks them against the trim).
+pub const INPUT_START: [f64; 2] = [0.29133893595384974, 0.57379847275604];
+
+/// What a plant variable is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Var {
+    State(usize),
+    Diag(usize),
+    Choked,
+    Input(usize),
+    ModelParam(usize),
+    Modes,
+    Coupling,
+    Mach0,
+    H0,
+    TrimStart,
+    Perturbation(usize),
+    Tolerance,
+    MaxSteps,
+    Trim(usize),
+}
+
+/// Resolve a variable name of `HypersonicVehicle.xml` to the code that serves it (build.rs
+/// evaluates this at compile time for every variable, so an unserved variable fails the build).
+pub const fn resolve(name: &str) -> Option<Var> {
+    if let Some(i) = position(&STATE_NAMES, name) {
+        return Some(Var::State(i));
+    }
+    if let Some(i) = position(&DIAG_NAMES, name) {
+        return Some(Var::Diag(i));
+    }
+    if let Some(i) = position(&INPUT_NAMES, name) {
+        return Some(Var::Input(i));
+    }
+    if let Some(i) = position(&PERTURBATION_NAMES, name) {
+        return Some(Var::Perturbation(i));
+    }
+    if let Some(i) = position(&TRIM_NAMES, name) {
+        return Some(Var::Trim(i));
+    }
+    let mut i = 0;
+    while i < REAL_PARAMS.len() {
+        if str_eq(REAL_PARAMS[i].name, name) {
+            return Some(Var::ModelParam(i));
+        }
+        i += 1;
+    }
+    let fixed: [(&str, Var); 8] = [
+        ("choked", Var::Choked),
+        ("modes", Var::Modes),
+        ("elastic_coupling", Var::Coupling),
+        ("mach0", Var::Mach0),
+        ("h0", Var::H0),
+        ("trim_start", Var::TrimStart),
+        ("tolerance", Var::Tolerance),
+        ("max_steps", Var::MaxSteps),
+    ];
+    let mut k = 0;
+    while k < fixed.len() {
+        if str_eq(fixed[k].0, name) {
+            return Some(fixed[k].1);
+        }
+        k += 1;
+    }
+    None
+}
+
+pub static INFO: &ModelInfo<Var> = &super::generated::hypersonic_vehicle::INFO;
+
+/// Settings (parameters other than the model's).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantSettings {
+    pub params: Params,
+    pub mach0: f64,
+    pub h0: f64,
+    pub trim_start: bool,
+    pub perturbation: [f64; 5],
+    pub integrator: IntegratorSettings,
+}
+
+impl Default for PlantSettings {
+    fn default() -> Self {
+        PlantSettings {
+            params: Params::default(),
+            mach0: 8.0,
+            h0: 26000.0,
+            trim_start: true,
+            perturbation: [0.0; 5],
+            integrator: IntegratorSettings::default(),
+        }
+    }
+}
+
+/// The running plant (after initialization).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Run {
+    pub vehicle: Vehicle,
+    pub x: State,
+    pub integ: Dopri5,
+    pub trim: Option<Trim>,
+    pub diag: [f64; 6],
+    pub choked: bool,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantSlave {
+    pub settings: PlantSettings,
+    pub u: Input,
+    pub run: Option<Run>,
+}
+
+impl Default for PlantSlave {
+    fn default() -> Self {
+        PlantSlave {
+            settings: PlantSettings::default(),
+            u: Input::new(INPUT_START[0], INPUT_START[1]),
+            run: None,
+        }
+    }
+}
+
+fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
+    Fmi2Error::error(format!("{name} = {value} is not allowed: {allowed}"))
+}
+
+/// The plant's start state from its settings (shared with the native simulator's semantics).
+pub fn start_state(
+    s: &PlantSettings,
+    vehicle: &Vehicle,
+) -> std::result::Result<(State, Option<Trim>), String> {
+    let (mut x, t) = if s.trim_start {
+        let t = trim(vehicle, s.mach0, s.h0).map_err(|e| format!("initial trim failed: {e}"))?;
+        (t.x, Some(t))
+    } else {
+        let air = us76(s.h0).map_err(|e| e.to_string())?;
+        let mut x = State::zeros();
+        x[0] = s.mach0 * air.a;
+        x[3] = s.h0;
+        (x, None)
+    };
+    for i in 0..5 {
+        x[i] += s.perturbation[i];
+    }
+    Ok((x, t))
+}
+
+impl PlantSlave {
+    fn update_diag(run: &mut Run, u: &Input) {
+        if let Ok((_, i)) = run.vehicle.evaluate(&run.x, u) {
+            run.diag = [i.M_inf, i.gamma, i.Thrust, i.L, i.D, i.M_aero];
+            run.choked = i.choked;
+        }
+    }
+
+    fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
+        INFO.find(ty, vr)
+            .map(|d| d.handler)
+            .ok_or_else(|| Fmi2Error::error(format!("unknown {ty:?} value reference {vr}")))
+    }
+
+    fn run(&mut self) -> Result<&mut Run> {
+        self.initialize()?;
+        Ok(self.run.as_mut().expect("initialized"))
+    }
+}
+
+impl Slave for PlantSlave {
+    fn kind(&self) -> Kind {
+        Kind::Plant
+    }
+
+    fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
+        INFO.find(ty, vr).map(|d| VarMeta {
+            name: d.name,
+            causality: d.causality,
+            variability: d.variability,
+            initial: d.initial,
+        })
+    }
+
+    fn get_real(&mut self, vr: u32) -> Result<f64> {
+        let s = &self.settings;
+        Ok(match self.var(VarType::Real, vr)? {
+            Var::Input(i) => self.u[i],
+            Var::ModelParam(i) => s.params.get_real(REAL_PARAMS[i].name).expect("listed"),
+            Var::Mach0 => s.mach0,
+            Var::H0 => s.h0,
+            Var::Perturbation(i) => s.perturbation[i],
+            Var::Tolerance => s.integrator.tolerance,
+            Var::State(i) => self.run()?.x[i],
+            Var::Diag(i) => self.run()?.diag[i],
+            Var::Trim(i) => {
+                let run = self.run()?;
+                match &run.trim {
+                    None => 0.0,
+                    Some(t) => match i {
+                        0 => t.x[0],
+                        1 => t.x[1],
+                        2 => t.u[0],
+                        3 => t.u[1],
+                        4..=6 => t.x[5 + 2 * (i - 4)],
+                        _ => t.residual_max,
+                    },
+                }
+            }
+            v => return Err(Fmi2Error::error(format!("{v:?} is not a Real"))),
+        })
+    }
+
+    fn get_integer(&mut self, vr: u32) -> Result<i32> {
+        Ok(match self.var(VarType::Integer, vr)? {
+            Var::Modes => self.settings.params.modes as i32,
+            Var::Coupling => self.settings.params.elastic_coupling.as_int(),
+            Var::MaxSteps => self.settings.integrator.max_steps.min(i32::MAX as usize) as i32,
+            v => return Err(Fmi2Error::error(format!("{v:?} is not an Integer"))),
+        })
+    }
+
+    fn get_boolean(&mut self, vr: u32) -> Result<bool> {
+        Ok(match self.var(VarType::Boolean, vr)? {
+            Var::TrimStart => self.settings.trim_start,
+            Var::Choked => self.run()?.choked,
+            v => return Err(Fmi2Error::error(format!("{v:?} is not a Boolean"))),
+        })
+    }
+
+    fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
+        let mut s = self.settings.clone();
+        let mut u = self.u;
+        let mut params_changed = false;
+        for (&vr, &v) in vrs.iter().zip(values) {
+            let var = self.var(VarType::Real, vr)?;
+            match var {
+                Var::Input(0) if !(v.is_finite() && v >= 0.0) => {
+                    return Err(bad("phi", v, "a finite fuel equivalence ratio >= 0"));
+                }
+                Var::Input(i) if !v.is_finite() => {
+                    return Err(bad(INPUT_NAMES[i], v, "a finite number (rad)"));
+                }
+                Var::Input(i) => u[i] = v,
+                Var::ModelParam(i) => {
+                    s.params
+                        .set_real(REAL_PARAMS[i].name, v)
+                        .map_err(|e| Fmi2Error::error(e.to_string()))?;
+                    params_changed = true;
+                }
+                Var::Mach0 if !(v.is_finite() && v > 1.0) => {
+                    return Err(bad("mach0", v, "a finite Mach number > 1"));
+                }
+                Var::Mach0 => s.mach0 = v,
+                Var::H0 if us76(v).is_err() => {
+                    return Err(bad("h0", v, "an altitude 0 .. 85999 m (US76 atmosphere)"));
+                }
+                Var::H0 => s.h0 = v,
+                Var::Perturbation(i) if !v.is_finite() => {
+                    return Err(bad(PERTURBATION_NAMES[i], v, "a finite number"));
+                }
+                Var::Perturbation(i) => s.perturbation[i] = v,
+                Var::Tolerance if !(v.is_finite() && (1e-14..=1e-3).contains(&v)) => {
+                    return Err(bad("tolerance", v, "a number in [1e-14, 1e-3]"));
+                }
+                Var::Tolerance => s.integrator.tolerance = v,
+                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+            }
+            if !matches!(var, Var::Input(_)) {
+                params_changed = true;
+            }
+        }
+        self.settings = s;
+        self.u = u;
+        if params_changed {
+            self.run = None;
+        }
+        Ok(())
+    }
+
+    fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Result<()> {
+        let mut s = self.settings.clone();
+        for (&vr, &v) in vrs.iter().zip(values) {
+            match self.var(VarType::Integer, vr)? {
+                Var::Modes => s
+                    .params
+                    .set_modes(v as i64)
+                    .map_err(|e| Fmi2Error::error(e.to_string()))?,
+                Var::Coupling => {
+                    s.params.elastic_coupling =
+                        ElasticCoupling::from_int(v as i64).ok_or_else(|| {
+                            bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)")
+                        })?
+                }
+                Var::MaxSteps if v < 1 => return Err(bad("max_steps", v, "an integer >= 1")),
+                Var::MaxSteps => s.integrator.max_steps = v as usize,
+                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+            }
+        }
+        self.settings = s;
+        self.run = None;
+        Ok(())
+    }
+
+    fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<()> {
+        let mut s = self.settings.clone();
+        for (&vr, &v) in vrs.iter().zip(values) {
+            match self.var(VarType::Boolean, vr)? {
+                Var::TrimStart => s.trim_start = v,
+                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+            }
+        }
+        self.settings = s;
+        self.run = None;
+        Ok(())
+    }
+
+    fn initialize(&mut self) -> Result<()> {
+        if self.run.is_some() {
+            return Ok(());
+        }
+        let s = &self.settings;
+        let vehicle =
+            Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
+        let (x, trim) = start_state(s, &vehicle).map_err(Fmi2Error::error)?;
+        let mut run = Run {
+            vehicle,
+            x,
+            integ: Dopri5::new(s.integrator),
+            trim,
+            diag: [0.0; 6],
+            choked: false,
+        };
+        Self::update_diag(&mut run, &self.u);
+        self.run = Some(run);
+        Ok(())
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
+        let u = self.u;
+        let run = self.run()?;
+        let mut x = run.x;
+        match run.integ.integrate(&run.vehicle, &mut x, &u, h) {
+            Ok(()) => {
+                run.x = x;
+                Self::update_diag(run, &u);
+                Ok(())
+            }
+            Err(e) => Err(Fmi2Error::discard(format!(
+                "the step from t = {t} s (h = {h} s) cannot be completed, state left at t = {t} s: {e}"
+            ))),
+        }
+    }
+
+    fn reset(&mut self) {
+        *self = PlantSlave::default();
+    }
+}

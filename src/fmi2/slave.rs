@@ -1,0 +1,75 @@
+//! The safe side of the FMI layer: what every waverider FMU does, as a trait over value
+//! references. The `extern "C"` layer (`mod.rs`) does the null checks, the state machine, the
+//! per-variable legality of sets, panics and logging, and never touches physics.
+
+use super::description::{Causality, Initial, VarType, Variability};
+
+/// Status of a failed call: fmi2Discard (the step could not be completed, state unchanged) or
+/// fmi2Error (bad call or bad value).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Failure {
+    Discard,
+    Error,
+}
+
+/// A failed call with the message the log line shows.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct Fmi2Error {
+    pub status: Failure,
+    pub message: String,
+}
+
+impl Fmi2Error {
+    pub fn error(message: impl Into<String>) -> Self {
+        Fmi2Error {
+            status: Failure::Error,
+            message: message.into(),
+        }
+    }
+    pub fn discard(message: impl Into<String>) -> Self {
+        Fmi2Error {
+            status: Failure::Discard,
+            message: message.into(),
+        }
+    }
+}
+
+pub type Result<T> = std::result::Result<T, Fmi2Error>;
+
+/// Which of the three FMUs an instance is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Kind {
+    Plant,
+    LqrRigid,
+    LqrFlexible,
+}
+
+/// The attributes of a variable that decide where it may be set.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct VarMeta {
+    pub name: &'static str,
+    pub causality: Causality,
+    pub variability: Variability,
+    pub initial: Initial,
+}
+
+pub trait Slave: Send {
+    fn kind(&self) -> Kind;
+    /// The variable of base type `ty` with value reference `vr`, if any.
+    fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta>;
+    fn get_real(&mut self, vr: u32) -> Result<f64>;
+    fn get_integer(&mut self, vr: u32) -> Result<i32>;
+    fn get_boolean(&mut self, vr: u32) -> Result<bool>;
+    /// Set several values atomically: all are checked first, and on error nothing changes.
+    /// Only variables the state machine allows reach this call.
+    fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<()>;
+    fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<()>;
+    fn set_boolean(&mut self, vr: &[u32], values: &[bool]) -> Result<()>;
+    /// Compute what initialization computes (trim, design). Idempotent until a parameter changes.
+    fn initialize(&mut self) -> Result<()>;
+    /// One communication step [t, t + h] (t already checked against the instance's time).
+    fn do_step(&mut self, t: f64, h: f64) -> Result<()>;
+    /// Back to the start values.
+    fn reset(&mut self);
+}
