@@ -31,12 +31,18 @@ $(VENV)/.installed: requirements.txt
 build: setup
 	$(CARGO) build --release --workspace
 
+# dist/HypersonicVehicle.fmu, dist/LqrRigid.fmu, dist/LqrFlexible.fmu
+fmus: build
+	./target/release/fmu-build --lib target/release/libwaverider.so --out dist
+
 paper: build
 	./target/release/waverider paper --out out
 
-demo: paper
+# The main job: the FMUs, the three fmpy closed loops (plots, CSVs, summary in out/).
+demo: fmus
+	$(PY) examples/closed_loop.py --out out
 
-test: setup
+test: fmus
 	$(CARGO) test --workspace --release
 	$(PY) -m pytest -q tests/python
 

@@ -74,12 +74,12 @@ fn variables(xml: &str) -> R<Vec<Row>> {
                     description: attr(&e, "description"),
                 }),
                 t @ (b"Real" | b"Integer" | b"Boolean" | b"String") => {
-                    if let Some(r) = rows.last_mut() {
-                        if r.ty.is_empty() {
-                            r.ty = String::from_utf8_lossy(t).into_owned();
-                            r.unit = attr(&e, "unit");
-                            r.start = attr(&e, "start");
-                        }
+                    if let Some(r) = rows.last_mut()
+                        && r.ty.is_empty()
+                    {
+                        r.ty = String::from_utf8_lossy(t).into_owned();
+                        r.unit = attr(&e, "unit");
+                        r.start = attr(&e, "start");
                     }
                 }
                 _ => {}

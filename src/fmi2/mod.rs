@@ -1229,3 +1229,76 @@ pub fn status_name(s: fmi2Status) -> &'static str {
         _ => "fmi2Pending",
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::description::{Start, VarType};
+    use super::slave::Slave;
+    use super::{controller, generated, plant};
+
+    /// Every start value of the three model descriptions equals the Rust default it stands for
+    /// (`Params::default()`, the controller defaults), so XML and code cannot drift.
+    fn check<H>(info: &super::description::ModelInfo<H>, mut slave: impl Slave) {
+        let mut checked = 0;
+        for v in info.variables {
+            let Some(start) = v.start else { continue };
+            let ok = match (start, v.ty) {
+                (Start::Real(s), VarType::Real) => {
+                    slave.get_real(v.vr).unwrap().to_bits() == s.to_bits()
+                }
+                (Start::Integer(s), VarType::Integer) => slave.get_integer(v.vr).unwrap() == s,
+                (Start::Boolean(s), VarType::Boolean) => slave.get_boolean(v.vr).unwrap() == s,
+                _ => false,
+            };
+            assert!(
+                ok,
+                "{}: start of {} differs from the Rust default",
+                info.model_identifier, v.name
+            );
+            checked += 1;
+        }
+        assert!(checked > 30, "{checked}");
+    }
+
+    #[test]
+    fn xml_starts_equal_rust_defaults() {
+        check(
+            &generated::hypersonic_vehicle::INFO,
+            plant::PlantSlave::default(),
+        );
+        check(
+            &generated::lqr_rigid::INFO,
+            controller::ControllerSlave::new(false),
+        );
+        check(
+            &generated::lqr_flexible::INFO,
+            controller::ControllerSlave::new(true),
+        );
+    }
+
+    /// The plant's input start values are the nominal flexible trim (so it starts in equilibrium).
+    #[test]
+    fn plant_input_start_is_the_nominal_trim() {
+        let v = crate::model::Vehicle::new(crate::model::Params::default()).unwrap();
+        let t = crate::analysis::trim(&v, 8.0, 26000.0).unwrap();
+        assert!(
+            (t.u[0] - plant::INPUT_START[0]).abs() < 1e-12
+                && (t.u[1] - plant::INPUT_START[1]).abs() < 1e-12
+        );
+    }
+
+    /// Every variable of each description resolves (also enforced at compile time) and the
+    /// value references are unique per base type (also enforced by build.rs).
+    #[test]
+    fn value_references_are_unique() {
+        for ids in [
+            generated::hypersonic_vehicle::INFO.index,
+            generated::lqr_rigid::INFO.index,
+            generated::lqr_flexible::INFO.index,
+        ] {
+            for idx in ids {
+                assert!(idx.windows(2).all(|w| w[0].0 < w[1].0));
+            }
+        }
+    }
+}

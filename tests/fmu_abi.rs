@@ -1,0 +1,455 @@
+//! The packaged FMUs (dist/*.fmu, `make fmus`) through the real C ABI: the binary is extracted
+//! from the archive and loaded with libloading (fmi-sys' `Fmi2Binding`); the host logger is
+//! fmi-sys' C shim, forwarding to a `log` sink that the tests read.
+
+use fmi_sys::fmi2::*;
+use std::ffi::{CString, c_void};
+use std::path::PathBuf;
+use std::sync::{Mutex, OnceLock};
+use waverider::analysis::{Weights, design, trim};
+use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqr_flexible as lf, lqr_rigid as lr};
+use waverider::model::{Params, Vehicle};
+use waverider::sim::{Controller, Ordering, SimConfig, simulate};
+
+// ---- host logger: every FMU log line, tagged with the instance name -------------------------
+
+struct Sink;
+static LINES: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
+
+impl log::Log for Sink {
+    fn enabled(&self, _: &log::Metadata) -> bool {
+        true
+    }
+    fn log(&self, r: &log::Record) {
+        LINES
+            .lock()
+            .unwrap()
+            .push((r.target().to_string(), r.args().to_string()));
+    }
+    fn flush(&self) {}
+}
+
+fn init_logger() {
+    static ONCE: OnceLock<()> = OnceLock::new();
+    ONCE.get_or_init(|| {
+        log::set_logger(&Sink).unwrap();
+        log::set_max_level(log::LevelFilter::Trace);
+    });
+}
+
+fn lines_of(instance: &str) -> Vec<String> {
+    LINES
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|(n, _)| n == instance)
+        .map(|(_, m)| m.clone())
+        .collect()
+}
+
+// ---- loading ---------------------------------------------------------------------------------
+
+fn binding(id: &str) -> &'static Fmi2Binding {
+    static LIBS: OnceLock<Mutex<Vec<(String, &'static Fmi2Binding)>>> = OnceLock::new();
+    let libs = LIBS.get_or_init(|| Mutex::new(Vec::new()));
+    let mut libs = libs.lock().unwrap();
+    if let Some((_, b)) = libs.iter().find(|(n, _)| n == id) {
+        return b;
+    }
+    let fmu = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("dist")
+        .join(format!("{id}.fmu"));
+    let file = std::fs::File::open(&fmu)
+        .unwrap_or_else(|e| panic!("{}: {e}; run `make fmus` first", fmu.display()));
+    let mut zip = zip::ZipArchive::new(file).unwrap();
+    let mut so = zip
+        .by_name(&format!("binaries/linux64/{id}.so"))
+        .expect("binaries/linux64/<id>.so in the FMU");
+    let dir = std::env::temp_dir().join(format!("waverider-abi-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{id}.so"));
+    std::io::copy(&mut so, &mut std::fs::File::create(&path).unwrap()).unwrap();
+    // SAFETY: loading our own FMU binary; it has no initializers with preconditions.
+    let b: &'static Fmi2Binding = Box::leak(Box::new(unsafe { Fmi2Binding::new(&path) }.unwrap()));
+    libs.push((id.to_string(), b));
+    b
+}
+
+struct Inst {
+    b: &'static Fmi2Binding,
+    c: fmi2Component,
+    name: String,
+    _cb: Box<fmi2CallbackFunctions>,
+}
+
+fn callbacks() -> Box<fmi2CallbackFunctions> {
+    Box::new(fmi2CallbackFunctions {
+        logger: Some(logger::callback_logger_handler),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut::<c_void>(),
+    })
+}
+
+fn try_instantiate(id: &str, guid: &str, name: &str) -> Option<Inst> {
+    init_logger();
+    let b = binding(id);
+    let cb = callbacks();
+    let n = CString::new(name).unwrap();
+    let g = CString::new(guid).unwrap();
+    let loc = CString::new("file:///tmp").unwrap();
+    // SAFETY: valid C strings and callback struct, kept alive in Inst.
+    let c = unsafe {
+        b.fmi2Instantiate(
+            n.as_ptr(),
+            fmi2Type_fmi2CoSimulation,
+            g.as_ptr(),
+            loc.as_ptr(),
+            &*cb,
+            0,
+            0,
+        )
+    };
+    (!c.is_null()).then(|| Inst {
+        b,
+        c,
+        name: name.into(),
+        _cb: cb,
+    })
+}
+
+impl Inst {
+    fn new(id: &str, guid: &str, name: &str) -> Inst {
+        try_instantiate(id, guid, name).expect("instantiate")
+    }
+    fn vr(&self, id: &str, name: &str) -> u32 {
+        let vars = match id {
+            "HypersonicVehicle" => hv::VARIABLES
+                .iter()
+                .map(|v| (v.name, v.vr))
+                .collect::<Vec<_>>(),
+            "LqrRigid" => lr::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
+            _ => lf::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
+        };
+        vars.iter()
+            .find(|(n, _)| *n == name)
+            .unwrap_or_else(|| panic!("{name}"))
+            .1
+    }
+    fn setup(&self, stop: Option<f64>) -> fmi2Status {
+        unsafe {
+            self.b.fmi2SetupExperiment(
+                self.c,
+                0,
+                0.0,
+                0.0,
+                stop.is_some() as i32,
+                stop.unwrap_or(0.0),
+            )
+        }
+    }
+    fn enter(&self) -> fmi2Status {
+        unsafe { self.b.fmi2EnterInitializationMode(self.c) }
+    }
+    fn exit(&self) -> fmi2Status {
+        unsafe { self.b.fmi2ExitInitializationMode(self.c) }
+    }
+    fn set_real(&self, vr: &[u32], v: &[f64]) -> fmi2Status {
+        unsafe {
+            self.b
+                .fmi2SetReal(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
+        }
+    }
+    fn set_integer(&self, vr: &[u32], v: &[i32]) -> fmi2Status {
+        unsafe {
+            self.b
+                .fmi2SetInteger(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
+        }
+    }
+    fn get_real(&self, vr: &[u32]) -> (fmi2Status, Vec<f64>) {
+        let mut out = vec![f64::NAN; vr.len()];
+        let s = unsafe {
+            self.b
+                .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
+        };
+        (s, out)
+    }
+    fn do_step(&self, t: f64, h: f64) -> fmi2Status {
+        unsafe { self.b.fmi2DoStep(self.c, t, h, 1) }
+    }
+    fn log(&self) -> Vec<String> {
+        lines_of(&self.name)
+    }
+}
+
+impl Drop for Inst {
+    fn drop(&mut self) {
+        unsafe { self.b.fmi2FreeInstance(self.c) };
+    }
+}
+
+const OK: fmi2Status = fmi2Status_fmi2OK;
+const ERROR: fmi2Status = fmi2Status_fmi2Error;
+const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
+
+fn plant(name: &str, modes: i32, dv0: f64, dalpha0: f64) -> Inst {
+    let p = Inst::new("HypersonicVehicle", hv::GUID, name);
+    assert_eq!(p.setup(None), OK);
+    assert_eq!(p.enter(), OK);
+    let id = "HypersonicVehicle";
+    assert_eq!(p.set_integer(&[p.vr(id, "modes")], &[modes]), OK);
+    assert_eq!(
+        p.set_real(&[p.vr(id, "dv0"), p.vr(id, "dalpha0")], &[dv0, dalpha0]),
+        OK
+    );
+    assert_eq!(p.exit(), OK);
+    p
+}
+
+fn state_vrs(i: &Inst, id: &str) -> Vec<u32> {
+    waverider::model::STATE_NAMES
+        .iter()
+        .map(|n| i.vr(id, n))
+        .collect()
+}
+
+// ---- tests -----------------------------------------------------------------------------------
+
+#[test]
+fn instantiate_initialize_step_read() {
+    let p = plant("plant-basic", 3, 0.0, 0.0);
+    let id = "HypersonicVehicle";
+    let xs = state_vrs(&p, id);
+    let (s, x0) = p.get_real(&xs);
+    assert_eq!(s, OK);
+    let t = trim(&Vehicle::new(Params::default()).unwrap(), 8.0, 26000.0).unwrap();
+    assert_eq!(x0.as_slice(), t.x.as_slice(), "starts at the trim");
+    let (_, trims) = p.get_real(&[
+        p.vr(id, "alpha_trim"),
+        p.vr(id, "phi_trim"),
+        p.vr(id, "delta_e_trim"),
+    ]);
+    assert_eq!(trims, vec![t.x[1], t.u[0], t.u[1]]);
+    // The input start values are the nominal trim: the plant alone stays in equilibrium.
+    let (_, u) = p.get_real(&[p.vr(id, "phi"), p.vr(id, "delta_e")]);
+    assert!(
+        (u[0] - t.u[0]).abs() < 1e-12 && (u[1] - t.u[1]).abs() < 1e-12,
+        "{u:?}"
+    );
+    assert_eq!(
+        p.set_real(&[p.vr(id, "phi"), p.vr(id, "delta_e")], &[t.u[0], t.u[1]]),
+        OK
+    );
+    for k in 0..20 {
+        assert_eq!(p.do_step(k as f64 * 0.005, 0.005), OK);
+    }
+    let (_, x1) = p.get_real(&xs);
+    for i in 0..11 {
+        assert!(
+            (x1[i] - x0[i]).abs() <= 1e-8 * waverider::sim::STATE_SCALE[i],
+            "state {i}: {} vs {}",
+            x1[i],
+            x0[i]
+        );
+    }
+    let (_, mach) = p.get_real(&[p.vr(id, "mach")]);
+    assert!((mach[0] - 8.0).abs() < 1e-9);
+}
+
+#[test]
+fn unknown_guid_gives_null_and_a_log_line() {
+    assert!(
+        try_instantiate(
+            "HypersonicVehicle",
+            "{00000000-0000-0000-0000-000000000000}",
+            "bad-guid"
+        )
+        .is_none()
+    );
+    let log = lines_of("bad-guid");
+    assert!(log.iter().any(|l| l.contains("unknown GUID")), "{log:?}");
+}
+
+#[test]
+fn do_step_wrong_time_or_step() {
+    let p = plant("plant-time", 0, 0.0, 0.0);
+    assert_eq!(p.do_step(0.5, 0.005), ERROR);
+    assert!(
+        p.log()
+            .iter()
+            .any(|l| l.contains("Expected currentCommunicationPoint = 0")
+                && l.contains("but was 0.5")),
+        "{:?}",
+        p.log()
+    );
+    let q = plant("plant-h", 0, 0.0, 0.0);
+    assert_eq!(q.do_step(0.0, 0.0), ERROR);
+    assert!(
+        q.log()
+            .iter()
+            .any(|l| l.contains("Communication step size must be > 0 but was 0"))
+    );
+    let r = plant("plant-hneg", 0, 0.0, 0.0);
+    assert_eq!(r.do_step(0.0, -0.01), ERROR);
+}
+
+#[test]
+fn nan_or_negative_phi_is_rejected_and_changes_nothing() {
+    let id = "HypersonicVehicle";
+    for (k, bad) in [f64::NAN, -0.1, f64::INFINITY].into_iter().enumerate() {
+        let p = plant(&format!("plant-phi-{k}"), 3, 0.0, 0.0);
+        let vr = [p.vr(id, "phi")];
+        let (_, before) = p.get_real(&vr);
+        assert_eq!(p.set_real(&vr, &[bad]), ERROR);
+        assert!(
+            p.log()
+                .iter()
+                .any(|l| l.contains("phi =") && l.contains("not allowed")),
+            "{:?}",
+            p.log()
+        );
+        let (s, after) = p.get_real(&vr);
+        assert_eq!(s, OK, "GetReal stays allowed in the error state");
+        assert_eq!(before, after);
+    }
+}
+
+#[test]
+fn detached_shock_is_a_discard_with_outputs_unchanged() {
+    let id = "HypersonicVehicle";
+    let p = plant("plant-detach", 3, 0.0, 0.0);
+    let xs = state_vrs(&p, id);
+    assert_eq!(p.do_step(0.0, 0.005), OK);
+    let (_, before) = p.get_real(&xs);
+    assert_eq!(p.set_real(&[p.vr(id, "delta_e")], &[1.3]), OK);
+    assert_eq!(p.do_step(0.005, 0.005), DISCARD);
+    assert!(
+        p.log()
+            .iter()
+            .any(|l| l.contains("elevator windward shock detaches")),
+        "{:?}",
+        p.log()
+    );
+    let (_, after) = p.get_real(&xs);
+    assert_eq!(before, after, "state unchanged");
+    let mut last = f64::NAN;
+    let mut term: fmi2Boolean = 0;
+    unsafe {
+        assert_eq!(
+            p.b.fmi2GetRealStatus(p.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut last),
+            OK
+        );
+        assert_eq!(
+            p.b.fmi2GetBooleanStatus(p.c, fmi2StatusKind_fmi2Terminated, &mut term),
+            OK
+        );
+    }
+    assert_eq!(last, 0.005);
+    assert_eq!(term, 1);
+    // stepFailed: another DoStep is an illegal call; Terminate is allowed.
+    assert_eq!(p.do_step(0.005, 0.005), ERROR);
+}
+
+#[test]
+fn stop_time_is_enforced() {
+    let p = Inst::new("HypersonicVehicle", hv::GUID, "plant-stop");
+    assert_eq!(p.setup(Some(0.01)), OK);
+    assert_eq!(p.enter(), OK);
+    assert_eq!(p.exit(), OK);
+    assert_eq!(p.do_step(0.0, 0.005), OK);
+    assert_eq!(p.do_step(0.005, 0.005), OK);
+    assert_eq!(p.do_step(0.01, 0.005), ERROR);
+    assert!(p.log().iter().any(|l| l.contains("past stopTime")));
+}
+
+/// The FMU closed loop (controller stepped first) equals `sim::simulate` Gauss-Seidel to 1e-12.
+#[test]
+fn fmu_closed_loop_equals_native() {
+    for (ctrl_id, guid, modes, flexible_design) in [
+        ("LqrFlexible", lf::GUID, 3, true),
+        ("LqrRigid", lr::GUID, 3, false),
+        ("LqrRigid", lr::GUID, 0, false),
+    ] {
+        let tag = format!("{ctrl_id}-{modes}");
+        let p = plant(&format!("plant-loop-{tag}"), modes, 10.0, 0.01);
+        let c = Inst::new(ctrl_id, guid, &format!("ctrl-loop-{tag}"));
+        assert_eq!(c.setup(None), OK);
+        assert_eq!(c.enter(), OK);
+        assert_eq!(c.exit(), OK);
+        let xs = state_vrs(&p, "HypersonicVehicle");
+        let cin = state_vrs(&c, ctrl_id);
+        let cout = [c.vr(ctrl_id, "phi"), c.vr(ctrl_id, "delta_e")];
+        let pin = [
+            p.vr("HypersonicVehicle", "phi"),
+            p.vr("HypersonicVehicle", "delta_e"),
+        ];
+        // Before any step the controller outputs u* whatever its inputs.
+        let (_, u_init) = c.get_real(&cout);
+
+        let plant_p = Params {
+            modes: modes as u8,
+            ..Params::default()
+        };
+        let veh = Vehicle::new(plant_p).unwrap();
+        let tr = trim(&veh, 8.0, 26000.0).unwrap();
+        let design_veh = Vehicle::new(if flexible_design {
+            Params::default()
+        } else {
+            Params::rigid()
+        })
+        .unwrap();
+        let lqr = design(&design_veh, 8.0, 26000.0, &Weights::default()).unwrap();
+        assert_eq!(u_init.as_slice(), lqr.u_trim.as_slice());
+        let mut x0 = tr.x;
+        x0[0] += 10.0;
+        x0[1] += 0.01;
+        let cfg = SimConfig {
+            step: 0.005,
+            duration: 5.0,
+            ordering: Ordering::GaussSeidel,
+            ..SimConfig::default()
+        };
+        let reference = simulate(&veh, &tr.x, &x0, &Controller::Lqr(Box::new(lqr)), &cfg);
+
+        let mut k = 0;
+        loop {
+            let t = k as f64 * 0.005;
+            let (_, x) = p.get_real(&xs);
+            let want = &reference.states[k];
+            for i in 0..11 {
+                assert!(
+                    (x[i] - want[i]).abs()
+                        <= 1e-12 * want[i].abs().max(waverider::sim::STATE_SCALE[i]),
+                    "{tag} t={t} x[{i}]"
+                );
+            }
+            let last = k + 1 == reference.states.len();
+            if last && reference.domain_error.is_none() {
+                break;
+            }
+            assert_eq!(c.set_real(&cin, &x), OK);
+            assert_eq!(c.do_step(t, 0.005), OK);
+            let (_, u) = c.get_real(&cout);
+            assert!(
+                (u[0] - reference.inputs[k][0]).abs() <= 1e-12
+                    && (u[1] - reference.inputs[k][1]).abs() <= 1e-12
+            );
+            assert_eq!(p.set_real(&pin, &u), OK);
+            let s = p.do_step(t, 0.005);
+            if last {
+                // Native stopped with a domain error in this hold interval: the FMU discards it.
+                assert_eq!(s, DISCARD, "{tag}");
+                assert_eq!(reference.diverged_at, Some(t));
+                assert!(
+                    p.log()
+                        .iter()
+                        .any(|l| l.contains("elevator windward shock detaches"))
+                );
+                break;
+            }
+            assert_eq!(s, OK, "{tag} t={t}");
+            k += 1;
+        }
+    }
+}
