@@ -15,8 +15,8 @@
   modelIdentifier="LqrRigid"
   canHandleVariableCommunicationStepSize="true"
   canNotUseMemoryManagementFunctions="true"
-  canGetAndSetFMUstate="false"
-  canSerializeFMUstate="false"
+  canGetAndSetFMUstate="true"
+  canSerializeFMUstate="true"
   providesDirectionalDerivative="false"/>
 <UnitDefinitions>
   <Unit name="1/s">

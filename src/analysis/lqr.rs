@@ -11,7 +11,7 @@ use serde::Serialize;
 
 /// LQR weights (diagonals of Q and R), MODEL.md (S-10.4). The η weight applies to each of
 /// η_i and η̇_i of the flexible design.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Weights {
     pub q_v: f64,
     pub q_alpha: f64,

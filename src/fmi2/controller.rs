@@ -7,7 +7,7 @@
 //! the first step the outputs are u*, whatever the inputs hold.
 
 use super::description::{ModelInfo, VarType, indices, position, str_eq};
-use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta};
+use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta, decode};
 use crate::analysis::{Lqr, Weights, design};
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
@@ -123,7 +123,7 @@ pub const fn resolve_flexible(name: &str) -> Option<Var> {
     resolve(name, 11, true)
 }
 
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ControllerSettings {
     pub params: Params,
     pub mach0: f64,
@@ -384,4 +384,60 @@ impl Slave for ControllerSlave {
     fn reset(&mut self) {
         *self = ControllerSlave::new(self.flexible);
     }
+
+    fn clone_box(&self) -> Box<dyn Slave> {
+        Box::new(self.clone())
+    }
+
+    fn snapshot(&self) -> serde_json::Value {
+        serde_json::to_value(ControllerSnapshot {
+            flexible: self.flexible,
+            settings: self.settings.clone(),
+            x_in: self.x_in.as_slice().try_into().expect("11 inputs"),
+            u_out: [self.u_out[0], self.u_out[1]],
+            designed: self.lqr.is_some(),
+        })
+        .expect("controller snapshot serializes")
+    }
+
+    fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
+        let s: ControllerSnapshot = decode(snap, if self.flexible { "LqrFlexible" } else { "LqrRigid" })?;
+        if s.flexible != self.flexible {
+            return Err(Fmi2Error::error("FMU state belongs to the other controller FMU"));
+        }
+        if !s.x_in.iter().chain(s.u_out.iter()).all(|v| v.is_finite()) {
+            return Err(Fmi2Error::error("FMU state holds non-finite values"));
+        }
+        let c = &s.settings;
+        c.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
+        c.weights.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
+        let l = &c.limits;
+        let ok = c.mach0.is_finite()
+            && c.mach0 > 1.0
+            && us76(c.h0).is_ok()
+            && l.iter().all(|v| v.is_finite())
+            && l[0] >= 0.0
+            && l[0] <= l[1]
+            && l[2] <= l[3]
+            && (c.params.modes >= 1) == s.flexible;
+        if !ok {
+            return Err(Fmi2Error::error("FMU state holds settings out of their documented ranges"));
+        }
+        let mut next = ControllerSlave { flexible: s.flexible, settings: s.settings, x_in: State::from_column_slice(&s.x_in), u_out: Input::zeros(), lqr: None };
+        if s.designed {
+            next.initialize()?;
+        }
+        next.u_out = Input::new(s.u_out[0], s.u_out[1]);
+        *self = next;
+        Ok(())
+    }
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct ControllerSnapshot {
+    flexible: bool,
+    settings: ControllerSettings,
+    x_in: [f64; 11],
+    u_out: [f64; 2],
+    designed: bool,
 }

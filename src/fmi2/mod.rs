@@ -11,9 +11,9 @@
 //! independent heap objects (no global mutable state), so several instances of every FMU may run
 //! in one process and on any thread.
 //!
-//! Not implemented in this version (they log and return fmi2Error): Model Exchange, FMU state
-//! (get/set/serialize), directional derivatives, input/output derivatives, `fmi2CancelStep`;
-//! the model descriptions do not declare them.
+//! Not implemented in this version (they log and return fmi2Error): Model Exchange,
+//! directional derivatives, input/output derivatives, `fmi2CancelStep`; the model descriptions
+//! do not declare them.
 
 pub mod controller;
 pub mod description;
@@ -318,17 +318,27 @@ fn state_name(s: u16) -> &'static str {
     }
 }
 
+/// A slave of `kind` at its start values.
+fn default_slave(kind: slave::Kind) -> Box<dyn Slave> {
+    match kind {
+        slave::Kind::Plant => Box::new(plant::PlantSlave::default()),
+        slave::Kind::LqrRigid => Box::new(controller::ControllerSlave::new(false)),
+        slave::Kind::LqrFlexible => Box::new(controller::ControllerSlave::new(true)),
+    }
+}
+
 /// The three FMUs this library serves, by GUID.
 fn new_slave(guid: &str) -> Option<Box<dyn Slave>> {
-    if guid == generated::hypersonic_vehicle::GUID {
-        Some(Box::new(plant::PlantSlave::default()))
+    let kind = if guid == generated::hypersonic_vehicle::GUID {
+        slave::Kind::Plant
     } else if guid == generated::lqr_rigid::GUID {
-        Some(Box::new(controller::ControllerSlave::new(false)))
+        slave::Kind::LqrRigid
     } else if guid == generated::lqr_flexible::GUID {
-        Some(Box::new(controller::ControllerSlave::new(true)))
+        slave::Kind::LqrFlexible
     } else {
-        None
-    }
+        return None;
+    };
+    Some(default_slave(kind))
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -931,101 +941,261 @@ pin!(
     fmi2GetRealOutputDerivatives
 );
 
+// --- FMU state ----------------------------------------------------------------------------
+
+/// A saved FMU state: the instance's FMI-level fields and a copy of its slave.
+struct Saved {
+    kind: slave::Kind,
+    state: u16,
+    start_time: f64,
+    stop_time: Option<f64>,
+    time: f64,
+    last_successful_time: f64,
+    model_terminated: bool,
+    slave: Box<dyn Slave>,
+}
+
+impl Saved {
+    fn of(inst: &Instance) -> Saved {
+        Saved {
+            kind: inst.slave.kind(),
+            state: inst.state,
+            start_time: inst.start_time,
+            stop_time: inst.stop_time,
+            time: inst.time,
+            last_successful_time: inst.last_successful_time,
+            model_terminated: inst.model_terminated,
+            slave: inst.slave.clone_box(),
+        }
+    }
+}
+
+/// Serialized form: b"WRFS", version u16, kind u8, reserved u8, payload length u32 (all little
+/// endian), the JSON payload, CRC-32 of everything before it.
+const STATE_MAGIC: &[u8; 4] = b"WRFS";
+const STATE_VERSION: u16 = 1;
+
+fn kind_byte(k: slave::Kind) -> u8 {
+    match k {
+        slave::Kind::Plant => 1,
+        slave::Kind::LqrRigid => 2,
+        slave::Kind::LqrFlexible => 3,
+    }
+}
+
+fn serialize_saved(s: &Saved) -> Vec<u8> {
+    let payload = serde_json::json!({
+        "state": s.state, "start_time": s.start_time, "stop_time": s.stop_time, "time": s.time,
+        "last_successful_time": s.last_successful_time, "model_terminated": s.model_terminated,
+        "slave": s.slave.snapshot(),
+    })
+    .to_string()
+    .into_bytes();
+    let mut out = Vec::with_capacity(payload.len() + 16);
+    out.extend_from_slice(STATE_MAGIC);
+    out.extend_from_slice(&STATE_VERSION.to_le_bytes());
+    out.push(kind_byte(s.kind));
+    out.push(0);
+    out.extend_from_slice(&(payload.len() as u32).to_le_bytes());
+    out.extend_from_slice(&payload);
+    let crc = crc32fast::hash(&out);
+    out.extend_from_slice(&crc.to_le_bytes());
+    out
+}
+
+/// Parse serialized bytes into a state for an instance of `inst`'s kind.
+fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2Error> {
+    let bad = |m: &str| Fmi2Error::error(format!("cannot deserialize the FMU state: {m}"));
+    if bytes.len() < 16 {
+        return Err(bad(&format!("{} bytes is shorter than the 16-byte frame", bytes.len())));
+    }
+    if &bytes[..4] != STATE_MAGIC {
+        return Err(bad("not a waverider FMU state (bad magic)"));
+    }
+    let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+    if version != STATE_VERSION {
+        return Err(bad(&format!("format version {version}, this FMU reads version {STATE_VERSION}")));
+    }
+    let len = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
+    if bytes.len() != 16 + len {
+        return Err(bad(&format!("payload length {len} does not match the {} bytes given (truncated?)", bytes.len())));
+    }
+    let crc = u32::from_le_bytes(bytes[12 + len..].try_into().expect("4 bytes"));
+    if crc32fast::hash(&bytes[..12 + len]) != crc {
+        return Err(bad("checksum mismatch (corrupted)"));
+    }
+    let kind = inst_slave.kind();
+    if bytes[6] != kind_byte(kind) {
+        return Err(bad(&format!("it belongs to another FMU type (kind {}), this instance is {kind:?}", bytes[6])));
+    }
+    let v: serde_json::Value = serde_json::from_slice(&bytes[12..12 + len]).map_err(|e| bad(&e.to_string()))?;
+    let field = |k: &str| v.get(k).cloned().ok_or_else(|| bad(&format!("field {k} missing")));
+    let f64_of = |k: &str| field(k)?.as_f64().filter(|x| x.is_finite()).ok_or_else(|| bad(&format!("field {k} is not a finite number")));
+    let state = field("state")?.as_u64().ok_or_else(|| bad("field state"))? as u16;
+    if state.count_ones() != 1 || state & st::ALL_BUT_FATAL == 0 {
+        return Err(bad(&format!("invalid FMI state {state}")));
+    }
+    let stop_time = match field("stop_time")? {
+        serde_json::Value::Null => None,
+        x => Some(x.as_f64().filter(|x| x.is_finite()).ok_or_else(|| bad("field stop_time"))?),
+    };
+    let mut slave = inst_slave.clone_box();
+    slave.restore(field("slave")?)?;
+    Ok(Saved {
+        kind,
+        state,
+        start_time: f64_of("start_time")?,
+        stop_time,
+        time: f64_of("time")?,
+        last_successful_time: f64_of("last_successful_time")?,
+        model_terminated: field("model_terminated")?.as_bool().ok_or_else(|| bad("field model_terminated"))?,
+        slave,
+    })
+}
+
+/// Serialize the state of a default instance of `kind` after `steps` communication steps of 5 ms
+/// (seed inputs for the fuzzers and tests).
+pub fn example_serialized_state(kind: slave::Kind, steps: usize) -> Vec<u8> {
+    let mut slave = default_slave(kind);
+    slave.initialize().expect("defaults initialize");
+    for k in 0..steps {
+        slave.do_step(k as f64 * 0.005, 0.005).expect("default steps");
+    }
+    let time = steps as f64 * 0.005;
+    serialize_saved(&Saved { kind, state: st::STEP_COMPLETE, start_time: 0.0, stop_time: None, time, last_successful_time: time, model_terminated: false, slave })
+}
+
+/// Check serialized FMU-state bytes for an FMU of `kind` as `fmi2DeSerializeFMUstate` does
+/// (the entry point of the deserialization fuzzer).
+pub fn check_serialized_state(kind: slave::Kind, bytes: &[u8]) -> Result<(), Fmi2Error> {
+    deserialize_saved(default_slave(kind).as_ref(), bytes).map(|_| ())
+}
+
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2GetFMUstate`: `state` points to NULL or to a state from this library.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(
-    c: fmi2Component,
-    _state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2GetFMUstate",
-        mask::FMU_STATE,
-        unsupported("fmi2GetFMUstate"),
-    )
+pub unsafe extern "C" fn fmi2GetFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    call(c, "fmi2GetFMUstate", mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return Err(Fmi2Error::error("FMUstate pointer is NULL"));
+        }
+        let saved = Saved::of(inst);
+        // SAFETY: non-null pointer to the importer's fmi2FMUstate variable.
+        let slot = unsafe { &mut *state };
+        if slot.is_null() {
+            *slot = Box::into_raw(Box::new(saved)) as fmi2FMUstate;
+        } else {
+            // SAFETY: a non-null state came from this library (fmi2GetFMUstate/DeSerialize); reuse it.
+            unsafe { *(*slot as *mut Saved) = saved };
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2GetFMUstateTYPE, fmi2GetFMUstate);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2SetFMUstate`: `state` from this library, not freed.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, _state: fmi2FMUstate) -> fmi2Status {
-    call(
-        c,
-        "fmi2SetFMUstate",
-        mask::FMU_STATE,
-        unsupported("fmi2SetFMUstate"),
-    )
+pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
+    call(c, "fmi2SetFMUstate", mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return Err(Fmi2Error::error("FMUstate is NULL"));
+        }
+        // SAFETY: a state created by this library.
+        let saved = unsafe { &*(state as *const Saved) };
+        if saved.kind != inst.slave.kind() {
+            return Err(Fmi2Error::error(format!("the FMU state belongs to {:?}, this instance is {:?}", saved.kind, inst.slave.kind())));
+        }
+        inst.slave = saved.slave.clone_box();
+        inst.state = saved.state;
+        inst.start_time = saved.start_time;
+        inst.stop_time = saved.stop_time;
+        inst.time = saved.time;
+        inst.last_successful_time = saved.last_successful_time;
+        inst.model_terminated = saved.model_terminated;
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2SetFMUstateTYPE, fmi2SetFMUstate);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2FreeFMUstate`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(
-    c: fmi2Component,
-    _state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2FreeFMUstate",
-        mask::FMU_STATE,
-        unsupported("fmi2FreeFMUstate"),
-    )
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
+    call(c, "fmi2FreeFMUstate", mask::FMU_STATE, |_| {
+        if state.is_null() {
+            return Ok(fmi2Status_fmi2OK);
+        }
+        // SAFETY: pointer to the importer's variable holding NULL or a state from this library.
+        let slot = unsafe { &mut *state };
+        if !slot.is_null() {
+            // SAFETY: created by Box::into_raw in this library; freed once, then NULLed.
+            drop(unsafe { Box::from_raw(*slot as *mut Saved) });
+            *slot = std::ptr::null_mut();
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2FreeFMUstateTYPE, fmi2FreeFMUstate);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2SerializedFMUstateSize`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-    c: fmi2Component,
-    _state: fmi2FMUstate,
-    _size: *mut usize,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2SerializedFMUstateSize",
-        mask::FMU_STATE,
-        unsupported("fmi2SerializedFMUstateSize"),
-    )
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+    call(c, "fmi2SerializedFMUstateSize", mask::FMU_STATE, |_| {
+        if state.is_null() || size.is_null() {
+            return Err(Fmi2Error::error("FMUstate or size is NULL"));
+        }
+        // SAFETY: a state created by this library; size points to one usize.
+        unsafe { *size = serialize_saved(&*(state as *const Saved)).len() };
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2SerializedFMUstateSizeTYPE, fmi2SerializedFMUstateSize);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2SerializeFMUstate`: `bytes` has `size` writable bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
-    c: fmi2Component,
-    _state: fmi2FMUstate,
-    _bytes: *mut fmi2Byte,
-    _size: usize,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2SerializeFMUstate",
-        mask::FMU_STATE,
-        unsupported("fmi2SerializeFMUstate"),
-    )
+pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+    call(c, "fmi2SerializeFMUstate", mask::FMU_STATE, |_| {
+        if state.is_null() {
+            return Err(Fmi2Error::error("FMUstate is NULL"));
+        }
+        // SAFETY: a state created by this library.
+        let data = serialize_saved(unsafe { &*(state as *const Saved) });
+        if size != data.len() {
+            return Err(Fmi2Error::error(format!("size must be {} (fmi2SerializedFMUstateSize) but was {size}", data.len())));
+        }
+        // SAFETY: the importer provides `size` writable bytes.
+        let out = unsafe { slice_mut(bytes as *mut u8, size, "serializedState") }?;
+        out.copy_from_slice(&data);
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2SerializeFMUstateTYPE, fmi2SerializeFMUstate);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2DeSerializeFMUstate`: `bytes` has `size` readable bytes; `state` points to NULL
+/// or a state from this library.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-    c: fmi2Component,
-    _bytes: *const fmi2Byte,
-    _size: usize,
-    _state: *mut fmi2FMUstate,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2DeSerializeFMUstate",
-        mask::FMU_STATE,
-        unsupported("fmi2DeSerializeFMUstate"),
-    )
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+    call(c, "fmi2DeSerializeFMUstate", mask::FMU_STATE, |inst| {
+        if state.is_null() {
+            return Err(Fmi2Error::error("FMUstate pointer is NULL"));
+        }
+        // SAFETY: `size` readable bytes.
+        let data = unsafe { slice(bytes as *const u8, size, "serializedState") }?;
+        let saved = deserialize_saved(inst.slave.as_ref(), data)?;
+        // SAFETY: pointer to the importer's variable.
+        let slot = unsafe { &mut *state };
+        if slot.is_null() {
+            *slot = Box::into_raw(Box::new(saved)) as fmi2FMUstate;
+        } else {
+            // SAFETY: a state created by this library; reuse it.
+            unsafe { *(*slot as *mut Saved) = saved };
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2DeSerializeFMUstateTYPE, fmi2DeSerializeFMUstate);
 

@@ -7,7 +7,7 @@
 //! shock, non-finite result) is a Discard with the state unchanged.
 
 use super::description::{ModelInfo, VarType, position, str_eq};
-use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta};
+use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta, decode};
 use crate::analysis::{Trim, trim};
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
@@ -100,7 +100,7 @@ pub const fn resolve(name: &str) -> Option<Var> {
 pub static INFO: &ModelInfo<Var> = &super::generated::hypersonic_vehicle::INFO;
 
 /// Settings (parameters other than the model's).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlantSettings {
     pub params: Params,
     pub mach0: f64,
@@ -174,6 +174,18 @@ pub fn start_state(
         x[i] += s.perturbation[i];
     }
     Ok((x, t))
+}
+
+/// The checks `fmi2SetXXX` makes, applied to settings from a deserialized FMU state.
+fn validate_settings(s: &PlantSettings) -> Result<()> {
+    s.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
+    let ok = s.mach0.is_finite()
+        && s.mach0 > 1.0
+        && us76(s.h0).is_ok()
+        && s.perturbation.iter().all(|v| v.is_finite())
+        && (1e-14..=1e-3).contains(&s.integrator.tolerance)
+        && s.integrator.max_steps >= 1;
+    if ok { Ok(()) } else { Err(Fmi2Error::error("FMU state holds settings out of their documented ranges")) }
 }
 
 impl PlantSlave {
@@ -383,4 +395,57 @@ impl Slave for PlantSlave {
     fn reset(&mut self) {
         *self = PlantSlave::default();
     }
+
+    fn clone_box(&self) -> Box<dyn Slave> {
+        Box::new(self.clone())
+    }
+
+    fn snapshot(&self) -> serde_json::Value {
+        let run = self.run.as_ref().map(|r| RunSnapshot {
+            x: r.x.as_slice().try_into().expect("11 states"),
+            dt_next: r.integ.dt_next,
+            evaluations: r.integ.evaluations,
+            diag: r.diag,
+            choked: r.choked,
+        });
+        serde_json::to_value(PlantSnapshot { settings: self.settings.clone(), u: [self.u[0], self.u[1]], run })
+            .expect("plant snapshot serializes")
+    }
+
+    fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
+        let s: PlantSnapshot = decode(snap, "HypersonicVehicle")?;
+        let finite = s.u.iter().chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter()))).all(|v| v.is_finite());
+        if !finite || s.u[0] < 0.0 {
+            return Err(Fmi2Error::error("FMU state holds non-finite or out-of-range values"));
+        }
+        validate_settings(&s.settings)?;
+        let mut next = PlantSlave { settings: s.settings, u: Input::new(s.u[0], s.u[1]), run: None };
+        if let Some(r) = s.run {
+            next.initialize()?;
+            let run = next.run.as_mut().expect("initialized");
+            run.x = State::from_column_slice(&r.x);
+            run.integ.dt_next = r.dt_next;
+            run.integ.evaluations = r.evaluations;
+            run.diag = r.diag;
+            run.choked = r.choked;
+        }
+        *self = next;
+        Ok(())
+    }
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct RunSnapshot {
+    x: [f64; 11],
+    dt_next: f64,
+    evaluations: u64,
+    diag: [f64; 6],
+    choked: bool,
+}
+
+#[derive(serde::Serialize, serde::Deserialize)]
+struct PlantSnapshot {
+    settings: PlantSettings,
+    u: [f64; 2],
+    run: Option<RunSnapshot>,
 }

@@ -72,4 +72,16 @@ pub trait Slave: Send {
     fn do_step(&mut self, t: f64, h: f64) -> Result<()>;
     /// Back to the start values.
     fn reset(&mut self);
+    /// A copy (for `fmi2GetFMUstate`).
+    fn clone_box(&self) -> Box<dyn Slave>;
+    /// Everything needed to restore this slave bit for bit; derived data (vehicle, trim, gain)
+    /// is recomputed deterministically on restore.
+    fn snapshot(&self) -> serde_json::Value;
+    /// Replace this slave's state by a snapshot; on error nothing changes.
+    fn restore(&mut self, snap: serde_json::Value) -> Result<()>;
+}
+
+/// Decode a snapshot, mapping serde's message to an fmi2Error.
+pub fn decode<T: serde::de::DeserializeOwned>(v: serde_json::Value, what: &str) -> Result<T> {
+    serde_json::from_value(v).map_err(|e| Fmi2Error::error(format!("FMU state is not a valid {what} state: {e}")))
 }

@@ -5,7 +5,8 @@ use super::error::ModelError;
 use std::fmt;
 
 /// The elastic coupling of MODEL.md (S-8.5) / (S-8.5a).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 pub enum ElasticCoupling {
     /// (S-8.5): a nose-up bending raises the forebody and elevator incidence (FMU integer 1).
     #[default]
@@ -102,7 +103,7 @@ macro_rules! real_params {
     ($( $field:ident : $unit:literal, $default:expr, $range:expr, $src:literal, $doc:literal; )*) => {
         /// The model parameters of MODEL.md §11 (nominal set by default).
         #[allow(non_snake_case)]
-        #[derive(Debug, Clone, PartialEq)]
+        #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
         pub struct Params {
             $( #[doc = concat!($doc, " [", $unit, "]; ", $src)] pub $field: f64, )*
             /// Elastic coupling (S-8.5) kinematic (default) or (S-8.5a) seed_literal.

@@ -13,7 +13,7 @@
 use crate::model::{Input, ModelError, N_STATES, State, Vehicle};
 
 /// Integrator settings (FMU parameters `tolerance`, `max_steps`).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct IntegratorSettings {
     /// Error tolerance relative to the per-state scale.
     pub tolerance: f64,

@@ -1,0 +1,133 @@
+//! FMU state through the C ABI (issue 4): get/set and serialize/deserialize reproduce the run
+//! bit for bit; the serialized form carries a version and a checksum, and truncated, corrupted,
+//! foreign or other-FMU bytes give fmi2Error; fmi2GetFMUstate reuses a non-null state.
+
+mod common;
+use common::*;
+use fmi_sys::fmi2::*;
+use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqr_flexible as lf, lqr_rigid as lr};
+
+const FMUS: [(&str, &str); 3] = [("HypersonicVehicle", hv::GUID), ("LqrRigid", lr::GUID), ("LqrFlexible", lf::GUID)];
+
+fn started(id: &str, guid: &str, name: &str) -> Inst {
+    let i = Inst::new(id, guid, name);
+    assert_eq!(i.setup(None), OK);
+    assert_eq!(i.enter(), OK);
+    if id == "HypersonicVehicle" {
+        assert_eq!(i.set_real(&[i.vr(id, "dv0"), i.vr(id, "dalpha0")], &[5.0, 0.004]), OK);
+    }
+    assert_eq!(i.exit(), OK);
+    i
+}
+
+/// Step k .. k+n; controllers get a varying input so their output changes. Returns all outputs.
+fn run(i: &Inst, id: &str, k0: usize, n: usize) -> Vec<u64> {
+    let outs: Vec<u32> = if id == "HypersonicVehicle" {
+        state_vrs(i, id)
+    } else {
+        vec![i.vr(id, "phi"), i.vr(id, "delta_e")]
+    };
+    let mut bits = Vec::new();
+    for k in k0..k0 + n {
+        if id != "HypersonicVehicle" {
+            let xs = state_vrs(i, id);
+            let mut x = vec![2392.45, 0.02, 0.0, 26000.0, 0.02, -11.0, 0.0, -0.29, 0.0, 0.75, 0.0];
+            x[0] += k as f64 * 0.1;
+            x[1] += k as f64 * 1e-4;
+            assert_eq!(i.set_real(&xs, &x), OK);
+        }
+        assert_eq!(i.do_step(k as f64 * 0.005, 0.005), OK, "{id} step {k}");
+        let (_, v) = i.get_real(&outs);
+        bits.extend(v.iter().map(|x| x.to_bits()));
+    }
+    bits
+}
+
+fn serialize(i: &Inst, s: fmi2FMUstate) -> Vec<u8> {
+    let mut size = 0usize;
+    unsafe { assert_eq!(i.b.fmi2SerializedFMUstateSize(i.c, s, &mut size), OK) };
+    let mut buf = vec![0u8; size];
+    unsafe { assert_eq!(i.b.fmi2SerializeFMUstate(i.c, s, buf.as_mut_ptr() as *mut fmi2Byte, size), OK) };
+    buf
+}
+
+fn deserialize(i: &Inst, bytes: &[u8], state: &mut fmi2FMUstate) -> fmi2Status {
+    unsafe { i.b.fmi2DeSerializeFMUstate(i.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), state) }
+}
+
+#[test]
+fn get_set_and_serialize_reproduce_bits() {
+    for (id, guid) in FMUS {
+        let i = started(id, guid, &format!("state-{id}"));
+        run(&i, id, 0, 10);
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        unsafe { assert_eq!(i.b.fmi2GetFMUstate(i.c, &mut s), OK) };
+        let first = run(&i, id, 10, 10);
+        unsafe { assert_eq!(i.b.fmi2SetFMUstate(i.c, s), OK) };
+        let again = run(&i, id, 10, 10);
+        assert_eq!(first, again, "{id}: get/set");
+
+        // Serialize, deserialize into a fresh state, restore, step: the same bits again.
+        let bytes = serialize(&i, s);
+        assert_eq!(&bytes[..4], b"WRFS");
+        let mut d: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(deserialize(&i, &bytes, &mut d), OK);
+        unsafe { assert_eq!(i.b.fmi2SetFMUstate(i.c, d), OK) };
+        assert_eq!(run(&i, id, 10, 10), first, "{id}: serialize/deserialize");
+
+        // A second instance restored from the bytes continues identically.
+        let j = started(id, guid, &format!("state2-{id}"));
+        let mut e: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(deserialize(&j, &bytes, &mut e), OK);
+        unsafe { assert_eq!(j.b.fmi2SetFMUstate(j.c, e), OK) };
+        assert_eq!(run(&j, id, 10, 10), first, "{id}: other instance");
+
+        // fmi2GetFMUstate with a non-null state reuses it.
+        let before = s;
+        unsafe { assert_eq!(i.b.fmi2GetFMUstate(i.c, &mut s), OK) };
+        assert_eq!(s, before);
+        for mut p in [s, d] {
+            unsafe { assert_eq!(i.b.fmi2FreeFMUstate(i.c, &mut p), OK) };
+            assert!(p.is_null());
+        }
+        unsafe { assert_eq!(j.b.fmi2FreeFMUstate(j.c, &mut e), OK) };
+    }
+}
+
+#[test]
+fn bad_bytes_are_rejected() {
+    let (id, guid) = FMUS[0];
+    let src = started(id, guid, "state-src");
+    run(&src, id, 0, 3);
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe { assert_eq!(src.b.fmi2GetFMUstate(src.c, &mut s), OK) };
+    let good = serialize(&src, s);
+    let mut corrupted = good.clone();
+    let mid = good.len() / 2;
+    corrupted[mid] ^= 0x20;
+    let mut bad_version = good.clone();
+    bad_version[4] = 9;
+    let cases: Vec<(&str, Vec<u8>, &str)> = vec![
+        ("truncated", good[..good.len() - 7].to_vec(), "truncated"),
+        ("corrupted", corrupted, "checksum"),
+        ("foreign", b"this is not an FMU state at all, just bytes".to_vec(), "bad magic"),
+        ("empty-ish", vec![0u8; 3], "shorter"),
+        ("version", bad_version, "version"),
+    ];
+    for (k, (what, bytes, msg)) in cases.into_iter().enumerate() {
+        let i = started(id, guid, &format!("state-bad-{k}"));
+        let mut d: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(deserialize(&i, &bytes, &mut d), ERROR, "{what}");
+        assert!(d.is_null());
+        assert!(i.log().iter().any(|l| l.contains(msg)), "{what}: {:?}", i.log());
+    }
+    // A plant state given to a controller instance (bytes and in-memory state).
+    let c = started("LqrRigid", lr::GUID, "state-other");
+    let mut d: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(deserialize(&c, &good, &mut d), ERROR);
+    assert!(c.log().iter().any(|l| l.contains("another FMU type")), "{:?}", c.log());
+    let c2 = started("LqrRigid", lr::GUID, "state-other2");
+    unsafe { assert_eq!(c2.b.fmi2SetFMUstate(c2.c, s), ERROR) };
+    assert!(c2.log().iter().any(|l| l.contains("belongs to Plant")), "{:?}", c2.log());
+    unsafe { assert_eq!(src.b.fmi2FreeFMUstate(src.c, &mut s), OK) };
+}
