@@ -18,18 +18,10 @@ fn benches(c: &mut Criterion) {
     let mut xf = tf.x;
     xf[1] += 0.01;
     xf[6] = 0.3;
-    c.bench_function("rhs_rigid", |b| {
-        b.iter(|| rigid.rhs(black_box(&xr), black_box(&tr.u)).unwrap())
-    });
-    c.bench_function("rhs_flexible", |b| {
-        b.iter(|| flex.rhs(black_box(&xf), black_box(&tf.u)).unwrap())
-    });
-    c.bench_function("trim_rigid", |b| {
-        b.iter(|| trim(black_box(&rigid), 8.0, 26000.0).unwrap())
-    });
-    c.bench_function("trim_flexible", |b| {
-        b.iter(|| trim(black_box(&flex), 8.0, 26000.0).unwrap())
-    });
+    c.bench_function("rhs_rigid", |b| b.iter(|| rigid.rhs(black_box(&xr), black_box(&tr.u)).unwrap()));
+    c.bench_function("rhs_flexible", |b| b.iter(|| flex.rhs(black_box(&xf), black_box(&tf.u)).unwrap()));
+    c.bench_function("trim_rigid", |b| b.iter(|| trim(black_box(&rigid), 8.0, 26000.0).unwrap()));
+    c.bench_function("trim_flexible", |b| b.iter(|| trim(black_box(&flex), 8.0, 26000.0).unwrap()));
     c.bench_function("lqr_design_rigid", |b| {
         b.iter(|| design(black_box(&rigid), 8.0, 26000.0, &Weights::default()).unwrap())
     });
@@ -44,9 +36,7 @@ fn benches(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
-    g.bench_function("flexible_flexible_30s_h5ms", |b| {
-        b.iter(|| simulate(&flex, &tf.x, black_box(&x0), &ctrl, &cfg))
-    });
+    g.bench_function("flexible_flexible_30s_h5ms", |b| b.iter(|| simulate(&flex, &tf.x, black_box(&x0), &ctrl, &cfg)));
     g.finish();
 }
 

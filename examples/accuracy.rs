@@ -7,18 +7,8 @@ use waverider::sim::{Controller, IntegratorSettings, Ordering, STATE_SCALE, SimC
 
 fn main() {
     for (fp, fc) in [(false, false), (true, true), (true, false)] {
-        let plant = Vehicle::new(if fp {
-            Params::default()
-        } else {
-            Params::rigid()
-        })
-        .unwrap();
-        let dv = Vehicle::new(if fc {
-            Params::default()
-        } else {
-            Params::rigid()
-        })
-        .unwrap();
+        let plant = Vehicle::new(if fp { Params::default() } else { Params::rigid() }).unwrap();
+        let dv = Vehicle::new(if fc { Params::default() } else { Params::rigid() }).unwrap();
         let lqr = design(&dv, 8.0, 26000.0, &Weights::default()).unwrap();
         let t = trim(&plant, 8.0, 26000.0).unwrap();
         let mut x0 = t.x;
@@ -31,10 +21,7 @@ fn main() {
             &x0,
             &ctrl,
             &SimConfig {
-                integrator: IntegratorSettings {
-                    tolerance: 1e-14,
-                    ..Default::default()
-                },
+                integrator: IntegratorSettings { tolerance: 1e-14, ..Default::default() },
                 ..Default::default()
             },
         );
@@ -42,10 +29,7 @@ fn main() {
             let cfg = SimConfig {
                 step: 0.005,
                 ordering: Ordering::GaussSeidel,
-                integrator: IntegratorSettings {
-                    tolerance: tol,
-                    ..Default::default()
-                },
+                integrator: IntegratorSettings { tolerance: tol, ..Default::default() },
                 ..Default::default()
             };
             let t0 = Instant::now();

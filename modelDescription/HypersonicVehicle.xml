@@ -11,16 +11,26 @@
   generationTool="waverider (hand-reviewed modelDescription)"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
+<ModelExchange
+  modelIdentifier="HypersonicVehicle"
+  completedIntegratorStepNotNeeded="true"
+  canNotUseMemoryManagementFunctions="true"
+  canGetAndSetFMUstate="true"
+  canSerializeFMUstate="true"
+  providesDirectionalDerivative="true"/>
 <CoSimulation
   modelIdentifier="HypersonicVehicle"
   canHandleVariableCommunicationStepSize="true"
   canNotUseMemoryManagementFunctions="true"
   canGetAndSetFMUstate="true"
   canSerializeFMUstate="true"
-  providesDirectionalDerivative="false"/>
+  providesDirectionalDerivative="true"/>
 <UnitDefinitions>
   <Unit name="1/s">
     <BaseUnit s="-1"/>
+  </Unit>
+  <Unit name="1/s2">
+    <BaseUnit s="-2"/>
   </Unit>
   <Unit name="J/(kg.K)">
     <BaseUnit m="2" s="-2" K="-1"/>
@@ -60,6 +70,9 @@
     <BaseUnit rad="1" s="-1"/>
     <DisplayUnit name="deg/s" factor="57.29577951308232"/>
   </Unit>
+  <Unit name="rad/s2">
+    <BaseUnit rad="1" s="-2"/>
+  </Unit>
 </UnitDefinitions>
 <LogCategories>
   <Category name="logEvents" description="initialization, trim and design results"/>
@@ -72,37 +85,37 @@
 <DefaultExperiment startTime="0.0" stopTime="30.0" stepSize="0.005"/>
 <ModelVariables>
   <ScalarVariable name="v" valueReference="0" causality="output" variability="continuous" initial="calculated" description="flight speed (state)">
-    <Real unit="m/s"/>
+    <Real unit="m/s" nominal="10.0"/>
   </ScalarVariable>
   <ScalarVariable name="alpha" valueReference="1" causality="output" variability="continuous" initial="calculated" description="angle of attack (state)">
-    <Real unit="rad" displayUnit="deg"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="q" valueReference="2" causality="output" variability="continuous" initial="calculated" description="pitch rate (state)">
-    <Real unit="rad/s" displayUnit="deg/s"/>
+    <Real unit="rad/s" displayUnit="deg/s" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="h" valueReference="3" causality="output" variability="continuous" initial="calculated" description="geometric altitude (state)">
-    <Real unit="m"/>
+    <Real unit="m" nominal="10.0"/>
   </ScalarVariable>
   <ScalarVariable name="theta" valueReference="4" causality="output" variability="continuous" initial="calculated" description="pitch angle (state)">
-    <Real unit="rad" displayUnit="deg"/>
+    <Real unit="rad" displayUnit="deg" nominal="0.01"/>
   </ScalarVariable>
   <ScalarVariable name="eta1" valueReference="5" causality="output" variability="continuous" initial="calculated" description="1st bending mode generalized coordinate (mass-normalized) (state)">
-    <Real/>
+    <Real nominal="0.1"/>
   </ScalarVariable>
   <ScalarVariable name="eta1_dot" valueReference="6" causality="output" variability="continuous" initial="calculated" description="rate of eta1 (state)">
-    <Real unit="1/s"/>
+    <Real unit="1/s" nominal="1.0"/>
   </ScalarVariable>
   <ScalarVariable name="eta2" valueReference="7" causality="output" variability="continuous" initial="calculated" description="2nd bending mode generalized coordinate (state)">
-    <Real/>
+    <Real nominal="0.1"/>
   </ScalarVariable>
   <ScalarVariable name="eta2_dot" valueReference="8" causality="output" variability="continuous" initial="calculated" description="rate of eta2 (state)">
-    <Real unit="1/s"/>
+    <Real unit="1/s" nominal="1.0"/>
   </ScalarVariable>
   <ScalarVariable name="eta3" valueReference="9" causality="output" variability="continuous" initial="calculated" description="3rd bending mode generalized coordinate (state)">
-    <Real/>
+    <Real nominal="0.1"/>
   </ScalarVariable>
   <ScalarVariable name="eta3_dot" valueReference="10" causality="output" variability="continuous" initial="calculated" description="rate of eta3 (state)">
-    <Real unit="1/s"/>
+    <Real unit="1/s" nominal="1.0"/>
   </ScalarVariable>
   <ScalarVariable name="mach" valueReference="11" causality="output" variability="continuous" initial="calculated" description="freestream Mach number (at the state and input of the last step)">
     <Real/>
@@ -121,6 +134,39 @@
   </ScalarVariable>
   <ScalarVariable name="pitching_moment" valueReference="16" causality="output" variability="continuous" initial="calculated" description="aerodynamic pitching moment about the CG (at the state and input of the last step)">
     <Real unit="N.m/m"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(v)" valueReference="30" causality="local" variability="continuous" initial="calculated" description="time derivative of v">
+    <Real unit="m/s2" derivative="1"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(alpha)" valueReference="31" causality="local" variability="continuous" initial="calculated" description="time derivative of alpha">
+    <Real unit="rad/s" displayUnit="deg/s" derivative="2"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(q)" valueReference="32" causality="local" variability="continuous" initial="calculated" description="time derivative of q">
+    <Real unit="rad/s2" derivative="3"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(h)" valueReference="33" causality="local" variability="continuous" initial="calculated" description="time derivative of h">
+    <Real unit="m/s" derivative="4"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(theta)" valueReference="34" causality="local" variability="continuous" initial="calculated" description="time derivative of theta">
+    <Real unit="rad/s" displayUnit="deg/s" derivative="5"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(eta1)" valueReference="35" causality="local" variability="continuous" initial="calculated" description="time derivative of eta1">
+    <Real unit="1/s" derivative="6"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(eta1_dot)" valueReference="36" causality="local" variability="continuous" initial="calculated" description="time derivative of eta1_dot">
+    <Real unit="1/s2" derivative="7"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(eta2)" valueReference="37" causality="local" variability="continuous" initial="calculated" description="time derivative of eta2">
+    <Real unit="1/s" derivative="8"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(eta2_dot)" valueReference="38" causality="local" variability="continuous" initial="calculated" description="time derivative of eta2_dot">
+    <Real unit="1/s2" derivative="9"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(eta3)" valueReference="39" causality="local" variability="continuous" initial="calculated" description="time derivative of eta3">
+    <Real unit="1/s" derivative="10"/>
+  </ScalarVariable>
+  <ScalarVariable name="der(eta3_dot)" valueReference="40" causality="local" variability="continuous" initial="calculated" description="time derivative of eta3_dot">
+    <Real unit="1/s2" derivative="11"/>
   </ScalarVariable>
   <ScalarVariable name="choked" valueReference="0" causality="output" variability="discrete" initial="calculated" description="thermal choking flag of the combustor (MODEL.md S-7.5)">
     <Boolean/>
@@ -289,14 +335,27 @@
     <Unknown index="9" dependencies=""/>
     <Unknown index="10" dependencies=""/>
     <Unknown index="11" dependencies=""/>
-    <Unknown index="12" dependencies=""/>
-    <Unknown index="13" dependencies=""/>
-    <Unknown index="14" dependencies=""/>
-    <Unknown index="15" dependencies=""/>
-    <Unknown index="16" dependencies=""/>
-    <Unknown index="17" dependencies=""/>
-    <Unknown index="18" dependencies=""/>
+    <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="29" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
   </Outputs>
+  <Derivatives>
+    <Unknown index="18"/>
+    <Unknown index="19"/>
+    <Unknown index="20"/>
+    <Unknown index="21"/>
+    <Unknown index="22"/>
+    <Unknown index="23"/>
+    <Unknown index="24"/>
+    <Unknown index="25"/>
+    <Unknown index="26"/>
+    <Unknown index="27"/>
+    <Unknown index="28"/>
+  </Derivatives>
   <InitialUnknowns>
     <Unknown index="1"/>
     <Unknown index="2"/>
@@ -316,14 +375,25 @@
     <Unknown index="16"/>
     <Unknown index="17"/>
     <Unknown index="18"/>
-    <Unknown index="61"/>
-    <Unknown index="62"/>
-    <Unknown index="63"/>
-    <Unknown index="64"/>
-    <Unknown index="65"/>
-    <Unknown index="66"/>
-    <Unknown index="67"/>
-    <Unknown index="68"/>
+    <Unknown index="19"/>
+    <Unknown index="20"/>
+    <Unknown index="21"/>
+    <Unknown index="22"/>
+    <Unknown index="23"/>
+    <Unknown index="24"/>
+    <Unknown index="25"/>
+    <Unknown index="26"/>
+    <Unknown index="27"/>
+    <Unknown index="28"/>
+    <Unknown index="29"/>
+    <Unknown index="72"/>
+    <Unknown index="73"/>
+    <Unknown index="74"/>
+    <Unknown index="75"/>
+    <Unknown index="76"/>
+    <Unknown index="77"/>
+    <Unknown index="78"/>
+    <Unknown index="79"/>
   </InitialUnknowns>
 </ModelStructure>
 </fmiModelDescription>

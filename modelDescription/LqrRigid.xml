@@ -11,6 +11,13 @@
   generationTool="waverider (hand-reviewed modelDescription)"
   variableNamingConvention="structured"
   numberOfEventIndicators="0">
+<ModelExchange
+  modelIdentifier="LqrRigid"
+  completedIntegratorStepNotNeeded="true"
+  canNotUseMemoryManagementFunctions="true"
+  canGetAndSetFMUstate="true"
+  canSerializeFMUstate="true"
+  providesDirectionalDerivative="false"/>
 <CoSimulation
   modelIdentifier="LqrRigid"
   canHandleVariableCommunicationStepSize="true"

@@ -9,11 +9,7 @@
 #![deny(unsafe_op_in_unsafe_fn)]
 // Index loops mirror the equations (i over modes, j over states); negated comparisons are the
 // NaN-rejecting form of range checks (`!(x > 0.0)` is true for NaN).
-#![allow(
-    clippy::needless_range_loop,
-    clippy::neg_cmp_op_on_partial_ord,
-    clippy::nonminimal_bool
-)]
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod analysis;
 pub mod fmi2;

@@ -9,27 +9,13 @@ fn vectors() -> Value {
 }
 
 fn mat(v: &Value) -> Vec<Vec<f64>> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|r| {
-            r.as_array()
-                .unwrap()
-                .iter()
-                .map(|e| e.as_f64().unwrap())
-                .collect()
-        })
-        .collect()
+    v.as_array().unwrap().iter().map(|r| r.as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect()).collect()
 }
 
 fn case(flex: bool) -> (Vehicle, Value) {
     let d = vectors();
     let key = if flex { "flex" } else { "rigid" };
-    let p = if flex {
-        Params::default()
-    } else {
-        Params::rigid()
-    };
+    let p = if flex { Params::default() } else { Params::rigid() };
     (Vehicle::new(p).unwrap(), d["Ma8_26km"][key].clone())
 }
 
@@ -42,19 +28,11 @@ fn trim_matches_reference_and_meets_residual() {
         let x = mat(&Value::Array(vec![r["trim"]["x"].clone()]))[0].clone();
         for (i, want) in x.iter().enumerate() {
             // Trim is defined by its residual; two solvers agree to ~1e-12 relative.
-            assert!(
-                (t.x[i] - want).abs() <= 1e-9 * want.abs().max(1.0),
-                "flex={flex} x[{i}] {} vs {want}",
-                t.x[i]
-            );
+            assert!((t.x[i] - want).abs() <= 1e-9 * want.abs().max(1.0), "flex={flex} x[{i}] {} vs {want}", t.x[i]);
         }
         for j in 0..2 {
             let want = r["trim"]["u"][j].as_f64().unwrap();
-            assert!(
-                (t.u[j] - want).abs() <= 1e-9 * want.abs(),
-                "u[{j}] {} vs {want}",
-                t.u[j]
-            );
+            assert!((t.u[j] - want).abs() <= 1e-9 * want.abs(), "u[{j}] {} vs {want}", t.u[j]);
         }
     }
 }
@@ -71,21 +49,11 @@ fn linearization_matches_reference() {
             for j in 0..a.ncols() {
                 // Central differences with d = 1e-6 carry ~1e-9 relative truncation/round-off noise.
                 let tol = 1e-6 * ar[i][j].abs() + 1e-10 * amax;
-                assert!(
-                    (a[(i, j)] - ar[i][j]).abs() <= tol,
-                    "flex={flex} A[{i},{j}] {} vs {}",
-                    a[(i, j)],
-                    ar[i][j]
-                );
+                assert!((a[(i, j)] - ar[i][j]).abs() <= tol, "flex={flex} A[{i},{j}] {} vs {}", a[(i, j)], ar[i][j]);
             }
             for j in 0..2 {
                 let tol = 1e-6 * br[i][j].abs() + 1e-9;
-                assert!(
-                    (b[(i, j)] - br[i][j]).abs() <= tol,
-                    "B[{i},{j}] {} vs {}",
-                    b[(i, j)],
-                    br[i][j]
-                );
+                assert!((b[(i, j)] - br[i][j]).abs() <= tol, "B[{i},{j}] {} vs {}", b[(i, j)], br[i][j]);
             }
         }
     }
@@ -103,18 +71,8 @@ fn modes_match_reference() {
         for (m, w) in modes.iter().zip(want) {
             assert_eq!(m.mode, w["mode"].as_str().unwrap());
             let (re, im) = (w["re"].as_f64().unwrap(), w["im"].as_f64().unwrap());
-            assert!(
-                (m.re - re).abs() <= 1e-6 * m.frequency.max(1e-3),
-                "{} {} vs {re}",
-                m.mode,
-                m.re
-            );
-            assert!(
-                (m.im - im).abs() <= 1e-6 * m.frequency.max(1e-3),
-                "{} {} vs {im}",
-                m.mode,
-                m.im
-            );
+            assert!((m.re - re).abs() <= 1e-6 * m.frequency.max(1e-3), "{} {} vs {re}", m.mode, m.re);
+            assert!((m.im - im).abs() <= 1e-6 * m.frequency.max(1e-3), "{} {} vs {im}", m.mode, m.im);
         }
     }
 }
@@ -124,11 +82,7 @@ fn lqr_gains_match_reference() {
     for flex in [false, true] {
         let (veh, r) = case(flex);
         let lqr = analysis::design(&veh, 8.0, 26000.0, &Weights::default()).unwrap();
-        assert!(
-            lqr.relative_residual <= 1e-9,
-            "residual {}",
-            lqr.relative_residual
-        );
+        assert!(lqr.relative_residual <= 1e-9, "residual {}", lqr.relative_residual);
         let kr = mat(&r["K"]);
         let kmax = kr.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
         for (i, row) in kr.iter().enumerate() {
@@ -144,11 +98,7 @@ fn lqr_gains_match_reference() {
             }
         }
         let want = r["closed_loop_max_re"].as_f64().unwrap();
-        assert!(
-            (lqr.max_closed_loop_re() - want).abs() < 1e-6,
-            "{} vs {want}",
-            lqr.max_closed_loop_re()
-        );
+        assert!((lqr.max_closed_loop_re() - want).abs() < 1e-6, "{} vs {want}", lqr.max_closed_loop_re());
     }
 }
 
@@ -157,38 +107,20 @@ fn lqr_gains_match_reference() {
 #[test]
 fn paper_conditions_trim_both_couplings() {
     let table = [
-        (
-            7.0, 24000.0, 0.0103, 0.1823, 0.3613, -0.0100, 0.2480, 0.5350,
-        ),
-        (
-            7.5, 25000.0, 0.0155, 0.1835, 0.3567, -0.0070, 0.2657, 0.5519,
-        ),
-        (
-            8.0, 26000.0, 0.0217, 0.1876, 0.3549, -0.0036, 0.2913, 0.5738,
-        ),
+        (7.0, 24000.0, 0.0103, 0.1823, 0.3613, -0.0100, 0.2480, 0.5350),
+        (7.5, 25000.0, 0.0155, 0.1835, 0.3567, -0.0070, 0.2657, 0.5519),
+        (8.0, 26000.0, 0.0217, 0.1876, 0.3549, -0.0036, 0.2913, 0.5738),
         (8.5, 27000.0, 0.0290, 0.1954, 0.3560, 0.0002, 0.3258, 0.5990),
         (9.0, 28000.0, 0.0377, 0.2079, 0.3603, 0.0044, 0.3695, 0.6255),
     ];
     for coupling in [ElasticCoupling::Kinematic, ElasticCoupling::SeedLiteral] {
         for &(ma, h, ra, rp, rd, fa, fp, fd) in &table {
-            let rigid = Vehicle::new(Params {
-                elastic_coupling: coupling,
-                ..Params::rigid()
-            })
-            .unwrap();
-            let flex = Vehicle::new(Params {
-                elastic_coupling: coupling,
-                ..Params::default()
-            })
-            .unwrap();
+            let rigid = Vehicle::new(Params { elastic_coupling: coupling, ..Params::rigid() }).unwrap();
+            let flex = Vehicle::new(Params { elastic_coupling: coupling, ..Params::default() }).unwrap();
             let tr = trim(&rigid, ma, h).unwrap();
             let tf = trim(&flex, ma, h).unwrap();
             assert!(tr.residual_max <= 1e-10 && tf.residual_max <= 1e-10);
-            assert!(
-                (tr.x[1] - ra).abs() <= 5e-5
-                    && (tr.u[0] - rp).abs() <= 5e-5
-                    && (tr.u[1] - rd).abs() <= 5e-5
-            );
+            assert!((tr.x[1] - ra).abs() <= 5e-5 && (tr.u[0] - rp).abs() <= 5e-5 && (tr.u[1] - rd).abs() <= 5e-5);
             if coupling == ElasticCoupling::Kinematic {
                 assert!((tf.x[1] - fa).abs() <= 5e-5, "{ma}: {}", tf.x[1]);
                 assert!((tf.u[0] - fp).abs() <= 5e-5 && (tf.u[1] - fd).abs() <= 5e-5);
@@ -204,21 +136,13 @@ fn paper_conditions_trim_both_couplings() {
 /// exists and the flexible trim is reported as "no trim" with the cause.
 #[test]
 fn no_flexible_trim_is_reported() {
-    let p = Params {
-        x_cg: -16.109,
-        m: 2011.0,
-        I_yy: 486297.0,
-        ..Params::default()
-    };
+    let p = Params { x_cg: -16.109, m: 2011.0, I_yy: 486297.0, ..Params::default() };
     let flex = Vehicle::new(p.clone()).unwrap();
     let rigid = Vehicle::new(Params { modes: 0, ..p }).unwrap();
     assert!(trim(&flex, 8.2147, 23235.0).is_ok());
     for h in [22600.0, 22000.0] {
         assert!(trim(&rigid, 8.2147, h).is_ok());
         let msg = trim(&flex, 8.2147, h).unwrap_err().to_string();
-        assert!(
-            msg.contains("no trim") && msg.contains("elevator windward shock detaches"),
-            "{msg}"
-        );
+        assert!(msg.contains("no trim") && msg.contains("elevator windward shock detaches"), "{msg}");
     }
 }

@@ -3,10 +3,7 @@
 use std::process::Command;
 
 fn run(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_waverider"))
-        .args(args)
-        .output()
-        .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_waverider")).args(args).output().unwrap();
     (
         out.status.code().unwrap_or(-1),
         String::from_utf8_lossy(&out.stdout).into(),
@@ -22,15 +19,7 @@ fn json(args: &[&str]) -> serde_json::Value {
 
 #[test]
 fn trim_flexible_matches_model_md() {
-    let v = json(&[
-        "trim",
-        "--mach",
-        "8",
-        "--altitude",
-        "26000",
-        "--flexible",
-        "--json",
-    ]);
+    let v = json(&["trim", "--mach", "8", "--altitude", "26000", "--flexible", "--json"]);
     let x = v["x"].as_array().unwrap();
     assert_eq!(x.len(), 11);
     assert!((x[1].as_f64().unwrap() - -0.0036287448578589624).abs() < 1e-12);
@@ -50,10 +39,7 @@ fn modes_and_lqr_match_model_md() {
         .map(|m| m["re"].as_f64().unwrap())
         .collect();
     assert_eq!(sp.len(), 2);
-    assert!(
-        (sp[0] - 3.1284).abs() < 1e-4 && (sp[1] + 3.4042).abs() < 1e-4,
-        "{sp:?}"
-    );
+    assert!((sp[0] - 3.1284).abs() < 1e-4 && (sp[1] + 3.4042).abs() < 1e-4, "{sp:?}");
     let v = json(&["lqr", "--design", "flexible", "--json"]);
     assert!((v["K"][1][1].as_f64().unwrap() - 10.505916376925777).abs() < 1e-6);
     assert!((v["closed_loop_max_re"].as_f64().unwrap() + 0.1786).abs() < 1e-4);
@@ -76,36 +62,15 @@ fn simulate_verdicts() {
     ]);
     assert_eq!(v["verdict"], "diverged");
     assert!((v["diverged_at"].as_f64().unwrap() - 0.32).abs() < 1e-9);
-    assert!(
-        v["reason"]
-            .as_str()
-            .unwrap()
-            .contains("elevator windward shock detaches")
-    );
-    let v = json(&[
-        "simulate",
-        "--plant",
-        "rigid",
-        "--controller",
-        "rigid",
-        "--ordering",
-        "jacobi",
-        "--json",
-    ]);
+    assert!(v["reason"].as_str().unwrap().contains("elevator windward shock detaches"));
+    let v = json(&["simulate", "--plant", "rigid", "--controller", "rigid", "--ordering", "jacobi", "--json"]);
     assert_eq!(v["verdict"], "converged");
     assert_eq!(v["steps"], 6000);
 }
 
 #[test]
 fn eval_five_values_is_rigid() {
-    let v = json(&[
-        "eval",
-        "--x",
-        "2400,0.03,0.01,26100,0.025",
-        "--u",
-        "0.25,0.3",
-        "--json",
-    ]);
+    let v = json(&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.25,0.3", "--json"]);
     assert_eq!(v["model"], "rigid");
     assert!((v["xdot"][0].as_f64().unwrap() - 11.024060056201415).abs() < 1e-8);
     assert_eq!(v["choked"], false);
@@ -115,54 +80,18 @@ fn eval_five_values_is_rigid() {
 fn bad_input_is_one_clear_line() {
     let cases: &[(&[&str], &str)] = &[
         (&["trim", "--set", "nope=1"], "unknown parameter 'nope'"),
-        (
-            &["trim", "--set", "m=-5"],
-            "parameter m = -5 is not allowed",
-        ),
+        (&["trim", "--set", "m=-5"], "parameter m = -5 is not allowed"),
         (&["trim", "--set", "modes=4"], "modes = 4 is not allowed"),
-        (
-            &["trim", "--set", "zeta=-0.1"],
-            "zeta = -0.1 is not allowed",
-        ),
-        (
-            &["trim", "--set", "elastic_coupling=sideways"],
-            "kinematic (1) or seed_literal (2)",
-        ),
+        (&["trim", "--set", "zeta=-0.1"], "zeta = -0.1 is not allowed"),
+        (&["trim", "--set", "elastic_coupling=sideways"], "kinematic (1) or seed_literal (2)"),
         (&["trim", "--set", "x_cg"], "expected NAME=VALUE"),
-        (
-            &["trim", "--altitude", "120000"],
-            "outside the US76 atmosphere",
-        ),
+        (&["trim", "--altitude", "120000"], "outside the US76 atmosphere"),
         (&["trim", "--mach", "0.5"], "Mach number > 1"),
         (&["trim", "--mach", "abc"], "invalid value 'abc'"),
-        (
-            &["eval", "--x", "1,2,3", "--u", "0.1,0.1"],
-            "expected 5 (rigid) or 11",
-        ),
-        (
-            &[
-                "eval",
-                "--x",
-                "2400,0.03,0.01,26100,0.025",
-                "--u",
-                "-0.1,0.3",
-            ],
-            "phi = -0.1 is not allowed",
-        ),
-        (
-            &[
-                "eval",
-                "--x",
-                "2400,0.03,0.01,26100,0.025",
-                "--u",
-                "0.2,1.3",
-            ],
-            "elevator windward shock detaches",
-        ),
-        (
-            &["eval", "--x", "2400,NaN,0.01,26100,0.025", "--u", "0.2,0.3"],
-            "alpha = NaN is not allowed",
-        ),
+        (&["eval", "--x", "1,2,3", "--u", "0.1,0.1"], "expected 5 (rigid) or 11"),
+        (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "-0.1,0.3"], "phi = -0.1 is not allowed"),
+        (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.2,1.3"], "elevator windward shock detaches"),
+        (&["eval", "--x", "2400,NaN,0.01,26100,0.025", "--u", "0.2,0.3"], "alpha = NaN is not allowed"),
         (&["simulate", "--step", "-1"], "--step -1"),
         (&["lqr", "--r-phi", "0"], "r_phi = 0 is not allowed"),
         (&["frobnicate"], "unrecognized subcommand"),
@@ -171,11 +100,7 @@ fn bad_input_is_one_clear_line() {
         let (code, out, err) = run(args);
         assert_ne!(code, 0, "{args:?} should fail");
         assert!(out.is_empty(), "{args:?}: nothing on stdout, got {out}");
-        assert_eq!(
-            err.trim_end().lines().count(),
-            1,
-            "{args:?}: one line, got {err}"
-        );
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: one line, got {err}");
         assert!(err.contains(want), "{args:?}: '{want}' not in {err}");
     }
 }

@@ -21,33 +21,18 @@ fn instantiate_initialize_step_read() {
     assert_eq!(s, OK);
     let t = trim(&Vehicle::new(Params::default()).unwrap(), 8.0, 26000.0).unwrap();
     assert_eq!(x0.as_slice(), t.x.as_slice(), "starts at the trim");
-    let (_, trims) = p.get_real(&[
-        p.vr(id, "alpha_trim"),
-        p.vr(id, "phi_trim"),
-        p.vr(id, "delta_e_trim"),
-    ]);
+    let (_, trims) = p.get_real(&[p.vr(id, "alpha_trim"), p.vr(id, "phi_trim"), p.vr(id, "delta_e_trim")]);
     assert_eq!(trims, vec![t.x[1], t.u[0], t.u[1]]);
     // The input start values are the nominal trim: the plant alone stays in equilibrium.
     let (_, u) = p.get_real(&[p.vr(id, "phi"), p.vr(id, "delta_e")]);
-    assert!(
-        (u[0] - t.u[0]).abs() < 1e-12 && (u[1] - t.u[1]).abs() < 1e-12,
-        "{u:?}"
-    );
-    assert_eq!(
-        p.set_real(&[p.vr(id, "phi"), p.vr(id, "delta_e")], &[t.u[0], t.u[1]]),
-        OK
-    );
+    assert!((u[0] - t.u[0]).abs() < 1e-12 && (u[1] - t.u[1]).abs() < 1e-12, "{u:?}");
+    assert_eq!(p.set_real(&[p.vr(id, "phi"), p.vr(id, "delta_e")], &[t.u[0], t.u[1]]), OK);
     for k in 0..20 {
         assert_eq!(p.do_step(k as f64 * 0.005, 0.005), OK);
     }
     let (_, x1) = p.get_real(&xs);
     for i in 0..11 {
-        assert!(
-            (x1[i] - x0[i]).abs() <= 1e-8 * waverider::sim::STATE_SCALE[i],
-            "state {i}: {} vs {}",
-            x1[i],
-            x0[i]
-        );
+        assert!((x1[i] - x0[i]).abs() <= 1e-8 * waverider::sim::STATE_SCALE[i], "state {i}: {} vs {}", x1[i], x0[i]);
     }
     let (_, mach) = p.get_real(&[p.vr(id, "mach")]);
     assert!((mach[0] - 8.0).abs() < 1e-9);
@@ -55,14 +40,7 @@ fn instantiate_initialize_step_read() {
 
 #[test]
 fn unknown_guid_gives_null_and_a_log_line() {
-    assert!(
-        try_instantiate(
-            "HypersonicVehicle",
-            "{00000000-0000-0000-0000-000000000000}",
-            "bad-guid"
-        )
-        .is_none()
-    );
+    assert!(try_instantiate("HypersonicVehicle", "{00000000-0000-0000-0000-000000000000}", "bad-guid").is_none());
     let log = lines_of("bad-guid");
     assert!(log.iter().any(|l| l.contains("unknown GUID")), "{log:?}");
 }
@@ -72,20 +50,13 @@ fn do_step_wrong_time_or_step() {
     let p = plant("plant-time", 0, 0.0, 0.0);
     assert_eq!(p.do_step(0.5, 0.005), ERROR);
     assert!(
-        p.log()
-            .iter()
-            .any(|l| l.contains("Expected currentCommunicationPoint = 0")
-                && l.contains("but was 0.5")),
+        p.log().iter().any(|l| l.contains("Expected currentCommunicationPoint = 0") && l.contains("but was 0.5")),
         "{:?}",
         p.log()
     );
     let q = plant("plant-h", 0, 0.0, 0.0);
     assert_eq!(q.do_step(0.0, 0.0), ERROR);
-    assert!(
-        q.log()
-            .iter()
-            .any(|l| l.contains("Communication step size must be > 0 but was 0"))
-    );
+    assert!(q.log().iter().any(|l| l.contains("Communication step size must be > 0 but was 0")));
     let r = plant("plant-hneg", 0, 0.0, 0.0);
     assert_eq!(r.do_step(0.0, -0.01), ERROR);
 }
@@ -98,13 +69,7 @@ fn nan_or_negative_phi_is_rejected_and_changes_nothing() {
         let vr = [p.vr(id, "phi")];
         let (_, before) = p.get_real(&vr);
         assert_eq!(p.set_real(&vr, &[bad]), ERROR);
-        assert!(
-            p.log()
-                .iter()
-                .any(|l| l.contains("phi =") && l.contains("not allowed")),
-            "{:?}",
-            p.log()
-        );
+        assert!(p.log().iter().any(|l| l.contains("phi =") && l.contains("not allowed")), "{:?}", p.log());
         let (s, after) = p.get_real(&vr);
         assert_eq!(s, OK, "GetReal stays allowed in the error state");
         assert_eq!(before, after);
@@ -120,26 +85,14 @@ fn detached_shock_is_a_discard_with_outputs_unchanged() {
     let (_, before) = p.get_real(&xs);
     assert_eq!(p.set_real(&[p.vr(id, "delta_e")], &[1.3]), OK);
     assert_eq!(p.do_step(0.005, 0.005), DISCARD);
-    assert!(
-        p.log()
-            .iter()
-            .any(|l| l.contains("elevator windward shock detaches")),
-        "{:?}",
-        p.log()
-    );
+    assert!(p.log().iter().any(|l| l.contains("elevator windward shock detaches")), "{:?}", p.log());
     let (_, after) = p.get_real(&xs);
     assert_eq!(before, after, "state unchanged");
     let mut last = f64::NAN;
     let mut term: fmi2Boolean = 0;
     unsafe {
-        assert_eq!(
-            p.b.fmi2GetRealStatus(p.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut last),
-            OK
-        );
-        assert_eq!(
-            p.b.fmi2GetBooleanStatus(p.c, fmi2StatusKind_fmi2Terminated, &mut term),
-            OK
-        );
+        assert_eq!(p.b.fmi2GetRealStatus(p.c, fmi2StatusKind_fmi2LastSuccessfulTime, &mut last), OK);
+        assert_eq!(p.b.fmi2GetBooleanStatus(p.c, fmi2StatusKind_fmi2Terminated, &mut term), OK);
     }
     assert_eq!(last, 0.005);
     assert_eq!(term, 1);
@@ -162,11 +115,9 @@ fn stop_time_is_enforced() {
 /// The FMU closed loop (controller stepped first) equals `sim::simulate` Gauss-Seidel to 1e-12.
 #[test]
 fn fmu_closed_loop_equals_native() {
-    for (ctrl_id, guid, modes, flexible_design) in [
-        ("LqrFlexible", lf::GUID, 3, true),
-        ("LqrRigid", lr::GUID, 3, false),
-        ("LqrRigid", lr::GUID, 0, false),
-    ] {
+    for (ctrl_id, guid, modes, flexible_design) in
+        [("LqrFlexible", lf::GUID, 3, true), ("LqrRigid", lr::GUID, 3, false), ("LqrRigid", lr::GUID, 0, false)]
+    {
         let tag = format!("{ctrl_id}-{modes}");
         let p = plant(&format!("plant-loop-{tag}"), modes, 10.0, 0.01);
         let c = Inst::new(ctrl_id, guid, &format!("ctrl-loop-{tag}"));
@@ -176,36 +127,20 @@ fn fmu_closed_loop_equals_native() {
         let xs = state_vrs(&p, "HypersonicVehicle");
         let cin = state_vrs(&c, ctrl_id);
         let cout = [c.vr(ctrl_id, "phi"), c.vr(ctrl_id, "delta_e")];
-        let pin = [
-            p.vr("HypersonicVehicle", "phi"),
-            p.vr("HypersonicVehicle", "delta_e"),
-        ];
+        let pin = [p.vr("HypersonicVehicle", "phi"), p.vr("HypersonicVehicle", "delta_e")];
         // Before any step the controller outputs u* whatever its inputs.
         let (_, u_init) = c.get_real(&cout);
 
-        let plant_p = Params {
-            modes: modes as u8,
-            ..Params::default()
-        };
+        let plant_p = Params { modes: modes as u8, ..Params::default() };
         let veh = Vehicle::new(plant_p).unwrap();
         let tr = trim(&veh, 8.0, 26000.0).unwrap();
-        let design_veh = Vehicle::new(if flexible_design {
-            Params::default()
-        } else {
-            Params::rigid()
-        })
-        .unwrap();
+        let design_veh = Vehicle::new(if flexible_design { Params::default() } else { Params::rigid() }).unwrap();
         let lqr = design(&design_veh, 8.0, 26000.0, &Weights::default()).unwrap();
         assert_eq!(u_init.as_slice(), lqr.u_trim.as_slice());
         let mut x0 = tr.x;
         x0[0] += 10.0;
         x0[1] += 0.01;
-        let cfg = SimConfig {
-            step: 0.005,
-            duration: 5.0,
-            ordering: Ordering::GaussSeidel,
-            ..SimConfig::default()
-        };
+        let cfg = SimConfig { step: 0.005, duration: 5.0, ordering: Ordering::GaussSeidel, ..SimConfig::default() };
         let reference = simulate(&veh, &tr.x, &x0, &Controller::Lqr(Box::new(lqr)), &cfg);
 
         let mut k = 0;
@@ -215,8 +150,7 @@ fn fmu_closed_loop_equals_native() {
             let want = &reference.states[k];
             for i in 0..11 {
                 assert!(
-                    (x[i] - want[i]).abs()
-                        <= 1e-12 * want[i].abs().max(waverider::sim::STATE_SCALE[i]),
+                    (x[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(waverider::sim::STATE_SCALE[i]),
                     "{tag} t={t} x[{i}]"
                 );
             }
@@ -227,21 +161,14 @@ fn fmu_closed_loop_equals_native() {
             assert_eq!(c.set_real(&cin, &x), OK);
             assert_eq!(c.do_step(t, 0.005), OK);
             let (_, u) = c.get_real(&cout);
-            assert!(
-                (u[0] - reference.inputs[k][0]).abs() <= 1e-12
-                    && (u[1] - reference.inputs[k][1]).abs() <= 1e-12
-            );
+            assert!((u[0] - reference.inputs[k][0]).abs() <= 1e-12 && (u[1] - reference.inputs[k][1]).abs() <= 1e-12);
             assert_eq!(p.set_real(&pin, &u), OK);
             let s = p.do_step(t, 0.005);
             if last {
                 // Native stopped with a domain error in this hold interval: the FMU discards it.
                 assert_eq!(s, DISCARD, "{tag}");
                 assert_eq!(reference.diverged_at, Some(t));
-                assert!(
-                    p.log()
-                        .iter()
-                        .any(|l| l.contains("elevator windward shock detaches"))
-                );
+                assert!(p.log().iter().any(|l| l.contains("elevator windward shock detaches")));
                 break;
             }
             assert_eq!(s, OK, "{tag} t={t}");

@@ -22,11 +22,8 @@ fn started(id: &str, guid: &str, name: &str) -> Inst {
 
 /// Step k .. k+n; controllers get a varying input so their output changes. Returns all outputs.
 fn run(i: &Inst, id: &str, k0: usize, n: usize) -> Vec<u64> {
-    let outs: Vec<u32> = if id == "HypersonicVehicle" {
-        state_vrs(i, id)
-    } else {
-        vec![i.vr(id, "phi"), i.vr(id, "delta_e")]
-    };
+    let outs: Vec<u32> =
+        if id == "HypersonicVehicle" { state_vrs(i, id) } else { vec![i.vr(id, "phi"), i.vr(id, "delta_e")] };
     let mut bits = Vec::new();
     for k in k0..k0 + n {
         if id != "HypersonicVehicle" {

@@ -93,16 +93,5 @@ fn theta_max_check_values() {
 fn subsonic_and_nan_are_errors() {
     assert!(gas::shock_angle(0.9, 0.1, S).is_err());
     assert!(gas::shock_angle(f64::NAN, 0.1, S).is_err());
-    assert!(
-        gas::turn(
-            Flow {
-                mach: 3.0,
-                p: 1.0,
-                t: 1.0
-            },
-            f64::NAN,
-            S
-        )
-        .is_err()
-    );
+    assert!(gas::turn(Flow { mach: 3.0, p: 1.0, t: 1.0 }, f64::NAN, S).is_err());
 }

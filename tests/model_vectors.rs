@@ -10,21 +10,11 @@ fn vectors() -> Value {
 }
 
 fn vehicle_for(n: usize) -> Vehicle {
-    Vehicle::new(if n == 5 {
-        Params::rigid()
-    } else {
-        Params::default()
-    })
-    .unwrap()
+    Vehicle::new(if n == 5 { Params::rigid() } else { Params::default() }).unwrap()
 }
 
 fn state(v: &Value) -> State {
-    let xs: Vec<f64> = v
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|e| e.as_f64().unwrap())
-        .collect();
+    let xs: Vec<f64> = v.as_array().unwrap().iter().map(|e| e.as_f64().unwrap()).collect();
     let mut x = State::zeros();
     x.as_mut_slice()[..xs.len()].copy_from_slice(&xs);
     x
@@ -56,16 +46,10 @@ fn rhs_matches_every_vector() {
                 } else {
                     1e-9
                 };
-                assert!(
-                    (got - want).abs() <= tol,
-                    "{name} rhs[{i}]: {got} vs {want}"
-                );
+                assert!((got - want).abs() <= tol, "{name} rhs[{i}]: {got} vs {want}");
             } else {
                 let tol = 1e-9 * want.abs().max(1e-300);
-                assert!(
-                    (got - want).abs() <= tol,
-                    "{name} rhs[{i}]: {got} vs {want}"
-                );
+                assert!((got - want).abs() <= tol, "{name} rhs[{i}]: {got} vs {want}");
             }
         }
         let iv = serde_json::to_value(&inter).unwrap();
@@ -76,10 +60,7 @@ fn rhs_matches_every_vector() {
                 Value::Null => assert!(got.is_null(), "{name} {key}"),
                 Value::Number(w) => {
                     let (g, w) = (got.as_f64().unwrap(), w.as_f64().unwrap());
-                    assert!(
-                        (g - w).abs() <= 1e-9 * w.abs().max(1e-9),
-                        "{name} {key}: {g} vs {w}"
-                    );
+                    assert!((g - w).abs() <= 1e-9 * w.abs().max(1e-9), "{name} {key}: {g} vs {w}");
                 }
                 Value::Array(ws) => {
                     let gs = got.as_array().unwrap();

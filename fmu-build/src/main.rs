@@ -20,18 +20,9 @@ use waverider::sim::{Controller, SimConfig, simulate};
 type R<T> = Result<T, Box<dyn std::error::Error>>;
 
 const FMUS: [(&str, &str); 3] = [
-    (
-        "HypersonicVehicle",
-        "Flexible air-breathing hypersonic vehicle plant (11 states, inputs phi and delta_e).",
-    ),
-    (
-        "LqrRigid",
-        "LQR controller designed on the rigid (5-state) model.",
-    ),
-    (
-        "LqrFlexible",
-        "LQR controller designed on the flexible (11-state) model.",
-    ),
+    ("HypersonicVehicle", "Flexible air-breathing hypersonic vehicle plant (11 states, inputs phi and delta_e)."),
+    ("LqrRigid", "LQR controller designed on the rigid (5-state) model."),
+    ("LqrFlexible", "LQR controller designed on the flexible (11-state) model."),
 ];
 
 struct Row {
@@ -49,11 +40,7 @@ fn attr(e: &quick_xml::events::BytesStart, key: &str) -> String {
     e.attributes()
         .flatten()
         .find(|a| a.key.as_ref() == key.as_bytes())
-        .map(|a| {
-            a.unescape_value()
-                .map(|v| v.into_owned())
-                .unwrap_or_default()
-        })
+        .map(|a| a.unescape_value().map(|v| v.into_owned()).unwrap_or_default())
         .unwrap_or_default()
 }
 
@@ -92,28 +79,16 @@ fn variables(xml: &str) -> R<Vec<Row>> {
 }
 
 fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 /// The closed loops of MODEL.md §13 (h = 5 ms, Gauss-Seidel, 30 s), computed with this library.
 fn loop_table() -> R<String> {
     let mut t = String::from("<table><tr><th>plant</th><th>controller</th><th>verdict</th></tr>\n");
     for (plant_p, ctrl_p, label_p, label_c) in [
-        (
-            Params::rigid(),
-            Params::rigid(),
-            "rigid (modes = 0)",
-            "LqrRigid",
-        ),
+        (Params::rigid(), Params::rigid(), "rigid (modes = 0)", "LqrRigid"),
         (Params::default(), Params::rigid(), "flexible", "LqrRigid"),
-        (
-            Params::default(),
-            Params::default(),
-            "flexible",
-            "LqrFlexible",
-        ),
+        (Params::default(), Params::default(), "flexible", "LqrFlexible"),
     ] {
         let plant = Vehicle::new(plant_p)?;
         let ctrl = design(&Vehicle::new(ctrl_p)?, 8.0, 26000.0, &Weights::default())?;
@@ -121,37 +96,19 @@ fn loop_table() -> R<String> {
         let mut x0 = tr.x;
         x0[0] += 10.0;
         x0[1] += 0.01;
-        let r = simulate(
-            &plant,
-            &tr.x,
-            &x0,
-            &Controller::Lqr(Box::new(ctrl)),
-            &SimConfig::default(),
-        );
+        let r = simulate(&plant, &tr.x, &x0, &Controller::Lqr(Box::new(ctrl)), &SimConfig::default());
         let verdict = match (&r.diverged_at, &r.reason) {
             (Some(at), Some(why)) => format!("diverged at t = {at:.3} s: {why}"),
-            _ => format!(
-                "{} (e(30 s) = {:.4})",
-                r.verdict.as_str(),
-                r.errors.last().copied().unwrap_or(f64::NAN)
-            ),
+            _ => format!("{} (e(30 s) = {:.4})", r.verdict.as_str(), r.errors.last().copied().unwrap_or(f64::NAN)),
         };
-        writeln!(
-            t,
-            "<tr><td>{label_p}</td><td>{label_c}</td><td>{}</td></tr>",
-            esc(&verdict)
-        )?;
+        writeln!(t, "<tr><td>{label_p}</td><td>{label_c}</td><td>{}</td></tr>", esc(&verdict))?;
     }
     t.push_str("</table>\n");
     Ok(t)
 }
 
 fn gain_table(flexible: bool) -> R<String> {
-    let v = Vehicle::new(if flexible {
-        Params::default()
-    } else {
-        Params::rigid()
-    })?;
+    let v = Vehicle::new(if flexible { Params::default() } else { Params::rigid() })?;
     let l = design(&v, 8.0, 26000.0, &Weights::default())?;
     let n = l.k.ncols();
     let mut t = String::from("<table><tr><th></th>");
@@ -233,23 +190,14 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
 fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<PathBuf> {
     let xml = std::fs::read_to_string(Path::new("modelDescription").join(format!("{id}.xml")))?;
     let rows = variables(&xml)?;
-    let so = std::fs::read(lib).map_err(|e| {
-        format!(
-            "{}: {e} (build it with cargo build --release)",
-            lib.display()
-        )
-    })?;
+    let so = std::fs::read(lib).map_err(|e| format!("{}: {e} (build it with cargo build --release)", lib.display()))?;
     let path = out.join(format!("{id}.fmu"));
     let file = std::fs::File::create(&path)?;
     let mut z = zip::ZipWriter::new(file);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated);
+    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     z.start_file("modelDescription.xml", opts)?;
     z.write_all(xml.as_bytes())?;
-    z.start_file(
-        format!("binaries/linux64/{id}.so"),
-        opts.unix_permissions(0o755),
-    )?;
+    z.start_file(format!("binaries/linux64/{id}.so"), opts.unix_permissions(0o755))?;
     z.write_all(&so)?;
     z.start_file("documentation/index.html", opts)?;
     z.write_all(documentation(id, what, &rows, results).as_bytes())?;
@@ -275,10 +223,7 @@ fn run() -> R<()> {
             "--lib" => lib = args.next().ok_or("--lib needs a path")?.into(),
             "--out" => out = args.next().ok_or("--out needs a path")?.into(),
             other => {
-                return Err(format!(
-                    "unknown argument '{other}'; usage: fmu-build [--lib PATH] [--out DIR]"
-                )
-                .into());
+                return Err(format!("unknown argument '{other}'; usage: fmu-build [--lib PATH] [--out DIR]").into());
             }
         }
     }

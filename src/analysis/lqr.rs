@@ -59,20 +59,12 @@ impl Weights {
         ];
         for (name, v) in q {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(LqrError::BadWeight {
-                    name,
-                    value: v,
-                    allowed: "a finite number >= 0",
-                });
+                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number >= 0" });
             }
         }
         for (name, v) in [("r_phi", self.r_phi), ("r_delta_e", self.r_delta_e)] {
             if !(v.is_finite() && v > 0.0) {
-                return Err(LqrError::BadWeight {
-                    name,
-                    value: v,
-                    allowed: "a finite number > 0",
-                });
+                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number > 0" });
             }
         }
         Ok(())
@@ -84,11 +76,7 @@ pub enum LqrError {
     #[error(transparent)]
     Trim(#[from] TrimError),
     #[error("LQR weight {name} = {value} is not allowed: {allowed}")]
-    BadWeight {
-        name: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    BadWeight { name: &'static str, value: f64, allowed: &'static str },
     #[error("CARE: {0}")]
     Care(String),
 }
@@ -101,12 +89,7 @@ pub struct CareSolution {
     pub relative_residual: f64,
 }
 
-fn residual(
-    a: &DMatrix<f64>,
-    g: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    p: &DMatrix<f64>,
-) -> (DMatrix<f64>, f64) {
+fn residual(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f64>) -> (DMatrix<f64>, f64) {
     let atp = a.transpose() * p;
     let pa = p * a;
     let pgp = p * g * p;
@@ -138,17 +121,9 @@ fn lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
 }
 
 /// Stabilizing solution of AᵀP + PA − P G P + Q = 0 with G = B R⁻¹ Bᵀ.
-pub fn care(
-    a: &DMatrix<f64>,
-    b: &DMatrix<f64>,
-    q: &DMatrix<f64>,
-    r: &DMatrix<f64>,
-) -> Result<CareSolution, LqrError> {
+pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f64>) -> Result<CareSolution, LqrError> {
     let n = a.nrows();
-    let r_inv = r
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| LqrError::Care("R is singular".into()))?;
+    let r_inv = r.clone().try_inverse().ok_or_else(|| LqrError::Care("R is singular".into()))?;
     let g = b * &r_inv * b.transpose();
     // Hamiltonian H = [[A, −G], [−Q, −Aᵀ]]
     let mut z = DMatrix::zeros(2 * n, 2 * n);
@@ -161,10 +136,7 @@ pub fn care(
         let lu = z.clone().lu();
         let log_det: f64 = (0..2 * n).map(|i| lu.u()[(i, i)].abs().ln()).sum();
         let zi = lu.try_inverse().ok_or_else(|| {
-            LqrError::Care(
-                "Hamiltonian has eigenvalues on the imaginary axis (not stabilizable/detectable)"
-                    .into(),
-            )
+            LqrError::Care("Hamiltonian has eigenvalues on the imaginary axis (not stabilizable/detectable)".into())
         })?;
         let c = (log_det / (2 * n) as f64).exp();
         let next = (&z / c + &zi * c) * 0.5;
@@ -176,27 +148,19 @@ pub fn care(
         }
     }
     if !converged {
-        return Err(LqrError::Care(
-            "matrix sign iteration did not converge".into(),
-        ));
+        return Err(LqrError::Care("matrix sign iteration did not converge".into()));
     }
     // [W12; W22 + I] P = −[W11 + I; W21]
     let mut lhs = DMatrix::zeros(2 * n, n);
     let mut rhs = DMatrix::zeros(2 * n, n);
-    lhs.view_mut((0, 0), (n, n))
-        .copy_from(&z.view((0, n), (n, n)));
-    lhs.view_mut((n, 0), (n, n))
-        .copy_from(&(z.view((n, n), (n, n)) + DMatrix::identity(n, n)));
-    rhs.view_mut((0, 0), (n, n))
-        .copy_from(&(-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n))));
-    rhs.view_mut((n, 0), (n, n))
-        .copy_from(&(-z.view((n, 0), (n, n))));
+    lhs.view_mut((0, 0), (n, n)).copy_from(&z.view((0, n), (n, n)));
+    lhs.view_mut((n, 0), (n, n)).copy_from(&(z.view((n, n), (n, n)) + DMatrix::identity(n, n)));
+    rhs.view_mut((0, 0), (n, n)).copy_from(&(-(z.view((0, 0), (n, n)) + DMatrix::identity(n, n))));
+    rhs.view_mut((n, 0), (n, n)).copy_from(&(-z.view((n, 0), (n, n))));
     let qr = lhs.qr();
     let qtb = qr.q().transpose() * rhs;
-    let mut p = qr
-        .r()
-        .solve_upper_triangular(&qtb)
-        .ok_or_else(|| LqrError::Care("singular sign-function solve".into()))?;
+    let mut p =
+        qr.r().solve_upper_triangular(&qtb).ok_or_else(|| LqrError::Care("singular sign-function solve".into()))?;
     p = (&p + p.transpose()) * 0.5;
     // Newton-Kleinman polish.
     let (_, mut rel) = residual(a, &g, q, &p);
@@ -215,10 +179,7 @@ pub fn care(
         p = pn;
         rel = rn;
     }
-    Ok(CareSolution {
-        p,
-        relative_residual: rel,
-    })
+    Ok(CareSolution { p, relative_residual: rel })
 }
 
 /// An LQR controller about a trim point.
@@ -250,10 +211,7 @@ impl Lqr {
         u
     }
     pub fn max_closed_loop_re(&self) -> f64 {
-        self.closed_loop
-            .iter()
-            .map(|e| e.0)
-            .fold(f64::NEG_INFINITY, f64::max)
+        self.closed_loop.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max)
     }
 }
 

@@ -18,11 +18,7 @@ pub struct Mode {
 
 /// Eigenvalues of a real square matrix as (re, im) pairs.
 pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
-    a.clone()
-        .complex_eigenvalues()
-        .iter()
-        .map(|c| (c.re, c.im))
-        .collect()
+    a.clone().complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect()
 }
 
 /// Classify the eigenvalues of A, MODEL.md (S-10.3). Order: phugoid, short period, altitude,
@@ -34,19 +30,9 @@ pub fn classify(a: &DMatrix<f64>) -> Vec<Mode> {
         .iter()
         .filter(|(re, im)| *im > 0.0 || im.abs() <= 1e-12 * re.abs())
         .map(|&(re, im)| {
-            let im = if im > 0.0 && im > 1e-12 * re.abs() {
-                im
-            } else {
-                0.0
-            };
+            let im = if im > 0.0 && im > 1e-12 * re.abs() { im } else { 0.0 };
             let wn = re.hypot(im);
-            Mode {
-                re,
-                im,
-                damping: if wn > 0.0 { -re / wn } else { 0.0 },
-                frequency: wn,
-                mode: String::new(),
-            }
+            Mode { re, im, damping: if wn > 0.0 { -re / wn } else { 0.0 }, frequency: wn, mode: String::new() }
         })
         .collect();
     modes.sort_by(|a, b| a.frequency.total_cmp(&b.frequency));
@@ -76,10 +62,6 @@ pub fn classify(a: &DMatrix<f64>) -> Vec<Mode> {
         "altitude" => 2,
         _ => 3,
     };
-    modes.sort_by(|a, b| {
-        rank(a)
-            .cmp(&rank(b))
-            .then(a.frequency.total_cmp(&b.frequency))
-    });
+    modes.sort_by(|a, b| rank(a).cmp(&rank(b)).then(a.frequency.total_cmp(&b.frequency)));
     modes
 }

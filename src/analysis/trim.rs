@@ -39,12 +39,7 @@ pub enum TrimError {
     #[error(transparent)]
     Model(#[from] ModelError),
     #[error("no trim at Mach {mach}, h = {altitude} m ({model}): {reason}")]
-    NoTrim {
-        mach: f64,
-        altitude: f64,
-        model: &'static str,
-        reason: String,
-    },
+    NoTrim { mach: f64, altitude: f64, model: &'static str, reason: String },
 }
 
 /// Required scaled residual, MODEL.md (S-10.1).
@@ -83,16 +78,10 @@ fn max_abs(r: &DVector<f64>) -> f64 {
 }
 
 /// Damped Newton on the scaled residual from `z0`.
-fn newton(
-    veh: &Vehicle,
-    v: f64,
-    h: f64,
-    z0: Vec<f64>,
-) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
     let n = z0.len();
     let mut z = DVector::from_vec(z0);
-    let mut r =
-        scaled_residual(veh, v, h, z.as_slice()).map_err(|e| format!("start point: {e}"))?;
+    let mut r = scaled_residual(veh, v, h, z.as_slice()).map_err(|e| format!("start point: {e}"))?;
     let mut last_err: Option<ModelError> = None;
     for it in 0..60 {
         let norm = max_abs(&r);
@@ -112,9 +101,7 @@ fn newton(
             match (rp, rm) {
                 (Ok(rp), Ok(rm)) => jac.set_column(j, &((rp - rm) / (2.0 * d))),
                 (Err(e), _) | (_, Err(e)) => {
-                    return Err(format!(
-                        "the model leaves its domain next to the iterate: {e}"
-                    ));
+                    return Err(format!("the model leaves its domain next to the iterate: {e}"));
                 }
             }
         }
@@ -153,27 +140,16 @@ fn newton(
     if norm <= TRIM_TOL {
         Ok((z.as_slice().to_vec(), r, 60))
     } else {
-        Err(format!(
-            "Newton did not converge in 60 iterations (max |r_s| = {norm:.3e})"
-        ))
+        Err(format!("Newton did not converge in 60 iterations (max |r_s| = {norm:.3e})"))
     }
 }
 
 /// Undamped Newton that must converge fast: the residual must fall every iteration.
-fn local_newton(
-    veh: &Vehicle,
-    v: f64,
-    h: f64,
-    z0: &[f64],
-) -> Result<(Vec<f64>, DVector<f64>, usize), ModelError> {
+fn local_newton(veh: &Vehicle, v: f64, h: f64, z0: &[f64]) -> Result<(Vec<f64>, DVector<f64>, usize), ModelError> {
     let n = z0.len();
     let mut z = DVector::from_column_slice(z0);
     let mut r = scaled_residual(veh, v, h, z.as_slice())?;
-    let stall = || ModelError::NoConvergence {
-        equation: "trim (S-10.1)",
-        what: "Newton",
-        detail: String::new(),
-    };
+    let stall = || ModelError::NoConvergence { equation: "trim (S-10.1)", what: "Newton", detail: String::new() };
     for it in 0..12 {
         let norm = max_abs(&r);
         if norm <= 1e-14 {
@@ -201,20 +177,11 @@ fn local_newton(
         z = zt;
         r = rt;
     }
-    if max_abs(&r) <= 1e-13 {
-        Ok((z.as_slice().to_vec(), r, 12))
-    } else {
-        Err(stall())
-    }
+    if max_abs(&r) <= 1e-13 { Ok((z.as_slice().to_vec(), r, 12)) } else { Err(stall()) }
 }
 
 /// Continuation in the elastic coupling scale λ from 0 (solved by `z0`) to 1.
-fn continuation(
-    veh: &Vehicle,
-    v: f64,
-    h: f64,
-    z0: Vec<f64>,
-) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
     let mut lam = 0.0;
     let mut dl: f64 = 1.0;
     let mut z = z0;
@@ -255,41 +222,23 @@ fn continuation(
 /// Trim at (Mach, h), MODEL.md (S-10.1). The vehicle's `modes` selects rigid (0) or flexible.
 pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> {
     if !(mach.is_finite() && mach > 1.0) {
-        return Err(ModelError::InvalidInput {
-            name: "mach",
-            value: mach,
-            allowed: "a finite Mach number > 1",
-        }
-        .into());
+        return Err(ModelError::InvalidInput { name: "mach", value: mach, allowed: "a finite Mach number > 1" }.into());
     }
     let air = us76(altitude)?;
     let v = mach * air.a;
     let n = veh.params().modes as usize;
     let model = if n == 0 { "rigid" } else { "flexible" };
-    let no_trim = |reason: String| TrimError::NoTrim {
-        mach,
-        altitude,
-        model,
-        reason,
-    };
+    let no_trim = |reason: String| TrimError::NoTrim { mach, altitude, model, reason };
 
     let rigid_veh;
     let rigid_ref = if n == 0 {
         veh
     } else {
-        rigid_veh = Vehicle::new(Params {
-            modes: 0,
-            ..veh.params().clone()
-        })?;
+        rigid_veh = Vehicle::new(Params { modes: 0, ..veh.params().clone() })?;
         &rigid_veh
     };
-    let (zr, rr, itr) = newton(rigid_ref, v, altitude, vec![0.02, 0.3, 0.2]).map_err(|e| {
-        if n == 0 {
-            no_trim(e)
-        } else {
-            no_trim(format!("no rigid trim to start from: {e}"))
-        }
-    })?;
+    let (zr, rr, itr) = newton(rigid_ref, v, altitude, vec![0.02, 0.3, 0.2])
+        .map_err(|e| if n == 0 { no_trim(e) } else { no_trim(format!("no rigid trim to start from: {e}")) })?;
     let (z, r, it) = if n == 0 {
         (zr, rr, itr)
     } else {
@@ -306,29 +255,15 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
     };
     let residual_max = max_abs(&r);
     if residual_max > TRIM_TOL {
-        return Err(no_trim(format!(
-            "best residual {residual_max:.3e} > {TRIM_TOL:e}"
-        )));
+        return Err(no_trim(format!("best residual {residual_max:.3e} > {TRIM_TOL:e}")));
     }
     let (x, u) = build_state(v, altitude, &z, n);
-    Ok(Trim {
-        mach,
-        altitude,
-        x,
-        u,
-        residual: r.as_slice().to_vec(),
-        residual_max,
-        iterations: it,
-    })
+    Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations: it })
 }
 
 /// Central-difference linearization A = ∂f/∂x, B = ∂f/∂u at (x, u), MODEL.md (S-10.2):
 /// d_j = 1e-6·max(1, |x_j|), over the vehicle's active states (5 + 2·modes).
-pub fn linearize(
-    veh: &Vehicle,
-    x: &State,
-    u: &Input,
-) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {
+pub fn linearize(veh: &Vehicle, x: &State, u: &Input) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {
     let n = veh.n_states();
     let mut a = DMatrix::zeros(n, n);
     let mut b = DMatrix::zeros(n, 2);

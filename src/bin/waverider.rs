@@ -1,8 +1,4 @@
-#![allow(
-    clippy::needless_range_loop,
-    clippy::neg_cmp_op_on_partial_ord,
-    clippy::nonminimal_bool
-)]
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 //! `waverider`: the command line that reproduces the seed paper's analyses (DESIGN.md "The CLI").
 //!
 //! Every command takes the flight condition (`--mach`, `--altitude`), the model (`--rigid` or
@@ -37,12 +33,7 @@ struct Common {
     #[arg(long, global = true, default_value_t = 8.0, allow_hyphen_values = true)]
     mach: f64,
     /// Geometric altitude [m].
-    #[arg(
-        long,
-        global = true,
-        default_value_t = 26000.0,
-        allow_hyphen_values = true
-    )]
+    #[arg(long, global = true, default_value_t = 26000.0, allow_hyphen_values = true)]
     altitude: f64,
     /// Use the rigid (5-state) model.
     #[arg(long, global = true, conflicts_with = "flexible")]
@@ -213,11 +204,7 @@ fn main() -> ExitCode {
                 };
             }
             let text = e.to_string();
-            let first = text
-                .lines()
-                .next()
-                .unwrap_or("invalid arguments")
-                .trim_start_matches("error: ");
+            let first = text.lines().next().unwrap_or("invalid arguments").trim_start_matches("error: ");
             eprintln!("waverider: error: {first} (see waverider --help)");
             return ExitCode::from(2);
         }
@@ -235,11 +222,8 @@ fn main() -> ExitCode {
 fn params(common: &Common, model: Option<Model>) -> Result<Params, String> {
     let mut p = Params::default();
     for s in &common.set {
-        let (name, value) = s
-            .split_once('=')
-            .ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
-        p.set(name.trim(), value)
-            .map_err(|e| format!("--set {s}: {e}"))?;
+        let (name, value) = s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
+        p.set(name.trim(), value).map_err(|e| format!("--set {s}: {e}"))?;
     }
     let rigid = match model {
         Some(m) => m == Model::Rigid,
@@ -256,13 +240,7 @@ fn vehicle(p: Params) -> Result<Vehicle, String> {
 }
 
 fn parse_list(name: &str, s: &str) -> Result<Vec<f64>, String> {
-    s.split(',')
-        .map(|v| {
-            v.trim()
-                .parse::<f64>()
-                .map_err(|_| format!("--{name}: '{v}' is not a number"))
-        })
-        .collect()
+    s.split(',').map(|v| v.trim().parse::<f64>().map_err(|_| format!("--{name}: '{v}' is not a number"))).collect()
 }
 
 fn vec_json(v: &[f64]) -> Value {
@@ -274,11 +252,7 @@ fn state_slice(x: &State, n: usize) -> Vec<f64> {
 }
 
 fn matrix_json(m: &nalgebra::DMatrix<f64>) -> Value {
-    Value::Array(
-        (0..m.nrows())
-            .map(|i| json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>()))
-            .collect(),
-    )
+    Value::Array((0..m.nrows()).map(|i| json!((0..m.ncols()).map(|j| m[(i, j)]).collect::<Vec<_>>())).collect())
 }
 
 fn model_name(n: usize) -> &'static str {
@@ -288,16 +262,10 @@ fn model_name(n: usize) -> &'static str {
 fn run(cli: &Cli) -> CliResult {
     let c = &cli.common;
     if !(c.mach.is_finite() && c.mach > 1.0) {
-        return Err(format!(
-            "--mach {}: expected a finite Mach number > 1",
-            c.mach
-        ));
+        return Err(format!("--mach {}: expected a finite Mach number > 1", c.mach));
     }
     if !c.altitude.is_finite() {
-        return Err(format!(
-            "--altitude {}: expected a finite altitude in m",
-            c.altitude
-        ));
+        return Err(format!("--altitude {}: expected a finite altitude in m", c.altitude));
     }
     match &cli.command {
         Command::Eval { x, u } => cmd_eval(c, x, u),
@@ -314,16 +282,10 @@ fn cmd_eval(c: &Common, xs: &str, us: &str) -> CliResult {
     let xv = parse_list("x", xs)?;
     let uv = parse_list("u", us)?;
     if xv.len() != 5 && xv.len() != 11 {
-        return Err(format!(
-            "--x: expected 5 (rigid) or 11 (flexible) values, got {}",
-            xv.len()
-        ));
+        return Err(format!("--x: expected 5 (rigid) or 11 (flexible) values, got {}", xv.len()));
     }
     if uv.len() != 2 {
-        return Err(format!(
-            "--u: expected 2 values (phi,delta_e), got {}",
-            uv.len()
-        ));
+        return Err(format!("--u: expected 2 values (phi,delta_e), got {}", uv.len()));
     }
     let mut p = params(c, None)?;
     if xv.len() == 5 {
@@ -387,10 +349,7 @@ fn cmd_trim(c: &Common) -> CliResult {
         for i in 0..n {
             println!("  {:<9} = {:>22.15}", STATE_NAMES[i], t.x[i]);
         }
-        println!(
-            "  {:<9} = {:>22.15}\n  {:<9} = {:>22.15}",
-            "phi", t.u[0], "delta_e", t.u[1]
-        );
+        println!("  {:<9} = {:>22.15}\n  {:<9} = {:>22.15}", "phi", t.u[0], "delta_e", t.u[1]);
     }
     Ok(())
 }
@@ -408,18 +367,9 @@ fn cmd_linearize(c: &Common) -> CliResult {
                    "A": matrix_json(&a), "B": matrix_json(&b)})
         );
     } else {
-        println!(
-            "A ({n}x{n}), rows and columns {}",
-            STATE_NAMES[..n].join(", ")
-        );
+        println!("A ({n}x{n}), rows and columns {}", STATE_NAMES[..n].join(", "));
         for i in 0..n {
-            println!(
-                "  {}",
-                (0..n)
-                    .map(|j| format!("{:>12.5e}", a[(i, j)]))
-                    .collect::<Vec<_>>()
-                    .join(" ")
-            );
+            println!("  {}", (0..n).map(|j| format!("{:>12.5e}", a[(i, j)])).collect::<Vec<_>>().join(" "));
         }
         println!("B ({n}x2), columns phi, delta_e");
         for i in 0..n {
@@ -443,21 +393,10 @@ fn cmd_modes(c: &Common) -> CliResult {
             json!({"model": model_name(veh.n_states()), "mach": c.mach, "altitude": c.altitude, "modes": modes_json(&modes)})
         );
     } else {
-        println!(
-            "{} model at Mach {}, h = {} m",
-            model_name(veh.n_states()),
-            c.mach,
-            c.altitude
-        );
-        println!(
-            "  {:<18} {:>12} {:>12} {:>10} {:>10}",
-            "mode", "re", "im", "damping", "omega_n"
-        );
+        println!("{} model at Mach {}, h = {} m", model_name(veh.n_states()), c.mach, c.altitude);
+        println!("  {:<18} {:>12} {:>12} {:>10} {:>10}", "mode", "re", "im", "damping", "omega_n");
         for m in &modes {
-            println!(
-                "  {:<18} {:>12.5} {:>12.5} {:>10.5} {:>10.5}",
-                m.mode, m.re, m.im, m.damping, m.frequency
-            );
+            println!("  {:<18} {:>12.5} {:>12.5} {:>10.5} {:>10.5}", m.mode, m.re, m.im, m.damping, m.frequency);
         }
     }
     Ok(())
@@ -467,11 +406,7 @@ fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
     let veh = vehicle(params(c, Some(design))?)?;
     let l = analysis::design(&veh, c.mach, c.altitude, w).map_err(|e| e.to_string())?;
     let n = veh.n_states();
-    let cl: Vec<Value> = l
-        .closed_loop
-        .iter()
-        .map(|(re, im)| json!({"re": re, "im": im}))
-        .collect();
+    let cl: Vec<Value> = l.closed_loop.iter().map(|(re, im)| json!({"re": re, "im": im})).collect();
     if c.json {
         println!(
             "{}",
@@ -482,19 +417,11 @@ fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
                    "riccati_residual": l.relative_residual, "A": matrix_json(&l.a), "B": matrix_json(&l.b)})
         );
     } else {
-        println!(
-            "LQR on the {} model at Mach {}, h = {} m: u = u* + K (x - x*)",
-            model_name(n),
-            c.mach,
-            c.altitude
-        );
+        println!("LQR on the {} model at Mach {}, h = {} m: u = u* + K (x - x*)", model_name(n), c.mach, c.altitude);
         for (i, name) in INPUT_NAMES.iter().enumerate() {
             println!(
                 "  K[{name}] = [{}]",
-                (0..n)
-                    .map(|j| format!("{:.6e}", l.k[(i, j)]))
-                    .collect::<Vec<_>>()
-                    .join(", ")
+                (0..n).map(|j| format!("{:.6e}", l.k[(i, j)])).collect::<Vec<_>>().join(", ")
             );
         }
         println!(
@@ -507,30 +434,20 @@ fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
 }
 
 fn read_inputs(path: &std::path::Path) -> Result<Vec<(f64, Input)>, String> {
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("--inputs {}: {e}", path.display()))?;
+    let text = std::fs::read_to_string(path).map_err(|e| format!("--inputs {}: {e}", path.display()))?;
     let mut rows = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
         if line.is_empty() || (i == 0 && line.starts_with("time")) {
             continue;
         }
-        let v = parse_list("inputs", line)
-            .map_err(|e| format!("{} line {}: {e}", path.display(), i + 1))?;
+        let v = parse_list("inputs", line).map_err(|e| format!("{} line {}: {e}", path.display(), i + 1))?;
         if v.len() != 3 {
-            return Err(format!(
-                "{} line {}: expected time,phi,delta_e",
-                path.display(),
-                i + 1
-            ));
+            return Err(format!("{} line {}: expected time,phi,delta_e", path.display(), i + 1));
         }
         if let Some((t_prev, _)) = rows.last() {
             if v[0] < *t_prev {
-                return Err(format!(
-                    "{} line {}: times must not decrease",
-                    path.display(),
-                    i + 1
-                ));
+                return Err(format!("{} line {}: times must not decrease", path.display(), i + 1));
             }
         }
         rows.push((v[0], Input::new(v[1], v[2])));
@@ -559,8 +476,7 @@ pub(crate) fn run_loop(s: &LoopSpec) -> Result<(State, SimResult), String> {
         (Some((p, w)), _) => {
             let dv = vehicle(p.clone())?;
             Controller::Lqr(Box::new(
-                analysis::design(&dv, s.mach, s.altitude, w)
-                    .map_err(|e| format!("controller: {e}"))?,
+                analysis::design(&dv, s.mach, s.altitude, w).map_err(|e| format!("controller: {e}"))?,
             ))
         }
         (None, Some(rows)) => Controller::Table(rows.clone()),
@@ -576,12 +492,7 @@ pub(crate) fn run_loop(s: &LoopSpec) -> Result<(State, SimResult), String> {
 pub(crate) fn write_csv(path: &std::path::Path, r: &SimResult) -> std::io::Result<()> {
     use std::io::Write;
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
-        f,
-        "time,{},{}",
-        STATE_NAMES.join(","),
-        INPUT_NAMES.join(",")
-    )?;
+    writeln!(f, "time,{},{}", STATE_NAMES.join(","), INPUT_NAMES.join(","))?;
     for k in 0..r.times.len() {
         let x = &r.states[k];
         write!(f, "{}", r.times[k])?;
@@ -595,30 +506,15 @@ pub(crate) fn write_csv(path: &std::path::Path, r: &SimResult) -> std::io::Resul
 
 fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
     if !(a.step.is_finite() && a.step > 0.0) {
-        return Err(format!(
-            "--step {}: expected a communication step > 0 s",
-            a.step
-        ));
+        return Err(format!("--step {}: expected a communication step > 0 s", a.step));
     }
     if !(a.duration.is_finite() && a.duration > 0.0) || a.duration / a.step > 1e8 {
-        return Err(format!(
-            "--duration {}: expected a horizon > 0 s of at most 1e8 steps",
-            a.duration
-        ));
+        return Err(format!("--duration {}: expected a horizon > 0 s of at most 1e8 steps", a.duration));
     }
     if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1e-2) {
-        return Err(format!(
-            "--tolerance {}: expected a number in (0, 1e-2)",
-            a.tolerance
-        ));
+        return Err(format!("--tolerance {}: expected a number in (0, 1e-2)", a.tolerance));
     }
-    for (name, v) in [
-        ("dv0", a.dv0),
-        ("dalpha0", a.dalpha0),
-        ("dq0", a.dq0),
-        ("dh0", a.dh0),
-        ("dtheta0", a.dtheta0),
-    ] {
+    for (name, v) in [("dv0", a.dv0), ("dalpha0", a.dalpha0), ("dq0", a.dq0), ("dh0", a.dh0), ("dtheta0", a.dtheta0)] {
         if !v.is_finite() {
             return Err(format!("--{name} {v}: expected a finite number"));
         }
@@ -647,10 +543,7 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
                 OrderingArg::GaussSeidel => Ordering::GaussSeidel,
                 OrderingArg::Jacobi => Ordering::Jacobi,
             },
-            integrator: IntegratorSettings {
-                tolerance: a.tolerance,
-                ..Default::default()
-            },
+            integrator: IntegratorSettings { tolerance: a.tolerance, ..Default::default() },
             stop_on_divergence: true,
         },
     };

@@ -13,16 +13,7 @@ use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 
-pub const WEIGHT_NAMES: [&str; 8] = [
-    "q_v",
-    "q_alpha",
-    "q_q",
-    "q_h",
-    "q_theta",
-    "q_eta",
-    "r_phi",
-    "r_delta_e",
-];
+pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
 pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
 /// Output limits (defaults never bind in MODEL.md's reference cases: there φ stays in
 /// [0.13, 0.30] and δe in [0.23, 0.85] until the rigid-LQR loop's shock detachment).
@@ -55,11 +46,7 @@ const fn resolve(name: &str, n: usize, flexible: bool) -> Option<Var> {
         return Some(Var::Output(i));
     }
     if let Some(i) = position(&WEIGHT_NAMES, name) {
-        return if i == 5 && !flexible {
-            None
-        } else {
-            Some(Var::Weight(i))
-        };
+        return if i == 5 && !flexible { None } else { Some(Var::Weight(i)) };
     }
     if let Some(i) = position(&LIMIT_NAMES, name) {
         return Some(Var::Limit(i));
@@ -72,25 +59,13 @@ const fn resolve(name: &str, n: usize, flexible: bool) -> Option<Var> {
         i += 1;
     }
     if let Some((r, c)) = indices(name, "K") {
-        return if r <= 2 && c >= 1 && c <= n {
-            Some(Var::Gain(r - 1, c - 1))
-        } else {
-            None
-        };
+        return if r <= 2 && c >= 1 && c <= n { Some(Var::Gain(r - 1, c - 1)) } else { None };
     }
     if let Some((j, 0)) = indices(name, "x_trim") {
-        return if j <= n {
-            Some(Var::XTrim(j - 1))
-        } else {
-            None
-        };
+        return if j <= n { Some(Var::XTrim(j - 1)) } else { None };
     }
     if let Some((j, 0)) = indices(name, "u_trim") {
-        return if j <= 2 {
-            Some(Var::UTrim(j - 1))
-        } else {
-            None
-        };
+        return if j <= 2 { Some(Var::UTrim(j - 1)) } else { None };
     }
     if str_eq(name, "modes") {
         return if flexible { Some(Var::Modes) } else { None };
@@ -135,11 +110,7 @@ pub struct ControllerSettings {
 impl ControllerSettings {
     pub fn new(flexible: bool) -> Self {
         ControllerSettings {
-            params: if flexible {
-                Params::default()
-            } else {
-                Params::rigid()
-            },
+            params: if flexible { Params::default() } else { Params::rigid() },
             mach0: 8.0,
             h0: 26000.0,
             weights: Weights::default(),
@@ -168,6 +139,8 @@ pub struct ControllerSlave {
     pub x_in: State,
     pub u_out: Input,
     pub lqr: Option<Box<Lqr>>,
+    /// Model Exchange: the outputs follow the inputs at every evaluation (no hold).
+    pub model_exchange: bool,
 }
 
 impl ControllerSlave {
@@ -178,15 +151,12 @@ impl ControllerSlave {
             x_in: State::zeros(),
             u_out: Input::zeros(),
             lqr: None,
+            model_exchange: false,
         }
     }
 
     fn info(&self) -> &'static ModelInfo<Var> {
-        if self.flexible {
-            &super::generated::lqr_flexible::INFO
-        } else {
-            &super::generated::lqr_rigid::INFO
-        }
+        if self.flexible { &super::generated::lqr_flexible::INFO } else { &super::generated::lqr_rigid::INFO }
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
@@ -213,11 +183,7 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
 
 impl Slave for ControllerSlave {
     fn kind(&self) -> Kind {
-        if self.flexible {
-            Kind::LqrFlexible
-        } else {
-            Kind::LqrRigid
-        }
+        if self.flexible { Kind::LqrFlexible } else { Kind::LqrRigid }
     }
 
     fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
@@ -240,6 +206,11 @@ impl Slave for ControllerSlave {
             Var::Limit(i) => s.limits[i],
             Var::Output(i) => {
                 self.initialize()?;
+                if self.model_exchange && self.lqr.is_some() {
+                    let x = self.x_in;
+                    let u = self.lqr()?.control(&x);
+                    self.u_out = self.limited(u);
+                }
                 self.u_out[i]
             }
             Var::Gain(i, j) => self.lqr()?.k[(i, j)],
@@ -260,9 +231,7 @@ impl Slave for ControllerSlave {
     }
 
     fn get_boolean(&mut self, vr: u32) -> Result<bool> {
-        Err(Fmi2Error::error(format!(
-            "unknown Boolean value reference {vr}"
-        )))
+        Err(Fmi2Error::error(format!("unknown Boolean value reference {vr}")))
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
@@ -278,10 +247,9 @@ impl Slave for ControllerSlave {
                     x[i] = v;
                     continue;
                 }
-                Var::ModelParam(i) => s
-                    .params
-                    .set_real(REAL_PARAMS[i].name, v)
-                    .map_err(|e| Fmi2Error::error(e.to_string()))?,
+                Var::ModelParam(i) => {
+                    s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| Fmi2Error::error(e.to_string()))?
+                }
                 Var::Mach0 if !(v.is_finite() && v > 1.0) => {
                     return Err(bad("mach0", v, "a finite Mach number > 1"));
                 }
@@ -293,19 +261,13 @@ impl Slave for ControllerSlave {
                 Var::Weight(i) => {
                     let w = weight_mut(&mut s.weights, i);
                     *w = v;
-                    s.weights
-                        .validate()
-                        .map_err(|e| Fmi2Error::error(e.to_string()))?;
+                    s.weights.validate().map_err(|e| Fmi2Error::error(e.to_string()))?;
                 }
                 Var::Limit(i) if !v.is_finite() || (i == 0 && v < 0.0) => {
                     return Err(bad(
                         LIMIT_NAMES[i],
                         v,
-                        if i == 0 {
-                            "a finite number >= 0 (phi >= 0)"
-                        } else {
-                            "a finite number"
-                        },
+                        if i == 0 { "a finite number >= 0 (phi >= 0)" } else { "a finite number" },
                     ));
                 }
                 Var::Limit(i) => s.limits[i] = v,
@@ -332,18 +294,12 @@ impl Slave for ControllerSlave {
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Integer, vr)? {
                 Var::Modes if !(1..=3).contains(&v) => {
-                    return Err(bad(
-                        "modes",
-                        v,
-                        "1 .. 3 bending modes in the flexible design model",
-                    ));
+                    return Err(bad("modes", v, "1 .. 3 bending modes in the flexible design model"));
                 }
                 Var::Modes => s.params.modes = v as u8,
                 Var::Coupling => {
-                    s.params.elastic_coupling =
-                        ElasticCoupling::from_int(v as i64).ok_or_else(|| {
-                            bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)")
-                        })?
+                    s.params.elastic_coupling = ElasticCoupling::from_int(v as i64)
+                        .ok_or_else(|| bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)"))?
                 }
                 other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
             }
@@ -354,10 +310,7 @@ impl Slave for ControllerSlave {
     }
 
     fn set_boolean(&mut self, vrs: &[u32], _values: &[bool]) -> Result<()> {
-        Err(Fmi2Error::error(format!(
-            "unknown Boolean value reference {}",
-            vrs.first().copied().unwrap_or(0)
-        )))
+        Err(Fmi2Error::error(format!("unknown Boolean value reference {}", vrs.first().copied().unwrap_or(0))))
     }
 
     fn initialize(&mut self) -> Result<()> {
@@ -365,8 +318,7 @@ impl Slave for ControllerSlave {
             return Ok(());
         }
         let s = &self.settings;
-        let vehicle =
-            Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
+        let vehicle = Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
         let lqr = design(&vehicle, s.mach0, s.h0, &s.weights)
             .map_err(|e| Fmi2Error::error(format!("LQR design failed: {e}")))?;
         self.u_out = self.limited(lqr.u_trim);
@@ -382,7 +334,11 @@ impl Slave for ControllerSlave {
     }
 
     fn reset(&mut self) {
-        *self = ControllerSlave::new(self.flexible);
+        *self = ControllerSlave { model_exchange: self.model_exchange, ..ControllerSlave::new(self.flexible) };
+    }
+
+    fn set_model_exchange(&mut self, on: bool) {
+        self.model_exchange = on;
     }
 
     fn clone_box(&self) -> Box<dyn Slave> {
@@ -423,7 +379,14 @@ impl Slave for ControllerSlave {
         if !ok {
             return Err(Fmi2Error::error("FMU state holds settings out of their documented ranges"));
         }
-        let mut next = ControllerSlave { flexible: s.flexible, settings: s.settings, x_in: State::from_column_slice(&s.x_in), u_out: Input::zeros(), lqr: None };
+        let mut next = ControllerSlave {
+            flexible: s.flexible,
+            settings: s.settings,
+            x_in: State::from_column_slice(&s.x_in),
+            u_out: Input::zeros(),
+            lqr: None,
+            model_exchange: self.model_exchange,
+        };
         if s.designed {
             next.initialize()?;
         }

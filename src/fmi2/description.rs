@@ -69,9 +69,7 @@ pub struct ModelInfo<H: 'static> {
 impl<H> ModelInfo<H> {
     pub fn find(&self, ty: VarType, vr: u32) -> Option<&'static VarDesc<H>> {
         let idx = self.index[ty as usize];
-        idx.binary_search_by_key(&vr, |e| e.0)
-            .ok()
-            .map(|i| &self.variables[idx[i].1])
+        idx.binary_search_by_key(&vr, |e| e.0).ok().map(|i| &self.variables[idx[i].1])
     }
 }
 

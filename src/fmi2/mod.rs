@@ -1,4 +1,4 @@
-//! FMI 2.0 Co-Simulation export: the only `unsafe` code of the crate.
+//! FMI 2.0 export (Model Exchange and Co-Simulation): the only `unsafe` code of the crate.
 //!
 //! One generic layer over the safe [`Slave`] trait, in the shape of the Reference FMUs'
 //! `fmi2Functions.c`: every exported function names its legality mask and its safe method and
@@ -11,9 +11,11 @@
 //! independent heap objects (no global mutable state), so several instances of every FMU may run
 //! in one process and on any thread.
 //!
-//! Not implemented in this version (they log and return fmi2Error): Model Exchange,
-//! directional derivatives, input/output derivatives, `fmi2CancelStep`; the model descriptions
-//! do not declare them.
+//! Not implemented (they log and return fmi2Error; the model descriptions do not declare them):
+//! input/output derivatives, `fmi2CancelStep`, directional derivatives of the controllers.
+
+// fmi-sys names its enum constants after the C header (fmi2Status_fmi2OK, ...).
+#![allow(non_upper_case_globals)]
 
 pub mod controller;
 pub mod description;
@@ -42,44 +44,50 @@ pub mod st {
     pub const TERMINATED: u16 = 1 << 5;
     pub const ERROR: u16 = 1 << 6;
     pub const FATAL: u16 = 1 << 7;
-    pub const ALL_BUT_FATAL: u16 = FATAL - 1;
+    /// Model Exchange.
+    pub const EVENT_MODE: u16 = 1 << 8;
+    pub const CONTINUOUS_TIME_MODE: u16 = 1 << 9;
     pub const ANY: u16 = u16::MAX;
+    pub const ALL_BUT_FATAL: u16 = ANY & !FATAL;
 }
 
-/// The standard's legality table (FMI 2.0.5 §4.2.4, Co-Simulation), one mask per function.
+/// The standard's legality tables (FMI 2.0.5 §3.2.3 Model Exchange, §4.2.4 Co-Simulation), one
+/// mask per function. CS and ME states are disjoint, so one mask serves both interfaces.
 pub mod mask {
     use super::st::*;
+    const ME_RUN: u16 = EVENT_MODE | CONTINUOUS_TIME_MODE;
     pub const SET_DEBUG_LOGGING: u16 = ALL_BUT_FATAL;
     pub const FREE_INSTANCE: u16 = ANY;
     pub const SETUP_EXPERIMENT: u16 = INSTANTIATED;
     pub const ENTER_INITIALIZATION_MODE: u16 = INSTANTIATED;
     pub const EXIT_INITIALIZATION_MODE: u16 = INITIALIZATION;
-    pub const TERMINATE: u16 = STEP_COMPLETE | STEP_FAILED;
+    pub const TERMINATE: u16 = STEP_COMPLETE | STEP_FAILED | ME_RUN;
     pub const RESET: u16 = ALL_BUT_FATAL;
-    pub const GET: u16 =
-        INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
-    pub const SET: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
+    pub const GET: u16 = INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | ME_RUN;
+    pub const SET: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | ME_RUN;
     pub const FMU_STATE: u16 = ALL_BUT_FATAL;
     pub const DIRECTIONAL_DERIVATIVE: u16 =
-        INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+        INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | ME_RUN;
     pub const SET_REAL_INPUT_DERIVATIVES: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
-    pub const GET_REAL_OUTPUT_DERIVATIVES: u16 =
-        STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    pub const GET_REAL_OUTPUT_DERIVATIVES: u16 = STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
     pub const DO_STEP: u16 = STEP_COMPLETE;
     pub const CANCEL_STEP: u16 = 0;
     pub const GET_STATUS: u16 = STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED;
-    pub const MODEL_EXCHANGE: u16 = 0;
+    pub const ENTER_EVENT_MODE: u16 = ME_RUN;
+    pub const NEW_DISCRETE_STATES: u16 = EVENT_MODE;
+    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = EVENT_MODE;
+    pub const COMPLETED_INTEGRATOR_STEP: u16 = CONTINUOUS_TIME_MODE;
+    pub const SET_TIME: u16 = ME_RUN;
+    pub const SET_CONTINUOUS_STATES: u16 = CONTINUOUS_TIME_MODE;
+    pub const GET_DERIVATIVES: u16 = INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const GET_EVENT_INDICATORS: u16 = INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const GET_CONTINUOUS_STATES: u16 = INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const GET_NOMINALS: u16 = INSTANTIATED | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
 }
 
 /// Declared log categories (modelDescription `LogCategories`), in bit order.
-pub const LOG_CATEGORIES: [&str; 6] = [
-    "logEvents",
-    "logStatusWarning",
-    "logStatusDiscard",
-    "logStatusError",
-    "logStatusFatal",
-    "logFmiCalls",
-];
+pub const LOG_CATEGORIES: [&str; 6] =
+    ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logFmiCalls"];
 const CAT_EVENTS: usize = 0;
 const CAT_FMI_CALLS: usize = 5;
 
@@ -98,6 +106,8 @@ pub struct Instance {
     last_successful_time: f64,
     /// The model could not complete a step (fmi2Terminated answers true).
     model_terminated: bool,
+    /// Instantiated as Model Exchange.
+    model_exchange: bool,
 }
 
 // The callbacks' environment pointer belongs to the importer, which may call from any thread.
@@ -135,16 +145,7 @@ impl Instance {
             let m = cstring(msg);
             // SAFETY: the logger is the importer's variadic callback; "%s" consumes exactly the
             // one C string passed, and every pointer is valid for the duration of the call.
-            unsafe {
-                logger(
-                    self.env,
-                    self.name.as_ptr(),
-                    status,
-                    cat.as_ptr(),
-                    c"%s".as_ptr(),
-                    m.as_ptr(),
-                )
-            };
+            unsafe { logger(self.env, self.name.as_ptr(), status, cat.as_ptr(), c"%s".as_ptr(), m.as_ptr()) };
         }
     }
 
@@ -161,19 +162,11 @@ impl Instance {
     fn fail(&mut self, func: &str, e: &Fmi2Error) -> fmi2Status {
         match e.status {
             Failure::Discard => {
-                self.log(
-                    fmi2Status_fmi2Discard,
-                    "logStatusDiscard",
-                    &format!("{func}: {}", e.message),
-                );
+                self.log(fmi2Status_fmi2Discard, "logStatusDiscard", &format!("{func}: {}", e.message));
                 fmi2Status_fmi2Discard
             }
             Failure::Error => {
-                self.log(
-                    fmi2Status_fmi2Error,
-                    "logStatusError",
-                    &format!("{func}: {}", e.message),
-                );
+                self.log(fmi2Status_fmi2Error, "logStatusError", &format!("{func}: {}", e.message));
                 self.state = st::ERROR;
                 fmi2Status_fmi2Error
             }
@@ -199,11 +192,7 @@ fn call(
         return fmi2Status_fmi2Error;
     }
     if inst.state & allowed == 0 {
-        inst.log(
-            fmi2Status_fmi2Error,
-            "logStatusError",
-            &format!("{func}: Illegal call sequence."),
-        );
+        inst.log(fmi2Status_fmi2Error, "logStatusError", &format!("{func}: Illegal call sequence."));
         inst.state = st::ERROR;
         return fmi2Status_fmi2Error;
     }
@@ -217,15 +206,8 @@ fn call(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".into());
-            let loc = PANIC_LOCATION
-                .with(|p| p.take())
-                .map(|(f, l)| format!(" at {f}:{l}"))
-                .unwrap_or_default();
-            inst.log(
-                fmi2Status_fmi2Fatal,
-                "logStatusFatal",
-                &format!("{func}: internal error (panic{loc}): {what}"),
-            );
+            let loc = PANIC_LOCATION.with(|p| p.take()).map(|(f, l)| format!(" at {f}:{l}")).unwrap_or_default();
+            inst.log(fmi2Status_fmi2Fatal, "logStatusFatal", &format!("{func}: internal error (panic{loc}): {what}"));
             inst.state = st::FATAL;
             fmi2Status_fmi2Fatal
         }
@@ -234,9 +216,7 @@ fn call(
 
 fn unsupported(func: &'static str) -> impl FnOnce(&mut Instance) -> Result<fmi2Status, Fmi2Error> {
     move |_| {
-        Err(Fmi2Error::error(format!(
-            "{func} is not supported by this FMU (see its modelDescription capabilities)"
-        )))
+        Err(Fmi2Error::error(format!("{func} is not supported by this FMU (see its modelDescription capabilities)")))
     }
 }
 
@@ -274,14 +254,12 @@ fn settable(state: u16, causality: Causality, variability: Variability, initial:
         return false;
     }
     match state {
-        st::INSTANTIATED => {
-            causality == Causality::Input || matches!(initial, Initial::Exact | Initial::Approx)
-        }
+        st::INSTANTIATED => causality == Causality::Input || matches!(initial, Initial::Exact | Initial::Approx),
         st::INITIALIZATION => causality == Causality::Input || initial == Initial::Exact,
-        st::STEP_COMPLETE => {
-            causality == Causality::Input
-                || (causality == Causality::Parameter && variability == Variability::Tunable)
+        st::STEP_COMPLETE | st::EVENT_MODE => {
+            causality == Causality::Input || (causality == Causality::Parameter && variability == Variability::Tunable)
         }
+        st::CONTINUOUS_TIME_MODE => causality == Causality::Input && variability == Variability::Continuous,
         _ => false,
     }
 }
@@ -314,6 +292,8 @@ fn state_name(s: u16) -> &'static str {
         st::STEP_CANCELED => "stepCanceled",
         st::TERMINATED => "terminated",
         st::ERROR => "error",
+        st::EVENT_MODE => "eventMode",
+        st::CONTINUOUS_TIME_MODE => "continuousTimeMode",
         _ => "fatal",
     }
 }
@@ -412,9 +392,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             return std::ptr::null_mut();
         }
         // SAFETY: NUL-terminated string from the importer.
-        let guid = unsafe { CStr::from_ptr(guid) }
-            .to_string_lossy()
-            .into_owned();
+        let guid = unsafe { CStr::from_ptr(guid) }.to_string_lossy().into_owned();
         let Some(slave) = new_slave(&guid) else {
             log_fail(&format!(
                 "fmi2Instantiate: unknown GUID {guid}; this library serves HypersonicVehicle {}, LqrRigid {}, LqrFlexible {}",
@@ -424,12 +402,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
             ));
             return std::ptr::null_mut();
         };
-        if fmu_type != fmi2Type_fmi2CoSimulation {
-            log_fail(
-                "fmi2Instantiate: only Co-Simulation is supported by this version (fmuType must be fmi2CoSimulation)",
-            );
-            return std::ptr::null_mut();
-        }
+        let model_exchange = match fmu_type {
+            fmi2Type_fmi2CoSimulation => false,
+            fmi2Type_fmi2ModelExchange => true,
+            other => {
+                log_fail(&format!(
+                    "fmi2Instantiate: fmuType must be fmi2ModelExchange (0) or fmi2CoSimulation (1), got {other}"
+                ));
+                return std::ptr::null_mut();
+            }
+        };
+        let mut slave = slave;
+        slave.set_model_exchange(model_exchange);
         let inst = Box::new(Instance {
             name,
             logger: cb.logger,
@@ -443,9 +427,13 @@ pub unsafe extern "C" fn fmi2Instantiate(
             time: 0.0,
             last_successful_time: 0.0,
             model_terminated: false,
+            model_exchange,
         });
         let kind = inst.slave.kind();
-        inst.log_debug(CAT_EVENTS, &format!("fmi2Instantiate: {kind:?}"));
+        inst.log_debug(
+            CAT_EVENTS,
+            &format!("fmi2Instantiate: {kind:?}, {}", if model_exchange { "Model Exchange" } else { "Co-Simulation" }),
+        );
         Box::into_raw(inst) as fmi2Component
     });
     result.unwrap_or(std::ptr::null_mut())
@@ -485,15 +473,9 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
             }
             // SAFETY: NUL-terminated string from the importer.
             let name = unsafe { CStr::from_ptr(p) }.to_string_lossy();
-            let i = LOG_CATEGORIES
-                .iter()
-                .position(|c| *c == name)
-                .ok_or_else(|| {
-                    Fmi2Error::error(format!(
-                        "unknown log category '{name}'; declared: {}",
-                        LOG_CATEGORIES.join(", ")
-                    ))
-                })?;
+            let i = LOG_CATEGORIES.iter().position(|c| *c == name).ok_or_else(|| {
+                Fmi2Error::error(format!("unknown log category '{name}'; declared: {}", LOG_CATEGORIES.join(", ")))
+            })?;
             bits |= 1 << i;
         }
         inst.debug = on != 0;
@@ -516,9 +498,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
 ) -> fmi2Status {
     call(c, "fmi2SetupExperiment", mask::SETUP_EXPERIMENT, |inst| {
         if !start_time.is_finite() {
-            return Err(Fmi2Error::error(format!(
-                "startTime must be finite but was {start_time}"
-            )));
+            return Err(Fmi2Error::error(format!("startTime must be finite but was {start_time}")));
         }
         if stop_time_defined != 0 && !(stop_time.is_finite() && stop_time >= start_time) {
             return Err(Fmi2Error::error(format!(
@@ -537,15 +517,10 @@ pin!(fmi2SetupExperimentTYPE, fmi2SetupExperiment);
 /// FMI 2.0 `fmi2EnterInitializationMode`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> fmi2Status {
-    call(
-        c,
-        "fmi2EnterInitializationMode",
-        mask::ENTER_INITIALIZATION_MODE,
-        |inst| {
-            inst.state = st::INITIALIZATION;
-            Ok(fmi2Status_fmi2OK)
-        },
-    )
+    call(c, "fmi2EnterInitializationMode", mask::ENTER_INITIALIZATION_MODE, |inst| {
+        inst.state = st::INITIALIZATION;
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode);
 
@@ -553,20 +528,15 @@ pin!(fmi2EnterInitializationModeTYPE, fmi2EnterInitializationMode);
 /// FMI 2.0 `fmi2ExitInitializationMode`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> fmi2Status {
-    call(
-        c,
-        "fmi2ExitInitializationMode",
-        mask::EXIT_INITIALIZATION_MODE,
-        |inst| {
-            inst.slave.initialize()?;
-            inst.time = inst.start_time;
-            inst.last_successful_time = inst.start_time;
-            inst.model_terminated = false;
-            inst.state = st::STEP_COMPLETE;
-            inst.log_debug(CAT_EVENTS, "fmi2ExitInitializationMode: initialized");
-            Ok(fmi2Status_fmi2OK)
-        },
-    )
+    call(c, "fmi2ExitInitializationMode", mask::EXIT_INITIALIZATION_MODE, |inst| {
+        inst.slave.initialize()?;
+        inst.time = inst.start_time;
+        inst.last_successful_time = inst.start_time;
+        inst.model_terminated = false;
+        inst.state = if inst.model_exchange { st::EVENT_MODE } else { st::STEP_COMPLETE };
+        inst.log_debug(CAT_EVENTS, "fmi2ExitInitializationMode: initialized");
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2ExitInitializationModeTYPE, fmi2ExitInitializationMode);
 
@@ -623,30 +593,9 @@ macro_rules! getter {
     };
 }
 
-getter!(
-    fmi2GetReal,
-    fmi2GetRealTYPE,
-    fmi2Real,
-    get_real,
-    |v: f64| v,
-    VarType::Real
-);
-getter!(
-    fmi2GetInteger,
-    fmi2GetIntegerTYPE,
-    fmi2Integer,
-    get_integer,
-    |v: i32| v,
-    VarType::Integer
-);
-getter!(
-    fmi2GetBoolean,
-    fmi2GetBooleanTYPE,
-    fmi2Boolean,
-    get_boolean,
-    |v: bool| v as fmi2Boolean,
-    VarType::Boolean
-);
+getter!(fmi2GetReal, fmi2GetRealTYPE, fmi2Real, get_real, |v: f64| v, VarType::Real);
+getter!(fmi2GetInteger, fmi2GetIntegerTYPE, fmi2Integer, get_integer, |v: i32| v, VarType::Integer);
+getter!(fmi2GetBoolean, fmi2GetBooleanTYPE, fmi2Boolean, get_boolean, |v: bool| v as fmi2Boolean, VarType::Boolean);
 
 /// # Safety
 /// FMI 2.0 `fmi2GetString`.
@@ -662,9 +611,9 @@ pub unsafe extern "C" fn fmi2GetString(
         let vrs = unsafe { slice(vr, nvr, "vr") }?;
         match vrs.first() {
             None => Ok(fmi2Status_fmi2OK),
-            Some(r) => Err(Fmi2Error::error(format!(
-                "unknown String value reference {r} (this FMU has no String variables)"
-            ))),
+            Some(r) => {
+                Err(Fmi2Error::error(format!("unknown String value reference {r} (this FMU has no String variables)")))
+            }
         }
     })
 }
@@ -695,30 +644,9 @@ macro_rules! setter {
     };
 }
 
-setter!(
-    fmi2SetReal,
-    fmi2SetRealTYPE,
-    fmi2Real,
-    set_real,
-    |v: f64| v,
-    VarType::Real
-);
-setter!(
-    fmi2SetInteger,
-    fmi2SetIntegerTYPE,
-    fmi2Integer,
-    set_integer,
-    |v: i32| v,
-    VarType::Integer
-);
-setter!(
-    fmi2SetBoolean,
-    fmi2SetBooleanTYPE,
-    fmi2Boolean,
-    set_boolean,
-    |v: i32| v != 0,
-    VarType::Boolean
-);
+setter!(fmi2SetReal, fmi2SetRealTYPE, fmi2Real, set_real, |v: f64| v, VarType::Real);
+setter!(fmi2SetInteger, fmi2SetIntegerTYPE, fmi2Integer, set_integer, |v: i32| v, VarType::Integer);
+setter!(fmi2SetBoolean, fmi2SetBooleanTYPE, fmi2Boolean, set_boolean, |v: i32| v != 0, VarType::Boolean);
 
 /// # Safety
 /// FMI 2.0 `fmi2SetString`.
@@ -734,9 +662,9 @@ pub unsafe extern "C" fn fmi2SetString(
         let vrs = unsafe { slice(vr, nvr, "vr") }?;
         match vrs.first() {
             None => Ok(fmi2Status_fmi2OK),
-            Some(r) => Err(Fmi2Error::error(format!(
-                "unknown String value reference {r} (this FMU has no String variables)"
-            ))),
+            Some(r) => {
+                Err(Fmi2Error::error(format!("unknown String value reference {r} (this FMU has no String variables)")))
+            }
         }
     })
 }
@@ -745,12 +673,7 @@ pin!(fmi2SetStringTYPE, fmi2SetString);
 /// # Safety
 /// FMI 2.0 `fmi2DoStep`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DoStep(
-    c: fmi2Component,
-    t: fmi2Real,
-    h: fmi2Real,
-    _no_prior: fmi2Boolean,
-) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DoStep(c: fmi2Component, t: fmi2Real, h: fmi2Real, _no_prior: fmi2Boolean) -> fmi2Status {
     call(c, "fmi2DoStep", mask::DO_STEP, |inst| {
         let tol = 1e-9 * inst.time.abs().max(1.0);
         if !((t - inst.time).abs() <= tol) {
@@ -760,15 +683,11 @@ pub unsafe extern "C" fn fmi2DoStep(
             )));
         }
         if !(h > 0.0 && h.is_finite()) {
-            return Err(Fmi2Error::error(format!(
-                "Communication step size must be > 0 but was {h}."
-            )));
+            return Err(Fmi2Error::error(format!("Communication step size must be > 0 but was {h}.")));
         }
         if let Some(stop) = inst.stop_time {
             if t + h > stop + 1e-9 * stop.abs().max(1.0) {
-                return Err(Fmi2Error::error(format!(
-                    "The step from {t} by {h} s goes past stopTime = {stop}."
-                )));
+                return Err(Fmi2Error::error(format!("The step from {t} by {h} s goes past stopTime = {stop}.")));
             }
         }
         match inst.slave.do_step(t, h) {
@@ -792,11 +711,7 @@ pin!(fmi2DoStepTYPE, fmi2DoStep);
 /// # Safety
 /// FMI 2.0 `fmi2GetRealStatus`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    value: *mut fmi2Real,
-) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, value: *mut fmi2Real) -> fmi2Status {
     call(c, "fmi2GetRealStatus", mask::GET_STATUS, |inst| {
         if value.is_null() {
             return Err(Fmi2Error::error("value is NULL"));
@@ -840,15 +755,9 @@ pin!(fmi2GetBooleanStatusTYPE, fmi2GetBooleanStatus);
 /// # Safety
 /// FMI 2.0 `fmi2GetStatus`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(
-    c: fmi2Component,
-    s: fmi2StatusKind,
-    _value: *mut fmi2Status,
-) -> fmi2Status {
+pub unsafe extern "C" fn fmi2GetStatus(c: fmi2Component, s: fmi2StatusKind, _value: *mut fmi2Status) -> fmi2Status {
     call(c, "fmi2GetStatus", mask::GET_STATUS, |_| {
-        Err(Fmi2Error::error(format!(
-            "fmi2GetStatus: status kind {s} is not provided (no asynchronous steps)"
-        )))
+        Err(Fmi2Error::error(format!("fmi2GetStatus: status kind {s} is not provided (no asynchronous steps)")))
     })
 }
 pin!(fmi2GetStatusTYPE, fmi2GetStatus);
@@ -862,9 +771,7 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     _value: *mut fmi2Integer,
 ) -> fmi2Status {
     call(c, "fmi2GetIntegerStatus", mask::GET_STATUS, |_| {
-        Err(Fmi2Error::error(format!(
-            "fmi2GetIntegerStatus: status kind {s} is not provided"
-        )))
+        Err(Fmi2Error::error(format!("fmi2GetIntegerStatus: status kind {s} is not provided")))
     })
 }
 pin!(fmi2GetIntegerStatusTYPE, fmi2GetIntegerStatus);
@@ -878,9 +785,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     _value: *mut fmi2String,
 ) -> fmi2Status {
     call(c, "fmi2GetStringStatus", mask::GET_STATUS, |_| {
-        Err(Fmi2Error::error(format!(
-            "fmi2GetStringStatus: status kind {s} is not provided (no pending status)"
-        )))
+        Err(Fmi2Error::error(format!("fmi2GetStringStatus: status kind {s} is not provided (no pending status)")))
     })
 }
 pin!(fmi2GetStringStatusTYPE, fmi2GetStringStatus);
@@ -891,12 +796,7 @@ pin!(fmi2GetStringStatusTYPE, fmi2GetStringStatus);
 /// FMI 2.0.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-    call(
-        c,
-        "fmi2CancelStep",
-        st::ALL_BUT_FATAL,
-        unsupported("fmi2CancelStep"),
-    )
+    call(c, "fmi2CancelStep", st::ALL_BUT_FATAL, unsupported("fmi2CancelStep"))
 }
 pin!(fmi2CancelStepTYPE, fmi2CancelStep);
 
@@ -910,12 +810,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     _order: *const fmi2Integer,
     _value: *const fmi2Real,
 ) -> fmi2Status {
-    call(
-        c,
-        "fmi2SetRealInputDerivatives",
-        mask::SET_REAL_INPUT_DERIVATIVES,
-        unsupported("fmi2SetRealInputDerivatives"),
-    )
+    call(c, "fmi2SetRealInputDerivatives", mask::SET_REAL_INPUT_DERIVATIVES, unsupported("fmi2SetRealInputDerivatives"))
 }
 pin!(fmi2SetRealInputDerivativesTYPE, fmi2SetRealInputDerivatives);
 
@@ -936,10 +831,7 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
         unsupported("fmi2GetRealOutputDerivatives"),
     )
 }
-pin!(
-    fmi2GetRealOutputDerivativesTYPE,
-    fmi2GetRealOutputDerivatives
-);
+pin!(fmi2GetRealOutputDerivativesTYPE, fmi2GetRealOutputDerivatives);
 
 // --- FMU state ----------------------------------------------------------------------------
 
@@ -1030,7 +922,9 @@ fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2
     }
     let v: serde_json::Value = serde_json::from_slice(&bytes[12..12 + len]).map_err(|e| bad(&e.to_string()))?;
     let field = |k: &str| v.get(k).cloned().ok_or_else(|| bad(&format!("field {k} missing")));
-    let f64_of = |k: &str| field(k)?.as_f64().filter(|x| x.is_finite()).ok_or_else(|| bad(&format!("field {k} is not a finite number")));
+    let f64_of = |k: &str| {
+        field(k)?.as_f64().filter(|x| x.is_finite()).ok_or_else(|| bad(&format!("field {k} is not a finite number")))
+    };
     let state = field("state")?.as_u64().ok_or_else(|| bad("field state"))? as u16;
     if state.count_ones() != 1 || state & st::ALL_BUT_FATAL == 0 {
         return Err(bad(&format!("invalid FMI state {state}")));
@@ -1062,7 +956,16 @@ pub fn example_serialized_state(kind: slave::Kind, steps: usize) -> Vec<u8> {
         slave.do_step(k as f64 * 0.005, 0.005).expect("default steps");
     }
     let time = steps as f64 * 0.005;
-    serialize_saved(&Saved { kind, state: st::STEP_COMPLETE, start_time: 0.0, stop_time: None, time, last_successful_time: time, model_terminated: false, slave })
+    serialize_saved(&Saved {
+        kind,
+        state: st::STEP_COMPLETE,
+        start_time: 0.0,
+        stop_time: None,
+        time,
+        last_successful_time: time,
+        model_terminated: false,
+        slave,
+    })
 }
 
 /// Check serialized FMU-state bytes for an FMU of `kind` as `fmi2DeSerializeFMUstate` does
@@ -1104,7 +1007,11 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
         // SAFETY: a state created by this library.
         let saved = unsafe { &*(state as *const Saved) };
         if saved.kind != inst.slave.kind() {
-            return Err(Fmi2Error::error(format!("the FMU state belongs to {:?}, this instance is {:?}", saved.kind, inst.slave.kind())));
+            return Err(Fmi2Error::error(format!(
+                "the FMU state belongs to {:?}, this instance is {:?}",
+                saved.kind,
+                inst.slave.kind()
+            )));
         }
         inst.slave = saved.slave.clone_box();
         inst.state = saved.state;
@@ -1141,7 +1048,11 @@ pin!(fmi2FreeFMUstateTYPE, fmi2FreeFMUstate);
 /// # Safety
 /// FMI 2.0 `fmi2SerializedFMUstateSize`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(c: fmi2Component, state: fmi2FMUstate, size: *mut usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    size: *mut usize,
+) -> fmi2Status {
     call(c, "fmi2SerializedFMUstateSize", mask::FMU_STATE, |_| {
         if state.is_null() || size.is_null() {
             return Err(Fmi2Error::error("FMUstate or size is NULL"));
@@ -1156,7 +1067,12 @@ pin!(fmi2SerializedFMUstateSizeTYPE, fmi2SerializedFMUstateSize);
 /// # Safety
 /// FMI 2.0 `fmi2SerializeFMUstate`: `bytes` has `size` writable bytes.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUstate, bytes: *mut fmi2Byte, size: usize) -> fmi2Status {
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: fmi2Component,
+    state: fmi2FMUstate,
+    bytes: *mut fmi2Byte,
+    size: usize,
+) -> fmi2Status {
     call(c, "fmi2SerializeFMUstate", mask::FMU_STATE, |_| {
         if state.is_null() {
             return Err(Fmi2Error::error("FMUstate is NULL"));
@@ -1164,7 +1080,10 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(c: fmi2Component, state: fmi2FMUs
         // SAFETY: a state created by this library.
         let data = serialize_saved(unsafe { &*(state as *const Saved) });
         if size != data.len() {
-            return Err(Fmi2Error::error(format!("size must be {} (fmi2SerializedFMUstateSize) but was {size}", data.len())));
+            return Err(Fmi2Error::error(format!(
+                "size must be {} (fmi2SerializedFMUstateSize) but was {size}",
+                data.len()
+            )));
         }
         // SAFETY: the importer provides `size` writable bytes.
         let out = unsafe { slice_mut(bytes as *mut u8, size, "serializedState") }?;
@@ -1178,7 +1097,12 @@ pin!(fmi2SerializeFMUstateTYPE, fmi2SerializeFMUstate);
 /// FMI 2.0 `fmi2DeSerializeFMUstate`: `bytes` has `size` readable bytes; `state` points to NULL
 /// or a state from this library.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const fmi2Byte, size: usize, state: *mut fmi2FMUstate) -> fmi2Status {
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: fmi2Component,
+    bytes: *const fmi2Byte,
+    size: usize,
+    state: *mut fmi2FMUstate,
+) -> fmi2Status {
     call(c, "fmi2DeSerializeFMUstate", mask::FMU_STATE, |inst| {
         if state.is_null() {
             return Err(Fmi2Error::error("FMUstate pointer is NULL"));
@@ -1200,192 +1124,206 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(c: fmi2Component, bytes: *const
 pin!(fmi2DeSerializeFMUstateTYPE, fmi2DeSerializeFMUstate);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2GetDirectionalDerivative`: arrays of `nu` and `nk` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
     c: fmi2Component,
-    _unknown: *const fmi2ValueReference,
-    _nu: usize,
-    _known: *const fmi2ValueReference,
-    _nk: usize,
-    _dv_known: *const fmi2Real,
-    _dv_unknown: *mut fmi2Real,
+    unknown: *const fmi2ValueReference,
+    nu: usize,
+    known: *const fmi2ValueReference,
+    nk: usize,
+    dv_known: *const fmi2Real,
+    dv_unknown: *mut fmi2Real,
 ) -> fmi2Status {
-    call(
-        c,
-        "fmi2GetDirectionalDerivative",
-        mask::DIRECTIONAL_DERIVATIVE,
-        unsupported("fmi2GetDirectionalDerivative"),
-    )
+    call(c, "fmi2GetDirectionalDerivative", mask::DIRECTIONAL_DERIVATIVE, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let u = unsafe { slice(unknown, nu, "vUnknown_ref") }?;
+        let k = unsafe { slice(known, nk, "vKnown_ref") }?;
+        let seed = unsafe { slice(dv_known, nk, "dvKnown") }?;
+        let out = unsafe { slice_mut(dv_unknown, nu, "dvUnknown") }?;
+        if let Some(i) = seed.iter().position(|v| !v.is_finite()) {
+            return Err(Fmi2Error::error(format!("dvKnown[{i}] = {} is not finite", seed[i])));
+        }
+        inst.slave.directional_derivative(u, k, seed, out)?;
+        Ok(fmi2Status_fmi2OK)
+    })
 }
-pin!(
-    fmi2GetDirectionalDerivativeTYPE,
-    fmi2GetDirectionalDerivative
-);
+pin!(fmi2GetDirectionalDerivativeTYPE, fmi2GetDirectionalDerivative);
 
-// Model Exchange (not declared; an ME instance cannot be created, so these never see a valid
-// ME instance and answer with the illegal-call path).
+// --- Model Exchange ------------------------------------------------------------------------
+
+/// The number of continuous states of the instance (11 for the plant, 0 for the controllers).
+fn n_states(inst: &mut Instance) -> usize {
+    inst.slave.model_exchange().map(|m| m.n_states()).unwrap_or(0)
+}
+
+fn check_nx(inst: &mut Instance, nx: usize, what: &str) -> Result<(), Fmi2Error> {
+    let n = n_states(inst);
+    if nx != n {
+        return Err(Fmi2Error::error(format!("{what}: nx must be {n} (the number of continuous states) but was {nx}")));
+    }
+    Ok(())
+}
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2EnterEventMode`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-    call(
-        c,
-        "fmi2EnterEventMode",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2EnterEventMode"),
-    )
+    call(c, "fmi2EnterEventMode", mask::ENTER_EVENT_MODE, |inst| {
+        inst.state = st::EVENT_MODE;
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2EnterEventModeTYPE, fmi2EnterEventMode);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2NewDiscreteStates`: `info` points to an fmi2EventInfo.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2NewDiscreteStates(
-    c: fmi2Component,
-    _info: *mut fmi2EventInfo,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2NewDiscreteStates",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2NewDiscreteStates"),
-    )
+pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
+    call(c, "fmi2NewDiscreteStates", mask::NEW_DISCRETE_STATES, |_| {
+        if info.is_null() {
+            return Err(Fmi2Error::error("fmi2EventInfo is NULL"));
+        }
+        // SAFETY: non-null pointer to the importer's struct. No events: nothing to update.
+        unsafe { *info = fmi2EventInfo::default() };
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2NewDiscreteStatesTYPE, fmi2NewDiscreteStates);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2EnterContinuousTimeMode`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-    call(
-        c,
-        "fmi2EnterContinuousTimeMode",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2EnterContinuousTimeMode"),
-    )
+    call(c, "fmi2EnterContinuousTimeMode", mask::ENTER_CONTINUOUS_TIME_MODE, |inst| {
+        inst.state = st::CONTINUOUS_TIME_MODE;
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2EnterContinuousTimeModeTYPE, fmi2EnterContinuousTimeMode);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2CompletedIntegratorStep`.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
     c: fmi2Component,
     _no_prior: fmi2Boolean,
-    _enter_event: *mut fmi2Boolean,
-    _terminate: *mut fmi2Boolean,
+    enter_event: *mut fmi2Boolean,
+    terminate: *mut fmi2Boolean,
 ) -> fmi2Status {
-    call(
-        c,
-        "fmi2CompletedIntegratorStep",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2CompletedIntegratorStep"),
-    )
+    call(c, "fmi2CompletedIntegratorStep", mask::COMPLETED_INTEGRATOR_STEP, |_| {
+        if enter_event.is_null() || terminate.is_null() {
+            return Err(Fmi2Error::error("enterEventMode or terminateSimulation is NULL"));
+        }
+        // SAFETY: non-null pointers to the importer's booleans.
+        unsafe {
+            *enter_event = 0;
+            *terminate = 0;
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2CompletedIntegratorStepTYPE, fmi2CompletedIntegratorStep);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2SetTime`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
-    call(
-        c,
-        "fmi2SetTime",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2SetTime"),
-    )
+pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
+    call(c, "fmi2SetTime", mask::SET_TIME, |inst| {
+        if !time.is_finite() {
+            return Err(Fmi2Error::error(format!("time must be finite but was {time}")));
+        }
+        inst.time = time;
+        if let Some(me) = inst.slave.model_exchange() {
+            me.set_time(time);
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2SetTimeTYPE, fmi2SetTime);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2SetContinuousStates`: `x` has `nx` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetContinuousStates(
-    c: fmi2Component,
-    _x: *const fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2SetContinuousStates",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2SetContinuousStates"),
-    )
+pub unsafe extern "C" fn fmi2SetContinuousStates(c: fmi2Component, x: *const fmi2Real, nx: usize) -> fmi2Status {
+    call(c, "fmi2SetContinuousStates", mask::SET_CONTINUOUS_STATES, |inst| {
+        check_nx(inst, nx, "fmi2SetContinuousStates")?;
+        // SAFETY: nx readable elements.
+        let xs = unsafe { slice(x, nx, "x") }?;
+        if let Some(me) = inst.slave.model_exchange() {
+            me.set_states(xs)?;
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2SetContinuousStatesTYPE, fmi2SetContinuousStates);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2GetDerivatives`: `dx` has `nx` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetDerivatives(
-    c: fmi2Component,
-    _dx: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2GetDerivatives",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2GetDerivatives"),
-    )
+pub unsafe extern "C" fn fmi2GetDerivatives(c: fmi2Component, dx: *mut fmi2Real, nx: usize) -> fmi2Status {
+    call(c, "fmi2GetDerivatives", mask::GET_DERIVATIVES, |inst| {
+        check_nx(inst, nx, "fmi2GetDerivatives")?;
+        // SAFETY: nx writable elements.
+        let out = unsafe { slice_mut(dx, nx, "derivatives") }?;
+        if let Some(me) = inst.slave.model_exchange() {
+            me.get_derivatives(out)?;
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2GetDerivativesTYPE, fmi2GetDerivatives);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2GetEventIndicators`.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetEventIndicators(
-    c: fmi2Component,
-    _z: *mut fmi2Real,
-    _nz: usize,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2GetEventIndicators",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2GetEventIndicators"),
-    )
+pub unsafe extern "C" fn fmi2GetEventIndicators(c: fmi2Component, _z: *mut fmi2Real, nz: usize) -> fmi2Status {
+    call(c, "fmi2GetEventIndicators", mask::GET_EVENT_INDICATORS, |_| {
+        if nz != 0 {
+            return Err(Fmi2Error::error(format!(
+                "this FMU has no event indicators (numberOfEventIndicators = 0), nz was {nz}"
+            )));
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2GetEventIndicatorsTYPE, fmi2GetEventIndicators);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2GetContinuousStates`: `x` has `nx` elements.
 #[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetContinuousStates(
-    c: fmi2Component,
-    _x: *mut fmi2Real,
-    _nx: usize,
-) -> fmi2Status {
-    call(
-        c,
-        "fmi2GetContinuousStates",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2GetContinuousStates"),
-    )
+pub unsafe extern "C" fn fmi2GetContinuousStates(c: fmi2Component, x: *mut fmi2Real, nx: usize) -> fmi2Status {
+    call(c, "fmi2GetContinuousStates", mask::GET_CONTINUOUS_STATES, |inst| {
+        check_nx(inst, nx, "fmi2GetContinuousStates")?;
+        // SAFETY: nx writable elements.
+        let out = unsafe { slice_mut(x, nx, "x") }?;
+        if let Some(me) = inst.slave.model_exchange() {
+            me.get_states(out)?;
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
 pin!(fmi2GetContinuousStatesTYPE, fmi2GetContinuousStates);
 
 /// # Safety
-/// FMI 2.0.
+/// FMI 2.0 `fmi2GetNominalsOfContinuousStates`: `x` has `nx` elements.
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetNominalsOfContinuousStates(
     c: fmi2Component,
-    _x: *mut fmi2Real,
-    _nx: usize,
+    x: *mut fmi2Real,
+    nx: usize,
 ) -> fmi2Status {
-    call(
-        c,
-        "fmi2GetNominalsOfContinuousStates",
-        mask::MODEL_EXCHANGE,
-        unsupported("fmi2GetNominalsOfContinuousStates"),
-    )
+    call(c, "fmi2GetNominalsOfContinuousStates", mask::GET_NOMINALS, |inst| {
+        check_nx(inst, nx, "fmi2GetNominalsOfContinuousStates")?;
+        // SAFETY: nx writable elements.
+        let out = unsafe { slice_mut(x, nx, "x_nominal") }?;
+        if let Some(me) = inst.slave.model_exchange() {
+            me.nominals(out);
+        }
+        Ok(fmi2Status_fmi2OK)
+    })
 }
-pin!(
-    fmi2GetNominalsOfContinuousStatesTYPE,
-    fmi2GetNominalsOfContinuousStates
-);
+pin!(fmi2GetNominalsOfContinuousStatesTYPE, fmi2GetNominalsOfContinuousStates);
 
 /// The value of an `fmi2Status` for tests and tools.
 #[allow(non_upper_case_globals)]
@@ -1413,18 +1351,12 @@ mod tests {
         for v in info.variables {
             let Some(start) = v.start else { continue };
             let ok = match (start, v.ty) {
-                (Start::Real(s), VarType::Real) => {
-                    slave.get_real(v.vr).unwrap().to_bits() == s.to_bits()
-                }
+                (Start::Real(s), VarType::Real) => slave.get_real(v.vr).unwrap().to_bits() == s.to_bits(),
                 (Start::Integer(s), VarType::Integer) => slave.get_integer(v.vr).unwrap() == s,
                 (Start::Boolean(s), VarType::Boolean) => slave.get_boolean(v.vr).unwrap() == s,
                 _ => false,
             };
-            assert!(
-                ok,
-                "{}: start of {} differs from the Rust default",
-                info.model_identifier, v.name
-            );
+            assert!(ok, "{}: start of {} differs from the Rust default", info.model_identifier, v.name);
             checked += 1;
         }
         assert!(checked > 30, "{checked}");
@@ -1432,18 +1364,9 @@ mod tests {
 
     #[test]
     fn xml_starts_equal_rust_defaults() {
-        check(
-            &generated::hypersonic_vehicle::INFO,
-            plant::PlantSlave::default(),
-        );
-        check(
-            &generated::lqr_rigid::INFO,
-            controller::ControllerSlave::new(false),
-        );
-        check(
-            &generated::lqr_flexible::INFO,
-            controller::ControllerSlave::new(true),
-        );
+        check(&generated::hypersonic_vehicle::INFO, plant::PlantSlave::default());
+        check(&generated::lqr_rigid::INFO, controller::ControllerSlave::new(false));
+        check(&generated::lqr_flexible::INFO, controller::ControllerSlave::new(true));
     }
 
     /// The plant's input start values are the nominal flexible trim (so it starts in equilibrium).
@@ -1451,10 +1374,7 @@ mod tests {
     fn plant_input_start_is_the_nominal_trim() {
         let v = crate::model::Vehicle::new(crate::model::Params::default()).unwrap();
         let t = crate::analysis::trim(&v, 8.0, 26000.0).unwrap();
-        assert!(
-            (t.u[0] - plant::INPUT_START[0]).abs() < 1e-12
-                && (t.u[1] - plant::INPUT_START[1]).abs() < 1e-12
-        );
+        assert!((t.u[0] - plant::INPUT_START[0]).abs() < 1e-12 && (t.u[1] - plant::INPUT_START[1]).abs() < 1e-12);
     }
 
     /// Every variable of each description resolves (also enforced at compile time) and the

@@ -7,7 +7,7 @@
 //! shock, non-finite result) is a Discard with the state unchanged.
 
 use super::description::{ModelInfo, VarType, position, str_eq};
-use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta, decode};
+use super::slave::{Fmi2Error, Kind, ModelExchange, Result, Slave, VarMeta, decode};
 use crate::analysis::{Trim, trim};
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
@@ -16,19 +16,25 @@ use crate::sim::{Dopri5, IntegratorSettings};
 
 /// Diagnostic outputs, in value-reference order after the states.
 pub const DIAG_NAMES: [&str; 6] = ["mach", "gamma", "thrust", "lift", "drag", "pitching_moment"];
+/// Derivative variables (Model Exchange), in state order.
+pub const DER_NAMES: [&str; 11] = [
+    "der(v)",
+    "der(alpha)",
+    "der(q)",
+    "der(h)",
+    "der(theta)",
+    "der(eta1)",
+    "der(eta1_dot)",
+    "der(eta2)",
+    "der(eta2_dot)",
+    "der(eta3)",
+    "der(eta3_dot)",
+];
 /// Perturbation parameters, applied to the first five states.
 pub const PERTURBATION_NAMES: [&str; 5] = ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"];
 /// Calculated trim parameters.
-pub const TRIM_NAMES: [&str; 8] = [
-    "v_trim",
-    "alpha_trim",
-    "phi_trim",
-    "delta_e_trim",
-    "eta1_trim",
-    "eta2_trim",
-    "eta3_trim",
-    "trim_residual",
-];
+pub const TRIM_NAMES: [&str; 8] =
+    ["v_trim", "alpha_trim", "phi_trim", "delta_e_trim", "eta1_trim", "eta2_trim", "eta3_trim", "trim_residual"];
 /// Input start values: the nominal flexible trim at Ma 8 / 26 km, so that the plant alone at the
 /// nominal condition starts in equilibrium (a test checks them against the trim).
 pub const INPUT_START: [f64; 2] = [0.29133893595384974, 0.57379847275604];
@@ -37,6 +43,7 @@ pub const INPUT_START: [f64; 2] = [0.29133893595384974, 0.57379847275604];
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
     State(usize),
+    Derivative(usize),
     Diag(usize),
     Choked,
     Input(usize),
@@ -60,6 +67,9 @@ pub const fn resolve(name: &str) -> Option<Var> {
     }
     if let Some(i) = position(&DIAG_NAMES, name) {
         return Some(Var::Diag(i));
+    }
+    if let Some(i) = position(&DER_NAMES, name) {
+        return Some(Var::Derivative(i));
     }
     if let Some(i) = position(&INPUT_NAMES, name) {
         return Some(Var::Input(i));
@@ -139,6 +149,8 @@ pub struct PlantSlave {
     pub settings: PlantSettings,
     pub u: Input,
     pub run: Option<Run>,
+    /// Model Exchange: diagnostics are evaluated at the current state and input on demand.
+    pub me_mode: bool,
 }
 
 impl Default for PlantSlave {
@@ -147,6 +159,7 @@ impl Default for PlantSlave {
             settings: PlantSettings::default(),
             u: Input::new(INPUT_START[0], INPUT_START[1]),
             run: None,
+            me_mode: false,
         }
     }
 }
@@ -156,10 +169,7 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
 }
 
 /// The plant's start state from its settings (shared with the native simulator's semantics).
-pub fn start_state(
-    s: &PlantSettings,
-    vehicle: &Vehicle,
-) -> std::result::Result<(State, Option<Trim>), String> {
+pub fn start_state(s: &PlantSettings, vehicle: &Vehicle) -> std::result::Result<(State, Option<Trim>), String> {
     let (mut x, t) = if s.trim_start {
         let t = trim(vehicle, s.mach0, s.h0).map_err(|e| format!("initial trim failed: {e}"))?;
         (t.x, Some(t))
@@ -174,6 +184,10 @@ pub fn start_state(
         x[i] += s.perturbation[i];
     }
     Ok((x, t))
+}
+
+fn domain(e: crate::model::ModelError) -> Fmi2Error {
+    Fmi2Error::discard(format!("the linearization stencil leaves the model's domain: {e}"))
 }
 
 /// The checks `fmi2SetXXX` makes, applied to settings from a deserialized FMU state.
@@ -232,7 +246,20 @@ impl Slave for PlantSlave {
             Var::Perturbation(i) => s.perturbation[i],
             Var::Tolerance => s.integrator.tolerance,
             Var::State(i) => self.run()?.x[i],
-            Var::Diag(i) => self.run()?.diag[i],
+            Var::Derivative(i) => {
+                let u = self.u;
+                let run = self.run()?;
+                run.vehicle.rhs(&run.x, &u).map_err(|e| Fmi2Error::discard(e.to_string()))?[i]
+            }
+            Var::Diag(i) => {
+                let me = self.me_mode;
+                let u = self.u;
+                let run = self.run()?;
+                if me {
+                    Self::update_diag(run, &u);
+                }
+                run.diag[i]
+            }
             Var::Trim(i) => {
                 let run = self.run()?;
                 match &run.trim {
@@ -263,7 +290,15 @@ impl Slave for PlantSlave {
     fn get_boolean(&mut self, vr: u32) -> Result<bool> {
         Ok(match self.var(VarType::Boolean, vr)? {
             Var::TrimStart => self.settings.trim_start,
-            Var::Choked => self.run()?.choked,
+            Var::Choked => {
+                let me = self.me_mode;
+                let u = self.u;
+                let run = self.run()?;
+                if me {
+                    Self::update_diag(run, &u);
+                }
+                run.choked
+            }
             v => return Err(Fmi2Error::error(format!("{v:?} is not a Boolean"))),
         })
     }
@@ -283,9 +318,7 @@ impl Slave for PlantSlave {
                 }
                 Var::Input(i) => u[i] = v,
                 Var::ModelParam(i) => {
-                    s.params
-                        .set_real(REAL_PARAMS[i].name, v)
-                        .map_err(|e| Fmi2Error::error(e.to_string()))?;
+                    s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| Fmi2Error::error(e.to_string()))?;
                     params_changed = true;
                 }
                 Var::Mach0 if !(v.is_finite() && v > 1.0) => {
@@ -322,15 +355,10 @@ impl Slave for PlantSlave {
         let mut s = self.settings.clone();
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Integer, vr)? {
-                Var::Modes => s
-                    .params
-                    .set_modes(v as i64)
-                    .map_err(|e| Fmi2Error::error(e.to_string()))?,
+                Var::Modes => s.params.set_modes(v as i64).map_err(|e| Fmi2Error::error(e.to_string()))?,
                 Var::Coupling => {
-                    s.params.elastic_coupling =
-                        ElasticCoupling::from_int(v as i64).ok_or_else(|| {
-                            bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)")
-                        })?
+                    s.params.elastic_coupling = ElasticCoupling::from_int(v as i64)
+                        .ok_or_else(|| bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)"))?
                 }
                 Var::MaxSteps if v < 1 => return Err(bad("max_steps", v, "an integer >= 1")),
                 Var::MaxSteps => s.integrator.max_steps = v as usize,
@@ -360,17 +388,9 @@ impl Slave for PlantSlave {
             return Ok(());
         }
         let s = &self.settings;
-        let vehicle =
-            Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
+        let vehicle = Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
         let (x, trim) = start_state(s, &vehicle).map_err(Fmi2Error::error)?;
-        let mut run = Run {
-            vehicle,
-            x,
-            integ: Dopri5::new(s.integrator),
-            trim,
-            diag: [0.0; 6],
-            choked: false,
-        };
+        let mut run = Run { vehicle, x, integ: Dopri5::new(s.integrator), trim, diag: [0.0; 6], choked: false };
         Self::update_diag(&mut run, &self.u);
         self.run = Some(run);
         Ok(())
@@ -393,7 +413,68 @@ impl Slave for PlantSlave {
     }
 
     fn reset(&mut self) {
-        *self = PlantSlave::default();
+        *self = PlantSlave { me_mode: self.me_mode, ..PlantSlave::default() };
+    }
+
+    fn set_model_exchange(&mut self, on: bool) {
+        self.me_mode = on;
+    }
+
+    /// The A and B blocks of the linearization at the current (x, u), by the central differences
+    /// of MODEL.md (S-10.2) (d_j = 1e-6 max(1, |x_j|)): the same numbers as `waverider
+    /// linearize`. Unknowns: the derivatives der(x_i) and the state outputs x_i; knowns: the
+    /// states and the inputs.
+    fn directional_derivative(&mut self, unknown: &[u32], known: &[u32], seed: &[f64], out: &mut [f64]) -> Result<()> {
+        let unknowns: Vec<Var> = unknown.iter().map(|&vr| self.var(VarType::Real, vr)).collect::<Result<_>>()?;
+        let knowns: Vec<Var> = known.iter().map(|&vr| self.var(VarType::Real, vr)).collect::<Result<_>>()?;
+        for v in &unknowns {
+            if !matches!(v, Var::Derivative(_) | Var::State(_)) {
+                return Err(Fmi2Error::error(format!(
+                    "{v:?} is not an unknown with a directional derivative (derivatives and states are)"
+                )));
+            }
+        }
+        let u = self.u;
+        let run = self.run()?;
+        let (x, veh) = (run.x, &run.vehicle);
+        let mut dxdot = State::zeros();
+        let mut dstate = State::zeros();
+        for (k, s) in knowns.iter().zip(seed) {
+            if *s == 0.0 {
+                continue;
+            }
+            let column = match *k {
+                Var::State(j) => {
+                    dstate[j] += s;
+                    let d = 1e-6 * x[j].abs().max(1.0);
+                    let (mut xp, mut xm) = (x, x);
+                    xp[j] += d;
+                    xm[j] -= d;
+                    (veh.rhs(&xp, &u).map_err(domain)? - veh.rhs(&xm, &u).map_err(domain)?) / (2.0 * d)
+                }
+                Var::Input(j) => {
+                    let d = 1e-6 * u[j].abs().max(1.0);
+                    let (mut up, mut um) = (u, u);
+                    up[j] += d;
+                    um[j] -= d;
+                    (veh.rhs(&x, &up).map_err(domain)? - veh.rhs(&x, &um).map_err(domain)?) / (2.0 * d)
+                }
+                other => return Err(Fmi2Error::error(format!("{other:?} is not a known (states and inputs are)"))),
+            };
+            dxdot += column * *s;
+        }
+        for (o, v) in out.iter_mut().zip(&unknowns) {
+            *o = match *v {
+                Var::Derivative(i) => dxdot[i],
+                Var::State(i) => dstate[i],
+                _ => unreachable!("checked above"),
+            };
+        }
+        Ok(())
+    }
+
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
+        Some(self)
     }
 
     fn clone_box(&self) -> Box<dyn Slave> {
@@ -414,12 +495,14 @@ impl Slave for PlantSlave {
 
     fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
         let s: PlantSnapshot = decode(snap, "HypersonicVehicle")?;
-        let finite = s.u.iter().chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter()))).all(|v| v.is_finite());
+        let finite =
+            s.u.iter().chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter()))).all(|v| v.is_finite());
         if !finite || s.u[0] < 0.0 {
             return Err(Fmi2Error::error("FMU state holds non-finite or out-of-range values"));
         }
         validate_settings(&s.settings)?;
-        let mut next = PlantSlave { settings: s.settings, u: Input::new(s.u[0], s.u[1]), run: None };
+        let mut next =
+            PlantSlave { settings: s.settings, u: Input::new(s.u[0], s.u[1]), run: None, me_mode: self.me_mode };
         if let Some(r) = s.run {
             next.initialize()?;
             let run = next.run.as_mut().expect("initialized");
@@ -431,6 +514,43 @@ impl Slave for PlantSlave {
         }
         *self = next;
         Ok(())
+    }
+}
+
+impl ModelExchange for PlantSlave {
+    fn n_states(&self) -> usize {
+        11
+    }
+
+    fn set_time(&mut self, _t: f64) {}
+
+    fn set_states(&mut self, x: &[f64]) -> Result<()> {
+        if let Some(i) = x.iter().position(|v| !v.is_finite()) {
+            return Err(bad(STATE_NAMES[i], x[i], "a finite number"));
+        }
+        let run = self.run()?;
+        run.x.as_mut_slice().copy_from_slice(x);
+        Ok(())
+    }
+
+    fn get_states(&mut self, x: &mut [f64]) -> Result<()> {
+        x.copy_from_slice(self.run()?.x.as_slice());
+        Ok(())
+    }
+
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<()> {
+        let u = self.u;
+        let run = self.run()?;
+        let xd = run
+            .vehicle
+            .rhs(&run.x, &u)
+            .map_err(|e| Fmi2Error::discard(format!("no derivatives at this state: {e}")))?;
+        dx.copy_from_slice(xd.as_slice());
+        Ok(())
+    }
+
+    fn nominals(&self, x: &mut [f64]) {
+        x.copy_from_slice(&crate::sim::STATE_SCALE);
     }
 }
 

@@ -22,16 +22,10 @@ pub struct Fmi2Error {
 
 impl Fmi2Error {
     pub fn error(message: impl Into<String>) -> Self {
-        Fmi2Error {
-            status: Failure::Error,
-            message: message.into(),
-        }
+        Fmi2Error { status: Failure::Error, message: message.into() }
     }
     pub fn discard(message: impl Into<String>) -> Self {
-        Fmi2Error {
-            status: Failure::Discard,
-            message: message.into(),
-        }
+        Fmi2Error { status: Failure::Discard, message: message.into() }
     }
 }
 
@@ -54,6 +48,17 @@ pub struct VarMeta {
     pub initial: Initial,
 }
 
+/// Model Exchange: continuous states and their derivatives (the plant; controllers have none).
+pub trait ModelExchange {
+    fn n_states(&self) -> usize;
+    fn set_time(&mut self, t: f64);
+    fn set_states(&mut self, x: &[f64]) -> Result<()>;
+    fn get_states(&mut self, x: &mut [f64]) -> Result<()>;
+    /// A point outside the model's domain is an fmi2Discard (the integrator may retry smaller).
+    fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<()>;
+    fn nominals(&self, x: &mut [f64]);
+}
+
 pub trait Slave: Send {
     fn kind(&self) -> Kind;
     /// The variable of base type `ty` with value reference `vr`, if any.
@@ -72,6 +77,24 @@ pub trait Slave: Send {
     fn do_step(&mut self, t: f64, h: f64) -> Result<()>;
     /// Back to the start values.
     fn reset(&mut self);
+    /// fmi2GetDirectionalDerivative: Σ_j seed_j ∂unknown_i/∂known_j at the current point.
+    fn directional_derivative(
+        &mut self,
+        _unknown: &[u32],
+        _known: &[u32],
+        _seed: &[f64],
+        _out: &mut [f64],
+    ) -> Result<()> {
+        Err(Fmi2Error::error(
+            "directional derivatives are not provided by this FMU (providesDirectionalDerivative = false)",
+        ))
+    }
+    /// Switch to Model Exchange semantics (outputs evaluated at the current inputs and states).
+    fn set_model_exchange(&mut self, on: bool);
+    /// The Model Exchange interface, if the slave has continuous states.
+    fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
+        None
+    }
     /// A copy (for `fmi2GetFMUstate`).
     fn clone_box(&self) -> Box<dyn Slave>;
     /// Everything needed to restore this slave bit for bit; derived data (vehicle, trim, gain)

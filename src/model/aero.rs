@@ -24,22 +24,14 @@ impl Load {
     /// A force applied at (x, z) relative to the CG.
     #[inline]
     pub fn at(fx: f64, fz: f64, x: f64, z: f64) -> Self {
-        Load {
-            fx,
-            fz,
-            m: z * fx - x * fz,
-        }
+        Load { fx, fz, m: z * fx - x * fz }
     }
 }
 
 impl std::ops::Add for Load {
     type Output = Load;
     fn add(self, o: Load) -> Load {
-        Load {
-            fx: self.fx + o.fx,
-            fz: self.fz + o.fz,
-            m: self.m + o.m,
-        }
+        Load { fx: self.fx + o.fx, fz: self.fz + o.fz, m: self.m + o.m }
     }
 }
 
@@ -75,21 +67,11 @@ impl Geometry {
 
 /// Lower forebody, MODEL.md (S-6.1)-(S-6.3): the bow shock (or expansion) by α_f + τ1l.
 /// Returns the post-shock flow (M_s, P_s, T_s) and the load.
-pub fn forebody(
-    free: Flow,
-    alpha_f: f64,
-    p: &Params,
-    g: &Geometry,
-) -> Result<(Flow, Load), ModelError> {
+pub fn forebody(free: Flow, alpha_f: f64, p: &Params, g: &Geometry) -> Result<(Flow, Load), ModelError> {
     let s = turn_flow(free, alpha_f + p.tau1l, Surface::LowerForebody)?;
     let fx = -s.p * p.L_f * g.tan_tau1l;
     let fz = -s.p * p.L_f;
-    let load = Load::at(
-        fx,
-        fz,
-        -0.5 * p.L_f - p.x_cg,
-        0.5 * p.L_f * g.tan_tau1l - p.z_cg,
-    );
+    let load = Load::at(fx, fz, -0.5 * p.L_f - p.x_cg, 0.5 * p.L_f * g.tan_tau1l - p.z_cg);
     Ok((s, load))
 }
 
@@ -108,24 +90,11 @@ pub fn upper(free: Flow, alpha: f64, p: &Params, g: &Geometry) -> Result<(f64, L
     let pu = turn(free, p.tau1u - alpha, Surface::UpperSurface)?.p;
     let fx = -pu * p.L_v * g.tan_tau1u;
     let fz = pu * p.L_v;
-    Ok((
-        pu,
-        Load::at(
-            fx,
-            fz,
-            -0.5 * p.L_v - p.x_cg,
-            -0.5 * p.L_v * g.tan_tau1u - p.z_cg,
-        ),
-    ))
+    Ok((pu, Load::at(fx, fz, -0.5 * p.L_v - p.x_cg, -0.5 * p.L_v * g.tan_tau1u - p.z_cg)))
 }
 
 /// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12). Returns P_n and the load.
-pub fn nacelle(
-    free: Flow,
-    alpha: f64,
-    p: &Params,
-    g: &Geometry,
-) -> Result<(f64, Load), ModelError> {
+pub fn nacelle(free: Flow, alpha: f64, p: &Params, g: &Geometry) -> Result<(f64, Load), ModelError> {
     let pn = turn(free, alpha, Surface::Nacelle)?.p;
     let fz = -pn * g.l_n;
     Ok((pn, Load::at(0.0, fz, -p.L_f - 0.5 * g.l_n - p.x_cg, 0.0)))
@@ -144,11 +113,7 @@ pub struct Aftbody {
 pub fn aftbody(p_inf: f64, p_e: f64, p: &Params, g: &Geometry) -> (Aftbody, Load) {
     let r = p_e / p_inf;
     let k = r - 1.0;
-    let p_bar = if k.abs() <= 1e-8 {
-        p_inf * (1.0 + k / 2.0 - k * k / 6.0)
-    } else {
-        p_inf * r * r.ln() / k
-    };
+    let p_bar = if k.abs() <= 1e-8 { p_inf * (1.0 + k / 2.0 - k * k / 6.0) } else { p_inf * r * r.ln() / k };
     let s_bar = if k.abs() > 1e-6 {
         let l = k.ln_1p();
         p.L_a * (k - l) / (k * l)
@@ -157,23 +122,13 @@ pub fn aftbody(p_inf: f64, p_e: f64, p: &Params, g: &Geometry) -> (Aftbody, Load
     };
     let fx = p_bar * p.L_a * g.tan_tau_a;
     let fz = -p_bar * p.L_a;
-    let load = Load::at(
-        fx,
-        fz,
-        g.x_exit - s_bar - p.x_cg,
-        g.z_exit - s_bar * g.tan_tau_a - p.z_cg,
-    );
+    let load = Load::at(fx, fz, g.x_exit - s_bar - p.x_cg, g.z_exit - s_bar * g.tan_tau_a - p.z_cg);
     (Aftbody { k, p_bar, s_bar }, load)
 }
 
 /// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward.
 /// Returns the net normal pressure P_cs and the load.
-pub fn elevator(
-    free: Flow,
-    alpha: f64,
-    delta_e_eff: f64,
-    p: &Params,
-) -> Result<(f64, Load), ModelError> {
+pub fn elevator(free: Flow, alpha: f64, delta_e_eff: f64, p: &Params) -> Result<(f64, Load), ModelError> {
     let delta_cs = alpha + delta_e_eff;
     let pw = turn(free, delta_cs, Surface::ElevatorWindward)?.p;
     let pl = turn(free, -delta_cs, Surface::ElevatorLeeward)?.p;

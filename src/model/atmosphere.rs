@@ -66,12 +66,7 @@ pub fn us76(h: f64) -> Result<Air, ModelError> {
     let (hb, tb, lb) = LAYERS[i];
     let t = tb + lb * (hgp - hb);
     let p = layer_pressure(BASE_PRESSURES[i], tb, lb, hgp - hb);
-    Ok(Air {
-        t,
-        p,
-        rho: p / (R_AIR * t),
-        a: (GAMMA * R_AIR * t).sqrt(),
-    }) // (S-2.6)
+    Ok(Air { t, p, rho: p / (R_AIR * t), a: (GAMMA * R_AIR * t).sqrt() }) // (S-2.6)
 }
 
 #[cfg(test)]
@@ -91,18 +86,9 @@ mod tests {
 
     #[test]
     fn outside_is_an_error() {
-        assert!(matches!(
-            us76(-1.0),
-            Err(ModelError::OutsideAtmosphere { .. })
-        ));
-        assert!(matches!(
-            us76(90_000.0),
-            Err(ModelError::OutsideAtmosphere { .. })
-        ));
-        assert!(matches!(
-            us76(f64::NAN),
-            Err(ModelError::OutsideAtmosphere { .. })
-        ));
+        assert!(matches!(us76(-1.0), Err(ModelError::OutsideAtmosphere { .. })));
+        assert!(matches!(us76(90_000.0), Err(ModelError::OutsideAtmosphere { .. })));
+        assert!(matches!(us76(f64::NAN), Err(ModelError::OutsideAtmosphere { .. })));
         assert!(us76(0.0).is_ok());
     }
 

@@ -34,11 +34,7 @@ pub struct Scramjet {
 #[inline]
 fn isentropic(up: Flow, mach: f64) -> Flow {
     let r = (1.0 + 0.5 * GM1 * up.mach * up.mach) / (1.0 + 0.5 * GM1 * mach * mach);
-    Flow {
-        mach,
-        p: up.p * r.powf(GAMMA / GM1),
-        t: up.t * r,
-    }
+    Flow { mach, p: up.p * r.powf(GAMMA / GM1), t: up.t * r }
 }
 
 /// Rayleigh-line combustor exit Mach number, MODEL.md (S-7.4)-(S-7.5).
@@ -56,20 +52,9 @@ pub fn rayleigh_mach(m2: f64, t2: f64, dtt: f64) -> (f64, bool) {
 }
 
 /// The scramjet from station 1 and φ, MODEL.md (S-7.1)-(S-7.11).
-pub fn scramjet(
-    st1: Flow,
-    phi: f64,
-    v: f64,
-    p_inf: f64,
-    p: &Params,
-) -> Result<Scramjet, ModelError> {
+pub fn scramjet(st1: Flow, phi: f64, v: f64, p_inf: f64, p: &Params) -> Result<Scramjet, ModelError> {
     // (S-7.1) diffuser
-    let m2 = supersonic_area_mach(
-        st1.mach,
-        p.A_d,
-        Surface::Diffuser,
-        "diffuser area rule (S-7.1)",
-    )?;
+    let m2 = supersonic_area_mach(st1.mach, p.A_d, Surface::Diffuser, "diffuser area rule (S-7.1)")?;
     let st2 = isentropic(st1, m2);
     // (S-7.2), (S-7.3)
     let tt2 = (1.0 + 0.5 * GM1 * m2 * m2) * st2.t;
@@ -79,11 +64,7 @@ pub fn scramjet(
     let (m3, choked) = rayleigh_mach(m2, st2.t, dtt);
     // (S-7.6)
     let ratio = (1.0 + GAMMA * m2 * m2) / (1.0 + GAMMA * m3 * m3);
-    let st3 = Flow {
-        mach: m3,
-        p: st2.p * ratio,
-        t: st2.t * ratio * ratio * (m3 / m2).powi(2),
-    };
+    let st3 = Flow { mach: m3, p: st2.p * ratio, t: st2.t * ratio * ratio * (m3 / m2).powi(2) };
     // (S-7.7) inner nozzle
     let me = supersonic_area_mach(m3, p.A_n, Surface::Nozzle, "nozzle area rule (S-7.7)")?;
     let exit = isentropic(st3, me);
@@ -95,16 +76,7 @@ pub fn scramjet(
     let mdot = rho1 * v1 * a_i;
     let v_exit = me * (GAMMA * R_AIR * exit.t).sqrt();
     let thrust = mdot * (v_exit - v) + (exit.p - p_inf) * a_exit - (st1.p - p_inf) * a_i;
-    Ok(Scramjet {
-        st2,
-        st3,
-        exit,
-        dtt,
-        choked,
-        mdot,
-        v_exit,
-        thrust,
-    })
+    Ok(Scramjet { st2, st3, exit, dtt, choked, mdot, v_exit, thrust })
 }
 
 #[cfg(test)]
@@ -124,9 +96,6 @@ mod tests {
         let (m3, choked) = rayleigh_mach(m2, t2, dtt_star * (1.0 + 1e-9));
         assert!(choked && m3 == 1.0);
         let (m3, choked) = rayleigh_mach(m2, t2, 0.0);
-        assert!(
-            !choked && (m3 - m2).abs() < 1e-12,
-            "no heat, no change: {m3}"
-        );
+        assert!(!choked && (m3 - m2).abs() < 1e-12, "no heat, no change: {m3}");
     }
 }

@@ -38,61 +38,29 @@ pub enum ModelError {
     #[error(
         "{surface} shock detaches (MODEL.md S-3.3): M = {mach:.4}, deflection {delta:.6} rad > maximum {delta_max:.6} rad"
     )]
-    DetachedShock {
-        surface: Surface,
-        mach: f64,
-        delta: f64,
-        delta_max: f64,
-    },
-    #[error(
-        "{surface}: upstream flow is not supersonic (M = {mach}), an oblique shock needs M > 1 (MODEL.md S-3.1)"
-    )]
+    DetachedShock { surface: Surface, mach: f64, delta: f64, delta_max: f64 },
+    #[error("{surface}: upstream flow is not supersonic (M = {mach}), an oblique shock needs M > 1 (MODEL.md S-3.1)")]
     SubsonicShock { surface: Surface, mach: f64 },
     #[error(
         "{surface} flow expands to vacuum (MODEL.md S-4.3): M = {mach:.4}, turning {delta:.4} rad exceeds the Prandtl-Meyer limit, and the downstream flow is needed"
     )]
-    ExpansionToVacuum {
-        surface: Surface,
-        mach: f64,
-        delta: f64,
-    },
+    ExpansionToVacuum { surface: Surface, mach: f64, delta: f64 },
     #[error(
         "{surface}: no supersonic solution of the area rule ({equation}) for M_in = {mach_in}, area ratio {area_ratio}"
     )]
-    NoSupersonicRoot {
-        surface: Surface,
-        equation: &'static str,
-        mach_in: f64,
-        area_ratio: f64,
-    },
+    NoSupersonicRoot { surface: Surface, equation: &'static str, mach_in: f64, area_ratio: f64 },
     #[error("{equation} did not converge ({what}) at {detail}")]
-    NoConvergence {
-        equation: &'static str,
-        what: &'static str,
-        detail: String,
-    },
+    NoConvergence { equation: &'static str, what: &'static str, detail: String },
     #[error(
         "altitude {h} m is outside the US76 atmosphere model (MODEL.md §2): allowed 0 <= h <= 85999.95 m geometric (84852 m geopotential)"
     )]
     OutsideAtmosphere { h: f64 },
     #[error("input {name} = {value} is not allowed: {allowed}")]
-    InvalidInput {
-        name: &'static str,
-        value: f64,
-        allowed: &'static str,
-    },
+    InvalidInput { name: &'static str, value: f64, allowed: &'static str },
     #[error("unknown parameter '{name}'; known parameters: {known}")]
     UnknownParameter { name: String, known: String },
     #[error("parameter {name} = {value} is not allowed: {allowed}")]
-    InvalidParameter {
-        name: String,
-        value: String,
-        allowed: String,
-    },
+    InvalidParameter { name: String, value: String, allowed: String },
     #[error("{quantity} is not finite ({value}) at {detail}")]
-    NonFinite {
-        quantity: &'static str,
-        value: f64,
-        detail: String,
-    },
+    NonFinite { quantity: &'static str, value: f64, detail: String },
 }

@@ -35,8 +35,7 @@ fn shock_f(beta: f64, m2: f64, tan_d: f64) -> (f64, f64) {
 /// Shock angle of maximum deflection β_max, MODEL.md (S-3.3).
 pub fn beta_max(mach: f64) -> f64 {
     let m2 = mach * mach;
-    let s2 = (GP1 * m2 - 4.0 + (GP1 * (GP1 * m2 * m2 + 8.0 * GM1 * m2 + 16.0)).sqrt())
-        / (4.0 * GAMMA * m2);
+    let s2 = (GP1 * m2 - 4.0 + (GP1 * (GP1 * m2 * m2 + 8.0 * GM1 * m2 + 16.0)).sqrt()) / (4.0 * GAMMA * m2);
     s2.min(1.0).sqrt().asin()
 }
 
@@ -62,12 +61,7 @@ pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, Model
     let b_max = beta_max(mach);
     let (f_hi, _) = shock_f(b_max, m2, tan_d);
     if !(delta < PI / 2.0) || f_hi < 0.0 {
-        return Err(ModelError::DetachedShock {
-            surface,
-            mach,
-            delta,
-            delta_max: theta_max(mach),
-        });
+        return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
     let (mut lo, mut hi) = (mu, b_max);
     // Thompson's closed form (S-3.2) as the start value.
@@ -77,11 +71,9 @@ pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, Model
     let mut beta = f64::NAN;
     if lam2 > 0.0 {
         let lam = lam2.sqrt();
-        let chi = (((m2 - 1.0).powi(3) - 9.0 * a1 * (a1 + 0.25 * GP1 * m2 * m2) * t2)
-            / (lam * lam * lam))
-            .clamp(-1.0, 1.0);
-        let tb =
-            (m2 - 1.0 + 2.0 * lam * ((4.0 * PI + chi.acos()) / 3.0).cos()) / (3.0 * a1 * tan_d);
+        let chi =
+            (((m2 - 1.0).powi(3) - 9.0 * a1 * (a1 + 0.25 * GP1 * m2 * m2) * t2) / (lam * lam * lam)).clamp(-1.0, 1.0);
+        let tb = (m2 - 1.0 + 2.0 * lam * ((4.0 * PI + chi.acos()) / 3.0).cos()) / (3.0 * a1 * tan_d);
         beta = tb.atan();
     }
     if !(beta > lo && beta < hi) {
@@ -121,11 +113,7 @@ pub fn oblique_shock(up: Flow, delta: f64, surface: Surface) -> Result<Flow, Mod
     let p_ratio = 1.0 + 2.0 * GAMMA / GP1 * (mn2 - 1.0);
     let t_ratio = p_ratio * (2.0 + GM1 * mn2) / (GP1 * mn2);
     let mach = ((1.0 + 0.5 * GM1 * mn2) / (GAMMA * mn2 - 0.5 * GM1)).sqrt() / (beta - delta).sin();
-    Ok(Flow {
-        mach,
-        p: up.p * p_ratio,
-        t: up.t * t_ratio,
-    })
+    Ok(Flow { mach, p: up.p * p_ratio, t: up.t * t_ratio })
 }
 
 const K_PM: f64 = 2.449489742783178; // √((γ+1)/(γ−1)) = √6 for γ = 1.4
@@ -156,8 +144,7 @@ pub fn inverse_prandtl_meyer(nu: f64) -> Result<f64, ModelError> {
         });
     }
     let y = (nu / NU_MAX).powf(2.0 / 3.0);
-    let mut m =
-        (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
+    let mut m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
     let mut lo = 1.0;
     let mut hi = 2.0;
     while prandtl_meyer(hi) < nu {
@@ -213,11 +200,7 @@ pub fn expansion(up: Flow, turn: f64) -> Result<Expansion, ModelError> {
     }
     let mach = inverse_prandtl_meyer(target)?;
     let r = (1.0 + 0.5 * GM1 * up.mach * up.mach) / (1.0 + 0.5 * GM1 * mach * mach);
-    Ok(Expansion::Flow(Flow {
-        mach,
-        p: up.p * r.powf(GAMMA / GM1),
-        t: up.t * r,
-    }))
+    Ok(Expansion::Flow(Flow { mach, p: up.p * r.powf(GAMMA / GM1), t: up.t * r }))
 }
 
 /// The turn operator of MODEL.md (S-4.5): shock for δ > 0, expansion for δ < 0, unchanged at 0.
@@ -230,20 +213,12 @@ pub fn turn(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> 
     } else if delta < 0.0 {
         match expansion(up, -delta)? {
             Expansion::Flow(f) => Ok(f),
-            Expansion::Vacuum => Ok(Flow {
-                mach: f64::INFINITY,
-                p: 0.0,
-                t: 0.0,
-            }),
+            Expansion::Vacuum => Ok(Flow { mach: f64::INFINITY, p: 0.0, t: 0.0 }),
         }
     } else if delta == 0.0 {
         Ok(up)
     } else {
-        Err(ModelError::NonFinite {
-            quantity: "turn angle",
-            value: delta,
-            detail: surface.to_string(),
-        })
+        Err(ModelError::NonFinite { quantity: "turn angle", value: delta, detail: surface.to_string() })
     }
 }
 
@@ -251,11 +226,7 @@ pub fn turn(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> 
 pub fn turn_flow(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> {
     let f = turn(up, delta, surface)?;
     if f.p == 0.0 {
-        return Err(ModelError::ExpansionToVacuum {
-            surface,
-            mach: up.mach,
-            delta,
-        });
+        return Err(ModelError::ExpansionToVacuum { surface, mach: up.mach, delta });
     }
     Ok(f)
 }
@@ -280,12 +251,7 @@ pub fn supersonic_area_mach(
     let target = area_function(mach_in) + 2.0 * area_ratio.ln();
     // F has its minimum F(1) at M = 1 and grows monotonically for M > 1.
     if !(target >= area_function(1.0)) || !(mach_in >= 1.0) {
-        return Err(ModelError::NoSupersonicRoot {
-            surface,
-            equation,
-            mach_in,
-            area_ratio,
-        });
+        return Err(ModelError::NoSupersonicRoot { surface, equation, mach_in, area_ratio });
     }
     let mut lo = 1.0;
     let mut hi = mach_in.max(2.0);

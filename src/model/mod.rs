@@ -17,6 +17,4 @@ pub mod vehicle;
 
 pub use error::{ModelError, Surface};
 pub use params::{ElasticCoupling, Params};
-pub use vehicle::{
-    INPUT_NAMES, Input, Intermediates, N_INPUTS, N_STATES, STATE_NAMES, State, Vehicle,
-};
+pub use vehicle::{INPUT_NAMES, Input, Intermediates, N_INPUTS, N_STATES, STATE_NAMES, State, Vehicle};

@@ -176,26 +176,17 @@ pub const DISCRETE_PARAMS: &[&str] = &["elastic_coupling", "modes"];
 impl Params {
     /// The rigid model: the nominal set with `modes = 0`.
     pub fn rigid() -> Self {
-        Params {
-            modes: 0,
-            ..Params::default()
-        }
+        Params { modes: 0, ..Params::default() }
     }
 
     /// All parameter names accepted by [`Params::set`].
     pub fn names() -> impl Iterator<Item = &'static str> {
-        REAL_PARAMS
-            .iter()
-            .map(|p| p.name)
-            .chain(DISCRETE_PARAMS.iter().copied())
+        REAL_PARAMS.iter().map(|p| p.name).chain(DISCRETE_PARAMS.iter().copied())
     }
 
     /// Set a real parameter, checking its range. On error nothing changes.
     pub fn set_real(&mut self, name: &str, value: f64) -> Result<(), ModelError> {
-        let info = REAL_PARAMS
-            .iter()
-            .find(|p| p.name == name)
-            .ok_or_else(|| unknown(name))?;
+        let info = REAL_PARAMS.iter().find(|p| p.name == name).ok_or_else(|| unknown(name))?;
         if !info.range.contains(value) {
             return Err(ModelError::InvalidParameter {
                 name: name.into(),
@@ -224,37 +215,30 @@ impl Params {
     pub fn set(&mut self, name: &str, value: &str) -> Result<(), ModelError> {
         match name {
             "elastic_coupling" => {
-                self.elastic_coupling =
-                    ElasticCoupling::parse(value).ok_or_else(|| ModelError::InvalidParameter {
-                        name: name.into(),
-                        value: value.into(),
-                        allowed: "kinematic (1) or seed_literal (2)".into(),
-                    })?;
+                self.elastic_coupling = ElasticCoupling::parse(value).ok_or_else(|| ModelError::InvalidParameter {
+                    name: name.into(),
+                    value: value.into(),
+                    allowed: "kinematic (1) or seed_literal (2)".into(),
+                })?;
                 Ok(())
             }
             "modes" => {
-                let v: i64 = value
-                    .trim()
-                    .parse()
-                    .map_err(|_| ModelError::InvalidParameter {
-                        name: name.into(),
-                        value: value.into(),
-                        allowed: "an integer 0..3 (0 = rigid model)".into(),
-                    })?;
+                let v: i64 = value.trim().parse().map_err(|_| ModelError::InvalidParameter {
+                    name: name.into(),
+                    value: value.into(),
+                    allowed: "an integer 0..3 (0 = rigid model)".into(),
+                })?;
                 self.set_modes(v)
             }
             _ => {
                 if self.get_real(name).is_none() {
                     return Err(unknown(name));
                 }
-                let v: f64 = value
-                    .trim()
-                    .parse()
-                    .map_err(|_| ModelError::InvalidParameter {
-                        name: name.into(),
-                        value: value.into(),
-                        allowed: "a number".into(),
-                    })?;
+                let v: f64 = value.trim().parse().map_err(|_| ModelError::InvalidParameter {
+                    name: name.into(),
+                    value: value.into(),
+                    allowed: "a number".into(),
+                })?;
                 self.set_real(name, v)
             }
         }
@@ -262,11 +246,7 @@ impl Params {
 
     /// The modal normalisation mass of (S-8.2): `m_modal`, or `m` when `m_modal` is 0.
     pub fn modal_mass(&self) -> f64 {
-        if self.m_modal > 0.0 {
-            self.m_modal
-        } else {
-            self.m
-        }
+        if self.m_modal > 0.0 { self.m_modal } else { self.m }
     }
 
     /// Nozzle/engine length L_n = L_v - L_f - L_a, MODEL.md (S-5.1).
@@ -309,10 +289,7 @@ impl Params {
             return Err(ModelError::InvalidParameter {
                 name: "x_e".into(),
                 value: self.x_e.to_string(),
-                allowed: format!(
-                    "the elevator must lie on the vehicle: -L_v ({}) <= x_e <= 0",
-                    -self.L_v
-                ),
+                allowed: format!("the elevator must lie on the vehicle: -L_v ({}) <= x_e <= 0", -self.L_v),
             });
         }
         if self.tau2 + self.tau1u >= std::f64::consts::FRAC_PI_2 {
@@ -327,8 +304,5 @@ impl Params {
 }
 
 fn unknown(name: &str) -> ModelError {
-    ModelError::UnknownParameter {
-        name: name.into(),
-        known: Params::names().collect::<Vec<_>>().join(", "),
-    }
+    ModelError::UnknownParameter { name: name.into(), known: Params::names().collect::<Vec<_>>().join(", ") }
 }

@@ -30,12 +30,7 @@ impl ModeShape {
         let sigma = (bl.cosh() - bl.cos()) / den;
         // 1 − σ = (sinh − sin − cosh + cos)/(sinh − sin) = (−e^{−βL} − sin + cos)/(sinh − sin)
         let one_minus_sigma = (-(-bl).exp() - bl.sin() + bl.cos()) / den;
-        ModeShape {
-            beta: bl / l_v,
-            sigma,
-            one_minus_sigma,
-            c: 1.0 / m_modal.sqrt(),
-        }
+        ModeShape { beta: bl / l_v, sigma, one_minus_sigma, c: 1.0 / m_modal.sqrt() }
     }
 
     /// Φ_i(ξ), MODEL.md (S-8.2). ξ = −x ∈ [0, L_v] from the nose aft.
@@ -53,18 +48,14 @@ impl ModeShape {
         let (s, co) = x.sin_cos();
         let (ep, em) = (x.exp(), (-x).exp());
         // sinh x − σ cosh x = ((1−σ) e^x − (1+σ) e^{−x})/2
-        self.c
-            * self.beta
-            * (0.5 * (self.one_minus_sigma * ep - (1.0 + self.sigma) * em) - s - self.sigma * co)
+        self.c * self.beta * (0.5 * (self.one_minus_sigma * ep - (1.0 + self.sigma) * em) - s - self.sigma * co)
     }
 
     /// Antiderivative of Φ_i: ∫Φ dξ = (c/β)[sinh + sin − σ(cosh − cos)].
     fn integral_from_zero(&self, xi: f64) -> f64 {
         let f = |x: f64| {
             let (s, co) = x.sin_cos();
-            0.5 * (self.one_minus_sigma * x.exp() - (1.0 + self.sigma) * (-x).exp())
-                + s
-                + self.sigma * co
+            0.5 * (self.one_minus_sigma * x.exp() - (1.0 + self.sigma) * (-x).exp()) + s + self.sigma * co
         };
         self.c / self.beta * (f(self.beta * xi) - f(0.0))
     }
@@ -149,10 +140,7 @@ impl Modes {
         for j in 0..GAUSS_N {
             aft_s[j] = 0.5 * (gx[j] + 1.0);
             for i in 0..3 {
-                aft_w_phi[i][j] = keep(
-                    i,
-                    0.5 * p.L_a * gw[j] * shapes[i].phi(xi0 + aft_s[j] * p.L_a),
-                );
+                aft_w_phi[i][j] = keep(i, 0.5 * p.L_a * gw[j] * shapes[i].phi(xi0 + aft_s[j] * p.L_a));
             }
         }
         Modes {
@@ -218,16 +206,8 @@ mod tests {
         let d0 = [-0.00681865, -0.01153146, -0.01613261];
         let de = [0.00647574, -0.00930128, 0.00892873];
         for i in 0..3 {
-            assert!(
-                (m.shapes[i].dphi(0.0) - d0[i]).abs() < 1e-8,
-                "{}",
-                m.shapes[i].dphi(0.0)
-            );
-            assert!(
-                (m.shapes[i].dphi(25.9) - de[i]).abs() < 1e-8,
-                "{}",
-                m.shapes[i].dphi(25.9)
-            );
+            assert!((m.shapes[i].dphi(0.0) - d0[i]).abs() < 1e-8, "{}", m.shapes[i].dphi(0.0));
+            assert!((m.shapes[i].dphi(25.9) - de[i]).abs() < 1e-8, "{}", m.shapes[i].dphi(25.9));
         }
     }
 
@@ -258,14 +238,9 @@ mod tests {
         let (x, w) = gauss_legendre(GAUSS_N);
         for i in 0..3 {
             let (a, b) = (0.0, p.L_f);
-            let q: f64 = (0..GAUSS_N)
-                .map(|k| 0.5 * (b - a) * w[k] * m.shapes[i].phi(a + 0.5 * (b - a) * (x[k] + 1.0)))
-                .sum();
-            assert!(
-                (q - m.int_forebody[i]).abs() < 1e-14 * q.abs().max(1e-3),
-                "{q} {}",
-                m.int_forebody[i]
-            );
+            let q: f64 =
+                (0..GAUSS_N).map(|k| 0.5 * (b - a) * w[k] * m.shapes[i].phi(a + 0.5 * (b - a) * (x[k] + 1.0))).sum();
+            assert!((q - m.int_forebody[i]).abs() < 1e-14 * q.abs().max(1e-3), "{q} {}", m.int_forebody[i]);
         }
     }
 }

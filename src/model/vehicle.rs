@@ -20,9 +20,8 @@ pub const N_INPUTS: usize = 2;
 pub type State = SVector<f64, N_STATES>;
 pub type Input = SVector<f64, N_INPUTS>;
 
-pub const STATE_NAMES: [&str; N_STATES] = [
-    "v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot",
-];
+pub const STATE_NAMES: [&str; N_STATES] =
+    ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"];
 pub const INPUT_NAMES: [&str; N_INPUTS] = ["phi", "delta_e"];
 
 /// Intermediate quantities of one evaluation, named as in `model-vectors.json`.
@@ -71,11 +70,7 @@ impl Vehicle {
     /// Validate the parameters and precompute what does not depend on the state.
     pub fn new(params: Params) -> Result<Self, ModelError> {
         params.validate()?;
-        Ok(Vehicle {
-            geom: Geometry::new(&params),
-            modes: Modes::new(&params),
-            params,
-        })
+        Ok(Vehicle { geom: Geometry::new(&params), modes: Modes::new(&params), params })
     }
 
     pub fn params(&self) -> &Params {
@@ -111,16 +106,10 @@ impl Vehicle {
 
     /// Right-hand side and the intermediate quantities.
     pub fn evaluate(&self, x: &State, u: &Input) -> Result<(State, Intermediates), ModelError> {
-        self.eval_inner(x, u, true)
-            .map(|(xdot, i)| (xdot, i.expect("requested")))
+        self.eval_inner(x, u, true).map(|(xdot, i)| (xdot, i.expect("requested")))
     }
 
-    fn eval_inner(
-        &self,
-        x: &State,
-        u: &Input,
-        want: bool,
-    ) -> Result<(State, Option<Intermediates>), ModelError> {
+    fn eval_inner(&self, x: &State, u: &Input, want: bool) -> Result<(State, Option<Intermediates>), ModelError> {
         let p = &self.params;
         let g = &self.geom;
         let md = &self.modes;
@@ -132,11 +121,7 @@ impl Vehicle {
 
         // §2 freestream
         let air = us76(h)?;
-        let free = Flow {
-            mach: v / air.a,
-            p: air.p,
-            t: air.t,
-        };
+        let free = Flow { mach: v / air.a, p: air.p, t: air.t };
 
         // (S-6.0), (S-8.5): elastic increments (zero for modes not kept)
         let mut alpha_f = alpha;
@@ -179,8 +164,7 @@ impl Vehicle {
         let omega = p.omega();
         for i in 0..md.n {
             xdot[5 + 2 * i] = eta_dot[i];
-            xdot[6 + 2 * i] =
-                -2.0 * p.zeta * omega[i] * eta_dot[i] - omega[i] * omega[i] * eta[i] + qf[i];
+            xdot[6 + 2 * i] = -2.0 * p.zeta * omega[i] * eta_dot[i] - omega[i] * omega[i] * eta[i] + qf[i];
         }
 
         for (i, d) in xdot.iter().enumerate() {
@@ -188,12 +172,7 @@ impl Vehicle {
                 return Err(ModelError::NonFinite {
                     quantity: "state derivative",
                     value: *d,
-                    detail: format!(
-                        "d{}/dt at x = {:?}, u = {:?}",
-                        STATE_NAMES[i],
-                        x.as_slice(),
-                        u.as_slice()
-                    ),
+                    detail: format!("d{}/dt at x = {:?}, u = {:?}", STATE_NAMES[i], x.as_slice(), u.as_slice()),
                 });
             }
         }
@@ -235,19 +214,11 @@ impl Vehicle {
 fn check_inputs(x: &State, u: &Input) -> Result<(), ModelError> {
     for (i, v) in x.iter().enumerate() {
         if !v.is_finite() {
-            return Err(ModelError::InvalidInput {
-                name: STATE_NAMES[i],
-                value: *v,
-                allowed: "a finite number",
-            });
+            return Err(ModelError::InvalidInput { name: STATE_NAMES[i], value: *v, allowed: "a finite number" });
         }
     }
     if !(x[0] > 0.0) {
-        return Err(ModelError::InvalidInput {
-            name: "v",
-            value: x[0],
-            allowed: "a flight speed > 0 m/s",
-        });
+        return Err(ModelError::InvalidInput { name: "v", value: x[0], allowed: "a flight speed > 0 m/s" });
     }
     if !(u[0] >= 0.0 && u[0].is_finite()) {
         return Err(ModelError::InvalidInput {

@@ -68,11 +68,7 @@ fn interpolate(rows: &[(f64, Input)], t: f64) -> Input {
         Some(i) => {
             let (t0, u0) = rows[i - 1];
             let (t1, u1) = rows[i];
-            if t1 == t0 {
-                u1
-            } else {
-                u0 + (u1 - u0) * ((t - t0) / (t1 - t0))
-            }
+            if t1 == t0 { u1 } else { u0 + (u1 - u0) * ((t - t0) / (t1 - t0)) }
         }
     }
 }
@@ -138,19 +134,9 @@ pub struct SimResult {
 }
 
 /// Run the closed loop from `x0` (the plant's trim `x_trim` plus a perturbation).
-pub fn simulate(
-    plant: &Vehicle,
-    x_trim: &State,
-    x0: &State,
-    ctrl: &Controller,
-    cfg: &SimConfig,
-) -> SimResult {
+pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, cfg: &SimConfig) -> SimResult {
     let n = plant.n_states();
-    let err = |x: &State| {
-        (0..n)
-            .map(|i| (x[i] - x_trim[i]).abs() / SCALE[i])
-            .fold(0.0, f64::max)
-    };
+    let err = |x: &State| (0..n).map(|i| (x[i] - x_trim[i]).abs() / SCALE[i]).fold(0.0, f64::max);
     let n_steps = (cfg.duration / cfg.step - 1e-9).ceil().max(0.0) as usize;
     let mut integ = Dopri5::new(cfg.integrator);
     let mut x = *x0;
@@ -182,15 +168,9 @@ pub fn simulate(
         res.errors.push(err(&x));
         if res.diverged_at.is_none() {
             let why = if (x[1] - x_trim[1]).abs() > 0.2 {
-                Some(format!(
-                    "threshold: |alpha - alpha*| = {:.4} rad > 0.2 rad",
-                    (x[1] - x_trim[1]).abs()
-                ))
+                Some(format!("threshold: |alpha - alpha*| = {:.4} rad > 0.2 rad", (x[1] - x_trim[1]).abs()))
             } else if x[2].abs() > 2.0 {
-                Some(format!(
-                    "threshold: |q| = {:.4} rad/s > 2 rad/s",
-                    x[2].abs()
-                ))
+                Some(format!("threshold: |q| = {:.4} rad/s > 2 rad/s", x[2].abs()))
             } else {
                 None
             };
@@ -205,16 +185,10 @@ pub fn simulate(
         if k == n_steps {
             break;
         }
-        let h = if k + 1 == n_steps {
-            cfg.duration - t
-        } else {
-            cfg.step
-        };
+        let h = if k + 1 == n_steps { cfg.duration - t } else { cfg.step };
         if let Err(e) = integ.integrate(plant, &mut x, &u, h) {
             res.diverged_at.get_or_insert(t);
-            res.reason.get_or_insert_with(|| {
-                format!("model domain error in the hold interval from t = {t:.3} s: {e}")
-            });
+            res.reason.get_or_insert_with(|| format!("model domain error in the hold interval from t = {t:.3} s: {e}"));
             res.domain_error = Some(e);
             break;
         }
@@ -241,9 +215,5 @@ fn verdict(r: &SimResult, duration: f64) -> Verdict {
             early = early.max(*e);
         }
     }
-    if *r.errors.last().unwrap() <= 0.1 && late < early {
-        Verdict::Converged
-    } else {
-        Verdict::Bounded
-    }
+    if *r.errors.last().unwrap() <= 0.1 && late < early { Verdict::Converged } else { Verdict::Bounded }
 }

@@ -23,10 +23,7 @@ pub struct IntegratorSettings {
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        IntegratorSettings {
-            tolerance: 1e-10,
-            max_steps: 1_000_000,
-        }
+        IntegratorSettings { tolerance: 1e-10, max_steps: 1_000_000 }
     }
 }
 
@@ -76,21 +73,11 @@ const E7: f64 = -1.0 / 40.0;
 
 impl Dopri5 {
     pub fn new(settings: IntegratorSettings) -> Self {
-        Dopri5 {
-            settings,
-            dt_next: 0.0,
-            evaluations: 0,
-        }
+        Dopri5 { settings, dt_next: 0.0, evaluations: 0 }
     }
 
     /// Integrate ẋ = f(x, u) with u held over [0, h]. On error `x` is unchanged.
-    pub fn integrate(
-        &mut self,
-        veh: &Vehicle,
-        x: &mut State,
-        u: &Input,
-        h: f64,
-    ) -> Result<(), ModelError> {
+    pub fn integrate(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<(), ModelError> {
         let n = veh.n_states();
         let tol = self.settings.tolerance;
         let mut inv_scale = [0.0; N_STATES];
@@ -99,11 +86,7 @@ impl Dopri5 {
         }
         let mut y = *x;
         let mut t = 0.0;
-        let mut dt = if self.dt_next > 0.0 {
-            self.dt_next.min(h)
-        } else {
-            (h * 0.1).min(1e-3)
-        };
+        let mut dt = if self.dt_next > 0.0 { self.dt_next.min(h) } else { (h * 0.1).min(1e-3) };
         let mut k1 = veh.rhs(&y, u)?;
         let mut evals = 1u64;
         let mut steps = 0usize;
@@ -127,11 +110,7 @@ impl Dopri5 {
                         t = if last { h } else { t + dt_try };
                         y = y_new;
                         k1 = k7;
-                        let fac = if err == 0.0 {
-                            5.0
-                        } else {
-                            (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
-                        };
+                        let fac = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
                         if !last || dt_try >= dt * 0.5 {
                             proposal = dt_try * fac;
                         }
@@ -177,10 +156,7 @@ impl Dopri5 {
         let k3 = veh.rhs(&(y + (k1 * A31 + k2 * A32) * dt), u)?;
         let k4 = veh.rhs(&(y + (k1 * A41 + k2 * A42 + k3 * A43) * dt), u)?;
         let k5 = veh.rhs(&(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * dt), u)?;
-        let k6 = veh.rhs(
-            &(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * dt),
-            u,
-        )?;
+        let k6 = veh.rhs(&(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * dt), u)?;
         let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * dt;
         let k7 = veh.rhs(&y_new, u)?;
         *evals += 6;

@@ -19,10 +19,7 @@ impl log::Log for Sink {
         true
     }
     fn log(&self, r: &log::Record) {
-        LINES
-            .lock()
-            .unwrap()
-            .push((r.target().to_string(), r.args().to_string()));
+        LINES.lock().unwrap().push((r.target().to_string(), r.args().to_string()));
     }
     fn flush(&self) {}
 }
@@ -36,13 +33,7 @@ pub fn init_logger() {
 }
 
 pub fn lines_of(instance: &str) -> Vec<String> {
-    LINES
-        .lock()
-        .unwrap()
-        .iter()
-        .filter(|(n, _)| n == instance)
-        .map(|(_, m)| m.clone())
-        .collect()
+    LINES.lock().unwrap().iter().filter(|(n, _)| n == instance).map(|(_, m)| m.clone()).collect()
 }
 
 // ---- loading ---------------------------------------------------------------------------------
@@ -54,15 +45,10 @@ pub fn binding(id: &str) -> &'static Fmi2Binding {
     if let Some((_, b)) = libs.iter().find(|(n, _)| n == id) {
         return b;
     }
-    let fmu = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("dist")
-        .join(format!("{id}.fmu"));
-    let file = std::fs::File::open(&fmu)
-        .unwrap_or_else(|e| panic!("{}: {e}; run `make fmus` first", fmu.display()));
+    let fmu = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("dist").join(format!("{id}.fmu"));
+    let file = std::fs::File::open(&fmu).unwrap_or_else(|e| panic!("{}: {e}; run `make fmus` first", fmu.display()));
     let mut zip = zip::ZipArchive::new(file).unwrap();
-    let mut so = zip
-        .by_name(&format!("binaries/linux64/{id}.so"))
-        .expect("binaries/linux64/<id>.so in the FMU");
+    let mut so = zip.by_name(&format!("binaries/linux64/{id}.so")).expect("binaries/linux64/<id>.so in the FMU");
     let dir = std::env::temp_dir().join(format!("waverider-abi-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{id}.so"));
@@ -77,7 +63,7 @@ pub struct Inst {
     pub b: &'static Fmi2Binding,
     pub c: fmi2Component,
     pub name: String,
-    _cb: Box<fmi2CallbackFunctions>,
+    pub _cb: Box<fmi2CallbackFunctions>,
 }
 
 pub fn callbacks() -> Box<fmi2CallbackFunctions> {
@@ -98,23 +84,8 @@ pub fn try_instantiate(id: &str, guid: &str, name: &str) -> Option<Inst> {
     let g = CString::new(guid).unwrap();
     let loc = CString::new("file:///tmp").unwrap();
     // SAFETY: valid C strings and callback struct, kept alive in Inst.
-    let c = unsafe {
-        b.fmi2Instantiate(
-            n.as_ptr(),
-            fmi2Type_fmi2CoSimulation,
-            g.as_ptr(),
-            loc.as_ptr(),
-            &*cb,
-            0,
-            0,
-        )
-    };
-    (!c.is_null()).then(|| Inst {
-        b,
-        c,
-        name: name.into(),
-        _cb: cb,
-    })
+    let c = unsafe { b.fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), loc.as_ptr(), &*cb, 0, 0) };
+    (!c.is_null()).then(|| Inst { b, c, name: name.into(), _cb: cb })
 }
 
 impl Inst {
@@ -123,29 +94,14 @@ impl Inst {
     }
     pub fn vr(&self, id: &str, name: &str) -> u32 {
         let vars = match id {
-            "HypersonicVehicle" => hv::VARIABLES
-                .iter()
-                .map(|v| (v.name, v.vr))
-                .collect::<Vec<_>>(),
+            "HypersonicVehicle" => hv::VARIABLES.iter().map(|v| (v.name, v.vr)).collect::<Vec<_>>(),
             "LqrRigid" => lr::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
             _ => lf::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
         };
-        vars.iter()
-            .find(|(n, _)| *n == name)
-            .unwrap_or_else(|| panic!("{name}"))
-            .1
+        vars.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("{name}")).1
     }
     pub fn setup(&self, stop: Option<f64>) -> fmi2Status {
-        unsafe {
-            self.b.fmi2SetupExperiment(
-                self.c,
-                0,
-                0.0,
-                0.0,
-                stop.is_some() as i32,
-                stop.unwrap_or(0.0),
-            )
-        }
+        unsafe { self.b.fmi2SetupExperiment(self.c, 0, 0.0, 0.0, stop.is_some() as i32, stop.unwrap_or(0.0)) }
     }
     pub fn enter(&self) -> fmi2Status {
         unsafe { self.b.fmi2EnterInitializationMode(self.c) }
@@ -154,23 +110,14 @@ impl Inst {
         unsafe { self.b.fmi2ExitInitializationMode(self.c) }
     }
     pub fn set_real(&self, vr: &[u32], v: &[f64]) -> fmi2Status {
-        unsafe {
-            self.b
-                .fmi2SetReal(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
-        }
+        unsafe { self.b.fmi2SetReal(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
     }
     pub fn set_integer(&self, vr: &[u32], v: &[i32]) -> fmi2Status {
-        unsafe {
-            self.b
-                .fmi2SetInteger(self.c, vr.as_ptr(), vr.len(), v.as_ptr())
-        }
+        unsafe { self.b.fmi2SetInteger(self.c, vr.as_ptr(), vr.len(), v.as_ptr()) }
     }
     pub fn get_real(&self, vr: &[u32]) -> (fmi2Status, Vec<f64>) {
         let mut out = vec![f64::NAN; vr.len()];
-        let s = unsafe {
-            self.b
-                .fmi2GetReal(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr())
-        };
+        let s = unsafe { self.b.fmi2GetReal(self.c, vr.as_ptr(), vr.len(), out.as_mut_ptr()) };
         (s, out)
     }
     pub fn do_step(&self, t: f64, h: f64) -> fmi2Status {
@@ -197,18 +144,11 @@ pub fn plant(name: &str, modes: i32, dv0: f64, dalpha0: f64) -> Inst {
     assert_eq!(p.enter(), OK);
     let id = "HypersonicVehicle";
     assert_eq!(p.set_integer(&[p.vr(id, "modes")], &[modes]), OK);
-    assert_eq!(
-        p.set_real(&[p.vr(id, "dv0"), p.vr(id, "dalpha0")], &[dv0, dalpha0]),
-        OK
-    );
+    assert_eq!(p.set_real(&[p.vr(id, "dv0"), p.vr(id, "dalpha0")], &[dv0, dalpha0]), OK);
     assert_eq!(p.exit(), OK);
     p
 }
 
 pub fn state_vrs(i: &Inst, id: &str) -> Vec<u32> {
-    waverider::model::STATE_NAMES
-        .iter()
-        .map(|n| i.vr(id, n))
-        .collect()
+    waverider::model::STATE_NAMES.iter().map(|n| i.vr(id, n)).collect()
 }
-
