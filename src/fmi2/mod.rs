@@ -47,8 +47,11 @@ pub mod st {
     /// Model Exchange.
     pub const EVENT_MODE: u16 = 1 << 8;
     pub const CONTINUOUS_TIME_MODE: u16 = 1 << 9;
-    pub const ANY: u16 = u16::MAX;
-    pub const ALL_BUT_FATAL: u16 = ANY & !FATAL;
+    /// Interface flags in a mask (not states): the function exists only for that interface.
+    pub const ME_ONLY: u16 = 1 << 14;
+    pub const CS_ONLY: u16 = 1 << 15;
+    pub const ALL_BUT_FATAL: u16 = !(FATAL | ME_ONLY | CS_ONLY);
+    pub const ANY: u16 = !(ME_ONLY | CS_ONLY);
 }
 
 /// The standard's legality tables (FMI 2.0.5 §3.2.3 Model Exchange, §4.2.4 Co-Simulation), one
@@ -68,21 +71,22 @@ pub mod mask {
     pub const FMU_STATE: u16 = ALL_BUT_FATAL;
     pub const DIRECTIONAL_DERIVATIVE: u16 =
         INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | ME_RUN;
-    pub const SET_REAL_INPUT_DERIVATIVES: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
-    pub const GET_REAL_OUTPUT_DERIVATIVES: u16 = STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
-    pub const DO_STEP: u16 = STEP_COMPLETE;
-    pub const CANCEL_STEP: u16 = 0;
-    pub const GET_STATUS: u16 = STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED;
-    pub const ENTER_EVENT_MODE: u16 = ME_RUN;
-    pub const NEW_DISCRETE_STATES: u16 = EVENT_MODE;
-    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = EVENT_MODE;
-    pub const COMPLETED_INTEGRATOR_STEP: u16 = CONTINUOUS_TIME_MODE;
-    pub const SET_TIME: u16 = ME_RUN;
-    pub const SET_CONTINUOUS_STATES: u16 = CONTINUOUS_TIME_MODE;
-    pub const GET_DERIVATIVES: u16 = INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_EVENT_INDICATORS: u16 = INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_CONTINUOUS_STATES: u16 = INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_NOMINALS: u16 = INSTANTIATED | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const SET_REAL_INPUT_DERIVATIVES: u16 = CS_ONLY | INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
+    pub const GET_REAL_OUTPUT_DERIVATIVES: u16 =
+        CS_ONLY | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
+    pub const DO_STEP: u16 = CS_ONLY | STEP_COMPLETE;
+    pub const CANCEL_STEP: u16 = CS_ONLY | 0;
+    pub const GET_STATUS: u16 = CS_ONLY | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED;
+    pub const ENTER_EVENT_MODE: u16 = ME_ONLY | ME_RUN;
+    pub const NEW_DISCRETE_STATES: u16 = ME_ONLY | EVENT_MODE;
+    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = ME_ONLY | EVENT_MODE;
+    pub const COMPLETED_INTEGRATOR_STEP: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
+    pub const SET_TIME: u16 = ME_ONLY | ME_RUN;
+    pub const SET_CONTINUOUS_STATES: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
+    pub const GET_DERIVATIVES: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const GET_EVENT_INDICATORS: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const GET_CONTINUOUS_STATES: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
+    pub const GET_NOMINALS: u16 = ME_ONLY | INSTANTIATED | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
 }
 
 /// Declared log categories (modelDescription `LogCategories`), in bit order.
@@ -191,7 +195,9 @@ fn call(
     if inst.state == st::FATAL {
         return fmi2Status_fmi2Error;
     }
-    if inst.state & allowed == 0 {
+    let wrong_interface =
+        (allowed & st::ME_ONLY != 0 && !inst.model_exchange) || (allowed & st::CS_ONLY != 0 && inst.model_exchange);
+    if inst.state & allowed == 0 || wrong_interface {
         inst.log(fmi2Status_fmi2Error, "logStatusError", &format!("{func}: Illegal call sequence."));
         inst.state = st::ERROR;
         return fmi2Status_fmi2Error;
