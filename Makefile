@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv paper build
+.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks
 
 all: demo
 
@@ -45,6 +45,10 @@ demo: fmus
 test: fmus
 	$(CARGO) test --workspace --release
 	$(PY) -m pytest -q tests/python
+
+# valgrind memcheck, 1000 cycles of each FMU (about 5 minutes, so not part of `make test`).
+check-leaks: fmus
+	tests/leaks/check-leaks.sh 1000
 
 bench: setup
 	$(CARGO) bench --bench model
