@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks
+.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks zigbuild portable
 
 all: demo
 
@@ -31,9 +31,23 @@ $(VENV)/.installed: requirements.txt
 build: setup
 	$(CARGO) build --release --workspace
 
+# The FMU binary is built with cargo-zigbuild against glibc 2.17 so that it loads on older
+# distributions (FMI.md); zig comes from the .venv (PyPI ziglang). bindgen (fmi-sys) is pointed
+# at the host's C headers, which zig's sysroot hides from it.
+ZIG_TARGET := x86_64-unknown-linux-gnu.2.17
+PORTABLE_LIB := target/x86_64-unknown-linux-gnu/release/libwaverider.so
+
+zigbuild: venv
+	@command -v cargo-zigbuild >/dev/null 2>&1 || $(CARGO) install --locked cargo-zigbuild --version 0.24.1
+
+portable: zigbuild libclang
+	PATH="$(abspath $(VENV))/bin:$$PATH" \
+	  env "BINDGEN_EXTRA_CLANG_ARGS_x86_64-unknown-linux-gnu=-I$$(ls -d /usr/lib/llvm-*/lib/clang/*/include | head -1) -I/usr/include -I/usr/include/x86_64-linux-gnu" \
+	  $(CARGO) zigbuild --release --target $(ZIG_TARGET) -p waverider --lib
+
 # dist/HypersonicVehicle.fmu, dist/LqrRigid.fmu, dist/LqrFlexible.fmu
-fmus: build
-	./target/release/fmu-build --lib target/release/libwaverider.so --out dist
+fmus: build portable
+	./target/release/fmu-build --lib $(PORTABLE_LIB) --out dist
 
 paper: build
 	./target/release/waverider paper --out out

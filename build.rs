@@ -94,8 +94,18 @@ fn camel(s: &str) -> String {
 
 fn main() {
     println!("cargo:rerun-if-changed=modelDescription");
-    // fmi-sys links a C logger shim whose `callback_log` would otherwise be exported (FMI.md).
-    println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
+    // fmi-sys' logger shim `callback_log` would otherwise be exported (FMI.md). GNU ld hides it
+    // with --exclude-libs; zig's linker (cargo-zigbuild, the portable build) does not take that
+    // argument, and there a version script marks it local.
+    println!("cargo:rerun-if-env-changed=RUSTC_LINKER");
+    let zig = std::env::var("RUSTC_LINKER").map(|l| l.contains("zig")).unwrap_or(false);
+    if zig {
+        let map = Path::new(&std::env::var("OUT_DIR").unwrap()).join("hide-callback-log.map");
+        std::fs::write(&map, "{\n  global: fmi2*;\n  local: *;\n};\n").unwrap();
+        println!("cargo:rustc-cdylib-link-arg=-Wl,--version-script={}", map.display());
+    } else {
+        println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
+    }
     let fmus = [
         ("HypersonicVehicle", "crate::fmi2::plant::resolve", "crate::fmi2::plant::Var"),
         ("LqrRigid", "crate::fmi2::controller::resolve_rigid", "crate::fmi2::controller::Var"),
