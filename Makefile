@@ -48,6 +48,7 @@ portable: zigbuild libclang
 # dist/HypersonicVehicle.fmu, dist/LqrRigid.fmu, dist/LqrFlexible.fmu
 fmus: build portable
 	./target/release/fmu-build --lib $(PORTABLE_LIB) --out dist
+	$(PY) examples/make_container.py dist
 
 paper: build
 	./target/release/waverider paper --out out
@@ -55,6 +56,7 @@ paper: build
 # The main job: the FMUs, the three fmpy closed loops (plots, CSVs, summary in out/).
 demo: fmus
 	$(PY) examples/closed_loop.py --out out
+	./target/release/waverider paper --out out/paper
 
 test: fmus
 	$(CARGO) test --workspace --release

@@ -232,7 +232,7 @@
     <Real start="2.0"/>
   </ScalarVariable>
   <ScalarVariable name="delta_e_min" valueReference="172" causality="parameter" variability="fixed" initial="exact" description="lower limit of the delta_e command">
-    <Real unit="rad" displayUnit="deg" start="-1.2"/>
+    <Real unit="rad" displayUnit="deg" start="-0.5"/>
   </ScalarVariable>
   <ScalarVariable name="delta_e_max" valueReference="173" causality="parameter" variability="fixed" initial="exact" description="upper limit of the delta_e command">
     <Real unit="rad" displayUnit="deg" start="1.2"/>

@@ -32,12 +32,17 @@ fn glibc_floor_needed_and_exports() {
         let dyn_syms = tool("objdump", &["-T"], &so);
         let max = dyn_syms
             .split_whitespace()
-            .filter_map(|w| w.strip_prefix("GLIBC_").or_else(|| w.strip_prefix("(GLIBC_")).map(|v| v.trim_end_matches(')')))
+            .filter_map(|w| {
+                w.strip_prefix("GLIBC_").or_else(|| w.strip_prefix("(GLIBC_")).map(|v| v.trim_end_matches(')'))
+            })
             .filter(|v| v.chars().all(|c| c.is_ascii_digit() || c == '.'))
             .map(version)
             .max()
             .expect("GLIBC versions");
-        assert!(max <= version("2.17"), "{id}: needs GLIBC_{max:?} > 2.17 (build with cargo zigbuild --target x86_64-unknown-linux-gnu.2.17)");
+        assert!(
+            max <= version("2.17"),
+            "{id}: needs GLIBC_{max:?} > 2.17 (build with cargo zigbuild --target x86_64-unknown-linux-gnu.2.17)"
+        );
 
         let dynamic = tool("readelf", &["-d"], &so);
         let allowed = ["libc.so", "libm.so", "libpthread.so", "libdl.so", "ld-linux", "libgcc_s.so"];

@@ -6,6 +6,10 @@
 //! table with units, a closed-loop or design result table computed with the same library) and
 //! `documentation/licenses/`. Forward slashes, deflate, no symlinks.
 //!
+//! It also writes the closed loop's system files: `dist/ssp/closed-loop-lqr-{flexible,rigid}.ssp`
+//! (SSP 1.0: SystemStructure.ssd, the FMUs under resources/, parameter bindings in .ssv files) and
+//! `dist/osp/closed-loop-lqr-flexible/OspSystemStructure.xml` with the FMUs beside it (libcosim).
+//!
 //! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
 
 use quick_xml::Reader;
@@ -207,6 +211,130 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<Pat
     Ok(path)
 }
 
+const STATES: [&str; 11] =
+    ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"];
+const INPUTS: [&str; 2] = ["phi", "delta_e"];
+
+/// The closed loop's parameter bindings: Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad.
+const PLANT_PARAMS: [(&str, &str, &str); 5] = [
+    ("mach0", "Real", "8.0"),
+    ("h0", "Real", "26000.0"),
+    ("dv0", "Real", "10.0"),
+    ("dalpha0", "Real", "0.01"),
+    ("modes", "Integer", "3"),
+];
+const CONTROLLER_PARAMS: [(&str, &str, &str); 2] = [("mach0", "Real", "8.0"), ("h0", "Real", "26000.0")];
+
+fn ssv(name: &str, params: &[(&str, &str, &str)]) -> String {
+    let mut x = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
+    );
+    for (n, ty, v) in params {
+        let _ = writeln!(x, "    <ssv:Parameter name=\"{n}\"><ssv:{ty} value=\"{v}\"/></ssv:Parameter>");
+    }
+    x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
+    x
+}
+
+fn connectors(outputs: &[&str], inputs: &[&str]) -> String {
+    let mut x = String::from("        <ssd:Connectors>\n");
+    for n in inputs {
+        let _ = writeln!(x, "          <ssd:Connector name=\"{n}\" kind=\"input\"><ssc:Real/></ssd:Connector>");
+    }
+    for n in outputs {
+        let _ = writeln!(x, "          <ssd:Connector name=\"{n}\" kind=\"output\"><ssc:Real/></ssd:Connector>");
+    }
+    x.push_str("        </ssd:Connectors>\n");
+    x
+}
+
+/// SSP 1.0 archive: SystemStructure.ssd, the two FMUs under resources/ and one .ssv per component.
+fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
+    let mut ssd = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"{name}\" generationTool=\"waverider fmu-build\">\n  \
+         <ssd:System name=\"{name}\" description=\"HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with {controller}\">\n    <ssd:Elements>\n"
+    );
+    for (inst, fmu, outs, ins, ssv_name) in [
+        ("plant", "HypersonicVehicle", &STATES[..], &INPUTS[..], "plant.ssv"),
+        ("controller", controller, &INPUTS[..], &STATES[..], "controller.ssv"),
+    ] {
+        let _ = write!(
+            ssd,
+            "      <ssd:Component name=\"{inst}\" type=\"application/x-fmu-sharedlibrary\" source=\"resources/{fmu}.fmu\">\n{}        \
+             <ssd:ParameterBindings>\n          <ssd:ParameterBinding source=\"resources/{ssv_name}\"/>\n        </ssd:ParameterBindings>\n      </ssd:Component>\n",
+            connectors(outs, ins)
+        );
+    }
+    ssd.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
+    for n in STATES {
+        let _ = writeln!(
+            ssd,
+            "      <ssd:Connection startElement=\"plant\" startConnector=\"{n}\" endElement=\"controller\" endConnector=\"{n}\"/>"
+        );
+    }
+    for n in INPUTS {
+        let _ = writeln!(
+            ssd,
+            "      <ssd:Connection startElement=\"controller\" startConnector=\"{n}\" endElement=\"plant\" endConnector=\"{n}\"/>"
+        );
+    }
+    ssd.push_str("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"30.0\"/>\n</ssd:SystemStructureDescription>\n");
+    let dir = out.join("ssp");
+    std::fs::create_dir_all(&dir)?;
+    let path = dir.join(format!("{name}.ssp"));
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&path)?);
+    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("SystemStructure.ssd", opts)?;
+    z.write_all(ssd.as_bytes())?;
+    for fmu in ["HypersonicVehicle", controller] {
+        z.start_file(format!("resources/{fmu}.fmu"), opts)?;
+        z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
+    }
+    z.start_file("resources/plant.ssv", opts)?;
+    z.write_all(ssv("plant", &PLANT_PARAMS).as_bytes())?;
+    z.start_file("resources/controller.ssv", opts)?;
+    z.write_all(ssv("controller", &CONTROLLER_PARAMS).as_bytes())?;
+    z.finish()?;
+    Ok(path)
+}
+
+/// libcosim's OspSystemStructure.xml with the FMUs beside it.
+fn write_osp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
+    let dir = out.join("osp").join(name);
+    std::fs::create_dir_all(&dir)?;
+    let initial = |params: &[(&str, &str, &str)]| {
+        let mut x = String::from("            <InitialValues>\n");
+        for (n, ty, v) in params {
+            let _ = writeln!(x, "                <InitialValue variable=\"{n}\"><{ty} value=\"{v}\"/></InitialValue>");
+        }
+        x.push_str("            </InitialValues>\n");
+        x
+    };
+    let mut x = format!(
+        "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n<OspSystemStructure xmlns=\"http://opensimulationplatform.com/MSMI/OSPSystemStructure\" version=\"0.1\">\n    \
+         <StartTime>0.0</StartTime>\n    <BaseStepSize>0.005</BaseStepSize>\n    <Algorithm>fixedStep</Algorithm>\n    <Simulators>\n        \
+         <Simulator name=\"plant\" source=\"HypersonicVehicle.fmu\">\n{}        </Simulator>\n        \
+         <Simulator name=\"controller\" source=\"{controller}.fmu\">\n{}        </Simulator>\n    </Simulators>\n    <Connections>\n",
+        initial(&PLANT_PARAMS),
+        initial(&CONTROLLER_PARAMS)
+    );
+    for (from, to, names) in [("plant", "controller", &STATES[..]), ("controller", "plant", &INPUTS[..])] {
+        for n in names {
+            let _ = writeln!(
+                x,
+                "        <VariableConnection>\n            <Variable simulator=\"{from}\" name=\"{n}\"/>\n            <Variable simulator=\"{to}\" name=\"{n}\"/>\n        </VariableConnection>"
+            );
+        }
+    }
+    x.push_str("    </Connections>\n</OspSystemStructure>\n");
+    std::fs::write(dir.join("OspSystemStructure.xml"), x)?;
+    for fmu in ["HypersonicVehicle", controller] {
+        std::fs::copy(out.join(format!("{fmu}.fmu")), dir.join(format!("{fmu}.fmu")))?;
+    }
+    Ok(dir.join("OspSystemStructure.xml"))
+}
+
 fn main() {
     if let Err(e) = run() {
         eprintln!("fmu-build: error: {e}");
@@ -238,5 +366,9 @@ fn run() -> R<()> {
         let p = package(id, what, &lib, &out, &results)?;
         println!("wrote {}", p.display());
     }
+    for (name, controller) in [("closed-loop-lqr-flexible", "LqrFlexible"), ("closed-loop-lqr-rigid", "LqrRigid")] {
+        println!("wrote {}", write_ssp(&out, name, controller)?.display());
+    }
+    println!("wrote {}", write_osp(&out, "closed-loop-lqr-flexible", "LqrFlexible")?.display());
     Ok(())
 }

@@ -1,17 +1,24 @@
 //! Fuzz fmi2DeSerializeFMUstate's parser: any bytes, for each FMU kind, must give Ok or a clean
-//! fmi2Error, never a panic. The first byte picks the kind; the rest are the serialized bytes.
+//! fmi2Error, never a panic. The first byte picks the kind (bits 0-1) and whether the frame's
+//! length and CRC-32 are repaired first (bit 7), so that the fuzzer also reaches the payload
+//! parsing and validation behind the checksum.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use waverider::fmi2::{check_serialized_state, slave::Kind};
 
 fuzz_target!(|data: &[u8]| {
-    if data.is_empty() {
-        return;
-    }
-    let kind = match data[0] % 3 {
+    let Some((&head, rest)) = data.split_first() else { return };
+    let kind = match head % 3 {
         0 => Kind::Plant,
         1 => Kind::LqrRigid,
         _ => Kind::LqrFlexible,
     };
-    let _ = check_serialized_state(kind, &data[1..]);
+    let mut bytes = rest.to_vec();
+    if head & 0x80 != 0 && bytes.len() >= 16 {
+        let len = bytes.len() - 16;
+        bytes[8..12].copy_from_slice(&(len as u32).to_le_bytes());
+        let crc = crc32fast::hash(&bytes[..12 + len]);
+        bytes[12 + len..].copy_from_slice(&crc.to_le_bytes());
+    }
+    let _ = check_serialized_state(kind, &bytes);
 });

@@ -98,6 +98,12 @@ enum CtrlKind {
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum FirstInput {
+    State,
+    Trim,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum OrderingArg {
     GaussSeidel,
     Jacobi,
@@ -155,6 +161,11 @@ struct SimArgs {
     /// Master algorithm.
     #[arg(long, value_enum, default_value_t = OrderingArg::GaussSeidel)]
     ordering: OrderingArg,
+    /// Jacobi: the input on the first interval is the controller's trim u* (libcosim's
+    /// convention: the plant's first step sees the controller's initialization output) or
+    /// u* + K (x(0) - x*) (MODEL.md S-10.5, default).
+    #[arg(long, value_enum, default_value_t = FirstInput::State)]
+    first_input: FirstInput,
     /// Initial speed perturbation [m/s].
     #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
     dv0: f64,
@@ -519,6 +530,9 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
             return Err(format!("--{name} {v}: expected a finite number"));
         }
     }
+    if a.first_input == FirstInput::Trim && (a.ordering != OrderingArg::Jacobi || a.controller == CtrlKind::None) {
+        return Err("--first-input trim needs --ordering jacobi and a controller".into());
+    }
     if a.inputs.is_some() && a.controller != CtrlKind::None {
         return Err("--inputs needs --controller none".into());
     }
@@ -545,6 +559,7 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
             },
             integrator: IntegratorSettings { tolerance: a.tolerance, ..Default::default() },
             stop_on_divergence: true,
+            first_input_trim: a.first_input == FirstInput::Trim,
         },
     };
     let (_, r) = run_loop(&spec)?;

@@ -84,6 +84,11 @@ pub struct SimConfig {
     pub integrator: IntegratorSettings,
     /// Stop at the first divergence (threshold or domain error).
     pub stop_on_divergence: bool,
+    /// Jacobi only: on the first interval apply the controller's trim input u* instead of
+    /// u* + K (x(0) − x*). This is libcosim's convention: after initialization it hands each
+    /// output to the connected inputs, so the plant's first step sees the controller's
+    /// initialization output, u* (FMI.md "Host behaviour seen in practice").
+    pub first_input_trim: bool,
 }
 
 impl Default for SimConfig {
@@ -94,6 +99,7 @@ impl Default for SimConfig {
             ordering: Ordering::GaussSeidel,
             integrator: IntegratorSettings::default(),
             stop_on_divergence: true,
+            first_input_trim: false,
         }
     }
 }
@@ -153,7 +159,10 @@ pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, 
         rhs_evaluations: 0,
     };
     // Jacobi: the controller output computed at the previous point.
-    let mut u_prev = ctrl.output(0.0, &x);
+    let mut u_prev = match ctrl {
+        Controller::Lqr(l) if cfg.first_input_trim => l.u_trim,
+        _ => ctrl.output(0.0, &x),
+    };
     for k in 0..=n_steps {
         let t = k as f64 * cfg.step;
         let u_now = ctrl.output(t, &x);

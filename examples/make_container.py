@@ -1,0 +1,93 @@
+"""Builds dist/ClosedLoopLqrFlexible.fmu: a container FMU (fmpy.container_fmu) of
+HypersonicVehicle + LqrFlexible in closed loop, exposing the plant's 11 states and the control.
+
+Internal step 5 ms (fixedInternalStepSize, required by fmpy's container runtime). The flight
+condition and perturbation are container parameters mapped to the plant (defaults Ma 8, 26 km,
+dv0 = +10 m/s, dalpha0 = +0.01 rad) and to the controller's design point (mach0, h0).
+fmpy 0.3.32 writes FMI 2 connection types as "Real", which its own runtime rejects: the
+connectors are passed as Float64 copies (FMI.md).
+
+usage: python examples/make_container.py [dist]
+"""
+import sys
+import tempfile
+from pathlib import Path
+
+import attrs
+from fmpy import read_model_description
+from fmpy.container_fmu import Configuration
+from fmpy.container_fmu.cli import create_container_fmu
+from fmpy.container_fmu.config import Component, Connection
+from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
+
+STATES = ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
+INPUTS = ["phi", "delta_e"]
+GUID = "{5d2b8e61-7a4c-4f1e-b3d9-0c6a2f8e4b37}"
+
+
+def main(dist):
+    dist = Path(dist)
+    plant_md = read_model_description(str(dist / "HypersonicVehicle.fmu"))
+    ctrl_md = read_model_description(str(dist / "LqrFlexible.fmu"))
+    plant = Component(name="plant", filename=dist / "HypersonicVehicle.fmu", modelDescription=plant_md)
+    ctrl = Component(name="controller", filename=dist / "LqrFlexible.fmu", modelDescription=ctrl_md)
+    pv = {v.name: v for v in plant_md.modelVariables}
+    cv = {v.name: v for v in ctrl_md.modelVariables}
+
+    def f64(v):
+        return attrs.evolve(v, type="Float64")
+
+    connections = [Connection(startElement=plant, startConnectors=[f64(pv[n])], endElement=ctrl, endConnectors=[f64(cv[n])])
+                   for n in STATES]
+    connections += [Connection(startElement=ctrl, startConnectors=[f64(cv[n])], endElement=plant, endConnectors=[f64(pv[n])])
+                    for n in INPUTS]
+
+    variables, mappings = [], {}
+
+    def var(name, causality, variability, description, maps, start=None, unit=None, initial=None):
+        v = ModelVariable(name=name, type="Real", causality=causality, variability=variability, description=description,
+                          initial=initial)
+        v.start = None if start is None else str(start)
+        v.unit = unit
+        variables.append(v)
+        mappings[v] = maps
+        return v
+
+    for n in STATES:
+        var(n, "output", "continuous", f"plant state {n}", [(plant, pv[n])], unit=pv[n].unit)
+    for n in INPUTS:
+        var(n, "output", "continuous", f"control {n} (controller output)", [(ctrl, cv[n])], unit=cv[n].unit)
+    for name, start, maps in [
+        ("mach0", 8.0, [(plant, pv["mach0"]), (ctrl, cv["mach0"])]),
+        ("h0", 26000.0, [(plant, pv["h0"]), (ctrl, cv["h0"])]),
+        ("dv0", 10.0, [(plant, pv["dv0"])]),
+        ("dalpha0", 0.01, [(plant, pv["dalpha0"])]),
+    ]:
+        var(name, "parameter", "fixed", f"closed-loop parameter {name}", maps, start=start, initial="exact")
+
+    md = ModelDescription(fmiVersion="2.0", modelName="ClosedLoopLqrFlexible", instantiationToken=GUID,
+                          description="HypersonicVehicle + LqrFlexible closed loop (container FMU, 5 ms internal step)",
+                          generationTool="waverider examples/make_container.py (fmpy container_fmu)",
+                          variableNamingConvention="structured")
+    md.coSimulation = CoSimulation(modelIdentifier="container_fmu", fixedInternalStepSize=0.005)
+    md.defaultExperiment = DefaultExperiment(startTime="0.0", stopTime="30.0", stepSize="0.005")
+    # fmpy's container runtime reserves value reference 0 for time: the first variable is the
+    # independent variable, and the mapped variables follow from value reference 1 on.
+    time = ModelVariable(name="time", type="Real", causality="independent", variability="continuous",
+                         description="simulation time")
+    md.unitDefinitions = plant_md.unitDefinitions
+    md.modelVariables = [time] + variables
+    outputs = [(i + 1, v) for i, v in enumerate(md.modelVariables) if v.causality == "output"]
+    md.outputs = [Unknown(index=i, variable=v) for i, v in outputs]
+    md.initialUnknowns = [Unknown(index=i, variable=v) for i, v in outputs]
+    config = Configuration(parallelDoStep=False, modelDescription=md, components=[plant, ctrl],
+                           connections=connections, variableMappings=mappings)
+    out = dist / "ClosedLoopLqrFlexible.fmu"
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "container").mkdir()  # create_container_fmu empties it first
+        create_container_fmu(config, Path(tmp) / "container", out)
+    print("wrote", out)
+
+
+if __name__ == "__main__":
+    main(sys.argv[1] if len(sys.argv) > 1 else "dist")

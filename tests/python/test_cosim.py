@@ -1,0 +1,168 @@
+"""The closed loop in real co-simulation engines (issue 5): libcosim (SSP and OSP), fmpy's SSP
+runner, and the container FMU. Needs `make fmus` (dist/ssp, dist/osp, dist/ClosedLoopLqrFlexible.fmu).
+
+Conventions, and how each is accounted for:
+* libcosim and the container FMU: after initialization each output is handed to the connected
+  inputs, so the plant's first step uses the controller's initialization output u* (computed
+  before the plant's outputs reached it); from the second step on the scheme is Jacobi (the
+  plant on [t_k, t_k + h) uses the control computed from x(t_{k-1})). The native reference is
+  `waverider simulate --ordering jacobi --first-input trim`. libcosim's time series drop step 0,
+  so its samples start at t = h.
+* fmpy's SSP runner: connectors start at 0.0 (not at the FMUs' start values), so the plant's
+  first step sees phi = delta_e = 0 and the controller's first step sees x = 0; result rows carry
+  the time at the start of the step with the values after it; time is accumulated in floating
+  point (30 s / 5 ms gives 6001 steps); and it applies only the parameter_set argument, not the
+  SSD's ParameterBindings, so the tests pass the bindings read from the .ssv files.
+"""
+import re
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.ssp.simulation import simulate_ssp
+from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
+from fmpy.validation import validate_fmu
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "examples"))
+import fmu_loop  # noqa: E402
+
+DIST = ROOT / "dist"
+EXE = ROOT / "target" / "release" / "waverider"
+H = 0.005
+NS = 5_000_000
+
+
+def native(tmp_path, *args):
+    csv = tmp_path / "native.csv"
+    out = subprocess.run([str(EXE), "simulate", *args, "--csv", str(csv), "--json"], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    return np.genfromtxt(csv, delimiter=",", skip_header=1)
+
+
+def verdict(t, x, x_trim, duration=30.0):
+    e = np.max(np.abs(x - x_trim) / fmu_loop.SCALE, axis=1)
+    if np.any(np.abs(x[:, 1] - x_trim[1]) > 0.2) or np.any(np.abs(x[:, 2]) > 2.0):
+        return "diverged"
+    late = e[t >= duration - 5 - 1e-9].max()
+    early = e[(t >= duration - 10 - 1e-9) & (t < duration - 5 - 1e-9)].max()
+    return "converged" if e[-1] <= 0.1 and late < early else "bounded"
+
+
+def flex_trim(waverider):
+    x = np.array(waverider("trim", "--flexible")["x"])
+    return x
+
+
+# ---- libcosim ---------------------------------------------------------------------------------
+
+def libcosim_run(execution_factory):
+    from libcosimpy.CosimEnums import CosimVariableType
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimObserver import CosimObserver
+    log_output_level(CosimLogLevel.WARNING)
+    ex = execution_factory()
+    plant = ex.slave_index_from_instance_name("plant")
+    obs = CosimObserver.create_time_series(buffer_size=10000)
+    ex.add_observer(obs)
+    for vr in range(11):
+        obs.start_time_series(plant, vr, CosimVariableType.REAL)
+    ok = ex.simulate_until(30_000_000_000)
+    end = ex.status().current_time
+    cols, times = [], None
+    for vr in range(11):
+        t, _steps, v = obs.time_series_real_samples(plant, vr, from_step=1, sample_count=7000)
+        cols.append(np.array(v))
+        times = np.array(t) * 1e-9
+    return ok, end, times, np.column_stack(cols)
+
+
+@pytest.mark.parametrize("source", ["ssp", "osp"])
+def test_libcosim_flexible_loop(tmp_path, waverider, source):
+    from libcosimpy.CosimExecution import CosimExecution
+    if source == "ssp":
+        factory = lambda: CosimExecution.from_ssp_file(str(DIST / "ssp" / "closed-loop-lqr-flexible.ssp"), step_size=NS)
+    else:
+        factory = lambda: CosimExecution.from_osp_config_file(str(DIST / "osp" / "closed-loop-lqr-flexible"))
+    ok, end, t, x = libcosim_run(factory)
+    assert ok and end == 30_000_000_000
+    assert len(t) == 6000 and abs(t[0] - H) < 1e-12
+    ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input", "trim")
+    err = np.max(np.abs(x - ref[1:, 1:12]) / fmu_loop.SCALE)
+    assert err <= 1e-9, err
+    assert verdict(t, x, flex_trim(waverider)) == "converged"
+
+
+def test_libcosim_rigid_loop_ends_in_discard():
+    from libcosimpy.CosimExecution import CosimExecution
+    ok, end, t, x = libcosim_run(lambda: CosimExecution.from_ssp_file(str(DIST / "ssp" / "closed-loop-lqr-rigid.ssp"), step_size=NS))
+    # MODEL.md §13: the plant cannot complete the step from t = 0.320 s (detached elevator shock).
+    assert not ok
+    assert end == 320_000_000
+    assert abs(t[-1] - 0.320) < 1e-9
+
+
+# ---- fmpy's SSP runner --------------------------------------------------------------------------
+
+def bindings(ssp):
+    """The SSD's parameter bindings as fmpy parameter_set entries ("component.name")."""
+    ssd = read_ssd(str(ssp))
+    params = [Parameter(name=f"{c.name}.{p.name}", type=p.type, value=p.value)
+              for c in ssd.system.elements for b in c.parameterBindings for ps in b.parameterValues for p in ps.parameters]
+    assert {p.name for p in params} >= {"plant.dv0", "plant.dalpha0", "plant.mach0", "plant.h0", "controller.mach0"}
+    return ParameterSet(parameters=params)
+
+
+def test_fmpy_ssp_flexible_loop(tmp_path, waverider):
+    ssp = DIST / "ssp" / "closed-loop-lqr-flexible.ssp"
+    r = simulate_ssp(str(ssp), stop_time=30.0, step_size=H, parameter_set=bindings(ssp))
+    states = np.column_stack([r[f"plant.{n}"] for n in fmu_loop.STATES])
+    # Accumulated floating-point time: one step more than 30 s / 5 ms.
+    assert len(r) == 6001
+    assert r["time"][0] == 0.0
+    # Row 0 is stamped t = 0 but holds the state after the first step, which ran with the
+    # connectors' initial 0.0 as inputs: equal to the plant stepped open loop with phi = delta_e = 0.
+    table = tmp_path / "zero.csv"
+    table.write_text("time,phi,delta_e\n0,0,0\n")
+    one = native(tmp_path, "--plant", "flexible", "--controller", "none", "--inputs", str(table), "--duration", "0.005")
+    assert np.max(np.abs(states[0] - one[1, 1:12]) / fmu_loop.SCALE) <= 1e-9
+    x_trim = flex_trim(waverider)
+    t = r["time"] + H  # the state's own time
+    assert verdict(t, states, x_trim) == "converged"
+    # Without the parameter_set, fmpy ignores the SSD's bindings: no perturbation, the plant
+    # stays at its trim for the first step (a difference to the standard, asserted here).
+    r0 = simulate_ssp(str(ssp), stop_time=0.01, step_size=H)
+    assert abs(r0["plant.v"][0] - x_trim[0]) < 0.5 and abs(states[0][0] - x_trim[0]) > 5
+
+
+def test_fmpy_ssp_rigid_loop_ends_in_discard():
+    ssp = DIST / "ssp" / "closed-loop-lqr-rigid.ssp"
+    with pytest.raises(FMICallException) as e:
+        simulate_ssp(str(ssp), stop_time=30.0, step_size=H, parameter_set=bindings(ssp))
+    assert e.value.status == 2  # fmi2Discard
+    # fmpy's C logger proxy keeps one Python target; examples/fmu_loop.py installs it (LOG) when
+    # imported, so the plant's log lines arrive there.
+    log = "\n".join(fmu_loop.LOG.messages("plant", status=2))
+    m = re.search(r"the step from t = ([0-9.]+) s .*elevator windward shock detaches", log)
+    assert m, log
+    # MODEL.md §13 gives 0.320 s; fmpy's zero-valued connectors on the first step shift it by
+    # two steps, to 0.310 s.
+    assert abs(float(m.group(1)) - 0.320) <= 0.0125, m.group(1)
+
+
+# ---- the container FMU --------------------------------------------------------------------------
+
+def test_container_fmu(tmp_path, waverider):
+    fmu = str(DIST / "ClosedLoopLqrFlexible.fmu")
+    assert validate_fmu(fmu) == []
+    r = simulate_fmu(fmu, stop_time=30.0, output_interval=H)
+    x = np.column_stack([r[n] for n in fmu_loop.STATES])
+    ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input", "trim")
+    assert x.shape == ref[:, 1:12].shape
+    assert np.max(np.abs(x - ref[:, 1:12]) / fmu_loop.SCALE) <= 1e-9
+    assert verdict(r["time"], x, flex_trim(waverider)) == "converged"
+    assert r["phi"][0] == pytest.approx(0.29133893595384974, abs=1e-12)  # u* before the first step
