@@ -55,8 +55,15 @@ paper: build
 
 # The main job: the FMUs, the three fmpy closed loops (plots, CSVs, summary in out/).
 demo: fmus
+	@echo "== closed loops through the FMUs (fmpy) =="
 	$(PY) examples/closed_loop.py --out out
+	@echo "== Monte Carlo campaign: 100 samples x 2 controllers = 200 runs (Dask) =="
+	$(PY) examples/monte_carlo.py --runs 100 --out out
+	@echo "== the SSP system in libcosim =="
+	$(PY) examples/cosim_ssp.py --out out
+	@echo "== the paper's tables and figures =="
 	./target/release/waverider paper --out out/paper
+	@echo "== summary: out/summary.txt, out/monte_carlo.csv, out/monte_carlo.png, out/libcosim_*.csv, out/paper/report.md =="
 
 test: fmus
 	$(CARGO) test --workspace --release

@@ -65,11 +65,19 @@ class Fmu:
                                modelIdentifier=self.md.coSimulation.modelIdentifier,
                                instanceName=self.name)
         self.slave.instantiate(callbacks=LOG.callbacks)
+        self.initialize(start_values, start_time, stop_time)
+
+    def initialize(self, start_values=None, start_time=0.0, stop_time=None):
         self.slave.setupExperiment(startTime=start_time, stopTime=stop_time)
         self.slave.enterInitializationMode()
         for k, v in (start_values or {}).items():
             self.set(k, v)
         self.slave.exitInitializationMode()
+
+    def restart(self, start_values=None):
+        """fmi2Reset back to the start values, then initialize with new ones (no reload)."""
+        self.slave.reset()
+        self.initialize(start_values)
 
     def set(self, name, value):
         vr = [self.vr[name]]
@@ -101,39 +109,49 @@ def closed_loop(controller, plant_modes=3, step=0.005, duration=30.0, dv0=10.0, 
     plant = Fmu("HypersonicVehicle", instance_name="plant", start_values={"modes": plant_modes, "dv0": dv0, "dalpha0": dalpha0,
                                                   "mach0": mach0, "h0": h0})
     ctrl = Fmu(controller, instance_name="controller", start_values={"mach0": mach0, "h0": h0})
-    n = int(round(duration / step))
-    rows, discard = [], None
     try:
-        x = plant.get(STATES)
-        v, a, e1, e2, e3 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim"])
-        x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
-        for k in range(n + 1):
-            t = k * step
-            for name, value in zip(STATES, x):
-                ctrl.set(name, value)
-            ctrl.slave.doStep(t, step)  # also at the last point: its output is that row's input
-            u = ctrl.get(INPUTS)
-            rows.append(np.concatenate([[t], x, u]))
-            if k == n:
-                break
-            for name, value in zip(INPUTS, u):
-                plant.set(name, value)
-            try:
-                plant.slave.doStep(t, step)
-            except FMICallException as e:
-                if e.status != 2:
-                    raise
-                last = plant.slave.getRealStatus(fmi2LastSuccessfulTime)
-                terminated = plant.slave.getBooleanStatus(fmi2Terminated)
-                msg = LOG.messages(plant.name, status=2)
-                discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
-                break
-            x = plant.get(STATES)
+        return run(plant, ctrl, step, duration, h0)
     finally:
         ctrl.close()
         plant.close()
-    rows = np.array(rows)
-    return {"rows": rows, "x_trim": x_trim, "discard": discard}
+
+
+def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
+    """The Gauss-Seidel loop on two initialized instances (see closed_loop). With
+    stop_at_threshold the run ends at the first |alpha - alpha*| > 0.2 or |q| > 2."""
+    n = int(round(duration / step))
+    rows, discard = [], None
+    x_vr = [plant.vr[s] for s in STATES]
+    c_in = [ctrl.vr[s] for s in STATES]
+    c_out = [ctrl.vr[s] for s in INPUTS]
+    p_in = [plant.vr[s] for s in INPUTS]
+    x = np.array(plant.slave.getReal(x_vr))
+    v, a, e1, e2, e3 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim"])
+    x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
+    for k in range(n + 1):
+        t = k * step
+        ctrl.slave.setReal(c_in, list(x))
+        ctrl.slave.doStep(t, step)  # also at the last point: its output is that row's input
+        u = ctrl.slave.getReal(c_out)
+        rows.append(np.concatenate([[t], x, u]))
+        if k == n:
+            break
+        plant.slave.setReal(p_in, u)
+        try:
+            plant.slave.doStep(t, step)
+        except FMICallException as e:
+            if e.status != 2:
+                raise
+            last = plant.slave.getRealStatus(fmi2LastSuccessfulTime)
+            terminated = plant.slave.getBooleanStatus(fmi2Terminated)
+            msg = LOG.messages(plant.name, status=2)
+            discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
+            break
+        x = np.array(plant.slave.getReal(x_vr))
+        if stop_at_threshold and (abs(x[1] - x_trim[1]) > 0.2 or abs(x[2]) > 2.0):
+            rows.append(np.concatenate([[t + step], x, u]))
+            break
+    return {"rows": np.array(rows), "x_trim": x_trim, "discard": discard}
 
 
 def verdict(result, duration=30.0, n_states=11):

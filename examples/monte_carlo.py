@@ -1,0 +1,208 @@
+"""Monte Carlo campaign of waverider closed loops on Dask.
+
+Each sample draws an uncertain flexible plant and flies it with both controllers (LqrRigid and
+LqrFlexible, designed at the nominal Ma 8 / 26 km model; the controller does not know the
+sample), from the plant's own trim plus dv0 = +10 m/s, dalpha0 = +0.01 rad, Gauss-Seidel,
+h = 5 ms, for --duration seconds (30 by default):
+
+  m      ~ Normal(2000 kg/m, sd 3 %)           plant mass per metre of span
+  I_yy   ~ Normal(5e5 kg m^2/m, sd 5 %)        pitch inertia
+  x_cg   ~ Uniform(-17.3 m, -16.3 m)           CG position (nominal -16.8 m)
+  mach0  ~ Uniform(7.8, 8.2)                   plant flight Mach number at 26 km
+
+Verdicts: diverged as in MODEL.md (S-10.5) (|alpha - alpha*| > 0.2 rad or |q| > 2 rad/s, alpha*
+the plant's initial trim, or the plant's fmi2Discard, e.g. a detached elevator shock);
+converged when the loop settles: with e(t) = max_i |x_i(t) - x_i(T)| / s_i (s the per-state scale
+of S-10.5, T the horizon), max e on [T-5, T] <= 0.1 and below max e on [T-10, T-5). The distance
+is measured from the loop's own end state, not from a trim: an uncertain plant regulated by a
+gain designed on the nominal model settles at its own equilibrium (the LQR has no integral
+action, and mach0 changes the starting speed, not the controller's set point). Otherwise
+bounded. A sample whose plant has no trim is recorded as "no trim". Results: a CSV (one row per sample and
+controller) and PNG plots of the fraction of stable runs and of the peak |alpha - alpha*|
+against x_cg, for each controller.
+
+Dask: a LocalCluster with one single-threaded worker per core by default (--workers N), or an
+existing cluster with --scheduler ADDRESS. Each worker loads the FMUs once and uses fmi2Reset
+between samples. Throughput (runs per second, one run = one sample with one controller) is
+printed at the end.
+
+usage: python examples/monte_carlo.py [--runs N] [--workers K | --scheduler ADDR] [--seed S] [--out DIR]
+"""
+import argparse
+import csv
+import os
+import sys
+import time
+
+import numpy as np
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+
+CONTROLLERS = ["LqrRigid", "LqrFlexible"]
+FIELDS = ["sample", "controller", "m", "I_yy", "x_cg", "mach0", "verdict", "diverged_at", "reason",
+          "peak_alpha_error", "e_final"]
+
+
+def draw(n, seed):
+    rng = np.random.default_rng(seed)
+    return [{"sample": i, "m": float(m), "I_yy": float(i_yy), "x_cg": float(x), "mach0": float(ma)}
+            for i, (m, i_yy, x, ma) in enumerate(zip(rng.normal(2000.0, 60.0, n), rng.normal(5e5, 2.5e4, n),
+                                                     rng.uniform(-17.3, -16.3, n), rng.uniform(7.8, 8.2, n)))]
+
+
+def settled_verdict(result, duration):
+    """diverged / converged / bounded, the settling test described in the module doc."""
+    rows = result["rows"]
+    if result["discard"] is not None or rows[-1, 0] < duration - 1e-9:
+        return "diverged"
+    t, x = rows[:, 0], rows[:, 1:12]
+    e = np.max(np.abs(x - x[-1]) / np.asarray(SCALE), axis=1)
+    late = e[t >= duration - 5 - 1e-9].max()
+    early = e[(t >= duration - 10 - 1e-9) & (t < duration - 5 - 1e-9)].max()
+    return "converged" if late <= 0.1 and late < early else "bounded"
+
+
+SCALE = [10, 0.01, 0.01, 10, 0.01, 0.1, 1, 0.1, 1, 0.1, 1.0]
+
+
+def run_sample(sample, duration=30.0, step=0.005):
+    """One sample, both controllers, on this worker's cached FMU instances (fmi2Reset between)."""
+    import fmu_loop
+    from fmpy.fmi1 import FMICallException
+    try:
+        from distributed import get_worker
+        holder = get_worker()
+    except (ImportError, ValueError):
+        holder = sys.modules[__name__]
+    cache = getattr(holder, "_waverider_fmus", None)
+    if cache is None:
+        cache = {"plant": fmu_loop.Fmu("HypersonicVehicle", instance_name="plant"),
+                 **{c: fmu_loop.Fmu(c, instance_name="controller") for c in CONTROLLERS}}
+        holder._waverider_fmus = cache
+    plant = cache["plant"]
+    out = []
+    for name in CONTROLLERS:
+        row = dict(sample, controller=name, verdict="", diverged_at="", reason="", peak_alpha_error="", e_final="")
+        try:
+            plant.restart({"m": sample["m"], "I_yy": sample["I_yy"], "x_cg": sample["x_cg"], "mach0": sample["mach0"],
+                           "h0": 26000.0, "dv0": 10.0, "dalpha0": 0.01})
+        except FMICallException:
+            msgs = fmu_loop.LOG.messages("plant", status=3)
+            row.update(verdict="no trim", reason=msgs[-1] if msgs else "plant initialization failed")
+            out.append(row)
+            continue
+        ctrl = cache[name]
+        ctrl.restart({})
+        r = fmu_loop.run(plant, ctrl, step, duration, 26000.0, stop_at_threshold=True)
+        rows, x_trim = r["rows"], r["x_trim"]
+        alpha_err = np.abs(rows[:, 2] - x_trim[1])
+        v = settled_verdict(r, duration)
+        row["peak_alpha_error"] = float(alpha_err.max())
+        e = np.max(np.abs(rows[-1, 1:12] - x_trim) / fmu_loop.SCALE)
+        row["e_final"] = float(e)  # from the plant's initial trim
+        row["verdict"] = v
+        if r["discard"] is not None:
+            row["diverged_at"] = r["discard"]["time"]
+            row["reason"] = r["discard"]["message"].split(": ", 1)[-1]
+        elif v == "diverged":
+            row["diverged_at"] = float(rows[-1, 0])
+            row["reason"] = "threshold"
+        out.append(row)
+    return out
+
+
+def plots(rows, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    bins = np.linspace(-17.3, -16.3, 6)
+    for name in CONTROLLERS:
+        rs = [r for r in rows if r["controller"] == name and r["verdict"] != "no trim"]
+        x = np.array([r["x_cg"] for r in rs])
+        stable = np.array([r["verdict"] == "converged" for r in rs])
+        idx = np.digitize(x, bins) - 1
+        frac = [stable[idx == k].mean() if np.any(idx == k) else np.nan for k in range(len(bins) - 1)]
+        a.plot(0.5 * (bins[1:] + bins[:-1]), frac, "o-", label=name)
+        peak = np.array([r["peak_alpha_error"] for r in rs])
+        b.semilogy(x, np.maximum(peak, 1e-6), ".", label=name, alpha=0.7)
+    a.set_xlabel("x_cg [m]")
+    a.set_ylabel("fraction converged")
+    a.set_ylim(-0.05, 1.05)
+    a.grid(alpha=0.3)
+    a.legend()
+    b.set_xlabel("x_cg [m]")
+    b.set_ylabel("peak |alpha - alpha*| [rad]")
+    b.grid(alpha=0.3)
+    b.legend()
+    fig.suptitle("Monte Carlo: uncertain flexible plant, Ma 7.8-8.2 / 26 km")
+    fig.tight_layout()
+    path = os.path.join(out, "monte_carlo.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--runs", type=int, default=100, help="number of samples (each flown with both controllers; default 100)")
+    ap.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
+    ap.add_argument("--scheduler", default=None, help="address of an existing Dask scheduler (instead of a LocalCluster)")
+    ap.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
+    ap.add_argument("--duration", type=float, default=30.0, help="horizon in s (default 30; >= 10 for the verdict windows)")
+    ap.add_argument("--out", default="out", help="output directory (default out)")
+    a = ap.parse_args(argv)
+    if a.runs < 1:
+        ap.error(f"--runs must be >= 1, got {a.runs}")
+    if a.workers is not None and a.workers < 1:
+        ap.error(f"--workers must be >= 1, got {a.workers}")
+    if a.workers is not None and a.scheduler:
+        ap.error("--workers and --scheduler exclude each other")
+    if not (a.duration >= 10.0):
+        ap.error(f"--duration must be >= 10 s (the verdict compares the last two 5 s windows), got {a.duration}")
+    import fmu_loop
+    for name in ["HypersonicVehicle"] + CONTROLLERS:
+        if not (fmu_loop.DIST / f"{name}.fmu").exists():
+            ap.error(f"{fmu_loop.DIST / (name + '.fmu')} is missing: run `make fmus` first")
+    os.makedirs(a.out, exist_ok=True)
+
+    from distributed import Client, LocalCluster, as_completed
+    from tqdm import tqdm
+    if a.scheduler:
+        client = Client(a.scheduler)
+        cluster = None
+    else:
+        n = a.workers or os.cpu_count() or 1
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None)
+        client = Client(cluster)
+    workers = len(client.scheduler_info()["workers"])
+    samples = draw(a.runs, a.seed)
+    t0 = time.perf_counter()
+    futures = [client.submit(run_sample, s, a.duration, pure=False) for s in samples]
+    rows = []
+    for f in tqdm(as_completed(futures), total=len(futures), desc=f"{workers} workers", unit="sample"):
+        rows.extend(f.result())
+    wall = time.perf_counter() - t0
+    client.close()
+    if cluster is not None:
+        cluster.close()
+    rows.sort(key=lambda r: (r["sample"], r["controller"]))
+    path = os.path.join(a.out, "monte_carlo.csv")
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=FIELDS)
+        w.writeheader()
+        w.writerows(rows)
+    png = plots(rows, a.out)
+    runs = len(rows)
+    print(f"{a.runs} samples x {len(CONTROLLERS)} controllers = {runs} runs on {workers} workers in {wall:.1f} s: "
+          f"{runs / wall:.2f} runs/s (includes the first FMU load per worker)")
+    for name in CONTROLLERS:
+        rs = [r for r in rows if r["controller"] == name]
+        counts = {v: sum(r["verdict"] == v for r in rs) for v in ["converged", "diverged", "bounded", "no trim"]}
+        print(f"  {name:12s} " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+    print(f"  results: {path}\n  plot:    {png}")
+
+
+if __name__ == "__main__":
+    main()
