@@ -6,6 +6,12 @@ use waverider::model::{Params, Vehicle};
 use waverider::sim::{Controller, IntegratorSettings, Ordering, STATE_SCALE, SimConfig, simulate};
 
 fn main() {
+    for tol in [1e-8, 1e-9, 1e-10] {
+        let (worst, evals) = per_step(tol);
+        println!(
+            "per-step (5 ms DoStep, flexible closed loop, 30 s): tol {tol:e}: max |x - x_ref|/s = {worst:.2e}, {evals:.1} rhs per step"
+        );
+    }
     for (fp, fc) in [(false, false), (true, true), (true, false)] {
         let plant = Vehicle::new(if fp { Params::default() } else { Params::rigid() }).unwrap();
         let dv = Vehicle::new(if fc { Params::default() } else { Params::rigid() }).unwrap();
@@ -50,4 +56,31 @@ fn main() {
             );
         }
     }
+}
+
+/// Per-step accuracy of the plant's 5 ms DoStep along the flexible closed loop: each step of the
+/// run at tolerance `tol` against a tolerance-1e-14 integration from the same start and input.
+#[allow(dead_code)]
+pub fn per_step(tol: f64) -> (f64, f64) {
+    use waverider::sim::Dopri5;
+    let plant = Vehicle::new(Params::default()).unwrap();
+    let lqr = design(&plant, 8.0, 26000.0, &Weights::default()).unwrap();
+    let t = trim(&plant, 8.0, 26000.0).unwrap();
+    let mut x = t.x;
+    x[0] += 10.0;
+    x[1] += 0.01;
+    let mut integ = Dopri5::new(IntegratorSettings { tolerance: tol, ..Default::default() });
+    let mut worst: f64 = 0.0;
+    let evals0 = integ.evaluations;
+    for _ in 0..6000 {
+        let u = lqr.control(&x);
+        let mut reference = x;
+        let mut fine = Dopri5::new(IntegratorSettings { tolerance: 1e-14, ..Default::default() });
+        fine.integrate(&plant, &mut reference, &u, 0.005).unwrap();
+        integ.integrate(&plant, &mut x, &u, 0.005).unwrap();
+        for i in 0..11 {
+            worst = worst.max((x[i] - reference[i]).abs() / STATE_SCALE[i]);
+        }
+    }
+    (worst, (integ.evaluations - evals0) as f64 / 6000.0)
 }

@@ -41,7 +41,8 @@ proptest! {
         let delta = 10f64.powf(exp).max(f64::from_bits(1));
         let beta = gas::shock_angle(mach, delta, S).unwrap();
         let mu = (1.0 / mach).asin();
-        prop_assert!(beta >= mu && beta - mu <= 50.0 * delta.max(1e-300) + 1e-15, "beta-mu {}", beta - mu);
+        // β is recovered from x = sin²β, so at x = 1/M² it may sit an ulp below asin(1/M).
+        prop_assert!(beta >= mu * (1.0 - 4.0 * f64::EPSILON) && beta - mu <= 50.0 * delta.max(1e-300) + 1e-15, "beta-mu {}", beta - mu);
         let up = Flow { mach, p: 1000.0, t: 250.0 };
         let down = gas::oblique_shock(up, delta, S).unwrap();
         prop_assert!((down.p / up.p - 1.0).abs() <= 10.0 * mach * mach * delta + 1e-13);

@@ -4,7 +4,7 @@
 
 use super::constants::{GAMMA, R_AIR};
 use super::error::{ModelError, Surface};
-use super::gas::{Flow, supersonic_area_mach};
+use super::gas::{Flow, pow_isentropic, supersonic_area_mach};
 use super::params::Params;
 
 const GM1: f64 = GAMMA - 1.0;
@@ -34,7 +34,7 @@ pub struct Scramjet {
 #[inline]
 fn isentropic(up: Flow, mach: f64) -> Flow {
     let r = (1.0 + 0.5 * GM1 * up.mach * up.mach) / (1.0 + 0.5 * GM1 * mach * mach);
-    Flow { mach, p: up.p * r.powf(GAMMA / GM1), t: up.t * r }
+    Flow { mach, p: up.p * pow_isentropic(r), t: up.t * r }
 }
 
 /// Rayleigh-line combustor exit Mach number, MODEL.md (S-7.4)-(S-7.5).

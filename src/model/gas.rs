@@ -22,21 +22,26 @@ const GM1: f64 = GAMMA - 1.0;
 const GP1: f64 = GAMMA + 1.0;
 const MAX_ITER: usize = 200;
 
-/// Shock-angle function f(β) of (S-3.1) and its derivative f′(β) of (S-3.2).
+/// The shock-angle function of (S-3.1) written in x = sin²β (cot β = √((1−x)/x)), so that a
+/// Newton step needs one square root and no trigonometric call:
+/// g(x) = 2 √((1−x)/x) (M² x − 1) − tan δ (M² (γ + 1 − 2x) + 2), and g′(x).
 #[inline]
-fn shock_f(beta: f64, m2: f64, tan_d: f64) -> (f64, f64) {
-    let (s, c) = beta.sin_cos();
-    let s2 = s * s;
-    let f = 2.0 * c / s * (m2 * s2 - 1.0) - tan_d * (m2 * (GP1 - 2.0 * s2) + 2.0);
-    let df = -2.0 * (m2 * s2 - 1.0) / s2 + 4.0 * m2 * c * c + 4.0 * tan_d * m2 * s * c;
-    (f, df)
+fn shock_g(x: f64, m2: f64, tan_d: f64) -> (f64, f64) {
+    let c = ((1.0 - x) / x).sqrt();
+    let g = 2.0 * c * (m2 * x - 1.0) - tan_d * (m2 * (GP1 - 2.0 * x) + 2.0);
+    let dg = -(m2 * x - 1.0) / (c * x * x) + 2.0 * m2 * (c + tan_d);
+    (g, dg)
+}
+
+/// sin²β_max of (S-3.3).
+#[inline]
+fn sin2_beta_max(m2: f64) -> f64 {
+    ((GP1 * m2 - 4.0 + (GP1 * (GP1 * m2 * m2 + 8.0 * GM1 * m2 + 16.0)).sqrt()) / (4.0 * GAMMA * m2)).min(1.0)
 }
 
 /// Shock angle of maximum deflection β_max, MODEL.md (S-3.3).
 pub fn beta_max(mach: f64) -> f64 {
-    let m2 = mach * mach;
-    let s2 = (GP1 * m2 - 4.0 + (GP1 * (GP1 * m2 * m2 + 8.0 * GM1 * m2 + 16.0)).sqrt()) / (4.0 * GAMMA * m2);
-    s2.min(1.0).sqrt().asin()
+    sin2_beta_max(mach * mach).sqrt().asin()
 }
 
 /// Maximum deflection θ_max(M) = θ(β_max), MODEL.md (S-3.3).
@@ -47,56 +52,55 @@ pub fn theta_max(mach: f64) -> f64 {
     (2.0 / b.tan() * (m2 * s2 - 1.0) / (m2 * (GAMMA + (2.0 * b).cos()) + 2.0)).atan()
 }
 
-/// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
+/// Weak-branch x = sin²β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
 ///
 /// Thompson's closed form (S-3.2) gives the start value only; the root is then kept in the bracket
-/// (μ, β_max) by safeguarded Newton, valid for every δ > 0 down to the smallest positive double.
-pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, ModelError> {
+/// (sin²μ, sin²β_max) = (1/M², x_max) by safeguarded Newton on g(x), valid for every δ > 0 down to
+/// the smallest positive double (g(1/M²) = −tan δ (…) < 0 and g′ stays finite there, so the root is
+/// simple however small δ is). Detached iff g(x_max) < 0, the exact criterion of (S-3.3).
+fn weak_shock_x(mach: f64, delta: f64, tan_d: f64, surface: Surface) -> Result<f64, ModelError> {
     if !(mach > 1.0) || !mach.is_finite() {
         return Err(ModelError::SubsonicShock { surface, mach });
     }
     let m2 = mach * mach;
-    let tan_d = delta.tan();
-    let mu = (1.0 / mach).asin();
-    let b_max = beta_max(mach);
-    let (f_hi, _) = shock_f(b_max, m2, tan_d);
-    if !(delta < PI / 2.0) || f_hi < 0.0 {
+    let x_max = sin2_beta_max(m2);
+    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, tan_d).0 < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let (mut lo, mut hi) = (mu, b_max);
-    // Thompson's closed form (S-3.2) as the start value.
+    let (mut lo, mut hi) = (1.0 / m2, x_max);
+    // Thompson's closed form (S-3.2) as the start value, converted to x = tan²β/(1 + tan²β).
     let a1 = 1.0 + 0.5 * GM1 * m2;
     let t2 = tan_d * tan_d;
     let lam2 = (m2 - 1.0).powi(2) - 3.0 * a1 * (1.0 + 0.5 * GP1 * m2) * t2;
-    let mut beta = f64::NAN;
+    let mut x = f64::NAN;
     if lam2 > 0.0 {
         let lam = lam2.sqrt();
         let chi =
             (((m2 - 1.0).powi(3) - 9.0 * a1 * (a1 + 0.25 * GP1 * m2 * m2) * t2) / (lam * lam * lam)).clamp(-1.0, 1.0);
         let tb = (m2 - 1.0 + 2.0 * lam * ((4.0 * PI + chi.acos()) / 3.0).cos()) / (3.0 * a1 * tan_d);
-        beta = tb.atan();
+        x = tb * tb / (1.0 + tb * tb);
     }
-    if !(beta > lo && beta < hi) {
-        beta = 0.5 * (lo + hi);
+    if !(x > lo && x < hi) {
+        x = 0.5 * (lo + hi);
     }
     for _ in 0..MAX_ITER {
-        let (f, df) = shock_f(beta, m2, tan_d);
-        if f == 0.0 {
-            return Ok(beta);
+        let (g, dg) = shock_g(x, m2, tan_d);
+        if g == 0.0 {
+            return Ok(x);
         }
-        if f < 0.0 {
-            lo = beta
+        if g < 0.0 {
+            lo = x
         } else {
-            hi = beta
+            hi = x
         }
-        let mut next = beta - f / df;
+        let mut next = x - g / dg;
         if !(next > lo && next < hi) || !next.is_finite() {
             next = 0.5 * (lo + hi);
         }
-        let step = (next - beta).abs();
-        beta = next;
-        if step <= 1e-16 * beta || hi - lo <= 4.0 * f64::EPSILON * beta {
-            return Ok(beta);
+        let step = (next - x).abs();
+        x = next;
+        if step <= 4.0 * f64::EPSILON * x || hi - lo <= 4.0 * f64::EPSILON * x {
+            return Ok(x);
         }
     }
     Err(ModelError::NoConvergence {
@@ -106,14 +110,29 @@ pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, Model
     })
 }
 
+/// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
+pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, ModelError> {
+    let x = weak_shock_x(mach, delta, delta.tan(), surface)?;
+    Ok(x.sqrt().atan2((1.0 - x).sqrt()))
+}
+
 /// Flow behind the weak oblique shock, MODEL.md (S-3.4); seed Eqs. (2)-(4).
 pub fn oblique_shock(up: Flow, delta: f64, surface: Surface) -> Result<Flow, ModelError> {
-    let beta = shock_angle(up.mach, delta, surface)?;
-    let mn2 = (up.mach * beta.sin()).powi(2);
+    let (sin_d, cos_d) = delta.sin_cos();
+    let x = weak_shock_x(up.mach, delta, sin_d / cos_d, surface)?;
+    let mn2 = up.mach * up.mach * x;
     let p_ratio = 1.0 + 2.0 * GAMMA / GP1 * (mn2 - 1.0);
     let t_ratio = p_ratio * (2.0 + GM1 * mn2) / (GP1 * mn2);
-    let mach = ((1.0 + 0.5 * GM1 * mn2) / (GAMMA * mn2 - 0.5 * GM1)).sqrt() / (beta - delta).sin();
+    // sin(β − δ) = sin β cos δ − cos β sin δ
+    let sin_turned = x.sqrt() * cos_d - (1.0 - x).sqrt() * sin_d;
+    let mach = ((1.0 + 0.5 * GM1 * mn2) / (GAMMA * mn2 - 0.5 * GM1)).sqrt() / sin_turned;
     Ok(Flow { mach, p: up.p * p_ratio, t: up.t * t_ratio })
+}
+
+/// r^(γ/(γ−1)) = r^3.5 for γ = 1.4, as r³√r (no `powf`).
+#[inline]
+pub fn pow_isentropic(r: f64) -> f64 {
+    r * r * r * r.sqrt()
 }
 
 const K_PM: f64 = 2.449489742783178; // √((γ+1)/(γ−1)) = √6 for γ = 1.4
@@ -136,6 +155,13 @@ fn d_prandtl_meyer(mach: f64) -> f64 {
 /// Inverse Prandtl-Meyer function: the M with ν(M) = `nu`, 0 < nu < ν_max, MODEL.md (S-4.2).
 /// Started from Hall's (1975) approximation, safeguarded Newton in [1, 2^n].
 pub fn inverse_prandtl_meyer(nu: f64) -> Result<f64, ModelError> {
+    inverse_prandtl_meyer_above(nu, 1.0)
+}
+
+/// [`inverse_prandtl_meyer`] knowing that the root lies above `m_lo` (ν(m_lo) ≤ nu). Newton from
+/// Hall's approximation; the bracket [m_lo, hi] is narrowed by every iterate (hi starts open), and
+/// a step leaving it bisects (or doubles while hi is still open).
+pub fn inverse_prandtl_meyer_above(nu: f64, m_lo: f64) -> Result<f64, ModelError> {
     if !(nu > 0.0 && nu < NU_MAX) {
         return Err(ModelError::NoConvergence {
             equation: "inverse Prandtl-Meyer (S-4.2)",
@@ -143,19 +169,12 @@ pub fn inverse_prandtl_meyer(nu: f64) -> Result<f64, ModelError> {
             detail: format!("nu = {nu}"),
         });
     }
-    let y = (nu / NU_MAX).powf(2.0 / 3.0);
+    let y = (nu / NU_MAX).cbrt().powi(2);
     let mut m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
-    let mut lo = 1.0;
-    let mut hi = 2.0;
-    while prandtl_meyer(hi) < nu {
-        lo = hi;
-        hi *= 2.0;
-        if hi > 1e300 {
-            break;
-        }
-    }
-    if !(m > lo && m < hi) {
-        m = 0.5 * (lo + hi);
+    let mut lo = m_lo.max(1.0);
+    let mut hi = f64::INFINITY;
+    if !(m > lo) || !m.is_finite() {
+        m = 2.0 * lo;
     }
     for _ in 0..MAX_ITER {
         let g = prandtl_meyer(m) - nu;
@@ -169,11 +188,11 @@ pub fn inverse_prandtl_meyer(nu: f64) -> Result<f64, ModelError> {
         }
         let mut next = m - g / d_prandtl_meyer(m);
         if !(next > lo && next < hi) || !next.is_finite() {
-            next = 0.5 * (lo + hi);
+            next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
         }
         let step = (next - m).abs();
         m = next;
-        if step <= 1e-16 * m || hi - lo <= 4.0 * f64::EPSILON * m {
+        if step <= 4.0 * f64::EPSILON * m || hi - lo <= 4.0 * f64::EPSILON * m {
             return Ok(m);
         }
     }
@@ -198,9 +217,9 @@ pub fn expansion(up: Flow, turn: f64) -> Result<Expansion, ModelError> {
     if target >= NU_MAX {
         return Ok(Expansion::Vacuum);
     }
-    let mach = inverse_prandtl_meyer(target)?;
+    let mach = inverse_prandtl_meyer_above(target, up.mach)?;
     let r = (1.0 + 0.5 * GM1 * up.mach * up.mach) / (1.0 + 0.5 * GM1 * mach * mach);
-    Ok(Expansion::Flow(Flow { mach, p: up.p * r.powf(GAMMA / GM1), t: up.t * r }))
+    Ok(Expansion::Flow(Flow { mach, p: up.p * pow_isentropic(r), t: up.t * r }))
 }
 
 /// The turn operator of MODEL.md (S-4.5): shock for δ > 0, expansion for δ < 0, unchanged at 0.
@@ -253,16 +272,13 @@ pub fn supersonic_area_mach(
     if !(target >= area_function(1.0)) || !(mach_in >= 1.0) {
         return Err(ModelError::NoSupersonicRoot { surface, equation, mach_in, area_ratio });
     }
-    let mut lo = 1.0;
-    let mut hi = mach_in.max(2.0);
-    while area_function(hi) < target {
-        lo = hi;
-        hi *= 2.0;
-    }
+    // The root lies above max(M_in, 1) for area_ratio > 1; the bracket's upper end starts open.
+    let mut lo = if area_ratio > 1.0 { mach_in.max(1.0) } else { 1.0 };
+    let mut hi = if area_ratio > 1.0 { f64::INFINITY } else { mach_in };
     // Large-M asymptote A ∝ M^(2/(γ−1)) as the start value.
-    let mut m = (mach_in * area_ratio.powf(0.5 * GM1)).clamp(lo, hi);
-    if !(m > lo && m < hi) {
-        m = 0.5 * (lo + hi);
+    let mut m = mach_in * area_ratio.powf(0.5 * GM1);
+    if !(m > lo && m < hi) || !m.is_finite() {
+        m = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
     }
     for _ in 0..MAX_ITER {
         let g = area_function(m) - target;
@@ -277,11 +293,11 @@ pub fn supersonic_area_mach(
         let dg = 2.0 * (m * m - 1.0) / (m * (1.0 + 0.5 * GM1 * m * m));
         let mut next = m - g / dg;
         if !(next > lo && next < hi) || !next.is_finite() {
-            next = 0.5 * (lo + hi);
+            next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
         }
         let step = (next - m).abs();
         m = next;
-        if step <= 1e-16 * m || hi - lo <= 4.0 * f64::EPSILON * m {
+        if step <= 4.0 * f64::EPSILON * m || hi - lo <= 4.0 * f64::EPSILON * m {
             return Ok(m);
         }
     }

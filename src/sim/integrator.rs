@@ -2,9 +2,11 @@
 //!
 //! The error of each step is measured against the per-state scale s of MODEL.md (S-10.5)
 //! (s = (10 m/s, 0.01 rad, 0.01 rad/s, 10 m, 0.01 rad, 0.1, 1/s, ...)): a step is accepted when
-//! max_i |err_i| / (tol · s_i) ≤ 1. The default tolerance was chosen by measurement against a
-//! step-halving reference (README "Integrator accuracy"): the 30 s closed loops stay within
-//! 1e-8 of s of the converged reference.
+//! max_i |err_i| / (tol · s_i) ≤ 1. The default tolerance 1e-9 was chosen by measurement against a
+//! tolerance-1e-14 reference (`cargo run --release --example accuracy`, README "Integrator
+//! accuracy"): a 5 ms step along the flexible closed loop is within 8.3e-10 of s, and the whole
+//! 30 s loop within 2.2e-8 of s, at 13.5 right-hand sides per step (1e-8 would miss the 30 s
+//! bound of 1e-7 of s; 1e-10 costs 60 % more).
 //!
 //! A stage that leaves the model's domain (a detached shock, say) is not an answer: the step is
 //! retried with a quarter of the size; only when the step size has shrunk below 1e-9 of the
@@ -23,7 +25,7 @@ pub struct IntegratorSettings {
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        IntegratorSettings { tolerance: 1e-10, max_steps: 1_000_000 }
+        IntegratorSettings { tolerance: 1e-9, max_steps: 1_000_000 }
     }
 }
 
