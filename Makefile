@@ -73,8 +73,9 @@ test: fmus
 check-leaks: fmus
 	tests/leaks/check-leaks.sh 1000
 
-bench: setup
-	$(CARGO) bench --bench model
+bench: fmus
+	$(CARGO) bench --bench model --bench fmu
+	$(PY) examples/bench_fmpy_loop.py
 
 clean:
 	$(CARGO) clean

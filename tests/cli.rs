@@ -95,6 +95,9 @@ fn bad_input_is_one_clear_line() {
         (&["simulate", "--step", "-1"], "--step -1"),
         (&["lqr", "--r-phi", "0"], "r_phi = 0 is not allowed"),
         (&["frobnicate"], "unrecognized subcommand"),
+        (&["simulate", "--first-input", "trim"], "--first-input trim needs --ordering jacobi"),
+        (&["simulate", "--controller", "rigid", "--inputs", "x.csv"], "--inputs needs --controller none"),
+        (&["simulate", "--controller", "none", "--inputs", "/nonexistent/x.csv"], "--inputs /nonexistent/x.csv"),
     ];
     for (args, want) in cases {
         let (code, out, err) = run(args);

@@ -1,0 +1,62 @@
+"""Times the fmpy-driven Gauss-Seidel closed loop (flexible plant + LqrFlexible, h = 5 ms, 30 s)
+and the share of its wall time spent inside the FMUs' functions (issue 6).
+
+Each FMU call is wrapped with a perf_counter pair; the share is the summed time inside the
+wrapped calls over the loop's wall time (the wrappers add about 0.2 us a call, included in the
+"inside" share). Medians of --repeat runs (default 5).
+
+usage: python examples/bench_fmpy_loop.py [--repeat N]
+"""
+import argparse
+import os
+import statistics
+import sys
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import fmu_loop  # noqa: E402
+
+
+def timed(obj, names, acc):
+    for n in names:
+        f = getattr(obj, n)
+
+        def wrap(*a, _f=f, **k):
+            t = time.perf_counter()
+            try:
+                return _f(*a, **k)
+            finally:
+                acc[0] += time.perf_counter() - t
+        setattr(obj, n, wrap)
+
+
+def once():
+    plant = fmu_loop.Fmu("HypersonicVehicle", instance_name="plant", start_values={"dv0": 10.0, "dalpha0": 0.01})
+    ctrl = fmu_loop.Fmu("LqrFlexible", instance_name="controller")
+    acc = [0.0]
+    for s in (plant.slave, ctrl.slave):
+        timed(s, ["setReal", "getReal", "doStep"], acc)
+    t = time.perf_counter()
+    r = fmu_loop.run(plant, ctrl, 0.005, 30.0, 26000.0)
+    wall = time.perf_counter() - t
+    plant.close()
+    ctrl.close()
+    assert r["discard"] is None and len(r["rows"]) == 6001
+    return wall, acc[0]
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--repeat", type=int, default=5)
+    a = ap.parse_args()
+    if a.repeat < 1:
+        ap.error("--repeat must be >= 1")
+    runs = [once() for _ in range(a.repeat)]
+    wall = statistics.median(w for w, _ in runs)
+    inside = statistics.median(i for _, i in runs)
+    print(f"fmpy Gauss-Seidel loop, flexible plant + LqrFlexible, 6000 steps of 5 ms: median {wall * 1e3:.0f} ms wall, "
+          f"{inside * 1e3:.0f} ms ({100 * inside / wall:.0f} %) inside the FMUs' functions ({a.repeat} runs)")
+
+
+if __name__ == "__main__":
+    main()
