@@ -51,8 +51,13 @@ impl AbiPlant {
             stepFinished: None,
             componentEnvironment: std::ptr::null_mut(),
         });
-        let (n, g, l) = (CString::new("bench").unwrap(), CString::new(generated::hypersonic_vehicle::GUID).unwrap(), CString::new("file:///tmp").unwrap());
-        let c = unsafe { f::fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), l.as_ptr(), &*cb, 0, 0) };
+        let (n, g, l) = (
+            CString::new("bench").unwrap(),
+            CString::new(generated::hypersonic_vehicle::GUID).unwrap(),
+            CString::new("file:///tmp").unwrap(),
+        );
+        let c =
+            unsafe { f::fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), l.as_ptr(), &*cb, 0, 0) };
         let vr = [152u32, 153];
         let v = [10.0, 0.01];
         unsafe {

@@ -295,7 +295,7 @@
     <Real start="1e-09" min="1e-14" max="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="max_steps" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="maximum integrator steps per communication step">
-    <Integer start="1000000" min="1"/>
+    <Integer start="100000" min="1"/>
   </ScalarVariable>
   <ScalarVariable name="v_trim" valueReference="200" causality="calculatedParameter" variability="fixed" initial="calculated" description="trim speed">
     <Real unit="m/s"/>

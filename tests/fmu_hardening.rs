@@ -331,6 +331,16 @@ fn huge_step_terminates() {
     }
 }
 
+/// A subnormal communication step (found by the call-sequence fuzzer: a tenth of it underflowed
+/// to a zero integrator step, which then ran to max_steps for 21 s) completes at once.
+#[test]
+fn subnormal_step_completes_at_once() {
+    let p = in_state(StepComplete, "subnormal");
+    let start = Instant::now();
+    assert_eq!(p.do_step(0.005, f64::from_bits(1)), OK);
+    assert!(start.elapsed() < Duration::from_millis(100), "{:?}", start.elapsed());
+}
+
 /// 8 plant + controller pairs stepping in parallel threads give the sequential bits.
 #[test]
 fn threads_match_sequential() {

@@ -50,7 +50,9 @@ fuzz_target!(|data: &[u8]| {
     let mut t = 0.0;
     let mut states: Vec<fmi2FMUstate> = Vec::new();
     let mut steps = 0;
+    let trace = std::env::var_os("WR_TRACE").is_some();
     while let Some(op) = b.u8() {
+        let started = std::time::Instant::now();
         let vr = b.u8().unwrap_or(0) as u32 % 32 + if op & 0x80 != 0 { 100 } else { 0 };
         let status = unsafe {
             match op % 24 {
@@ -174,6 +176,9 @@ fuzz_target!(|data: &[u8]| {
                 }
             }
         };
+        if trace {
+            eprintln!("op {op} (kind {}) vr {vr} -> {status} in {:?}", op % 24, started.elapsed());
+        }
         assert_ne!(status, fmi2Status_fmi2Fatal, "a call panicked (op {op})");
     }
     for mut s in states {

@@ -19,13 +19,15 @@ use crate::model::{Input, ModelError, N_STATES, State, Vehicle};
 pub struct IntegratorSettings {
     /// Error tolerance relative to the per-state scale.
     pub tolerance: f64,
-    /// Maximum number of accepted + rejected steps per call before giving up.
+    /// Maximum number of accepted + rejected steps per call before giving up (a step the model
+    /// cannot complete in that many is reported, so no call can take more than a few seconds;
+    /// a 100 s communication step needs about 40 000).
     pub max_steps: usize,
 }
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        IntegratorSettings { tolerance: 1e-9, max_steps: 1_000_000 }
+        IntegratorSettings { tolerance: 1e-9, max_steps: 100_000 }
     }
 }
 
@@ -89,6 +91,10 @@ impl Dopri5 {
         let mut y = *x;
         let mut t = 0.0;
         let mut dt = if self.dt_next > 0.0 { self.dt_next.min(h) } else { (h * 0.1).min(1e-3) };
+        if !(dt > 0.0) {
+            // h so small that a tenth of it underflows (subnormal h): take it in one step.
+            dt = h;
+        }
         let mut k1 = veh.rhs(&y, u)?;
         let mut evals = 1u64;
         let mut steps = 0usize;
@@ -104,7 +110,7 @@ impl Dopri5 {
                     detail: format!("{} steps within a {h} s interval", self.settings.max_steps),
                 });
             }
-            let last = t + dt >= h * (1.0 - 1e-12);
+            let last = t + dt >= h * (1.0 - 1e-12) || !(dt > 0.0);
             let dt_try = if last { h - t } else { dt };
             match self.try_step(veh, &y, &k1, u, dt_try, &inv_scale[..n], &mut evals) {
                 Ok((y_new, k7, err)) => {
