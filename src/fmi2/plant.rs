@@ -204,9 +204,9 @@ fn validate_settings(s: &PlantSettings) -> Result<()> {
 
 impl PlantSlave {
     fn update_diag(run: &mut Run, u: &Input) {
-        if let Ok((_, i)) = run.vehicle.evaluate(&run.x, u) {
-            run.diag = [i.M_inf, i.gamma, i.Thrust, i.L, i.D, i.M_aero];
-            run.choked = i.choked;
+        if let Ok((_, o)) = run.vehicle.outputs(&run.x, u) {
+            run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
+            run.choked = o.choked;
         }
     }
 

@@ -58,6 +58,20 @@ pub struct Intermediates {
     pub gamma: f64,
 }
 
+/// The few outputs a co-simulation plant reports beside its state (no allocation).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Outputs {
+    pub mach: f64,
+    /// Flight-path angle γ = θ − α [rad].
+    pub gamma: f64,
+    pub thrust: f64,
+    pub lift: f64,
+    pub drag: f64,
+    /// Aerodynamic pitching moment about the CG [N m/m].
+    pub pitching_moment: f64,
+    pub choked: bool,
+}
+
 /// A validated parameter set with its precomputed geometry and modal data.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Vehicle {
@@ -109,7 +123,25 @@ impl Vehicle {
         self.eval_inner(x, u, true).map(|(xdot, i)| (xdot, i.expect("requested")))
     }
 
+    /// Right-hand side and the plant's diagnostic outputs, without allocating.
+    pub fn outputs(&self, x: &State, u: &Input) -> Result<(State, Outputs), ModelError> {
+        let mut out = Outputs::default();
+        let xdot = self.eval_core(x, u, &mut out, false).map(|(xdot, _)| xdot)?;
+        Ok((xdot, out))
+    }
+
     fn eval_inner(&self, x: &State, u: &Input, want: bool) -> Result<(State, Option<Intermediates>), ModelError> {
+        let mut out = Outputs::default();
+        self.eval_core(x, u, &mut out, want)
+    }
+
+    fn eval_core(
+        &self,
+        x: &State,
+        u: &Input,
+        out: &mut Outputs,
+        want: bool,
+    ) -> Result<(State, Option<Intermediates>), ModelError> {
         let p = &self.params;
         let g = &self.geom;
         let md = &self.modes;
@@ -177,6 +209,7 @@ impl Vehicle {
             }
         }
 
+        *out = Outputs { mach: free.mach, gamma, thrust, lift, drag, pitching_moment: tot.m, choked: eng.choked };
         let inter = want.then(|| Intermediates {
             M_inf: free.mach,
             P_inf: free.p,
