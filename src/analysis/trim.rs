@@ -77,9 +77,24 @@ fn max_abs(r: &DVector<f64>) -> f64 {
     r.iter().fold(0.0, |a: f64, b| a.max(b.abs()))
 }
 
+/// Central-difference Jacobian of the scaled residual with respect to z (steps 1e-7·max(1, |z_j|)).
+fn jacobian(veh: &Vehicle, v: f64, h: f64, z: &DVector<f64>) -> Result<DMatrix<f64>, ModelError> {
+    let n = z.len();
+    let mut jac = DMatrix::zeros(n, n);
+    for j in 0..n {
+        let d = 1e-7 * z[j].abs().max(1.0);
+        let (mut zp, mut zm) = (z.clone(), z.clone());
+        zp[j] += d;
+        zm[j] -= d;
+        let rp = scaled_residual(veh, v, h, zp.as_slice())?;
+        let rm = scaled_residual(veh, v, h, zm.as_slice())?;
+        jac.set_column(j, &((rp - rm) / (2.0 * d)));
+    }
+    Ok(jac)
+}
+
 /// Damped Newton on the scaled residual from `z0`.
 fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
-    let n = z0.len();
     let mut z = DVector::from_vec(z0);
     let mut r = scaled_residual(veh, v, h, z.as_slice()).map_err(|e| format!("start point: {e}"))?;
     let mut last_err: Option<ModelError> = None;
@@ -88,23 +103,8 @@ fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVec
         if norm <= 1e-14 {
             return Ok((z.as_slice().to_vec(), r, it));
         }
-        // central-difference Jacobian
-        let mut jac = DMatrix::zeros(n, n);
-        for j in 0..n {
-            let d = 1e-7 * z[j].abs().max(1.0);
-            let mut zp = z.clone();
-            let mut zm = z.clone();
-            zp[j] += d;
-            zm[j] -= d;
-            let rp = scaled_residual(veh, v, h, zp.as_slice());
-            let rm = scaled_residual(veh, v, h, zm.as_slice());
-            match (rp, rm) {
-                (Ok(rp), Ok(rm)) => jac.set_column(j, &((rp - rm) / (2.0 * d))),
-                (Err(e), _) | (_, Err(e)) => {
-                    return Err(format!("the model leaves its domain next to the iterate: {e}"));
-                }
-            }
-        }
+        let jac =
+            jacobian(veh, v, h, &z).map_err(|e| format!("the model leaves its domain next to the iterate: {e}"))?;
         let Some(step) = jac.clone().lu().solve(&(-&r)) else {
             return Err("singular trim Jacobian".into());
         };
@@ -146,7 +146,6 @@ fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVec
 
 /// Undamped Newton that must converge fast: the residual must fall every iteration.
 fn local_newton(veh: &Vehicle, v: f64, h: f64, z0: &[f64]) -> Result<(Vec<f64>, DVector<f64>, usize), ModelError> {
-    let n = z0.len();
     let mut z = DVector::from_column_slice(z0);
     let mut r = scaled_residual(veh, v, h, z.as_slice())?;
     let stall = || ModelError::NoConvergence { equation: "trim (S-10.1)", what: "Newton", detail: String::new() };
@@ -155,16 +154,7 @@ fn local_newton(veh: &Vehicle, v: f64, h: f64, z0: &[f64]) -> Result<(Vec<f64>, 
         if norm <= 1e-14 {
             return Ok((z.as_slice().to_vec(), r, it));
         }
-        let mut jac = DMatrix::zeros(n, n);
-        for j in 0..n {
-            let d = 1e-7 * z[j].abs().max(1.0);
-            let (mut zp, mut zm) = (z.clone(), z.clone());
-            zp[j] += d;
-            zm[j] -= d;
-            let rp = scaled_residual(veh, v, h, zp.as_slice())?;
-            let rm = scaled_residual(veh, v, h, zm.as_slice())?;
-            jac.set_column(j, &((rp - rm) / (2.0 * d)));
-        }
+        let jac = jacobian(veh, v, h, &z)?;
         let step = jac.lu().solve(&(-&r)).ok_or_else(stall)?;
         let zt = &z + step;
         let rt = scaled_residual(veh, v, h, zt.as_slice())?;

@@ -204,7 +204,10 @@ impl Slave for ControllerSlave {
             Var::ModelParam(i) => s.params.get_real(REAL_PARAMS[i].name).expect("listed"),
             Var::Mach0 => s.mach0,
             Var::H0 => s.h0,
-            Var::Weight(i) => *weight_mut(&mut self.settings.weights.clone(), i),
+            Var::Weight(i) => {
+                let mut w = s.weights;
+                *weight_mut(&mut w, i)
+            }
             Var::Limit(i) => s.limits[i],
             Var::Output(i) => {
                 self.initialize()?;

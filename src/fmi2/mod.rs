@@ -30,7 +30,7 @@ pub mod generated {
 use description::{Causality, Initial, VarType, Variability};
 use fmi_sys::fmi2::*;
 use slave::{Failure, Fmi2Error, Slave};
-use std::cell::Cell;
+use std::cell::RefCell;
 use std::ffi::{CStr, CString, c_char};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -118,7 +118,8 @@ pub struct Instance {
 unsafe impl Send for Instance {}
 
 thread_local! {
-    static PANIC_LOCATION: Cell<Option<(&'static str, u32)>> = const { Cell::new(None) };
+    /// Where the last panic on this thread happened, for the fmi2Fatal log line.
+    static PANIC_LOCATION: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
 fn install_panic_hook() {
@@ -126,15 +127,10 @@ fn install_panic_hook() {
     ONCE.call_once(|| {
         // The FMU's own hook: record where, print nothing (the importer's logger reports it).
         std::panic::set_hook(Box::new(|info| {
-            let loc = info.location().map(|l| (l.file(), l.line()));
-            PANIC_LOCATION.with(|p| p.set(loc.map(|(f, l)| (leak_file(f), l))));
+            let loc = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
+            PANIC_LOCATION.with(|p| *p.borrow_mut() = loc);
         }));
     });
-}
-
-fn leak_file(f: &str) -> &'static str {
-    // Locations of panics in this crate are 'static already; keep the API simple.
-    Box::leak(f.to_owned().into_boxed_str())
 }
 
 fn cstring(s: &str) -> CString {
@@ -212,7 +208,7 @@ fn call(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".into());
-            let loc = PANIC_LOCATION.with(|p| p.take()).map(|(f, l)| format!(" at {f}:{l}")).unwrap_or_default();
+            let loc = PANIC_LOCATION.with(|p| p.borrow_mut().take()).map(|l| format!(" at {l}")).unwrap_or_default();
             inst.log(fmi2Status_fmi2Fatal, "logStatusFatal", &format!("{func}: internal error (panic{loc}): {what}"));
             inst.state = st::FATAL;
             fmi2Status_fmi2Fatal

@@ -22,6 +22,41 @@ const GM1: f64 = GAMMA - 1.0;
 const GP1: f64 = GAMMA + 1.0;
 const MAX_ITER: usize = 200;
 
+/// Safeguarded Newton for the unique root of a function `g` (value and derivative) that is < 0
+/// below the root and > 0 above it, in the bracket (lo, hi); `hi` may be +∞ until an iterate
+/// lands above the root. Each iterate narrows the bracket; a step that leaves it bisects (or
+/// doubles `lo` while `hi` is open). Converges when a step is ≤ 4 ulp of the root, or the bracket
+/// is that narrow. None after MAX_ITER iterations. Used by the weak shock (S-3.2), the inverse
+/// Prandtl-Meyer function (S-4.2) and the area rule (S-7.1, S-7.7).
+#[inline]
+fn bracketed_newton(mut x: f64, mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f64, f64)) -> Option<f64> {
+    if !(x > lo && x < hi) || !x.is_finite() {
+        // A start value outside the bracket: its middle, or just above `lo` while hi is open.
+        x = if hi.is_finite() { 0.5 * (lo + hi) } else { lo * (1.0 + 1e-3) };
+    }
+    for _ in 0..MAX_ITER {
+        let (v, dv) = g(x);
+        if v == 0.0 {
+            return Some(x);
+        }
+        if v < 0.0 {
+            lo = x
+        } else {
+            hi = x
+        }
+        let mut next = x - v / dv;
+        if !(next > lo && next < hi) || !next.is_finite() {
+            next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
+        }
+        let step = (next - x).abs();
+        x = next;
+        if step <= 4.0 * f64::EPSILON * x || hi - lo <= 4.0 * f64::EPSILON * x {
+            return Some(x);
+        }
+    }
+    None
+}
+
 /// The shock-angle function of (S-3.1) written in x = sin²β (cot β = √((1−x)/x)), so that a
 /// Newton step needs one square root and no trigonometric call:
 /// g(x) = 2 √((1−x)/x) (M² x − 1) − tan δ (M² (γ + 1 − 2x) + 2), and g′(x).
@@ -67,7 +102,6 @@ fn weak_shock_x(mach: f64, delta: f64, tan_d: f64, surface: Surface) -> Result<f
     if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, tan_d).0 < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let (mut lo, mut hi) = (1.0 / m2, x_max);
     // Thompson's closed form (S-3.2) as the start value, converted to x = tan²β/(1 + tan²β).
     let a1 = 1.0 + 0.5 * GM1 * m2;
     let t2 = tan_d * tan_d;
@@ -80,30 +114,7 @@ fn weak_shock_x(mach: f64, delta: f64, tan_d: f64, surface: Surface) -> Result<f
         let tb = (m2 - 1.0 + 2.0 * lam * ((4.0 * PI + chi.acos()) / 3.0).cos()) / (3.0 * a1 * tan_d);
         x = tb * tb / (1.0 + tb * tb);
     }
-    if !(x > lo && x < hi) {
-        x = 0.5 * (lo + hi);
-    }
-    for _ in 0..MAX_ITER {
-        let (g, dg) = shock_g(x, m2, tan_d);
-        if g == 0.0 {
-            return Ok(x);
-        }
-        if g < 0.0 {
-            lo = x
-        } else {
-            hi = x
-        }
-        let mut next = x - g / dg;
-        if !(next > lo && next < hi) || !next.is_finite() {
-            next = 0.5 * (lo + hi);
-        }
-        let step = (next - x).abs();
-        x = next;
-        if step <= 4.0 * f64::EPSILON * x || hi - lo <= 4.0 * f64::EPSILON * x {
-            return Ok(x);
-        }
-    }
-    Err(ModelError::NoConvergence {
+    bracketed_newton(x, 1.0 / m2, x_max, |x| shock_g(x, m2, tan_d)).ok_or_else(|| ModelError::NoConvergence {
         equation: "weak shock angle (S-3.2)",
         what: "bracketed Newton",
         detail: format!("{surface}: M = {mach}, delta = {delta}"),
@@ -170,37 +181,14 @@ pub fn inverse_prandtl_meyer_above(nu: f64, m_lo: f64) -> Result<f64, ModelError
         });
     }
     let y = (nu / NU_MAX).cbrt().powi(2);
-    let mut m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
-    let mut lo = m_lo.max(1.0);
-    let mut hi = f64::INFINITY;
-    if !(m > lo) || !m.is_finite() {
-        m = 2.0 * lo;
-    }
-    for _ in 0..MAX_ITER {
-        let g = prandtl_meyer(m) - nu;
-        if g == 0.0 {
-            return Ok(m);
-        }
-        if g < 0.0 {
-            lo = m
-        } else {
-            hi = m
-        }
-        let mut next = m - g / d_prandtl_meyer(m);
-        if !(next > lo && next < hi) || !next.is_finite() {
-            next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
-        }
-        let step = (next - m).abs();
-        m = next;
-        if step <= 4.0 * f64::EPSILON * m || hi - lo <= 4.0 * f64::EPSILON * m {
-            return Ok(m);
-        }
-    }
-    Err(ModelError::NoConvergence {
-        equation: "inverse Prandtl-Meyer (S-4.2)",
-        what: "bracketed Newton",
-        detail: format!("nu = {nu}"),
-    })
+    let m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
+    bracketed_newton(m, m_lo.max(1.0), f64::INFINITY, |m| (prandtl_meyer(m) - nu, d_prandtl_meyer(m))).ok_or_else(
+        || ModelError::NoConvergence {
+            equation: "inverse Prandtl-Meyer (S-4.2)",
+            what: "bracketed Newton",
+            detail: format!("nu = {nu}"),
+        },
+    )
 }
 
 /// Outcome of a Prandtl-Meyer expansion: a flow, or vacuum (S-4.3).
@@ -273,35 +261,11 @@ pub fn supersonic_area_mach(
         return Err(ModelError::NoSupersonicRoot { surface, equation, mach_in, area_ratio });
     }
     // The root lies above max(M_in, 1) for area_ratio > 1; the bracket's upper end starts open.
-    let mut lo = if area_ratio > 1.0 { mach_in.max(1.0) } else { 1.0 };
-    let mut hi = if area_ratio > 1.0 { f64::INFINITY } else { mach_in };
+    let (lo, hi) = if area_ratio > 1.0 { (mach_in.max(1.0), f64::INFINITY) } else { (1.0, mach_in) };
     // Large-M asymptote A ∝ M^(2/(γ−1)) as the start value.
-    let mut m = mach_in * area_ratio.powf(0.5 * GM1);
-    if !(m > lo && m < hi) || !m.is_finite() {
-        m = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
-    }
-    for _ in 0..MAX_ITER {
-        let g = area_function(m) - target;
-        if g == 0.0 {
-            return Ok(m);
-        }
-        if g < 0.0 {
-            lo = m
-        } else {
-            hi = m
-        }
-        let dg = 2.0 * (m * m - 1.0) / (m * (1.0 + 0.5 * GM1 * m * m));
-        let mut next = m - g / dg;
-        if !(next > lo && next < hi) || !next.is_finite() {
-            next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
-        }
-        let step = (next - m).abs();
-        m = next;
-        if step <= 4.0 * f64::EPSILON * m || hi - lo <= 4.0 * f64::EPSILON * m {
-            return Ok(m);
-        }
-    }
-    Err(ModelError::NoConvergence {
+    let m = mach_in * area_ratio.powf(0.5 * GM1);
+    let g = |m: f64| (area_function(m) - target, 2.0 * (m * m - 1.0) / (m * (1.0 + 0.5 * GM1 * m * m)));
+    bracketed_newton(m, lo, hi, g).ok_or_else(|| ModelError::NoConvergence {
         equation,
         what: "bracketed Newton",
         detail: format!("{surface}: M_in = {mach_in}, area ratio = {area_ratio}"),
