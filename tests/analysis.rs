@@ -65,7 +65,7 @@ fn modes_match_reference() {
         let (veh, r) = case(flex);
         let t = trim(&veh, 8.0, 26000.0).unwrap();
         let (a, _) = linearize(&veh, &t.x, &t.u).unwrap();
-        let modes = classify(&a);
+        let modes = classify(&a).unwrap();
         let want = r["modes"].as_array().unwrap();
         assert_eq!(modes.len(), want.len());
         for (m, w) in modes.iter().zip(want) {

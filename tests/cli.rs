@@ -94,6 +94,8 @@ fn bad_input_is_one_clear_line() {
         (&["eval", "--x", "2400,NaN,0.01,26100,0.025", "--u", "0.2,0.3"], "alpha = NaN is not allowed"),
         (&["simulate", "--step", "-1"], "--step -1"),
         (&["lqr", "--r-phi", "0"], "r_phi = 0 is not allowed"),
+        (&["lqr", "--q-alpha", "1e200"], "relative Riccati residual is NaN"),
+        (&["lqr", "--r-phi", "1e-300", "--r-delta-e", "1e-300"], "R is singular"),
         (&["frobnicate"], "unrecognized subcommand"),
         (&["simulate", "--first-input", "trim"], "--first-input trim needs --ordering jacobi"),
         (&["simulate", "--controller", "rigid", "--inputs", "x.csv"], "--inputs needs --controller none"),

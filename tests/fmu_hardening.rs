@@ -341,6 +341,26 @@ fn subnormal_step_completes_at_once() {
     assert!(start.elapsed() < Duration::from_millis(100), "{:?}", start.elapsed());
 }
 
+/// Extreme (finite, allowed) LQR weights: the design fails with a clear error at once. Before the
+/// fix a non-finite gain sent nalgebra's unbounded QR iteration into an endless loop (found by
+/// the call-sequence fuzzer).
+#[test]
+fn extreme_weights_fail_fast() {
+    for (k, value) in [1e308, 1e-300].into_iter().enumerate() {
+        let c = Inst::new("LqrFlexible", lf::GUID, &format!("weights-{k}"));
+        assert_eq!(c.setup(None), OK);
+        assert_eq!(c.enter(), OK);
+        assert_eq!(c.set_real(&[c.vr("LqrFlexible", "q_v"), c.vr("LqrFlexible", "r_phi")], &[value, value]), OK);
+        let start = Instant::now();
+        let s = c.exit();
+        assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
+        if s != OK {
+            assert_eq!(s, ERROR);
+            assert!(c.log().iter().any(|l| l.contains("LQR design failed")), "{:?}", c.log());
+        }
+    }
+}
+
 /// 8 plant + controller pairs stepping in parallel threads give the sequential bits.
 #[test]
 fn threads_match_sequential() {

@@ -9,6 +9,9 @@ use crate::model::{Input, State, Vehicle};
 use nalgebra::{DMatrix, DVector};
 use serde::Serialize;
 
+/// Required relative Riccati residual of a design (issue 2).
+pub const CARE_TOL: f64 = 1e-9;
+
 /// LQR weights (diagonals of Q and R), MODEL.md (S-10.4). The η weight applies to each of
 /// η_i and η̇_i of the flexible design.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
@@ -227,7 +230,22 @@ pub fn design(veh: &Vehicle, mach: f64, altitude: f64, w: &Weights) -> Result<Lq
     let sol = care(&a, &b, &q, &r)?;
     let r_inv = DMatrix::from_diagonal(&w.r_diag().map(|v| 1.0 / v));
     let k = -(r_inv * b.transpose() * &sol.p);
-    let closed_loop = eigenvalues(&(&a + &b * &k));
+    if !k.iter().all(|v| v.is_finite()) {
+        return Err(LqrError::Care(format!("the gain is not finite (weights {w:?})")));
+    }
+    if !(sol.relative_residual <= CARE_TOL) {
+        return Err(LqrError::Care(format!(
+            "the solution's relative Riccati residual is {:.3e} > {CARE_TOL:e} (weights {w:?})",
+            sol.relative_residual
+        )));
+    }
+    let closed_loop = eigenvalues(&(&a + &b * &k))
+        .ok_or_else(|| LqrError::Care("the closed-loop eigenvalues do not converge (QR iteration)".into()))?;
+    if let Some(re) = closed_loop.iter().map(|e| e.0).filter(|re| !(*re < 0.0)).reduce(f64::max) {
+        return Err(LqrError::Care(format!(
+            "the gain does not stabilize the design model (closed-loop max Re = {re:.4})"
+        )));
+    }
     Ok(Lqr {
         k,
         x_trim: t.x,

@@ -16,15 +16,22 @@ pub struct Mode {
     pub mode: String,
 }
 
-/// Eigenvalues of a real square matrix as (re, im) pairs.
-pub fn eigenvalues(a: &DMatrix<f64>) -> Vec<(f64, f64)> {
-    a.clone().complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect()
+/// Eigenvalues of a real square matrix as (re, im) pairs, from its real Schur form. None if the
+/// matrix is not finite or the QR iteration does not converge in 100 n iterations (nalgebra's
+/// `complex_eigenvalues` iterates without limit: with a non-finite matrix it never returns, which
+/// the call-sequence fuzzer found through extreme LQR weights).
+pub fn eigenvalues(a: &DMatrix<f64>) -> Option<Vec<(f64, f64)>> {
+    if !a.iter().all(|v| v.is_finite()) {
+        return None;
+    }
+    let schur = nalgebra::linalg::Schur::try_new(a.clone(), f64::EPSILON, 100 * a.nrows().max(1))?;
+    Some(schur.complex_eigenvalues().iter().map(|c| (c.re, c.im)).collect())
 }
 
 /// Classify the eigenvalues of A, MODEL.md (S-10.3). Order: phugoid, short period, altitude,
-/// aeroelastic 1st..3rd; within a class by ascending ω_n.
-pub fn classify(a: &DMatrix<f64>) -> Vec<Mode> {
-    let ev = eigenvalues(a);
+/// aeroelastic 1st..3rd; within a class by ascending ω_n. None as for [`eigenvalues`].
+pub fn classify(a: &DMatrix<f64>) -> Option<Vec<Mode>> {
+    let ev = eigenvalues(a)?;
     // Schur pairs are exact conjugates; a tiny relative imaginary part counts as real.
     let mut modes: Vec<Mode> = ev
         .iter()
@@ -63,5 +70,5 @@ pub fn classify(a: &DMatrix<f64>) -> Vec<Mode> {
         _ => 3,
     };
     modes.sort_by(|a, b| rank(a).cmp(&rank(b)).then(a.frequency.total_cmp(&b.frequency)));
-    modes
+    Some(modes)
 }

@@ -62,7 +62,7 @@ fn eig_case(p: Params) -> R<Vec<analysis::Mode>> {
     let v = veh(p)?;
     let t = trim(&v, 8.0, 26000.0)?;
     let (a, _) = linearize(&v, &t.x, &t.u)?;
-    Ok(classify(&a))
+    classify(&a).ok_or_else(|| "eigenvalues did not converge".into())
 }
 
 fn linear_max_re(plant: &Vehicle, k: &nalgebra::DMatrix<f64>) -> R<f64> {
@@ -75,7 +75,7 @@ fn linear_max_re(plant: &Vehicle, k: &nalgebra::DMatrix<f64>) -> R<f64> {
             kk[(i, j)] = k[(i, j)];
         }
     }
-    let ev = analysis::modes::eigenvalues(&(&a + &b * &kk));
+    let ev = analysis::modes::eigenvalues(&(&a + &b * &kk)).ok_or("closed-loop eigenvalues did not converge")?;
     Ok(ev.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max))
 }
 

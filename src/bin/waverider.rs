@@ -397,7 +397,7 @@ fn modes_json(m: &[analysis::Mode]) -> Value {
 fn cmd_modes(c: &Common) -> CliResult {
     let (veh, t) = do_trim(c)?;
     let (a, _) = linearize(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
-    let modes = classify(&a);
+    let modes = classify(&a).ok_or("the eigenvalues of A did not converge (QR iteration)")?;
     if c.json {
         println!(
             "{}",
