@@ -352,12 +352,9 @@ fn extreme_weights_fail_fast() {
         assert_eq!(c.enter(), OK);
         assert_eq!(c.set_real(&[c.vr("LqrFlexible", "q_v"), c.vr("LqrFlexible", "r_phi")], &[value, value]), OK);
         let start = Instant::now();
-        let s = c.exit();
+        assert_eq!(c.exit(), ERROR);
         assert!(start.elapsed() < Duration::from_secs(2), "{:?}", start.elapsed());
-        if s != OK {
-            assert_eq!(s, ERROR);
-            assert!(c.log().iter().any(|l| l.contains("LQR design failed")), "{:?}", c.log());
-        }
+        assert!(c.log().iter().any(|l| l.contains("LQR design failed")), "{:?}", c.log());
     }
 }
 
