@@ -162,10 +162,7 @@ impl ControllerSlave {
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
-        self.info()
-            .find(ty, vr)
-            .map(|d| d.handler)
-            .ok_or_else(|| Fmi2Error::error(format!("unknown {ty:?} value reference {vr}")))
+        self.info().handler(ty, vr)
     }
 
     fn limited(&self, u: Input) -> Input {
@@ -189,12 +186,7 @@ impl Slave for ControllerSlave {
     }
 
     fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
-        self.info().find(ty, vr).map(|d| VarMeta {
-            name: d.name,
-            causality: d.causality,
-            variability: d.variability,
-            initial: d.initial,
-        })
+        self.info().meta(ty, vr)
     }
 
     fn get_real(&mut self, vr: u32) -> Result<f64> {

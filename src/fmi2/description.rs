@@ -66,10 +66,27 @@ pub struct ModelInfo<H: 'static> {
     pub index: [&'static [(u32, usize)]; 4],
 }
 
-impl<H> ModelInfo<H> {
+impl<H: Copy> ModelInfo<H> {
     pub fn find(&self, ty: VarType, vr: u32) -> Option<&'static VarDesc<H>> {
         let idx = self.index[ty as usize];
         idx.binary_search_by_key(&vr, |e| e.0).ok().map(|i| &self.variables[idx[i].1])
+    }
+
+    /// The attributes that decide where the variable may be set.
+    pub fn meta(&self, ty: VarType, vr: u32) -> Option<super::slave::VarMeta> {
+        self.find(ty, vr).map(|d| super::slave::VarMeta {
+            name: d.name,
+            causality: d.causality,
+            variability: d.variability,
+            initial: d.initial,
+        })
+    }
+
+    /// The code that serves the variable, or an fmi2Error naming the unknown value reference.
+    pub fn handler(&self, ty: VarType, vr: u32) -> super::slave::Result<H> {
+        self.find(ty, vr)
+            .map(|d| d.handler)
+            .ok_or_else(|| super::slave::Fmi2Error::error(format!("unknown {ty:?} value reference {vr}")))
     }
 }
 

@@ -211,9 +211,7 @@ impl PlantSlave {
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
-        INFO.find(ty, vr)
-            .map(|d| d.handler)
-            .ok_or_else(|| Fmi2Error::error(format!("unknown {ty:?} value reference {vr}")))
+        INFO.handler(ty, vr)
     }
 
     fn run(&mut self) -> Result<&mut Run> {
@@ -228,12 +226,7 @@ impl Slave for PlantSlave {
     }
 
     fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
-        INFO.find(ty, vr).map(|d| VarMeta {
-            name: d.name,
-            causality: d.causality,
-            variability: d.variability,
-            initial: d.initial,
-        })
+        INFO.meta(ty, vr)
     }
 
     fn get_real(&mut self, vr: u32) -> Result<f64> {
