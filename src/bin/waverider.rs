@@ -338,17 +338,25 @@ fn do_trim(c: &Common) -> Result<(Vehicle, analysis::Trim), String> {
     Ok((veh, t))
 }
 
+/// The JSON fields every trim-based command reports: model, flight condition, trim x and u, names.
+fn trim_json(c: &Common, n: usize, t: &analysis::Trim) -> serde_json::Map<String, Value> {
+    let v = json!({"model": model_name(n), "mach": c.mach, "altitude": c.altitude,
+                   "x": state_slice(&t.x, n), "u": [t.u[0], t.u[1]],
+                   "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES});
+    match v {
+        Value::Object(m) => m,
+        _ => unreachable!("an object literal"),
+    }
+}
+
 fn cmd_trim(c: &Common) -> CliResult {
     let (veh, t) = do_trim(c)?;
     let n = veh.n_states();
     if c.json {
-        println!(
-            "{}",
-            json!({"model": model_name(n), "mach": c.mach, "altitude": c.altitude,
-                   "x": state_slice(&t.x, n), "u": [t.u[0], t.u[1]],
-                   "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES,
-                   "residual": t.residual, "residual_max": t.residual_max})
-        );
+        let mut m = trim_json(c, n, &t);
+        m.insert("residual".into(), json!(t.residual));
+        m.insert("residual_max".into(), json!(t.residual_max));
+        println!("{}", Value::Object(m));
     } else {
         println!(
             "{} trim at Mach {}, h = {} m (max scaled residual {:.2e})",
@@ -370,13 +378,10 @@ fn cmd_linearize(c: &Common) -> CliResult {
     let (a, b) = linearize(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
     let n = veh.n_states();
     if c.json {
-        println!(
-            "{}",
-            json!({"model": model_name(n), "mach": c.mach, "altitude": c.altitude,
-                   "x": state_slice(&t.x, n), "u": [t.u[0], t.u[1]],
-                   "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES,
-                   "A": matrix_json(&a), "B": matrix_json(&b)})
-        );
+        let mut m = trim_json(c, n, &t);
+        m.insert("A".into(), matrix_json(&a));
+        m.insert("B".into(), matrix_json(&b));
+        println!("{}", Value::Object(m));
     } else {
         println!("A ({n}x{n}), rows and columns {}", STATE_NAMES[..n].join(", "));
         for i in 0..n {

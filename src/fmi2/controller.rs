@@ -180,6 +180,32 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
     Fmi2Error::error(format!("{name} = {value} is not allowed: {allowed}"))
 }
 
+/// Range checks of the controller's own settings (the model parameters check themselves),
+/// shared by fmi2SetReal and the FMU-state restore.
+fn check_settings(c: &ControllerSettings) -> Result<()> {
+    if !(c.mach0.is_finite() && c.mach0 > 1.0) {
+        return Err(bad("mach0", c.mach0, "a finite Mach number > 1"));
+    }
+    if us76(c.h0).is_err() {
+        return Err(bad("h0", c.h0, "an altitude 0 .. 85999 m (US76 atmosphere)"));
+    }
+    c.weights.validate().map_err(|e| Fmi2Error::error(e.to_string()))?;
+    let l = &c.limits;
+    if let Some(i) = l.iter().position(|v| !v.is_finite()) {
+        return Err(bad(LIMIT_NAMES[i], l[i], "a finite number"));
+    }
+    if l[0] < 0.0 {
+        return Err(bad("phi_min", l[0], "a finite number >= 0 (phi >= 0)"));
+    }
+    if l[0] > l[1] || l[2] > l[3] {
+        return Err(Fmi2Error::error(format!(
+            "output limits must satisfy phi_min <= phi_max and delta_e_min <= delta_e_max, got [{}, {}] and [{}, {}]",
+            l[0], l[1], l[2], l[3]
+        )));
+    }
+    Ok(())
+}
+
 impl Slave for ControllerSlave {
     fn kind(&self) -> Kind {
         if self.flexible { Kind::LqrFlexible } else { Kind::LqrRigid }
@@ -247,37 +273,15 @@ impl Slave for ControllerSlave {
                 Var::ModelParam(i) => {
                     s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| Fmi2Error::error(e.to_string()))?
                 }
-                Var::Mach0 if !(v.is_finite() && v > 1.0) => {
-                    return Err(bad("mach0", v, "a finite Mach number > 1"));
-                }
                 Var::Mach0 => s.mach0 = v,
-                Var::H0 if us76(v).is_err() => {
-                    return Err(bad("h0", v, "an altitude 0 .. 85999 m (US76 atmosphere)"));
-                }
                 Var::H0 => s.h0 = v,
-                Var::Weight(i) => {
-                    let w = weight_mut(&mut s.weights, i);
-                    *w = v;
-                    s.weights.validate().map_err(|e| Fmi2Error::error(e.to_string()))?;
-                }
-                Var::Limit(i) if !v.is_finite() || (i == 0 && v < 0.0) => {
-                    return Err(bad(
-                        LIMIT_NAMES[i],
-                        v,
-                        if i == 0 { "a finite number >= 0 (phi >= 0)" } else { "a finite number" },
-                    ));
-                }
+                Var::Weight(i) => *weight_mut(&mut s.weights, i) = v,
                 Var::Limit(i) => s.limits[i] = v,
                 other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
             }
             design_changed = true;
         }
-        if s.limits[0] > s.limits[1] || s.limits[2] > s.limits[3] {
-            return Err(Fmi2Error::error(format!(
-                "output limits must satisfy phi_min <= phi_max and delta_e_min <= delta_e_max, got [{}, {}] and [{}, {}]",
-                s.limits[0], s.limits[1], s.limits[2], s.limits[3]
-            )));
-        }
+        check_settings(&s)?;
         self.settings = s;
         self.x_in = x;
         if design_changed {
@@ -361,20 +365,10 @@ impl Slave for ControllerSlave {
         if !s.x_in.iter().chain(s.u_out.iter()).all(|v| v.is_finite()) {
             return Err(Fmi2Error::error("FMU state holds non-finite values"));
         }
-        let c = &s.settings;
-        c.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
-        c.weights.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
-        let l = &c.limits;
-        let ok = c.mach0.is_finite()
-            && c.mach0 > 1.0
-            && us76(c.h0).is_ok()
-            && l.iter().all(|v| v.is_finite())
-            && l[0] >= 0.0
-            && l[0] <= l[1]
-            && l[2] <= l[3]
-            && (c.params.modes >= 1) == s.flexible;
-        if !ok {
-            return Err(Fmi2Error::error("FMU state holds settings out of their documented ranges"));
+        s.settings.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
+        check_settings(&s.settings).map_err(|e| Fmi2Error::error(format!("FMU state: {}", e.message)))?;
+        if (s.settings.params.modes >= 1) != s.flexible {
+            return Err(Fmi2Error::error("FMU state: the design model's modes do not match this controller"));
         }
         let mut next = ControllerSlave {
             flexible: s.flexible,

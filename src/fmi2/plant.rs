@@ -190,16 +190,25 @@ fn domain(e: crate::model::ModelError) -> Fmi2Error {
     Fmi2Error::discard(format!("the linearization stencil leaves the model's domain: {e}"))
 }
 
-/// The checks `fmi2SetXXX` makes, applied to settings from a deserialized FMU state.
-fn validate_settings(s: &PlantSettings) -> Result<()> {
-    s.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
-    let ok = s.mach0.is_finite()
-        && s.mach0 > 1.0
-        && us76(s.h0).is_ok()
-        && s.perturbation.iter().all(|v| v.is_finite())
-        && (1e-14..=1e-3).contains(&s.integrator.tolerance)
-        && s.integrator.max_steps >= 1;
-    if ok { Ok(()) } else { Err(Fmi2Error::error("FMU state holds settings out of their documented ranges")) }
+/// Range checks of the plant's own settings (the model parameters check themselves), shared by
+/// fmi2SetReal/fmi2SetInteger and the FMU-state restore.
+fn check_settings(s: &PlantSettings) -> Result<()> {
+    if !(s.mach0.is_finite() && s.mach0 > 1.0) {
+        return Err(bad("mach0", s.mach0, "a finite Mach number > 1"));
+    }
+    if us76(s.h0).is_err() {
+        return Err(bad("h0", s.h0, "an altitude 0 .. 85999 m (US76 atmosphere)"));
+    }
+    if let Some(i) = s.perturbation.iter().position(|v| !v.is_finite()) {
+        return Err(bad(PERTURBATION_NAMES[i], s.perturbation[i], "a finite number"));
+    }
+    if !(1e-14..=1e-3).contains(&s.integrator.tolerance) {
+        return Err(bad("tolerance", s.integrator.tolerance, "a number in [1e-14, 1e-3]"));
+    }
+    if s.integrator.max_steps < 1 {
+        return Err(bad("max_steps", s.integrator.max_steps, "an integer >= 1"));
+    }
+    Ok(())
 }
 
 impl PlantSlave {
@@ -314,21 +323,9 @@ impl Slave for PlantSlave {
                     s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| Fmi2Error::error(e.to_string()))?;
                     params_changed = true;
                 }
-                Var::Mach0 if !(v.is_finite() && v > 1.0) => {
-                    return Err(bad("mach0", v, "a finite Mach number > 1"));
-                }
                 Var::Mach0 => s.mach0 = v,
-                Var::H0 if us76(v).is_err() => {
-                    return Err(bad("h0", v, "an altitude 0 .. 85999 m (US76 atmosphere)"));
-                }
                 Var::H0 => s.h0 = v,
-                Var::Perturbation(i) if !v.is_finite() => {
-                    return Err(bad(PERTURBATION_NAMES[i], v, "a finite number"));
-                }
                 Var::Perturbation(i) => s.perturbation[i] = v,
-                Var::Tolerance if !(v.is_finite() && (1e-14..=1e-3).contains(&v)) => {
-                    return Err(bad("tolerance", v, "a number in [1e-14, 1e-3]"));
-                }
                 Var::Tolerance => s.integrator.tolerance = v,
                 other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
             }
@@ -336,6 +333,7 @@ impl Slave for PlantSlave {
                 params_changed = true;
             }
         }
+        check_settings(&s)?;
         self.settings = s;
         self.u = u;
         if params_changed {
@@ -493,7 +491,8 @@ impl Slave for PlantSlave {
         if !finite || s.u[0] < 0.0 {
             return Err(Fmi2Error::error("FMU state holds non-finite or out-of-range values"));
         }
-        validate_settings(&s.settings)?;
+        s.settings.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
+        check_settings(&s.settings).map_err(|e| Fmi2Error::error(format!("FMU state: {}", e.message)))?;
         let mut next =
             PlantSlave { settings: s.settings, u: Input::new(s.u[0], s.u[1]), run: None, me_mode: self.me_mode };
         if let Some(r) = s.run {

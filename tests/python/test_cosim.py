@@ -93,6 +93,7 @@ def test_libcosim_flexible_loop(tmp_path, waverider, source):
     assert len(t) == 6000 and abs(t[0] - H) < 1e-12
     ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input", "trim")
     err = np.max(np.abs(x - ref[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"libcosim ({source}) vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
     assert err <= 1e-9, err
     assert verdict(t, x, flex_trim(waverider)) == "converged"
 
@@ -163,6 +164,8 @@ def test_container_fmu(tmp_path, waverider):
     x = np.column_stack([r[n] for n in fmu_loop.STATES])
     ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input", "trim")
     assert x.shape == ref[:, 1:12].shape
-    assert np.max(np.abs(x - ref[:, 1:12]) / fmu_loop.SCALE) <= 1e-9
+    err = np.max(np.abs(x - ref[:, 1:12]) / fmu_loop.SCALE)
+    print(f"container FMU vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
+    assert err <= 1e-9, err
     assert verdict(r["time"], x, flex_trim(waverider)) == "converged"
     assert r["phi"][0] == pytest.approx(0.29133893595384974, abs=1e-12)  # u* before the first step

@@ -60,6 +60,7 @@ def test_closed_loop_equals_native_and_verdict(tmp_path, case):
     rows = r["rows"]
     assert rows.shape == ref.shape
     err = np.max(np.abs(rows[:, 1:] - ref[:, 1:]) / np.concatenate([fmu_loop.SCALE, [1.0, 1.0]]))
+    print(f"{case}: fmpy loop vs native: max |d|/s = {err:.2e}")
     assert err <= 1e-9, err
     v = fmu_loop.verdict(r, n_states=5 if modes == 0 else 11)
     if (ctrl, modes) == ("LqrRigid", 3):
