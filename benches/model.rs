@@ -1,9 +1,10 @@
-//! Criterion benchmarks (issue 2 targets): rhs rigid and flexible, trim rigid and flexible, LQR
+//! Criterion benchmarks (issue 2 targets): rhs rigid and flexible (and its exact tangent), the
+//! two linearizations, trim rigid and flexible, LQR
 //! design, the 30 s flexible closed loop at h = 5 ms. `make bench` or `cargo bench --bench model`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use std::time::Duration;
-use waverider::analysis::{Weights, design, trim};
+use waverider::analysis::{Weights, design, linearize, linearize_exact, trim};
 use waverider::model::{Params, Vehicle};
 use waverider::sim::{Controller, SimConfig, simulate};
 
@@ -20,6 +21,14 @@ fn benches(c: &mut Criterion) {
     xf[6] = 0.3;
     c.bench_function("rhs_rigid", |b| b.iter(|| rigid.rhs(black_box(&xr), black_box(&tr.u)).unwrap()));
     c.bench_function("rhs_flexible", |b| b.iter(|| flex.rhs(black_box(&xf), black_box(&tf.u)).unwrap()));
+    let (dx, du) = (waverider::model::State::from_element(1e-3), waverider::model::Input::new(1e-3, 1e-3));
+    c.bench_function("rhs_tangent_flexible", |b| {
+        b.iter(|| flex.rhs_tangent(black_box(&xf), black_box(&tf.u), black_box(&dx), &du).unwrap())
+    });
+    c.bench_function("linearize_s10_2_flexible", |b| b.iter(|| linearize(&flex, black_box(&tf.x), &tf.u).unwrap()));
+    c.bench_function("linearize_exact_flexible", |b| {
+        b.iter(|| linearize_exact(&flex, black_box(&tf.x), &tf.u).unwrap())
+    });
     c.bench_function("trim_rigid", |b| b.iter(|| trim(black_box(&rigid), 8.0, 26000.0).unwrap()));
     c.bench_function("trim_flexible", |b| b.iter(|| trim(black_box(&flex), 8.0, 26000.0).unwrap()));
     c.bench_function("lqr_design_rigid", |b| {

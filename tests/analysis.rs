@@ -146,3 +146,66 @@ fn no_flexible_trim_is_reported() {
         assert!(msg.contains("no trim") && msg.contains("elevator windward shock detaches"), "{msg}");
     }
 }
+
+/// `linearize_exact` (forward-mode dual numbers with the implicit-function step across the shock,
+/// Prandtl-Meyer and area-rule solves) against two independent finite-difference estimates, at
+/// the five paper conditions, rigid and flexible:
+/// - Richardson-extrapolated central differences (d = 1e-3 and 5e-4 of max(1, |x_j|); truncation
+///   O(d⁴), round-off ~1e-12/d): the exact columns agree to 1e-9 of each row's scale, at least
+///   10x better than the (S-10.2) stencil does;
+/// - the (S-10.2) stencil itself, to its truncation and round-off error (1e-6 of the row scale).
+///
+/// The value returned with the tangent equals `rhs` to rounding.
+#[test]
+fn exact_linearization_matches_finite_differences() {
+    let conds = [(8.0, 26000.0), (7.0, 25000.0), (8.5, 26000.0), (8.0, 27000.0), (9.0, 28000.0)];
+    let (mut worst_exact, mut worst_fd) = (0.0f64, 0.0f64);
+    for flex in [false, true] {
+        let veh = Vehicle::new(if flex { Params::default() } else { Params::rigid() }).unwrap();
+        let n = veh.n_states();
+        for &(mach, h) in &conds {
+            let t = trim(&veh, mach, h).unwrap();
+            let (a, b) = analysis::linearize_exact(&veh, &t.x, &t.u).unwrap();
+            let (af, bf) = linearize(&veh, &t.x, &t.u).unwrap();
+            // Off the trim point the value equals rhs to rounding (num-dual orders a few real-part
+            // operations differently, e.g. powf).
+            let mut xo = t.x;
+            xo[1] += 0.01;
+            xo[2] += 0.01;
+            let (v, _) = veh.rhs_tangent(&xo, &t.u, &t.x, &t.u).unwrap();
+            let f = veh.rhs(&xo, &t.u).unwrap();
+            assert!((v - f).amax() <= 1e-13 * f.amax(), "value {v} vs rhs {f}");
+            // Columns of [A B] by Richardson extrapolation.
+            let col = |j: usize, d: f64| {
+                let (mut xp, mut xm, mut up, mut um) = (t.x, t.x, t.u, t.u);
+                if j < n {
+                    xp[j] += d;
+                    xm[j] -= d;
+                } else {
+                    up[j - n] += d;
+                    um[j - n] -= d;
+                }
+                (veh.rhs(&xp, &up).unwrap() - veh.rhs(&xm, &um).unwrap()) / (2.0 * d)
+            };
+            for j in 0..n + 2 {
+                let base = if j < n { t.x[j] } else { t.u[j - n] };
+                let d = 1e-3 * base.abs().max(1.0);
+                let rich = (col(j, d / 2.0) * 4.0 - col(j, d)) / 3.0;
+                for i in 0..n {
+                    let row =
+                        (0..n).map(|k| a[(i, k)].abs()).chain((0..2).map(|k| b[(i, k)].abs())).fold(0.0, f64::max);
+                    let (ex, fd) = if j < n { (a[(i, j)], af[(i, j)]) } else { (b[(i, j - n)], bf[(i, j - n)]) };
+                    worst_exact = worst_exact.max((ex - rich[i]).abs() / row);
+                    worst_fd = worst_fd.max((fd - rich[i]).abs() / row);
+                    assert!(
+                        (ex - fd).abs() <= 1e-6 * row,
+                        "flex={flex} Ma {mach} h {h}: d f{i}/d z{j}: exact {ex} vs S-10.2 {fd}"
+                    );
+                }
+            }
+        }
+    }
+    eprintln!("exact vs Richardson: {worst_exact:.2e} of the row scale; S-10.2 vs Richardson: {worst_fd:.2e}");
+    assert!(worst_exact <= 1e-9, "exact vs Richardson {worst_exact:e}");
+    assert!(worst_exact * 10.0 <= worst_fd, "exact {worst_exact:e} is not clearly better than S-10.2 {worst_fd:e}");
+}

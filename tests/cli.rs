@@ -109,3 +109,30 @@ fn bad_input_is_one_clear_line() {
         assert!(err.contains(want), "{args:?}: '{want}' not in {err}");
     }
 }
+
+/// `linearize --exact` (dual numbers) against MODEL.md's A and B (model-vectors.json, computed with
+/// the S-10.2 stencil): equal to the stencil's truncation error, 1e-6 of each entry plus 1e-9 of
+/// the matrix scale; and the default output is the stencil itself.
+#[test]
+fn linearize_exact_matches_model_md() {
+    let vectors: serde_json::Value = serde_json::from_str(include_str!("data/model-vectors.json")).unwrap();
+    let r = &vectors["Ma8_26km"]["flex"];
+    let exact = json(&["linearize", "--flexible", "--exact", "--json"]);
+    let fd = json(&["linearize", "--flexible", "--json"]);
+    assert_eq!(exact["method"], "exact");
+    assert_eq!(fd["method"], "central-difference");
+    for key in ["A", "B"] {
+        let want = r[key].as_array().unwrap();
+        let scale =
+            want.iter().flat_map(|row| row.as_array().unwrap()).fold(0.0f64, |m, v| m.max(v.as_f64().unwrap().abs()));
+        for (i, row) in want.iter().enumerate() {
+            for (j, w) in row.as_array().unwrap().iter().enumerate() {
+                let (w, e) = (w.as_f64().unwrap(), exact[key][i][j].as_f64().unwrap());
+                assert!((e - w).abs() <= 1e-6 * w.abs() + 1e-9 * scale, "{key}[{i}][{j}]: exact {e} vs MODEL.md {w}");
+            }
+        }
+    }
+    let (code, _, err) = run(&["linearize", "--exact", "--bogus"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--bogus"), "{err}");
+}

@@ -4,7 +4,7 @@ mod common;
 use common::*;
 use fmi_sys::fmi2::*;
 use std::ffi::CString;
-use waverider::analysis::{linearize, trim};
+use waverider::analysis::{linearize, linearize_exact, trim};
 use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqr_rigid as lr};
 use waverider::model::{Input, Params, STATE_NAMES, State, Vehicle};
 
@@ -103,13 +103,13 @@ fn controller_in_model_exchange_follows_its_inputs() {
     unsafe { assert_eq!(c.b.fmi2GetDerivatives(c.c, none.as_mut_ptr(), 0), OK) };
 }
 
-/// fmi2GetDirectionalDerivative gives the A and B of (S-10.2) (identical numbers) in ME and CS,
-/// and a combined seed gives the combination of columns.
+/// fmi2GetDirectionalDerivative gives the exact A and B of `linearize_exact` (identical numbers)
+/// in ME and CS, and a combined seed gives the combination of columns.
 #[test]
 fn directional_derivatives_are_the_linearization() {
     let veh = Vehicle::new(Params::default()).unwrap();
     let t = trim(&veh, 8.0, 26000.0).unwrap();
-    let (a, b) = linearize(&veh, &t.x, &t.u).unwrap();
+    let (a, b) = linearize_exact(&veh, &t.x, &t.u).unwrap();
     for me in [true, false] {
         let p = if me { me_started("dd-me") } else { plant("dd-cs", 3, 0.0, 0.0) };
         assert_eq!(p.set_real(&[p.vr(ID, "phi"), p.vr(ID, "delta_e")], &[t.u[0], t.u[1]]), OK);

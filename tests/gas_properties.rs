@@ -2,6 +2,7 @@
 
 use proptest::prelude::*;
 use waverider::model::gas::{self, Expansion, Flow};
+use waverider::model::real::Dual64;
 use waverider::model::{ModelError, Surface};
 
 const S: Surface = Surface::LowerForebody;
@@ -71,6 +72,43 @@ proptest! {
         if d == 0.0 { prop_assert_eq!(down, up) }
         else if d > 0.0 { prop_assert!(down.p > up.p) }
         else { prop_assert!(down.p < up.p) }
+    }
+
+    /// The dual-number derivatives through the three implicit solves (weak shock, inverse
+    /// Prandtl-Meyer, area rule) equal Richardson-extrapolated central differences of the f64
+    /// functions (truncation O(d⁴) at d = 1e-3 relative, round-off ~1e-13/d: 1e-8 relative).
+    #[test]
+    fn implicit_solves_have_exact_derivatives(mach in 2.0f64..15.0, frac in 0.05f64..0.9, turn in 0.01f64..0.4,
+                                              an in 1.1f64..20.0, wm in -1.0f64..1.0) {
+        let delta = frac * gas::theta_max(mach);
+        let rich = |f: &dyn Fn(f64) -> f64, x: f64| {
+            let d = 1e-3 * x.abs().max(1.0);
+            let c = |d: f64| (f(x + d) - f(x - d)) / (2.0 * d);
+            (4.0 * c(d / 2.0) - c(d)) / 3.0
+        };
+        let close = |a: f64, b: f64, scale: f64| (a - b).abs() <= 1e-8 * scale.max(b.abs());
+        // Shock: the downstream Mach number along a direction in (M, δ).
+        let shock = |s: f64| gas::oblique_shock(Flow { mach: mach + wm * s, p: 1.0, t: 1.0 }, delta + s * 0.01, S).unwrap();
+        let up = Flow { mach: Dual64::new(mach, wm), p: Dual64::from(1.0), t: Dual64::from(1.0) };
+        let ds = gas::oblique_shock(up, Dual64::new(delta, 0.01), S).unwrap();
+        prop_assert!(close(ds.mach.eps, rich(&|s| shock(s).mach, 0.0), 1.0), "{} vs {}", ds.mach.eps, rich(&|s| shock(s).mach, 0.0));
+        prop_assert!(close(ds.p.eps, rich(&|s| shock(s).p, 0.0), 1.0));
+        // Expansion: downstream Mach and pressure along (M, turn), away from vacuum (where the
+        // downstream Mach number grows without bound and differences lose their accuracy).
+        let far_from_vacuum = gas::prandtl_meyer(mach + wm.abs() * 1e-3) + turn + 0.01 < gas::NU_MAX - 0.3;
+        let exp = |s: f64| match gas::expansion(Flow { mach: mach + wm * s, p: 1.0, t: 1.0 }, turn + 0.01 * s).unwrap() {
+            Expansion::Flow(f) => f,
+            Expansion::Vacuum => Flow { mach: f64::NAN, p: f64::NAN, t: f64::NAN },
+        };
+        if let (true, Expansion::Flow(de)) = (far_from_vacuum, gas::expansion(up, Dual64::new(turn, 0.01)).unwrap()) {
+            prop_assert!(close(de.mach.eps, rich(&|s| exp(s).mach, 0.0), 1.0), "{} vs {}", de.mach.eps, rich(&|s| exp(s).mach, 0.0));
+            prop_assert!(close(de.p.eps, rich(&|s| exp(s).p, 0.0), 1e-3));
+        }
+        // Area rule: dM_out/dM_in.
+        let m_in = 1.0 + 0.3 * mach;
+        let dm = gas::supersonic_area_mach(Dual64::new(m_in, 1.0), an, Surface::Nozzle, "test").unwrap();
+        let fd = rich(&|m| gas::supersonic_area_mach(m, an, Surface::Nozzle, "test").unwrap(), m_in);
+        prop_assert!(close(dm.eps, fd, 1.0), "{} vs {fd}", dm.eps);
     }
 
     /// The nozzle root is supersonic and satisfies the area rule.

@@ -7,4 +7,4 @@ pub mod trim;
 
 pub use lqr::{Lqr, LqrError, Weights, care, design};
 pub use modes::{Mode, classify};
-pub use trim::{Trim, TrimError, linearize, trim};
+pub use trim::{Trim, TrimError, linearize, linearize_exact, trim};

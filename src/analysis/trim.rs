@@ -275,3 +275,29 @@ pub fn linearize(veh: &Vehicle, x: &State, u: &Input) -> Result<(DMatrix<f64>, D
     }
     Ok((a, b))
 }
+
+/// Exact linearization A = ∂f/∂x, B = ∂f/∂u at (x, u): one forward-mode dual-number pass per
+/// column ([`Vehicle::rhs_tangent`]), over the vehicle's active states. `waverider linearize
+/// --exact` and the plant FMU's `fmi2GetDirectionalDerivative` use this path; it agrees with the
+/// central differences of (S-10.2) to their truncation and rounding error (about 1e-7 of each
+/// column's scale; tests/analysis.rs).
+pub fn linearize_exact(veh: &Vehicle, x: &State, u: &Input) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {
+    let n = veh.n_states();
+    let mut a = DMatrix::zeros(n, n);
+    let mut b = DMatrix::zeros(n, 2);
+    for j in 0..n + 2 {
+        let (mut dx, mut du) = (State::zeros(), Input::zeros());
+        if j < n {
+            dx[j] = 1.0;
+        } else {
+            du[j - n] = 1.0;
+        }
+        let (_, t) = veh.rhs_tangent(x, u, &dx, &du)?;
+        if j < n {
+            a.set_column(j, &t.rows(0, n));
+        } else {
+            b.set_column(j - n, &t.rows(0, n));
+        }
+    }
+    Ok((a, b))
+}

@@ -62,8 +62,15 @@ enum Command {
     },
     /// Trim state and inputs at the flight condition.
     Trim,
-    /// A and B of the central-difference linearization about the trim.
-    Linearize,
+    /// A and B of the linearization about the trim: the central differences of MODEL.md (S-10.2),
+    /// or with --exact forward-mode dual numbers (the path of the plant FMU's
+    /// fmi2GetDirectionalDerivative).
+    Linearize {
+        /// Exact derivatives (dual numbers with the implicit-function step across the shock,
+        /// Prandtl-Meyer and area-rule solves) instead of (S-10.2) central differences.
+        #[arg(long)]
+        exact: bool,
+    },
     /// Open-loop eigenvalues with damping, natural frequency and mode name.
     Modes,
     /// LQR gain (u = u* + K (x - x*)) and closed-loop eigenvalues.
@@ -281,7 +288,7 @@ fn run(cli: &Cli) -> CliResult {
     match &cli.command {
         Command::Eval { x, u } => cmd_eval(c, x, u),
         Command::Trim => cmd_trim(c),
-        Command::Linearize => cmd_linearize(c),
+        Command::Linearize { exact } => cmd_linearize(c, *exact),
         Command::Modes => cmd_modes(c),
         Command::Lqr { design, weights } => cmd_lqr(c, *design, &weights.weights()),
         Command::Simulate(a) => cmd_simulate(c, a),
@@ -373,16 +380,20 @@ fn cmd_trim(c: &Common) -> CliResult {
     Ok(())
 }
 
-fn cmd_linearize(c: &Common) -> CliResult {
+fn cmd_linearize(c: &Common, exact: bool) -> CliResult {
     let (veh, t) = do_trim(c)?;
-    let (a, b) = linearize(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
+    let lin = if exact { analysis::linearize_exact } else { linearize };
+    let (a, b) = lin(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
     let n = veh.n_states();
+    let method = if exact { "exact (forward-mode dual numbers)" } else { "central differences (S-10.2)" };
     if c.json {
         let mut m = trim_json(c, n, &t);
+        m.insert("method".into(), json!(if exact { "exact" } else { "central-difference" }));
         m.insert("A".into(), matrix_json(&a));
         m.insert("B".into(), matrix_json(&b));
         println!("{}", Value::Object(m));
     } else {
+        println!("linearization: {method}");
         println!("A ({n}x{n}), rows and columns {}", STATE_NAMES[..n].join(", "));
         for i in 0..n {
             println!("  {}", (0..n).map(|j| format!("{:>12.5e}", a[(i, j)])).collect::<Vec<_>>().join(" "));

@@ -411,10 +411,10 @@ impl Slave for PlantSlave {
         self.me_mode = on;
     }
 
-    /// The A and B blocks of the linearization at the current (x, u), by the central differences
-    /// of MODEL.md (S-10.2) (d_j = 1e-6 max(1, |x_j|)): the same numbers as `waverider
-    /// linearize`. Unknowns: the derivatives der(x_i) and the state outputs x_i; knowns: the
-    /// states and the inputs.
+    /// The A and B blocks of the linearization at the current (x, u), exact: the seed is one
+    /// direction (dx, du) and J·(dx, du) comes from one forward-mode dual-number pass through the
+    /// model (`Vehicle::rhs_tangent`, the path of `waverider linearize --exact`). Unknowns: the
+    /// derivatives der(x_i) and the state outputs x_i; knowns: the states and the inputs.
     fn directional_derivative(&mut self, unknown: &[u32], known: &[u32], seed: &[f64], out: &mut [f64]) -> Result<()> {
         let unknowns: Vec<Var> = unknown.iter().map(|&vr| self.var(VarType::Real, vr)).collect::<Result<_>>()?;
         let knowns: Vec<Var> = known.iter().map(|&vr| self.var(VarType::Real, vr)).collect::<Result<_>>()?;
@@ -425,35 +425,22 @@ impl Slave for PlantSlave {
                 )));
             }
         }
+        if let Some(s) = seed.iter().find(|s| !s.is_finite()) {
+            return Err(Fmi2Error::error(format!("seed value {s} is not allowed: seeds must be finite")));
+        }
         let u = self.u;
         let run = self.run()?;
         let (x, veh) = (run.x, &run.vehicle);
-        let mut dxdot = State::zeros();
         let mut dstate = State::zeros();
+        let mut dinput = Input::zeros();
         for (k, s) in knowns.iter().zip(seed) {
-            if *s == 0.0 {
-                continue;
-            }
-            let column = match *k {
-                Var::State(j) => {
-                    dstate[j] += s;
-                    let d = 1e-6 * x[j].abs().max(1.0);
-                    let (mut xp, mut xm) = (x, x);
-                    xp[j] += d;
-                    xm[j] -= d;
-                    (veh.rhs(&xp, &u).map_err(domain)? - veh.rhs(&xm, &u).map_err(domain)?) / (2.0 * d)
-                }
-                Var::Input(j) => {
-                    let d = 1e-6 * u[j].abs().max(1.0);
-                    let (mut up, mut um) = (u, u);
-                    up[j] += d;
-                    um[j] -= d;
-                    (veh.rhs(&x, &up).map_err(domain)? - veh.rhs(&x, &um).map_err(domain)?) / (2.0 * d)
-                }
+            match *k {
+                Var::State(j) => dstate[j] += s,
+                Var::Input(j) => dinput[j] += s,
                 other => return Err(Fmi2Error::error(format!("{other:?} is not a known (states and inputs are)"))),
-            };
-            dxdot += column * *s;
+            }
         }
+        let (_, dxdot) = veh.rhs_tangent(&x, &u, &dstate, &dinput).map_err(domain)?;
         for (o, v) in out.iter_mut().zip(&unknowns) {
             *o = match *v {
                 Var::Derivative(i) => dxdot[i],

@@ -8,29 +8,30 @@ use super::constants::GAMMA;
 use super::error::{ModelError, Surface};
 use super::gas::{Flow, oblique_shock, turn, turn_flow};
 use super::params::Params;
+use super::real::Real;
 
 /// Force and moment of one panel.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
-pub struct Load {
+pub struct Load<T = f64> {
     /// Body-axis force along x_B (forward) [N/m].
-    pub fx: f64,
+    pub fx: T,
     /// Body-axis force along z_B (down) [N/m].
-    pub fz: f64,
+    pub fz: T,
     /// Pitching moment about the CG, nose-up positive [N m/m].
-    pub m: f64,
+    pub m: T,
 }
 
-impl Load {
+impl<T: Real> Load<T> {
     /// A force applied at (x, z) relative to the CG.
     #[inline]
-    pub fn at(fx: f64, fz: f64, x: f64, z: f64) -> Self {
+    pub fn at(fx: T, fz: T, x: T, z: T) -> Self {
         Load { fx, fz, m: z * fx - x * fz }
     }
 }
 
-impl std::ops::Add for Load {
-    type Output = Load;
-    fn add(self, o: Load) -> Load {
+impl<T: Real> std::ops::Add for Load<T> {
+    type Output = Load<T>;
+    fn add(self, o: Load<T>) -> Load<T> {
         Load { fx: self.fx + o.fx, fz: self.fz + o.fz, m: self.m + o.m }
     }
 }
@@ -67,74 +68,81 @@ impl Geometry {
 
 /// Lower forebody, MODEL.md (S-6.1)-(S-6.3): the bow shock (or expansion) by α_f + τ1l.
 /// Returns the post-shock flow (M_s, P_s, T_s) and the load.
-pub fn forebody(free: Flow, alpha_f: f64, p: &Params, g: &Geometry) -> Result<(Flow, Load), ModelError> {
+pub fn forebody<T: Real>(
+    free: Flow<T>,
+    alpha_f: T,
+    p: &Params,
+    g: &Geometry,
+) -> Result<(Flow<T>, Load<T>), ModelError> {
     let s = turn_flow(free, alpha_f + p.tau1l, Surface::LowerForebody)?;
-    let fx = -s.p * p.L_f * g.tan_tau1l;
-    let fz = -s.p * p.L_f;
-    let load = Load::at(fx, fz, -0.5 * p.L_f - p.x_cg, 0.5 * p.L_f * g.tan_tau1l - p.z_cg);
+    let fx = s.p * (-p.L_f * g.tan_tau1l);
+    let fz = s.p * -p.L_f;
+    let load = Load::at(fx, fz, T::c(-0.5 * p.L_f - p.x_cg), T::c(0.5 * p.L_f * g.tan_tau1l - p.z_cg));
     Ok((s, load))
 }
 
 /// Cowl shock to station 1, MODEL.md (S-6.4), and the inlet flow-turning force (S-6.5)-(S-6.6).
-pub fn inlet(s: Flow, alpha_f: f64, p: &Params, g: &Geometry) -> Result<(Flow, Load), ModelError> {
-    let st1 = oblique_shock(s, p.tau1l, Surface::Cowl)?;
-    let mom = GAMMA * st1.mach * st1.mach * st1.p * p.h_i;
-    let turn_angle = p.tau1l + alpha_f;
-    let fx = mom * (1.0 - turn_angle.cos());
-    let fz = mom * turn_angle.sin();
-    Ok((st1, Load::at(fx, fz, -p.L_f - p.x_cg, g.z_exit - p.z_cg)))
+pub fn inlet<T: Real>(s: Flow<T>, alpha_f: T, p: &Params, g: &Geometry) -> Result<(Flow<T>, Load<T>), ModelError> {
+    let st1 = oblique_shock(s, T::c(p.tau1l), Surface::Cowl)?;
+    let mom = st1.mach * st1.mach * st1.p * (GAMMA * p.h_i);
+    let turn_angle = alpha_f + p.tau1l;
+    let (sin_t, cos_t) = turn_angle.sin_cos();
+    let fx = mom * (-cos_t + 1.0);
+    let fz = mom * sin_t;
+    Ok((st1, Load::at(fx, fz, T::c(-p.L_f - p.x_cg), T::c(g.z_exit - p.z_cg))))
 }
 
 /// Upper surface, MODEL.md (S-6.7)-(S-6.9). Returns P_u and the load.
-pub fn upper(free: Flow, alpha: f64, p: &Params, g: &Geometry) -> Result<(f64, Load), ModelError> {
-    let pu = turn(free, p.tau1u - alpha, Surface::UpperSurface)?.p;
-    let fx = -pu * p.L_v * g.tan_tau1u;
+pub fn upper<T: Real>(free: Flow<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
+    let pu = turn(free, -alpha + p.tau1u, Surface::UpperSurface)?.p;
+    let fx = pu * (-p.L_v * g.tan_tau1u);
     let fz = pu * p.L_v;
-    Ok((pu, Load::at(fx, fz, -0.5 * p.L_v - p.x_cg, -0.5 * p.L_v * g.tan_tau1u - p.z_cg)))
+    Ok((pu, Load::at(fx, fz, T::c(-0.5 * p.L_v - p.x_cg), T::c(-0.5 * p.L_v * g.tan_tau1u - p.z_cg))))
 }
 
 /// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12). Returns P_n and the load.
-pub fn nacelle(free: Flow, alpha: f64, p: &Params, g: &Geometry) -> Result<(f64, Load), ModelError> {
+pub fn nacelle<T: Real>(free: Flow<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
     let pn = turn(free, alpha, Surface::Nacelle)?.p;
-    let fz = -pn * g.l_n;
-    Ok((pn, Load::at(0.0, fz, -p.L_f - 0.5 * g.l_n - p.x_cg, 0.0)))
+    let fz = pn * -g.l_n;
+    Ok((pn, Load::at(T::zero(), fz, T::c(-p.L_f - 0.5 * g.l_n - p.x_cg), T::zero())))
 }
 
 /// Aftbody pressure law (S-6.13)-(S-6.16): mean pressure P̄ and centre of pressure s̄.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Aftbody {
+pub struct Aftbody<T = f64> {
     /// k = P_e/P∞ − 1.
-    pub k: f64,
-    pub p_bar: f64,
-    pub s_bar: f64,
+    pub k: T,
+    pub p_bar: T,
+    pub s_bar: T,
 }
 
 /// Aftbody / external nozzle, MODEL.md (S-6.13)-(S-6.16); seed Eqs. (15)-(17).
-pub fn aftbody(p_inf: f64, p_e: f64, p: &Params, g: &Geometry) -> (Aftbody, Load) {
+pub fn aftbody<T: Real>(p_inf: T, p_e: T, p: &Params, g: &Geometry) -> (Aftbody<T>, Load<T>) {
     let r = p_e / p_inf;
     let k = r - 1.0;
-    let p_bar = if k.abs() <= 1e-8 { p_inf * (1.0 + k / 2.0 - k * k / 6.0) } else { p_inf * r * r.ln() / k };
-    let s_bar = if k.abs() > 1e-6 {
+    let kr = k.re();
+    let p_bar = if kr.abs() <= 1e-8 { p_inf * (k * 0.5 - k * k / 6.0 + 1.0) } else { p_inf * r * r.ln() / k };
+    let s_bar = if kr.abs() > 1e-6 {
         let l = k.ln_1p();
-        p.L_a * (k - l) / (k * l)
+        (k - l) / (k * l) * p.L_a
     } else {
-        0.5 * p.L_a
+        T::c(0.5 * p.L_a)
     };
-    let fx = p_bar * p.L_a * g.tan_tau_a;
-    let fz = -p_bar * p.L_a;
-    let load = Load::at(fx, fz, g.x_exit - s_bar - p.x_cg, g.z_exit - s_bar * g.tan_tau_a - p.z_cg);
+    let fx = p_bar * (p.L_a * g.tan_tau_a);
+    let fz = p_bar * -p.L_a;
+    let load = Load::at(fx, fz, -s_bar + (g.x_exit - p.x_cg), -s_bar * g.tan_tau_a + (g.z_exit - p.z_cg));
     (Aftbody { k, p_bar, s_bar }, load)
 }
 
 /// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward.
 /// Returns the net normal pressure P_cs and the load.
-pub fn elevator(free: Flow, alpha: f64, delta_e_eff: f64, p: &Params) -> Result<(f64, Load), ModelError> {
+pub fn elevator<T: Real>(free: Flow<T>, alpha: T, delta_e_eff: T, p: &Params) -> Result<(T, Load<T>), ModelError> {
     let delta_cs = alpha + delta_e_eff;
     let pw = turn(free, delta_cs, Surface::ElevatorWindward)?.p;
     let pl = turn(free, -delta_cs, Surface::ElevatorLeeward)?.p;
     let pcs = pw - pl;
     let (s, c) = delta_e_eff.sin_cos();
-    let fx = -pcs * p.S_e * s;
-    let fz = -pcs * p.S_e * c;
-    Ok((pcs, Load::at(fx, fz, p.x_e - p.x_cg, p.z_e - p.z_cg)))
+    let fx = -pcs * s * p.S_e;
+    let fz = -pcs * c * p.S_e;
+    Ok((pcs, Load::at(fx, fz, T::c(p.x_e - p.x_cg), T::c(p.z_e - p.z_cg))))
 }

@@ -2,6 +2,7 @@
 
 use super::constants::{G0_US76, GAMMA, R_AIR, R0_US76};
 use super::error::ModelError;
+use super::real::Real;
 use std::sync::LazyLock;
 
 /// Layer bases (H_b [m'], T_b [K], L_b [K/m']), MODEL.md (S-2.2).
@@ -31,42 +32,46 @@ static BASE_PRESSURES: LazyLock<[f64; 8]> = LazyLock::new(|| {
 });
 
 /// (S-2.4)/(S-2.5): pressure at height dh above a layer base.
-fn layer_pressure(pb: f64, tb: f64, lb: f64, dh: f64) -> f64 {
+#[inline]
+fn layer_pressure<T: Real>(pb: f64, tb: f64, lb: f64, dh: T) -> T {
     if lb != 0.0 {
-        let t = tb + lb * dh;
-        pb * (tb / t).powf(G0_US76 / (R_AIR * lb))
+        let t = dh * lb + tb;
+        (T::c(tb) / t).powf(G0_US76 / (R_AIR * lb)) * pb
     } else {
-        pb * (-G0_US76 * dh / (R_AIR * tb)).exp()
+        (dh * (-G0_US76 / (R_AIR * tb))).exp() * pb
     }
 }
 
 /// The atmosphere at one altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Air {
+pub struct Air<T = f64> {
     /// Static temperature T [K].
-    pub t: f64,
+    pub t: T,
     /// Static pressure P [Pa].
-    pub p: f64,
+    pub p: T,
     /// Density ρ [kg/m³].
-    pub rho: f64,
+    pub rho: T,
     /// Speed of sound a [m/s].
-    pub a: f64,
+    pub a: T,
 }
 
 /// The US76 atmosphere at geometric altitude `h` [m], MODEL.md (S-2.1)-(S-2.6).
-pub fn us76(h: f64) -> Result<Air, ModelError> {
+pub fn us76<T: Real>(h_t: T) -> Result<Air<T>, ModelError> {
+    let h = h_t.re();
     if !h.is_finite() || h < 0.0 {
         return Err(ModelError::OutsideAtmosphere { h });
     }
-    let hgp = R0_US76 * h / (R0_US76 + h); // (S-2.1)
+    let hgp_t = h_t * R0_US76 / (h_t + R0_US76); // (S-2.1)
+    let hgp = hgp_t.re();
     if hgp > H_TOP {
         return Err(ModelError::OutsideAtmosphere { h });
     }
     let i = LAYERS.iter().rposition(|l| hgp >= l.0).unwrap_or(0); // (S-2.3)
     let (hb, tb, lb) = LAYERS[i];
-    let t = tb + lb * (hgp - hb);
-    let p = layer_pressure(BASE_PRESSURES[i], tb, lb, hgp - hb);
-    Ok(Air { t, p, rho: p / (R_AIR * t), a: (GAMMA * R_AIR * t).sqrt() }) // (S-2.6)
+    let dh = hgp_t - hb;
+    let t = dh * lb + tb;
+    let p = layer_pressure(BASE_PRESSURES[i], tb, lb, dh);
+    Ok(Air { t, p, rho: p / (t * R_AIR), a: (t * (GAMMA * R_AIR)).sqrt() }) // (S-2.6)
 }
 
 #[cfg(test)]

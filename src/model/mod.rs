@@ -12,6 +12,7 @@ pub mod engine;
 pub mod error;
 pub mod gas;
 pub mod params;
+pub mod real;
 pub mod structure;
 pub mod vehicle;
 

@@ -4,6 +4,7 @@
 //! nodes, segment integrals, slopes at the nose and the elevator) is precomputed in [`Modes::new`].
 
 use super::params::{ElasticCoupling, Params};
+use super::real::Real;
 
 /// β_i L_v of the free-free beam, MODEL.md (S-8.1).
 pub const BETA_L: [f64; 3] = [4.730040744862704, 7.853204624095838, 10.995607838001671];
@@ -160,27 +161,20 @@ impl Modes {
 
     /// Generalized forces Q_i, MODEL.md (S-8.6). Pressures in Pa, point forces in N/m.
     #[allow(clippy::too_many_arguments)]
-    pub fn generalized_forces(
-        &self,
-        ps: f64,
-        pu: f64,
-        pn: f64,
-        pe: f64,
-        k_aft: f64,
-        fz_in: f64,
-        fz_cs: f64,
-    ) -> [f64; 3] {
-        let mut q = [0.0; 3];
-        let mut aft_load = [0.0; GAUSS_N];
-        if self.n > 0 {
-            for j in 0..GAUSS_N {
-                aft_load[j] = -pe / (1.0 + k_aft * self.aft_s[j]);
-            }
+    #[inline]
+    pub fn generalized_forces<T: Real>(&self, ps: T, pu: T, pn: T, pe: T, k_aft: T, fz_in: T, fz_cs: T) -> [T; 3] {
+        let mut q = [T::zero(); 3];
+        if self.n == 0 {
+            return q;
+        }
+        let mut aft_load = [T::zero(); GAUSS_N];
+        for j in 0..GAUSS_N {
+            aft_load[j] = -pe / (k_aft * self.aft_s[j] + 1.0);
         }
         for i in 0..self.n {
-            let mut aft = 0.0;
+            let mut aft = T::zero();
             for j in 0..GAUSS_N {
-                aft += self.aft_w_phi[i][j] * aft_load[j];
+                aft += aft_load[j] * self.aft_w_phi[i][j];
             }
             q[i] = -ps * self.int_forebody[i] + pu * self.int_upper[i] - pn * self.int_nacelle[i]
                 + aft

@@ -5,14 +5,16 @@
 //! model (`modes = 0`) is the first five and its modal derivatives are zero. Modes beyond `modes`
 //! are held at 0 and drop out of (S-8.5) and (S-8.7).
 
-use super::aero::{self, Geometry, Load};
+use super::aero::{self, Aftbody, Geometry, Load};
 use super::atmosphere::us76;
-use super::engine::scramjet;
+use super::engine::{Scramjet, scramjet};
 use super::error::ModelError;
 use super::gas::Flow;
 use super::params::Params;
+use super::real::Real;
 use super::structure::Modes;
 use nalgebra::SVector;
+use num_dual::Dual64;
 use serde::Serialize;
 
 pub const N_STATES: usize = 11;
@@ -115,37 +117,94 @@ impl Vehicle {
     /// Right-hand side ẋ = f(x, u), MODEL.md (S-9.1)-(S-9.8).
     #[inline]
     pub fn rhs(&self, x: &State, u: &Input) -> Result<State, ModelError> {
-        self.eval_inner(x, u, false).map(|(xdot, _)| xdot)
+        let (xdot, _) = self.core(&x.data.0[0], &u.data.0[0])?;
+        Ok(State::from(xdot))
     }
 
     /// Right-hand side and the intermediate quantities.
     pub fn evaluate(&self, x: &State, u: &Input) -> Result<(State, Intermediates), ModelError> {
-        self.eval_inner(x, u, true).map(|(xdot, i)| (xdot, i.expect("requested")))
+        let (xdot, c) = self.core(&x.data.0[0], &u.data.0[0])?;
+        let n = self.modes.n;
+        let inter = Intermediates {
+            M_inf: c.free.mach,
+            P_inf: c.free.p,
+            T_inf: c.free.t,
+            alpha_f: c.alpha_f,
+            de_eff: c.de_eff,
+            Ps: c.s.p,
+            Ms: c.s.mach,
+            M1: c.st1.mach,
+            P1: c.st1.p,
+            T1: c.st1.t,
+            Pu: c.pu,
+            Pn: c.pn,
+            Pcs_net: c.pcs,
+            Pbar_aft: c.aft.p_bar,
+            M3: c.eng.st3.mach,
+            Me: c.eng.exit.mach,
+            Pe: c.eng.exit.p,
+            Te: c.eng.exit.t,
+            choked: c.eng.choked,
+            mdot: c.eng.mdot,
+            Thrust: c.eng.thrust,
+            L: c.lift,
+            D: c.drag,
+            M_aero: c.m_aero,
+            Q: (n > 0).then(|| c.q[..n].to_vec()),
+            gamma: c.gamma,
+        };
+        Ok((State::from(xdot), inter))
     }
 
     /// Right-hand side and the plant's diagnostic outputs, without allocating.
     pub fn outputs(&self, x: &State, u: &Input) -> Result<(State, Outputs), ModelError> {
-        let mut out = Outputs::default();
-        let xdot = self.eval_core(x, u, &mut out, false).map(|(xdot, _)| xdot)?;
-        Ok((xdot, out))
+        let (xdot, c) = self.core(&x.data.0[0], &u.data.0[0])?;
+        let out = Outputs {
+            mach: c.free.mach,
+            gamma: c.gamma,
+            thrust: c.eng.thrust,
+            lift: c.lift,
+            drag: c.drag,
+            pitching_moment: c.m_aero,
+            choked: c.eng.choked,
+        };
+        Ok((State::from(xdot), out))
     }
 
-    fn eval_inner(&self, x: &State, u: &Input, want: bool) -> Result<(State, Option<Intermediates>), ModelError> {
-        let mut out = Outputs::default();
-        self.eval_core(x, u, &mut out, want)
+    /// The right-hand side and its exact directional derivative J·(dx, du), J = ∂f/∂(x, u), by one
+    /// forward-mode pass in dual numbers ([`super::real`]): no step size and no truncation error;
+    /// the iterative solves contribute through the implicit-function theorem. The value equals
+    /// [`Vehicle::rhs`] to rounding (num-dual orders a few real-part operations differently). At a point where f is not differentiable (an atmosphere layer
+    /// base, a surface at exactly zero turning, the choking limit) it is the derivative of the
+    /// branch the value is computed on.
+    pub fn rhs_tangent(&self, x: &State, u: &Input, dx: &State, du: &Input) -> Result<(State, State), ModelError> {
+        let xd: [Dual64; N_STATES] = std::array::from_fn(|i| Dual64::new(x[i], dx[i]));
+        let ud: [Dual64; N_INPUTS] = std::array::from_fn(|i| Dual64::new(u[i], du[i]));
+        let (f, _) = self.core(&xd, &ud)?;
+        let value = State::from(f.map(|d| d.re));
+        let tangent = State::from(f.map(|d| d.eps));
+        if let Some(i) = tangent.iter().position(|d| !d.is_finite()) {
+            return Err(ModelError::NonFinite {
+                quantity: "directional derivative",
+                value: tangent[i],
+                detail: format!(
+                    "d(d{}/dt) at x = {:?}, u = {:?} (f is not differentiable there)",
+                    STATE_NAMES[i],
+                    x.as_slice(),
+                    u.as_slice()
+                ),
+            });
+        }
+        Ok((value, tangent))
     }
 
-    fn eval_core(
-        &self,
-        x: &State,
-        u: &Input,
-        out: &mut Outputs,
-        want: bool,
-    ) -> Result<(State, Option<Intermediates>), ModelError> {
+    /// The model, generic over the scalar: `f64` for simulation, [`Dual64`] for derivatives.
+    #[inline]
+    fn core<T: Real>(&self, x: &[T; N_STATES], u: &[T; N_INPUTS]) -> Result<([T; N_STATES], Core<T>), ModelError> {
         let p = &self.params;
         let g = &self.geom;
         let md = &self.modes;
-        check_inputs(x, u)?;
+        check_inputs(&x.map(|v| v.re()), &u.map(|v| v.re()))?;
         let (v, alpha, q, h, theta) = (x[0], x[1], x[2], x[3], x[4]);
         let eta = [x[5], x[7], x[9]];
         let eta_dot = [x[6], x[8], x[10]];
@@ -159,8 +218,8 @@ impl Vehicle {
         let mut alpha_f = alpha;
         let mut de_eff = delta_e;
         for i in 0..md.n {
-            alpha_f += md.nose_slope[i] * eta[i];
-            de_eff += md.elevator_slope[i] * eta[i];
+            alpha_f += eta[i] * md.nose_slope[i];
+            de_eff += eta[i] * md.elevator_slope[i];
         }
 
         // §6 panels; §7 engine between the inlet and the aftbody
@@ -173,20 +232,20 @@ impl Vehicle {
         let (pcs, l_elev) = aero::elevator(free, alpha, de_eff, p)?;
 
         // (S-6.20), (S-6.21)
-        let tot: Load = l_fore + l_inlet + l_upper + l_nac + l_aft + l_elev;
+        let tot: Load<T> = l_fore + l_inlet + l_upper + l_nac + l_aft + l_elev;
         let (sa, ca) = alpha.sin_cos();
         let lift = tot.fx * sa - tot.fz * ca;
         let drag = -tot.fx * ca - tot.fz * sa;
         let thrust = eng.thrust;
 
         // §9 equations of motion
-        let r = p.R_E / (p.R_E + h);
-        let grav = p.g0 * r * r;
+        let r = T::c(p.R_E) / (h + p.R_E);
+        let grav = r * r * p.g0;
         let gamma = theta - alpha;
         let (sg, cg) = gamma.sin_cos();
-        let mut xdot = State::zeros();
+        let mut xdot = [T::zero(); N_STATES];
         xdot[0] = (thrust * ca - drag) / p.m - grav * sg;
-        xdot[1] = -(lift + thrust * sa) / (p.m * v) + q + (grav / v - v / (p.R_E + h)) * cg;
+        xdot[1] = -(lift + thrust * sa) / (v * p.m) + q + (grav / v - v / (h + p.R_E)) * cg;
         xdot[2] = (tot.m + thrust * p.z_T) / p.I_yy;
         xdot[3] = v * sg;
         xdot[4] = q;
@@ -196,55 +255,51 @@ impl Vehicle {
         let omega = p.omega();
         for i in 0..md.n {
             xdot[5 + 2 * i] = eta_dot[i];
-            xdot[6 + 2 * i] = -2.0 * p.zeta * omega[i] * eta_dot[i] - omega[i] * omega[i] * eta[i] + qf[i];
+            xdot[6 + 2 * i] = eta_dot[i] * (-2.0 * p.zeta * omega[i]) - eta[i] * (omega[i] * omega[i]) + qf[i];
         }
 
         for (i, d) in xdot.iter().enumerate() {
-            if !d.is_finite() {
+            if !d.re().is_finite() {
                 return Err(ModelError::NonFinite {
                     quantity: "state derivative",
-                    value: *d,
-                    detail: format!("d{}/dt at x = {:?}, u = {:?}", STATE_NAMES[i], x.as_slice(), u.as_slice()),
+                    value: d.re(),
+                    detail: format!(
+                        "d{}/dt at x = {:?}, u = {:?}",
+                        STATE_NAMES[i],
+                        x.map(|v| v.re()),
+                        u.map(|v| v.re())
+                    ),
                 });
             }
         }
-
-        *out = Outputs { mach: free.mach, gamma, thrust, lift, drag, pitching_moment: tot.m, choked: eng.choked };
-        let inter = want.then(|| Intermediates {
-            M_inf: free.mach,
-            P_inf: free.p,
-            T_inf: free.t,
-            alpha_f,
-            de_eff,
-            Ps: s.p,
-            Ms: s.mach,
-            M1: st1.mach,
-            P1: st1.p,
-            T1: st1.t,
-            Pu: pu,
-            Pn: pn,
-            Pcs_net: pcs,
-            Pbar_aft: aft.p_bar,
-            M3: eng.st3.mach,
-            Me: eng.exit.mach,
-            Pe: eng.exit.p,
-            Te: eng.exit.t,
-            choked: eng.choked,
-            mdot: eng.mdot,
-            Thrust: thrust,
-            L: lift,
-            D: drag,
-            M_aero: tot.m,
-            Q: (md.n > 0).then(|| qf[..md.n].to_vec()),
-            gamma,
-        });
-        Ok((xdot, inter))
+        let core =
+            Core { free, alpha_f, de_eff, s, st1, pu, pn, pcs, aft, eng, lift, drag, m_aero: tot.m, q: qf, gamma };
+        Ok((xdot, core))
     }
+}
+
+/// Every intermediate quantity of one evaluation, in the model's scalar type.
+struct Core<T> {
+    free: Flow<T>,
+    alpha_f: T,
+    de_eff: T,
+    s: Flow<T>,
+    st1: Flow<T>,
+    pu: T,
+    pn: T,
+    pcs: T,
+    aft: Aftbody<T>,
+    eng: Scramjet<T>,
+    lift: T,
+    drag: T,
+    m_aero: T,
+    q: [T; 3],
+    gamma: T,
 }
 
 /// Reject non-finite or out-of-domain states and inputs before any physics is evaluated.
 #[inline]
-fn check_inputs(x: &State, u: &Input) -> Result<(), ModelError> {
+fn check_inputs(x: &[f64; N_STATES], u: &[f64; N_INPUTS]) -> Result<(), ModelError> {
     for (i, v) in x.iter().enumerate() {
         if !v.is_finite() {
             return Err(ModelError::InvalidInput { name: STATE_NAMES[i], value: *v, allowed: "a finite number" });
