@@ -26,20 +26,25 @@ const GM1: f64 = GAMMA - 1.0;
 const GP1: f64 = GAMMA + 1.0;
 const MAX_ITER: usize = 200;
 
-/// Safeguarded Newton for the unique root of a function `g` (value and derivative) that is < 0
-/// below the root and > 0 above it, in the bracket (lo, hi); `hi` may be +∞ until an iterate
-/// lands above the root. Each iterate narrows the bracket; a step that leaves it bisects (or
-/// doubles `lo` while `hi` is open). Converges when a step is ≤ 4 ulp of the root, or the bracket
-/// is that narrow. None after MAX_ITER iterations. Used by the weak shock (S-3.2), the inverse
+/// A Halley (or Newton) step ends the solve when it is at most this fraction of the iterate:
+/// Halley's error after such a step is O(step³), far below 1e-16 relative.
+const STEP_DONE: f64 = 1e-7;
+
+/// Safeguarded Halley iteration for the unique root of a function `g` (value, first and second
+/// derivative) that is < 0 below the root and > 0 above it, in the bracket (lo, hi); `hi` may be
+/// +∞ until an iterate lands above the root. Each iterate narrows the bracket; a step that leaves
+/// it bisects (or doubles `lo` while `hi` is open). Converged when a step is ≤ [`STEP_DONE`] of
+/// the iterate (cubic convergence: the error left is below 1e-20 relative), or the bracket is 4
+/// ulp wide. None after MAX_ITER iterations. Used by the weak shock (S-3.2), the inverse
 /// Prandtl-Meyer function (S-4.2) and the area rule (S-7.1, S-7.7).
 #[inline]
-fn bracketed_newton(mut x: f64, mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f64, f64)) -> Option<f64> {
+fn bracketed_halley(mut x: f64, mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
     if !(x > lo && x < hi) || !x.is_finite() {
         // A start value outside the bracket: its middle, or just above `lo` while hi is open.
         x = if hi.is_finite() { 0.5 * (lo + hi) } else { lo * (1.0 + 1e-3) };
     }
     for _ in 0..MAX_ITER {
-        let (v, dv) = g(x);
+        let (v, dv, d2v) = g(x);
         if v == 0.0 {
             return Some(x);
         }
@@ -48,28 +53,30 @@ fn bracketed_newton(mut x: f64, mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f6
         } else {
             hi = x
         }
-        let mut next = x - v / dv;
+        let newton = v / dv;
+        let step = newton / (1.0 - 0.5 * newton * d2v / dv);
+        if step.abs() <= STEP_DONE * x.abs() {
+            return Some(x - step);
+        }
+        let mut next = x - step;
         if !(next > lo && next < hi) || !next.is_finite() {
             next = if hi.is_finite() { 0.5 * (lo + hi) } else { 2.0 * lo };
         }
-        let step = (next - x).abs();
         x = next;
-        if step <= 4.0 * f64::EPSILON * x || hi - lo <= 4.0 * f64::EPSILON * x {
+        if hi - lo <= 4.0 * f64::EPSILON * x {
             return Some(x);
         }
     }
     None
 }
 
-/// The shock-angle function of (S-3.1) written in x = sin²β (cot β = √((1−x)/x)), so that a
-/// Newton step needs one square root and no trigonometric call:
-/// g(x) = 2 √((1−x)/x) (M² x − 1) − tan δ (M² (γ + 1 − 2x) + 2), and g′(x).
+/// The shock-angle function of (S-3.1) written in x = sin²β (cot β = √((1−x)/x)), used for the
+/// exact detachment test of (S-3.3):
+/// g(x) = 2 √((1−x)/x) (M² x − 1) − tan δ (M² (γ + 1 − 2x) + 2).
 #[inline]
-fn shock_g<T: Real>(x: T, m2: T, tan_d: T) -> (T, T) {
-    let c = ((-x + 1.0) / x).sqrt();
-    let g = c * (m2 * x - 1.0) * 2.0 - tan_d * (m2 * (-x * 2.0 + GP1) + 2.0);
-    let dg = -(m2 * x - 1.0) / (c * x * x) + m2 * (c + tan_d) * 2.0;
-    (g, dg)
+fn shock_g(x: f64, m2: f64, tan_d: f64) -> f64 {
+    let c = ((1.0 - x) / x).sqrt();
+    2.0 * c * (m2 * x - 1.0) - tan_d * (m2 * (GP1 - 2.0 * x) + 2.0)
 }
 
 /// sin²β_max of (S-3.3).
@@ -91,55 +98,78 @@ pub fn theta_max(mach: f64) -> f64 {
     (2.0 / b.tan() * (m2 * s2 - 1.0) / (m2 * (GAMMA + (2.0 * b).cos()) + 2.0)).atan()
 }
 
-/// Weak-branch x = sin²β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
+/// (γ+1)²/4.
+const K_SHOCK: f64 = 0.25 * GP1 * GP1;
+
+/// The shock relation (S-3.1) as a cubic in z = (M² sin²β − 1)/sin δ, with σ = sin δ:
 ///
-/// Thompson's closed form (S-3.2) gives the start value only; the root is then kept in the bracket
-/// (sin²μ, sin²β_max) = (1/M², x_max) by safeguarded Newton on g(x), valid for every δ > 0 down to
-/// the smallest positive double (g(1/M²) = −tan δ (…) < 0 and g′ stays finite there, so the root is
-/// simple however small δ is). Detached iff g(x_max) < 0, the exact criterion of (S-3.3).
-fn weak_shock_x<T: Real>(mach_t: T, delta: f64, tan_dt: T, surface: Surface) -> Result<T, ModelError> {
-    let (mach, tan_d) = (mach_t.re(), tan_dt.re());
+/// G(z) = σ z³/M² + z² (1/M² − 1 − γσ²) + σ z ((γ+1)²/4 M² − γ − 1) + (γ+1)²/4 M²,
+///
+/// which is the classical cubic in sin²β, x³ + b x² + c x + d = 0 (NACA 1135 Eq. 150), multiplied
+/// by M⁴/σ² and written in the normal-Mach excess w = M² x − 1 = σ z. In x the weak root merges
+/// with a spurious one at the Mach angle as δ → 0 (a double root, so a solve in x loses half the
+/// digits); in z the weak root stays simple and O(1) for every δ > 0 down to the smallest double,
+/// and nothing cancels. Roots: one z < 0 (spurious), the weak z in (0, z_max), the strong above.
+/// Returns −G, −G′ and −G″ (negative below the weak root).
+#[inline]
+fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
+    let inv_m2 = m2.recip();
+    let a3 = sigma * inv_m2;
+    let a2 = inv_m2 - sigma * sigma * GAMMA - 1.0;
+    let a1 = sigma * (m2 * K_SHOCK - GAMMA - 1.0);
+    let a0 = m2 * K_SHOCK;
+    let v = ((a3 * z + a2) * z + a1) * z + a0;
+    let dv = (a3 * z * 3.0 + a2 * 2.0) * z + a1;
+    let d2v = a3 * z * 6.0 + a2 * 2.0;
+    (-v, -dv, -d2v)
+}
+
+/// The weak-branch normal-Mach excess w = M² sin²β − 1 for deflection `delta` > 0 at Mach `mach`,
+/// MODEL.md (S-3.1)-(S-3.3), from sin δ and cos δ.
+///
+/// Detached iff g(x_max) < 0 for the shock-angle function g of (S-3.1) at x_max = sin²β_max, the
+/// exact criterion of (S-3.3). Otherwise the root of [`shock_cubic`] in (0, z_max) by safeguarded
+/// Halley iteration from a blend of the small-deflection (w ≈ (γ+1)/2 M² δ/√(M²−1)) and the
+/// hypersonic (x ≈ ((γ+1)/2)² sin²δ) limits: three iterations over the vehicle's flight envelope
+/// (at most four for 2.5 ≤ M ≤ 12 and δ up to 0.97 θ_max), against the acos and cos of
+/// Thompson's closed form (S-3.2), which is therefore not used.
+fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> Result<T, ModelError> {
+    let (mach, sigma) = (mach_t.re(), sin_dt.re());
     if !(mach > 1.0) || !mach.is_finite() {
         return Err(ModelError::SubsonicShock { surface, mach });
     }
     let m2 = mach * mach;
     let x_max = sin2_beta_max(m2);
-    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, tan_d).0 < 0.0 {
+    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, delta.tan()) < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    // Thompson's closed form (S-3.2) as the start value, converted to x = tan²β/(1 + tan²β).
-    let a1 = 1.0 + 0.5 * GM1 * m2;
-    let t2 = tan_d * tan_d;
-    let lam2 = (m2 - 1.0).powi(2) - 3.0 * a1 * (1.0 + 0.5 * GP1 * m2) * t2;
-    let mut x = f64::NAN;
-    if lam2 > 0.0 {
-        let lam = lam2.sqrt();
-        let chi =
-            (((m2 - 1.0).powi(3) - 9.0 * a1 * (a1 + 0.25 * GP1 * m2 * m2) * t2) / (lam * lam * lam)).clamp(-1.0, 1.0);
-        let tb = (m2 - 1.0 + 2.0 * lam * ((4.0 * PI + chi.acos()) / 3.0).cos()) / (3.0 * a1 * tan_d);
-        x = tb * tb / (1.0 + tb * tb);
-    }
-    let x =
-        bracketed_newton(x, 1.0 / m2, x_max, |x| shock_g(x, m2, tan_d)).ok_or_else(|| ModelError::NoConvergence {
+    let r = (m2 - 1.0).sqrt();
+    let z0 = m2 * (K_SHOCK * sigma + 0.5 * GP1 / (r * (1.0 + 0.5 * GP1 * sigma * r)));
+    let z_max = (m2 * x_max - 1.0) / sigma;
+    let z =
+        bracketed_halley(z0, 0.0, z_max, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
             equation: "weak shock angle (S-3.2)",
-            what: "bracketed Newton",
+            what: "bracketed Halley",
             detail: format!("{surface}: M = {mach}, delta = {delta}"),
         })?;
-    Ok(T::implicit(x, shock_g(x, m2, tan_d).1, |xc| shock_g(xc, mach_t * mach_t, tan_dt).0))
+    let dz = shock_cubic(z, m2, sigma).1;
+    Ok(T::implicit(z, dz, |zc| shock_cubic(zc, mach_t * mach_t, sin_dt).0) * sin_dt)
 }
 
 /// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
 pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, ModelError> {
-    let x = weak_shock_x(mach, delta, delta.tan(), surface)?;
+    let w = weak_shock_w(mach, delta.sin(), delta, surface)?;
+    let x = (1.0 + w) / (mach * mach);
     Ok(x.sqrt().atan2((1.0 - x).sqrt()))
 }
 
 /// Flow behind the weak oblique shock, MODEL.md (S-3.4); seed Eqs. (2)-(4).
 pub fn oblique_shock<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
     let (sin_d, cos_d) = delta.sin_cos();
-    let x = weak_shock_x(up.mach, delta.re(), sin_d / cos_d, surface)?;
-    let mn2 = up.mach * up.mach * x;
-    let p_ratio = (mn2 - 1.0) * (2.0 * GAMMA / GP1) + 1.0;
+    let w = weak_shock_w(up.mach, sin_d, delta.re(), surface)?;
+    let mn2 = w + 1.0;
+    let x = mn2 / (up.mach * up.mach);
+    let p_ratio = w * (2.0 * GAMMA / GP1) + 1.0;
     let t_ratio = p_ratio * (mn2 * GM1 + 2.0) / (mn2 * GP1);
     // sin(β − δ) = sin β cos δ − cos β sin δ
     let sin_turned = x.sqrt() * cos_d - (-x + 1.0).sqrt() * sin_d;
@@ -165,21 +195,29 @@ pub fn prandtl_meyer<T: Real>(mach: T) -> T {
 /// ν_max = (π/2)(k − 1), MODEL.md (S-4.3).
 pub const NU_MAX: f64 = 0.5 * PI * (K_PM - 1.0);
 
-/// dν/dM, MODEL.md (S-4.2).
+/// ν as a function of b = √(M² − 1), with dν/db and d²ν/db²: ν = k atan(b/k) − atan b,
+/// ν′ = (k² − 1) b²/((k² + b²)(1 + b²)) (MODEL.md (S-4.2) in b; rational, no square root).
 #[inline]
-fn d_prandtl_meyer(mach: f64) -> f64 {
-    (mach * mach - 1.0).sqrt() / (mach * (1.0 + 0.5 * GM1 * mach * mach))
+fn prandtl_meyer_b(b: f64) -> (f64, f64, f64) {
+    let b2 = b * b;
+    let (p, q) = (K_PM * K_PM + b2, 1.0 + b2);
+    let nu = K_PM * (b / K_PM).atan() - b.atan();
+    let d = (K_PM * K_PM - 1.0) * b2 / (p * q);
+    // d ln ν′/db = 2/b − 2b/p − 2b/q
+    let d2 = d * (2.0 / b - 2.0 * b / p - 2.0 * b / q);
+    (nu, d, d2)
 }
 
 /// Inverse Prandtl-Meyer function: the M with ν(M) = `nu`, 0 < nu < ν_max, MODEL.md (S-4.2).
-/// Started from Hall's (1975) approximation, safeguarded Newton in [1, 2^n].
+/// Started from Hall's (1975) approximation, safeguarded Halley iteration in b = √(M² − 1).
 pub fn inverse_prandtl_meyer<T: Real>(nu: T) -> Result<T, ModelError> {
     inverse_prandtl_meyer_above(nu, 1.0)
 }
 
-/// [`inverse_prandtl_meyer`] knowing that the root lies above `m_lo` (ν(m_lo) ≤ nu). Newton from
-/// Hall's approximation; the bracket [m_lo, hi] is narrowed by every iterate (hi starts open), and
-/// a step leaving it bisects (or doubles while hi is still open).
+/// [`inverse_prandtl_meyer`] knowing that the root lies above `m_lo` (ν(m_lo) ≤ nu). Halley in
+/// b = √(M² − 1) from Hall's approximation (within 0.05 % in M; two iterations reach the root),
+/// bracket [√(m_lo² − 1), hi] narrowed by every iterate (hi starts open); a step leaving it
+/// bisects (or doubles while hi is still open).
 pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, ModelError> {
     let nu = nu_t.re();
     if !(nu > 0.0 && nu < NU_MAX) {
@@ -191,13 +229,19 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
     }
     let y = (nu / NU_MAX).cbrt().powi(2);
     let m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
-    let m = bracketed_newton(m, m_lo.max(1.0), f64::INFINITY, |m| (prandtl_meyer(m) - nu, d_prandtl_meyer(m)))
-        .ok_or_else(|| ModelError::NoConvergence {
-            equation: "inverse Prandtl-Meyer (S-4.2)",
-            what: "bracketed Newton",
-            detail: format!("nu = {nu}"),
-        })?;
-    Ok(T::implicit(m, d_prandtl_meyer(m), |_| -nu_t))
+    let b0 = (m * m - 1.0).max(0.0).sqrt();
+    let b_lo = (m_lo * m_lo - 1.0).max(0.0).sqrt();
+    let b = bracketed_halley(b0, b_lo, f64::INFINITY, |b| {
+        let (v, d, d2) = prandtl_meyer_b(b);
+        (v - nu, d, d2)
+    })
+    .ok_or_else(|| ModelError::NoConvergence {
+        equation: "inverse Prandtl-Meyer (S-4.2)",
+        what: "bracketed Halley",
+        detail: format!("nu = {nu}"),
+    })?;
+    let bt = T::implicit(b, prandtl_meyer_b(b).1, |_| -nu_t);
+    Ok((bt * bt + 1.0).sqrt())
 }
 
 /// Outcome of a Prandtl-Meyer expansion: a flow, or vacuum (S-4.3).
@@ -254,14 +298,12 @@ pub fn area_function<T: Real>(mach: T) -> T {
     (mach * mach * (0.5 * GM1)).ln_1p() * (GP1 / GM1) - mach.ln() * 2.0
 }
 
-/// dF/dM of (S-7.7).
-#[inline]
-fn d_area_function(m: f64) -> f64 {
-    2.0 * (m * m - 1.0) / (m * (1.0 + 0.5 * GM1 * m * m))
-}
-
 /// Supersonic root M_out ≥ 1 of F(M_out) − F(M_in) = 2 ln(area_ratio), MODEL.md (S-7.1), (S-7.7).
-/// Newton with a step that would go below the bracket replaced by bisection.
+///
+/// Exponentiated, the area rule is the polynomial equation h(y) = (1 + (γ−1)/2 y)⁶ − C y = 0 in
+/// y = M² (γ = 1.4: (γ+1)/(γ−1) = 6), with C = area_ratio² (1 + (γ−1)/2 M_in²)⁶/M_in²: no
+/// logarithm per iteration. h < 0 between the sonic point y = 1 and the supersonic root, > 0
+/// above it; safeguarded Halley iteration from M_in² (about five iterations).
 pub fn supersonic_area_mach<T: Real>(
     mach_in_t: T,
     area_ratio: f64,
@@ -272,20 +314,35 @@ pub fn supersonic_area_mach<T: Real>(
         return Ok(mach_in_t);
     }
     let mach_in = mach_in_t.re();
-    let target = area_function(mach_in) + 2.0 * area_ratio.ln();
-    // F has its minimum F(1) at M = 1 and grows monotonically for M > 1.
-    if !(target >= area_function(1.0)) || !(mach_in >= 1.0) {
+    let y_in = mach_in * mach_in;
+    let c = area_ratio * area_ratio * area_poly(y_in) / y_in;
+    // The left side has its minimum (1 + (γ−1)/2)⁶ at M = 1 and grows monotonically for M > 1.
+    if !(c >= area_poly(1.0)) || !(mach_in >= 1.0) || !c.is_finite() {
         return Err(ModelError::NoSupersonicRoot { surface, equation, mach_in, area_ratio });
     }
-    // The root lies above max(M_in, 1) for area_ratio > 1; the bracket's upper end starts open.
-    let (lo, hi) = if area_ratio > 1.0 { (mach_in.max(1.0), f64::INFINITY) } else { (1.0, mach_in) };
-    // Large-M asymptote A ∝ M^(2/(γ−1)) as the start value.
-    let m = mach_in * area_ratio.powf(0.5 * GM1);
-    let g = |m: f64| (area_function(m) - target, d_area_function(m));
-    let m = bracketed_newton(m, lo, hi, g).ok_or_else(|| ModelError::NoConvergence {
+    // The root lies above max(M_in², 1) for area_ratio > 1; the bracket's upper end starts open.
+    let (lo, hi) = if area_ratio > 1.0 { (y_in.max(1.0), f64::INFINITY) } else { (1.0, y_in) };
+    let h = |y: f64| {
+        let a = 1.0 + 0.5 * GM1 * y;
+        let a4 = (a * a) * (a * a);
+        (a4 * a * a - c * y, 6.0 * 0.5 * GM1 * a4 * a - c, 30.0 * (0.5 * GM1) * (0.5 * GM1) * a4)
+    };
+    let y = bracketed_halley(y_in.max(1.0), lo, hi, h).ok_or_else(|| ModelError::NoConvergence {
         equation,
-        what: "bracketed Newton",
+        what: "bracketed Halley",
         detail: format!("{surface}: M_in = {mach_in}, area ratio = {area_ratio}"),
     })?;
-    Ok(T::implicit(m, d_area_function(m), |_| -area_function(mach_in_t)))
+    let yt = T::implicit(y, h(y).1, |yc| {
+        let y_in = mach_in_t * mach_in_t;
+        area_poly(yc) - area_poly(y_in) / y_in * yc * (area_ratio * area_ratio)
+    });
+    Ok(yt.sqrt())
+}
+
+/// (1 + (γ−1)/2 y)⁶, the area rule's polynomial.
+#[inline]
+fn area_poly<T: Real>(y: T) -> T {
+    let a = y * (0.5 * GM1) + 1.0;
+    let a2 = a * a;
+    a2 * a2 * a2
 }
