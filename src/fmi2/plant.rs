@@ -392,9 +392,10 @@ impl Slave for PlantSlave {
         let run = self.run()?;
         let mut x = run.x;
         match run.integ.integrate(&run.vehicle, &mut x, &u, h) {
-            Ok(()) => {
+            Ok(o) => {
                 run.x = x;
-                Self::update_diag(run, &u);
+                run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
+                run.choked = o.choked;
                 Ok(())
             }
             Err(e) => Err(Fmi2Error::discard(format!(

@@ -53,8 +53,8 @@ fn bracketed_halley(mut x: f64, mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f6
         } else {
             hi = x
         }
-        let newton = v / dv;
-        let step = newton / (1.0 - 0.5 * newton * d2v / dv);
+        // Halley: x − 2 g g′/(2 g′² − g g″), one division.
+        let step = 2.0 * v * dv / (2.0 * dv * dv - v * d2v);
         if step.abs() <= STEP_DONE * x.abs() {
             return Some(x - step);
         }

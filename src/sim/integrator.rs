@@ -12,6 +12,7 @@
 //! retried with a quarter of the size; only when the step size has shrunk below 1e-9 of the
 //! interval is the domain error reported, with the state left at the start of the interval.
 
+use crate::model::vehicle::Outputs;
 use crate::model::{Input, ModelError, N_STATES, State, Vehicle};
 
 /// Integrator settings (FMU parameters `tolerance`, `max_steps`).
@@ -80,8 +81,10 @@ impl Dopri5 {
         Dopri5 { settings, dt_next: 0.0, evaluations: 0 }
     }
 
-    /// Integrate ẋ = f(x, u) with u held over [0, h]. On error `x` is unchanged.
-    pub fn integrate(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<(), ModelError> {
+    /// Integrate ẋ = f(x, u) with u held over [0, h]. On error `x` is unchanged. Returns the
+    /// plant's diagnostic outputs at the end state, from the last stage (first-same-as-last, so
+    /// they cost no extra evaluation).
+    pub fn integrate(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
         let n = veh.n_states();
         let tol = self.settings.tolerance;
         let mut inv_scale = [0.0; N_STATES];
@@ -100,6 +103,7 @@ impl Dopri5 {
         let mut steps = 0usize;
         let mut last_err: Option<ModelError> = None;
         let mut proposal = dt;
+        let mut outputs = Outputs::default();
         while t < h {
             steps += 1;
             if steps > self.settings.max_steps {
@@ -113,11 +117,12 @@ impl Dopri5 {
             let last = t + dt >= h * (1.0 - 1e-12) || !(dt > 0.0);
             let dt_try = if last { h - t } else { dt };
             match self.try_step(veh, &y, &k1, u, dt_try, &inv_scale[..n], &mut evals) {
-                Ok((y_new, k7, err)) => {
+                Ok((y_new, k7, out, err)) => {
                     if err <= 1.0 {
                         t = if last { h } else { t + dt_try };
                         y = y_new;
                         k1 = k7;
+                        outputs = out;
                         let fac = if err == 0.0 { 5.0 } else { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) };
                         if !last || dt_try >= dt * 0.5 {
                             proposal = dt_try * fac;
@@ -144,7 +149,7 @@ impl Dopri5 {
         self.evaluations += evals;
         self.dt_next = proposal;
         *x = y;
-        Ok(())
+        Ok(outputs)
     }
 
     #[allow(clippy::too_many_arguments)]
@@ -158,7 +163,7 @@ impl Dopri5 {
         dt: f64,
         inv_scale: &[f64],
         evals: &mut u64,
-    ) -> Result<(State, State, f64), ModelError> {
+    ) -> Result<(State, State, Outputs, f64), ModelError> {
         let _ = (C2, C3, C4, C5);
         let k2 = veh.rhs(&(y + k1 * (dt * A21)), u)?;
         let k3 = veh.rhs(&(y + (k1 * A31 + k2 * A32) * dt), u)?;
@@ -166,13 +171,13 @@ impl Dopri5 {
         let k5 = veh.rhs(&(y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * dt), u)?;
         let k6 = veh.rhs(&(y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * dt), u)?;
         let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * dt;
-        let k7 = veh.rhs(&y_new, u)?;
+        let (k7, out) = veh.outputs(&y_new, u)?;
         *evals += 6;
         let e = (k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * dt;
         let mut err: f64 = 0.0;
         for (i, s) in inv_scale.iter().enumerate() {
             err = err.max((e[i] * s).abs());
         }
-        Ok((y_new, k7, err))
+        Ok((y_new, k7, out, err))
     }
 }
