@@ -208,6 +208,15 @@ fn prandtl_meyer_b(b: f64) -> (f64, f64, f64) {
     (nu, d, d2)
 }
 
+/// ∛r for 0 < r ≤ 1 to about 1e-6 relative, for a start value only: an exponent-thirds bit
+/// estimate and two Newton steps (libm's cbrt costs more than the Halley iteration it starts).
+#[inline]
+fn rough_cbrt(r: f64) -> f64 {
+    let mut c = f64::from_bits(r.to_bits() / 3 + (682u64 << 52));
+    c = (2.0 * c + r / (c * c)) / 3.0;
+    (2.0 * c + r / (c * c)) / 3.0
+}
+
 /// Inverse Prandtl-Meyer function: the M with ν(M) = `nu`, 0 < nu < ν_max, MODEL.md (S-4.2).
 /// Started from Hall's (1975) approximation, safeguarded Halley iteration in b = √(M² − 1).
 pub fn inverse_prandtl_meyer<T: Real>(nu: T) -> Result<T, ModelError> {
@@ -227,7 +236,8 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
             detail: format!("nu = {nu}"),
         });
     }
-    let y = (nu / NU_MAX).cbrt().powi(2);
+    let c = rough_cbrt(nu / NU_MAX);
+    let y = c * c;
     let m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
     let b0 = (m * m - 1.0).max(0.0).sqrt();
     let b_lo = (m_lo * m_lo - 1.0).max(0.0).sqrt();
@@ -259,7 +269,8 @@ pub fn expansion<T: Real>(up: Flow<T>, turn: T) -> Result<Expansion<T>, ModelErr
         return Ok(Expansion::Vacuum);
     }
     let mach = inverse_prandtl_meyer_above(target, up.mach.re())?;
-    let r = (up.mach * up.mach * (0.5 * GM1) + 1.0) / (mach * mach * (0.5 * GM1) + 1.0);
+    let mm = mach * mach;
+    let r = (up.mach * up.mach * (0.5 * GM1) + 1.0) / (mm * (0.5 * GM1) + 1.0);
     Ok(Expansion::Flow(Flow { mach, p: up.p * pow_isentropic(r), t: up.t * r }))
 }
 
@@ -345,4 +356,18 @@ fn area_poly<T: Real>(y: T) -> T {
     let a = y * (0.5 * GM1) + 1.0;
     let a2 = a * a;
     a2 * a2 * a2
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rough_cbrt_is_a_good_start() {
+        for k in 1..2000 {
+            let r = k as f64 / 2000.0;
+            assert!((rough_cbrt(r) / r.cbrt() - 1.0).abs() < 1e-5, "{r}");
+        }
+        assert!((rough_cbrt(1e-300) / 1e-100 - 1.0).abs() < 1e-5);
+    }
 }
