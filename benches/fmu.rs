@@ -5,7 +5,8 @@
 //!
 //! The steps follow the flexible closed loop from Ma 8 / 26 km + (10 m/s, 0.01 rad): the inputs
 //! of a native Gauss-Seidel run are replayed, so each measured step is a representative one;
-//! after the 6000 steps the plant is rewound (outside the timing).
+//! the plant persists across samples and is rewound after the 6000 steps (outside the timing),
+//! so the median is that of the whole 30 s trajectory's steps.
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use fmi_sys::fmi2::*;
@@ -75,11 +76,13 @@ fn benches(c: &mut Criterion) {
     let n = inputs.len() - 1;
     let input_vr = [20u32, 21];
 
+    // The plant persists across criterion's samples and cycles through the trajectory, so every
+    // step weighs the same (a fresh plant per sample would over-weight the initial transient,
+    // whose steps cost ~5x the average).
+    let (mut p, mut k) = (new_plant_slave(), 0);
     c.bench_function("plant_dostep_5ms_direct", |b| {
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;
-            let mut p = new_plant_slave();
-            let mut k = 0;
             for _ in 0..iters {
                 if k == n {
                     p = new_plant_slave();
@@ -95,11 +98,10 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    let (mut p, mut k) = (AbiPlant::new(), 0);
     c.bench_function("plant_dostep_5ms_c_abi", |b| {
         b.iter_custom(|iters| {
             let mut total = Duration::ZERO;
-            let mut p = AbiPlant::new();
-            let mut k = 0;
             for _ in 0..iters {
                 if k == n {
                     unsafe { f::fmi2FreeInstance(p.c) };
@@ -113,10 +115,10 @@ fn benches(c: &mut Criterion) {
                 assert!(s1 == 0 && s2 == 0);
                 k += 1;
             }
-            unsafe { f::fmi2FreeInstance(p.c) };
             total
         })
     });
+    unsafe { f::fmi2FreeInstance(p.c) };
 
     let mut direct = new_plant_slave();
     c.bench_function("getreal_one_value_direct", |b| b.iter(|| direct.get_real(black_box(1)).unwrap()));
