@@ -36,6 +36,19 @@ proptest! {
         prop_assert!(detached);
     }
 
+    /// Linear (Ackeret) theory as the independent limit of the weak shock at vanishing deflection:
+    /// dP₂/dδ → γ M² P/√(M² − 1) as δ → 0+. Through the dual-number lift of the cubic in
+    /// z = (M² sin²β − 1)/sin δ this holds to O(δ) for every δ down to 1e-300, where a solve in
+    /// sin²β would have lost the root in the double root at the Mach angle.
+    #[test]
+    fn small_deflection_slope_is_ackeret(mach in 1.2f64..25.0, exp in -300.0f64..-7.0) {
+        let delta = 10f64.powf(exp);
+        let up = Flow { mach: Dual64::from(mach), p: Dual64::from(1.0), t: Dual64::from(1.0) };
+        let down = gas::oblique_shock(up, Dual64::new(delta, 1.0), S).unwrap();
+        let ackeret = 1.4 * mach * mach / (mach * mach - 1.0).sqrt();
+        prop_assert!((down.p.eps / ackeret - 1.0).abs() <= 1e-12 + 100.0 * mach * mach * delta, "{} vs {ackeret}", down.p.eps);
+    }
+
     /// Vanishing deflection: β → μ and P2 → P continuously, down to the smallest doubles.
     #[test]
     fn vanishing_deflection(mach in 1.2f64..25.0, exp in -320.0f64..-3.0) {
