@@ -27,7 +27,7 @@ fn reference_inputs() -> Vec<[f64; 2]> {
     let mut x0 = t.x;
     x0[0] += 10.0;
     x0[1] += 0.01;
-    let r = simulate(&plant, &t.x, &x0, &Controller::Lqr(Box::new(lqr)), &SimConfig::default());
+    let r = simulate(&plant, &t.x, &t.u, &x0, &Controller::Lqr(Box::new(lqr)), &SimConfig::default());
     r.inputs.iter().map(|u| [u[0], u[1]]).collect()
 }
 

@@ -45,7 +45,9 @@ fn benches(c: &mut Criterion) {
     let cfg = SimConfig::default();
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
-    g.bench_function("flexible_flexible_30s_h5ms", |b| b.iter(|| simulate(&flex, &tf.x, black_box(&x0), &ctrl, &cfg)));
+    g.bench_function("flexible_flexible_30s_h5ms", |b| {
+        b.iter(|| simulate(&flex, &tf.x, &tf.u, black_box(&x0), &ctrl, &cfg))
+    });
     g.finish();
 }
 

@@ -24,10 +24,13 @@ fn main() {
         let reference = simulate(
             &plant,
             &t.x,
+            &t.u,
             &x0,
             &ctrl,
             &SimConfig {
-                integrator: IntegratorSettings { tolerance: 1e-14, ..Default::default() },
+                // The reference is plain Dormand-Prince (no modal integrating factor): independent
+                // of the method under test.
+                integrator: IntegratorSettings { tolerance: 1e-14, modal_split: false, ..Default::default() },
                 ..Default::default()
             },
         );
@@ -39,7 +42,7 @@ fn main() {
                 ..Default::default()
             };
             let t0 = Instant::now();
-            let r = simulate(&plant, &t.x, &x0, &ctrl, &cfg);
+            let r = simulate(&plant, &t.x, &t.u, &x0, &ctrl, &cfg);
             let el = t0.elapsed();
             let mut dmax: f64 = 0.0;
             for (a, b) in r.states.iter().zip(&reference.states) {
@@ -69,13 +72,16 @@ pub fn per_step(tol: f64) -> (f64, f64) {
     let mut x = t.x;
     x[0] += 10.0;
     x[1] += 0.01;
-    let mut integ = Dopri5::new(IntegratorSettings { tolerance: tol, ..Default::default() });
+    // The plant FMU's integrator: the modal integrating factor about the trim.
+    let mut integ = Dopri5::new(IntegratorSettings { tolerance: tol, ..Default::default() })
+        .with_modal_split(&plant, &t.x, &t.u)
+        .unwrap();
     let mut worst: f64 = 0.0;
     let evals0 = integ.evaluations;
     for _ in 0..6000 {
         let u = lqr.control(&x);
         let mut reference = x;
-        let mut fine = Dopri5::new(IntegratorSettings { tolerance: 1e-14, ..Default::default() });
+        let mut fine = Dopri5::new(IntegratorSettings { tolerance: 1e-14, modal_split: false, ..Default::default() });
         fine.integrate(&plant, &mut reference, &u, 0.005).unwrap();
         integ.integrate(&plant, &mut x, &u, 0.005).unwrap();
         for i in 0..11 {

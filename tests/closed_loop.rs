@@ -13,7 +13,7 @@ fn run(flex_plant: bool, flex_ctrl: bool, h: f64, ordering: Ordering) -> waverid
     x0[0] += 10.0;
     x0[1] += 0.01;
     let cfg = SimConfig { step: h, ordering, ..SimConfig::default() };
-    simulate(&plant, &t.x, &x0, &Controller::Lqr(Box::new(lqr)), &cfg)
+    simulate(&plant, &t.x, &t.u, &x0, &Controller::Lqr(Box::new(lqr)), &cfg)
 }
 
 #[test]

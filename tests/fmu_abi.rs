@@ -141,7 +141,7 @@ fn fmu_closed_loop_equals_native() {
         x0[0] += 10.0;
         x0[1] += 0.01;
         let cfg = SimConfig { step: 0.005, duration: 5.0, ordering: Ordering::GaussSeidel, ..SimConfig::default() };
-        let reference = simulate(&veh, &tr.x, &x0, &Controller::Lqr(Box::new(lqr)), &cfg);
+        let reference = simulate(&veh, &tr.x, &tr.u, &x0, &Controller::Lqr(Box::new(lqr)), &cfg);
 
         let mut k = 0;
         loop {

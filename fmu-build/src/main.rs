@@ -100,7 +100,7 @@ fn loop_table() -> R<String> {
         let mut x0 = tr.x;
         x0[0] += 10.0;
         x0[1] += 0.01;
-        let r = simulate(&plant, &tr.x, &x0, &Controller::Lqr(Box::new(ctrl)), &SimConfig::default());
+        let r = simulate(&plant, &tr.x, &tr.u, &x0, &Controller::Lqr(Box::new(ctrl)), &SimConfig::default());
         let verdict = match (&r.diverged_at, &r.reason) {
             (Some(at), Some(why)) => format!("diverged at t = {at:.3} s: {why}"),
             _ => format!("{} (e(30 s) = {:.4})", r.verdict.as_str(), r.errors.last().copied().unwrap_or(f64::NAN)),

@@ -513,7 +513,7 @@ pub(crate) fn run_loop(s: &LoopSpec) -> Result<(State, SimResult), String> {
     for i in 0..5 {
         x0[i] += s.perturbation[i];
     }
-    Ok((t.x, simulate(&plant, &t.x, &x0, &ctrl, &s.cfg)))
+    Ok((t.x, simulate(&plant, &t.x, &t.u, &x0, &ctrl, &s.cfg)))
 }
 
 pub(crate) fn write_csv(path: &std::path::Path, r: &SimResult) -> std::io::Result<()> {

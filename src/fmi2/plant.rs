@@ -187,7 +187,7 @@ pub fn start_state(s: &PlantSettings, vehicle: &Vehicle) -> std::result::Result<
 }
 
 fn domain(e: crate::model::ModelError) -> Fmi2Error {
-    Fmi2Error::discard(format!("the linearization stencil leaves the model's domain: {e}"))
+    Fmi2Error::discard(format!("the directional derivative cannot be evaluated at this point: {e}"))
 }
 
 /// Range checks of the plant's own settings (the model parameters check themselves), shared by
@@ -381,7 +381,12 @@ impl Slave for PlantSlave {
         let s = &self.settings;
         let vehicle = Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
         let (x, trim) = start_state(s, &vehicle).map_err(Fmi2Error::error)?;
-        let mut run = Run { vehicle, x, integ: Dopri5::new(s.integrator), trim, diag: [0.0; 6], choked: false };
+        // The integrator factors out the aeroelastic modes linearized at the trim (or at the start
+        // point and input without one); where that fails, plain Dormand-Prince.
+        let plain = Dopri5::new(s.integrator);
+        let (x_ref, u_ref) = trim.as_ref().map_or((x, self.u), |t| (t.x, t.u));
+        let integ = plain.clone().with_modal_split(&vehicle, &x_ref, &u_ref).unwrap_or(plain);
+        let mut run = Run { vehicle, x, integ, trim, diag: [0.0; 6], choked: false };
         Self::update_diag(&mut run, &self.u);
         self.run = Some(run);
         Ok(())

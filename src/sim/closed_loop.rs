@@ -139,12 +139,22 @@ pub struct SimResult {
     pub rhs_evaluations: u64,
 }
 
-/// Run the closed loop from `x0` (the plant's trim `x_trim` plus a perturbation).
-pub fn simulate(plant: &Vehicle, x_trim: &State, x0: &State, ctrl: &Controller, cfg: &SimConfig) -> SimResult {
+/// Run the closed loop from `x0` (the plant's trim `x_trim` plus a perturbation). The errors
+/// are measured from `x_trim`, and the integrator's modal split is linearized at the plant's
+/// trim (`x_trim`, `u_trim`), as the plant FMU does.
+pub fn simulate(
+    plant: &Vehicle,
+    x_trim: &State,
+    u_trim: &Input,
+    x0: &State,
+    ctrl: &Controller,
+    cfg: &SimConfig,
+) -> SimResult {
     let n = plant.n_states();
     let err = |x: &State| (0..n).map(|i| (x[i] - x_trim[i]).abs() / SCALE[i]).fold(0.0, f64::max);
     let n_steps = (cfg.duration / cfg.step - 1e-9).ceil().max(0.0) as usize;
-    let mut integ = Dopri5::new(cfg.integrator);
+    let plain = Dopri5::new(cfg.integrator);
+    let mut integ = plain.clone().with_modal_split(plant, x_trim, u_trim).unwrap_or(plain);
     let mut x = *x0;
     let mut res = SimResult {
         times: Vec::with_capacity(n_steps + 1),

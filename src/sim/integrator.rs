@@ -14,6 +14,7 @@
 
 use crate::model::vehicle::Outputs;
 use crate::model::{Input, ModelError, N_STATES, State, Vehicle};
+use nalgebra::SMatrix;
 
 /// Integrator settings (FMU parameters `tolerance`, `max_steps`).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -24,11 +25,20 @@ pub struct IntegratorSettings {
     /// cannot complete in that many is reported, so no call can take more than a few seconds;
     /// a 100 s communication step needs about 40 000).
     pub max_steps: usize,
+    /// Integrate the aeroelastic modes exactly by the modal integrating factor
+    /// ([`Dopri5::with_modal_split`]) where the caller provides a reference point; `false` is
+    /// plain Dormand-Prince (the independent reference of `examples/accuracy.rs`).
+    #[serde(default = "yes")]
+    pub modal_split: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        IntegratorSettings { tolerance: 1e-9, max_steps: 100_000 }
+        IntegratorSettings { tolerance: 1e-9, max_steps: 100_000, modal_split: true }
     }
 }
 
@@ -36,13 +46,64 @@ impl Default for IntegratorSettings {
 pub const SCALE: [f64; N_STATES] = [10.0, 0.01, 0.01, 10.0, 0.01, 0.1, 1.0, 0.1, 1.0, 0.1, 1.0];
 
 /// The error-controlled integrator with its step-size memory.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Dopri5 {
     pub settings: IntegratorSettings,
     /// Step size proposed for the next interval (0 = pick one).
     pub dt_next: f64,
     /// Right-hand-side evaluations so far.
     pub evaluations: u64,
+    /// The aeroelastic oscillators integrated exactly (Lawson's integrating factor), if set.
+    split: Option<Box<ModalSplit>>,
+}
+
+type M6 = SMatrix<f64, N_STATES, N_STATES>;
+
+/// Stage offsets c of Dormand-Prince 5(4) that need an exponential (c = 0 needs none).
+const C_EXP: [f64; 5] = [C2, C3, C4, C5, 1.0];
+
+/// The finest step level: dt ≥ h/2^30 (about 1e-9 h, as for the plain method); positions are
+/// counted in units of h/2^K_MAX.
+const K_MAX: u32 = 40;
+
+/// How many step sizes keep their exponentials.
+const CACHE_LEVELS: usize = 24;
+
+/// The linear modal block split off by the integrating factor.
+#[derive(Debug, Clone, PartialEq)]
+struct ModalSplit {
+    /// L = ∂f/∂x, the exact Jacobian at the reference point: the aeroelastic oscillators (the
+    /// structural ones with the aerodynamic stiffness and damping) and all their couplings with
+    /// the rigid-body states, so that no fast oscillation is left in the forcing.
+    l: M6,
+    /// The reference state: L acts on the deviation from it, so that the forcing vanishes there
+    /// (an affine split; with L x the constant part L x*, pulled back by e^{−Lτ}, would
+    /// oscillate at the modal frequencies).
+    x_ref: State,
+    /// L⁻¹, to put the affine part exactly into the linear one (None if L is singular).
+    l_inv: Option<M6>,
+    /// Per step size dt: e^{L c dt} and e^{−L c dt} for c in [`C_EXP`].
+    cache: Vec<(f64, [M6; 5], [M6; 5])>,
+}
+
+impl ModalSplit {
+    fn exps(&mut self, dt: f64) -> ([M6; 5], [M6; 5]) {
+        if let Some((_, f, i)) = self.cache.iter().find(|(d, _, _)| *d == dt) {
+            return (*f, *i);
+        }
+        let fwd = C_EXP.map(|c| (self.l * (c * dt)).exp());
+        let inv = C_EXP.map(|c| (self.l * (-c * dt)).exp());
+        if self.cache.len() == CACHE_LEVELS {
+            self.cache.remove(0);
+        }
+        self.cache.push((dt, fwd, inv));
+        (fwd, inv)
+    }
+}
+
+#[inline]
+fn apply(e: &M6, v: &State) -> State {
+    e * v
 }
 
 const C2: f64 = 1.0 / 5.0;
@@ -78,13 +139,45 @@ const E7: f64 = -1.0 / 40.0;
 
 impl Dopri5 {
     pub fn new(settings: IntegratorSettings) -> Self {
-        Dopri5 { settings, dt_next: 0.0, evaluations: 0 }
+        Dopri5 { settings, dt_next: 0.0, evaluations: 0, split: None }
+    }
+
+    /// Integrate the aeroelastic modes of `veh` exactly: their linear block L at (x_ref, u_ref)
+    /// (exact derivatives, [`Vehicle::rhs_tangent`]) is factored out (Lawson's method), so the
+    /// Runge-Kutta stages only see the forcing N(x) = f(x) − L x_m, which varies on the rigid
+    /// body's time scale. Step sizes are h/2^k, so the exponentials of each are computed once.
+    /// Without modes nothing changes. Any reference gives the same solution (to the tolerance);
+    /// the trim makes the forcing smallest.
+    pub fn with_modal_split(mut self, veh: &Vehicle, x_ref: &State, u_ref: &Input) -> Result<Self, ModelError> {
+        let n = veh.params().modes as usize;
+        if n == 0 || !self.settings.modal_split {
+            return Ok(self);
+        }
+        let mut l = M6::zeros();
+        for j in 0..veh.n_states() {
+            let mut dx = State::zeros();
+            dx[j] = 1.0;
+            let (_, col) = veh.rhs_tangent(x_ref, u_ref, &dx, &Input::zeros())?;
+            l.set_column(j, &col);
+        }
+        if !l.iter().all(|v| v.is_finite()) {
+            return Ok(self);
+        }
+        let l_inv = l.try_inverse().filter(|m| m.iter().all(|v| v.is_finite()));
+        self.split = Some(Box::new(ModalSplit { l, x_ref: *x_ref, l_inv, cache: Vec::new() }));
+        Ok(self)
     }
 
     /// Integrate ẋ = f(x, u) with u held over [0, h]. On error `x` is unchanged. Returns the
     /// plant's diagnostic outputs at the end state, from the last stage (first-same-as-last, so
     /// they cost no extra evaluation).
     pub fn integrate(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
+        // The split needs f at the reference point with this input; where that point is outside
+        // the model's domain for this input (a detached shock, say), the interval is integrated
+        // by the plain method.
+        if let Some(c) = self.split.as_ref().and_then(|sp| veh.rhs(&sp.x_ref, u).ok()) {
+            return self.integrate_split(veh, x, u, h, c);
+        }
         let n = veh.n_states();
         let tol = self.settings.tolerance;
         let mut inv_scale = [0.0; N_STATES];
@@ -152,6 +245,95 @@ impl Dopri5 {
         Ok(outputs)
     }
 
+    /// [`Dopri5::integrate`] with the modal integrating factor: step sizes h/2^k (halved on a
+    /// rejection or a domain error, doubled when the error estimate allows it and the step lands
+    /// on the coarser grid), so that the exponentials are reused.
+    fn integrate_split(
+        &mut self,
+        veh: &Vehicle,
+        x: &mut State,
+        u: &Input,
+        h: f64,
+        c: State,
+    ) -> Result<Outputs, ModelError> {
+        let n = veh.n_states();
+        let tol = self.settings.tolerance;
+        let mut inv_scale = [0.0; N_STATES];
+        for i in 0..n {
+            inv_scale[i] = 1.0 / (tol * SCALE[i]);
+        }
+        let sp = self.split.as_ref().expect("split");
+        let (l, x_ref) = (sp.l, sp.x_ref);
+        // With the input held, ẋ = c + L d + R(d) for d = x − x_ref, c = f(x_ref, u) and R the
+        // remainder (second order in d). The affine part is exact in w = d − d_eq with
+        // L d_eq = −c: ẇ = L w + R(d), so the stages only see R.
+        let d_eq = sp.l_inv.map(|li| -(li * c)).filter(|d| d.iter().all(|v| v.is_finite()));
+        let (d_eq, c) = match d_eq {
+            Some(d) => (d, c),
+            None => (State::zeros(), State::zeros()),
+        };
+        let base = x_ref + d_eq;
+        let forcing = |w: &State| -> Result<(State, Outputs), ModelError> {
+            let (f, out) = veh.outputs(&(w + base), u)?;
+            Ok((f - c - l * (w + d_eq), out))
+        };
+        // Level k: dt = h / 2^k. The first interval starts at dt <= 5 ms, later ones where the
+        // last one ended.
+        let start_dt = if self.dt_next > 0.0 { self.dt_next } else { 0.005 };
+        let mut k = (h / start_dt).log2().ceil().clamp(0.0, 30.0) as u32;
+        let mut y = *x - base;
+        let (mut k1, _) = forcing(&y)?;
+        let mut evals = 2u64;
+        let mut steps = 0usize;
+        // Position in units of h/2^K_MAX: exact, so the interval ends exactly at h.
+        let mut pos: u64 = 0;
+        let mut last_err: Option<ModelError> = None;
+        let mut outputs = Outputs::default();
+        while pos < 1u64 << K_MAX {
+            steps += 1;
+            if steps > self.settings.max_steps {
+                self.evaluations += evals;
+                return Err(ModelError::NoConvergence {
+                    equation: "plant integration (Dormand-Prince 5(4), modal integrating factor)",
+                    what: "too many steps",
+                    detail: format!("{} steps within a {h} s interval", self.settings.max_steps),
+                });
+            }
+            let dt = h * 0.5f64.powi(k as i32);
+            if k > 30 || dt == 0.0 {
+                let t = h * pos as f64 / (1u64 << K_MAX) as f64;
+                self.evaluations += evals;
+                return Err(last_err.unwrap_or(ModelError::NoConvergence {
+                    equation: "plant integration (Dormand-Prince 5(4), modal integrating factor)",
+                    what: "step size underflow",
+                    detail: format!("t = {t} within a {h} s interval"),
+                }));
+            }
+            let (fwd, inv) = self.split.as_mut().expect("split").exps(dt);
+            match lawson_step(&forcing, &fwd, &inv, &y, &k1, dt, &inv_scale[..n], &mut evals) {
+                Ok((y_new, k7, out, err)) if err <= 1.0 => {
+                    pos += 1u64 << (K_MAX - k);
+                    y = y_new;
+                    k1 = k7;
+                    outputs = out;
+                    // Doubling multiplies a 5th-order error by 32: allowed below 0.6/32, on the grid.
+                    if k > 0 && err <= 0.6 / 32.0 && pos % (1u64 << (K_MAX - k + 1)) == 0 {
+                        k -= 1;
+                    }
+                }
+                Ok(_) => k += 1,
+                Err(e) => {
+                    last_err = Some(e);
+                    k += 2;
+                }
+            }
+        }
+        self.evaluations += evals;
+        self.dt_next = h * 0.5f64.powi(k as i32);
+        *x = y + base;
+        Ok(outputs)
+    }
+
     #[allow(clippy::too_many_arguments)]
     #[inline]
     fn try_step(
@@ -180,4 +362,41 @@ impl Dopri5 {
         }
         Ok((y_new, k7, out, err))
     }
+}
+
+/// One Lawson-Dormand-Prince step: the method runs on y(τ) = e^{−Lτ} x(τ), y′ = e^{−Lτ} N(e^{Lτ} y);
+/// stage i is evaluated at X_i = e^{L c_i dt} Y_i and contributes K_i = e^{−L c_i dt} N(X_i); the
+/// new state and the error estimate are mapped back with e^{L dt}. Returns the new state, N there
+/// (the next step's first stage), the outputs there and the scaled error.
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn lawson_step(
+    forcing: &impl Fn(&State) -> Result<(State, Outputs), ModelError>,
+    fwd: &[M6; 5],
+    inv: &[M6; 5],
+    y: &State,
+    k1: &State,
+    dt: f64,
+    inv_scale: &[f64],
+    evals: &mut u64,
+) -> Result<(State, State, Outputs, f64), ModelError> {
+    let stage = |s: usize, yy: State| -> Result<(State, State, Outputs), ModelError> {
+        let (f, out) = forcing(&apply(&fwd[s], &yy))?;
+        Ok((apply(&inv[s], &f), f, out))
+    };
+    let k2 = stage(0, y + k1 * (dt * A21))?.0;
+    let k3 = stage(1, y + (k1 * A31 + k2 * A32) * dt)?.0;
+    let k4 = stage(2, y + (k1 * A41 + k2 * A42 + k3 * A43) * dt)?.0;
+    let k5 = stage(3, y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * dt)?.0;
+    let k6 = stage(4, y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * dt)?.0;
+    let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * dt;
+    let (k7, n7, out) = stage(4, y_new)?;
+    *evals += 6;
+    let e = apply(&fwd[4], &((k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * dt));
+    let x_new = apply(&fwd[4], &y_new);
+    let mut err: f64 = 0.0;
+    for (i, s) in inv_scale.iter().enumerate() {
+        err = err.max((e[i] * s).abs());
+    }
+    Ok((x_new, n7, out, err))
 }
