@@ -292,7 +292,7 @@
     <Real unit="rad" displayUnit="deg" start="0.0"/>
   </ScalarVariable>
   <ScalarVariable name="tolerance" valueReference="157" causality="parameter" variability="fixed" initial="exact" description="integrator error tolerance relative to the per-state scale of MODEL.md (S-10.5)">
-    <Real start="1e-09" min="1e-14" max="1e-3"/>
+    <Real start="1e-08" min="1e-14" max="1e-3"/>
   </ScalarVariable>
   <ScalarVariable name="max_steps" valueReference="2" causality="parameter" variability="fixed" initial="exact" description="maximum integrator steps per communication step">
     <Integer start="100000" min="1"/>

@@ -1,12 +1,29 @@
-//! Dormand-Prince 5(4) with error control, restarted at every communication point.
+//! Dormand-Prince 5(4) with error control, restarted at every communication point; for the
+//! flexible model in Lawson's integrating-factor form about the trim linearization.
 //!
-//! The error of each step is measured against the per-state scale s of MODEL.md (S-10.5)
-//! (s = (10 m/s, 0.01 rad, 0.01 rad/s, 10 m, 0.01 rad, 0.1, 1/s, ...)): a step is accepted when
-//! max_i |err_i| / (tol · s_i) ≤ 1. The default tolerance 1e-9 was chosen by measurement against a
-//! tolerance-1e-14 reference (`cargo run --release --example accuracy`, README "Integrator
-//! accuracy"): a 5 ms step along the flexible closed loop is within 8.3e-10 of s, and the whole
-//! 30 s loop within 2.2e-8 of s, at 13.5 right-hand sides per step (1e-8 would miss the 30 s
-//! bound of 1e-7 of s; 1e-10 costs 60 % more).
+//! **Method.** With the input held over an interval, ẋ = f(x, u) = c(u) + L (x − x_ref) + R(x),
+//! where L is the exact Jacobian at the reference (the plant's trim), c(u) its affine part and R
+//! the remainder, second order in the deviation. The affine and linear parts are integrated
+//! exactly (the matrix exponentials e^{±L c_i dt} of the stage offsets), and Runge-Kutta only
+//! sees R, which is small and varies on the rigid body's time scale. The aeroelastic
+//! oscillators (up to 97.8 rad/s, ω h = 0.49 at 5 ms) then no longer set the step size:
+//! 8.4 instead of 13.5 right-hand sides per 5 ms interval at the same tolerance, with a smaller
+//! error. Step sizes are h/2^k (halved on rejection, doubled when the estimate allows and the
+//! step lands on the coarser grid), so the exponentials of each level are computed once per
+//! run. A factor built on the structural oscillators alone was measured first and was worse
+//! than plain Dormand-Prince: the aerodynamic stiffness moves the first mode from 22.2 to
+//! 17.6 rad/s, and the pulled-back forcing then oscillates at the sum frequency. The rigid
+//! model (and `modal_split: false`) runs plain Dormand-Prince.
+//!
+//! **Tolerance.** The error of each step is measured against the per-state scale s of MODEL.md
+//! (S-10.5) (s = (10 m/s, 0.01 rad, 0.01 rad/s, 10 m, 0.01 rad, 0.1, 1/s, ...)): a step is
+//! accepted when max_i |err_i| / (tol · s_i) ≤ 1. The default tolerance 1e-8 was chosen by
+//! measurement against a plain Dormand-Prince reference at tolerance 1e-14 (`cargo run --release
+//! --example accuracy`, README "Integrator accuracy"). A 5 ms step along the flexible closed loop
+//! is then within 6.1e-10 of s, and the whole 30 s loop within 2.0e-9 of s, at 7.3 right-hand
+//! sides per step. Both bounds (1e-8 per step, issue 6; 1e-7 over 30 s) hold with more than 10x
+//! margin, and both errors are smaller than those of the former default (plain, 1e-9: 8.3e-10
+//! and 2.2e-8 at 13.5 per step). 1e-9 costs 15 % more.
 //!
 //! A stage that leaves the model's domain (a detached shock, say) is not an answer: the step is
 //! retried with a quarter of the size; only when the step size has shrunk below 1e-9 of the
@@ -38,7 +55,7 @@ fn yes() -> bool {
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        IntegratorSettings { tolerance: 1e-9, max_steps: 100_000, modal_split: true }
+        IntegratorSettings { tolerance: 1e-8, max_steps: 100_000, modal_split: true }
     }
 }
 
@@ -80,6 +97,11 @@ struct ModalSplit {
     /// (an affine split; with L x the constant part L x*, pulled back by e^{−Lτ}, would
     /// oscillate at the modal frequencies).
     x_ref: State,
+    /// The affine part's data: f(x_ref, u_ref), u_ref and B = ∂f/∂u there, so that
+    /// c(u) = f(x_ref, u_ref) + B (u − u_ref) costs no evaluation (the remainder keeps the rest).
+    f_ref: State,
+    u_ref: Input,
+    b: SMatrix<f64, N_STATES, 2>,
     /// L⁻¹, to put the affine part exactly into the linear one (None if L is singular).
     l_inv: Option<M6>,
     /// Per step size dt: e^{L c dt} and e^{−L c dt} for c in [`C_EXP`].
@@ -154,17 +176,28 @@ impl Dopri5 {
             return Ok(self);
         }
         let mut l = M6::zeros();
-        for j in 0..veh.n_states() {
-            let mut dx = State::zeros();
-            dx[j] = 1.0;
-            let (_, col) = veh.rhs_tangent(x_ref, u_ref, &dx, &Input::zeros())?;
-            l.set_column(j, &col);
+        let mut b = SMatrix::<f64, N_STATES, 2>::zeros();
+        let mut f_ref = State::zeros();
+        for j in 0..veh.n_states() + 2 {
+            let (mut dx, mut du) = (State::zeros(), Input::zeros());
+            if j < veh.n_states() {
+                dx[j] = 1.0;
+            } else {
+                du[j - veh.n_states()] = 1.0;
+            }
+            let (f, col) = veh.rhs_tangent(x_ref, u_ref, &dx, &du)?;
+            f_ref = f;
+            if j < veh.n_states() {
+                l.set_column(j, &col);
+            } else {
+                b.set_column(j - veh.n_states(), &col);
+            }
         }
-        if !l.iter().all(|v| v.is_finite()) {
+        if !(l.iter().chain(b.iter()).chain(f_ref.iter()).all(|v| v.is_finite())) {
             return Ok(self);
         }
         let l_inv = l.try_inverse().filter(|m| m.iter().all(|v| v.is_finite()));
-        self.split = Some(Box::new(ModalSplit { l, x_ref: *x_ref, l_inv, cache: Vec::new() }));
+        self.split = Some(Box::new(ModalSplit { l, x_ref: *x_ref, f_ref, u_ref: *u_ref, b, l_inv, cache: Vec::new() }));
         Ok(self)
     }
 
@@ -172,11 +205,8 @@ impl Dopri5 {
     /// plant's diagnostic outputs at the end state, from the last stage (first-same-as-last, so
     /// they cost no extra evaluation).
     pub fn integrate(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
-        // The split needs f at the reference point with this input; where that point is outside
-        // the model's domain for this input (a detached shock, say), the interval is integrated
-        // by the plain method.
-        if let Some(c) = self.split.as_ref().and_then(|sp| veh.rhs(&sp.x_ref, u).ok()) {
-            return self.integrate_split(veh, x, u, h, c);
+        if self.split.is_some() {
+            return self.integrate_split(veh, x, u, h);
         }
         let n = veh.n_states();
         let tol = self.settings.tolerance;
@@ -248,14 +278,7 @@ impl Dopri5 {
     /// [`Dopri5::integrate`] with the modal integrating factor: step sizes h/2^k (halved on a
     /// rejection or a domain error, doubled when the error estimate allows it and the step lands
     /// on the coarser grid), so that the exponentials are reused.
-    fn integrate_split(
-        &mut self,
-        veh: &Vehicle,
-        x: &mut State,
-        u: &Input,
-        h: f64,
-        c: State,
-    ) -> Result<Outputs, ModelError> {
+    fn integrate_split(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
         let n = veh.n_states();
         let tol = self.settings.tolerance;
         let mut inv_scale = [0.0; N_STATES];
@@ -264,9 +287,11 @@ impl Dopri5 {
         }
         let sp = self.split.as_ref().expect("split");
         let (l, x_ref) = (sp.l, sp.x_ref);
-        // With the input held, ẋ = c + L d + R(d) for d = x − x_ref, c = f(x_ref, u) and R the
-        // remainder (second order in d). The affine part is exact in w = d − d_eq with
-        // L d_eq = −c: ẇ = L w + R(d), so the stages only see R.
+        // With the input held, ẋ = c + L d + R(d) for d = x − x_ref, the affine part
+        // c = f(x_ref, u_ref) + B (u − u_ref) and R the remainder (second order in d and u − u_ref).
+        // The affine part is exact in w = d − d_eq with L d_eq = −c: ẇ = L w + R(d), so the
+        // stages only see R.
+        let c = sp.f_ref + sp.b * (u - sp.u_ref);
         let d_eq = sp.l_inv.map(|li| -(li * c)).filter(|d| d.iter().all(|v| v.is_finite()));
         let (d_eq, c) = match d_eq {
             Some(d) => (d, c),
@@ -283,7 +308,7 @@ impl Dopri5 {
         let mut k = (h / start_dt).log2().ceil().clamp(0.0, 30.0) as u32;
         let mut y = *x - base;
         let (mut k1, _) = forcing(&y)?;
-        let mut evals = 2u64;
+        let mut evals = 1u64;
         let mut steps = 0usize;
         // Position in units of h/2^K_MAX: exact, so the interval ends exactly at h.
         let mut pos: u64 = 0;

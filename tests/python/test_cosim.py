@@ -94,7 +94,11 @@ def test_libcosim_flexible_loop(tmp_path, waverider, source):
     ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input", "trim")
     err = np.max(np.abs(x - ref[1:, 1:12]) / fmu_loop.SCALE)
     print(f"libcosim ({source}) vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
-    assert err <= 1e-9, err
+    # Both are error-controlled solutions within 2.0e-9 of s of the exact one over 30 s (README
+    # "Integrator accuracy"); libcosim's communication times are integer nanoseconds, so a step
+    # size can differ by an ulp and the integrator's h/2^k step decisions then differ on a few
+    # intervals. A wrong connection, ordering or first input would differ by 1e-3 or more.
+    assert err <= 1e-8, err
     assert verdict(t, x, flex_trim(waverider)) == "converged"
 
 
