@@ -109,9 +109,10 @@ struct ModalSplit {
 }
 
 impl ModalSplit {
-    fn exps(&mut self, dt: f64) -> ([M6; 5], [M6; 5]) {
-        if let Some((_, f, i)) = self.cache.iter().find(|(d, _, _)| *d == dt) {
-            return (*f, *i);
+    /// The cache slot of step size `dt`, computing its exponentials on first use.
+    fn level(&mut self, dt: f64) -> usize {
+        if let Some(i) = self.cache.iter().position(|(d, _, _)| *d == dt) {
+            return i;
         }
         let fwd = C_EXP.map(|c| (self.l * (c * dt)).exp());
         let inv = C_EXP.map(|c| (self.l * (-c * dt)).exp());
@@ -119,7 +120,7 @@ impl ModalSplit {
             self.cache.remove(0);
         }
         self.cache.push((dt, fwd, inv));
-        (fwd, inv)
+        self.cache.len() - 1
     }
 }
 
@@ -334,8 +335,9 @@ impl Dopri5 {
                     detail: format!("t = {t} within a {h} s interval"),
                 }));
             }
-            let (fwd, inv) = self.split.as_mut().expect("split").exps(dt);
-            match lawson_step(&forcing, &fwd, &inv, &y, &k1, dt, &inv_scale[..n], &mut evals) {
+            let slot = self.split.as_mut().expect("split").level(dt);
+            let (_, fwd, inv) = &self.split.as_ref().expect("split").cache[slot];
+            match lawson_step(&forcing, fwd, inv, &y, &k1, dt, &inv_scale[..n], &mut evals) {
                 Ok((y_new, k7, out, err)) if err <= 1.0 => {
                     pos += 1u64 << (K_MAX - k);
                     y = y_new;
