@@ -157,7 +157,9 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
         h.push_str(
             "<p>At initialization the plant trims at (mach0, h0) and starts there plus the perturbations dv0 .. dtheta0 \
              (trim_start = true). Each DoStep integrates the 11-state equations with the inputs held (Dormand-Prince 5(4), \
-             error-controlled against the per-state scale, tolerance parameter). A step the model cannot complete (a detached \
+             error-controlled against the per-state scale, tolerance parameter; with modes, in Lawson's integrating-factor \
+             form about the trim linearization, so the bending modes do not limit the step). fmi2GetDirectionalDerivative \
+             gives exact derivatives (forward-mode dual numbers). A step the model cannot complete (a detached \
              shock, a non-finite result) returns fmi2Discard with the state unchanged and a log line naming the cause; \
              fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) then answer.</p>\n\
              <h2>Closed loops at Ma 8 / 26 km (dv0 = +10 m/s, dalpha0 = +0.01 rad, h = 5 ms, Gauss-Seidel, 30 s)</h2>\n",
