@@ -165,6 +165,27 @@ impl Dopri5 {
         Dopri5 { settings, dt_next: 0.0, evaluations: 0, split: None }
     }
 
+    /// 1/(tol·s_i) for the first `n` states (the error norm's weights).
+    fn inv_scale(&self, n: usize) -> [f64; N_STATES] {
+        let mut w = [0.0; N_STATES];
+        for i in 0..n {
+            w[i] = 1.0 / (self.settings.tolerance * SCALE[i]);
+        }
+        w
+    }
+
+    fn too_many_steps(&self, h: f64) -> ModelError {
+        ModelError::NoConvergence {
+            equation: if self.split.is_some() {
+                "plant integration (Dormand-Prince 5(4), modal integrating factor)"
+            } else {
+                "plant integration (Dormand-Prince 5(4))"
+            },
+            what: "too many steps",
+            detail: format!("{} steps within a {h} s interval", self.settings.max_steps),
+        }
+    }
+
     /// Integrate the aeroelastic modes of `veh` exactly: their linear block L at (x_ref, u_ref)
     /// (exact derivatives, [`Vehicle::rhs_tangent`]) is factored out (Lawson's method), so the
     /// Runge-Kutta stages only see the forcing N(x) = f(x) − L x_m, which varies on the rigid
@@ -210,11 +231,7 @@ impl Dopri5 {
             return self.integrate_split(veh, x, u, h);
         }
         let n = veh.n_states();
-        let tol = self.settings.tolerance;
-        let mut inv_scale = [0.0; N_STATES];
-        for i in 0..n {
-            inv_scale[i] = 1.0 / (tol * SCALE[i]);
-        }
+        let inv_scale = self.inv_scale(n);
         let mut y = *x;
         let mut t = 0.0;
         let mut dt = if self.dt_next > 0.0 { self.dt_next.min(h) } else { (h * 0.1).min(1e-3) };
@@ -232,11 +249,7 @@ impl Dopri5 {
             steps += 1;
             if steps > self.settings.max_steps {
                 self.evaluations += evals;
-                return Err(ModelError::NoConvergence {
-                    equation: "plant integration (Dormand-Prince 5(4))",
-                    what: "too many steps",
-                    detail: format!("{} steps within a {h} s interval", self.settings.max_steps),
-                });
+                return Err(self.too_many_steps(h));
             }
             let last = t + dt >= h * (1.0 - 1e-12) || !(dt > 0.0);
             let dt_try = if last { h - t } else { dt };
@@ -281,11 +294,7 @@ impl Dopri5 {
     /// on the coarser grid), so that the exponentials are reused.
     fn integrate_split(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
         let n = veh.n_states();
-        let tol = self.settings.tolerance;
-        let mut inv_scale = [0.0; N_STATES];
-        for i in 0..n {
-            inv_scale[i] = 1.0 / (tol * SCALE[i]);
-        }
+        let inv_scale = self.inv_scale(n);
         let sp = self.split.as_ref().expect("split");
         let (l, x_ref) = (sp.l, sp.x_ref);
         // With the input held, ẋ = c + L d + R(d) for d = x − x_ref, the affine part
@@ -319,11 +328,7 @@ impl Dopri5 {
             steps += 1;
             if steps > self.settings.max_steps {
                 self.evaluations += evals;
-                return Err(ModelError::NoConvergence {
-                    equation: "plant integration (Dormand-Prince 5(4), modal integrating factor)",
-                    what: "too many steps",
-                    detail: format!("{} steps within a {h} s interval", self.settings.max_steps),
-                });
+                return Err(self.too_many_steps(h));
             }
             let dt = h * 0.5f64.powi(k as i32);
             if k > 30 || dt == 0.0 {
