@@ -128,3 +128,43 @@ fn bad_bytes_are_rejected() {
     assert!(c2.log().iter().any(|l| l.contains("belongs to Plant")), "{:?}", c2.log());
     unsafe { assert_eq!(src.b.fmi2FreeFMUstate(src.c, &mut s), OK) };
 }
+
+/// A host that changes the communication step every time: the plant drops its modal
+/// integrating factor after `MAX_STEP_SIZES` distinct steps (sim::integrator), and a state saved
+/// before or after that point still continues bit for bit (the distinct steps are part of the
+/// FMU state).
+#[test]
+fn variable_communication_steps_restore_bit_for_bit() {
+    let id = "HypersonicVehicle";
+    let i = started(id, hv::GUID, "state-variable-h");
+    let xs = state_vrs(&i, id);
+    let h = |k: usize| 0.005 * (1.0 + 0.01 * k as f64);
+    let t0 = |k: usize| (0..k).map(h).sum::<f64>();
+    let steps = |k0: usize, n: usize| {
+        let mut bits = Vec::new();
+        for k in k0..k0 + n {
+            assert_eq!(i.do_step(t0(k), h(k)), OK, "step {k}");
+            bits.extend(i.get_real(&xs).1.iter().map(|x| x.to_bits()));
+        }
+        bits
+    };
+    steps(0, 5);
+    for (save_at, total) in [(5, 20), (12, 20)] {
+        // Bring the instance to `save_at`, save, run on, restore, run on again.
+        let mut s: fmi2FMUstate = std::ptr::null_mut();
+        if save_at == 12 {
+            steps(5, 7);
+        }
+        unsafe { assert_eq!(i.b.fmi2GetFMUstate(i.c, &mut s), OK) };
+        let bytes = serialize(&i, s);
+        let first = steps(save_at, total - save_at);
+        let mut d: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(deserialize(&i, &bytes, &mut d), OK);
+        unsafe { assert_eq!(i.b.fmi2SetFMUstate(i.c, d), OK) };
+        assert_eq!(steps(save_at, total - save_at), first, "restored at step {save_at}");
+        unsafe { assert_eq!(i.b.fmi2SetFMUstate(i.c, s), OK) };
+        for mut p in [s, d] {
+            unsafe { assert_eq!(i.b.fmi2FreeFMUstate(i.c, &mut p), OK) };
+        }
+    }
+}

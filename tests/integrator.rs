@@ -98,3 +98,23 @@ fn rigid_and_switched_off_are_plain() {
         .unwrap();
     assert_eq!(a, b);
 }
+
+/// More distinct communication steps than `MAX_STEP_SIZES` drop the split (each new step size
+/// costs its exponentials); the run continues with plain Dormand-Prince, still accurate.
+#[test]
+fn many_distinct_steps_drop_the_split() {
+    let (veh, xt, ut) = setup();
+    let mut integ = Dopri5::new(IntegratorSettings::default()).with_modal_split(&veh, &xt, &ut).unwrap();
+    let mut plain = Dopri5::new(IntegratorSettings { tolerance: 1e-12, modal_split: false, ..Default::default() });
+    let (mut x, mut xr) = (xt, xt);
+    x[0] += 1.0;
+    xr[0] += 1.0;
+    for k in 0..=waverider::sim::integrator::MAX_STEP_SIZES + 2 {
+        assert_eq!(integ.modal_split_active(), k <= waverider::sim::integrator::MAX_STEP_SIZES, "step {k}");
+        let h = 0.005 * (1.0 + 0.01 * k as f64);
+        integ.integrate(&veh, &mut x, &ut, h).unwrap();
+        plain.integrate(&veh, &mut xr, &ut, h).unwrap();
+    }
+    assert!(!integ.modal_split_active());
+    assert!(scaled_diff(&x, &xr) <= 1e-8, "{:e}", scaled_diff(&x, &xr));
+}

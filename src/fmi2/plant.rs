@@ -470,6 +470,7 @@ impl Slave for PlantSlave {
             x: r.x.as_slice().try_into().expect("11 states"),
             dt_next: r.integ.dt_next,
             evaluations: r.integ.evaluations,
+            step_sizes: r.integ.step_sizes.clone(),
             diag: r.diag,
             choked: r.choked,
         });
@@ -481,7 +482,11 @@ impl Slave for PlantSlave {
         let s: PlantSnapshot = decode(snap, "HypersonicVehicle")?;
         let finite =
             s.u.iter().chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter()))).all(|v| v.is_finite());
-        if !finite || s.u[0] < 0.0 {
+        let step_sizes_ok = s.run.as_ref().is_none_or(|r| {
+            r.step_sizes.len() <= crate::sim::integrator::MAX_STEP_SIZES + 1
+                && r.step_sizes.iter().all(|h| h.is_finite() && *h > 0.0)
+        });
+        if !finite || s.u[0] < 0.0 || !step_sizes_ok {
             return Err(Fmi2Error::error("FMU state holds non-finite or out-of-range values"));
         }
         s.settings.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
@@ -494,6 +499,7 @@ impl Slave for PlantSlave {
             run.x = State::from_column_slice(&r.x);
             run.integ.dt_next = r.dt_next;
             run.integ.evaluations = r.evaluations;
+            run.integ.step_sizes = r.step_sizes.clone();
             run.diag = r.diag;
             run.choked = r.choked;
         }
@@ -544,6 +550,8 @@ struct RunSnapshot {
     x: [f64; 11],
     dt_next: f64,
     evaluations: u64,
+    #[serde(default)]
+    step_sizes: Vec<f64>,
     diag: [f64; 6],
     choked: bool,
 }

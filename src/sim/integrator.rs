@@ -70,8 +70,23 @@ pub struct Dopri5 {
     pub dt_next: f64,
     /// Right-hand-side evaluations so far.
     pub evaluations: u64,
+    /// The distinct communication steps h seen so far (at most [`MAX_STEP_SIZES`] + 1). Each
+    /// needs its own exponentials (about 40 µs per h/2^k level), so a host that keeps changing
+    /// h would pay that on most steps: with more than [`MAX_STEP_SIZES`] distinct h the split is
+    /// dropped and the plain method continues. A function of the call history only (kept in the
+    /// FMU state), so a restored run takes the same path.
+    pub step_sizes: Vec<f64>,
     /// The aeroelastic oscillators integrated exactly (Lawson's integrating factor), if set.
     split: Option<Box<ModalSplit>>,
+}
+
+/// Distinct communication steps served with the modal split.
+pub const MAX_STEP_SIZES: usize = 8;
+
+/// Two step sizes the exponential cache treats as one (relative 1e-12).
+#[inline]
+fn same_step(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-12 * a.abs().max(b.abs())
 }
 
 type M6 = SMatrix<f64, N_STATES, N_STATES>;
@@ -84,7 +99,7 @@ const C_EXP: [f64; 5] = [C2, C3, C4, C5, 1.0];
 const K_MAX: u32 = 40;
 
 /// How many step sizes keep their exponentials.
-const CACHE_LEVELS: usize = 24;
+const CACHE_LEVELS: usize = 48;
 
 /// The linear modal block split off by the integrating factor.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,7 +126,11 @@ struct ModalSplit {
 impl ModalSplit {
     /// The cache slot of step size `dt`, computing its exponentials on first use.
     fn level(&mut self, dt: f64) -> usize {
-        if let Some(i) = self.cache.iter().position(|(d, _, _)| *d == dt) {
+        // A step size within 1e-12 of a cached one uses its exponentials: hosts whose
+        // communication times carry rounding (integer nanoseconds, accumulated sums) pass h that
+        // differ in the last bits, and the mismatch perturbs the method by 1e-12 relative, far
+        // below any tolerance.
+        if let Some(i) = self.cache.iter().position(|(d, _, _)| same_step(*d, dt)) {
             return i;
         }
         let fwd = C_EXP.map(|c| (self.l * (c * dt)).exp());
@@ -162,16 +181,25 @@ const E7: f64 = -1.0 / 40.0;
 
 impl Dopri5 {
     pub fn new(settings: IntegratorSettings) -> Self {
-        Dopri5 { settings, dt_next: 0.0, evaluations: 0, split: None }
+        Dopri5 { settings, dt_next: 0.0, evaluations: 0, step_sizes: Vec::new(), split: None }
     }
 
-    /// 1/(tol·s_i) for the first `n` states (the error norm's weights).
+    /// 1/(tol·s_i) for the first `n` states (the error norm's weights). After the split has been
+    /// dropped the plain method runs at a tenth of the tolerance, which gives it the split's
+    /// accuracy over a 30 s loop (README "Integrator accuracy": plain at 1e-9 is within 2.2e-8
+    /// of the scale, plain at 1e-8 only within 2.1e-7).
     fn inv_scale(&self, n: usize) -> [f64; N_STATES] {
+        let tol = if self.split_dropped() { 0.1 * self.settings.tolerance } else { self.settings.tolerance };
         let mut w = [0.0; N_STATES];
         for i in 0..n {
-            w[i] = 1.0 / (self.settings.tolerance * SCALE[i]);
+            w[i] = 1.0 / (tol * SCALE[i]);
         }
         w
+    }
+
+    /// The split was set up and then dropped (too many distinct communication steps).
+    fn split_dropped(&self) -> bool {
+        self.step_sizes.len() > MAX_STEP_SIZES
     }
 
     fn too_many_steps(&self, h: f64) -> ModelError {
@@ -184,6 +212,11 @@ impl Dopri5 {
             what: "too many steps",
             detail: format!("{} steps within a {h} s interval", self.settings.max_steps),
         }
+    }
+
+    /// Whether the modal split is in use.
+    pub fn modal_split_active(&self) -> bool {
+        self.split.is_some()
     }
 
     /// Integrate the aeroelastic modes of `veh` exactly: their linear block L at (x_ref, u_ref)
@@ -227,6 +260,15 @@ impl Dopri5 {
     /// plant's diagnostic outputs at the end state, from the last stage (first-same-as-last, so
     /// they cost no extra evaluation).
     pub fn integrate(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
+        if self.split.is_some()
+            && !self.step_sizes.iter().any(|s| same_step(*s, h))
+            && self.step_sizes.len() <= MAX_STEP_SIZES
+        {
+            self.step_sizes.push(h);
+        }
+        if self.step_sizes.len() > MAX_STEP_SIZES {
+            self.split = None;
+        }
         if self.split.is_some() {
             return self.integrate_split(veh, x, u, h);
         }
