@@ -10,7 +10,8 @@
 //! 8.4 instead of 13.5 right-hand sides per 5 ms interval at the same tolerance, with a smaller
 //! error. Step sizes are h/2^k (halved on rejection, doubled when the estimate allows and the
 //! step lands on the coarser grid), so the exponentials of each level are computed once per
-//! run. A factor built on the structural oscillators alone was measured first and was worse
+//! run. A factor built on the structural oscillators alone was measured first (that code was not
+//! kept) and was worse
 //! than plain Dormand-Prince: the aerodynamic stiffness moves the first mode from 22.2 to
 //! 17.6 rad/s, and the pulled-back forcing then oscillates at the sum frequency. The rigid
 //! model (and `modal_split: false`) runs plain Dormand-Prince.
@@ -71,7 +72,7 @@ pub struct Dopri5 {
     /// Right-hand-side evaluations so far.
     pub evaluations: u64,
     /// The distinct communication steps h seen so far (at most [`MAX_STEP_SIZES`] + 1). Each
-    /// needs its own exponentials (about 40 µs per h/2^k level), so a host that keeps changing
+    /// needs its own exponentials (about 50 µs per h/2^k level), so a host that keeps changing
     /// h would pay that on most steps: with more than [`MAX_STEP_SIZES`] distinct h the split is
     /// dropped and the plain method continues. A function of the call history only (kept in the
     /// FMU state), so a restored run takes the same path.
