@@ -131,7 +131,7 @@ fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
 /// exact criterion of (S-3.3). Otherwise the root of [`shock_cubic`] in (0, z_max) by safeguarded
 /// Halley iteration from a blend of the small-deflection (w ≈ (γ+1)/2 M² δ/√(M²−1)) and the
 /// hypersonic (x ≈ ((γ+1)/2)² sin²δ) limits: three iterations over the vehicle's flight envelope
-/// (at most four for 2.5 ≤ M ≤ 12 and δ up to 0.97 θ_max), against the acos and cos of
+/// (at most four for 2.5 ≤ M ≤ 12 and δ up to 0.97 θ_max; the `solver_iterations` test), against the acos and cos of
 /// Thompson's closed form (S-3.2), which is therefore not used.
 fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> Result<T, ModelError> {
     let (mach, sigma) = (mach_t.re(), sin_dt.re());
@@ -143,8 +143,7 @@ fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> 
     if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, delta.tan()) < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let r = (m2 - 1.0).sqrt();
-    let z0 = m2 * (K_SHOCK * sigma + 0.5 * GP1 / (r * (1.0 + 0.5 * GP1 * sigma * r)));
+    let z0 = weak_shock_start(m2, sigma);
     let z_max = (m2 * x_max - 1.0) / sigma;
     let z =
         bracketed_halley(z0, 0.0, z_max, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
@@ -154,6 +153,14 @@ fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> 
         })?;
     let dz = shock_cubic(z, m2, sigma).1;
     Ok(T::implicit(z, dz, |zc| shock_cubic(zc, mach_t * mach_t, sin_dt).0) * sin_dt)
+}
+
+/// Start value of the weak-shock solve in z: the small-deflection limit
+/// w ≈ (γ+1)/2 M² sin δ/√(M²−1), blended with the hypersonic one x ≈ ((γ+1)/2)² sin²δ.
+#[inline]
+fn weak_shock_start(m2: f64, sigma: f64) -> f64 {
+    let r = (m2 - 1.0).sqrt();
+    m2 * (K_SHOCK * sigma + 0.5 * GP1 / (r * (1.0 + 0.5 * GP1 * sigma * r)))
 }
 
 /// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
@@ -188,7 +195,12 @@ const K_PM: f64 = 2.449489742783178; // √((γ+1)/(γ−1)) = √6 for γ = 1.4
 /// Prandtl-Meyer function ν(M), MODEL.md (S-4.1) (the seed's Eq. (5) corrected).
 pub fn prandtl_meyer<T: Real>(mach: T) -> T {
     let b2 = mach * mach - 1.0;
-    let b = if b2.re() > 0.0 { b2.sqrt() } else { T::zero() };
+    nu_of_b(if b2.re() > 0.0 { b2.sqrt() } else { T::zero() })
+}
+
+/// ν = k atan(b/k) − atan b with b = √(M² − 1), MODEL.md (S-4.1).
+#[inline]
+fn nu_of_b<T: Real>(b: T) -> T {
     (b / K_PM).atan() * K_PM - b.atan()
 }
 
@@ -201,7 +213,7 @@ pub const NU_MAX: f64 = 0.5 * PI * (K_PM - 1.0);
 fn prandtl_meyer_b(b: f64) -> (f64, f64, f64) {
     let b2 = b * b;
     let (p, q) = (K_PM * K_PM + b2, 1.0 + b2);
-    let nu = K_PM * (b / K_PM).atan() - b.atan();
+    let nu = nu_of_b(b);
     let d = (K_PM * K_PM - 1.0) * b2 / (p * q);
     // d ln ν′/db = 2/b − 2b/p − 2b/q
     let d2 = d * (2.0 / b - 2.0 * b / p - 2.0 * b / q);
@@ -215,6 +227,15 @@ fn rough_cbrt(r: f64) -> f64 {
     let mut c = f64::from_bits(r.to_bits() / 3 + (682u64 << 52));
     c = (2.0 * c + r / (c * c)) / 3.0;
     (2.0 * c + r / (c * c)) / 3.0
+}
+
+/// Hall's (1975) approximation of the inverse Prandtl-Meyer function, as b = √(M² − 1).
+#[inline]
+fn hall_start(nu: f64) -> f64 {
+    let c = rough_cbrt(nu / NU_MAX);
+    let y = c * c;
+    let m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
+    (m * m - 1.0).max(0.0).sqrt()
 }
 
 /// Inverse Prandtl-Meyer function: the M with ν(M) = `nu`, 0 < nu < ν_max, MODEL.md (S-4.2).
@@ -236,10 +257,7 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
             detail: format!("nu = {nu}"),
         });
     }
-    let c = rough_cbrt(nu / NU_MAX);
-    let y = c * c;
-    let m = (1.0 + y * (1.3604 + y * (0.0962 - 0.5127 * y))) / (1.0 + y * (-0.6722 - 0.3278 * y));
-    let b0 = (m * m - 1.0).max(0.0).sqrt();
+    let b0 = hall_start(nu);
     let b_lo = (m_lo * m_lo - 1.0).max(0.0).sqrt();
     let b = bracketed_halley(b0, b_lo, f64::INFINITY, |b| {
         let (v, d, d2) = prandtl_meyer_b(b);
@@ -314,7 +332,8 @@ pub fn area_function<T: Real>(mach: T) -> T {
 /// Exponentiated, the area rule is the polynomial equation h(y) = (1 + (γ−1)/2 y)⁶ − C y = 0 in
 /// y = M² (γ = 1.4: (γ+1)/(γ−1) = 6), with C = area_ratio² (1 + (γ−1)/2 M_in²)⁶/M_in²: no
 /// logarithm per iteration. h < 0 between the sonic point y = 1 and the supersonic root, > 0
-/// above it; safeguarded Halley iteration from M_in² (about five iterations).
+/// above it; safeguarded Halley iteration from M_in² (5.7 evaluations on average at A_n = 6.25;
+/// the `solver_iterations` test).
 pub fn supersonic_area_mach<T: Real>(
     mach_in_t: T,
     area_ratio: f64,
@@ -333,11 +352,7 @@ pub fn supersonic_area_mach<T: Real>(
     }
     // The root lies above max(M_in², 1) for area_ratio > 1; the bracket's upper end starts open.
     let (lo, hi) = if area_ratio > 1.0 { (y_in.max(1.0), f64::INFINITY) } else { (1.0, y_in) };
-    let h = |y: f64| {
-        let a = 1.0 + 0.5 * GM1 * y;
-        let a4 = (a * a) * (a * a);
-        (a4 * a * a - c * y, 6.0 * 0.5 * GM1 * a4 * a - c, 30.0 * (0.5 * GM1) * (0.5 * GM1) * a4)
-    };
+    let h = |y: f64| area_residual(y, c);
     let y = bracketed_halley(y_in.max(1.0), lo, hi, h).ok_or_else(|| ModelError::NoConvergence {
         equation,
         what: "bracketed Halley",
@@ -348,6 +363,14 @@ pub fn supersonic_area_mach<T: Real>(
         area_poly(yc) - area_poly(y_in) / y_in * yc * (area_ratio * area_ratio)
     });
     Ok(yt.sqrt())
+}
+
+/// h(y) = (1 + (γ−1)/2 y)⁶ − C y with h′ and h″: the exponentiated area rule in y = M².
+#[inline]
+fn area_residual(y: f64, c: f64) -> (f64, f64, f64) {
+    let a = 1.0 + 0.5 * GM1 * y;
+    let a4 = (a * a) * (a * a);
+    (a4 * a * a - c * y, 6.0 * 0.5 * GM1 * a4 * a - c, 30.0 * (0.5 * GM1) * (0.5 * GM1) * a4)
 }
 
 /// (1 + (γ−1)/2 y)⁶, the area rule's polynomial.
@@ -361,6 +384,72 @@ fn area_poly<T: Real>(y: T) -> T {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The iteration counts quoted in the docs and the README (function evaluations per solve,
+    /// the last one confirming convergence), over the grids named there:
+    /// `cargo test --release --lib solver_iterations -- --nocapture`.
+    #[test]
+    fn solver_iterations() {
+        use std::cell::Cell;
+        let stats = |counts: &[usize]| {
+            (*counts.iter().max().unwrap(), counts.iter().sum::<usize>() as f64 / counts.len() as f64)
+        };
+        let solve = |x0: f64, lo: f64, hi: f64, g: &dyn Fn(f64) -> (f64, f64, f64)| {
+            let n = Cell::new(0);
+            bracketed_halley(x0, lo, hi, |x| {
+                n.set(n.get() + 1);
+                g(x)
+            })
+            .unwrap();
+            n.get()
+        };
+        // Weak shock: 2.5 <= M <= 12, 0.005 <= δ/θ_max <= 0.97.
+        let mut shock = Vec::new();
+        for i in 0..30 {
+            let mach = 2.5 + 9.5 * i as f64 / 29.0;
+            let (m2, x_max) = (mach * mach, sin2_beta_max(mach * mach));
+            for j in 0..40 {
+                let sigma = ((0.005 + 0.965 * j as f64 / 39.0) * theta_max(mach)).sin();
+                let z_max = (m2 * x_max - 1.0) / sigma;
+                shock.push(solve(weak_shock_start(m2, sigma), 0.0, z_max, &|z| shock_cubic(z, m2, sigma)));
+            }
+        }
+        // Inverse Prandtl-Meyer: 2 <= M <= 12, turns 0.001 .. 0.4 rad away from vacuum.
+        let mut pm = Vec::new();
+        for i in 0..40 {
+            let mach: f64 = 2.0 + 10.0 * i as f64 / 39.0;
+            for j in 0..40 {
+                let nu = prandtl_meyer(mach) + 0.001 + 0.399 * j as f64 / 39.0;
+                if nu < NU_MAX - 1e-3 {
+                    let b_lo = (mach * mach - 1.0).sqrt();
+                    pm.push(solve(hall_start(nu), b_lo, f64::INFINITY, &|b| {
+                        let (v, d, d2) = prandtl_meyer_b(b);
+                        (v - nu, d, d2)
+                    }));
+                }
+            }
+        }
+        let (s_max, s_mean) = stats(&shock);
+        let (p_max, p_mean) = stats(&pm);
+        eprintln!("weak shock: max {s_max}, mean {s_mean:.2}; inverse Prandtl-Meyer: max {p_max}, mean {p_mean:.2}");
+        assert!(s_max <= 4 && s_mean <= 3.2, "shock {s_max} {s_mean}");
+        assert!(p_max <= 2, "Prandtl-Meyer {p_max} {p_mean}");
+        // Nozzle area rule at the model's A_n = 6.25, 1 <= M3 <= 6 (and, for the record, 1.5 .. 30).
+        for an in [6.25, 1.5, 30.0] {
+            let mut noz = Vec::new();
+            for i in 0..50 {
+                let m3: f64 = 1.0 + 5.0 * i as f64 / 49.0;
+                let y_in = m3 * m3;
+                let c = an * an * area_poly(y_in) / y_in;
+                noz.push(solve(y_in.max(1.0), y_in.max(1.0), f64::INFINITY, &|y| area_residual(y, c)));
+            }
+            let (n_max, n_mean) = stats(&noz);
+            eprintln!("nozzle area rule, A_n = {an}: max {n_max}, mean {n_mean:.2}");
+            if an == 6.25 {
+                assert!(n_max <= 8 && n_mean <= 6.0, "nozzle {n_max} {n_mean}");
+            }
+        }
+    }
 
     #[test]
     fn rough_cbrt_is_a_good_start() {
