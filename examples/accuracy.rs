@@ -1,9 +1,8 @@
 //! Integrator accuracy against a tight-tolerance reference (README "Integrator accuracy").
 //! `cargo run --release --example accuracy`
 use std::time::Instant;
-use waverider::analysis::{Weights, design, trim};
-use waverider::model::{Params, Vehicle};
-use waverider::sim::{Controller, IntegratorSettings, Ordering, STATE_SCALE, SimConfig, simulate};
+use waverider::sim::scenario::Setup;
+use waverider::sim::{Controller, IntegratorSettings, Ordering, STATE_SCALE, Scenario, SimConfig, simulate};
 
 fn main() {
     for tol in [1e-8, 1e-9, 1e-10] {
@@ -13,14 +12,7 @@ fn main() {
         );
     }
     for (fp, fc) in [(false, false), (true, true), (true, false)] {
-        let plant = Vehicle::new(if fp { Params::default() } else { Params::rigid() }).unwrap();
-        let dv = Vehicle::new(if fc { Params::default() } else { Params::rigid() }).unwrap();
-        let lqr = design(&dv, 8.0, 26000.0, &Weights::default()).unwrap();
-        let t = trim(&plant, 8.0, 26000.0).unwrap();
-        let mut x0 = t.x;
-        x0[0] += 10.0;
-        x0[1] += 0.01;
-        let ctrl = Controller::Lqr(Box::new(lqr));
+        let Setup { plant, trim: t, controller: ctrl, x0 } = Scenario::nominal(fp, Some(fc)).setup().unwrap();
         let reference = simulate(
             &plant,
             &t.x,
@@ -66,12 +58,8 @@ fn main() {
 #[allow(dead_code)]
 pub fn per_step(tol: f64) -> (f64, f64) {
     use waverider::sim::Dopri5;
-    let plant = Vehicle::new(Params::default()).unwrap();
-    let lqr = design(&plant, 8.0, 26000.0, &Weights::default()).unwrap();
-    let t = trim(&plant, 8.0, 26000.0).unwrap();
-    let mut x = t.x;
-    x[0] += 10.0;
-    x[1] += 0.01;
+    let Setup { plant, trim: t, controller, x0: mut x } = Scenario::nominal(true, Some(true)).setup().unwrap();
+    let Controller::Lqr(lqr) = controller else { unreachable!("an LQR scenario") };
     // The plant FMU's integrator: the modal integrating factor about the trim.
     let mut integ = Dopri5::new(IntegratorSettings { tolerance: tol, ..Default::default() })
         .with_modal_split(&plant, &t.x, &t.u)

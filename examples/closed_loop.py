@@ -50,14 +50,13 @@ def main(argv=None):
         np.savetxt(csv, r["rows"], delimiter=",", header=header, comments="", fmt="%.17g")
         with open(os.path.join(a.out, f"loop_{tag}_trim.csv"), "w") as f:
             f.write(",".join(fmu_loop.STATES) + "\n" + ",".join(repr(float(v)) for v in r["x_trim"]) + "\n")
-        v = fmu_loop.verdict(r, duration=a.duration, n_states=5 if modes == 0 else 11)
+        n = 5 if modes == 0 else 11
+        j = fmu_loop.judge(r["rows"][:, 0], r["rows"][:, 1:1 + n], r["x_trim"], a.duration, discard=r["discard"])
+        v = j["verdict"]
         if r["discard"]:
             detail = f"plant fmi2Discard in the step from t = {r['discard']['time']:.3f} s: {r['discard']['message']}"
         else:
-            x = r["rows"][-1, 1:12]
-            n = 5 if modes == 0 else 11
-            e = np.max(np.abs(x[:n] - r["x_trim"][:n]) / fmu_loop.SCALE[:n])
-            detail = f"e({a.duration:g} s) = {e:.4f}"
+            detail = f"e({a.duration:g} s) = {j['e_final']:.4f}"
         lines.append(f"{label:32s} {v:10s} {detail}  [{len(r['rows'])} rows, {wall:.2f} s wall, {csv}]")
     plot_figures.main(a.out)
     lines.append("")

@@ -4,9 +4,16 @@ The controller is stepped before the plant, so the control computed from x(t_k) 
 [t_k, t_k + h): the zero-order hold without delay of MODEL.md (S-10.5) "gauss_seidel", the same
 semantics as `waverider simulate --ordering gauss-seidel`. Used by examples/closed_loop.py and
 the tests in tests/python.
+
+The per-state scale is the plant FMU's state nominals, and the verdict is the library's rule
+(`waverider verdict`, MODEL.md (S-10.5)): one definition each, read from there, not restated here.
 """
+import functools
+import json
+import os
 import pathlib
 import shutil
+import subprocess
 from ctypes import byref
 
 import numpy as np
@@ -20,7 +27,23 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 DIST = ROOT / "dist"
 STATES = ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
 INPUTS = ["phi", "delta_e"]
-SCALE = np.array([10, 0.01, 0.01, 10, 0.01, 0.1, 1, 0.1, 1, 0.1, 1.0])
+# The CLI that owns the verdict rule (override with $WAVERIDER_EXE).
+EXE = pathlib.Path(os.environ.get("WAVERIDER_EXE", ROOT / "target" / "release" / "waverider"))
+
+
+@functools.lru_cache(maxsize=None)
+def state_nominals():
+    """The per-state scale s of MODEL.md (S-10.5): the plant FMU's state nominals."""
+    md = read_model_description(str(DIST / "HypersonicVehicle.fmu"))
+    nominal = {v.name: float(v.nominal) for v in md.modelVariables if v.nominal is not None}
+    return np.array([nominal[s] for s in STATES])
+
+
+def __getattr__(name):
+    # fmu_loop.SCALE, read from the FMU on first use (so importing needs no packaged FMU).
+    if name == "SCALE":
+        return state_nominals()
+    raise AttributeError(name)
 
 
 class Logged:
@@ -101,6 +124,13 @@ class Fmu:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
+@functools.lru_cache(maxsize=None)
+def rule():
+    """The verdict rule's parameters (thresholds, windows), from the library (cached)."""
+    t = np.arange(0.0, 10.01, 5.0)
+    return judge(t, np.zeros((len(t), 5)), np.zeros(5), duration=10.0)["rule"]
+
+
 def closed_loop(controller, plant_modes=3, step=0.005, duration=30.0, dv0=10.0, dalpha0=0.01,
                 mach0=8.0, h0=26000.0):
     """Run plant + controller ("LqrRigid" or "LqrFlexible"). Returns a dict with the rows
@@ -118,8 +148,11 @@ def closed_loop(controller, plant_modes=3, step=0.005, duration=30.0, dv0=10.0, 
 
 def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
     """The Gauss-Seidel loop on two initialized instances (see closed_loop). With
-    stop_at_threshold the run ends at the first |alpha - alpha*| > 0.2 or |q| > 2."""
-    n = int(round(duration / step))
+    stop_at_threshold the run ends at the first crossing of the rule's divergence threshold
+    (|alpha - alpha*| > 0.2 rad or |q| > 2 rad/s, read from `waverider verdict`)."""
+    limits = rule()
+    # As `waverider simulate`: ceil(T/h) steps, the last one shorter where h does not divide T.
+    n = int(np.ceil(duration / step - 1e-9))
     rows, discard = [], None
     x_vr = [plant.vr[s] for s in STATES]
     c_in = [ctrl.vr[s] for s in STATES]
@@ -129,16 +162,17 @@ def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
     v, a, e1, e2, e3 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim"])
     x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
     for k in range(n + 1):
-        t = k * step
+        t = duration if k == n else k * step
+        h = duration - t if k + 1 == n else step
         ctrl.slave.setReal(c_in, list(x))
-        ctrl.slave.doStep(t, step)  # also at the last point: its output is that row's input
+        ctrl.slave.doStep(t, h if k < n else step)  # also at the last point: its output is that row's input
         u = ctrl.slave.getReal(c_out)
         rows.append(np.concatenate([[t], x, u]))
         if k == n:
             break
         plant.slave.setReal(p_in, u)
         try:
-            plant.slave.doStep(t, step)
+            plant.slave.doStep(t, h)
         except FMICallException as e:
             if e.status != 2:
                 raise
@@ -148,21 +182,40 @@ def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
             discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
             break
         x = np.array(plant.slave.getReal(x_vr))
-        if stop_at_threshold and (abs(x[1] - x_trim[1]) > 0.2 or abs(x[2]) > 2.0):
-            rows.append(np.concatenate([[t + step], x, u]))
+        if stop_at_threshold and not (abs(x[1] - x_trim[1]) <= limits["alpha_limit"] and abs(x[2]) <= limits["q_limit"]):
+            rows.append(np.concatenate([[t + h], x, u]))
             break
     return {"rows": np.array(rows), "x_trim": x_trim, "discard": discard}
 
 
-def verdict(result, duration=30.0, n_states=11):
-    """MODEL.md (S-10.5) verdict of a closed_loop() result."""
-    rows, x_trim = result["rows"], result["x_trim"]
-    t, x = rows[:, 0], rows[:, 1:12]
-    if result["discard"] is not None:
-        return "diverged"
-    if np.any(np.abs(x[:, 1] - x_trim[1]) > 0.2) or np.any(np.abs(x[:, 2]) > 2.0):
-        return "diverged"
-    e = np.max(np.abs(x[:, :n_states] - x_trim[:n_states]) / SCALE[:n_states], axis=1)
-    late = e[t >= duration - 5 - 1e-9].max()
-    early = e[(t >= duration - 10 - 1e-9) & (t < duration - 5 - 1e-9)].max()
-    return "converged" if e[-1] <= 0.1 and late < early else "bounded"
+def judge(t, x, x_trim, duration=30.0, reference="trim", discard=None):
+    """The library's verdict (`waverider verdict`, MODEL.md (S-10.5)) of a trajectory.
+
+    t: (N,) communication times; x: (N, n) states in STATES order (n = 5 rigid or 11);
+    x_trim: the plant's trim (its first n values are used); reference: "trim" (e from the
+    trim) or "settle" (e from the run's own end state: settled at some equilibrium);
+    discard: the plant's fmi2Discard, {"time", "message"}, if the run ended at one.
+    Returns the CLI's JSON: verdict, diverged_at, reason, e_final, peak_alpha_error, rule.
+    """
+    t = np.asarray(t, dtype=float)
+    x = np.atleast_2d(np.asarray(x, dtype=float))
+    n = x.shape[1]
+    if n not in (5, 11) or t.shape != (x.shape[0],):
+        raise ValueError(f"judge: expected t of shape (N,) and x of shape (N, 5) or (N, 11), got {t.shape} and {x.shape}")
+    table = np.column_stack([t, x])
+    lines = ["time," + ",".join(STATES[:n])] + [",".join(repr(float(v)) for v in row) for row in table]
+    args = [str(EXE), "verdict", "--csv", "-", "--x-trim", ",".join(repr(float(v)) for v in np.asarray(x_trim)[:n]),
+            "--duration", repr(float(duration)), "--reference", reference, "--json"]
+    if discard is not None:
+        args += ["--discard-at", repr(float(discard["time"])), "--discard-reason", discard.get("message") or "fmi2Discard"]
+    out = subprocess.run(args, input="\n".join(lines) + "\n", capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"waverider verdict failed: {out.stderr.strip()}")
+    return json.loads(out.stdout)
+
+
+def verdict(result, duration=30.0, n_states=11, reference="trim"):
+    """The verdict string of a closed_loop()/run() result (see judge)."""
+    rows = result["rows"]
+    return judge(rows[:, 0], rows[:, 1:1 + n_states], result["x_trim"], duration, reference,
+                 result["discard"])["verdict"]

@@ -10,14 +10,16 @@ h = 5 ms, for --duration seconds (30 by default):
   x_cg   ~ Uniform(-17.3 m, -16.3 m)           CG position (nominal -16.8 m)
   mach0  ~ Uniform(7.8, 8.2)                   plant flight Mach number at 26 km
 
-Verdicts: diverged as in MODEL.md (S-10.5) (|alpha - alpha*| > 0.2 rad or |q| > 2 rad/s, alpha*
-the plant's initial trim, or the plant's fmi2Discard, e.g. a detached elevator shock);
-converged when the loop settles: with e(t) = max_i |x_i(t) - x_i(T)| / s_i (s the per-state scale
-of S-10.5, T the horizon), max e on [T-5, T] <= 0.1 and below max e on [T-10, T-5). The distance
-is measured from the loop's own end state, not from a trim: an uncertain plant regulated by a
-gain designed on the nominal model settles at its own equilibrium (the LQR has no integral
-action, and mach0 changes the starting speed, not the controller's set point). Otherwise
-bounded. A sample whose plant has no trim is recorded as "no trim". Results: a CSV (one row per sample and
+Verdicts: the library's rule (`waverider verdict --reference settle`, MODEL.md (S-10.5), one
+definition in src/sim/scenario.rs): diverged at |alpha - alpha*| > 0.2 rad or |q| > 2 rad/s
+(alpha* the plant's initial trim) or at the plant's fmi2Discard (e.g. a detached elevator
+shock); converged when the loop settles: with e(t) = max_i |x_i(t) - x_i(T)| / s_i (s the plant
+FMU's state nominals, T the horizon), max e on [T-5, T] <= 0.1 and below 0.4 x max e on
+[T-10, T-5), so that a run still drifting at a constant rate is not converged. The distance is
+measured from the loop's own end state, not from a trim: an uncertain plant regulated by a gain
+designed on the nominal model settles at its own equilibrium (the LQR has no integral action, and
+mach0 changes the starting speed, not the controller's set point); e_final is the distance of
+the end state from the plant's trim, that offset. Otherwise bounded. A sample whose plant has no trim is recorded as "no trim". Results: a CSV (one row per sample and
 controller) and PNG plots of the fraction of stable runs and of the peak |alpha - alpha*|
 against x_cg, for each controller.
 
@@ -51,21 +53,6 @@ def draw(n, seed):
                                                      rng.uniform(-17.3, -16.3, n), rng.uniform(7.8, 8.2, n)))]
 
 
-def settled_verdict(result, duration):
-    """diverged / converged / bounded, the settling test described in the module doc."""
-    rows = result["rows"]
-    if result["discard"] is not None or rows[-1, 0] < duration - 1e-9:
-        return "diverged"
-    t, x = rows[:, 0], rows[:, 1:12]
-    e = np.max(np.abs(x - x[-1]) / np.asarray(SCALE), axis=1)
-    late = e[t >= duration - 5 - 1e-9].max()
-    early = e[(t >= duration - 10 - 1e-9) & (t < duration - 5 - 1e-9)].max()
-    return "converged" if late <= 0.1 and late < early else "bounded"
-
-
-SCALE = [10, 0.01, 0.01, 10, 0.01, 0.1, 1, 0.1, 1, 0.1, 1.0]
-
-
 def run_sample(sample, duration=30.0, step=0.005):
     """One sample, both controllers, on this worker's cached FMU instances (fmi2Reset between)."""
     import fmu_loop
@@ -95,19 +82,14 @@ def run_sample(sample, duration=30.0, step=0.005):
         ctrl = cache[name]
         ctrl.restart({})
         r = fmu_loop.run(plant, ctrl, step, duration, 26000.0, stop_at_threshold=True)
-        rows, x_trim = r["rows"], r["x_trim"]
-        alpha_err = np.abs(rows[:, 2] - x_trim[1])
-        v = settled_verdict(r, duration)
-        row["peak_alpha_error"] = float(alpha_err.max())
-        e = np.max(np.abs(rows[-1, 1:12] - x_trim) / fmu_loop.SCALE)
-        row["e_final"] = float(e)  # from the plant's initial trim
-        row["verdict"] = v
-        if r["discard"] is not None:
-            row["diverged_at"] = r["discard"]["time"]
-            row["reason"] = r["discard"]["message"].split(": ", 1)[-1]
-        elif v == "diverged":
-            row["diverged_at"] = float(rows[-1, 0])
-            row["reason"] = "threshold"
+        rows = r["rows"]
+        j = fmu_loop.judge(rows[:, 0], rows[:, 1:12], r["x_trim"], duration, "settle", r["discard"])
+        row["verdict"] = j["verdict"]
+        row["peak_alpha_error"] = j["peak_alpha_error"]
+        row["e_final"] = j["e_final"]  # from the plant's initial trim
+        if j["diverged_at"] is not None:
+            row["diverged_at"] = j["diverged_at"]
+            row["reason"] = j["reason"].split(": ", 1)[-1] if r["discard"] is not None else j["reason"]
         out.append(row)
     return out
 

@@ -136,3 +136,100 @@ fn linearize_exact_matches_model_md() {
     assert_ne!(code, 0);
     assert!(err.contains("--bogus"), "{err}");
 }
+
+/// A step that does not divide the horizon: the last step is shorter and ends exactly at T, so
+/// the verdict sees T whatever the stamping (it used to stamp 30.002 s and say "bounded" for a
+/// 30 s horizon, "converged" for 30.002 s). The short step is reported.
+#[test]
+fn step_that_does_not_divide_the_duration() {
+    for (duration, last_step) in [("30", 0.005), ("30.002", 0.007)] {
+        let v = json(&[
+            "simulate",
+            "--plant",
+            "rigid",
+            "--controller",
+            "rigid",
+            "--step",
+            "0.007",
+            "--duration",
+            duration,
+            "--json",
+        ]);
+        assert_eq!(v["t_final"].as_f64().unwrap(), duration.parse::<f64>().unwrap(), "{v}");
+        assert_eq!(v["verdict"], "converged", "{v}");
+        assert_eq!(v["steps"], 4286, "{v}");
+        assert!((v["last_step"].as_f64().unwrap() - last_step).abs() < 1e-9, "{v}");
+        // MODEL.md §13: rigid plant + rigid K, e(30) = 0.00438 at every step size.
+        assert!((v["e_final"].as_f64().unwrap() - 0.00438).abs() < 1e-5, "{v}");
+    }
+}
+
+/// `--inputs` rows: every value finite, φ ≥ 0, times non-decreasing; otherwise exit 2 and one
+/// line naming the file, line and value (a NaN time used to pass, a NaN in row 2 dropped row 1,
+/// φ < 0 ran and said "diverged").
+#[test]
+fn inputs_table_is_validated() {
+    let dir = std::env::temp_dir().join(format!("waverider-inputs-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (name, text, want) in [
+        ("nan-time", "time,phi,delta_e\nnan,0.2,0.5\n", "line 2: time = nan is not allowed: expected a finite number"),
+        ("nan-row2", "time,phi,delta_e\n0,0.2,0.5\nNaN,0.3,0.5\n", "line 3: time = NaN is not allowed"),
+        (
+            "neg-phi",
+            "time,phi,delta_e\n0,-1,0.5\n",
+            "line 2: phi = -1 is not allowed: the fuel equivalence ratio must be >= 0",
+        ),
+        ("inf", "time,phi,delta_e\n0,0.2,inf\n", "line 2: delta_e = inf is not allowed"),
+        ("decreasing", "time,phi,delta_e\n1,0.2,0.5\n0.5,0.2,0.5\n", "line 3: time 0.5 is before the previous row's 1"),
+        ("short", "time,phi,delta_e\n0,0.2\n", "line 2: expected 3 values (time,phi,delta_e), got 2"),
+        ("word", "time,phi,delta_e\n0,x,0.5\n", "line 2: phi = 'x' is not a number"),
+    ] {
+        let path = dir.join(format!("{name}.csv"));
+        std::fs::write(&path, text).unwrap();
+        let (code, out, err) = run(&["simulate", "--controller", "none", "--inputs", path.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 2, "{name}: {out}");
+        assert!(out.is_empty(), "{name}: {out}");
+        assert_eq!(err.lines().count(), 1, "{name}: {err}");
+        assert!(err.contains(want) && err.contains(&format!("{name}.csv")), "{name}: {err}");
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// `waverider verdict` (the rule the Python side reads): the native loop's own CSV gets the
+/// native loop's verdict; a trajectory cut short is "bounded"; a discard is "diverged" there.
+#[test]
+fn verdict_of_a_trajectory_equals_the_native_loop() {
+    let dir = std::env::temp_dir().join(format!("waverider-verdict-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("loop.csv");
+    let sim =
+        json(&["simulate", "--plant", "rigid", "--controller", "rigid", "--csv", csv.to_str().unwrap(), "--json"]);
+    let trim = json(&["trim", "--rigid", "--json"]);
+    let x_trim: Vec<String> = trim["x"].as_array().unwrap().iter().map(|v| v.to_string()).collect();
+    let x_trim = x_trim.join(",");
+    let v = json(&["verdict", "--csv", csv.to_str().unwrap(), "--x-trim", &x_trim, "--json"]);
+    assert_eq!(v["verdict"], sim["verdict"]);
+    assert_eq!(v["e_final"], sim["e_final"]);
+    assert_eq!(v["rule"]["alpha_limit"], 0.2);
+    let v = json(&["verdict", "--csv", csv.to_str().unwrap(), "--x-trim", &x_trim, "--duration", "40", "--json"]);
+    assert_eq!(v["verdict"], "bounded", "ends before the horizon");
+    let v = json(&[
+        "verdict",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--x-trim",
+        &x_trim,
+        "--discard-at",
+        "0.32",
+        "--discard-reason",
+        "detached",
+        "--json",
+    ]);
+    assert_eq!(
+        (v["verdict"].as_str(), v["diverged_at"].as_f64(), v["reason"].as_str()),
+        (Some("diverged"), Some(0.32), Some("detached"))
+    );
+    let (code, _, err) = run(&["verdict", "--csv", csv.to_str().unwrap(), "--x-trim", "1,2,3"]);
+    assert!(code == 2 && err.contains("--x-trim: expected 5 (rigid) or 11 values, got 3"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}

@@ -5,10 +5,11 @@
 mod common;
 use common::*;
 use fmi_sys::fmi2::*;
-use waverider::analysis::{Weights, design, trim};
+use waverider::analysis::trim;
 use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqr_flexible as lf, lqr_rigid as lr};
 use waverider::model::{Params, Vehicle};
-use waverider::sim::{Controller, Ordering, SimConfig, simulate};
+use waverider::sim::scenario::NOMINAL_PERTURBATION;
+use waverider::sim::{Controller, Ordering, Scenario, SimConfig};
 
 // ---- tests -----------------------------------------------------------------------------------
 
@@ -119,7 +120,7 @@ fn fmu_closed_loop_equals_native() {
         [("LqrFlexible", lf::GUID, 3, true), ("LqrRigid", lr::GUID, 3, false), ("LqrRigid", lr::GUID, 0, false)]
     {
         let tag = format!("{ctrl_id}-{modes}");
-        let p = plant(&format!("plant-loop-{tag}"), modes, 10.0, 0.01);
+        let p = plant(&format!("plant-loop-{tag}"), modes, NOMINAL_PERTURBATION[0], NOMINAL_PERTURBATION[1]);
         let c = Inst::new(ctrl_id, guid, &format!("ctrl-loop-{tag}"));
         assert_eq!(c.setup(None), OK);
         assert_eq!(c.enter(), OK);
@@ -131,17 +132,13 @@ fn fmu_closed_loop_equals_native() {
         // Before any step the controller outputs u* whatever its inputs.
         let (_, u_init) = c.get_real(&cout);
 
-        let plant_p = Params { modes: modes as u8, ..Params::default() };
-        let veh = Vehicle::new(plant_p).unwrap();
-        let tr = trim(&veh, 8.0, 26000.0).unwrap();
-        let design_veh = Vehicle::new(if flexible_design { Params::default() } else { Params::rigid() }).unwrap();
-        let lqr = design(&design_veh, 8.0, 26000.0, &Weights::default()).unwrap();
-        assert_eq!(u_init.as_slice(), lqr.u_trim.as_slice());
-        let mut x0 = tr.x;
-        x0[0] += 10.0;
-        x0[1] += 0.01;
+        // The native reference: the library's nominal scenario with the plant's modes.
+        let mut scenario = Scenario::nominal(true, Some(flexible_design));
+        scenario.plant.modes = modes as u8;
         let cfg = SimConfig { step: 0.005, duration: 5.0, ordering: Ordering::GaussSeidel, ..SimConfig::default() };
-        let reference = simulate(&veh, &tr.x, &tr.u, &x0, &Controller::Lqr(Box::new(lqr)), &cfg);
+        let (setup, reference) = scenario.run(&cfg).unwrap();
+        let Controller::Lqr(lqr) = &setup.controller else { unreachable!("an LQR scenario") };
+        assert_eq!(u_init.as_slice(), lqr.u_trim.as_slice());
 
         let mut k = 0;
         loop {

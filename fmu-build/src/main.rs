@@ -17,9 +17,10 @@ use quick_xml::events::Event;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use waverider::analysis::{Weights, design, trim};
-use waverider::model::{Params, STATE_NAMES, Vehicle};
-use waverider::sim::{Controller, SimConfig, simulate};
+use waverider::analysis::{Weights, design};
+use waverider::model::{INPUT_NAMES, Params, STATE_NAMES, Vehicle};
+use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, PERTURBATION_NAMES};
+use waverider::sim::{Scenario, SimConfig};
 
 type R<T> = Result<T, Box<dyn std::error::Error>>;
 
@@ -89,18 +90,12 @@ fn esc(s: &str) -> String {
 /// The closed loops of MODEL.md §13 (h = 5 ms, Gauss-Seidel, 30 s), computed with this library.
 fn loop_table() -> R<String> {
     let mut t = String::from("<table><tr><th>plant</th><th>controller</th><th>verdict</th></tr>\n");
-    for (plant_p, ctrl_p, label_p, label_c) in [
-        (Params::rigid(), Params::rigid(), "rigid (modes = 0)", "LqrRigid"),
-        (Params::default(), Params::rigid(), "flexible", "LqrRigid"),
-        (Params::default(), Params::default(), "flexible", "LqrFlexible"),
+    for (flex_plant, flex_ctrl, label_p, label_c) in [
+        (false, false, "rigid (modes = 0)", "LqrRigid"),
+        (true, false, "flexible", "LqrRigid"),
+        (true, true, "flexible", "LqrFlexible"),
     ] {
-        let plant = Vehicle::new(plant_p)?;
-        let ctrl = design(&Vehicle::new(ctrl_p)?, 8.0, 26000.0, &Weights::default())?;
-        let tr = trim(&plant, 8.0, 26000.0)?;
-        let mut x0 = tr.x;
-        x0[0] += 10.0;
-        x0[1] += 0.01;
-        let r = simulate(&plant, &tr.x, &tr.u, &x0, &Controller::Lqr(Box::new(ctrl)), &SimConfig::default());
+        let (_, r) = Scenario::nominal(flex_plant, Some(flex_ctrl)).run(&SimConfig::default())?;
         let verdict = match (&r.diverged_at, &r.reason) {
             (Some(at), Some(why)) => format!("diverged at t = {at:.3} s: {why}"),
             _ => format!("{} (e(30 s) = {:.4})", r.verdict.as_str(), r.errors.last().copied().unwrap_or(f64::NAN)),
@@ -113,14 +108,14 @@ fn loop_table() -> R<String> {
 
 fn gain_table(flexible: bool) -> R<String> {
     let v = Vehicle::new(if flexible { Params::default() } else { Params::rigid() })?;
-    let l = design(&v, 8.0, 26000.0, &Weights::default())?;
+    let l = design(&v, DESIGN_MACH, DESIGN_ALTITUDE, &Weights::default())?;
     let n = l.k.ncols();
     let mut t = String::from("<table><tr><th></th>");
     for name in &STATE_NAMES[..n] {
         write!(t, "<th>{name}</th>")?;
     }
     t.push_str("</tr>\n");
-    for (i, row) in ["phi", "delta_e"].iter().enumerate() {
+    for (i, row) in INPUT_NAMES.iter().enumerate() {
         write!(t, "<tr><td>K[{}, :] ({row})</td>", i + 1)?;
         for j in 0..n {
             write!(t, "<td>{:.4e}</td>", l.k[(i, j)])?;
@@ -149,7 +144,7 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title>\n<style>body{{font-family:sans-serif;max-width:70em}}\
          table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:2px 6px;font-size:90%}}</style></head><body>\n\
          <h1>{id}</h1>\n<p>{what}</p>\n<p>Part of waverider: the rigid/aeroelastic air-breathing hypersonic vehicle model of \
-         Xiao, Zhang &amp; Lu (2015), an SI restatement of the Bolender-Doman model. FMI 2.0 Co-Simulation; SI units, angles in rad \
+         Xiao, Zhang &amp; Lu (2015), an SI restatement of the Bolender-Doman model. FMI 2.0 Model Exchange and Co-Simulation in one FMU; SI units, angles in rad \
          (display unit deg). State order [v, alpha, q, h, theta, eta1, eta1_dot, eta2, eta2_dot, eta3, eta3_dot]; inputs phi \
          (fuel equivalence ratio) and delta_e (elevator, trailing edge down positive).</p>\n"
     );
@@ -213,21 +208,27 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<Pat
     Ok(path)
 }
 
-const STATES: [&str; 11] =
-    ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"];
-const INPUTS: [&str; 2] = ["phi", "delta_e"];
+const STATES: [&str; 11] = STATE_NAMES;
+const INPUTS: [&str; 2] = INPUT_NAMES;
 
-/// The closed loop's parameter bindings: Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad.
-const PLANT_PARAMS: [(&str, &str, &str); 5] = [
-    ("mach0", "Real", "8.0"),
-    ("h0", "Real", "26000.0"),
-    ("dv0", "Real", "10.0"),
-    ("dalpha0", "Real", "0.01"),
-    ("modes", "Integer", "3"),
-];
-const CONTROLLER_PARAMS: [(&str, &str, &str); 2] = [("mach0", "Real", "8.0"), ("h0", "Real", "26000.0")];
+/// The closed loop's parameter bindings: the nominal scenario (`waverider::sim::scenario`),
+/// Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad, the flexible plant.
+fn plant_params() -> Vec<(&'static str, &'static str, String)> {
+    let mut p = vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))];
+    for (name, v) in PERTURBATION_NAMES.iter().zip(NOMINAL_PERTURBATION) {
+        if v != 0.0 {
+            p.push((name, "Real", format!("{v:?}")));
+        }
+    }
+    p.push(("modes", "Integer", Params::default().modes.to_string()));
+    p
+}
 
-fn ssv(name: &str, params: &[(&str, &str, &str)]) -> String {
+fn controller_params() -> Vec<(&'static str, &'static str, String)> {
+    vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))]
+}
+
+fn ssv(name: &str, params: &[(&str, &str, String)]) -> String {
     let mut x = format!(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
     );
@@ -294,9 +295,9 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
         z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
     }
     z.start_file("resources/plant.ssv", opts)?;
-    z.write_all(ssv("plant", &PLANT_PARAMS).as_bytes())?;
+    z.write_all(ssv("plant", &plant_params()).as_bytes())?;
     z.start_file("resources/controller.ssv", opts)?;
-    z.write_all(ssv("controller", &CONTROLLER_PARAMS).as_bytes())?;
+    z.write_all(ssv("controller", &controller_params()).as_bytes())?;
     z.finish()?;
     Ok(path)
 }
@@ -305,7 +306,7 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
 fn write_osp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
     let dir = out.join("osp").join(name);
     std::fs::create_dir_all(&dir)?;
-    let initial = |params: &[(&str, &str, &str)]| {
+    let initial = |params: &[(&str, &str, String)]| {
         let mut x = String::from("            <InitialValues>\n");
         for (n, ty, v) in params {
             let _ = writeln!(x, "                <InitialValue variable=\"{n}\"><{ty} value=\"{v}\"/></InitialValue>");
@@ -318,8 +319,8 @@ fn write_osp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
          <StartTime>0.0</StartTime>\n    <BaseStepSize>0.005</BaseStepSize>\n    <Algorithm>fixedStep</Algorithm>\n    <Simulators>\n        \
          <Simulator name=\"plant\" source=\"HypersonicVehicle.fmu\">\n{}        </Simulator>\n        \
          <Simulator name=\"controller\" source=\"{controller}.fmu\">\n{}        </Simulator>\n    </Simulators>\n    <Connections>\n",
-        initial(&PLANT_PARAMS),
-        initial(&CONTROLLER_PARAMS)
+        initial(&plant_params()),
+        initial(&controller_params())
     );
     for (from, to, names) in [("plant", "controller", &STATES[..]), ("controller", "plant", &INPUTS[..])] {
         for n in names {

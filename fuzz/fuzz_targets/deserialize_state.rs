@@ -1,7 +1,8 @@
-//! Fuzz fmi2DeSerializeFMUstate's parser: any bytes, for each FMU kind, must give Ok or a clean
-//! fmi2Error, never a panic. The first byte picks the kind (bits 0-1) and whether the frame's
-//! length and CRC-32 are repaired first (bit 7), so that the fuzzer also reaches the payload
-//! parsing and validation behind the checksum.
+//! Fuzz fmi2DeSerializeFMUstate's parser: any bytes, for each FMU kind and interface, must give
+//! Ok or a clean fmi2Error, never a panic. The first byte picks the kind (bits 0-1), the
+//! instance's interface (bit 6: Model Exchange) and whether the frame's length and CRC-32 are
+//! repaired first (bit 7), so that the fuzzer also reaches the payload parsing and validation
+//! behind the checksum.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
 use waverider::fmi2::{check_serialized_state, slave::Kind};
@@ -20,5 +21,5 @@ fuzz_target!(|data: &[u8]| {
         let crc = crc32fast::hash(&bytes[..12 + len]);
         bytes[12 + len..].copy_from_slice(&crc.to_le_bytes());
     }
-    let _ = check_serialized_state(kind, &bytes);
+    let _ = check_serialized_state(kind, head & 0x40 != 0, &bytes);
 });

@@ -5,13 +5,14 @@
 //! and run with matplotlib): the interpreter is `$WAVERIDER_PYTHON`, else `.venv/bin/python`
 //! if present, else `python3`.
 
-use crate::{LoopSpec, run_loop, write_csv};
+use crate::{run_loop, write_csv};
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
 use waverider::analysis::{self, Weights, classify, linearize, trim};
 use waverider::model::{Params, STATE_NAMES, Vehicle};
-use waverider::sim::{Ordering, SimConfig, SimResult, Verdict};
+use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
+use waverider::sim::{Ordering, Scenario, SimConfig, SimResult, Verdict};
 
 const TABLES: &str = include_str!("../../tests/data/paper-tables.json");
 const PLOT_SCRIPT: &str = include_str!("../../examples/plot_figures.py");
@@ -60,13 +61,13 @@ fn paper_modes_text(v: &Value) -> String {
 
 fn eig_case(p: Params) -> R<Vec<analysis::Mode>> {
     let v = veh(p)?;
-    let t = trim(&v, 8.0, 26000.0)?;
+    let t = trim(&v, DESIGN_MACH, DESIGN_ALTITUDE)?;
     let (a, _) = linearize(&v, &t.x, &t.u)?;
     classify(&a).ok_or_else(|| "eigenvalues did not converge".into())
 }
 
 fn linear_max_re(plant: &Vehicle, k: &nalgebra::DMatrix<f64>) -> R<f64> {
-    let t = trim(plant, 8.0, 26000.0)?;
+    let t = trim(plant, DESIGN_MACH, DESIGN_ALTITUDE)?;
     let (a, b) = linearize(plant, &t.x, &t.u)?;
     let n = a.nrows();
     let mut kk = nalgebra::DMatrix::zeros(2, n);
@@ -185,8 +186,8 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
 
     // LQR
     let wts = Weights::default();
-    let lr = analysis::design(&rigid, 8.0, 26000.0, &wts)?;
-    let lf = analysis::design(&flex, 8.0, 26000.0, &wts)?;
+    let lr = analysis::design(&rigid, DESIGN_MACH, DESIGN_ALTITUDE, &wts)?;
+    let lf = analysis::design(&flex, DESIGN_MACH, DESIGN_ALTITUDE, &wts)?;
     let paper_k = &tables["lqr_rigid_mach8_26km"]["K"];
     writeln!(w, "\n## LQR gains (u = u* + K (x − x*)), Q = diag(100, 1, 100, 1, 10)·1e-4, R = diag(1, 1)·1e3\n")?;
     writeln!(w, "| gain | row | {} |\n|---|---|{}", STATE_NAMES[..5].join(" | "), "---|".repeat(5))?;
@@ -242,25 +243,17 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
     )?;
     writeln!(w, "| case | h [s] | Gauss-Seidel | Jacobi |\n|---|---|---|---|")?;
     let cases = [
-        ("rigid plant + rigid LQR", "rigid_rigid", Params::rigid(), Params::rigid()),
-        ("flexible plant + rigid LQR", "flexible_rigid", Params::default(), Params::rigid()),
-        ("flexible plant + flexible LQR", "flexible_flexible", Params::default(), Params::default()),
+        ("rigid plant + rigid LQR", "rigid_rigid", false, false),
+        ("flexible plant + rigid LQR", "flexible_rigid", true, false),
+        ("flexible plant + flexible LQR", "flexible_flexible", true, true),
     ];
     let mut csvs = Vec::new();
-    for (label, tag, plant, ctrl) in &cases {
+    for (label, tag, flex_plant, flex_ctrl) in cases {
         for h in [0.001, 0.005, 0.01] {
             let mut cells = Vec::new();
             for ordering in [Ordering::GaussSeidel, Ordering::Jacobi] {
-                let spec = LoopSpec {
-                    plant: plant.clone(),
-                    controller: Some((ctrl.clone(), wts)),
-                    inputs: None,
-                    mach: 8.0,
-                    altitude: 26000.0,
-                    perturbation: [10.0, 0.01, 0.0, 0.0, 0.0],
-                    cfg: SimConfig { step: h, ordering, ..SimConfig::default() },
-                };
-                let (x_trim, r) = run_loop(&spec)?;
+                let cfg = SimConfig { step: h, ordering, ..SimConfig::default() };
+                let (x_trim, r) = run_loop(&Scenario::nominal(flex_plant, Some(flex_ctrl)), &cfg)?;
                 cells.push(verdict_text(&r));
                 if h == 0.005 && ordering == Ordering::GaussSeidel {
                     let path = out.join(format!("loop_{tag}.csv"));
@@ -275,7 +268,7 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
                         ),
                     )?;
                     csvs.push(path);
-                    summary[*tag] = json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
+                    summary[tag] = json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
                                            "e_final": r.errors.last()});
                 }
             }

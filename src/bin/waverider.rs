@@ -12,7 +12,8 @@ use serde_json::{Value, json};
 use std::process::ExitCode;
 use waverider::analysis::{self, Weights, classify, linearize, trim};
 use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
-use waverider::sim::{Controller, IntegratorSettings, Ordering, SimConfig, SimResult, simulate};
+use waverider::sim::scenario::{NOMINAL_PERTURBATION, scaled_error};
+use waverider::sim::{Drive, IntegratorSettings, Ordering, Reference, Scenario, SimConfig, SimResult, VerdictRule};
 
 #[derive(Parser)]
 #[command(
@@ -83,6 +84,9 @@ enum Command {
     },
     /// Native sampled-data closed loop (MODEL.md S-10.5).
     Simulate(SimArgs),
+    /// The verdict of a trajectory by the rule of MODEL.md S-10.5 (the one definition the native
+    /// loop uses): for loops flown elsewhere, e.g. through the FMUs with fmpy.
+    Verdict(VerdictArgs),
     /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
     Paper {
         /// Output directory.
@@ -104,6 +108,38 @@ enum CtrlKind {
     None,
 }
 
+#[derive(Args, Clone)]
+struct VerdictArgs {
+    /// Trajectory CSV with a header: `time` and the state columns by name (simulate's CSV;
+    /// other columns are ignored); `-` reads stdin.
+    #[arg(long)]
+    csv: std::path::PathBuf,
+    /// The plant's trim x*, 5 (rigid) or 11 values: the divergence threshold's α* and, with
+    /// --reference trim, the reference of e(t).
+    #[arg(long, allow_hyphen_values = true)]
+    x_trim: String,
+    /// Horizon T [s]: a trajectory that ends before T without diverging is "bounded".
+    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    duration: f64,
+    /// What e(t) is measured from: the plant's trim (MODEL.md) or the run's own end state
+    /// (settled at some equilibrium; a drift at a constant rate is not).
+    #[arg(long, value_enum, default_value_t = ReferenceArg::Trim)]
+    reference: ReferenceArg,
+    /// The run stopped at a model-domain error in the hold interval from this time (the plant
+    /// FMU's fmi2Discard): diverged there unless a threshold was crossed before.
+    #[arg(long, allow_hyphen_values = true)]
+    discard_at: Option<f64>,
+    /// The plant's message for --discard-at.
+    #[arg(long, requires = "discard_at")]
+    discard_reason: Option<String>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum ReferenceArg {
+    Trim,
+    Settle,
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum FirstInput {
     State,
@@ -116,23 +152,24 @@ enum OrderingArg {
     Jacobi,
 }
 
+/// The LQR weights; defaults are [`Weights::default`] (MODEL.md (S-10.4)), the one definition.
 #[derive(Args, Clone)]
 struct WeightArgs {
-    #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().q_v, allow_hyphen_values = true)]
     q_v: f64,
-    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().q_alpha, allow_hyphen_values = true)]
     q_alpha: f64,
-    #[arg(long, default_value_t = 1e-2, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().q_q, allow_hyphen_values = true)]
     q_q: f64,
-    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().q_h, allow_hyphen_values = true)]
     q_h: f64,
-    #[arg(long, default_value_t = 1e-3, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().q_theta, allow_hyphen_values = true)]
     q_theta: f64,
-    #[arg(long, default_value_t = 1e-4, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().q_eta, allow_hyphen_values = true)]
     q_eta: f64,
-    #[arg(long, default_value_t = 1e3, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().r_phi, allow_hyphen_values = true)]
     r_phi: f64,
-    #[arg(long, default_value_t = 1e3, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = Weights::default().r_delta_e, allow_hyphen_values = true)]
     r_delta_e: f64,
 }
 
@@ -162,7 +199,8 @@ struct SimArgs {
     /// Communication step h [s].
     #[arg(long, default_value_t = 0.005, allow_hyphen_values = true)]
     step: f64,
-    /// Horizon [s].
+    /// Horizon T [s]. When T is not a whole number of steps, the last step is shorter and ends
+    /// exactly at T (the JSON's `last_step`).
     #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
     duration: f64,
     /// Master algorithm.
@@ -174,19 +212,19 @@ struct SimArgs {
     #[arg(long, value_enum, default_value_t = FirstInput::State)]
     first_input: FirstInput,
     /// Initial speed perturbation [m/s].
-    #[arg(long, default_value_t = 10.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = NOMINAL_PERTURBATION[0], allow_hyphen_values = true)]
     dv0: f64,
     /// Initial angle-of-attack perturbation [rad].
-    #[arg(long, default_value_t = 0.01, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = NOMINAL_PERTURBATION[1], allow_hyphen_values = true)]
     dalpha0: f64,
     /// Initial pitch-rate perturbation [rad/s].
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = NOMINAL_PERTURBATION[2], allow_hyphen_values = true)]
     dq0: f64,
     /// Initial altitude perturbation [m].
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = NOMINAL_PERTURBATION[3], allow_hyphen_values = true)]
     dh0: f64,
     /// Initial pitch-angle perturbation [rad].
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = NOMINAL_PERTURBATION[4], allow_hyphen_values = true)]
     dtheta0: f64,
     /// Open-loop input table (CSV with header time,phi,delta_e), with --controller none.
     #[arg(long)]
@@ -292,6 +330,7 @@ fn run(cli: &Cli) -> CliResult {
         Command::Modes => cmd_modes(c),
         Command::Lqr { design, weights } => cmd_lqr(c, *design, &weights.weights()),
         Command::Simulate(a) => cmd_simulate(c, a),
+        Command::Verdict(a) => cmd_verdict(c, a),
         Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
     }
 }
@@ -460,60 +499,85 @@ fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
     Ok(())
 }
 
-fn read_inputs(path: &std::path::Path) -> Result<Vec<(f64, Input)>, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("--inputs {}: {e}", path.display()))?;
-    let mut rows = Vec::new();
+/// Read a CSV of rows of `ncols` numbers under a header line starting with `header` (the first
+/// column time, non-decreasing). Each bad value is an error naming file, line, column and value.
+fn read_table(
+    flag: &str,
+    path: &std::path::Path,
+    header: &str,
+    names: &[&str],
+    check: impl Fn(usize, f64) -> Option<&'static str>,
+) -> Result<Vec<Vec<f64>>, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{flag} {}: {e}", path.display()))?;
+    read_table_text(flag, &path.display().to_string(), &text, header, names, check)
+}
+
+fn read_table_text(
+    flag: &str,
+    source: &str,
+    text: &str,
+    header: &str,
+    names: &[&str],
+    check: impl Fn(usize, f64) -> Option<&'static str>,
+) -> Result<Vec<Vec<f64>>, String> {
+    let mut rows: Vec<Vec<f64>> = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let line = line.trim();
-        if line.is_empty() || (i == 0 && line.starts_with("time")) {
+        if line.is_empty() || (i == 0 && line.starts_with(header)) {
             continue;
         }
-        let v = parse_list("inputs", line).map_err(|e| format!("{} line {}: {e}", path.display(), i + 1))?;
-        if v.len() != 3 {
-            return Err(format!("{} line {}: expected time,phi,delta_e", path.display(), i + 1));
+        let at = || format!("{flag} {source} line {}", i + 1);
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != names.len() {
+            return Err(format!(
+                "{}: expected {} values ({}), got {}",
+                at(),
+                names.len(),
+                names.join(","),
+                cells.len()
+            ));
         }
-        if let Some((t_prev, _)) = rows.last() {
-            if v[0] < *t_prev {
-                return Err(format!("{} line {}: times must not decrease", path.display(), i + 1));
+        let mut row = Vec::with_capacity(cells.len());
+        for (j, cell) in cells.iter().enumerate() {
+            let v: f64 = cell.parse().map_err(|_| format!("{}: {} = '{cell}' is not a number", at(), names[j]))?;
+            if !v.is_finite() {
+                return Err(format!("{}: {} = {cell} is not allowed: expected a finite number", at(), names[j]));
+            }
+            if let Some(allowed) = check(j, v) {
+                return Err(format!("{}: {} = {cell} is not allowed: {allowed}", at(), names[j]));
+            }
+            row.push(v);
+        }
+        if let Some(prev) = rows.last() {
+            if row[0] < prev[0] {
+                return Err(format!(
+                    "{}: time {} is before the previous row's {}; times must not decrease",
+                    at(),
+                    row[0],
+                    prev[0]
+                ));
             }
         }
-        rows.push((v[0], Input::new(v[1], v[2])));
+        rows.push(row);
     }
     if rows.is_empty() {
-        return Err(format!("--inputs {}: no rows", path.display()));
+        return Err(format!("{flag} {source}: no rows"));
     }
     Ok(rows)
 }
 
-/// Run a closed loop as `simulate` does (shared with `paper`).
-pub(crate) struct LoopSpec {
-    pub plant: Params,
-    pub controller: Option<(Params, Weights)>,
-    pub inputs: Option<Vec<(f64, Input)>>,
-    pub mach: f64,
-    pub altitude: f64,
-    pub perturbation: [f64; 5],
-    pub cfg: SimConfig,
+/// The open-loop input table of `--inputs`: time,phi,delta_e with φ ≥ 0 (the plant FMU's range).
+fn read_inputs(path: &std::path::Path) -> Result<Vec<(f64, Input)>, String> {
+    let rows = read_table("--inputs", path, "time", &["time", "phi", "delta_e"], |j, v| {
+        (j == 1 && v < 0.0).then_some("the fuel equivalence ratio must be >= 0")
+    })?;
+    Ok(rows.iter().map(|r| (r[0], Input::new(r[1], r[2]))).collect())
 }
 
-pub(crate) fn run_loop(s: &LoopSpec) -> Result<(State, SimResult), String> {
-    let plant = vehicle(s.plant.clone())?;
-    let t = trim(&plant, s.mach, s.altitude).map_err(|e| format!("plant: {e}"))?;
-    let ctrl = match (&s.controller, &s.inputs) {
-        (Some((p, w)), _) => {
-            let dv = vehicle(p.clone())?;
-            Controller::Lqr(Box::new(
-                analysis::design(&dv, s.mach, s.altitude, w).map_err(|e| format!("controller: {e}"))?,
-            ))
-        }
-        (None, Some(rows)) => Controller::Table(rows.clone()),
-        (None, None) => Controller::Constant(t.u),
-    };
-    let mut x0 = t.x;
-    for i in 0..5 {
-        x0[i] += s.perturbation[i];
-    }
-    Ok((t.x, simulate(&plant, &t.x, &t.u, &x0, &ctrl, &s.cfg)))
+/// Run a closed loop as `simulate` does (shared with `paper`): the library's [`Scenario`].
+pub(crate) fn run_loop(s: &Scenario, cfg: &SimConfig) -> Result<(State, SimResult), String> {
+    let (setup, r) = s.run(cfg)?;
+    Ok((setup.trim.x, r))
 }
 
 pub(crate) fn write_csv(path: &std::path::Path, r: &SimResult) -> std::io::Result<()> {
@@ -553,32 +617,38 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
         return Err("--inputs needs --controller none".into());
     }
     let plant = params(c, Some(a.plant))?;
-    let controller = match a.controller {
-        CtrlKind::None => None,
-        CtrlKind::Rigid => Some((params(c, Some(Model::Rigid))?, a.weights.weights())),
-        CtrlKind::Flexible => Some((params(c, Some(Model::Flexible))?, a.weights.weights())),
+    let drive = match (a.controller, &a.inputs) {
+        (CtrlKind::Rigid, _) => {
+            Drive::Lqr { design: Box::new(params(c, Some(Model::Rigid))?), weights: a.weights.weights() }
+        }
+        (CtrlKind::Flexible, _) => {
+            Drive::Lqr { design: Box::new(params(c, Some(Model::Flexible))?), weights: a.weights.weights() }
+        }
+        (CtrlKind::None, Some(path)) => Drive::Table(read_inputs(path)?),
+        (CtrlKind::None, None) => Drive::TrimInput,
     };
-    let inputs = a.inputs.as_deref().map(read_inputs).transpose()?;
-    let spec = LoopSpec {
+    let scenario = Scenario {
         plant,
-        controller,
-        inputs,
+        drive,
         mach: c.mach,
         altitude: c.altitude,
         perturbation: [a.dv0, a.dalpha0, a.dq0, a.dh0, a.dtheta0],
-        cfg: SimConfig {
-            step: a.step,
-            duration: a.duration,
-            ordering: match a.ordering {
-                OrderingArg::GaussSeidel => Ordering::GaussSeidel,
-                OrderingArg::Jacobi => Ordering::Jacobi,
-            },
-            integrator: IntegratorSettings { tolerance: a.tolerance, ..Default::default() },
-            stop_on_divergence: true,
-            first_input_trim: a.first_input == FirstInput::Trim,
-        },
     };
-    let (_, r) = run_loop(&spec)?;
+    let cfg = SimConfig {
+        step: a.step,
+        duration: a.duration,
+        ordering: match a.ordering {
+            OrderingArg::GaussSeidel => Ordering::GaussSeidel,
+            OrderingArg::Jacobi => Ordering::Jacobi,
+        },
+        integrator: IntegratorSettings { tolerance: a.tolerance, ..Default::default() },
+        stop_on_divergence: true,
+        first_input_trim: a.first_input == FirstInput::Trim,
+    };
+    let (_, r) = run_loop(&scenario, &cfg)?;
+    if let Some(fallback) = &r.integrator_fallback {
+        eprintln!("waverider: warning: {fallback}");
+    }
     if let Some(path) = &a.csv {
         write_csv(path, &r).map_err(|e| format!("--csv {}: {e}", path.display()))?;
     }
@@ -587,8 +657,9 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
         println!(
             "{}",
             json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
-                   "steps": r.steps, "ordering": spec.cfg.ordering.as_str(), "step": a.step, "duration": a.duration,
-                   "e_final": e_final, "t_final": r.times.last(), "rhs_evaluations": r.rhs_evaluations})
+                   "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": a.step, "duration": a.duration,
+                   "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
+                   "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback})
         );
     } else {
         println!("verdict: {}", r.verdict.as_str());
@@ -596,6 +667,94 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
             println!("diverged at t = {t:.3} s: {why}");
         }
         println!("steps: {}, e(t_end) = {:.5}", r.steps, e_final);
+    }
+    Ok(())
+}
+
+fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
+    let xt = parse_list("x-trim", &a.x_trim)?;
+    if xt.len() != 5 && xt.len() != STATE_NAMES.len() {
+        return Err(format!("--x-trim: expected 5 (rigid) or 11 values, got {}", xt.len()));
+    }
+    if let Some(v) = xt.iter().find(|v| !v.is_finite()) {
+        return Err(format!("--x-trim: {v} is not allowed: expected finite values"));
+    }
+    if !(a.duration.is_finite() && a.duration > 0.0) {
+        return Err(format!("--duration {}: expected a horizon > 0 s", a.duration));
+    }
+    if let Some(t) = a.discard_at.filter(|t| !t.is_finite()) {
+        return Err(format!("--discard-at {t}: expected a finite time in s"));
+    }
+    let (source, text) = if a.csv.as_os_str() == "-" {
+        let mut text = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut text).map_err(|e| format!("--csv -: {e}"))?;
+        ("stdin".to_string(), text)
+    } else {
+        let text = std::fs::read_to_string(&a.csv).map_err(|e| format!("--csv {}: {e}", a.csv.display()))?;
+        (a.csv.display().to_string(), text)
+    };
+    let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').map(str::trim).collect();
+    if header.first() != Some(&"time") {
+        return Err(format!("--csv {source}: the first line must be a header starting with 'time'"));
+    }
+    let n = xt.len();
+    let cols: Vec<usize> = STATE_NAMES[..n]
+        .iter()
+        .map(|name| {
+            header
+                .iter()
+                .position(|h| h == name)
+                .ok_or_else(|| format!("--csv {source}: no column '{name}' in the header"))
+        })
+        .collect::<Result<_, _>>()?;
+    let rows = read_table_text("--csv", &source, &text, "time", &header, |_, _| None)?;
+    let mut x_trim = State::zeros();
+    x_trim.as_mut_slice()[..n].copy_from_slice(&xt);
+    let reference = match a.reference {
+        ReferenceArg::Trim => Reference::Trim,
+        ReferenceArg::Settle => Reference::Settle,
+    };
+    let rule = VerdictRule::for_reference(reference);
+    let states: Vec<State> = rows
+        .iter()
+        .map(|r| {
+            let mut x = x_trim;
+            for (i, &col) in cols.iter().enumerate() {
+                x[i] = r[col];
+            }
+            x
+        })
+        .collect();
+    let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
+    let mut diverged_at = None;
+    let mut reason = None;
+    if let Some(k) = states.iter().position(|x| rule.threshold_crossed(x, &x_trim).is_some()) {
+        diverged_at = Some(times[k]);
+        reason = rule.threshold_crossed(&states[k], &x_trim);
+    }
+    if let Some(t) = a.discard_at.filter(|t| diverged_at.is_none_or(|d| *t < d)) {
+        diverged_at = Some(t);
+        reason = Some(a.discard_reason.clone().unwrap_or_else(|| "model domain error (fmi2Discard)".into()));
+    }
+    // Rows after the divergence do not count (the native loop stops there).
+    let end = diverged_at.map_or(rows.len(), |d| times.iter().take_while(|t| **t <= d).count().max(1));
+    let last = states[end - 1];
+    let verdict = rule.verdict(&times[..end], &states[..end], &x_trim, n, diverged_at.is_some(), a.duration);
+    let e_final = scaled_error(&last, &x_trim, n);
+    let peak_alpha = states[..end].iter().map(|x| (x[1] - x_trim[1]).abs()).fold(0.0, f64::max);
+    if c.json {
+        println!(
+            "{}",
+            json!({"verdict": verdict.as_str(), "diverged_at": diverged_at, "reason": reason,
+                   "t_final": times[end - 1], "e_final": e_final, "peak_alpha_error": peak_alpha,
+                   "rows": end, "rule": rule})
+        );
+    } else {
+        println!("verdict: {}", verdict.as_str());
+        if let (Some(t), Some(why)) = (diverged_at, &reason) {
+            println!("diverged at t = {t:.3} s: {why}");
+        }
+        println!("e(t_end) from the trim = {e_final:.5}, peak |alpha - alpha*| = {peak_alpha:.5} rad");
     }
     Ok(())
 }

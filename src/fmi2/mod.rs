@@ -120,17 +120,45 @@ unsafe impl Send for Instance {}
 thread_local! {
     /// Where the last panic on this thread happened, for the fmi2Fatal log line.
     static PANIC_LOCATION: RefCell<Option<String>> = const { RefCell::new(None) };
+    /// Depth of FMI calls on this thread's stack: the hook is silent only inside them.
+    static IN_FMI_CALL: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
 }
 
+/// The panic hook is process-global, and this library may share its process with a host that
+/// has its own (a Rust benchmark, a fuzzer, a Python interpreter with a native module). So it
+/// is installed once, at the first `fmi2Instantiate`, and wraps the hook that was in place:
+/// a panic inside an FMI call (which `catch_unwind` turns into fmi2Fatal and a log line) only
+/// records its location for that line and prints nothing; any other panic goes to the previous
+/// hook unchanged, so the host sees its own panics exactly as before.
 fn install_panic_hook() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
-        // The FMU's own hook: record where, print nothing (the importer's logger reports it).
-        std::panic::set_hook(Box::new(|info| {
-            let loc = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
-            PANIC_LOCATION.with(|p| *p.borrow_mut() = loc);
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if IN_FMI_CALL.with(|d| d.get()) > 0 {
+                let loc = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
+                PANIC_LOCATION.with(|p| *p.borrow_mut() = loc);
+            } else {
+                previous(info);
+            }
         }));
     });
+}
+
+/// Marks this thread as inside an FMI call while alive (also when unwinding).
+struct InFmiCall;
+
+impl InFmiCall {
+    fn enter() -> Self {
+        IN_FMI_CALL.with(|d| d.set(d.get() + 1));
+        InFmiCall
+    }
+}
+
+impl Drop for InFmiCall {
+    fn drop(&mut self) {
+        IN_FMI_CALL.with(|d| d.set(d.get().saturating_sub(1)));
+    }
 }
 
 fn cstring(s: &str) -> CString {
@@ -199,9 +227,24 @@ fn call(
         return fmi2Status_fmi2Error;
     }
     inst.log_debug(CAT_FMI_CALLS, func);
-    match catch_unwind(AssertUnwindSafe(|| body(inst))) {
-        Ok(Ok(status)) => status,
-        Ok(Err(e)) => inst.fail(func, &e),
+    let outcome = {
+        let _guard = InFmiCall::enter();
+        catch_unwind(AssertUnwindSafe(|| body(inst)))
+    };
+    match outcome {
+        Ok(result) => {
+            // What the slave noted while computing (a fallback, a value it could not compute)
+            // is a warning: the call did what was asked, but not everything is as usual.
+            let notes = inst.slave.take_notes();
+            for n in &notes {
+                inst.log(fmi2Status_fmi2Warning, "logStatusWarning", &format!("{func}: {n}"));
+            }
+            match result {
+                Ok(status) if !notes.is_empty() && status == fmi2Status_fmi2OK => fmi2Status_fmi2Warning,
+                Ok(status) => status,
+                Err(e) => inst.fail(func, &e),
+            }
+        }
         Err(payload) => {
             let what = payload
                 .downcast_ref::<&str>()
@@ -357,6 +400,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     logging_on: fmi2Boolean,
 ) -> fmi2Component {
     install_panic_hook();
+    let _guard = InFmiCall::enter();
     let result = catch_unwind(|| {
         if functions.is_null() {
             return std::ptr::null_mut();
@@ -449,6 +493,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     if c.is_null() {
         return;
     }
+    let _guard = InFmiCall::enter();
     let _ = catch_unwind(|| {
         // SAFETY: created by Box::into_raw in fmi2Instantiate; the importer gives it up here.
         drop(unsafe { Box::from_raw(c as *mut Instance) });
@@ -492,8 +537,8 @@ pin!(fmi2SetDebugLoggingTYPE, fmi2SetDebugLogging);
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2SetupExperiment(
     c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: fmi2Real,
+    tolerance_defined: fmi2Boolean,
+    tolerance: fmi2Real,
     start_time: fmi2Real,
     stop_time_defined: fmi2Boolean,
     stop_time: fmi2Real,
@@ -510,6 +555,21 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
         inst.start_time = start_time;
         inst.time = start_time;
         inst.stop_time = (stop_time_defined != 0).then_some(stop_time);
+        // The host's relative tolerance is a hint the standard lets a Co-Simulation FMU ignore
+        // (FMI 2.0.5 §4.2.1, "may be used"); in Model Exchange the host's own integrator uses it.
+        // The plant's integrator tolerance is its `tolerance` parameter: an error bound per state
+        // relative to the state nominals, in which the FMU's accuracy (and its agreement with
+        // `waverider simulate`) is stated, so that a host's default tolerance does not silently
+        // change the trajectory. The log line says so (category logEvents).
+        if tolerance_defined != 0 && !inst.model_exchange && inst.slave.kind() == slave::Kind::Plant {
+            inst.log_debug(
+                CAT_EVENTS,
+                &format!(
+                    "fmi2SetupExperiment: the host's tolerance {tolerance:e} is not used; the integrator tolerance \
+                     is the parameter `tolerance` (relative to the state nominals)"
+                ),
+            );
+        }
         Ok(fmi2Status_fmi2OK)
     })
 }
@@ -840,6 +900,9 @@ pin!(fmi2GetRealOutputDerivativesTYPE, fmi2GetRealOutputDerivatives);
 /// A saved FMU state: the instance's FMI-level fields and a copy of its slave.
 struct Saved {
     kind: slave::Kind,
+    /// The interface the state was taken in: a Model Exchange state (event or continuous-time
+    /// mode) means nothing to a Co-Simulation instance and the other way round.
+    model_exchange: bool,
     state: u16,
     start_time: f64,
     stop_time: Option<f64>,
@@ -853,6 +916,7 @@ impl Saved {
     fn of(inst: &Instance) -> Saved {
         Saved {
             kind: inst.slave.kind(),
+            model_exchange: inst.model_exchange,
             state: inst.state,
             start_time: inst.start_time,
             stop_time: inst.stop_time,
@@ -864,10 +928,19 @@ impl Saved {
     }
 }
 
-/// Serialized form: b"WRFS", version u16, kind u8, reserved u8, payload length u32 (all little
-/// endian), the JSON payload, CRC-32 of everything before it.
+/// Serialized form: b"WRFS", version u16, kind u8, interface u8 (1 Co-Simulation, 2 Model
+/// Exchange), payload length u32 (all little endian), the JSON payload, CRC-32 of everything
+/// before it. Version 1 had no interface byte (0), so it is refused with that reason.
 const STATE_MAGIC: &[u8; 4] = b"WRFS";
-const STATE_VERSION: u16 = 1;
+const STATE_VERSION: u16 = 2;
+
+fn interface_byte(model_exchange: bool) -> u8 {
+    if model_exchange { 2 } else { 1 }
+}
+
+fn interface_name(model_exchange: bool) -> &'static str {
+    if model_exchange { "Model Exchange" } else { "Co-Simulation" }
+}
 
 fn kind_byte(k: slave::Kind) -> u8 {
     match k {
@@ -889,7 +962,7 @@ fn serialize_saved(s: &Saved) -> Vec<u8> {
     out.extend_from_slice(STATE_MAGIC);
     out.extend_from_slice(&STATE_VERSION.to_le_bytes());
     out.push(kind_byte(s.kind));
-    out.push(0);
+    out.push(interface_byte(s.model_exchange));
     out.extend_from_slice(&(payload.len() as u32).to_le_bytes());
     out.extend_from_slice(&payload);
     let crc = crc32fast::hash(&out);
@@ -897,8 +970,8 @@ fn serialize_saved(s: &Saved) -> Vec<u8> {
     out
 }
 
-/// Parse serialized bytes into a state for an instance of `inst`'s kind.
-fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2Error> {
+/// Parse serialized bytes into a state for an instance of `inst_slave`'s kind and interface.
+fn deserialize_saved(inst_slave: &dyn Slave, model_exchange: bool, bytes: &[u8]) -> Result<Saved, Fmi2Error> {
     let bad = |m: &str| Fmi2Error::error(format!("cannot deserialize the FMU state: {m}"));
     if bytes.len() < 16 {
         return Err(bad(&format!("{} bytes is shorter than the 16-byte frame", bytes.len())));
@@ -907,6 +980,12 @@ fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2
         return Err(bad("not a waverider FMU state (bad magic)"));
     }
     let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+    if version == 1 {
+        return Err(bad(&format!(
+            "format version 1 does not record the interface type (Model Exchange or Co-Simulation); this FMU \
+             reads version {STATE_VERSION}"
+        )));
+    }
     if version != STATE_VERSION {
         return Err(bad(&format!("format version {version}, this FMU reads version {STATE_VERSION}")));
     }
@@ -921,6 +1000,18 @@ fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2
     let kind = inst_slave.kind();
     if bytes[6] != kind_byte(kind) {
         return Err(bad(&format!("it belongs to another FMU type (kind {}), this instance is {kind:?}", bytes[6])));
+    }
+    if bytes[7] != interface_byte(model_exchange) {
+        let theirs = match bytes[7] {
+            1 => "a Co-Simulation",
+            2 => "a Model Exchange",
+            _ => "an unknown-interface",
+        };
+        return Err(bad(&format!(
+            "it is {theirs} state (interface byte {}), this instance is {}",
+            bytes[7],
+            interface_name(model_exchange)
+        )));
     }
     let v: serde_json::Value = serde_json::from_slice(&bytes[12..12 + len]).map_err(|e| bad(&e.to_string()))?;
     let field = |k: &str| v.get(k).cloned().ok_or_else(|| bad(&format!("field {k} missing")));
@@ -939,6 +1030,7 @@ fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2
     slave.restore(field("slave")?)?;
     Ok(Saved {
         kind,
+        model_exchange,
         state,
         start_time: f64_of("start_time")?,
         stop_time,
@@ -949,8 +1041,8 @@ fn deserialize_saved(inst_slave: &dyn Slave, bytes: &[u8]) -> Result<Saved, Fmi2
     })
 }
 
-/// Serialize the state of a default instance of `kind` after `steps` communication steps of 5 ms
-/// (seed inputs for the fuzzers and tests).
+/// Serialize the state of a default Co-Simulation instance of `kind` after `steps` communication
+/// steps of 5 ms (seed inputs for the fuzzers and tests).
 pub fn example_serialized_state(kind: slave::Kind, steps: usize) -> Vec<u8> {
     let mut slave = default_slave(kind);
     slave.initialize().expect("defaults initialize");
@@ -960,6 +1052,7 @@ pub fn example_serialized_state(kind: slave::Kind, steps: usize) -> Vec<u8> {
     let time = steps as f64 * 0.005;
     serialize_saved(&Saved {
         kind,
+        model_exchange: false,
         state: st::STEP_COMPLETE,
         start_time: 0.0,
         stop_time: None,
@@ -970,10 +1063,12 @@ pub fn example_serialized_state(kind: slave::Kind, steps: usize) -> Vec<u8> {
     })
 }
 
-/// Check serialized FMU-state bytes for an FMU of `kind` as `fmi2DeSerializeFMUstate` does
-/// (the entry point of the deserialization fuzzer).
-pub fn check_serialized_state(kind: slave::Kind, bytes: &[u8]) -> Result<(), Fmi2Error> {
-    deserialize_saved(default_slave(kind).as_ref(), bytes).map(|_| ())
+/// Check serialized FMU-state bytes for an instance of `kind` and interface as
+/// `fmi2DeSerializeFMUstate` does (the entry point of the deserialization fuzzer).
+pub fn check_serialized_state(kind: slave::Kind, model_exchange: bool, bytes: &[u8]) -> Result<(), Fmi2Error> {
+    let mut slave = default_slave(kind);
+    slave.set_model_exchange(model_exchange);
+    deserialize_saved(slave.as_ref(), model_exchange, bytes).map(|_| ())
 }
 
 /// # Safety
@@ -1013,6 +1108,13 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, state: fmi2FMUstate) 
                 "the FMU state belongs to {:?}, this instance is {:?}",
                 saved.kind,
                 inst.slave.kind()
+            )));
+        }
+        if saved.model_exchange != inst.model_exchange {
+            return Err(Fmi2Error::error(format!(
+                "the FMU state was taken in {}, this instance is {}",
+                interface_name(saved.model_exchange),
+                interface_name(inst.model_exchange)
             )));
         }
         inst.slave = saved.slave.clone_box();
@@ -1111,7 +1213,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
         }
         // SAFETY: `size` readable bytes.
         let data = unsafe { slice(bytes as *const u8, size, "serializedState") }?;
-        let saved = deserialize_saved(inst.slave.as_ref(), data)?;
+        let saved = deserialize_saved(inst.slave.as_ref(), inst.model_exchange, data)?;
         // SAFETY: pointer to the importer's variable.
         let slot = unsafe { &mut *state };
         if slot.is_null() {

@@ -2,16 +2,23 @@
 //!
 //! At initialization it builds the vehicle from its parameters, trims at (`mach0`, `h0`) and
 //! starts at the trim plus the perturbations (`trim_start = true`), or at untrimmed level flight
-//! v = mach0·a(h0), α = θ = 0, η = 0 plus the perturbations (`trim_start = false`). Each `DoStep`
-//! integrates over the step with the inputs held; a step the model cannot complete (detached
-//! shock, non-finite result) is a Discard with the state unchanged.
+//! v = mach0·a(h0), α = θ = 0, η = 0 plus the perturbations (`trim_start = false`); the start
+//! state is [`crate::sim::scenario::start_state`], the native simulator's. With
+//! `trim_start = false` the trim of (`mach0`, `h0`) is still computed for the calculated
+//! parameters (`v_trim` … `trim_residual`); where it does not exist they are NaN and the
+//! initialization logs why (a warning). Each `DoStep` integrates over the step with the inputs
+//! held; a step the model cannot complete (detached shock, non-finite result) is a Discard with
+//! the state unchanged. In Model Exchange the diagnostic outputs (`mach`, `thrust`, …, `choked`)
+//! are evaluated at the current state and input; outside the model's domain they are a Discard,
+//! as `der(*)` is.
 
 use super::description::{ModelInfo, VarType, position, str_eq};
 use super::slave::{Fmi2Error, Kind, ModelExchange, Result, Slave, VarMeta, decode};
-use crate::analysis::{Trim, trim};
+use crate::analysis::Trim;
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
+use crate::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
 use crate::sim::{Dopri5, IntegratorSettings};
 
 /// Diagnostic outputs, in value-reference order after the states.
@@ -31,7 +38,7 @@ pub const DER_NAMES: [&str; 11] = [
     "der(eta3_dot)",
 ];
 /// Perturbation parameters, applied to the first five states.
-pub const PERTURBATION_NAMES: [&str; 5] = ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"];
+pub use crate::sim::scenario::PERTURBATION_NAMES;
 /// Calculated trim parameters.
 pub const TRIM_NAMES: [&str; 8] =
     ["v_trim", "alpha_trim", "phi_trim", "delta_e_trim", "eta1_trim", "eta2_trim", "eta3_trim", "trim_residual"];
@@ -124,8 +131,8 @@ impl Default for PlantSettings {
     fn default() -> Self {
         PlantSettings {
             params: Params::default(),
-            mach0: 8.0,
-            h0: 26000.0,
+            mach0: DESIGN_MACH,
+            h0: DESIGN_ALTITUDE,
             trim_start: true,
             perturbation: [0.0; 5],
             integrator: IntegratorSettings::default(),
@@ -139,7 +146,8 @@ pub struct Run {
     pub vehicle: Vehicle,
     pub x: State,
     pub integ: Dopri5,
-    pub trim: Option<Trim>,
+    /// The trim of (`mach0`, `h0`), or why there is none.
+    pub trim: std::result::Result<Trim, String>,
     pub diag: [f64; 6],
     pub choked: bool,
 }
@@ -151,6 +159,8 @@ pub struct PlantSlave {
     pub run: Option<Run>,
     /// Model Exchange: diagnostics are evaluated at the current state and input on demand.
     pub me_mode: bool,
+    /// Warnings for the importer's log ([`Slave::take_notes`]).
+    pub notes: Vec<String>,
 }
 
 impl Default for PlantSlave {
@@ -160,6 +170,7 @@ impl Default for PlantSlave {
             u: Input::new(INPUT_START[0], INPUT_START[1]),
             run: None,
             me_mode: false,
+            notes: Vec::new(),
         }
     }
 }
@@ -168,22 +179,13 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
     Fmi2Error::error(format!("{name} = {value} is not allowed: {allowed}"))
 }
 
-/// The plant's start state from its settings (shared with the native simulator's semantics).
-pub fn start_state(s: &PlantSettings, vehicle: &Vehicle) -> std::result::Result<(State, Option<Trim>), String> {
-    let (mut x, t) = if s.trim_start {
-        let t = trim(vehicle, s.mach0, s.h0).map_err(|e| format!("initial trim failed: {e}"))?;
-        (t.x, Some(t))
-    } else {
-        let air = us76(s.h0).map_err(|e| e.to_string())?;
-        let mut x = State::zeros();
-        x[0] = s.mach0 * air.a;
-        x[3] = s.h0;
-        (x, None)
-    };
-    for i in 0..5 {
-        x[i] += s.perturbation[i];
-    }
-    Ok((x, t))
+/// The plant's start state from its settings: [`crate::sim::scenario::start_state`], the native
+/// simulator's.
+pub fn start_state(
+    s: &PlantSettings,
+    vehicle: &Vehicle,
+) -> std::result::Result<(State, std::result::Result<Trim, String>), String> {
+    crate::sim::scenario::start_state(vehicle, s.mach0, s.h0, s.trim_start, &s.perturbation)
 }
 
 fn domain(e: crate::model::ModelError) -> Fmi2Error {
@@ -212,11 +214,16 @@ fn check_settings(s: &PlantSettings) -> Result<()> {
 }
 
 impl PlantSlave {
-    fn update_diag(run: &mut Run, u: &Input) {
-        if let Ok((_, o)) = run.vehicle.outputs(&run.x, u) {
-            run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
-            run.choked = o.choked;
-        }
+    /// Model Exchange: the diagnostic outputs at the current state and input; outside the
+    /// model's domain a Discard (the values keep those of the last point that had them).
+    fn update_diag(run: &mut Run, u: &Input) -> Result<()> {
+        let (_, o) = run
+            .vehicle
+            .outputs(&run.x, u)
+            .map_err(|e| Fmi2Error::discard(format!("no diagnostic outputs at this state: {e}")))?;
+        run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
+        run.choked = o.choked;
+        Ok(())
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
@@ -258,15 +265,15 @@ impl Slave for PlantSlave {
                 let u = self.u;
                 let run = self.run()?;
                 if me {
-                    Self::update_diag(run, &u);
+                    Self::update_diag(run, &u)?;
                 }
                 run.diag[i]
             }
             Var::Trim(i) => {
                 let run = self.run()?;
                 match &run.trim {
-                    None => 0.0,
-                    Some(t) => match i {
+                    Err(_) => f64::NAN,
+                    Ok(t) => match i {
                         0 => t.x[0],
                         1 => t.x[1],
                         2 => t.u[0],
@@ -297,7 +304,7 @@ impl Slave for PlantSlave {
                 let u = self.u;
                 let run = self.run()?;
                 if me {
-                    Self::update_diag(run, &u);
+                    Self::update_diag(run, &u)?;
                 }
                 run.choked
             }
@@ -381,13 +388,25 @@ impl Slave for PlantSlave {
         let s = &self.settings;
         let vehicle = Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
         let (x, trim) = start_state(s, &vehicle).map_err(Fmi2Error::error)?;
+        if let Err(why) = &trim {
+            self.notes.push(format!(
+                "no trim at mach0 = {}, h0 = {} m ({why}); the calculated parameters v_trim .. trim_residual are NaN \
+                 and the integrator's modal split is linearized at the start point",
+                s.mach0, s.h0
+            ));
+        }
         // The integrator factors out the aeroelastic modes linearized at the trim (or at the start
-        // point and input without one); where that fails, plain Dormand-Prince.
-        let plain = Dopri5::new(s.integrator);
+        // point and input without one); where that fails, plain Dormand-Prince at a tenth of the
+        // tolerance, logged.
         let (x_ref, u_ref) = trim.as_ref().map_or((x, self.u), |t| (t.x, t.u));
-        let integ = plain.clone().with_modal_split(&vehicle, &x_ref, &u_ref).unwrap_or(plain);
-        let mut run = Run { vehicle, x, integ, trim, diag: [0.0; 6], choked: false };
-        Self::update_diag(&mut run, &self.u);
+        let integ = Dopri5::for_plant(s.integrator, &vehicle, &x_ref, &u_ref);
+        if let Some(why) = integ.fallback() {
+            self.notes.push(why.to_owned());
+        }
+        let mut run = Run { vehicle, x, integ, trim, diag: [f64::NAN; 6], choked: false };
+        // The start point may be outside the domain (an untrimmed start): the diagnostics are
+        // then NaN until a step or a Model Exchange evaluation has them.
+        let _ = Self::update_diag(&mut run, &self.u);
         self.run = Some(run);
         Ok(())
     }
@@ -411,6 +430,10 @@ impl Slave for PlantSlave {
 
     fn reset(&mut self) {
         *self = PlantSlave { me_mode: self.me_mode, ..PlantSlave::default() };
+    }
+
+    fn take_notes(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.notes)
     }
 
     fn set_model_exchange(&mut self, on: bool) {
@@ -471,7 +494,8 @@ impl Slave for PlantSlave {
             dt_next: r.integ.dt_next,
             evaluations: r.integ.evaluations,
             step_sizes: r.integ.step_sizes.clone(),
-            diag: r.diag,
+            // NaN (not yet evaluated) has no JSON form: it travels as null.
+            diag: r.diag.iter().all(|v| v.is_finite()).then_some(r.diag),
             choked: r.choked,
         });
         serde_json::to_value(PlantSnapshot { settings: self.settings.clone(), u: [self.u[0], self.u[1]], run })
@@ -481,7 +505,9 @@ impl Slave for PlantSlave {
     fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
         let s: PlantSnapshot = decode(snap, "HypersonicVehicle")?;
         let finite =
-            s.u.iter().chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter()))).all(|v| v.is_finite());
+            s.u.iter()
+                .chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter().flatten())))
+                .all(|v| v.is_finite());
         let step_sizes_ok = s.run.as_ref().is_none_or(|r| {
             r.step_sizes.len() <= crate::sim::integrator::MAX_STEP_SIZES + 1
                 && r.step_sizes.iter().all(|h| h.is_finite() && *h > 0.0)
@@ -491,8 +517,13 @@ impl Slave for PlantSlave {
         }
         s.settings.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
         check_settings(&s.settings).map_err(|e| Fmi2Error::error(format!("FMU state: {}", e.message)))?;
-        let mut next =
-            PlantSlave { settings: s.settings, u: Input::new(s.u[0], s.u[1]), run: None, me_mode: self.me_mode };
+        let mut next = PlantSlave {
+            settings: s.settings,
+            u: Input::new(s.u[0], s.u[1]),
+            run: None,
+            me_mode: self.me_mode,
+            notes: Vec::new(),
+        };
         if let Some(r) = s.run {
             next.initialize()?;
             let run = next.run.as_mut().expect("initialized");
@@ -500,7 +531,7 @@ impl Slave for PlantSlave {
             run.integ.dt_next = r.dt_next;
             run.integ.evaluations = r.evaluations;
             run.integ.step_sizes = r.step_sizes.clone();
-            run.diag = r.diag;
+            run.diag = r.diag.unwrap_or([f64::NAN; 6]);
             run.choked = r.choked;
         }
         *self = next;
@@ -552,7 +583,7 @@ struct RunSnapshot {
     evaluations: u64,
     #[serde(default)]
     step_sizes: Vec<f64>,
-    diag: [f64; 6],
+    diag: Option<[f64; 6]>,
     choked: bool,
 }
 

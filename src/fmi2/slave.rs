@@ -91,6 +91,12 @@ pub trait Slave: Send {
     }
     /// Switch to Model Exchange semantics (outputs evaluated at the current inputs and states).
     fn set_model_exchange(&mut self, on: bool);
+    /// What the slave noted during the last call and the importer should hear (a fallback that
+    /// changes how something is computed, a value it could not compute). The FMI layer logs each
+    /// as a warning and answers fmi2Warning instead of fmi2OK.
+    fn take_notes(&mut self) -> Vec<String> {
+        Vec::new()
+    }
     /// The Model Exchange interface, if the slave has continuous states.
     fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
         None

@@ -6,11 +6,16 @@
 //! * Jacobi: the u applied on [t_k, t_k + h) is computed from x(t_{k−1}); u_0 from x(0).
 //! * The plant starts at its own trim plus the perturbation; each controller regulates about the
 //!   trim of its own design model (the rigid gain padded with zeros on the η columns).
-//! * Diverged: |α − α*| > 0.2 rad or |q| > 2 rad/s at a communication point, or a model-domain
-//!   error inside a hold interval (reported at the interval start t_k). Converged: not diverged,
-//!   e(T) ≤ 0.1 and max e on [T−5, T] < max e on [T−10, T−5). Bounded: neither.
+//! * A horizon T that is not a whole number of steps h ends with one short step: the
+//!   communication points are t_k = k·h for k·h < T (to 1e-9 of h), then T itself, so the last
+//!   point is stamped exactly T and the verdict sees the horizon it was asked for.
+//! * The verdict is [`VerdictRule`] with the trim reference ([`super::scenario`], the one
+//!   definition): diverged at |α − α*| > 0.2 rad or |q| > 2 rad/s at a communication point, or
+//!   at a model-domain error inside a hold interval (reported at the interval start t_k);
+//!   converged when e(T) ≤ 0.1 and max e on [T−5, T] < max e on [T−10, T−5); bounded otherwise.
 
-use super::integrator::{Dopri5, IntegratorSettings, SCALE};
+use super::integrator::{Dopri5, IntegratorSettings};
+use super::scenario::{Reference, VerdictRule, scaled_error};
 use crate::analysis::Lqr;
 use crate::model::{Input, ModelError, State, Vehicle};
 
@@ -136,7 +141,12 @@ pub struct SimResult {
     pub domain_error: Option<ModelError>,
     /// Communication steps completed.
     pub steps: usize,
+    /// The last step's length: `step`, or shorter where the horizon is not a whole number of
+    /// steps.
+    pub last_step: f64,
     pub rhs_evaluations: u64,
+    /// Why the integrator runs without its modal split, if it does ([`Dopri5::fallback`]).
+    pub integrator_fallback: Option<String>,
 }
 
 /// Run the closed loop from `x0` (the plant's trim `x_trim` plus a perturbation). The errors
@@ -151,10 +161,9 @@ pub fn simulate(
     cfg: &SimConfig,
 ) -> SimResult {
     let n = plant.n_states();
-    let err = |x: &State| (0..n).map(|i| (x[i] - x_trim[i]).abs() / SCALE[i]).fold(0.0, f64::max);
-    let n_steps = (cfg.duration / cfg.step - 1e-9).ceil().max(0.0) as usize;
-    let plain = Dopri5::new(cfg.integrator);
-    let mut integ = plain.clone().with_modal_split(plant, x_trim, u_trim).unwrap_or(plain);
+    let rule = VerdictRule::for_reference(Reference::Trim);
+    let n_steps = step_count(cfg.duration, cfg.step);
+    let mut integ = Dopri5::for_plant(cfg.integrator, plant, x_trim, u_trim);
     let mut x = *x0;
     let mut res = SimResult {
         times: Vec::with_capacity(n_steps + 1),
@@ -166,7 +175,9 @@ pub fn simulate(
         reason: None,
         domain_error: None,
         steps: 0,
+        last_step: 0.0,
         rhs_evaluations: 0,
+        integrator_fallback: integ.fallback().map(str::to_owned),
     };
     // Jacobi: the controller output computed at the previous point.
     let mut u_prev = match ctrl {
@@ -174,7 +185,7 @@ pub fn simulate(
         _ => ctrl.output(0.0, &x),
     };
     for k in 0..=n_steps {
-        let t = k as f64 * cfg.step;
+        let t = if k == n_steps { cfg.duration } else { k as f64 * cfg.step };
         let u_now = ctrl.output(t, &x);
         let u = match cfg.ordering {
             Ordering::GaussSeidel => u_now,
@@ -184,16 +195,9 @@ pub fn simulate(
         res.times.push(t);
         res.states.push(x);
         res.inputs.push(u);
-        res.errors.push(err(&x));
+        res.errors.push(scaled_error(&x, x_trim, n));
         if res.diverged_at.is_none() {
-            let why = if (x[1] - x_trim[1]).abs() > 0.2 {
-                Some(format!("threshold: |alpha - alpha*| = {:.4} rad > 0.2 rad", (x[1] - x_trim[1]).abs()))
-            } else if x[2].abs() > 2.0 {
-                Some(format!("threshold: |q| = {:.4} rad/s > 2 rad/s", x[2].abs()))
-            } else {
-                None
-            };
-            if let Some(why) = why {
+            if let Some(why) = rule.threshold_crossed(&x, x_trim) {
                 res.diverged_at = Some(t);
                 res.reason = Some(why);
                 if cfg.stop_on_divergence {
@@ -212,27 +216,15 @@ pub fn simulate(
             break;
         }
         res.steps += 1;
+        res.last_step = h;
     }
     res.rhs_evaluations = integ.evaluations;
-    res.verdict = verdict(&res, cfg.duration);
+    res.verdict = rule.verdict(&res.times, &res.states, x_trim, n, res.diverged_at.is_some(), cfg.duration);
     res
 }
 
-fn verdict(r: &SimResult, duration: f64) -> Verdict {
-    if r.diverged_at.is_some() {
-        return Verdict::Diverged;
-    }
-    let last_t = *r.times.last().unwrap_or(&0.0);
-    if (last_t - duration).abs() > 1e-9 {
-        return Verdict::Bounded;
-    }
-    let (mut late, mut early) = (0.0f64, 0.0f64);
-    for (t, e) in r.times.iter().zip(&r.errors) {
-        if *t >= duration - 5.0 - 1e-9 {
-            late = late.max(*e);
-        } else if *t >= duration - 10.0 - 1e-9 {
-            early = early.max(*e);
-        }
-    }
-    if *r.errors.last().unwrap() <= 0.1 && late < early { Verdict::Converged } else { Verdict::Bounded }
+/// Communication steps for a horizon: ⌈T/h⌉, where a remainder below 1e-9 of h does not make a
+/// step of its own (30 s at 5 ms is 6000 steps, not 6001).
+pub fn step_count(duration: f64, step: f64) -> usize {
+    (duration / step - 1e-9).ceil().max(0.0) as usize
 }

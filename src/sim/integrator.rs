@@ -79,6 +79,9 @@ pub struct Dopri5 {
     pub step_sizes: Vec<f64>,
     /// The aeroelastic oscillators integrated exactly (Lawson's integrating factor), if set.
     split: Option<Box<ModalSplit>>,
+    /// Why the modal split was asked for ([`Dopri5::for_plant`]) but could not be set up. The
+    /// plain method then runs at a tenth of the tolerance, as after the split is dropped.
+    fallback: Option<String>,
 }
 
 /// Distinct communication steps served with the modal split.
@@ -182,15 +185,44 @@ const E7: f64 = -1.0 / 40.0;
 
 impl Dopri5 {
     pub fn new(settings: IntegratorSettings) -> Self {
-        Dopri5 { settings, dt_next: 0.0, evaluations: 0, step_sizes: Vec::new(), split: None }
+        Dopri5 { settings, dt_next: 0.0, evaluations: 0, step_sizes: Vec::new(), split: None, fallback: None }
+    }
+
+    /// The plant's integrator: the modal split linearized at (`x_ref`, `u_ref`) when the model
+    /// has modes and `settings.modal_split` is on. Where the split cannot be set up (the
+    /// reference is outside the model's domain, or its linearization is not finite or not
+    /// invertible), plain Dormand-Prince at a tenth of the tolerance, which keeps the split's
+    /// accuracy ([`Dopri5::fallback`] says why; callers log it once).
+    pub fn for_plant(settings: IntegratorSettings, veh: &Vehicle, x_ref: &State, u_ref: &Input) -> Self {
+        match Dopri5::new(settings).with_modal_split(veh, x_ref, u_ref) {
+            Ok(integ) => integ,
+            Err(e) => Dopri5 {
+                fallback: Some(format!(
+                    "the modal integrating factor cannot be set up at the reference point ({e}); plain \
+                     Dormand-Prince 5(4) at a tenth of the tolerance ({:e}) is used instead",
+                    0.1 * settings.tolerance
+                )),
+                ..Dopri5::new(settings)
+            },
+        }
+    }
+
+    /// Why the requested modal split is not in use ([`Dopri5::for_plant`]), if it is not.
+    pub fn fallback(&self) -> Option<&str> {
+        self.fallback.as_deref()
     }
 
     /// 1/(tol·s_i) for the first `n` states (the error norm's weights). After the split has been
-    /// dropped the plain method runs at a tenth of the tolerance, which gives it the split's
+    /// dropped, or where it could not be set up, the plain method runs at a tenth of the
+    /// tolerance, which gives it the split's
     /// accuracy over a 30 s loop (README "Integrator accuracy": plain at 1e-9 is within 2.2e-8
     /// of the scale, plain at 1e-8 only within 2.1e-7).
     fn inv_scale(&self, n: usize) -> [f64; N_STATES] {
-        let tol = if self.split_dropped() { 0.1 * self.settings.tolerance } else { self.settings.tolerance };
+        let tol = if self.split_dropped() || self.fallback.is_some() {
+            0.1 * self.settings.tolerance
+        } else {
+            self.settings.tolerance
+        };
         let mut w = [0.0; N_STATES];
         for i in 0..n {
             w[i] = 1.0 / (tol * SCALE[i]);
@@ -225,7 +257,8 @@ impl Dopri5 {
     /// Runge-Kutta stages only see the forcing N(x) = f(x) − L x_m, which varies on the rigid
     /// body's time scale. Step sizes are h/2^k, so the exponentials of each are computed once.
     /// Without modes nothing changes. Any reference gives the same solution (to the tolerance);
-    /// the trim makes the forcing smallest.
+    /// the trim makes the forcing smallest. Fails where the reference is outside the model's
+    /// domain or its linearization is not finite ([`Dopri5::for_plant`] falls back).
     pub fn with_modal_split(mut self, veh: &Vehicle, x_ref: &State, u_ref: &Input) -> Result<Self, ModelError> {
         let n = veh.params().modes as usize;
         if n == 0 || !self.settings.modal_split {
@@ -249,8 +282,12 @@ impl Dopri5 {
                 b.set_column(j - veh.n_states(), &col);
             }
         }
-        if !(l.iter().chain(b.iter()).chain(f_ref.iter()).all(|v| v.is_finite())) {
-            return Ok(self);
+        if let Some(v) = l.iter().chain(b.iter()).chain(f_ref.iter()).find(|v| !v.is_finite()) {
+            return Err(ModelError::NonFinite {
+                quantity: "the linearization of the modal split",
+                value: *v,
+                detail: format!("the reference point x = {:?}, u = {:?}", x_ref.as_slice(), u_ref.as_slice()),
+            });
         }
         let l_inv = l.try_inverse().filter(|m| m.iter().all(|v| v.is_finite()));
         self.split = Some(Box::new(ModalSplit { l, x_ref: *x_ref, f_ref, u_ref: *u_ref, b, l_inv, cache: Vec::new() }));
@@ -474,4 +511,44 @@ fn lawson_step(
         err = err.max((e[i] * s).abs());
     }
     Ok((x_new, n7, out, err))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::analysis::trim;
+    use crate::model::Params;
+
+    /// Where the modal split cannot be set up (here: a reference point whose elevator shock has
+    /// detached), the plant's integrator says why and runs plain Dormand-Prince at a tenth of the
+    /// tolerance: bit for bit the plain method at tol/10, not at tol.
+    #[test]
+    fn fallback_runs_plain_at_a_tenth_of_the_tolerance() {
+        let veh = Vehicle::new(Params::default()).unwrap();
+        let t = trim(&veh, 8.0, 26000.0).unwrap();
+        let bad_u = Input::new(t.u[0], 1.2);
+        assert!(Dopri5::new(IntegratorSettings::default()).with_modal_split(&veh, &t.x, &bad_u).is_err());
+        let settings = IntegratorSettings::default();
+        let mut fallback = Dopri5::for_plant(settings, &veh, &t.x, &bad_u);
+        let why = fallback.fallback().expect("a fallback").to_owned();
+        assert!(why.contains("elevator windward shock detaches") && why.contains("tenth of the tolerance"), "{why}");
+        assert!(!fallback.modal_split_active());
+        let tight = IntegratorSettings { tolerance: 0.1 * settings.tolerance, modal_split: false, ..settings };
+        let loose = IntegratorSettings { modal_split: false, ..settings };
+        let (mut a, mut b, mut c) = (t.x, t.x, t.x);
+        a[0] += 10.0;
+        b[0] += 10.0;
+        c[0] += 10.0;
+        let (mut plain_tight, mut plain_loose) = (Dopri5::new(tight), Dopri5::new(loose));
+        for _ in 0..20 {
+            fallback.integrate(&veh, &mut a, &t.u, 0.005).unwrap();
+            plain_tight.integrate(&veh, &mut b, &t.u, 0.005).unwrap();
+            plain_loose.integrate(&veh, &mut c, &t.u, 0.005).unwrap();
+        }
+        assert_eq!(a, b);
+        assert_ne!(a, c);
+        // A good reference sets the split up, with no fallback.
+        let ok = Dopri5::for_plant(settings, &veh, &t.x, &t.u);
+        assert!(ok.modal_split_active() && ok.fallback().is_none());
+    }
 }

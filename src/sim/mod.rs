@@ -5,6 +5,8 @@
 
 pub mod closed_loop;
 pub mod integrator;
+pub mod scenario;
 
 pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate};
 pub use integrator::{Dopri5, IntegratorSettings};
+pub use scenario::{Drive, Reference, Scenario, VerdictRule};

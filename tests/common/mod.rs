@@ -77,6 +77,11 @@ pub fn callbacks() -> Box<fmi2CallbackFunctions> {
 }
 
 pub fn try_instantiate(id: &str, guid: &str, name: &str) -> Option<Inst> {
+    try_instantiate_as(id, guid, name, fmi2Type_fmi2CoSimulation, false)
+}
+
+/// Instantiate as Co-Simulation or Model Exchange, with debug logging on or off.
+pub fn try_instantiate_as(id: &str, guid: &str, name: &str, ty: fmi2Type, logging_on: bool) -> Option<Inst> {
     init_logger();
     let b = binding(id);
     let cb = callbacks();
@@ -84,7 +89,7 @@ pub fn try_instantiate(id: &str, guid: &str, name: &str) -> Option<Inst> {
     let g = CString::new(guid).unwrap();
     let loc = CString::new("file:///tmp").unwrap();
     // SAFETY: valid C strings and callback struct, kept alive in Inst.
-    let c = unsafe { b.fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), loc.as_ptr(), &*cb, 0, 0) };
+    let c = unsafe { b.fmi2Instantiate(n.as_ptr(), ty, g.as_ptr(), loc.as_ptr(), &*cb, 0, logging_on as i32) };
     (!c.is_null()).then(|| Inst { b, c, name: name.into(), _cb: cb })
 }
 
@@ -137,6 +142,7 @@ impl Drop for Inst {
 pub const OK: fmi2Status = fmi2Status_fmi2OK;
 pub const ERROR: fmi2Status = fmi2Status_fmi2Error;
 pub const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
+pub const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 
 pub fn plant(name: &str, modes: i32, dv0: f64, dalpha0: f64) -> Inst {
     let p = Inst::new("HypersonicVehicle", hv::GUID, name);

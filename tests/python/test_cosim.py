@@ -45,12 +45,8 @@ def native(tmp_path, *args):
 
 
 def verdict(t, x, x_trim, duration=30.0):
-    e = np.max(np.abs(x - x_trim) / fmu_loop.SCALE, axis=1)
-    if np.any(np.abs(x[:, 1] - x_trim[1]) > 0.2) or np.any(np.abs(x[:, 2]) > 2.0):
-        return "diverged"
-    late = e[t >= duration - 5 - 1e-9].max()
-    early = e[(t >= duration - 10 - 1e-9) & (t < duration - 5 - 1e-9)].max()
-    return "converged" if e[-1] <= 0.1 and late < early else "bounded"
+    """The library's rule (MODEL.md (S-10.5)), through examples/fmu_loop.py."""
+    return fmu_loop.judge(t, x, x_trim, duration)["verdict"]
 
 
 def flex_trim(waverider):
@@ -137,7 +133,8 @@ def test_fmpy_ssp_flexible_loop(tmp_path, waverider):
     assert np.max(np.abs(states[0] - one[1, 1:12]) / fmu_loop.SCALE) <= 1e-9
     x_trim = flex_trim(waverider)
     t = r["time"] + H  # the state's own time
-    assert verdict(t, states, x_trim) == "converged"
+    # fmpy ran one step past 30 s: the horizon is the last state's time.
+    assert verdict(t, states, x_trim, duration=t[-1]) == "converged"
     # Without the parameter_set, fmpy ignores the SSD's bindings: no perturbation, the plant
     # stays at its trim for the first step (a difference to the standard, asserted here).
     r0 = simulate_ssp(str(ssp), stop_time=0.01, step_size=H)
