@@ -154,9 +154,17 @@ def test_fmpy_ssp_rigid_loop_ends_in_discard():
     log = "\n".join(fmu_loop.LOG.messages("plant", status=2))
     m = re.search(r"the step from t = ([0-9.]+) s .*elevator windward shock detaches", log)
     assert m, log
-    # MODEL.md §13 gives 0.320 s; fmpy's zero-valued connectors on the first step shift it by
-    # two steps, to 0.310 s.
-    assert abs(float(m.group(1)) - 0.320) <= 0.0125, m.group(1)
+    # The time in the log line is the currentCommunicationPoint of the step that fails, i.e. the
+    # start of its interval (the plant also reports it as fmi2LastSuccessfulTime; fmpy's runner
+    # does not ask), as fmpy accumulates it: 0.31000000000000016 = 62 additions of h.
+    # MODEL.md §13 (native loop, Gauss-Seidel or Jacobi) and the libcosim test above fail on step
+    # 64, [0.320, 0.325) s. Here it is step 62, [0.310, 0.315) s: fmpy's runner is Jacobi with all
+    # connectors starting at 0.0, so the controller's first step sees x = 0 and outputs its limits
+    # (phi, delta_e) = (2.0, -0.5), which the plant holds on [h, 2h). That step, not the plant's
+    # first one with phi = delta_e = 0, moves the detachment two steps earlier (a hand-written
+    # Jacobi loop fails on step 62 whenever the controller's first input is 0 and on step 64 when
+    # it is x(0), whatever the plant's first input).
+    assert abs(float(m.group(1)) - 62 * H) < 1e-9, m.group(1)
 
 
 # ---- the container FMU --------------------------------------------------------------------------
