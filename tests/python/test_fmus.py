@@ -64,7 +64,9 @@ def test_closed_loop_equals_native_and_verdict(tmp_path, case):
     assert rows.shape == ref.shape
     err = np.max(np.abs(rows[:, 1:] - ref[:, 1:]) / np.concatenate([fmu_loop.SCALE, [1.0, 1.0]]))
     print(f"{case}: fmpy loop vs native: max |d|/s = {err:.2e}")
-    assert err <= 1e-9, err
+    # Identical inputs at identical communication times (k h on both sides): README "Integrator
+    # accuracy" promises agreement to 1e-15 or better (measured: 5e-20 at most).
+    assert err <= 1e-15, err
     v = fmu_loop.verdict(r, n_states=5 if modes == 0 else 11)
     if (ctrl, modes) == ("LqrRigid", 3):
         # MODEL.md §13: diverged in the hold interval from t = 0.320 s (h = 5 ms), detached elevator shock.
