@@ -178,6 +178,8 @@ def test_container_fmu(tmp_path, waverider):
     assert x.shape == ref[:, 1:12].shape
     err = np.max(np.abs(x - ref[:, 1:12]) / fmu_loop.SCALE)
     print(f"container FMU vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
-    assert err <= 1e-9, err
+    # Identical inputs: README "Integrator accuracy" promises agreement to 1e-15 or better
+    # (measured: 5.4e-20).
+    assert err <= 1e-15, err
     assert verdict(r["time"], x, flex_trim(waverider)) == "converged"
     assert r["phi"][0] == pytest.approx(0.29133893595384974, abs=1e-12)  # u* before the first step
