@@ -282,7 +282,7 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
     let python = std::env::var("WAVERIDER_PYTHON").ok().unwrap_or_else(|| {
         if Path::new(".venv/bin/python").exists() { ".venv/bin/python".into() } else { "python3".into() }
     });
-    let status = std::process::Command::new(&python).arg(&script).arg(out).status();
+    let status = std::process::Command::new(&python).arg(&script).arg(out).stdout(std::process::Stdio::null()).status();
     let figures_ok = matches!(status, Ok(s) if s.success());
     writeln!(w, "\n## Figures 5-9 (h = 5 ms, Gauss-Seidel)\n")?;
     for (file, caption) in [

@@ -173,9 +173,9 @@ def paper(tmp_path_factory):
     out = subprocess.run([str(ROOT / "target" / "release" / "waverider"), "paper", "--out", str(out_dir), "--json"],
                          capture_output=True, text=True, env=env, cwd=ROOT)
     assert out.returncode == 0, out.stderr
-    # The JSON object is the last line: examples/plot_figures.py prints "figures written to DIR"
-    # on the same stdout before it.
-    summary = json.loads(out.stdout.strip().splitlines()[-1])
+    # --json prints one JSON object and nothing else on stdout (the plot script's own line is
+    # not passed through).
+    summary = json.loads(out.stdout)
     return out_dir, (out_dir / "report.md").read_text(), summary
 
 
