@@ -1,9 +1,17 @@
-//! The plant integrator (src/sim/integrator.rs): the modal integrating factor against plain
-//! Dormand-Prince, an independent method, on single intervals of awkward lengths.
+//! The plant integrator (src/sim/integrator.rs), modal split on (the default) and off, against an
+//! independent reference that shares no code with it: the 8th-order Dormand-Prince method DOP853
+//! of the `ode_solvers` crate (its own tableau, error norm and step control) at a tolerance of
+//! 1e-13, applied to `Vehicle::rhs` alone. Checked on single intervals of awkward lengths and
+//! along the whole 30 s flexible closed loop, at the accuracy that src/sim/integrator.rs and the
+//! README ("Integrator accuracy") state. The remaining tests compare the split with the plain
+//! method of the same file (consistency, evaluation counts, the fallback), not with an
+//! independent one.
 
-use waverider::analysis::trim;
+use ode_solvers::dop_shared::OutputType;
+use ode_solvers::{Dop853, System};
+use waverider::analysis::{Weights, design, trim};
 use waverider::model::{Input, Params, State, Vehicle};
-use waverider::sim::{Dopri5, IntegratorSettings, STATE_SCALE};
+use waverider::sim::{Controller, Dopri5, IntegratorSettings, STATE_SCALE, SimConfig, simulate};
 
 fn setup() -> (Vehicle, State, Input) {
     let veh = Vehicle::new(Params::default()).unwrap();
@@ -15,10 +23,12 @@ fn scaled_diff(a: &State, b: &State) -> f64 {
     (0..11).map(|i| (a[i] - b[i]).abs() / STATE_SCALE[i]).fold(0.0, f64::max)
 }
 
-/// Intervals of lengths that are not powers of two (the h/2^k grid must end exactly at h),
-/// from a perturbed state with an input off the trim (open loop, so at most 0.3 s before the
-/// unstable short period leaves the domain): the split method agrees with plain
-/// Dormand-Prince at tolerance 1e-13 to its own tolerance's accuracy.
+/// Consistency with the plain method of the same file (not an independent check: it shares the
+/// tableau and the step code; `single_intervals_match_dop853` is the independent one). Intervals
+/// of lengths that are not powers of two (the h/2^k grid must end exactly at h), from a perturbed
+/// state with an input off the trim (open loop, so at most 0.3 s before the unstable short period
+/// leaves the domain): the split method agrees with plain Dormand-Prince at tolerance 1e-13 to
+/// its own tolerance's accuracy.
 #[test]
 fn split_matches_plain_reference() {
     let (veh, xt, ut) = setup();
@@ -117,4 +127,152 @@ fn many_distinct_steps_drop_the_split() {
     }
     assert!(!integ.modal_split_active());
     assert!(scaled_diff(&x, &xr) <= 1e-8, "{:e}", scaled_diff(&x, &xr));
+}
+
+// ---- the independent reference: DOP853 of the ode_solvers crate --------------------------------
+
+/// `Vehicle::rhs` with the input held, as an ode_solvers system in the scaled deviation
+/// y = (x − x0)/s from the interval's start (s the per-state scale of MODEL.md (S-10.5)), so that
+/// the crate's scalar tolerance is "of the scale", as the tolerance of the integrator under test
+/// is, and the states' different magnitudes cost no precision.
+struct HeldInput<'a> {
+    veh: &'a Vehicle,
+    u: Input,
+    x0: State,
+}
+
+fn scale() -> State {
+    State::from_column_slice(&STATE_SCALE)
+}
+
+impl System<f64, State> for HeldInput<'_> {
+    fn system(&self, _t: f64, y: &State, dy: &mut State) {
+        let x = self.x0 + y.component_mul(&scale());
+        let f = self.veh.rhs(&x, &self.u).expect("the reference trajectory stays inside the model's domain");
+        *dy = f.component_div(&scale());
+    }
+}
+
+/// x(h) from x(0) = x0 with u held over [0, h]: DOP853 (ode_solvers' defaults: safety factor
+/// 0.9, step factors 0.333..6) at rtol = atol = `tol` on the scaled deviation.
+fn dop853(veh: &Vehicle, x0: &State, u: &Input, h: f64, tol: f64) -> State {
+    let system = HeldInput { veh, u: *u, x0: *x0 };
+    let (safety, beta, fac_min, fac_max, h_max, h0, n_max, n_stiff) = (0.9, 0.0, 0.333, 6.0, h, 0.0, 1_000_000, 1000);
+    let mut solver = Dop853::from_param(
+        system,
+        0.0,
+        h,
+        h,
+        State::zeros(),
+        tol,
+        tol,
+        safety,
+        beta,
+        fac_min,
+        fac_max,
+        h_max,
+        h0,
+        n_max,
+        n_stiff,
+        OutputType::Sparse,
+    );
+    solver.integrate().expect("DOP853 integrates the interval");
+    // Sparse output: one row per accepted step, the last one at t = h.
+    x0 + solver.y_out().last().expect("at least one step").component_mul(&scale())
+}
+
+/// Reference tolerance. Its own error is checked against DOP853 at 1e-12: the two agree to far
+/// below every bound asserted against the reference.
+const REF_TOL: f64 = 1e-13;
+
+/// Single intervals of lengths that are not powers of two (the split's h/2^k grid must end
+/// exactly at h), from a perturbed state with an input off the trim (open loop, so at most 0.3 s
+/// before the unstable short period leaves the domain), modal split on and off, at tolerances
+/// 1e-8 (the default) and 1e-10: within tol·(1 + 100 h) of the scale, i.e. about the tolerance
+/// for one communication step (src/sim/integrator.rs "Tolerance": the error of each step is
+/// measured against the scale) plus the accumulation of local errors over the sub-steps of the
+/// longer intervals.
+#[test]
+fn single_intervals_match_dop853() {
+    let (veh, xt, ut) = setup();
+    let mut x0 = xt;
+    x0[0] += 10.0;
+    x0[1] += 0.01;
+    x0[6] += 0.5;
+    let u = Input::new(ut[0] + 0.01, ut[1] - 0.005);
+    for h in [0.0037, 0.005, 0.0123, 0.1, 0.3] {
+        let reference = dop853(&veh, &x0, &u, h, REF_TOL);
+        let check = dop853(&veh, &x0, &u, h, 1e-12);
+        let self_err = scaled_diff(&check, &reference);
+        assert!(self_err <= 1e-11 * (1.0 + 100.0 * h), "h = {h}: DOP853 1e-12 vs 1e-13: {self_err:e}");
+        for modal_split in [true, false] {
+            for tol in [1e-8, 1e-10] {
+                let mut x = x0;
+                let mut integ = Dopri5::new(IntegratorSettings { tolerance: tol, modal_split, ..Default::default() })
+                    .with_modal_split(&veh, &xt, &ut)
+                    .unwrap();
+                assert_eq!(integ.modal_split_active(), modal_split);
+                integ.integrate(&veh, &mut x, &u, h).unwrap();
+                let d = scaled_diff(&x, &reference);
+                let bound = tol * (1.0 + 100.0 * h);
+                eprintln!("h = {h}, split {modal_split}, tol {tol:e}: {d:.2e} of the scale (bound {bound:.1e})");
+                assert!(d <= bound, "h = {h}, split {modal_split}, tol = {tol}: {d:e} > {bound:e}");
+            }
+        }
+    }
+}
+
+/// The whole 30 s flexible closed loop of MODEL.md (S-10.5) (flexible plant + flexible LQR,
+/// Gauss-Seidel, h = 5 ms, trim + [10 m/s, 0.01 rad]), against the same zero-order-hold loop
+/// integrated by DOP853, restarted at every communication point:
+/// - one 5 ms step from each reference point (the plant FMU's DoStep, its integrator keeping its
+///   step-size memory from step to step) against the reference step;
+/// - `simulate` over 30 s against the reference trajectory, at every communication point.
+///
+/// Stated in src/sim/integrator.rs and README "Integrator accuracy" (against plain Dormand-Prince
+/// at 1e-14): modal split at the default 1e-8, 6.1e-10 of the scale per step and 2.0e-9 over
+/// 30 s; the plain method at 1e-9 (what runs after the split is dropped, and the former default),
+/// 8.3e-10 and 2.2e-8. Asserted: each figure within 1.5x of the stated one (the reference's own
+/// error is some 1e-12), far inside the requirements (1e-8 per step, 1e-7 over 30 s).
+#[test]
+fn closed_loop_30s_matches_dop853() {
+    let plant = Vehicle::new(Params::default()).unwrap();
+    let lqr = design(&plant, 8.0, 26000.0, &Weights::default()).unwrap();
+    let t = trim(&plant, 8.0, 26000.0).unwrap();
+    let mut x0 = t.x;
+    x0[0] += 10.0;
+    x0[1] += 0.01;
+    let (h, n) = (0.005, 6000);
+    let split = IntegratorSettings::default();
+    let plain = IntegratorSettings { tolerance: 1e-9, modal_split: false, ..Default::default() };
+    // (settings, stated per-step figure, stated 30 s figure)
+    let cases = [(split, 6.1e-10, 2.0e-9), (plain, 8.3e-10, 2.2e-8)];
+    let mut steppers: Vec<Dopri5> =
+        cases.iter().map(|c| Dopri5::new(c.0).with_modal_split(&plant, &t.x, &t.u).unwrap()).collect();
+    let mut per_step = [0.0f64; 2];
+    let mut reference = vec![x0];
+    for k in 0..n {
+        let x = reference[k];
+        let u = lqr.control(&x);
+        let next = dop853(&plant, &x, &u, h, REF_TOL);
+        for (worst, integ) in per_step.iter_mut().zip(&mut steppers) {
+            let mut y = x;
+            integ.integrate(&plant, &mut y, &u, h).unwrap();
+            *worst = worst.max(scaled_diff(&y, &next));
+        }
+        reference.push(next);
+    }
+    let ctrl = Controller::Lqr(Box::new(lqr));
+    for (c, worst_step) in cases.iter().zip(per_step) {
+        let (settings, stated_step, stated_30s) = *c;
+        let r = simulate(&plant, &t.x, &t.u, &x0, &ctrl, &SimConfig { integrator: settings, ..SimConfig::default() });
+        assert_eq!(r.states.len(), n + 1, "{:?}", r.reason);
+        let worst_30s = r.states.iter().zip(&reference).map(|(a, b)| scaled_diff(a, b)).fold(0.0, f64::max);
+        eprintln!(
+            "split {}, tol {:e}: per step {worst_step:.2e} (stated {stated_step:.1e}), 30 s {worst_30s:.2e} (stated {stated_30s:.1e})",
+            settings.modal_split, settings.tolerance
+        );
+        assert!(worst_step <= 1.5 * stated_step, "{settings:?}: per step {worst_step:e} vs stated {stated_step:e}");
+        assert!(worst_30s <= 1.5 * stated_30s, "{settings:?}: 30 s {worst_30s:e} vs stated {stated_30s:e}");
+    }
 }
