@@ -141,6 +141,18 @@ fn theta_max_check_values() {
     assert!((gas::theta_max(3.0).to_degrees() - 34.07).abs() < 0.005);
 }
 
+/// The case that once failed `turn_sign` (seed "mach = 1.5, d = 0.29877955137707574", stored when
+/// its Mach range began at 1.5): beyond θ_max(1.5) = 0.21 rad the shock detaches, a typed error
+/// and not a sign question. So `turn_sign` starts at Mach 3, where θ_max = 0.595 rad exceeds its
+/// |d| ≤ 0.3 (θ_max grows with M), and this test keeps both facts.
+#[test]
+fn turn_sign_range_is_below_detachment() {
+    let up = Flow { mach: 1.5, p: 1000.0, t: 250.0 };
+    let r = gas::turn(up, 0.29877955137707574, S);
+    assert!(matches!(r, Err(ModelError::DetachedShock { .. })), "{r:?}");
+    assert!(gas::theta_max(3.0) > 0.3);
+}
+
 #[test]
 fn subsonic_and_nan_are_errors() {
     assert!(gas::shock_angle(0.9, 0.1, S).is_err());
