@@ -1,8 +1,9 @@
 //! Trim, linearization, modes and LQR against `model-vectors.json` "Ma8_26km" (MODEL.md §12-13).
 
+use nalgebra::{DMatrix, DVector};
 use serde_json::Value;
-use waverider::analysis::{self, Weights, classify, linearize, trim};
-use waverider::model::{ElasticCoupling, Params, Vehicle};
+use waverider::analysis::{self, Trim, Weights, classify, linearize, trim};
+use waverider::model::{ElasticCoupling, Input, Params, State, Vehicle};
 
 fn vectors() -> Value {
     serde_json::from_str(include_str!("data/model-vectors.json")).unwrap()
@@ -103,7 +104,8 @@ fn lqr_gains_match_reference() {
 }
 
 /// MODEL.md §13 Tables 1-2: every paper condition trims to max |r_s| <= 1e-10, rigid and flexible,
-/// with both couplings; the nominal values match §13 to its printed digits.
+/// with both couplings; the nominal values match §13 to its printed digits (the seed-literal
+/// flexible values: `seed_literal_flexible_trim_values`).
 #[test]
 fn paper_conditions_trim_both_couplings() {
     let table = [
@@ -126,6 +128,101 @@ fn paper_conditions_trim_both_couplings() {
                 assert!((tf.u[0] - fp).abs() <= 5e-5 && (tf.u[1] - fd).abs() <= 5e-5);
             }
         }
+    }
+}
+
+/// An independent trim solver for the checks below: plain Newton on the (S-10.1) scaled residual
+/// r_s = [v̇/g0, α̇, q̇, η̈_i/ω_i²] with its own central-difference Jacobian, from a start close to
+/// the answer (a continuation step). It shares only the definition, `Vehicle::rhs` and a∞ of the
+/// atmosphere, with `analysis::trim` (which continues in the elastic coupling, not in Ma or h).
+/// Returns z = [α, φ, δe, η_1..η_n] with max |r_s| ≤ 1e-13 (≤ 1e-12 where that is the rounding
+/// floor: the Newton step is below 1e-13 relative), or why not.
+fn newton_trim(veh: &Vehicle, mach: f64, h: f64, z0: &[f64]) -> Result<Vec<f64>, String> {
+    let p = veh.params();
+    let n = p.modes as usize;
+    let v = mach * waverider::model::atmosphere::us76(h).map_err(|e| e.to_string())?.a;
+    let residual = |z: &[f64]| -> Result<Vec<f64>, String> {
+        let mut x = State::zeros();
+        (x[0], x[1], x[3], x[4]) = (v, z[0], h, z[0]);
+        for i in 0..n {
+            x[5 + 2 * i] = z[3 + i];
+        }
+        let xd = veh.rhs(&x, &Input::new(z[1], z[2])).map_err(|e| e.to_string())?;
+        let mut r = vec![xd[0] / p.g0, xd[1], xd[2]];
+        r.extend((0..n).map(|i| xd[6 + 2 * i] / p.omega()[i].powi(2)));
+        Ok(r)
+    };
+    let mut z = z0.to_vec();
+    for _ in 0..20 {
+        let r = residual(&z)?;
+        if r.iter().all(|v| v.abs() <= 1e-13) {
+            return Ok(z);
+        }
+        let mut jac = DMatrix::zeros(z.len(), z.len());
+        for j in 0..z.len() {
+            let d = 1e-7 * z[j].abs().max(1.0);
+            let (mut zp, mut zm) = (z.clone(), z.clone());
+            zp[j] += d;
+            zm[j] -= d;
+            let (rp, rm) = (residual(&zp)?, residual(&zm)?);
+            for i in 0..z.len() {
+                jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * d);
+            }
+        }
+        let norm = r.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let step = jac.lu().solve(&-DVector::from_vec(r)).ok_or("singular Jacobian")?;
+        if norm <= 1e-12 && z.iter().zip(step.iter()).all(|(zi, s)| s.abs() <= 1e-13 * zi.abs().max(1.0)) {
+            // The rounding floor of the residual (its terms are ~1e3 times larger).
+            return Ok(z);
+        }
+        z.iter_mut().zip(step.iter()).for_each(|(zi, s)| *zi += s);
+    }
+    Err(format!("no convergence at Ma {mach}, h {h}"))
+}
+
+/// z of a library trim, in `newton_trim`'s layout.
+fn z_of(t: &Trim, n_modes: usize) -> Vec<f64> {
+    let mut z = vec![t.x[1], t.u[0], t.u[1]];
+    z.extend((0..n_modes).map(|i| t.x[5 + 2 * i]));
+    z
+}
+
+/// `newton_trim` continued along the straight line from (Ma, h) = `from` (solved by `z`) to `to`.
+fn continue_trim(veh: &Vehicle, from: (f64, f64), to: (f64, f64), z: &[f64], steps: usize) -> Result<Vec<f64>, String> {
+    let mut z = z.to_vec();
+    for k in 1..=steps {
+        let s = k as f64 / steps as f64;
+        z = newton_trim(veh, from.0 + s * (to.0 - from.0), from.1 + s * (to.1 - from.1), &z)?;
+    }
+    Ok(z)
+}
+
+fn assert_same_trim(a: &[f64], b: &[f64], what: &str) {
+    for (i, (x, y)) in a.iter().zip(b).enumerate() {
+        // Two solutions of the same equations (measured: 3e-15 relative apart); 1e-9 leaves room
+        // for a `trim` that stops at the required max |r_s| <= 1e-10 instead of ~1e-14.
+        assert!((x - y).abs() <= 1e-9 * y.abs().max(1.0), "{what}: z[{i}] {x} vs {y}");
+    }
+}
+
+/// The seed-literal coupling (S-8.5a). MODEL.md §11 (ambiguity table, row "seed-literal
+/// coupling") gives its flexible trim at Ma 8 / 26 km: α 0.0317, φ 0.156, δe 0.255, each to half
+/// a unit of its last printed digit (the solver's error is some 1e-12). At the other paper
+/// conditions MODEL.md prints no seed-literal values; there the trim must be the point on the
+/// branch through Ma 8 / 26 km, reached by continuation in (Ma, h) with `newton_trim`, to 1e-9.
+#[test]
+fn seed_literal_flexible_trim_values() {
+    let veh = Vehicle::new(Params { elastic_coupling: ElasticCoupling::SeedLiteral, ..Params::default() }).unwrap();
+    let t8 = trim(&veh, 8.0, 26000.0).unwrap();
+    for (got, want, half) in [(t8.x[1], 0.0317, 5e-5), (t8.u[0], 0.156, 5e-4), (t8.u[1], 0.255, 5e-4)] {
+        assert!((got - want).abs() <= half, "seed_literal Ma 8 / 26 km: {got} vs MODEL.md §11 {want}");
+    }
+    let z8 = z_of(&t8, 3);
+    for to in [(7.0, 24000.0), (7.5, 25000.0), (8.5, 27000.0), (9.0, 28000.0)] {
+        let t = trim(&veh, to.0, to.1).unwrap();
+        assert!(t.residual_max <= 1e-10);
+        let z = continue_trim(&veh, (8.0, 26000.0), to, &z8, 10).unwrap();
+        assert_same_trim(&z_of(&t, 3), &z, &format!("seed_literal Ma {} h {}", to.0, to.1));
     }
 }
 
