@@ -226,21 +226,112 @@ fn seed_literal_flexible_trim_values() {
     }
 }
 
-/// MODEL.md (S-10.1) example parameters: the flexible trim branch steepens as h falls and meets
-/// the elevator's detachment limit. MODEL.md says it ends at 23 235 m; here it ends near 22 750 m
-/// (at 22 984 m, MODEL.md's example point, this model still trims with the windward elevator
-/// deflection 0.757 rad < θ_max 0.766 rad; README "Known deviations"). Below the end, rigid trim
-/// exists and the flexible trim is reported as "no trim" with the cause.
+/// MODEL.md (S-10.1), revision 3, the no-trim example: Ma 8.2147, x_cg = −16.109 m,
+/// m = 2011.0 kg/m, I_yy = 486 297 kg·m²/m. Continued down in altitude from 24 km, the flexible
+/// branch passes h = 22 984 m (α = −0.05152, φ = 0.65087, δe = 0.96454, η1 = −28.129), ends
+/// between 22 800 m and 22 775 m where the elevator's windward shock detaches, and at 22 600 m
+/// there is a rigid trim but no flexible trim.
+///
+/// 22 984 m: `trim` gives the point continued down from 24 km (`newton_trim` in ~20 m steps, to
+/// 1e-9). MODEL.md prints h to the metre but the trim to 5 digits, and on this steep part of the
+/// branch ∂φ/∂h = −2.5e-4 per metre, so the printed h fixes φ only to ±1.3e-4. Asserted: some h
+/// within the metre's rounding, [22 983.5, 22 984.5] m (scanned in 5 mm steps), reproduces all
+/// four printed values to half a unit of their last digit. (Here that is h = 22 984.215-22 984.230
+/// m; at 22 984.000 m the trim is α −0.051528, φ 0.650930, δe 0.964575, η1 −28.1311.)
+///
+/// The end, with `newton_trim` from `trim`'s point at 22 800 m (the same branch) in 1 m steps,
+/// then bisected to 1 cm: the branch ends where the windward elevator deflection α + δe,eff
+/// reaches θ_max(M∞) (within 1e-6 rad at the last trim), MODEL.md's cause. Near θ_max the
+/// elevator pressure varies like the square root of the remaining margin, so the branch meets the
+/// limit tangentially, in a fold: the margin falls quadratically (1.4e-4 rad at 22 796 m, 3.9e-6
+/// rad at 22 776 m; its square root is linear in h, asserted to 1 %), and the fold is where that
+/// line reaches 0. **Deviation from MODEL.md:** here the end is between 22 775 m and 22 770 m
+/// (fold at 22 772.1 m; Newton converges down to 22 773.05 m), not above 22 775 m: at 22 775 m a
+/// trim exists (max |r_s| ≤ 1e-12, 2.1e-6 rad from detachment; asserted). The rounding of the
+/// printed inputs cannot explain 2 m: MODEL.md's own values at 22 984 m put its branch 0.22 m
+/// from this one. A continuation with a coarser step fails a few metres above such a fold, which
+/// would explain MODEL.md's bracket and its δ = 0.76604 rad (above θ_max = 0.765881 rad, so the
+/// value of a failed iterate, not of the end). `trim` itself reports "no trim" from 22 780 m down
+/// (its continuation in the coupling leaves the domain near the fold, as (S-10.1) allows a direct
+/// solve to do), so it is not asserted between 22 790 m and the end. Below the end, at 22 770,
+/// 22 600 and 22 000 m, `trim` reports "no trim" with the cause, and the rigid trims exist.
 #[test]
 fn no_flexible_trim_is_reported() {
+    let ma = 8.2147;
     let p = Params { x_cg: -16.109, m: 2011.0, I_yy: 486297.0, ..Params::default() };
     let flex = Vehicle::new(p.clone()).unwrap();
     let rigid = Vehicle::new(Params { modes: 0, ..p }).unwrap();
-    assert!(trim(&flex, 8.2147, 23235.0).is_ok());
-    for h in [22600.0, 22000.0] {
-        assert!(trim(&rigid, 8.2147, h).is_ok());
-        let msg = trim(&flex, 8.2147, h).unwrap_err().to_string();
-        assert!(msg.contains("no trim") && msg.contains("elevator windward shock detaches"), "{msg}");
+    // θ_max(M∞) − (α + δe,eff) at a trim (S-3.3, S-6.17).
+    let margin = |z: &[f64], h: f64| {
+        let mut x = State::zeros();
+        (x[0], x[1], x[3], x[4]) = (ma * waverider::model::atmosphere::us76(h).unwrap().a, z[0], h, z[0]);
+        (x[5], x[7], x[9]) = (z[3], z[4], z[5]);
+        let (_, i) = flex.evaluate(&x, &Input::new(z[1], z[2])).unwrap();
+        waverider::model::gas::theta_max(i.M_inf) - (z[0] + i.de_eff)
+    };
+
+    // 22 984 m.
+    let t24 = trim(&flex, ma, 24000.0).unwrap();
+    let t = trim(&flex, ma, 22984.0).unwrap();
+    assert!(t.residual_max <= 1e-10);
+    let z = continue_trim(&flex, (ma, 24000.0), (ma, 22984.0), &z_of(&t24, 3), 51).unwrap();
+    assert_same_trim(&z_of(&t, 3), &z, "22 984 m");
+    let printed = [(-0.05152, 5e-6), (0.65087, 5e-6), (0.96454, 5e-6), (-28.129, 5e-4)];
+    let matches = |z: &[f64]| printed.iter().enumerate().all(|(i, (want, half))| (z[i] - want).abs() <= *half);
+    let mut z_scan = newton_trim(&flex, ma, 22983.5, &z).unwrap();
+    let mut hits = Vec::new();
+    for k in 0..=200 {
+        let h = 22983.5 + 0.005 * k as f64;
+        z_scan = newton_trim(&flex, ma, h, &z_scan).unwrap();
+        if matches(&z_scan) {
+            hits.push(h);
+        }
+    }
+    assert!(!hits.is_empty(), "no h in [22983.5, 22984.5] m reproduces MODEL.md's values; at 22984 m: {z:?}");
+    eprintln!("MODEL.md's 22 984 m values reproduced at h = {:.3}..{:.3} m", hits[0], hits[hits.len() - 1]);
+
+    // 22 800 m, on the same branch.
+    let t800 = trim(&flex, ma, 22800.0).unwrap();
+    assert!(t800.residual_max <= 1e-10);
+    let z800 = continue_trim(&flex, (ma, 22984.0), (ma, 22800.0), &z, 8).unwrap();
+    assert_same_trim(&z_of(&t800, 3), &z800, "22 800 m");
+
+    // The end: 1 m steps, then bisection.
+    let (mut h_ok, mut z_ok) = (22800.0, z800);
+    let mut path = Vec::new();
+    while let Ok(zn) = newton_trim(&flex, ma, h_ok - 1.0, &z_ok) {
+        (h_ok, z_ok) = (h_ok - 1.0, zn);
+        path.push((h_ok, margin(&z_ok, h_ok)));
+        assert!(path.last().unwrap().1 > 0.0);
+    }
+    assert!(h_ok <= 22775.0, "the branch ends at {h_ok} m, above 22 775 m");
+    let mut h_bad = h_ok - 1.0;
+    while h_ok - h_bad > 0.01 {
+        let h = 0.5 * (h_ok + h_bad);
+        match newton_trim(&flex, ma, h, &z_ok) {
+            Ok(zn) => (h_ok, z_ok) = (h, zn),
+            Err(_) => h_bad = h,
+        }
+    }
+    let m = margin(&z_ok, h_ok);
+    assert!(m > 0.0 && m <= 1e-6, "at the last trim ({h_ok} m) the elevator is {m:e} rad from detachment");
+    // The fold: √margin is linear in h (to 1 % over the last 20 m); where it vanishes is the end.
+    let at = |h: f64| path.iter().find(|p| p.0 == h).unwrap().1.sqrt();
+    let slope = (at(22780.0) - at(22776.0)) / 4.0;
+    assert!(((at(22796.0) - at(22780.0)) / 16.0 / slope - 1.0).abs() <= 0.01, "not a fold");
+    let h_end = 22776.0 - at(22776.0) / slope;
+    eprintln!(
+        "at 22 775 m, {:.2e} rad from detachment; Newton converges down to {h_ok:.2} m ({m:.1e} rad); \
+         fold at {h_end:.2} m",
+        path.iter().find(|p| p.0 == 22775.0).unwrap().1
+    );
+    assert!(h_end > 22770.0 && h_end < h_ok, "the branch ends at {h_end} m");
+
+    // Below the end.
+    for h in [22770.0, 22600.0, 22000.0] {
+        assert!(trim(&rigid, ma, h).is_ok(), "rigid trim at {h} m");
+        let msg = trim(&flex, ma, h).unwrap_err().to_string();
+        assert!(msg.contains("no trim") && msg.contains("elevator windward shock detaches"), "{h} m: {msg}");
     }
 }
 
