@@ -154,33 +154,103 @@ fn directional_derivatives_are_the_linearization() {
     }
 }
 
-/// Accuracy of the (S-10.2) stencil against Richardson-extrapolated central differences:
-/// stated in the README (max relative error over the entries of A and B larger than 1e-6 of
-/// the largest entry of their row).
+/// Columns of [A B] = ∂f/∂(x, u) by Richardson-extrapolated central differences of `Vehicle::rhs`
+/// (steps d and d/2 with d = `d_rel`·max(1, |z_j|); truncation O(d⁴), round-off ~1e-13/d relative):
+/// an estimate that shares neither the (S-10.2) stencil nor the dual numbers.
+fn richardson(veh: &Vehicle, x: &State, u: &Input, d_rel: f64) -> nalgebra::DMatrix<f64> {
+    let n = veh.n_states();
+    let mut j_ab = nalgebra::DMatrix::zeros(n, n + 2);
+    for j in 0..n + 2 {
+        let base = if j < n { x[j] } else { u[j - n] };
+        let d = d_rel * base.abs().max(1.0);
+        let cd = |h: f64| {
+            let (mut xp, mut xm, mut up, mut um) = (*x, *x, *u, *u);
+            if j < n {
+                xp[j] += h;
+                xm[j] -= h;
+            } else {
+                up[j - n] += h;
+                um[j - n] -= h;
+            }
+            (veh.rhs(&xp, &up).unwrap() - veh.rhs(&xm, &um).unwrap()) / (2.0 * h)
+        };
+        let rich = (cd(d / 2.0) * 4.0 - cd(d)) / 3.0;
+        j_ab.set_column(j, &rich.rows(0, n));
+    }
+    j_ab
+}
+
+/// The largest |entry| of row i of [A B].
+fn row_scale(j_ab: &nalgebra::DMatrix<f64>, i: usize) -> f64 {
+    j_ab.row(i).iter().fold(0.0, |m: f64, v| m.max(v.abs()))
+}
+
+/// fmi2GetDirectionalDerivative through the C ABI (ME and CS), every column of A and B, against
+/// the independent Richardson estimate (d = 1e-3): within 1e-9 of each row's scale, the bound
+/// tests/analysis.rs holds `linearize_exact` to (README: 3.7e-11 measured over the paper
+/// conditions). The identity with `linearize_exact` above shares its code path; this does not.
+#[test]
+fn directional_derivatives_against_richardson() {
+    let veh = Vehicle::new(Params::default()).unwrap();
+    let t = trim(&veh, 8.0, 26000.0).unwrap();
+    let reference = richardson(&veh, &t.x, &t.u, 1e-3);
+    for me in [true, false] {
+        let p = if me { me_started("dd-rich-me") } else { plant("dd-rich-cs", 3, 0.0, 0.0) };
+        assert_eq!(p.set_real(&[p.vr(ID, "phi"), p.vr(ID, "delta_e")], &[t.u[0], t.u[1]]), OK);
+        let ders: Vec<u32> = STATE_NAMES.iter().map(|n| p.vr(ID, &format!("der({n})"))).collect();
+        let knowns: Vec<u32> =
+            STATE_NAMES.iter().map(|n| p.vr(ID, n)).chain([p.vr(ID, "phi"), p.vr(ID, "delta_e")]).collect();
+        let mut worst = [0.0f64; 2];
+        for (j, &k) in knowns.iter().enumerate() {
+            let mut out = [0.0; 11];
+            unsafe {
+                assert_eq!(
+                    p.b.fmi2GetDirectionalDerivative(p.c, ders.as_ptr(), 11, &k, 1, [1.0].as_ptr(), out.as_mut_ptr()),
+                    OK
+                )
+            };
+            for i in 0..11 {
+                let err = (out[i] - reference[(i, j)]).abs() / row_scale(&reference, i);
+                worst[usize::from(j >= 11)] = worst[usize::from(j >= 11)].max(err);
+                assert!(
+                    err <= 1e-9,
+                    "me={me} d der({})/d known {j}: {} vs {}",
+                    STATE_NAMES[i],
+                    out[i],
+                    reference[(i, j)]
+                );
+            }
+        }
+        eprintln!(
+            "me={me}: directional derivative vs Richardson, of the row scale: A {:.1e}, B {:.1e}",
+            worst[0], worst[1]
+        );
+    }
+}
+
+/// Accuracy of the (S-10.2) stencil (`linearize`, d = 1e-6) against Richardson-extrapolated
+/// central differences (d = 1e-4), over the entries larger than 1e-6 of the largest entry of
+/// their row of [A B]: the largest relative error is below 1e-5 for A (its small entries carry
+/// the stencil's round-off, ~1e-16 |f| / d; measured 3.2e-7) and below 1e-8 for B (the input
+/// columns have no small entries: truncation d² ~ 1e-12, round-off ~1e-10; measured 3.4e-10), so
+/// that a first-order stencil (error ~ d ~ 1e-6) fails.
 #[test]
 fn linearization_accuracy_against_richardson() {
     let veh = Vehicle::new(Params::default()).unwrap();
     let t = trim(&veh, 8.0, 26000.0).unwrap();
-    let (a, _) = linearize(&veh, &t.x, &t.u).unwrap();
-    let f = |x: &State| veh.rhs(x, &t.u).unwrap();
-    let mut worst: f64 = 0.0;
-    for j in 0..11 {
-        let d = 1e-4 * t.x[j].abs().max(1.0);
-        let cd = |h: f64| {
-            let (mut xp, mut xm) = (t.x, t.x);
-            xp[j] += h;
-            xm[j] -= h;
-            (f(&xp) - f(&xm)) / (2.0 * h)
-        };
-        let rich = (cd(d / 2.0) * 4.0 - cd(d)) / 3.0;
+    let (a, b) = linearize(&veh, &t.x, &t.u).unwrap();
+    let reference = richardson(&veh, &t.x, &t.u, 1e-4);
+    let mut worst = [0.0f64; 2];
+    for j in 0..13 {
         for i in 0..11 {
-            let row_max = (0..11).map(|k| a[(i, k)].abs()).fold(0.0, f64::max);
-            if rich[i].abs() > 1e-6 * row_max && row_max > 0.0 {
-                worst = worst.max((a[(i, j)] - rich[i]).abs() / rich[i].abs());
+            let (stencil, rich) = (if j < 11 { a[(i, j)] } else { b[(i, j - 11)] }, reference[(i, j)]);
+            if rich.abs() > 1e-6 * row_scale(&reference, i) {
+                let w = &mut worst[usize::from(j >= 11)];
+                *w = w.max((stencil - rich).abs() / rich.abs());
             }
         }
     }
-    let _ = Input::zeros();
-    assert!(worst < 1e-5, "worst relative difference {worst:e}");
-    eprintln!("S-10.2 stencil vs Richardson: worst relative difference {worst:.2e}");
+    eprintln!("S-10.2 stencil vs Richardson: worst relative difference A {:.2e}, B {:.2e}", worst[0], worst[1]);
+    assert!(worst[0] < 1e-5, "A: worst relative difference {:e}", worst[0]);
+    assert!(worst[1] < 1e-8, "B: worst relative difference {:e}", worst[1]);
 }
