@@ -269,7 +269,8 @@ fn closed_loop_30s_matches_dop853() {
         assert_eq!(r.states.len(), n + 1, "{:?}", r.reason);
         let worst_30s = r.states.iter().zip(&reference).map(|(a, b)| scaled_diff(a, b)).fold(0.0, f64::max);
         eprintln!(
-            "split {}, tol {:e}: per step {worst_step:.2e} (stated {stated_step:.1e}), 30 s {worst_30s:.2e} (stated {stated_30s:.1e})",
+            "split {}, tol {:e}: per step {worst_step:.2e} (stated {stated_step:.1e}), \
+             30 s {worst_30s:.2e} (stated {stated_30s:.1e})",
             settings.modal_split, settings.tolerance
         );
         assert!(worst_step <= 1.5 * stated_step, "{settings:?}: per step {worst_step:e} vs stated {stated_step:e}");
