@@ -13,27 +13,20 @@ use fmi_sys::fmi2::*;
 use std::ffi::CString;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-use waverider::analysis::{Weights, design, trim};
 use waverider::fmi2::{self as f, controller::ControllerSlave, generated, plant::PlantSlave, slave::Slave};
-use waverider::model::{Params, Vehicle};
-use waverider::sim::{Controller, SimConfig, simulate};
+use waverider::sim::scenario::NOMINAL_PERTURBATION;
+use waverider::sim::{Scenario, SimConfig};
 
 const H: f64 = 0.005;
 
 fn reference_inputs() -> Vec<[f64; 2]> {
-    let plant = Vehicle::new(Params::default()).unwrap();
-    let lqr = design(&plant, 8.0, 26000.0, &Weights::default()).unwrap();
-    let t = trim(&plant, 8.0, 26000.0).unwrap();
-    let mut x0 = t.x;
-    x0[0] += 10.0;
-    x0[1] += 0.01;
-    let r = simulate(&plant, &t.x, &t.u, &x0, &Controller::Lqr(Box::new(lqr)), &SimConfig::default());
+    let (_, r) = Scenario::nominal(true, Some(true)).run(&SimConfig::default()).unwrap();
     r.inputs.iter().map(|u| [u[0], u[1]]).collect()
 }
 
 fn new_plant_slave() -> PlantSlave {
     let mut p = PlantSlave::default();
-    p.set_real(&[152, 153], &[10.0, 0.01]).unwrap();
+    p.set_real(&[152, 153], &NOMINAL_PERTURBATION[..2]).unwrap();
     p.initialize().unwrap();
     p
 }
@@ -60,7 +53,7 @@ impl AbiPlant {
         let c =
             unsafe { f::fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), l.as_ptr(), &*cb, 0, 0) };
         let vr = [152u32, 153];
-        let v = [10.0, 0.01];
+        let v = [NOMINAL_PERTURBATION[0], NOMINAL_PERTURBATION[1]];
         unsafe {
             f::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
             f::fmi2EnterInitializationMode(c);

@@ -6,7 +6,7 @@ use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use std::time::Duration;
 use waverider::analysis::{Weights, design, linearize, linearize_exact, trim};
 use waverider::model::{Params, Vehicle};
-use waverider::sim::{Controller, SimConfig, simulate};
+use waverider::sim::{Scenario, SimConfig, simulate};
 
 fn benches(c: &mut Criterion) {
     let rigid = Vehicle::new(Params::rigid()).unwrap();
@@ -37,16 +37,13 @@ fn benches(c: &mut Criterion) {
     c.bench_function("lqr_design_flexible", |b| {
         b.iter(|| design(black_box(&flex), 8.0, 26000.0, &Weights::default()).unwrap())
     });
-    let lqr = design(&flex, 8.0, 26000.0, &Weights::default()).unwrap();
-    let ctrl = Controller::Lqr(Box::new(lqr));
-    let mut x0 = tf.x;
-    x0[0] += 10.0;
-    x0[1] += 0.01;
+    // The nominal scenario (sim::scenario), set up once; the loop alone is timed.
+    let s = Scenario::nominal(true, Some(true)).setup().unwrap();
     let cfg = SimConfig::default();
     let mut g = c.benchmark_group("closed_loop");
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     g.bench_function("flexible_flexible_30s_h5ms", |b| {
-        b.iter(|| simulate(&flex, &tf.x, &tf.u, black_box(&x0), &ctrl, &cfg))
+        b.iter(|| simulate(&s.plant, &s.trim.x, &s.trim.u, black_box(&s.x0), &s.controller, &cfg))
     });
     g.finish();
 }

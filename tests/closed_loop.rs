@@ -1,24 +1,15 @@
 //! MODEL.md §13 "Sampled-data closed loop (S-10.5), nonlinear, 30 s": the whole table, three
 //! cases × h = 0.001, 0.005, 0.01 s × both orderings, at Ma 8 / 26 km.
 
-use waverider::analysis::{Weights, design, trim};
 use waverider::model::{ModelError, Params, Surface, Vehicle};
-use waverider::sim::{Controller, Ordering, SimConfig, SimResult, Verdict, simulate};
+use waverider::sim::{Ordering, Scenario, SimConfig, SimResult, Verdict};
 
-/// The nominal loop of MODEL.md (S-10.5): the plant from its own trim + [Δv = 10 m/s,
-/// Δα = 0.01 rad], the LQR designed on the rigid or the flexible model (each about its own trim),
-/// 30 s, the default integrator. All of the setup is here, so that it can be swapped for a
-/// library helper.
+/// The nominal loop of MODEL.md (S-10.5), the library's `Scenario::nominal`: the plant from its
+/// own trim + [Δv = 10 m/s, Δα = 0.01 rad], the LQR designed on the rigid or the flexible model
+/// (each about its own trim), 30 s, the default integrator.
 fn run(flex_plant: bool, flex_ctrl: bool, h: f64, ordering: Ordering) -> SimResult {
-    let plant = Vehicle::new(if flex_plant { Params::default() } else { Params::rigid() }).unwrap();
-    let design_veh = Vehicle::new(if flex_ctrl { Params::default() } else { Params::rigid() }).unwrap();
-    let lqr = design(&design_veh, 8.0, 26000.0, &Weights::default()).unwrap();
-    let t = trim(&plant, 8.0, 26000.0).unwrap();
-    let mut x0 = t.x;
-    x0[0] += 10.0;
-    x0[1] += 0.01;
     let cfg = SimConfig { step: h, ordering, ..SimConfig::default() };
-    simulate(&plant, &t.x, &t.u, &x0, &Controller::Lqr(Box::new(lqr)), &cfg)
+    Scenario::nominal(flex_plant, Some(flex_ctrl)).run(&cfg).unwrap().1
 }
 
 /// What MODEL.md §13 prints for one run.
