@@ -19,6 +19,18 @@ fn setup() -> (Vehicle, State, Input) {
     (veh, t.x, t.u)
 }
 
+/// A perturbed state (Δv = 10 m/s, Δα = 0.01 rad, η̇1 = 0.5) with an input off the trim, for the
+/// single-interval comparisons.
+fn off_trim_start() -> (Vehicle, State, Input, State, Input) {
+    let (veh, xt, ut) = setup();
+    let mut x0 = xt;
+    x0[0] += 10.0;
+    x0[1] += 0.01;
+    x0[6] += 0.5;
+    let u = Input::new(ut[0] + 0.01, ut[1] - 0.005);
+    (veh, xt, ut, x0, u)
+}
+
 fn scaled_diff(a: &State, b: &State) -> f64 {
     (0..11).map(|i| (a[i] - b[i]).abs() / STATE_SCALE[i]).fold(0.0, f64::max)
 }
@@ -31,12 +43,7 @@ fn scaled_diff(a: &State, b: &State) -> f64 {
 /// its own tolerance's accuracy.
 #[test]
 fn split_matches_plain_reference() {
-    let (veh, xt, ut) = setup();
-    let mut x0 = xt;
-    x0[0] += 10.0;
-    x0[1] += 0.01;
-    x0[6] += 0.5;
-    let u = Input::new(ut[0] + 0.01, ut[1] - 0.005);
+    let (veh, xt, ut, x0, u) = off_trim_start();
     for h in [0.0037, 0.005, 0.0123, 0.1, 0.3] {
         let mut reference = x0;
         Dopri5::new(IntegratorSettings { tolerance: 1e-13, modal_split: false, ..Default::default() })
@@ -194,12 +201,7 @@ const REF_TOL: f64 = 1e-13;
 /// longer intervals.
 #[test]
 fn single_intervals_match_dop853() {
-    let (veh, xt, ut) = setup();
-    let mut x0 = xt;
-    x0[0] += 10.0;
-    x0[1] += 0.01;
-    x0[6] += 0.5;
-    let u = Input::new(ut[0] + 0.01, ut[1] - 0.005);
+    let (veh, xt, ut, x0, u) = off_trim_start();
     for h in [0.0037, 0.005, 0.0123, 0.1, 0.3] {
         let reference = dop853(&veh, &x0, &u, h, REF_TOL);
         let check = dop853(&veh, &x0, &u, h, 1e-12);
