@@ -14,7 +14,7 @@ use std::ffi::CString;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 use waverider::fmi2::{self as f, controller::ControllerSlave, generated, plant::PlantSlave, slave::Slave};
-use waverider::sim::scenario::NOMINAL_PERTURBATION;
+use waverider::sim::scenario::{NOMINAL_PERTURBATION, PERTURBATION_NAMES};
 use waverider::sim::{Scenario, SimConfig};
 
 const H: f64 = 0.005;
@@ -24,9 +24,15 @@ fn reference_inputs() -> Vec<[f64; 2]> {
     r.inputs.iter().map(|u| [u[0], u[1]]).collect()
 }
 
+/// Value references of dv0 .. dtheta0 in the plant's model description.
+fn perturbation_vrs() -> Vec<u32> {
+    let vars = generated::hypersonic_vehicle::VARIABLES;
+    PERTURBATION_NAMES.iter().map(|n| vars.iter().find(|v| v.name == *n).expect("declared").vr).collect()
+}
+
 fn new_plant_slave() -> PlantSlave {
     let mut p = PlantSlave::default();
-    p.set_real(&[152, 153], &NOMINAL_PERTURBATION[..2]).unwrap();
+    p.set_real(&perturbation_vrs(), &NOMINAL_PERTURBATION).unwrap();
     p.initialize().unwrap();
     p
 }
@@ -52,12 +58,12 @@ impl AbiPlant {
         );
         let c =
             unsafe { f::fmi2Instantiate(n.as_ptr(), fmi2Type_fmi2CoSimulation, g.as_ptr(), l.as_ptr(), &*cb, 0, 0) };
-        let vr = [152u32, 153];
-        let v = [NOMINAL_PERTURBATION[0], NOMINAL_PERTURBATION[1]];
+        let vr = perturbation_vrs();
+        let v = NOMINAL_PERTURBATION;
         unsafe {
             f::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
             f::fmi2EnterInitializationMode(c);
-            f::fmi2SetReal(c, vr.as_ptr(), 2, v.as_ptr());
+            f::fmi2SetReal(c, vr.as_ptr(), vr.len(), v.as_ptr());
             f::fmi2ExitInitializationMode(c);
         }
         AbiPlant { c, _cb: cb }

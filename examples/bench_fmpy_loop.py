@@ -31,18 +31,21 @@ def timed(obj, names, acc):
 
 
 def once():
-    plant = fmu_loop.Fmu("HypersonicVehicle", instance_name="plant", start_values={"dv0": 10.0, "dalpha0": 0.01})
+    plant = fmu_loop.Fmu("HypersonicVehicle", instance_name="plant", start_values=fmu_loop.nominal_start_values())
     ctrl = fmu_loop.Fmu("LqrFlexible", instance_name="controller")
     acc = [0.0]
     for s in (plant.slave, ctrl.slave):
         timed(s, ["setReal", "getReal", "doStep"], acc)
     t = time.perf_counter()
-    r = fmu_loop.run(plant, ctrl, 0.005, 30.0, 26000.0)
+    r = fmu_loop.run(plant, ctrl, fmu_loop.scenario()["step"], fmu_loop.scenario()["duration"])
     wall = time.perf_counter() - t
     plant.close()
     ctrl.close()
     assert r["discard"] is None and len(r["rows"]) == 6001
-    return wall, acc[0]
+    t = time.perf_counter()
+    fmu_loop.verdict(r)  # the library's rule, one `waverider verdict` process
+    judge = time.perf_counter() - t
+    return wall, acc[0], judge
 
 
 def main():
@@ -52,10 +55,12 @@ def main():
     if a.repeat < 1:
         ap.error("--repeat must be >= 1")
     runs = [once() for _ in range(a.repeat)]
-    wall = statistics.median(w for w, _ in runs)
-    inside = statistics.median(i for _, i in runs)
+    wall = statistics.median(r[0] for r in runs)
+    inside = statistics.median(r[1] for r in runs)
+    judge = statistics.median(r[2] for r in runs)
     print(f"fmpy Gauss-Seidel loop, flexible plant + LqrFlexible, 6000 steps of 5 ms: median {wall * 1e3:.0f} ms wall, "
-          f"{inside * 1e3:.0f} ms ({100 * inside / wall:.0f} %) inside the FMUs' functions ({a.repeat} runs)")
+          f"{inside * 1e3:.0f} ms ({100 * inside / wall:.0f} %) inside the FMUs' functions ({a.repeat} runs); "
+          f"its verdict (`waverider verdict`): {judge * 1e3:.0f} ms")
 
 
 if __name__ == "__main__":

@@ -124,34 +124,60 @@ class Fmu:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
+def _require_exe():
+    if not EXE.exists():
+        raise RuntimeError(f"{EXE} is missing: build it with `cargo build --release` (or set WAVERIDER_EXE); "
+                           "the verdict rule and the nominal scenario are read from it")
+
+
+def _cli(*args):
+    _require_exe()
+    out = subprocess.run([str(EXE), *args], capture_output=True, text=True)
+    if out.returncode != 0:
+        raise RuntimeError(f"waverider {args[0]} failed: {out.stderr.strip()}")
+    return json.loads(out.stdout)
+
+
 @functools.lru_cache(maxsize=None)
-def rule():
-    """The verdict rule's parameters (thresholds, windows), from the library (cached)."""
-    t = np.arange(0.0, 10.01, 5.0)
-    return judge(t, np.zeros((len(t), 5)), np.zeros(5), duration=10.0)["rule"]
+def scenario():
+    """The nominal scenario and the verdict rule, from the library (`waverider scenario --json`):
+    mach, altitude, perturbation {dv0 .. dtheta0}, step, duration, rule {trim, settle}."""
+    return _cli("scenario", "--json")
 
 
-def closed_loop(controller, plant_modes=3, step=0.005, duration=30.0, dv0=10.0, dalpha0=0.01,
-                mach0=8.0, h0=26000.0):
-    """Run plant + controller ("LqrRigid" or "LqrFlexible"). Returns a dict with the rows
+def rule(reference="trim"):
+    """The verdict rule's parameters (thresholds, windows), from the library."""
+    return scenario()["rule"][reference]
+
+
+def nominal_start_values():
+    """The plant FMU's start values of the nominal scenario (mach0, h0, dv0 .. dtheta0)."""
+    sc = scenario()
+    return {"mach0": sc["mach"], "h0": sc["altitude"], **sc["perturbation"]}
+
+
+def closed_loop(controller, plant_modes=3, step=None, duration=None, **start):
+    """Run plant + controller ("LqrRigid" or "LqrFlexible") on the nominal scenario, with any
+    start value (mach0, h0, dv0 .. dtheta0) overridden by `start`. Returns a dict with the rows
     (time, 11 states, phi, delta_e; the inputs of a row applied from that time on), the
     verdict inputs and, on a plant Discard, the time and the log line."""
-    plant = Fmu("HypersonicVehicle", instance_name="plant", start_values={"modes": plant_modes, "dv0": dv0, "dalpha0": dalpha0,
-                                                  "mach0": mach0, "h0": h0})
-    ctrl = Fmu(controller, instance_name="controller", start_values={"mach0": mach0, "h0": h0})
+    sc = scenario()
+    values = dict(nominal_start_values(), **start)
+    plant = Fmu("HypersonicVehicle", instance_name="plant", start_values={"modes": plant_modes, **values})
+    ctrl = Fmu(controller, instance_name="controller", start_values={"mach0": values["mach0"], "h0": values["h0"]})
     try:
-        return run(plant, ctrl, step, duration, h0)
+        return run(plant, ctrl, step or sc["step"], duration or sc["duration"])
     finally:
         ctrl.close()
         plant.close()
 
 
-def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
-    """The Gauss-Seidel loop on two initialized instances (see closed_loop). With
-    stop_at_threshold the run ends at the first crossing of the rule's divergence threshold
-    (|alpha - alpha*| > 0.2 rad or |q| > 2 rad/s, read from `waverider verdict`)."""
+def run(plant, ctrl, step, duration, stop_at_threshold=False):
+    """The Gauss-Seidel loop on two initialized instances (see closed_loop), with the
+    communication points of `waverider simulate`: ceil(T/h) steps, the last one shorter where h
+    does not divide T, stamped T. With stop_at_threshold the run ends at the first point where
+    the rule's divergence threshold is crossed (that row, with its input, is the last)."""
     limits = rule()
-    # As `waverider simulate`: ceil(T/h) steps, the last one shorter where h does not divide T.
     n = int(np.ceil(duration / step - 1e-9))
     rows, discard = [], None
     x_vr = [plant.vr[s] for s in STATES]
@@ -159,16 +185,18 @@ def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
     c_out = [ctrl.vr[s] for s in INPUTS]
     p_in = [plant.vr[s] for s in INPUTS]
     x = np.array(plant.slave.getReal(x_vr))
-    v, a, e1, e2, e3 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim"])
+    v, a, e1, e2, e3, h0 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim", "h0"])
     x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
     for k in range(n + 1):
         t = duration if k == n else k * step
-        h = duration - t if k + 1 == n else step
+        rest = duration - t
+        h = rest if k + 1 == n and abs(rest - step) > 1e-9 * step else step
         ctrl.slave.setReal(c_in, list(x))
-        ctrl.slave.doStep(t, h if k < n else step)  # also at the last point: its output is that row's input
+        ctrl.slave.doStep(t, h)  # also at the last point: its output is that row's input
         u = ctrl.slave.getReal(c_out)
         rows.append(np.concatenate([[t], x, u]))
-        if k == n:
+        crossed = not (abs(x[1] - x_trim[1]) <= limits["alpha_limit"] and abs(x[2]) <= limits["q_limit"])
+        if k == n or (stop_at_threshold and crossed):
             break
         plant.slave.setReal(p_in, u)
         try:
@@ -182,9 +210,6 @@ def run(plant, ctrl, step, duration, h0, stop_at_threshold=False):
             discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
             break
         x = np.array(plant.slave.getReal(x_vr))
-        if stop_at_threshold and not (abs(x[1] - x_trim[1]) <= limits["alpha_limit"] and abs(x[2]) <= limits["q_limit"]):
-            rows.append(np.concatenate([[t + h], x, u]))
-            break
     return {"rows": np.array(rows), "x_trim": x_trim, "discard": discard}
 
 
@@ -202,15 +227,15 @@ def judge(t, x, x_trim, duration=30.0, reference="trim", discard=None):
     n = x.shape[1]
     if n not in (5, 11) or t.shape != (x.shape[0],):
         raise ValueError(f"judge: expected t of shape (N,) and x of shape (N, 5) or (N, 11), got {t.shape} and {x.shape}")
-    table = np.column_stack([t, x])
-    lines = ["time," + ",".join(STATES[:n])] + [",".join(repr(float(v)) for v in row) for row in table]
-    args = [str(EXE), "verdict", "--csv", "-", "--x-trim", ",".join(repr(float(v)) for v in np.asarray(x_trim)[:n]),
+    table = np.ascontiguousarray(np.column_stack([t, x]), dtype="<f8")
+    args = [str(EXE), "verdict", "--csv", "-", "--format", "f64", "--x-trim", ",".join(repr(float(v)) for v in np.asarray(x_trim)[:n]),
             "--duration", repr(float(duration)), "--reference", reference, "--json"]
     if discard is not None:
         args += ["--discard-at", repr(float(discard["time"])), "--discard-reason", discard.get("message") or "fmi2Discard"]
-    out = subprocess.run(args, input="\n".join(lines) + "\n", capture_output=True, text=True)
+    _require_exe()
+    out = subprocess.run(args, input=table.tobytes(), capture_output=True)
     if out.returncode != 0:
-        raise RuntimeError(f"waverider verdict failed: {out.stderr.strip()}")
+        raise RuntimeError(f"waverider verdict failed: {out.stderr.decode().strip()}")
     return json.loads(out.stdout)
 
 

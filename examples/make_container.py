@@ -20,8 +20,10 @@ from fmpy.container_fmu.cli import create_container_fmu
 from fmpy.container_fmu.config import Component, Connection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 
-STATES = ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
-INPUTS = ["phi", "delta_e"]
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import fmu_loop  # noqa: E402  (the nominal scenario, from the library)
+
+STATES, INPUTS = fmu_loop.STATES, fmu_loop.INPUTS
 GUID = "{5d2b8e61-7a4c-4f1e-b3d9-0c6a2f8e4b37}"
 
 
@@ -57,13 +59,14 @@ def main(dist):
         var(n, "output", "continuous", f"plant state {n}", [(plant, pv[n])], unit=pv[n].unit)
     for n in INPUTS:
         var(n, "output", "continuous", f"control {n} (controller output)", [(ctrl, cv[n])], unit=cv[n].unit)
-    for name, start, maps in [
-        ("mach0", 8.0, [(plant, pv["mach0"]), (ctrl, cv["mach0"])]),
-        ("h0", 26000.0, [(plant, pv["h0"]), (ctrl, cv["h0"])]),
-        ("dv0", 10.0, [(plant, pv["dv0"])]),
-        ("dalpha0", 0.01, [(plant, pv["dalpha0"])]),
+    start = fmu_loop.nominal_start_values()  # the library's nominal scenario
+    for name, maps in [
+        ("mach0", [(plant, pv["mach0"]), (ctrl, cv["mach0"])]),
+        ("h0", [(plant, pv["h0"]), (ctrl, cv["h0"])]),
+        ("dv0", [(plant, pv["dv0"])]),
+        ("dalpha0", [(plant, pv["dalpha0"])]),
     ]:
-        var(name, "parameter", "fixed", f"closed-loop parameter {name}", maps, start=start, initial="exact")
+        var(name, "parameter", "fixed", f"closed-loop parameter {name}", maps, start=start[name], initial="exact")
 
     md = ModelDescription(fmiVersion="2.0", modelName="ClosedLoopLqrFlexible", instantiationToken=GUID,
                           description="HypersonicVehicle + LqrFlexible closed loop (container FMU, 5 ms internal step)",

@@ -10,16 +10,19 @@ h = 5 ms, for --duration seconds (30 by default):
   x_cg   ~ Uniform(-17.3 m, -16.3 m)           CG position (nominal -16.8 m)
   mach0  ~ Uniform(7.8, 8.2)                   plant flight Mach number at 26 km
 
-Verdicts: the library's rule (`waverider verdict --reference settle`, MODEL.md (S-10.5), one
-definition in src/sim/scenario.rs): diverged at |alpha - alpha*| > 0.2 rad or |q| > 2 rad/s
-(alpha* the plant's initial trim) or at the plant's fmi2Discard (e.g. a detached elevator
-shock); converged when the loop settles: with e(t) = max_i |x_i(t) - x_i(T)| / s_i (s the plant
-FMU's state nominals, T the horizon), max e on [T-5, T] <= 0.1 and below 0.4 x max e on
-[T-10, T-5), so that a run still drifting at a constant rate is not converged. The distance is
-measured from the loop's own end state, not from a trim: an uncertain plant regulated by a gain
-designed on the nominal model settles at its own equilibrium (the LQR has no integral action, and
-mach0 changes the starting speed, not the controller's set point); e_final is the distance of
-the end state from the plant's trim, that offset. Otherwise bounded. A sample whose plant has no trim is recorded as "no trim". Results: a CSV (one row per sample and
+Verdicts: the library's rule (`waverider verdict --reference settle`, one definition in
+src/sim/scenario.rs; README "Design choices"): diverged at |alpha - alpha*| > 0.2 rad or
+|q| > 2 rad/s (alpha* the plant's initial trim) or at the plant's fmi2Discard (e.g. a detached
+elevator shock); converged when the loop has settled: the largest motion within the last 5 s
+window, d_late (from x(T)), is smaller than that within the 5 s before, d_early (from x(T-5)),
+and the motion still to come, extrapolated geometrically, d_late / (1 - d_late/d_early), is at
+most 0.1 of the per-state scale (the plant FMU's state nominals), so that a run still drifting
+at a constant rate is not converged. The motion is measured on the loop itself, not from a trim:
+an uncertain plant regulated by a gain designed on the nominal model settles at its own
+equilibrium (the LQR has no integral action, and mach0 changes the starting speed, not the
+controller's set point); e_final is the distance of the end state from the plant's trim, that
+offset. Otherwise bounded. The rule and the nominal start values (h0, dv0, dalpha0) are read from
+`target/release/waverider`, which every worker therefore needs. A sample whose plant has no trim is recorded as "no trim". Results: a CSV (one row per sample and
 controller) and PNG plots of the fraction of stable runs and of the peak |alpha - alpha*|
 against x_cg, for each controller.
 
@@ -72,8 +75,8 @@ def run_sample(sample, duration=30.0, step=0.005):
     for name in CONTROLLERS:
         row = dict(sample, controller=name, verdict="", diverged_at="", reason="", peak_alpha_error="", e_final="")
         try:
-            plant.restart({"m": sample["m"], "I_yy": sample["I_yy"], "x_cg": sample["x_cg"], "mach0": sample["mach0"],
-                           "h0": 26000.0, "dv0": 10.0, "dalpha0": 0.01})
+            plant.restart(dict(fmu_loop.nominal_start_values(), m=sample["m"], I_yy=sample["I_yy"],
+                               x_cg=sample["x_cg"], mach0=sample["mach0"]))
         except FMICallException:
             msgs = fmu_loop.LOG.messages("plant", status=3)
             row.update(verdict="no trim", reason=msgs[-1] if msgs else "plant initialization failed")
@@ -81,7 +84,7 @@ def run_sample(sample, duration=30.0, step=0.005):
             continue
         ctrl = cache[name]
         ctrl.restart({})
-        r = fmu_loop.run(plant, ctrl, step, duration, 26000.0, stop_at_threshold=True)
+        r = fmu_loop.run(plant, ctrl, step, duration, stop_at_threshold=True)
         rows = r["rows"]
         j = fmu_loop.judge(rows[:, 0], rows[:, 1:12], r["x_trim"], duration, "settle", r["discard"])
         row["verdict"] = j["verdict"]

@@ -211,6 +211,21 @@ fn verdict_of_a_trajectory_equals_the_native_loop() {
     assert_eq!(v["verdict"], sim["verdict"]);
     assert_eq!(v["e_final"], sim["e_final"]);
     assert_eq!(v["rule"]["alpha_limit"], 0.2);
+    // The same trajectory as little-endian f64 rows (time and the 5 states): the same judgement.
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let bin = dir.join("loop.f64");
+    let bytes: Vec<u8> = text
+        .lines()
+        .skip(1)
+        .flat_map(|l| l.split(',').take(6).map(|c| c.parse::<f64>().unwrap()).collect::<Vec<_>>())
+        .flat_map(f64::to_le_bytes)
+        .collect();
+    std::fs::write(&bin, &bytes).unwrap();
+    let w = json(&["verdict", "--csv", bin.to_str().unwrap(), "--format", "f64", "--x-trim", &x_trim, "--json"]);
+    assert_eq!(w, v);
+    std::fs::write(&bin, &bytes[..bytes.len() - 8]).unwrap();
+    let (code, _, err) = run(&["verdict", "--csv", bin.to_str().unwrap(), "--format", "f64", "--x-trim", &x_trim]);
+    assert!(code == 2 && err.contains("is not a whole number of rows of 6 f64"), "{err}");
     let v = json(&["verdict", "--csv", csv.to_str().unwrap(), "--x-trim", &x_trim, "--duration", "40", "--json"]);
     assert_eq!(v["verdict"], "bounded", "ends before the horizon");
     let v = json(&[

@@ -113,14 +113,14 @@ fn stop_time_is_enforced() {
     assert!(p.log().iter().any(|l| l.contains("past stopTime")));
 }
 
-/// The FMU closed loop (controller stepped first) equals `sim::simulate` Gauss-Seidel to 1e-12.
+/// The FMU closed loop (controller stepped first) equals `sim::simulate` Gauss-Seidel to 1e-15 of the scale.
 #[test]
 fn fmu_closed_loop_equals_native() {
     for (ctrl_id, guid, modes, flexible_design) in
         [("LqrFlexible", lf::GUID, 3, true), ("LqrRigid", lr::GUID, 3, false), ("LqrRigid", lr::GUID, 0, false)]
     {
         let tag = format!("{ctrl_id}-{modes}");
-        let p = plant(&format!("plant-loop-{tag}"), modes, NOMINAL_PERTURBATION[0], NOMINAL_PERTURBATION[1]);
+        let p = plant_perturbed(&format!("plant-loop-{tag}"), modes, &NOMINAL_PERTURBATION);
         let c = Inst::new(ctrl_id, guid, &format!("ctrl-loop-{tag}"));
         assert_eq!(c.setup(None), OK);
         assert_eq!(c.enter(), OK);
@@ -146,9 +146,12 @@ fn fmu_closed_loop_equals_native() {
             let (_, x) = p.get_real(&xs);
             let want = &reference.states[k];
             for i in 0..11 {
+                // README "Integrator accuracy": identical inputs agree to 1e-15 of the scale.
                 assert!(
-                    (x[i] - want[i]).abs() <= 1e-12 * want[i].abs().max(waverider::sim::STATE_SCALE[i]),
-                    "{tag} t={t} x[{i}]"
+                    (x[i] - want[i]).abs() <= 1e-15 * waverider::sim::STATE_SCALE[i],
+                    "{tag} t={t} x[{i}]: {} vs {}",
+                    x[i],
+                    want[i]
                 );
             }
             let last = k + 1 == reference.states.len();

@@ -181,3 +181,105 @@ fn host_tolerance_is_logged_as_not_used() {
     let (_, tol) = p.get_real(&[p.vr(ID, "tolerance")]);
     assert_eq!(tol, vec![1e-8], "the parameter keeps its value");
 }
+
+/// Co-Simulation: a start point outside the model's domain (here an elevator input the host set
+/// far off before initialization) has no diagnostic outputs: reading them is a Discard with the
+/// cause, not NaN or a never-computed `choked = false` with fmi2OK. A step from a good input
+/// computes them.
+#[test]
+fn co_simulation_diagnostics_before_they_exist_discard() {
+    let p = Inst::new(ID, hv::GUID, "cs-diag-start");
+    assert_eq!(p.setup(None), OK);
+    assert_eq!(p.enter(), OK);
+    let de = p.vr(ID, "delta_e");
+    assert_eq!(p.set_real(&[de], &[1.2]), OK);
+    assert_eq!(p.exit(), OK);
+    let mach = p.vr(ID, "mach");
+    assert_eq!(p.get_real(&[mach]).0, DISCARD);
+    let choked = [p.vr(ID, "choked")];
+    let mut b = [0 as fmi2Boolean];
+    unsafe { assert_eq!(p.b.fmi2GetBoolean(p.c, choked.as_ptr(), 1, b.as_mut_ptr()), DISCARD) };
+    assert!(p.log().iter().any(|l| l.contains("no diagnostic outputs at this state") && l.contains("elevator")));
+    // The states are there; with a good input a step computes the diagnostics.
+    assert_eq!(p.get_real(&[p.vr(ID, "v")]).0, OK);
+    let (_, trim_de) = p.get_real(&[p.vr(ID, "delta_e_trim")]);
+    assert_eq!(p.set_real(&[de], &trim_de), OK);
+    assert_eq!(p.do_step(0.0, 0.005), OK);
+    let (s, m) = p.get_real(&[mach]);
+    assert_eq!(s, OK);
+    assert!((m[0] - 8.0).abs() < 1e-3, "{m:?}");
+}
+
+/// The per-state scale has one definition (`sim::integrator::SCALE`); the model description's
+/// state nominals, which the Python side reads as the scale, must equal it bit for bit.
+#[test]
+fn state_nominals_in_the_model_description_are_the_scale() {
+    let xml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/HypersonicVehicle.xml")).unwrap();
+    for (i, name) in waverider::model::STATE_NAMES.iter().enumerate() {
+        let at = xml.find(&format!("<ScalarVariable name=\"{name}\"")).unwrap_or_else(|| panic!("{name}"));
+        let block = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];
+        let nominal: f64 = block.split("nominal=\"").nth(1).and_then(|r| r.split('"').next()).unwrap().parse().unwrap();
+        assert_eq!(nominal.to_bits(), waverider::sim::STATE_SCALE[i].to_bits(), "{name}");
+    }
+}
+
+/// A version-1 FMU state (no interface recorded) is refused with that reason, also with a valid
+/// checksum.
+#[test]
+fn version_1_state_is_refused() {
+    let i = started_as("v1-state", fmi2Type_fmi2CoSimulation);
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe { assert_eq!(i.b.fmi2GetFMUstate(i.c, &mut s), OK) };
+    let mut bytes = serialize(&i, s);
+    bytes[4..6].copy_from_slice(&1u16.to_le_bytes());
+    bytes[7] = 0;
+    let n = bytes.len();
+    let crc = crc32fast::hash(&bytes[..n - 4]);
+    bytes[n - 4..].copy_from_slice(&crc.to_le_bytes());
+    let mut d: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { i.b.fmi2DeSerializeFMUstate(i.c, bytes.as_ptr() as *const fmi2Byte, n, &mut d) }, ERROR);
+    assert!(i.log().iter().any(|l| l.contains("format version 1 does not record the interface type")), "{:?}", i.log());
+    unsafe { assert_eq!(i.b.fmi2FreeFMUstate(i.c, &mut s), OK) };
+}
+
+/// The warning of an untrimmed start is logged once, at initialization: restoring the state
+/// (hosts roll back often) answers fmi2OK and logs nothing again.
+#[test]
+fn restoring_an_untrimmed_state_does_not_warn_again() {
+    let q = Inst::new(ID, hv::GUID, "restore-untrimmed");
+    assert_eq!(q.setup(None), OK);
+    assert_eq!(q.enter(), OK);
+    assert_eq!(set_bool(&q, "trim_start", false), OK);
+    for (n, v) in [("x_cg", -16.109), ("m", 2011.0), ("I_yy", 486297.0), ("mach0", 8.2147), ("h0", 22600.0)] {
+        assert_eq!(q.set_real(&[q.vr(ID, n)], &[v]), OK, "{n}");
+    }
+    assert_eq!(q.exit(), WARNING);
+    let warnings = || q.log().iter().filter(|l| l.contains("no trim at mach0")).count();
+    assert_eq!(warnings(), 1);
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe { assert_eq!(q.b.fmi2GetFMUstate(q.c, &mut s), OK) };
+    let bytes = serialize(&q, s);
+    let mut d: fmi2FMUstate = std::ptr::null_mut();
+    unsafe {
+        assert_eq!(q.b.fmi2DeSerializeFMUstate(q.c, bytes.as_ptr() as *const fmi2Byte, bytes.len(), &mut d), OK);
+        for _ in 0..3 {
+            assert_eq!(q.b.fmi2SetFMUstate(q.c, d), OK);
+            assert_eq!(q.b.fmi2SetFMUstate(q.c, s), OK);
+        }
+        assert_eq!(q.b.fmi2FreeFMUstate(q.c, &mut d), OK);
+        assert_eq!(q.b.fmi2FreeFMUstate(q.c, &mut s), OK);
+    }
+    assert_eq!(warnings(), 1);
+}
+
+/// Every FMU's documentation names both interfaces it implements.
+#[test]
+fn documentation_names_both_interfaces() {
+    for id in ["HypersonicVehicle", "LqrRigid", "LqrFlexible"] {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/dist/").to_string() + id + ".fmu";
+        let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
+        let mut html = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("documentation/index.html").unwrap(), &mut html).unwrap();
+        assert!(html.contains("FMI 2.0 Model Exchange and Co-Simulation"), "{id}");
+    }
+}

@@ -9,9 +9,10 @@
 
 use ode_solvers::dop_shared::OutputType;
 use ode_solvers::{Dop853, System};
-use waverider::analysis::{Weights, design, trim};
+use waverider::analysis::trim;
 use waverider::model::{Input, Params, State, Vehicle};
-use waverider::sim::{Controller, Dopri5, IntegratorSettings, STATE_SCALE, SimConfig, simulate};
+use waverider::sim::scenario::Setup;
+use waverider::sim::{Controller, Dopri5, IntegratorSettings, STATE_SCALE, Scenario, SimConfig, simulate};
 
 fn setup() -> (Vehicle, State, Input) {
     let veh = Vehicle::new(Params::default()).unwrap();
@@ -238,12 +239,8 @@ fn single_intervals_match_dop853() {
 /// error is some 1e-12), far inside the requirements (1e-8 per step, 1e-7 over 30 s).
 #[test]
 fn closed_loop_30s_matches_dop853() {
-    let plant = Vehicle::new(Params::default()).unwrap();
-    let lqr = design(&plant, 8.0, 26000.0, &Weights::default()).unwrap();
-    let t = trim(&plant, 8.0, 26000.0).unwrap();
-    let mut x0 = t.x;
-    x0[0] += 10.0;
-    x0[1] += 0.01;
+    let Setup { plant, trim: t, controller, x0 } = Scenario::nominal(true, Some(true)).setup().unwrap();
+    let Controller::Lqr(lqr) = controller else { unreachable!("an LQR scenario") };
     let (h, n) = (0.005, 6000);
     let split = IntegratorSettings::default();
     let plain = IntegratorSettings { tolerance: 1e-9, modal_split: false, ..Default::default() };
@@ -264,7 +261,7 @@ fn closed_loop_30s_matches_dop853() {
         }
         reference.push(next);
     }
-    let ctrl = Controller::Lqr(Box::new(lqr));
+    let ctrl = Controller::Lqr(lqr);
     for (c, worst_step) in cases.iter().zip(per_step) {
         let (settings, stated_step, stated_30s) = *c;
         let r = simulate(&plant, &t.x, &t.u, &x0, &ctrl, &SimConfig { integrator: settings, ..SimConfig::default() });

@@ -208,8 +208,6 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<Pat
     Ok(path)
 }
 
-const STATES: [&str; 11] = STATE_NAMES;
-const INPUTS: [&str; 2] = INPUT_NAMES;
 
 /// The closed loop's parameter bindings: the nominal scenario (`waverider::sim::scenario`),
 /// Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad, the flexible plant.
@@ -259,8 +257,8 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
          <ssd:System name=\"{name}\" description=\"HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with {controller}\">\n    <ssd:Elements>\n"
     );
     for (inst, fmu, outs, ins, ssv_name) in [
-        ("plant", "HypersonicVehicle", &STATES[..], &INPUTS[..], "plant.ssv"),
-        ("controller", controller, &INPUTS[..], &STATES[..], "controller.ssv"),
+        ("plant", "HypersonicVehicle", &STATE_NAMES[..], &INPUT_NAMES[..], "plant.ssv"),
+        ("controller", controller, &INPUT_NAMES[..], &STATE_NAMES[..], "controller.ssv"),
     ] {
         let _ = write!(
             ssd,
@@ -270,13 +268,13 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
         );
     }
     ssd.push_str("    </ssd:Elements>\n    <ssd:Connections>\n");
-    for n in STATES {
+    for n in STATE_NAMES {
         let _ = writeln!(
             ssd,
             "      <ssd:Connection startElement=\"plant\" startConnector=\"{n}\" endElement=\"controller\" endConnector=\"{n}\"/>"
         );
     }
-    for n in INPUTS {
+    for n in INPUT_NAMES {
         let _ = writeln!(
             ssd,
             "      <ssd:Connection startElement=\"controller\" startConnector=\"{n}\" endElement=\"plant\" endConnector=\"{n}\"/>"
@@ -322,7 +320,7 @@ fn write_osp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
         initial(&plant_params()),
         initial(&controller_params())
     );
-    for (from, to, names) in [("plant", "controller", &STATES[..]), ("controller", "plant", &INPUTS[..])] {
+    for (from, to, names) in [("plant", "controller", &STATE_NAMES[..]), ("controller", "plant", &INPUT_NAMES[..])] {
         for n in names {
             let _ = writeln!(
                 x,

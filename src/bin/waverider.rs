@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 use std::process::ExitCode;
 use waverider::analysis::{self, Weights, classify, linearize, trim};
 use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
-use waverider::sim::scenario::{NOMINAL_PERTURBATION, scaled_error};
+use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, PERTURBATION_NAMES};
 use waverider::sim::{Drive, IntegratorSettings, Ordering, Reference, Scenario, SimConfig, SimResult, VerdictRule};
 
 #[derive(Parser)]
@@ -31,10 +31,10 @@ struct Cli {
 #[derive(Args, Clone)]
 struct Common {
     /// Flight Mach number.
-    #[arg(long, global = true, default_value_t = 8.0, allow_hyphen_values = true)]
+    #[arg(long, global = true, default_value_t = DESIGN_MACH, allow_hyphen_values = true)]
     mach: f64,
     /// Geometric altitude [m].
-    #[arg(long, global = true, default_value_t = 26000.0, allow_hyphen_values = true)]
+    #[arg(long, global = true, default_value_t = DESIGN_ALTITUDE, allow_hyphen_values = true)]
     altitude: f64,
     /// Use the rigid (5-state) model.
     #[arg(long, global = true, conflicts_with = "flexible")]
@@ -84,6 +84,9 @@ enum Command {
     },
     /// Native sampled-data closed loop (MODEL.md S-10.5).
     Simulate(SimArgs),
+    /// The nominal scenario and the verdict rule (the library's one definition), for programs that
+    /// fly the loop elsewhere: design condition, perturbation, step, horizon, thresholds, scale.
+    Scenario,
     /// The verdict of a trajectory by the rule of MODEL.md S-10.5 (the one definition the native
     /// loop uses): for loops flown elsewhere, e.g. through the FMUs with fmpy.
     Verdict(VerdictArgs),
@@ -114,12 +117,16 @@ struct VerdictArgs {
     /// other columns are ignored); `-` reads stdin.
     #[arg(long)]
     csv: std::path::PathBuf,
+    /// `csv`, or `f64`: rows of time and the n states (n = the length of --x-trim) as
+    /// little-endian f64, no header (what a program hands over fastest).
+    #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+    format: TableFormat,
     /// The plant's trim x*, 5 (rigid) or 11 values: the divergence threshold's α* and, with
     /// --reference trim, the reference of e(t).
     #[arg(long, allow_hyphen_values = true)]
     x_trim: String,
     /// Horizon T [s]: a trajectory that ends before T without diverging is "bounded".
-    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SimConfig::default().duration, allow_hyphen_values = true)]
     duration: f64,
     /// What e(t) is measured from: the plant's trim (MODEL.md) or the run's own end state
     /// (settled at some equilibrium; a drift at a constant rate is not).
@@ -132,6 +139,12 @@ struct VerdictArgs {
     /// The plant's message for --discard-at.
     #[arg(long, requires = "discard_at")]
     discard_reason: Option<String>,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+enum TableFormat {
+    Csv,
+    F64,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -197,11 +210,11 @@ struct SimArgs {
     #[arg(long, value_enum, default_value_t = CtrlKind::Flexible)]
     controller: CtrlKind,
     /// Communication step h [s].
-    #[arg(long, default_value_t = 0.005, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SimConfig::default().step, allow_hyphen_values = true)]
     step: f64,
     /// Horizon T [s]. When T is not a whole number of steps, the last step is shorter and ends
     /// exactly at T (the JSON's `last_step`).
-    #[arg(long, default_value_t = 30.0, allow_hyphen_values = true)]
+    #[arg(long, default_value_t = SimConfig::default().duration, allow_hyphen_values = true)]
     duration: f64,
     /// Master algorithm.
     #[arg(long, value_enum, default_value_t = OrderingArg::GaussSeidel)]
@@ -331,6 +344,7 @@ fn run(cli: &Cli) -> CliResult {
         Command::Lqr { design, weights } => cmd_lqr(c, *design, &weights.weights()),
         Command::Simulate(a) => cmd_simulate(c, a),
         Command::Verdict(a) => cmd_verdict(c, a),
+        Command::Scenario => cmd_scenario(c),
         Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
     }
 }
@@ -509,15 +523,19 @@ fn read_table(
     check: impl Fn(usize, f64) -> Option<&'static str>,
 ) -> Result<Vec<Vec<f64>>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{flag} {}: {e}", path.display()))?;
-    read_table_text(flag, &path.display().to_string(), &text, header, names, check)
+    let finite = |j: usize, v: f64| if v.is_finite() { check(j, v) } else { Some("expected a finite number") };
+    read_table_text(flag, &path.display().to_string(), &text, header, names, None, finite)
 }
 
+/// The rows of a CSV text: every column of `names`, or only those in `used` (the others are
+/// NaN and not parsed), each value passed through `check` (None: allowed).
 fn read_table_text(
     flag: &str,
     source: &str,
     text: &str,
     header: &str,
     names: &[&str],
+    used: Option<&[usize]>,
     check: impl Fn(usize, f64) -> Option<&'static str>,
 ) -> Result<Vec<Vec<f64>>, String> {
     let mut rows: Vec<Vec<f64>> = Vec::new();
@@ -539,10 +557,11 @@ fn read_table_text(
         }
         let mut row = Vec::with_capacity(cells.len());
         for (j, cell) in cells.iter().enumerate() {
-            let v: f64 = cell.parse().map_err(|_| format!("{}: {} = '{cell}' is not a number", at(), names[j]))?;
-            if !v.is_finite() {
-                return Err(format!("{}: {} = {cell} is not allowed: expected a finite number", at(), names[j]));
+            if used.is_some_and(|u| !u.contains(&j)) {
+                row.push(f64::NAN);
+                continue;
             }
+            let v: f64 = cell.parse().map_err(|_| format!("{}: {} = '{cell}' is not a number", at(), names[j]))?;
             if let Some(allowed) = check(j, v) {
                 return Err(format!("{}: {} = {cell} is not allowed: {allowed}", at(), names[j]));
             }
@@ -685,29 +704,57 @@ fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
     if let Some(t) = a.discard_at.filter(|t| !t.is_finite()) {
         return Err(format!("--discard-at {t}: expected a finite time in s"));
     }
-    let (source, text) = if a.csv.as_os_str() == "-" {
-        let mut text = String::new();
-        std::io::Read::read_to_string(&mut std::io::stdin(), &mut text).map_err(|e| format!("--csv -: {e}"))?;
-        ("stdin".to_string(), text)
+    let (source, bytes) = if a.csv.as_os_str() == "-" {
+        let mut bytes = Vec::new();
+        std::io::Read::read_to_end(&mut std::io::stdin(), &mut bytes).map_err(|e| format!("--csv -: {e}"))?;
+        ("stdin".to_string(), bytes)
     } else {
-        let text = std::fs::read_to_string(&a.csv).map_err(|e| format!("--csv {}: {e}", a.csv.display()))?;
-        (a.csv.display().to_string(), text)
+        let bytes = std::fs::read(&a.csv).map_err(|e| format!("--csv {}: {e}", a.csv.display()))?;
+        (a.csv.display().to_string(), bytes)
     };
-    let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').map(str::trim).collect();
-    if header.first() != Some(&"time") {
-        return Err(format!("--csv {source}: the first line must be a header starting with 'time'"));
-    }
     let n = xt.len();
-    let cols: Vec<usize> = STATE_NAMES[..n]
-        .iter()
-        .map(|name| {
-            header
+    // Each row: the time, then the n states in STATE_NAMES order.
+    let rows: Vec<Vec<f64>> = match a.format {
+        TableFormat::F64 => {
+            let width = 8 * (n + 1);
+            if bytes.is_empty() || bytes.len() % width != 0 {
+                return Err(format!(
+                    "--csv {source}: {} bytes is not a whole number of rows of {} f64 (time and {n} states)",
+                    bytes.len(),
+                    n + 1
+                ));
+            }
+            let values: Vec<f64> =
+                bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
+            let rows: Vec<Vec<f64>> = values.chunks_exact(n + 1).map(<[f64]>::to_vec).collect();
+            if let Some((k, r)) = rows.iter().enumerate().find(|(_, r)| !r[0].is_finite()) {
+                return Err(format!("--csv {source} row {}: time = {} is not allowed: expected a finite time in s", k + 1, r[0]));
+            }
+            rows
+        }
+        TableFormat::Csv => {
+            let text = String::from_utf8(bytes).map_err(|_| format!("--csv {source}: not UTF-8 text"))?;
+            let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').map(str::trim).collect();
+            if header.first() != Some(&"time") {
+                return Err(format!("--csv {source}: the first line must be a header starting with 'time'"));
+            }
+            let cols: Vec<usize> = STATE_NAMES[..n]
                 .iter()
-                .position(|h| h == name)
-                .ok_or_else(|| format!("--csv {source}: no column '{name}' in the header"))
-        })
-        .collect::<Result<_, _>>()?;
-    let rows = read_table_text("--csv", &source, &text, "time", &header, |_, _| None)?;
+                .map(|name| {
+                    header
+                        .iter()
+                        .position(|h| h == name)
+                        .ok_or_else(|| format!("--csv {source}: no column '{name}' in the header"))
+                })
+                .collect::<Result<_, _>>()?;
+            // Only the time and the state columns are read; a non-finite state is a divergence there.
+            let used: Vec<usize> = std::iter::once(0).chain(cols.iter().copied()).collect();
+            let table = read_table_text("--csv", &source, &text, "time", &header, Some(&used), |j, v| {
+                (j == 0 && !v.is_finite()).then_some("expected a finite time in s")
+            })?;
+            table.iter().map(|r| used.iter().map(|&c| r[c]).collect()).collect()
+        }
+    };
     let mut x_trim = State::zeros();
     x_trim.as_mut_slice()[..n].copy_from_slice(&xt);
     let reference = match a.reference {
@@ -719,42 +766,48 @@ fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
         .iter()
         .map(|r| {
             let mut x = x_trim;
-            for (i, &col) in cols.iter().enumerate() {
-                x[i] = r[col];
-            }
+            x.as_mut_slice()[..n].copy_from_slice(&r[1..]);
             x
         })
         .collect();
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
-    let mut diverged_at = None;
-    let mut reason = None;
-    if let Some(k) = states.iter().position(|x| rule.threshold_crossed(x, &x_trim).is_some()) {
-        diverged_at = Some(times[k]);
-        reason = rule.threshold_crossed(&states[k], &x_trim);
-    }
-    if let Some(t) = a.discard_at.filter(|t| diverged_at.is_none_or(|d| *t < d)) {
-        diverged_at = Some(t);
-        reason = Some(a.discard_reason.clone().unwrap_or_else(|| "model domain error (fmi2Discard)".into()));
-    }
-    // Rows after the divergence do not count (the native loop stops there).
-    let end = diverged_at.map_or(rows.len(), |d| times.iter().take_while(|t| **t <= d).count().max(1));
-    let last = states[end - 1];
-    let verdict = rule.verdict(&times[..end], &states[..end], &x_trim, n, diverged_at.is_some(), a.duration);
-    let e_final = scaled_error(&last, &x_trim, n);
-    let peak_alpha = states[..end].iter().map(|x| (x[1] - x_trim[1]).abs()).fold(0.0, f64::max);
+    let discard = a.discard_at.map(|t| {
+        (t, a.discard_reason.clone().unwrap_or_else(|| format!("model domain error in the hold interval from t = {t:.3} s")))
+    });
+    let j = rule.judge(&times, &states, &x_trim, n, discard, a.duration);
     if c.json {
         println!(
             "{}",
-            json!({"verdict": verdict.as_str(), "diverged_at": diverged_at, "reason": reason,
-                   "t_final": times[end - 1], "e_final": e_final, "peak_alpha_error": peak_alpha,
-                   "rows": end, "rule": rule})
+            json!({"verdict": j.verdict.as_str(), "diverged_at": j.diverged_at, "reason": j.reason,
+                   "t_final": times[j.rows - 1], "e_final": j.e_final, "peak_alpha_error": j.peak_alpha_error,
+                   "rows": j.rows, "rule": rule})
         );
     } else {
-        println!("verdict: {}", verdict.as_str());
-        if let (Some(t), Some(why)) = (diverged_at, &reason) {
+        println!("verdict: {}", j.verdict.as_str());
+        if let (Some(t), Some(why)) = (j.diverged_at, &j.reason) {
             println!("diverged at t = {t:.3} s: {why}");
         }
-        println!("e(t_end) from the trim = {e_final:.5}, peak |alpha - alpha*| = {peak_alpha:.5} rad");
+        println!(
+            "e(t_end) from the trim = {:.5}, peak |alpha - alpha*| = {:.5} rad",
+            j.e_final, j.peak_alpha_error
+        );
+    }
+    Ok(())
+}
+
+fn cmd_scenario(c: &Common) -> CliResult {
+    let cfg = SimConfig::default();
+    let perturbation: serde_json::Map<String, Value> =
+        PERTURBATION_NAMES.iter().zip(NOMINAL_PERTURBATION).map(|(k, v)| (k.to_string(), json!(v))).collect();
+    let v = json!({"mach": DESIGN_MACH, "altitude": DESIGN_ALTITUDE, "perturbation": perturbation,
+                   "step": cfg.step, "duration": cfg.duration, "ordering": cfg.ordering.as_str(),
+                   "tolerance": cfg.integrator.tolerance, "states": STATE_NAMES, "scale": waverider::sim::STATE_SCALE,
+                   "rule": {"trim": VerdictRule::for_reference(Reference::Trim),
+                            "settle": VerdictRule::for_reference(Reference::Settle)}});
+    if c.json {
+        println!("{v}");
+    } else {
+        println!("{}", serde_json::to_string_pretty(&v).map_err(|e| e.to_string())?);
     }
     Ok(())
 }

@@ -113,8 +113,8 @@ impl ControllerSettings {
     pub fn new(flexible: bool) -> Self {
         ControllerSettings {
             params: if flexible { Params::default() } else { Params::rigid() },
-            mach0: 8.0,
-            h0: 26000.0,
+            mach0: crate::sim::scenario::DESIGN_MACH,
+            h0: crate::sim::scenario::DESIGN_ALTITUDE,
             weights: Weights::default(),
             limits: LIMIT_DEFAULTS,
         }

@@ -150,6 +150,9 @@ pub struct Run {
     pub trim: std::result::Result<Trim, String>,
     pub diag: [f64; 6],
     pub choked: bool,
+    /// Why `diag` and `choked` hold no values (the start point is outside the model's domain,
+    /// or a restored state had none): reading them is then a Discard, not NaN with fmi2OK.
+    pub diag_error: Option<String>,
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -214,16 +217,30 @@ fn check_settings(s: &PlantSettings) -> Result<()> {
 }
 
 impl PlantSlave {
-    /// Model Exchange: the diagnostic outputs at the current state and input; outside the
-    /// model's domain a Discard (the values keep those of the last point that had them).
+    /// The diagnostic outputs at the current state and input; outside the model's domain they
+    /// are marked as not available (reading them is a Discard with this reason).
     fn update_diag(run: &mut Run, u: &Input) -> Result<()> {
-        let (_, o) = run
-            .vehicle
-            .outputs(&run.x, u)
-            .map_err(|e| Fmi2Error::discard(format!("no diagnostic outputs at this state: {e}")))?;
-        run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
-        run.choked = o.choked;
-        Ok(())
+        match run.vehicle.outputs(&run.x, u) {
+            Ok((_, o)) => {
+                run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
+                run.choked = o.choked;
+                run.diag_error = None;
+                Ok(())
+            }
+            Err(e) => {
+                let why = format!("no diagnostic outputs at this state: {e}");
+                run.diag_error = Some(why.clone());
+                Err(Fmi2Error::discard(why))
+            }
+        }
+    }
+
+    /// Co-Simulation: the diagnostics of the last step (or of the start), if there are any.
+    fn diag_available(run: &Run) -> Result<()> {
+        match &run.diag_error {
+            Some(why) => Err(Fmi2Error::discard(why.clone())),
+            None => Ok(()),
+        }
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
@@ -267,6 +284,7 @@ impl Slave for PlantSlave {
                 if me {
                     Self::update_diag(run, &u)?;
                 }
+                Self::diag_available(run)?;
                 run.diag[i]
             }
             Var::Trim(i) => {
@@ -306,6 +324,7 @@ impl Slave for PlantSlave {
                 if me {
                     Self::update_diag(run, &u)?;
                 }
+                Self::diag_available(run)?;
                 run.choked
             }
             v => return Err(Fmi2Error::error(format!("{v:?} is not a Boolean"))),
@@ -403,10 +422,13 @@ impl Slave for PlantSlave {
         if let Some(why) = integ.fallback() {
             self.notes.push(why.to_owned());
         }
-        let mut run = Run { vehicle, x, integ, trim, diag: [f64::NAN; 6], choked: false };
-        // The start point may be outside the domain (an untrimmed start): the diagnostics are
-        // then NaN until a step or a Model Exchange evaluation has them.
-        let _ = Self::update_diag(&mut run, &self.u);
+        let mut run = Run { vehicle, x, integ, trim, diag: [f64::NAN; 6], choked: false, diag_error: None };
+        // The start point may be outside the domain (an untrimmed start, an input the host set
+        // far off): reading the diagnostics is then a Discard until a step has them; the start
+        // itself is allowed (the host may still change the state or the input).
+        if Self::update_diag(&mut run, &self.u).is_err() {
+            debug_assert!(run.diag_error.is_some());
+        }
         self.run = Some(run);
         Ok(())
     }
@@ -420,6 +442,7 @@ impl Slave for PlantSlave {
                 run.x = x;
                 run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
                 run.choked = o.choked;
+                run.diag_error = None;
                 Ok(())
             }
             Err(e) => Err(Fmi2Error::discard(format!(
@@ -495,7 +518,8 @@ impl Slave for PlantSlave {
             evaluations: r.integ.evaluations,
             step_sizes: r.integ.step_sizes.clone(),
             // NaN (not yet evaluated) has no JSON form: it travels as null.
-            diag: r.diag.iter().all(|v| v.is_finite()).then_some(r.diag),
+            diag: r.diag_error.is_none().then_some(r.diag),
+            diag_error: r.diag_error.clone(),
             choked: r.choked,
         });
         serde_json::to_value(PlantSnapshot { settings: self.settings.clone(), u: [self.u[0], self.u[1]], run })
@@ -533,7 +557,16 @@ impl Slave for PlantSlave {
             run.integ.step_sizes = r.step_sizes.clone();
             run.diag = r.diag.unwrap_or([f64::NAN; 6]);
             run.choked = r.choked;
+            run.diag_error = match (&r.diag, r.diag_error) {
+                (Some(_), _) => None,
+                (None, Some(why)) => Some(why),
+                (None, None) => Some("no diagnostic outputs at this state (none were saved)".into()),
+            };
         }
+        // What initializing the restored run noted (no trim, an integrator fallback) was logged
+        // when the instance that saved the state initialized; a restore, which hosts may repeat
+        // at every rollback, does not log it again.
+        next.notes.clear();
         *self = next;
         Ok(())
     }
@@ -584,6 +617,8 @@ struct RunSnapshot {
     #[serde(default)]
     step_sizes: Vec<f64>,
     diag: Option<[f64; 6]>,
+    #[serde(default)]
+    diag_error: Option<String>,
     choked: bool,
 }
 

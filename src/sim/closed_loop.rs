@@ -109,7 +109,8 @@ impl Default for SimConfig {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Verdict {
     Converged,
     Diverged,
@@ -142,8 +143,8 @@ pub struct SimResult {
     /// Communication steps completed.
     pub steps: usize,
     /// The last step's length: `step`, or shorter where the horizon is not a whole number of
-    /// steps.
-    pub last_step: f64,
+    /// steps; `None` when no step completed.
+    pub last_step: Option<f64>,
     pub rhs_evaluations: u64,
     /// Why the integrator runs without its modal split, if it does ([`Dopri5::fallback`]).
     pub integrator_fallback: Option<String>,
@@ -175,10 +176,11 @@ pub fn simulate(
         reason: None,
         domain_error: None,
         steps: 0,
-        last_step: 0.0,
+        last_step: None,
         rhs_evaluations: 0,
         integrator_fallback: integ.fallback().map(str::to_owned),
     };
+    let mut discard = None;
     // Jacobi: the controller output computed at the previous point.
     let mut u_prev = match ctrl {
         Controller::Lqr(l) if cfg.first_input_trim => l.u_trim,
@@ -196,31 +198,33 @@ pub fn simulate(
         res.states.push(x);
         res.inputs.push(u);
         res.errors.push(scaled_error(&x, x_trim, n));
-        if res.diverged_at.is_none() {
-            if let Some(why) = rule.threshold_crossed(&x, x_trim) {
-                res.diverged_at = Some(t);
-                res.reason = Some(why);
-                if cfg.stop_on_divergence {
-                    break;
-                }
-            }
+        if cfg.stop_on_divergence && rule.threshold_crossed(&x, x_trim, n).is_some() {
+            break;
         }
         if k == n_steps {
             break;
         }
-        let h = if k + 1 == n_steps { cfg.duration - t } else { cfg.step };
+        let h = last_step_length(cfg.duration, cfg.step, t, k + 1 == n_steps);
         if let Err(e) = integ.integrate(plant, &mut x, &u, h) {
-            res.diverged_at.get_or_insert(t);
-            res.reason.get_or_insert_with(|| format!("model domain error in the hold interval from t = {t:.3} s: {e}"));
+            discard = Some((t, format!("model domain error in the hold interval from t = {t:.3} s: {e}")));
             res.domain_error = Some(e);
             break;
         }
         res.steps += 1;
-        res.last_step = h;
+        res.last_step = Some(h);
     }
     res.rhs_evaluations = integ.evaluations;
-    res.verdict = rule.verdict(&res.times, &res.states, x_trim, n, res.diverged_at.is_some(), cfg.duration);
+    let j = rule.judge(&res.times, &res.states, x_trim, n, discard, cfg.duration);
+    (res.verdict, res.diverged_at, res.reason) = (j.verdict, j.diverged_at, j.reason);
     res
+}
+
+/// The step from `t`: `step`, but the last one (`last`) ends exactly at `duration`. Where the
+/// horizon is a whole number of steps (to 1e-9 of a step) the last step is `step` itself, as a
+/// fixed-step host takes it, not `duration − t` with its rounding.
+pub fn last_step_length(duration: f64, step: f64, t: f64, last: bool) -> f64 {
+    let rest = duration - t;
+    if last && (rest - step).abs() > 1e-9 * step { rest } else { step }
 }
 
 /// Communication steps for a horizon: ⌈T/h⌉, where a remainder below 1e-9 of h does not make a

@@ -95,16 +95,56 @@ impl VerdictRule {
     }
 
     /// The divergence threshold crossed at state `x` (α* = `x_trim[1]`), as the reason text.
-    /// A non-finite α or q has crossed it.
-    pub fn threshold_crossed(&self, x: &State, x_trim: &State) -> Option<String> {
+    /// A non-finite value among the first `n` states has crossed it.
+    pub fn threshold_crossed(&self, x: &State, x_trim: &State, n: usize) -> Option<String> {
         let dalpha = (x[1] - x_trim[1]).abs();
-        if !(dalpha <= self.alpha_limit) {
+        if let Some(i) = (0..n).find(|&i| !x[i].is_finite()) {
+            Some(format!("state {} = {} is not finite", crate::model::STATE_NAMES[i], x[i]))
+        } else if !(dalpha <= self.alpha_limit) {
             Some(format!("threshold: |alpha - alpha*| = {dalpha:.4} rad > {} rad", self.alpha_limit))
         } else if !(x[2].abs() <= self.q_limit) {
             Some(format!("threshold: |q| = {:.4} rad/s > {} rad/s", x[2].abs(), self.q_limit))
         } else {
             None
         }
+    }
+
+    /// Judge a run: the first communication point where a threshold is crossed, or `discard`
+    /// (the time of the hold interval in which the model left its domain, and why), whichever
+    /// comes first, is the divergence; rows after it do not count. `states` has the plant states
+    /// at `times` (its first `n` count; `x_trim` the plant's trim). The one bookkeeping that the
+    /// native loop ([`super::closed_loop::simulate`]) and `waverider verdict` (trajectories
+    /// flown elsewhere) share.
+    pub fn judge(
+        &self,
+        times: &[f64],
+        states: &[State],
+        x_trim: &State,
+        n: usize,
+        discard: Option<(f64, String)>,
+        duration: f64,
+    ) -> Judgement {
+        debug_assert_eq!(times.len(), states.len());
+        let len = times.len().min(states.len());
+        let mut diverged = states[..len]
+            .iter()
+            .enumerate()
+            .find_map(|(k, x)| self.threshold_crossed(x, x_trim, n).map(|why| (times[k], why)));
+        if let Some((t, why)) = discard {
+            if diverged.as_ref().is_none_or(|(d, _)| t < *d) {
+                diverged = Some((t, why));
+            }
+        }
+        let end = match &diverged {
+            Some((d, _)) => times[..len].iter().take_while(|t| **t <= *d).count().clamp(1, len.max(1)),
+            None => len,
+        };
+        let verdict = self.verdict(&times[..end.min(len)], &states[..end.min(len)], x_trim, n, diverged.is_some(), duration);
+        let kept = &states[..end.min(len)];
+        let e_final = kept.last().map_or(f64::NAN, |x| scaled_error(x, x_trim, n));
+        let peak_alpha_error = kept.iter().map(|x| (x[1] - x_trim[1]).abs()).fold(0.0, nan_max);
+        let (diverged_at, reason) = diverged.map_or((None, None), |(t, why)| (Some(t), Some(why)));
+        Judgement { verdict, diverged_at, reason, rows: end.min(len), e_final, peak_alpha_error }
     }
 
     /// The verdict of a run that stopped at `times.last()` with the plant states `states` (its
@@ -125,6 +165,7 @@ impl VerdictRule {
         let (Some(&last_t), Some(last_x)) = (times.last(), states.last()) else {
             return Verdict::Bounded;
         };
+        debug_assert_eq!(times.len(), states.len());
         if (last_t - duration).abs() > 1e-9 || times.len() != states.len() {
             return Verdict::Bounded;
         }
@@ -133,10 +174,9 @@ impl VerdictRule {
         let early_start = duration - 2.0 * w - eps;
         // max e over the points with t in [a, b) from `reference`; NaN for an empty window.
         let peak = |a: f64, b: f64, reference: &State| {
-            times.iter().zip(states).filter(|(t, _)| **t >= a && **t < b).fold(f64::NAN, |m, (_, x)| {
-                let e = scaled_error(x, reference, n);
-                if m.is_nan() { e } else { m.max(e) }
-            })
+            let mut window = times.iter().zip(states).filter(|(t, _)| **t >= a && **t < b);
+            let first = window.next().map(|(_, x)| scaled_error(x, reference, n));
+            first.map_or(f64::NAN, |e0| window.fold(e0, |m, (_, x)| nan_max(m, scaled_error(x, reference, n))))
         };
         // A horizon shorter than 2w has an empty early window (NaN): never "converged".
         let converged = match self.reference {
@@ -152,17 +192,38 @@ impl VerdictRule {
                 };
                 let late = peak(late_start, f64::INFINITY, last_x);
                 let early = peak(early_start, times[k] + eps, &states[k]);
+                // At rest over the last window (late = 0): settled.
                 let rho = late / early;
-                rho < 1.0 && late / (1.0 - rho) <= self.e_final
+                late == 0.0 || (rho < 1.0 && late / (1.0 - rho) <= self.e_final)
             }
         };
         if converged { Verdict::Converged } else { Verdict::Bounded }
     }
 }
 
-/// e = maxᵢ |xᵢ − refᵢ| / sᵢ over the first `n` states (s the per-state scale).
+/// What [`VerdictRule::judge`] finds.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Judgement {
+    pub verdict: Verdict,
+    pub diverged_at: Option<f64>,
+    pub reason: Option<String>,
+    /// Rows judged (up to and including the divergence).
+    pub rows: usize,
+    /// e at the last judged row, from the trim.
+    pub e_final: f64,
+    /// Largest |α − α*| over the judged rows [rad].
+    pub peak_alpha_error: f64,
+}
+
+/// max that propagates NaN (a NaN error is never "small").
+fn nan_max(a: f64, b: f64) -> f64 {
+    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
+}
+
+/// e = maxᵢ |xᵢ − refᵢ| / sᵢ over the first `n` states (s the per-state scale); NaN if any
+/// term is.
 pub fn scaled_error(x: &State, reference: &State, n: usize) -> f64 {
-    (0..n).map(|i| (x[i] - reference[i]).abs() / SCALE[i]).fold(0.0, f64::max)
+    (0..n).map(|i| (x[i] - reference[i]).abs() / SCALE[i]).fold(0.0, nan_max)
 }
 
 /// The plant's start state: the trim of (`mach`, `altitude`) plus the perturbation when
@@ -335,13 +396,17 @@ mod tests {
         let xt = State::zeros();
         let mut x = State::zeros();
         x[1] = 0.2;
-        assert_eq!(rule.threshold_crossed(&x, &xt), None);
+        assert_eq!(rule.threshold_crossed(&x, &xt, 11), None);
         x[1] = 0.2001;
-        assert!(rule.threshold_crossed(&x, &xt).unwrap().contains("alpha"));
+        assert!(rule.threshold_crossed(&x, &xt, 11).unwrap().contains("alpha"));
         x[1] = f64::NAN;
-        assert!(rule.threshold_crossed(&x, &xt).is_some(), "a NaN state has crossed");
+        assert!(rule.threshold_crossed(&x, &xt, 11).is_some(), "a NaN state has crossed");
         x[1] = 0.0;
+        x[7] = f64::INFINITY;
+        assert!(rule.threshold_crossed(&x, &xt, 11).unwrap().contains("eta2 = inf is not finite"));
+        assert_eq!(rule.threshold_crossed(&x, &xt, 5), None, "only the first n states count");
+        x[7] = 0.0;
         x[2] = -2.5;
-        assert!(rule.threshold_crossed(&x, &xt).unwrap().contains("|q|"));
+        assert!(rule.threshold_crossed(&x, &xt, 11).unwrap().contains("|q|"));
     }
 }

@@ -145,12 +145,18 @@ pub const DISCARD: fmi2Status = fmi2Status_fmi2Discard;
 pub const WARNING: fmi2Status = fmi2Status_fmi2Warning;
 
 pub fn plant(name: &str, modes: i32, dv0: f64, dalpha0: f64) -> Inst {
+    plant_perturbed(name, modes, &[dv0, dalpha0, 0.0, 0.0, 0.0])
+}
+
+/// A plant instance initialized with `modes` and all five perturbations (dv0 .. dtheta0).
+pub fn plant_perturbed(name: &str, modes: i32, perturbation: &[f64; 5]) -> Inst {
     let p = Inst::new("HypersonicVehicle", hv::GUID, name);
     assert_eq!(p.setup(None), OK);
     assert_eq!(p.enter(), OK);
     let id = "HypersonicVehicle";
     assert_eq!(p.set_integer(&[p.vr(id, "modes")], &[modes]), OK);
-    assert_eq!(p.set_real(&[p.vr(id, "dv0"), p.vr(id, "dalpha0")], &[dv0, dalpha0]), OK);
+    let vrs: Vec<u32> = waverider::sim::scenario::PERTURBATION_NAMES.iter().map(|n| p.vr(id, n)).collect();
+    assert_eq!(p.set_real(&vrs, perturbation), OK);
     assert_eq!(p.exit(), OK);
     p
 }

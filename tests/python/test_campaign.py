@@ -61,7 +61,7 @@ def test_settling_rule_fails_a_drift():
                                        "dv0": 10.0, "dalpha0": 0.01})
     ctrl = fmu_loop.Fmu("LqrFlexible", instance_name="controller-drift")
     try:
-        r = fmu_loop.run(plant, ctrl, 0.005, 30.0, 26000.0)
+        r = fmu_loop.run(plant, ctrl, 0.005, 30.0)
     finally:
         ctrl.close()
         plant.close()

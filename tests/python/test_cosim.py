@@ -134,6 +134,7 @@ def test_fmpy_ssp_flexible_loop(tmp_path, waverider):
     x_trim = flex_trim(waverider)
     t = r["time"] + H  # the state's own time
     # fmpy ran one step past 30 s: the horizon is the last state's time.
+    assert abs(t[-1] - (30.0 + H)) < 1e-9, t[-1]
     assert verdict(t, states, x_trim, duration=t[-1]) == "converged"
     # Without the parameter_set, fmpy ignores the SSD's bindings: no perturbation, the plant
     # stays at its trim for the first step (a difference to the standard, asserted here).
