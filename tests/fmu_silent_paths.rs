@@ -214,7 +214,8 @@ fn co_simulation_diagnostics_before_they_exist_discard() {
 /// state nominals, which the Python side reads as the scale, must equal it bit for bit.
 #[test]
 fn state_nominals_in_the_model_description_are_the_scale() {
-    let xml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/HypersonicVehicle.xml")).unwrap();
+    let xml = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/modelDescription/HypersonicVehicle.xml"))
+        .unwrap();
     for (i, name) in waverider::model::STATE_NAMES.iter().enumerate() {
         let at = xml.find(&format!("<ScalarVariable name=\"{name}\"")).unwrap_or_else(|| panic!("{name}"));
         let block = &xml[at..at + xml[at..].find("</ScalarVariable>").unwrap()];

@@ -208,7 +208,6 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<Pat
     Ok(path)
 }
 
-
 /// The closed loop's parameter bindings: the nominal scenario (`waverider::sim::scenario`),
 /// Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad, the flexible plant.
 fn plant_params() -> Vec<(&'static str, &'static str, String)> {

@@ -728,7 +728,11 @@ fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
                 bytes.chunks_exact(8).map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes"))).collect();
             let rows: Vec<Vec<f64>> = values.chunks_exact(n + 1).map(<[f64]>::to_vec).collect();
             if let Some((k, r)) = rows.iter().enumerate().find(|(_, r)| !r[0].is_finite()) {
-                return Err(format!("--csv {source} row {}: time = {} is not allowed: expected a finite time in s", k + 1, r[0]));
+                return Err(format!(
+                    "--csv {source} row {}: time = {} is not allowed: expected a finite time in s",
+                    k + 1,
+                    r[0]
+                ));
             }
             rows
         }
@@ -772,7 +776,12 @@ fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
         .collect();
     let times: Vec<f64> = rows.iter().map(|r| r[0]).collect();
     let discard = a.discard_at.map(|t| {
-        (t, a.discard_reason.clone().unwrap_or_else(|| format!("model domain error in the hold interval from t = {t:.3} s")))
+        (
+            t,
+            a.discard_reason
+                .clone()
+                .unwrap_or_else(|| format!("model domain error in the hold interval from t = {t:.3} s")),
+        )
     });
     let j = rule.judge(&times, &states, &x_trim, n, discard, a.duration);
     if c.json {
@@ -787,10 +796,7 @@ fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
         if let (Some(t), Some(why)) = (j.diverged_at, &j.reason) {
             println!("diverged at t = {t:.3} s: {why}");
         }
-        println!(
-            "e(t_end) from the trim = {:.5}, peak |alpha - alpha*| = {:.5} rad",
-            j.e_final, j.peak_alpha_error
-        );
+        println!("e(t_end) from the trim = {:.5}, peak |alpha - alpha*| = {:.5} rad", j.e_final, j.peak_alpha_error);
     }
     Ok(())
 }

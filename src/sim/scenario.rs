@@ -135,16 +135,17 @@ impl VerdictRule {
                 diverged = Some((t, why));
             }
         }
+        // The rows up to and including the divergence (at least the first, if there is one).
         let end = match &diverged {
-            Some((d, _)) => times[..len].iter().take_while(|t| **t <= *d).count().clamp(1, len.max(1)),
+            Some((d, _)) => times[..len].iter().take_while(|t| **t <= *d).count().max(1).min(len),
             None => len,
         };
-        let verdict = self.verdict(&times[..end.min(len)], &states[..end.min(len)], x_trim, n, diverged.is_some(), duration);
-        let kept = &states[..end.min(len)];
+        let (times, kept) = (&times[..end], &states[..end]);
+        let verdict = self.verdict(times, kept, x_trim, n, diverged.is_some(), duration);
         let e_final = kept.last().map_or(f64::NAN, |x| scaled_error(x, x_trim, n));
         let peak_alpha_error = kept.iter().map(|x| (x[1] - x_trim[1]).abs()).fold(0.0, nan_max);
         let (diverged_at, reason) = diverged.map_or((None, None), |(t, why)| (Some(t), Some(why)));
-        Judgement { verdict, diverged_at, reason, rows: end.min(len), e_final, peak_alpha_error }
+        Judgement { verdict, diverged_at, reason, rows: end, e_final, peak_alpha_error }
     }
 
     /// The verdict of a run that stopped at `times.last()` with the plant states `states` (its
@@ -387,6 +388,41 @@ mod tests {
         assert_eq!(
             VerdictRule::for_reference(Reference::Settle).verdict(&t, &x, &xt, 11, false, 4.0),
             Verdict::Bounded
+        );
+    }
+
+    /// The first of a threshold crossing and a Discard is the divergence; rows after it do not
+    /// count; a non-finite state diverges there.
+    #[test]
+    fn judge_takes_the_first_divergence() {
+        let rule = VerdictRule::for_reference(Reference::Trim);
+        let xt = State::zeros();
+        let (t, mut x) = run(30.0, 0.01, |_| 0.0);
+        x[1000][1] = 0.3; // t = 10 s
+        let j = rule.judge(&t, &x, &xt, 11, None, 30.0);
+        assert_eq!((j.verdict, j.diverged_at, j.rows), (Verdict::Diverged, Some(10.0), 1001));
+        assert!(j.reason.unwrap().contains("alpha"));
+        assert_eq!(j.peak_alpha_error, 0.3);
+        let j = rule.judge(&t, &x, &xt, 11, Some((5.0, "discard".into())), 30.0);
+        assert_eq!((j.diverged_at, j.reason.as_deref(), j.rows), (Some(5.0), Some("discard"), 501));
+        assert_eq!(j.peak_alpha_error, 0.0, "the crossing after the discard does not count");
+        let j = rule.judge(&t, &x, &xt, 11, Some((20.0, "discard".into())), 30.0);
+        assert_eq!(j.diverged_at, Some(10.0));
+        x[1000][1] = 0.0;
+        x[2000][9] = f64::NAN;
+        let j = rule.judge(&t, &x, &xt, 11, None, 30.0);
+        assert_eq!((j.verdict, j.diverged_at), (Verdict::Diverged, Some(20.0)));
+        assert!(j.e_final.is_nan());
+        x[2000][9] = 0.0;
+        let j = rule.judge(&t, &x, &xt, 11, None, 30.0);
+        assert_eq!(
+            (j.verdict, j.diverged_at, j.rows),
+            (Verdict::Bounded, None, 3001),
+            "at rest on the trim: no falling peak"
+        );
+        assert_eq!(
+            VerdictRule::for_reference(Reference::Settle).judge(&t, &x, &xt, 11, None, 30.0).verdict,
+            Verdict::Converged
         );
     }
 
