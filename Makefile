@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks zigbuild portable
+.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable
 
 all: demo
 
@@ -20,13 +20,26 @@ libclang:
 		(sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev); \
 	fi
 
-venv: $(VENV)/.installed
+# The .venv with requirements.txt and the package `waverider` (editable: python/waverider plus
+# the native module built by maturin into it; rebuilt by cargo when the Rust sources change).
+venv: $(VENV)/.installed python-package
 
 $(VENV)/.installed: requirements.txt
 	python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -r requirements.txt
 	touch $@
+
+python-package: $(VENV)/.installed libclang
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/pip install -q --no-build-isolation --no-deps -e .
+
+# dist/waverider-<version>-cp3XX-cp3XX-manylinux_2_17_x86_64.whl: glibc <= 2.17 like the FMU
+# binary (zig from the .venv links against the 2.17 symbols), for this interpreter.
+wheel: $(VENV)/.installed libclang
+	PATH="$(abspath $(VENV))/bin:$$PATH" \
+	  env "BINDGEN_EXTRA_CLANG_ARGS_x86_64-unknown-linux-gnu=-I$$(ls -d /usr/lib/llvm-*/lib/clang/*/include | head -1) -I/usr/include -I/usr/include/x86_64-linux-gnu" \
+	  $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --target x86_64-unknown-linux-gnu \
+	  --interpreter $(abspath $(PY)) --out dist
 
 build: setup
 	$(CARGO) build --release --workspace
@@ -65,9 +78,9 @@ demo: fmus
 	./target/release/waverider paper --out out/paper
 	@echo "== summary: out/summary.txt, out/monte_carlo.csv, out/monte_carlo.png, out/libcosim_*.csv, out/paper/report.md =="
 
-test: fmus
+test: fmus wheel
 	$(CARGO) test --workspace --release
-	$(PY) -m pytest -q tests/python
+	WAVERIDER_REQUIRE_WHEEL=1 $(PY) -m pytest -q tests/python
 
 # valgrind memcheck, 1000 cycles of each FMU (about 5 minutes, so not part of `make test`).
 check-leaks: fmus

@@ -8,13 +8,10 @@ wrapped calls over the loop's wall time (the wrappers add about 0.2 us a call, i
 usage: python examples/bench_fmpy_loop.py [--repeat N]
 """
 import argparse
-import os
 import statistics
-import sys
 import time
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import fmu_loop  # noqa: E402
+from waverider import fmu as fmu_loop
 
 
 def timed(obj, names, acc):

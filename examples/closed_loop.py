@@ -11,14 +11,12 @@ the summary. Run after `make fmus` (or `make demo`).
 """
 import argparse
 import os
-import sys
 import time
 
 import numpy as np
 
-sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-import fmu_loop  # noqa: E402
-import plot_figures  # noqa: E402
+from waverider import fmu as fmu_loop
+from waverider import plots as plot_figures
 
 CASES = [
     ("rigid_rigid", "rigid plant + LqrRigid", "LqrRigid", 0),

@@ -7,12 +7,10 @@ usage: python examples/cosim_ssp.py [--ssp FILE] [--duration S] [--out DIR]
 """
 import argparse
 import os
-import sys
 
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-sys.path.insert(0, HERE)
 STATES = ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
 
 

@@ -8,9 +8,8 @@ import numpy as np
 
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "examples"))
-import fmu_loop  # noqa: E402
-import monte_carlo  # noqa: E402
+from waverider import campaign as monte_carlo  # noqa: E402
+from waverider import fmu as fmu_loop  # noqa: E402
 
 SCRIPT = str(ROOT / "examples" / "monte_carlo.py")
 

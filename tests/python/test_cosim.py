@@ -16,7 +16,6 @@ Conventions, and how each is accounted for:
 """
 import re
 import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -28,8 +27,7 @@ from fmpy.validation import validate_fmu
 
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "examples"))
-import fmu_loop  # noqa: E402
+from waverider import fmu as fmu_loop  # noqa: E402
 
 DIST = ROOT / "dist"
 EXE = ROOT / "target" / "release" / "waverider"

@@ -2,7 +2,6 @@
 
 Needs dist/*.fmu (`make fmus`; `make test` builds them first)."""
 import subprocess
-import sys
 
 import control
 import numpy as np
@@ -12,8 +11,7 @@ from fmpy.validation import validate_fmu
 
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "examples"))
-import fmu_loop  # noqa: E402
+from waverider import fmu as fmu_loop  # noqa: E402
 
 FMUS = ["HypersonicVehicle", "LqrRigid", "LqrFlexible"]
 EXE = ROOT / "target" / "release" / "waverider"

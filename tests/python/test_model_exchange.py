@@ -6,7 +6,6 @@ scale); the CS plant's default tolerance is 1e-8 of the same scale per step (6.1
 README "Integrator accuracy"). The open-loop plant is unstable (+3.1 / +5.1 1/s), so local
 errors grow ~20x over the second: the comparison is at 1e-5 of the per-state scale (observed,
 printed with `pytest -s`: 7.2e-7, dominated by CVode)."""
-import sys
 
 import numpy as np
 import pytest
@@ -14,8 +13,7 @@ from fmpy import simulate_fmu
 
 from conftest import ROOT
 
-sys.path.insert(0, str(ROOT / "examples"))
-import fmu_loop  # noqa: E402
+from waverider import fmu as fmu_loop  # noqa: E402
 
 FMU = str(fmu_loop.DIST / "HypersonicVehicle.fmu")
 

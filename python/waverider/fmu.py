@@ -2,8 +2,12 @@
 
 The controller is stepped before the plant, so the control computed from x(t_k) is held on
 [t_k, t_k + h): the zero-order hold without delay of MODEL.md (S-10.5) "gauss_seidel", the same
-semantics as `waverider simulate --ordering gauss-seidel`. Used by examples/closed_loop.py and
-the tests in tests/python.
+semantics as `waverider simulate --ordering gauss-seidel`. Used by examples/closed_loop.py,
+waverider.campaign and the tests in tests/python.
+
+The FMUs are read from ``$WAVERIDER_DIST`` (default: ``dist/`` of the source tree this package
+lives in, else ``./dist``), the CLI from ``$WAVERIDER_EXE`` (default ``target/release/waverider``
+of that tree).
 
 The per-state scale is the plant FMU's state nominals, and the verdict is the library's rule
 (`waverider verdict`, MODEL.md (S-10.5)): one definition each, read from there, not restated here.
@@ -23,8 +27,19 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
                        fmi2Terminated)
 from fmpy.fmi1 import FMICallException
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
-DIST = ROOT / "dist"
+
+
+def _root():
+    """The source tree: $WAVERIDER_ROOT, the checkout this file lives in, or the working directory."""
+    env = os.environ.get("WAVERIDER_ROOT")
+    if env:
+        return pathlib.Path(env)
+    tree = pathlib.Path(__file__).resolve().parents[2]
+    return tree if (tree / "Cargo.toml").exists() else pathlib.Path.cwd()
+
+
+ROOT = _root()
+DIST = pathlib.Path(os.environ.get("WAVERIDER_DIST", ROOT / "dist"))
 STATES = ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
 INPUTS = ["phi", "delta_e"]
 # The CLI that owns the verdict rule (override with $WAVERIDER_EXE).
@@ -40,7 +55,7 @@ def state_nominals():
 
 
 def __getattr__(name):
-    # fmu_loop.SCALE, read from the FMU on first use (so importing needs no packaged FMU).
+    # waverider.fmu.SCALE, read from the FMU on first use (so importing needs no packaged FMU).
     if name == "SCALE":
         return state_nominals()
     raise AttributeError(name)

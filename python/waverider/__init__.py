@@ -1,0 +1,237 @@
+"""waverider: the flexible air-breathing hypersonic vehicle model in Python.
+
+The native module (``waverider._native``, Rust through PyO3) holds the model: trim,
+linearization, modes, LQR and the closed loop of the Rust library, with numpy arrays in and out.
+This package adds the pandas and python-control faces, and the pure-Python tools that drive the
+FMUs: ``waverider.fmu`` (the fmpy Gauss-Seidel master), ``waverider.campaign`` (the Dask Monte
+Carlo campaign) and ``waverider.plots``.
+
+Names follow the CLI and MODEL.md: states ``v, alpha, q, h, theta, eta1, eta1_dot, ..., eta3_dot``,
+inputs ``phi, delta_e``, parameters by their MODEL.md §11 names.
+
+>>> import waverider
+>>> veh = waverider.Vehicle()                  # flexible, 3 modes, nominal parameters
+>>> t = veh.trim(8.0, 26000.0)
+>>> A, B = veh.linearize(t.x, t.u)
+>>> veh.modes(8.0, 26000.0)                    # a DataFrame like `waverider modes`
+
+Errors: ``ValueError`` for bad arguments (a parameter out of range, a wrong shape) with the CLI's
+message; ``ModelError`` (outside the atmosphere, a detached shock, ...), ``NoTrimError`` and
+``LqrError``, all subclasses of ``ValueError``.
+
+Not here yet: ``envelope`` (waits for the envelope issue) and ``lqr(..., integral=True)`` (waits
+for the tracking issue).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Mapping, Optional, Tuple
+
+import numpy as np
+import numpy.typing as npt
+
+from . import _native
+from ._native import Lqr, LqrError, ModelError, NoTrimError, Trim
+
+if TYPE_CHECKING:
+    import pandas
+
+__all__ = [
+    "Vehicle",
+    "Trim",
+    "Lqr",
+    "simulate",
+    "ModelError",
+    "NoTrimError",
+    "LqrError",
+    "STATE_NAMES",
+    "INPUT_NAMES",
+    "CSV_COLUMNS",
+    "DEFAULTS",
+]
+
+__version__: str = _native.__version__
+
+#: The library's defaults (design condition, perturbation, weights, integrator tolerance, ...).
+DEFAULTS: Mapping[str, Any] = _native.DEFAULTS
+STATE_NAMES: Tuple[str, ...] = tuple(DEFAULTS["state_names"])
+INPUT_NAMES: Tuple[str, ...] = tuple(DEFAULTS["input_names"])
+#: The columns of ``waverider simulate --csv`` and of the DataFrame of :func:`simulate`.
+CSV_COLUMNS: Tuple[str, ...] = ("time",) + STATE_NAMES + INPUT_NAMES
+
+_MACH: float = DEFAULTS["mach"]
+_ALTITUDE: float = DEFAULTS["altitude"]
+
+
+class Vehicle(_native.Vehicle):
+    __doc__ = _native.Vehicle.__doc__
+
+    def trim_batch(self, machs: npt.ArrayLike, altitudes: npt.ArrayLike) -> "pandas.DataFrame":
+        """Trims of many flight conditions, in parallel with the GIL released.
+
+        Parameters
+        ----------
+        machs, altitudes : array_like
+            Broadcast against each other to one dimension (a scalar with a vector is fine).
+
+        Returns
+        -------
+        pandas.DataFrame
+            One row per condition: ``mach``, ``altitude``, ``ok``, ``cause`` (the error message
+            where there is no trim, else None), ``residual_max``, the trim state by name and
+            ``phi``, ``delta_e`` (NaN where there is no trim).
+
+        Raises
+        ------
+        ValueError
+            Arguments that do not broadcast to one dimension.
+        """
+        import pandas as pd
+
+        m = np.asarray(machs, dtype=np.float64)
+        h = np.asarray(altitudes, dtype=np.float64)
+        try:
+            m, h = np.broadcast_arrays(m, h)
+        except ValueError:
+            raise ValueError(
+                f"altitudes: expected an array of shape {m.shape} or one that broadcasts with machs, got {h.shape}"
+            ) from None
+        if m.ndim > 1:
+            raise ValueError(f"machs: expected an array of shape (N,) (after broadcasting), got {m.shape}")
+        m, h = np.atleast_1d(m), np.atleast_1d(h)
+        r = self._trim_batch(m.tolist(), h.tolist())
+        df = pd.DataFrame({"mach": m, "altitude": h, "ok": r["ok"],
+                           "cause": pd.Series(r["cause"], dtype=object), "residual_max": r["residual_max"]})
+        for j, name in enumerate(self.state_names):
+            df[name] = r["x"][:, j]
+        df["phi"] = r["u"][:, 0]
+        df["delta_e"] = r["u"][:, 1]
+        return df
+
+    def modes(self, mach: float = _MACH, altitude: float = _ALTITUDE) -> "pandas.DataFrame":
+        """Open-loop modes about the trim (``waverider modes --json``), like the paper's Tables 3-5.
+
+        Returns
+        -------
+        pandas.DataFrame
+            Columns ``mode`` (phugoid, short period, altitude, 1st..3rd aeroelastic), ``re``,
+            ``im`` (one eigenvalue per conjugate pair, Im >= 0), ``damping``, ``frequency``
+            (natural frequency, rad/s), in the CLI's order.
+
+        Raises
+        ------
+        NoTrimError, ModelError, ValueError
+        """
+        import pandas as pd
+
+        rows = self._modes(mach, altitude)
+        return pd.DataFrame(rows, columns=["mode", "re", "im", "damping", "frequency"])
+
+    def statespace(self, mach: float = _MACH, altitude: float = _ALTITUDE, exact: bool = False) -> Any:
+        """The linearization about the trim as a python-control ``StateSpace``.
+
+        ``C`` is the identity (the outputs are the states) and ``D`` zero; states, inputs and
+        outputs carry the model's names. Needs python-control (``pip install control``).
+
+        Parameters
+        ----------
+        mach, altitude : float
+        exact : bool, default False
+            See :meth:`linearize`.
+
+        Returns
+        -------
+        control.StateSpace
+
+        Raises
+        ------
+        ImportError
+            python-control is not installed.
+        NoTrimError, ModelError, ValueError
+        """
+        try:
+            import control
+        except ImportError as e:  # pragma: no cover - depends on the environment
+            raise ImportError("Vehicle.statespace needs python-control: pip install control") from e
+        t = self.trim(mach, altitude)
+        a, b = self.linearize(t.x, t.u, exact=exact)
+        n = a.shape[0]
+        names = list(self.state_names)
+        return control.ss(a, b, np.eye(n), np.zeros((n, 2)), states=names, inputs=list(INPUT_NAMES),
+                          outputs=names, name=f"waverider Ma {mach:g} / {altitude:g} m")
+
+
+def simulate(
+    plant: str = "flexible",
+    controller: str = "flexible",
+    *,
+    mach: float = _MACH,
+    altitude: float = _ALTITUDE,
+    step: float = DEFAULTS["step"],
+    duration: float = DEFAULTS["duration"],
+    ordering: str = "gauss-seidel",
+    first_input: str = "state",
+    dv0: float = DEFAULTS["perturbation"][0],
+    dalpha0: float = DEFAULTS["perturbation"][1],
+    dq0: float = DEFAULTS["perturbation"][2],
+    dh0: float = DEFAULTS["perturbation"][3],
+    dtheta0: float = DEFAULTS["perturbation"][4],
+    inputs: Optional[npt.ArrayLike] = None,
+    tolerance: float = DEFAULTS["tolerance"],
+    weights: Optional[Mapping[str, float]] = None,
+    params: Optional[Mapping[str, Any]] = None,
+) -> Tuple["pandas.DataFrame", dict[str, Any]]:
+    """The native sampled-data closed loop, as ``waverider simulate`` (MODEL.md (S-10.5)).
+
+    Same options and defaults as the CLI; the GIL is released while it runs.
+
+    Parameters
+    ----------
+    plant : {"flexible", "rigid"}
+    controller : {"flexible", "rigid", "none"}
+        LQR designed on the flexible or rigid model at (mach, altitude), or open loop (the trim
+        input, or the table `inputs`).
+    mach, altitude : float
+        Flight condition (the plant's trim and the controller's design point).
+    step, duration : float
+        Communication step h and horizon T [s]; a last short step ends exactly at T.
+    ordering : {"gauss-seidel", "jacobi"}
+    first_input : {"state", "trim"}
+        Jacobi only: the first interval's input (``--first-input``).
+    dv0, dalpha0, dq0, dh0, dtheta0 : float
+        Initial perturbation from the plant's trim.
+    inputs : array_like, shape (N, 3), optional
+        Open-loop table ``time, phi, delta_e`` (with ``controller="none"``); a DataFrame with
+        those columns works too.
+    tolerance : float
+        Integrator tolerance relative to the per-state scale.
+    weights : mapping, optional
+        LQR weights (``q_v``, ..., ``r_delta_e``), as ``--q-v`` etc.
+    params : mapping, optional
+        Model parameters for plant and controller, as ``--set name=value``.
+
+    Returns
+    -------
+    trajectory : pandas.DataFrame
+        The CLI's CSV: columns ``time, v, alpha, ..., eta3_dot, phi, delta_e``, one row per
+        communication point (the inputs of a row are applied from that time on).
+    summary : dict
+        The CLI's JSON: ``verdict`` (converged, diverged, bounded), ``diverged_at``, ``reason``,
+        ``steps``, ``e_final``, ``last_step``, ...
+
+    Raises
+    ------
+    ValueError, NoTrimError, ModelError
+    """
+    import pandas as pd
+
+    table = None
+    if inputs is not None:
+        if isinstance(inputs, pd.DataFrame):
+            inputs = inputs[["time", "phi", "delta_e"]].to_numpy(dtype=np.float64)
+        table = np.asarray(inputs, dtype=np.float64)
+    rows, summary = _native._simulate(plant, controller, mach, altitude, step, duration, ordering, first_input,
+                                      [dv0, dalpha0, dq0, dh0, dtheta0], table, tolerance,
+                                      None if weights is None else dict(weights),
+                                      None if params is None else dict(params))
+    return pd.DataFrame(rows, columns=list(CSV_COLUMNS)), summary

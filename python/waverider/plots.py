@@ -1,0 +1,123 @@
+"""The plots: Figs. 5-9 of the seed paper from the closed-loop CSVs that `waverider paper` (or
+examples/closed_loop.py) writes (loop_<plant>_<controller>.csv with the header
+time,v,alpha,q,h,theta,eta1,eta1_dot,eta2,eta2_dot,eta3,eta3_dot,phi,delta_e), the Monte Carlo
+campaign's summary plot, and `panel` for any runs (a DataFrame of `waverider.simulate` works as a
+run's data).
+
+Usage: python -m waverider.plots DIR (examples/plot_figures.py is a thin wrapper)
+"""
+import csv
+import os
+import sys
+
+import numpy as np
+
+RIGID = ["v", "alpha", "q", "h", "theta"]
+MODAL = ["eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
+UNITS = {"v": "m/s", "alpha": "rad", "q": "rad/s", "h": "m", "theta": "rad", "phi": "-", "delta_e": "rad",
+         "eta1": "-", "eta2": "-", "eta3": "-", "eta1_dot": "1/s", "eta2_dot": "1/s", "eta3_dot": "1/s"}
+
+
+def load(path):
+    with open(path) as f:
+        rows = list(csv.DictReader(f))
+    return {k: [float(r[k]) for r in rows] for k in rows[0]}
+
+
+def load_trim(path):
+    with open(path) as f:
+        names = f.readline().strip().split(",")
+        vals = [float(v) for v in f.readline().strip().split(",")]
+    return dict(zip(names, vals))
+
+
+def _plt():
+    import matplotlib
+
+    # Files only, unless a notebook (inline backend) or a display is there to show them.
+    if "inline" not in matplotlib.get_backend() and not os.environ.get("DISPLAY"):
+        matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def panel(fig_path, title, names, runs):
+    """One figure with a row per variable in `names`; `runs` are (label, data, trim) with data a
+    mapping of column name to values (a dict of lists or a DataFrame) and trim a mapping of the
+    trim values subtracted from the states. Writes `fig_path` (PNG) unless it is None; returns the
+    figure when `fig_path` is None."""
+    plt = _plt()
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 1.7 * len(names) + 0.6), sharex=True)
+    if len(names) == 1:
+        axes = [axes]
+    for ax, name in zip(axes, names):
+        for label, data, trim in runs:
+            ref = trim.get(name, 0.0) if name in trim else 0.0
+            ax.plot(np.asarray(data["time"]), np.asarray(data[name], dtype=float) - ref, label=label, lw=1.0)
+        delta = "" if name in ("phi", "delta_e") else "Δ"
+        ax.set_ylabel(f"{delta}{name} [{UNITS[name]}]")
+        ax.grid(True, alpha=0.3)
+    axes[0].set_title(title)
+    axes[-1].set_xlabel("time [s]")
+    axes[0].legend(fontsize=8, loc="best")
+    fig.tight_layout()
+    if fig_path is None:
+        return fig
+    fig.savefig(fig_path, dpi=110)
+    plt.close(fig)
+    return None
+
+
+def main(out):
+    def run(tag, label):
+        return (label, load(os.path.join(out, f"loop_{tag}.csv")), load_trim(os.path.join(out, f"loop_{tag}_trim.csv")))
+
+    rr = run("rigid_rigid", "rigid plant + rigid LQR")
+    fr = run("flexible_rigid", "flexible plant + rigid LQR")
+    ff = run("flexible_flexible", "flexible plant + flexible LQR")
+    panel(os.path.join(out, "fig5_rigid_states.png"), "Fig. 5: rigid model, rigid LQR (deviation from trim)", RIGID, [rr])
+    panel(os.path.join(out, "fig6_rigid_inputs.png"), "Fig. 6: rigid model, rigid LQR: inputs", ["phi", "delta_e"], [rr])
+    panel(os.path.join(out, "fig7_flexible_rigid_states.png"), "Fig. 7: flexible model, rigid-body states", RIGID, [fr, ff])
+    panel(os.path.join(out, "fig8_flexible_modal_states.png"), "Fig. 8: flexible model, modal states", MODAL, [fr, ff])
+    panel(os.path.join(out, "fig9_flexible_inputs.png"), "Fig. 9: flexible model, inputs", ["phi", "delta_e"], [fr, ff])
+    print("figures written to", out)
+
+
+def campaign(rows, out, controllers):
+    """The Monte Carlo plot: fraction converged and peak |alpha - alpha*| against x_cg, one curve
+    per controller; `rows` are the campaign's result rows (dicts). Writes out/monte_carlo.png and
+    returns its path."""
+    plt = _plt()
+    fig, (a, b) = plt.subplots(1, 2, figsize=(11, 4))
+    bins = np.linspace(-17.3, -16.3, 6)
+    for name in controllers:
+        rs = [r for r in rows if r["controller"] == name and r["verdict"] != "no trim"]
+        x = np.array([r["x_cg"] for r in rs])
+        stable = np.array([r["verdict"] == "converged" for r in rs])
+        idx = np.digitize(x, bins) - 1
+        frac = [stable[idx == k].mean() if np.any(idx == k) else np.nan for k in range(len(bins) - 1)]
+        a.plot(0.5 * (bins[1:] + bins[:-1]), frac, "o-", label=name)
+        peak = np.array([r["peak_alpha_error"] for r in rs])
+        b.semilogy(x, np.maximum(peak, 1e-6), ".", label=name, alpha=0.7)
+    a.set_xlabel("x_cg [m]")
+    a.set_ylabel("fraction converged")
+    a.set_ylim(-0.05, 1.05)
+    a.grid(alpha=0.3)
+    a.legend()
+    b.set_xlabel("x_cg [m]")
+    b.set_ylabel("peak |alpha - alpha*| [rad]")
+    b.grid(alpha=0.3)
+    b.legend()
+    fig.suptitle("Monte Carlo: uncertain flexible plant, Ma 7.8-8.2 / 26 km")
+    fig.tight_layout()
+    path = os.path.join(out, "monte_carlo.png")
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: python -m waverider.plots DIR")
+    main(sys.argv[1])

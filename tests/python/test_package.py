@@ -1,0 +1,352 @@
+"""The Python package `import waverider` (issue 14): the native API against the CLI's JSON bit for
+bit and against model-vectors.json, its errors, the python-control round trip, and the examples.
+
+`make venv` installs the package (editable) into .venv; `make test` runs this file."""
+import json
+import math
+import subprocess
+import sys
+
+import control
+import numpy as np
+import pandas as pd
+import pytest
+
+import waverider
+from conftest import ROOT
+
+EXE = ROOT / "target" / "release" / "waverider"
+VECTORS = json.loads((ROOT / "tests" / "data" / "model-vectors.json").read_text())
+NO_TRIM = {"x_cg": -16.109, "m": 2011.0, "I_yy": 486297.0}  # tests/analysis.rs no_flexible_trim_is_reported
+
+
+def cli(*args):
+    """Run the CLI with --json; returns (returncode, parsed JSON or None, stderr)."""
+    out = subprocess.run([str(EXE), *args, "--json"], capture_output=True, text=True, cwd=ROOT)
+    return out.returncode, (json.loads(out.stdout) if out.returncode == 0 else None), out.stderr.strip()
+
+
+def cli_ok(*args):
+    rc, j, err = cli(*args)
+    assert rc == 0, err
+    return j
+
+
+def cli_error(*args):
+    """The CLI's one-line message without the 'waverider: error: ' prefix."""
+    rc, _, err = cli(*args)
+    assert rc == 2 and err.startswith("waverider: error: "), err
+    return err[len("waverider: error: "):]
+
+
+def csv_list(v):
+    return ",".join(repr(float(a)) for a in v)
+
+
+def same_bits(a, b):
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    return a.shape == b.shape and np.array_equal(a.view(np.uint64), b.view(np.uint64))
+
+
+@pytest.fixture(scope="module")
+def flex():
+    return waverider.Vehicle()
+
+
+@pytest.fixture(scope="module")
+def rigid():
+    return waverider.Vehicle(modes=0)
+
+
+# --- equality with the CLI, bit for bit ----------------------------------------------------------
+
+@pytest.mark.parametrize("name", [tv["name"] for tv in VECTORS["test_vectors"]])
+def test_rhs_and_intermediates_equal_cli_eval(name):
+    tv = next(t for t in VECTORS["test_vectors"] if t["name"] == name)
+    veh = waverider.Vehicle(modes=0 if len(tv["x"]) == 5 else 3)
+    j = cli_ok("eval", "--x", csv_list(tv["x"]), "--u", csv_list(tv["u"]))
+    assert same_bits(veh.rhs(tv["x"], tv["u"]), j["xdot"])
+    inter = veh.intermediates(np.array(tv["x"]), np.array(tv["u"]))
+    for key, want in j.items():
+        if key in ("model", "x", "u"):
+            continue
+        assert inter[key] == want, key  # floats compare exactly (the CLI prints round-trip digits)
+    assert set(inter) == set(j) - {"model", "x", "u"}
+
+
+@pytest.mark.parametrize("name", [tv["name"] for tv in VECTORS["test_vectors"]])
+def test_rhs_and_intermediates_match_model_vectors(name):
+    """The check values of MODEL.md §12 at the tolerances of tests/model_vectors.rs."""
+    tv = next(t for t in VECTORS["test_vectors"] if t["name"] == name)
+    x = np.array(tv["x"])
+    veh = waverider.Vehicle(modes=0 if len(x) == 5 else 3)
+    got = veh.rhs(x, tv["u"])
+    for i, want in enumerate(tv["rhs"]):
+        if "trim_M8" in name:
+            tol = 1e-9
+            if i >= 6 and i % 2 == 0:
+                omega = [22.2, 48.1, 94.8][(i - 6) // 2]
+                tol = max(1e-9, 2e-13 * omega ** 2 * abs(x[i - 1]))
+        else:
+            tol = 1e-9 * max(abs(want), 1e-300)
+        assert abs(got[i] - want) <= tol, (i, got[i], want)
+    inter = veh.intermediates(x, tv["u"])
+    for key, want in tv["intermediates"].items():
+        if isinstance(want, bool) or want is None:
+            assert inter[key] == want, key
+        elif isinstance(want, list):
+            assert np.all(np.abs(np.array(inter[key]) - want) <= 1e-9 * np.abs(want)), key
+        else:
+            assert abs(inter[key] - want) <= 1e-9 * max(abs(want), 1e-9), key
+
+
+def test_outputs_are_the_intermediates(flex):
+    t = flex.trim()
+    o, i = flex.outputs(t.x, t.u), flex.intermediates(t.x, t.u)
+    assert (o["mach"], o["thrust"], o["lift"], o["drag"], o["pitching_moment"], o["gamma"], o["choked"]) == (
+        i["M_inf"], i["Thrust"], i["L"], i["D"], i["M_aero"], i["gamma"], i["choked"])
+
+
+@pytest.mark.parametrize("model", ["rigid", "flexible"])
+def test_trim_linearize_modes_equal_cli(model):
+    veh = waverider.Vehicle(modes=0 if model == "rigid" else 3)
+    flag = "--" + model
+    t = veh.trim(8.0, 26000.0)
+    j = cli_ok("trim", flag)
+    assert same_bits(t.x, j["x"]) and same_bits(t.u, j["u"]) and same_bits(t.residual, j["residual"])
+    assert t.residual_max == j["residual_max"]
+    for exact in (False, True):
+        a, b = veh.linearize(t.x, t.u, exact=exact)
+        jl = cli_ok("linearize", flag, *(["--exact"] if exact else []))
+        assert same_bits(a, jl["A"]) and same_bits(b, jl["B"]), exact
+    df = veh.modes(8.0, 26000.0)
+    jm = cli_ok("modes", flag)["modes"]
+    assert list(df.columns) == ["mode", "re", "im", "damping", "frequency"]
+    assert df.to_dict("records") == jm
+
+
+@pytest.mark.parametrize("model", ["rigid", "flexible"])
+def test_trim_linearization_lqr_match_model_vectors(model):
+    """MODEL.md §12 Ma 8 / 26 km: trim, A, B and K (the tolerances of tests/analysis.rs and cli.rs)."""
+    ref = VECTORS["Ma8_26km"]["rigid" if model == "rigid" else "flex"]
+    veh = waverider.Vehicle(modes=0 if model == "rigid" else 3)
+    t = veh.trim(VECTORS["Ma8_26km"]["Ma"], VECTORS["Ma8_26km"]["h"])
+    assert np.all(np.abs(t.x - ref["trim"]["x"]) <= 1e-9 * np.maximum(np.abs(ref["trim"]["x"]), 1.0))
+    assert np.all(np.abs(t.u - ref["trim"]["u"]) <= 1e-9)
+    a, b = veh.linearize(t.x, t.u)
+    for got, want in ((a, np.array(ref["A"])), (b, np.array(ref["B"]))):
+        scale = np.max(np.abs(want), axis=0)
+        assert np.all(np.abs(got - want) <= 1e-6 * np.abs(want) + 1e-9 * scale)
+    k = veh.lqr().K
+    assert np.max(np.abs(k - ref["K"])) <= 1e-6 * np.max(np.abs(ref["K"]))
+    assert np.max(veh.lqr().E.real) == pytest.approx(ref["closed_loop_max_re"], rel=1e-6)
+
+
+@pytest.mark.parametrize("design", ["rigid", "flexible"])
+def test_lqr_equals_cli_and_python_control(design):
+    veh = waverider.Vehicle(modes=0 if design == "rigid" else 3)
+    w = {"q_alpha": 10.0}
+    lq = veh.lqr(8.0, 26000.0, weights=w)
+    j = cli_ok("lqr", "--design", design, "--q-alpha", "10")
+    assert same_bits(lq.K, j["K"]) and same_bits(lq.A, j["A"]) and same_bits(lq.B, j["B"])
+    assert same_bits(lq.x_trim, j["x_trim"]) and same_bits(lq.u_trim, j["u_trim"])
+    assert lq.riccati_residual == j["riccati_residual"]
+    assert same_bits(np.diag(lq.Q), [j["weights"][k] for k in ["q_v", "q_alpha", "q_q", "q_h", "q_theta"]]
+                     + [j["weights"]["q_eta"]] * (veh.n_states - 5))
+    assert same_bits(lq.E.real, [e["re"] for e in j["closed_loop"]])
+    # python-control: u = -K x, so its gain is -K; same closed-loop eigenvalues.
+    k_ref, _, e_ref = control.lqr(lq.A, lq.B, lq.Q, lq.R)
+    assert np.max(np.abs(lq.K + k_ref)) / np.max(np.abs(k_ref)) <= 1e-7
+    assert np.allclose(np.sort_complex(lq.E), np.sort_complex(e_ref), rtol=1e-6, atol=1e-9)
+
+
+def test_statespace_round_trip(flex):
+    ss = flex.statespace(8.0, 26000.0)
+    assert isinstance(ss, control.StateSpace)
+    assert ss.state_labels == list(waverider.STATE_NAMES) and ss.input_labels == ["phi", "delta_e"]
+    assert ss.output_labels == list(waverider.STATE_NAMES)
+    t = flex.trim()
+    a, b = flex.linearize(t.x, t.u)
+    assert same_bits(ss.A, a) and same_bits(ss.B, b)
+    assert same_bits(ss.C, np.eye(11)) and not ss.D.any()
+    lq = flex.lqr()
+    k_ref, _, _ = control.lqr(ss, lq.Q, lq.R)
+    assert np.max(np.abs(lq.K + k_ref)) / np.max(np.abs(k_ref)) <= 1e-7
+    # The closed loop u = -k_ref x is stable in python-control's own terms.
+    assert np.all(control.poles(control.ss(ss.A - ss.B @ k_ref, ss.B, ss.C, ss.D)).real < 0)
+    rigid = waverider.Vehicle(modes=0).statespace(exact=True)
+    assert rigid.nstates == 5 and rigid.state_labels == list(waverider.STATE_NAMES[:5])
+
+
+@pytest.mark.parametrize("case", [("flexible", "flexible", "gauss-seidel"), ("flexible", "rigid", "gauss-seidel"),
+                                  ("rigid", "rigid", "jacobi"), ("rigid", "none", "gauss-seidel")])
+def test_simulate_equals_cli_csv_and_json(tmp_path, case):
+    plant, controller, ordering = case
+    duration = 0.6 if controller == "none" else 12.0
+    df, summary = waverider.simulate(plant, controller, ordering=ordering, duration=duration, step=0.005)
+    csv = tmp_path / "cli.csv"
+    j = cli_ok("simulate", "--plant", plant, "--controller", controller, "--ordering", ordering,
+               "--duration", str(duration), "--step", "0.005", "--csv", str(csv))
+    ref = pd.read_csv(csv)
+    assert list(df.columns) == list(ref.columns) == list(waverider.CSV_COLUMNS)
+    assert same_bits(df.to_numpy(), ref.to_numpy())
+    assert summary == j
+    if (plant, controller) == ("flexible", "rigid"):
+        assert summary["verdict"] == "diverged" and abs(summary["diverged_at"] - 0.320) < 1e-9
+
+
+def test_simulate_with_inputs_table_equals_cli(tmp_path):
+    table = np.array([(0.0, 0.29, 0.57), (0.2, 0.31, 0.58), (0.4, 0.30, 0.571), (0.6, 0.29, 0.5738)])
+    path = tmp_path / "inputs.csv"
+    np.savetxt(path, table, delimiter=",", header="time,phi,delta_e", comments="")
+    df, s = waverider.simulate("flexible", "none", inputs=pd.DataFrame(table, columns=["time", "phi", "delta_e"]),
+                               duration=0.6, dv0=1.0, dalpha0=0.002, params={"x_cg": -16.7})
+    csv = tmp_path / "cli.csv"
+    j = cli_ok("simulate", "--plant", "flexible", "--controller", "none", "--inputs", str(path), "--duration", "0.6",
+               "--dv0", "1", "--dalpha0", "0.002", "--set", "x_cg=-16.7", "--csv", str(csv))
+    assert same_bits(df.to_numpy(), pd.read_csv(csv).to_numpy()) and s == j
+
+
+# --- batch forms --------------------------------------------------------------------------------
+
+def test_rhs_batch_equals_rhs(flex, rigid):
+    rng = np.random.default_rng(3)
+    t = flex.trim()
+    n = 5000  # above the threshold for threads
+    X = t.x + rng.normal(0.0, 1.0, (n, 11)) * np.array([10, 1e-3, 1e-3, 10, 1e-3, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2])
+    U = t.u + rng.normal(0.0, 1e-3, (n, 2))
+    Y = flex.rhs_batch(X, U)
+    assert Y.shape == (n, 11) and Y.dtype == np.float64
+    for i in [0, 1, 2499, 2500, 4999]:
+        assert same_bits(Y[i], flex.rhs(X[i], U[i]))
+    assert same_bits(Y, np.array([flex.rhs(x, u) for x, u in zip(X, U)]))
+    # Fortran order, lists and the rigid 5-state form.
+    assert same_bits(flex.rhs_batch(np.asfortranarray(X[:10]), U[:10].tolist()), Y[:10])
+    tr = rigid.trim()
+    assert same_bits(rigid.rhs_batch(np.tile(tr.x, (3, 1)), np.tile(tr.u, (3, 1)))[1], rigid.rhs(tr.x, tr.u))
+    assert rigid.rhs_batch(np.zeros((0, 5)), np.zeros((0, 2))).shape == (0, 5)
+
+
+def test_trim_batch_equals_trim(flex):
+    machs = [7.5, 8.0, 8.5, 8.0, 8.0]
+    alts = [25000.0, 26000.0, 27000.0, 90000.0, 26000.0]
+    df = flex.trim_batch(machs, alts)
+    assert list(df["ok"]) == [True, True, True, False, True]
+    for i in [0, 1, 2, 4]:
+        t = flex.trim(machs[i], alts[i])
+        assert same_bits(df.loc[i, list(waverider.STATE_NAMES)].to_numpy(dtype=float), t.x)
+        assert same_bits(df.loc[i, ["phi", "delta_e"]].to_numpy(dtype=float), t.u)
+        assert df.loc[i, "residual_max"] == t.residual_max and df.loc[i, "cause"] is None
+    assert "outside the US76 atmosphere" in df.loc[3, "cause"] and math.isnan(df.loc[3, "v"])
+    assert len(flex.trim_batch(8.0, [25000.0, 26000.0])) == 2  # broadcasting
+
+
+# --- errors ---------------------------------------------------------------------------------------
+
+def test_bad_parameter_has_the_cli_message():
+    with pytest.raises(ValueError) as e:
+        waverider.Vehicle(m=-1.0)
+    assert str(e.value) == cli_error("trim", "--set", "m=-1").removeprefix("--set m=-1: ")
+    with pytest.raises(ValueError) as e:
+        waverider.Vehicle(x_gc=-16.5)
+    assert str(e.value) == cli_error("trim", "--set", "x_gc=-16.5").removeprefix("--set x_gc=-16.5: ")
+    with pytest.raises(ValueError, match="parameter modes = 4 is not allowed"):
+        waverider.Vehicle(modes=4)
+    with pytest.raises(ValueError, match="elastic_coupling"):
+        waverider.Vehicle(elastic_coupling="loose")
+    with pytest.raises(ValueError, match="x_e"):
+        waverider.Vehicle(x_e=-40.0)  # a cross-parameter condition: the elevator off the vehicle
+    assert waverider.Vehicle(x_cg=-16.5).params["x_cg"] == -16.5
+
+
+def test_bad_shapes_name_the_argument(flex, rigid):
+    x, u = flex.trim().x, flex.trim().u
+    with pytest.raises(ValueError, match=r"^x: expected an array of shape \(11,\), got shape \(5,\)$"):
+        flex.rhs(x[:5], u)
+    with pytest.raises(ValueError, match=r"^u: expected an array of shape \(2,\), got shape \(3,\)$"):
+        flex.rhs(x, [0.2, 0.5, 0.0])
+    with pytest.raises(ValueError, match=r"^x: expected an array of shape \(5,\) or \(11,\)"):
+        rigid.linearize(np.zeros(7), u)
+    with pytest.raises(ValueError, match=r"^x: expected an array of shape \(11,\), got shape \(2, 11\)"):
+        flex.outputs(np.zeros((2, 11)), u)
+    with pytest.raises(ValueError, match=r"^X: expected an array of shape \(N, 11\), got shape \(4, 5\)$"):
+        flex.rhs_batch(np.zeros((4, 5)), np.zeros((4, 2)))
+    with pytest.raises(ValueError, match=r"^U: expected an array of shape \(4, 2\)"):
+        flex.rhs_batch(np.tile(x, (4, 1)), np.zeros((3, 2)))
+    with pytest.raises(ValueError, match=r"^machs: expected an array of shape \(N,\)"):
+        flex.trim_batch(np.full((2, 2), 8.0), 26000.0)
+    with pytest.raises(ValueError, match=r"^inputs: expected an array of shape \(N, 3\)"):
+        waverider.simulate("flexible", "none", inputs=np.zeros((3, 2)))
+
+
+def test_no_trim_is_a_no_trim_error_with_the_cause():
+    veh = waverider.Vehicle(**NO_TRIM)
+    with pytest.raises(waverider.NoTrimError) as e:
+        veh.trim(8.2147, 22000.0)
+    assert isinstance(e.value, ValueError)
+    assert "elevator windward shock detaches" in str(e.value)
+    assert str(e.value) == cli_error("trim", "--mach", "8.2147", "--altitude", "22000",
+                                     *sum((["--set", f"{k}={v:g}"] for k, v in NO_TRIM.items()), []))
+    assert waverider.Vehicle(modes=0, **NO_TRIM).trim(8.2147, 22000.0).residual_max <= 1e-10
+    with pytest.raises(waverider.NoTrimError):
+        veh.lqr(8.2147, 22000.0)
+    df = veh.trim_batch(8.2147, [22000.0, 24000.0])
+    assert list(df["ok"]) == [False, True] and "no trim" in df.loc[0, "cause"]
+
+
+def test_outside_the_atmosphere(flex):
+    with pytest.raises(waverider.ModelError) as e:
+        flex.trim(8.0, 90000.0)
+    assert isinstance(e.value, ValueError)
+    assert str(e.value) == cli_error("trim", "--altitude", "90000")
+    x = flex.trim().x.copy()
+    x[3] = -10.0
+    with pytest.raises(waverider.ModelError, match="outside the US76 atmosphere"):
+        flex.rhs(x, [0.2, 0.5])
+    X = np.tile(flex.trim().x, (10, 1))
+    X[7, 3] = 1e5
+    with pytest.raises(waverider.ModelError, match=r"^row 7: altitude 100000 m is outside"):
+        flex.rhs_batch(X, np.tile([0.2, 0.5], (10, 1)))
+    with pytest.raises(ValueError, match="input v = -1 is not allowed"):
+        flex.rhs(np.r_[-1.0, x[1:]], [0.2, 0.5])
+    with pytest.raises(ValueError, match="mach"):
+        flex.trim(0.5, 26000.0)
+    with pytest.raises(ValueError, match="^step 0: expected a communication step > 0 s$"):
+        waverider.simulate(step=0.0)
+    with pytest.raises(ValueError, match="unknown LQR weight 'q_x'"):
+        flex.lqr(weights={"q_x": 1.0})
+    with pytest.raises(ValueError, match="LQR weight r_phi = 0 is not allowed"):
+        flex.lqr(weights={"r_phi": 0.0})
+
+
+def test_docstrings_and_names():
+    for obj in [waverider.Vehicle, waverider.Vehicle.rhs, waverider.Vehicle.rhs_batch, waverider.Vehicle.trim,
+                waverider.Vehicle.trim_batch, waverider.Vehicle.linearize, waverider.Vehicle.lqr,
+                waverider.Vehicle.modes, waverider.Vehicle.statespace, waverider.simulate]:
+        assert obj.__doc__ and ("Parameters" in obj.__doc__ or "Returns" in obj.__doc__), obj
+    assert waverider.Vehicle().state_names == list(waverider.STATE_NAMES)
+    assert waverider.Vehicle(modes=1).n_states == 7
+    assert repr(waverider.Vehicle(modes=0, x_cg=-16.5)) == "Vehicle(modes=0, elastic_coupling='kinematic', x_cg=-16.5)"
+    assert issubclass(waverider.NoTrimError, ValueError) and issubclass(waverider.ModelError, ValueError)
+
+
+# --- the examples ---------------------------------------------------------------------------------
+
+def test_examples_are_typed_and_run(tmp_path):
+    """mypy --strict on the examples that use the native API (against the .pyi stubs), then run."""
+    typed = [ROOT / "examples" / "quickstart.py", ROOT / "examples" / "bench_python.py"]
+    out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", *map(str, typed)],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stdout + out.stderr
+    out = subprocess.run([sys.executable, str(typed[0])], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    assert "short period" in out.stdout and "converged" in out.stdout
+
+
+def test_closed_loop_example_runs(tmp_path):
+    """examples/closed_loop.py through waverider.fmu and waverider.plots (short horizon)."""
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "closed_loop.py"), "--duration", "1",
+                          "--out", str(tmp_path)], capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "fig8_flexible_modal_states.png").stat().st_size > 10_000
+    assert "flexible plant + LqrRigid" in out.stdout and "diverged" in out.stdout

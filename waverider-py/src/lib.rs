@@ -1,0 +1,975 @@
+//! `waverider._native`: the PyO3 face of the waverider library (STYLE.md §7).
+//!
+//! Thin by design: each function converts its arguments (numpy float64 arrays, checked shapes),
+//! calls the Rust library and converts the answer back. No physics, no rule of its own: trim,
+//! linearization, modes, LQR, the closed loop and its verdict are the library's
+//! (`waverider::analysis`, `waverider::sim`). Anything longer than a microsecond runs with the GIL
+//! released (`Python::detach`); the batch forms also run in parallel on scoped threads.
+//!
+//! Errors map one Rust type to one Python class: the model's `ModelError` (a model-domain error: outside the
+//! atmosphere, a detached shock, ...) to `waverider.ModelError`, the no-trim case of
+//! [`TrimError`] to `waverider.NoTrimError`, a failed CARE to `waverider.LqrError`; all three
+//! subclass `ValueError`. Bad arguments (a parameter out of range, a wrong shape) raise
+//! `ValueError` with the CLI's message. The pure-Python package (`python/waverider`) adds the
+//! pandas and python-control conversions.
+#![allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
+
+use numpy::ndarray::Array2;
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use pyo3::create_exception;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::{PyDict, PyList};
+use waverider::analysis::{self, LqrError as RsLqrError, TrimError, Weights};
+use waverider::model::{
+    INPUT_NAMES, Input, ModelError as RsModelError, N_INPUTS, N_STATES, Params, STATE_NAMES, State,
+};
+use waverider::sim::closed_loop::step_count;
+use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
+use waverider::sim::{Drive, IntegratorSettings, Ordering, Scenario, SimConfig};
+
+create_exception!(
+    waverider,
+    ModelError,
+    PyValueError,
+    "A model-domain error: outside the US76 atmosphere, a detached shock, an expansion to vacuum, a non-finite state... (the Rust ModelError)."
+);
+create_exception!(
+    waverider,
+    NoTrimError,
+    PyValueError,
+    "No trim at the flight condition; the message gives the cause (MODEL.md (S-10.1))."
+);
+create_exception!(waverider, LqrError, PyValueError, "The LQR design failed (CARE not solved, gain not stabilizing).");
+
+fn model_err(e: RsModelError) -> PyErr {
+    match e {
+        // Bad parameters are bad arguments: a plain ValueError with the CLI's message.
+        RsModelError::InvalidParameter { .. } | RsModelError::UnknownParameter { .. } => {
+            PyValueError::new_err(e.to_string())
+        }
+        RsModelError::InvalidInput { .. } => PyValueError::new_err(e.to_string()),
+        _ => ModelError::new_err(e.to_string()),
+    }
+}
+
+fn trim_err(e: TrimError) -> PyErr {
+    match e {
+        TrimError::Model(m) => model_err(m),
+        TrimError::NoTrim { .. } => NoTrimError::new_err(e.to_string()),
+    }
+}
+
+fn lqr_err(e: RsLqrError) -> PyErr {
+    match e {
+        RsLqrError::Trim(t) => trim_err(t),
+        RsLqrError::BadWeight { .. } => PyValueError::new_err(e.to_string()),
+        RsLqrError::Care(_) => LqrError::new_err(e.to_string()),
+    }
+}
+
+/// A float64 vector from any array-like: a contiguous float64 array is read in place, anything
+/// else goes through `numpy.asarray(obj, dtype=float)`.
+fn vector(py: Python<'_>, name: &str, obj: &Bound<'_, PyAny>, out: &mut [f64], allowed: &[usize]) -> PyResult<usize> {
+    let shape_err = |got: String| {
+        let want = allowed.iter().map(|n| format!("({n},)")).collect::<Vec<_>>().join(" or ");
+        PyValueError::new_err(format!("{name}: expected an array of shape {want}, got shape {got}"))
+    };
+    let mut read = |a: &PyReadonlyArray1<'_, f64>| -> PyResult<usize> {
+        let n = a.len();
+        if !allowed.contains(&n) {
+            return Err(shape_err(format!("({n},)")));
+        }
+        match a.as_slice() {
+            Ok(s) => out[..n].copy_from_slice(s),
+            Err(_) => {
+                for (i, v) in a.as_array().iter().enumerate() {
+                    out[i] = *v;
+                }
+            }
+        }
+        Ok(n)
+    };
+    if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
+        return read(&a);
+    }
+    let arr = py.import("numpy")?.getattr("asarray")?.call1((obj, py.import("numpy")?.getattr("float64")?))?;
+    if let Ok(a) = arr.extract::<PyReadonlyArray1<'_, f64>>() {
+        return read(&a);
+    }
+    let shape: Vec<usize> = arr.getattr("shape")?.extract()?;
+    Err(shape_err(format!("{shape:?}").replace('[', "(").replace(']', ")")))
+}
+
+/// A float64 (N, k) matrix from any array-like, C order, k in `cols`.
+fn matrix<'py>(
+    py: Python<'py>,
+    name: &str,
+    obj: &Bound<'py, PyAny>,
+    cols: &[usize],
+) -> PyResult<(Vec<f64>, usize, usize)> {
+    let np = py.import("numpy")?;
+    let arr = np.getattr("ascontiguousarray")?.call1((obj, np.getattr("float64")?))?;
+    let want = cols.iter().map(|k| format!("(N, {k})")).collect::<Vec<_>>().join(" or ");
+    let a: PyReadonlyArray2<'_, f64> = arr.extract().map_err(|_| {
+        let shape: Vec<usize> = arr.getattr("shape").and_then(|s| s.extract()).unwrap_or_default();
+        PyValueError::new_err(format!("{name}: expected an array of shape {want}, got shape {shape:?}"))
+    })?;
+    let (n, k) = (a.shape()[0], a.shape()[1]);
+    if !cols.contains(&k) {
+        return Err(PyValueError::new_err(format!("{name}: expected an array of shape {want}, got shape ({n}, {k})")));
+    }
+    Ok((a.as_slice()?.to_vec(), n, k))
+}
+
+/// (A, B) of a linearization.
+type Pair<'py> = (Bound<'py, PyArray2<f64>>, Bound<'py, PyArray2<f64>>);
+
+fn dmatrix_to_py<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> Bound<'py, PyArray2<f64>> {
+    let a = Array2::from_shape_fn((m.nrows(), m.ncols()), |(i, j)| m[(i, j)]);
+    a.into_pyarray(py)
+}
+
+/// A serde_json value as the Python object `json.loads` would give.
+fn json_to_py<'py>(py: Python<'py>, v: &serde_json::Value) -> PyResult<Bound<'py, PyAny>> {
+    use serde_json::Value;
+    Ok(match v {
+        Value::Null => py.None().into_bound(py),
+        Value::Bool(b) => b.into_pyobject(py)?.to_owned().into_any(),
+        Value::Number(n) => match n.as_i64() {
+            Some(i) if n.is_i64() => i.into_pyobject(py)?.into_any(),
+            _ => n.as_f64().unwrap_or(f64::NAN).into_pyobject(py)?.into_any(),
+        },
+        Value::String(s) => s.into_pyobject(py)?.into_any(),
+        Value::Array(a) => {
+            let l = PyList::empty(py);
+            for x in a {
+                l.append(json_to_py(py, x)?)?;
+            }
+            l.into_any()
+        }
+        Value::Object(o) => {
+            let d = PyDict::new(py);
+            for (k, x) in o {
+                d.set_item(k, json_to_py(py, x)?)?;
+            }
+            d.into_any()
+        }
+    })
+}
+
+/// Parameters from keyword arguments (the names of MODEL.md §11, as `--set`).
+fn params_from(modes: i64, elastic_coupling: &str, kwargs: Option<&Bound<'_, PyDict>>) -> PyResult<Params> {
+    let mut p = Params::default();
+    p.set_modes(modes).map_err(model_err)?;
+    p.set("elastic_coupling", elastic_coupling).map_err(model_err)?;
+    if let Some(kw) = kwargs {
+        for (k, v) in kw.iter() {
+            let name: String = k.extract()?;
+            if name == "modes" || name == "elastic_coupling" {
+                continue;
+            }
+            if p.get_real(&name).is_none() {
+                return Err(model_err(p.set(&name, "").unwrap_err()));
+            }
+            let value: f64 = v
+                .extract()
+                .map_err(|_| PyValueError::new_err(format!("parameter {name} = {v} is not allowed: a number")))?;
+            p.set_real(&name, value).map_err(model_err)?;
+        }
+    }
+    p.validate().map_err(model_err)?;
+    Ok(p)
+}
+
+fn weights_from(w: Option<&Bound<'_, PyDict>>) -> PyResult<Weights> {
+    let mut out = Weights::default();
+    if let Some(w) = w {
+        for (k, v) in w.iter() {
+            let name: String = k.extract()?;
+            let value: f64 = v.extract()?;
+            let slot = match name.as_str() {
+                "q_v" => &mut out.q_v,
+                "q_alpha" => &mut out.q_alpha,
+                "q_q" => &mut out.q_q,
+                "q_h" => &mut out.q_h,
+                "q_theta" => &mut out.q_theta,
+                "q_eta" => &mut out.q_eta,
+                "r_phi" => &mut out.r_phi,
+                "r_delta_e" => &mut out.r_delta_e,
+                _ => {
+                    return Err(PyValueError::new_err(format!(
+                        "unknown LQR weight '{name}'; known weights: q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e"
+                    )));
+                }
+            };
+            *slot = value;
+        }
+    }
+    out.validate().map_err(lqr_err)?;
+    Ok(out)
+}
+
+/// Threads for a batch of `n` items: one per core, none for small batches.
+fn threads_for(n: usize) -> usize {
+    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+    cores.min(n.div_ceil(2048)).max(1)
+}
+
+/// The vehicle model: validated parameters plus what is precomputed from them.
+///
+/// Parameters
+/// ----------
+/// modes : int, default 3
+///     Bending modes kept, 0 (the rigid 5-state model) to 3 (11 states).
+/// elastic_coupling : {"kinematic", "seed_literal"}, default "kinematic"
+///     MODEL.md (S-8.5) or (S-8.5a).
+/// **params : float
+///     Any model parameter of MODEL.md §11 by name (``m``, ``I_yy``, ``x_cg``, ``zeta``, ...).
+///
+/// Raises
+/// ------
+/// ValueError
+///     An unknown parameter or a value out of its range, with the CLI's message.
+#[pyclass(module = "waverider", subclass, frozen)]
+pub struct Vehicle {
+    inner: waverider::model::Vehicle,
+}
+
+impl Vehicle {
+    fn n(&self) -> usize {
+        self.inner.n_states()
+    }
+
+    /// x of shape (n,) or (11,), u of shape (2,); returns the full state and the given length.
+    fn xu(&self, py: Python<'_>, x: &Bound<'_, PyAny>, u: &Bound<'_, PyAny>) -> PyResult<(State, Input, usize)> {
+        let mut xs = [0.0; N_STATES];
+        let mut us = [0.0; N_INPUTS];
+        let n = self.n();
+        let allowed: &[usize] = if n == N_STATES { &[N_STATES] } else { &[n, N_STATES] };
+        let len = vector(py, "x", x, &mut xs, allowed)?;
+        vector(py, "u", u, &mut us, &[N_INPUTS])?;
+        Ok((State::from(xs), Input::from(us), len))
+    }
+}
+
+#[pymethods]
+impl Vehicle {
+    #[new]
+    #[pyo3(signature = (modes = 3, elastic_coupling = "kinematic", **params))]
+    fn new(modes: i64, elastic_coupling: &str, params: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let p = params_from(modes, elastic_coupling, params)?;
+        let inner = waverider::model::Vehicle::new(p).map_err(model_err)?;
+        Ok(Vehicle { inner })
+    }
+
+    /// Number of states, 5 + 2·modes.
+    #[getter]
+    fn n_states(&self) -> usize {
+        self.n()
+    }
+
+    /// State names in order (the first ``n_states`` of the 11).
+    #[getter]
+    fn state_names(&self) -> Vec<&'static str> {
+        STATE_NAMES[..self.n()].to_vec()
+    }
+
+    /// Input names, ``["phi", "delta_e"]``.
+    #[getter]
+    fn input_names(&self) -> Vec<&'static str> {
+        INPUT_NAMES.to_vec()
+    }
+
+    /// Every parameter by its MODEL.md §11 name (a new dict).
+    #[getter]
+    fn params<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let v = serde_json::to_value(self.inner.params()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        json_to_py(py, &v)
+    }
+
+    fn __repr__(&self) -> String {
+        let p = self.inner.params();
+        let base = Params { modes: p.modes, elastic_coupling: p.elastic_coupling, ..Params::default() };
+        let mut changed = Vec::new();
+        for info in waverider::model::params::REAL_PARAMS {
+            let (a, b) = (p.get_real(info.name).unwrap_or(f64::NAN), base.get_real(info.name).unwrap_or(f64::NAN));
+            if a.to_bits() != b.to_bits() {
+                changed.push(format!(", {}={a:?}", info.name));
+            }
+        }
+        format!("Vehicle(modes={}, elastic_coupling='{}'{})", p.modes, p.elastic_coupling, changed.concat())
+    }
+
+    /// Right-hand side ẋ = f(x, u), MODEL.md (S-9.1)-(S-9.8).
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (11,) or (n_states,)
+    ///     State ``[v, alpha, q, h, theta, eta1, eta1_dot, ...]`` (SI, rad). A rigid vehicle
+    ///     also takes the 5 rigid states alone.
+    /// u : array_like, shape (2,)
+    ///     Input ``[phi, delta_e]``.
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray
+    ///     ẋ, the same length as `x`.
+    ///
+    /// Raises
+    /// ------
+    /// ModelError
+    ///     Outside the model's domain (atmosphere, detached shock, ...).
+    /// ValueError
+    ///     A wrong shape, or an input outside its range (v <= 0, phi < 0, not finite).
+    fn rhs<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f64>>> {
+        let (x, u, len) = self.xu(py, x, u)?;
+        let xd = self.inner.rhs(&x, &u).map_err(model_err)?;
+        Ok(PyArray1::from_slice(py, &xd.as_slice()[..len]))
+    }
+
+    /// Right-hand side of many states at once, in parallel with the GIL released.
+    ///
+    /// Parameters
+    /// ----------
+    /// X : array_like, shape (N, 11) or (N, n_states)
+    /// U : array_like, shape (N, 2)
+    ///
+    /// Returns
+    /// -------
+    /// numpy.ndarray, shape of `X`
+    ///
+    /// Raises
+    /// ------
+    /// ModelError, ValueError
+    ///     As `rhs`, for the first failing row (named in the message).
+    #[pyo3(name = "rhs_batch", signature = (X, U))]
+    #[allow(non_snake_case)]
+    fn rhs_batch<'py>(
+        &self,
+        py: Python<'py>,
+        X: &Bound<'py, PyAny>,
+        U: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray2<f64>>> {
+        let n = self.n();
+        let allowed: &[usize] = if n == N_STATES { &[N_STATES] } else { &[n, N_STATES] };
+        let (xs, rows, k) = matrix(py, "X", X, allowed)?;
+        let (us, urows, _) = matrix(py, "U", U, &[N_INPUTS])?;
+        if urows != rows {
+            return Err(PyValueError::new_err(format!(
+                "U: expected an array of shape ({rows}, 2) (one input per row of X), got ({urows}, 2)"
+            )));
+        }
+        let veh = &self.inner;
+        let mut out = vec![0.0; rows * k];
+        let result: Result<(), (usize, RsModelError)> = py.detach(|| {
+            let threads = threads_for(rows);
+            let chunk = rows.div_ceil(threads).max(1);
+            let work = |first: usize, dst: &mut [f64]| -> Result<(), (usize, RsModelError)> {
+                for (r, o) in dst.chunks_mut(k).enumerate() {
+                    let i = first + r;
+                    let mut x = State::zeros();
+                    x.as_mut_slice()[..k].copy_from_slice(&xs[i * k..(i + 1) * k]);
+                    let u = Input::new(us[2 * i], us[2 * i + 1]);
+                    let xd = veh.rhs(&x, &u).map_err(|e| (i, e))?;
+                    o.copy_from_slice(&xd.as_slice()[..k]);
+                }
+                Ok(())
+            };
+            if threads == 1 {
+                return work(0, &mut out);
+            }
+            std::thread::scope(|s| {
+                let handles: Vec<_> = out
+                    .chunks_mut(chunk * k)
+                    .enumerate()
+                    .map(|(c, dst)| {
+                        let work = &work;
+                        s.spawn(move || work(c * chunk, dst))
+                    })
+                    .collect();
+                let mut first: Result<(), (usize, RsModelError)> = Ok(());
+                for h in handles {
+                    let r = h.join().expect("rhs_batch worker panicked");
+                    if let (Err(e), true) = (&r, first.is_ok()) {
+                        first = Err(e.clone());
+                    }
+                }
+                first
+            })
+        });
+        if let Err((i, e)) = result {
+            let err = model_err(e);
+            let msg = format!("row {i}: {}", err.value(py));
+            return Err(if err.is_instance_of::<ModelError>(py) {
+                ModelError::new_err(msg)
+            } else {
+                PyValueError::new_err(msg)
+            });
+        }
+        Ok(Array2::from_shape_vec((rows, k), out).expect("shape").into_pyarray(py))
+    }
+
+    /// ẋ and the plant's diagnostic outputs (the plant FMU's output names).
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``mach``, ``gamma``, ``thrust``, ``lift``, ``drag``, ``pitching_moment`` (float) and
+    ///     ``choked`` (bool).
+    fn outputs<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (x, u, _) = self.xu(py, x, u)?;
+        let (_, o) = self.inner.outputs(&x, &u).map_err(model_err)?;
+        let d = PyDict::new(py);
+        d.set_item("mach", o.mach)?;
+        d.set_item("gamma", o.gamma)?;
+        d.set_item("thrust", o.thrust)?;
+        d.set_item("lift", o.lift)?;
+        d.set_item("drag", o.drag)?;
+        d.set_item("pitching_moment", o.pitching_moment)?;
+        d.set_item("choked", o.choked)?;
+        Ok(d)
+    }
+
+    /// The intermediate quantities of one evaluation, under the names of ``waverider eval
+    /// --json`` and ``model-vectors.json`` (``M_inf``, ``Ps``, ``M1``, ``Pe``, ``Thrust``, ``L``,
+    /// ``D``, ``M_aero``, ``Q``, ``choked``, ...), plus ``xdot``.
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    fn intermediates<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (x, u, len) = self.xu(py, x, u)?;
+        let (xd, inter) = self.inner.evaluate(&x, &u).map_err(model_err)?;
+        let mut v = serde_json::to_value(&inter).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        v.as_object_mut().expect("struct").insert("xdot".into(), serde_json::json!(xd.as_slice()[..len]));
+        json_to_py(py, &v)
+    }
+
+    /// Trim at a flight condition, MODEL.md (S-10.1) (GIL released).
+    ///
+    /// Parameters
+    /// ----------
+    /// mach : float
+    /// altitude : float
+    ///     Geometric altitude [m].
+    ///
+    /// Returns
+    /// -------
+    /// Trim
+    ///     ``x`` (n_states,), ``u`` (2,), ``residual`` (the scaled residual), ``residual_max``.
+    ///
+    /// Raises
+    /// ------
+    /// NoTrimError
+    ///     No trim; the message gives the cause.
+    /// ModelError
+    ///     The altitude is outside the atmosphere model.
+    /// ValueError
+    ///     Mach not a finite number > 1.
+    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE),
+           text_signature = "(self, /, mach=8.0, altitude=26000.0)")]
+    fn trim(&self, py: Python<'_>, mach: f64, altitude: f64) -> PyResult<Trim> {
+        let t = py.detach(|| analysis::trim(&self.inner, mach, altitude)).map_err(trim_err)?;
+        Ok(Trim::from_rust(&t, self.n()))
+    }
+
+    /// Trims of many flight conditions, in parallel with the GIL released.
+    ///
+    /// Parameters
+    /// ----------
+    /// machs, altitudes : array_like, shape (N,)
+    ///
+    /// Returns
+    /// -------
+    /// dict
+    ///     ``x`` (N, n_states) and ``u`` (N, 2) (NaN where there is no trim), ``residual_max``
+    ///     (N,), ``ok`` (N,) bool, ``cause`` (list of N ``str`` or ``None``: the error message).
+    fn _trim_batch<'py>(&self, py: Python<'py>, machs: Vec<f64>, altitudes: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
+        if machs.len() != altitudes.len() {
+            return Err(PyValueError::new_err(format!(
+                "altitudes: expected an array of shape ({},) like machs, got ({},)",
+                machs.len(),
+                altitudes.len()
+            )));
+        }
+        let n = self.n();
+        let rows = machs.len();
+        let veh = &self.inner;
+        let results: Vec<Result<analysis::Trim, TrimError>> = py.detach(|| {
+            let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
+            let threads = cores.min(rows).max(1);
+            let next = std::sync::atomic::AtomicUsize::new(0);
+            let mut slots: Vec<Option<Result<analysis::Trim, TrimError>>> = (0..rows).map(|_| None).collect();
+            let done = std::sync::Mutex::new(&mut slots);
+            std::thread::scope(|s| {
+                for _ in 0..threads {
+                    s.spawn(|| {
+                        loop {
+                            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                            if i >= rows {
+                                break;
+                            }
+                            let r = analysis::trim(veh, machs[i], altitudes[i]);
+                            done.lock().expect("trim_batch lock")[i] = Some(r);
+                        }
+                    });
+                }
+            });
+            slots.into_iter().map(|r| r.expect("every trim ran")).collect()
+        });
+        let mut x = Array2::from_elem((rows, n), f64::NAN);
+        let mut u = Array2::from_elem((rows, N_INPUTS), f64::NAN);
+        let mut res = vec![f64::NAN; rows];
+        let mut ok = vec![false; rows];
+        let causes = PyList::empty(py);
+        for (i, r) in results.iter().enumerate() {
+            match r {
+                Ok(t) => {
+                    for j in 0..n {
+                        x[(i, j)] = t.x[j];
+                    }
+                    u[(i, 0)] = t.u[0];
+                    u[(i, 1)] = t.u[1];
+                    res[i] = t.residual_max;
+                    ok[i] = true;
+                    causes.append(py.None())?;
+                }
+                Err(e) => causes.append(e.to_string())?,
+            }
+        }
+        let d = PyDict::new(py);
+        d.set_item("x", x.into_pyarray(py))?;
+        d.set_item("u", u.into_pyarray(py))?;
+        d.set_item("residual_max", PyArray1::from_vec(py, res))?;
+        d.set_item("ok", PyArray1::from_vec(py, ok))?;
+        d.set_item("cause", causes)?;
+        Ok(d)
+    }
+
+    /// Linearization A = ∂f/∂x, B = ∂f/∂u at (x, u) over the active states.
+    ///
+    /// Parameters
+    /// ----------
+    /// x : array_like, shape (11,) or (n_states,)
+    /// u : array_like, shape (2,)
+    /// exact : bool, default False
+    ///     False: the central differences of MODEL.md (S-10.2) (``waverider linearize``);
+    ///     True: exact forward-mode derivatives (``waverider linearize --exact``, the plant FMU's
+    ///     directional derivatives).
+    ///
+    /// Returns
+    /// -------
+    /// (A, B) : tuple of numpy.ndarray, shapes (n_states, n_states) and (n_states, 2)
+    #[pyo3(signature = (x, u, exact = false))]
+    fn linearize<'py>(
+        &self,
+        py: Python<'py>,
+        x: &Bound<'py, PyAny>,
+        u: &Bound<'py, PyAny>,
+        exact: bool,
+    ) -> PyResult<Pair<'py>> {
+        let (x, u, _) = self.xu(py, x, u)?;
+        let lin = if exact { analysis::linearize_exact } else { analysis::linearize };
+        let (a, b) = py.detach(|| lin(&self.inner, &x, &u)).map_err(model_err)?;
+        Ok((dmatrix_to_py(py, &a), dmatrix_to_py(py, &b)))
+    }
+
+    /// The modes of the linearization about the trim (``waverider modes --json``), as a list of
+    /// dicts ``re, im, damping, frequency, mode``; ``Vehicle.modes`` makes it a DataFrame.
+    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE),
+           text_signature = "(self, /, mach=8.0, altitude=26000.0)")]
+    fn _modes<'py>(&self, py: Python<'py>, mach: f64, altitude: f64) -> PyResult<Bound<'py, PyAny>> {
+        let modes = py
+            .detach(|| -> Result<Option<Vec<analysis::Mode>>, PyErrLater> {
+                let t = analysis::trim(&self.inner, mach, altitude).map_err(PyErrLater::Trim)?;
+                let (a, _) = analysis::linearize(&self.inner, &t.x, &t.u).map_err(PyErrLater::Model)?;
+                Ok(analysis::classify(&a))
+            })
+            .map_err(PyErrLater::into_py)?
+            .ok_or_else(|| ModelError::new_err("the eigenvalues of A did not converge (QR iteration)"))?;
+        let v = serde_json::to_value(&modes).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        json_to_py(py, &v)
+    }
+
+    /// LQR design about the trim of this vehicle's model, MODEL.md (S-10.4) (``waverider lqr``).
+    ///
+    /// Parameters
+    /// ----------
+    /// mach, altitude : float
+    /// weights : dict, optional
+    ///     Any of ``q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e`` (diagonals of Q and
+    ///     R); the rest keep the defaults of MODEL.md (S-10.4).
+    ///
+    /// Returns
+    /// -------
+    /// Lqr
+    ///     ``K`` in the paper's sign (u = u* + K (x − x*); python-control's gain is −K),
+    ///     ``E`` closed-loop eigenvalues, ``x_trim``, ``u_trim``, ``A``, ``B``, ``Q``, ``R``,
+    ///     ``riccati_residual``.
+    ///
+    /// Raises
+    /// ------
+    /// NoTrimError, ModelError, LqrError, ValueError
+    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE, weights = None),
+           text_signature = "(self, /, mach=8.0, altitude=26000.0, weights=None)")]
+    fn lqr(&self, py: Python<'_>, mach: f64, altitude: f64, weights: Option<&Bound<'_, PyDict>>) -> PyResult<Lqr> {
+        let w = weights_from(weights)?;
+        let l = py.detach(|| analysis::design(&self.inner, mach, altitude, &w)).map_err(lqr_err)?;
+        let n = self.n();
+        Ok(Lqr {
+            k: l.k.clone(),
+            a: l.a.clone(),
+            b: l.b.clone(),
+            q: w.q_diag(n).as_slice().to_vec(),
+            r: w.r_diag().as_slice().to_vec(),
+            e: l.closed_loop.clone(),
+            x_trim: l.x_trim.as_slice()[..n].to_vec(),
+            u_trim: l.u_trim.as_slice().to_vec(),
+            riccati_residual: l.relative_residual,
+        })
+    }
+}
+
+/// An error computed without the GIL, turned into a Python exception after.
+enum PyErrLater {
+    Trim(TrimError),
+    Model(RsModelError),
+}
+
+impl PyErrLater {
+    fn into_py(self) -> PyErr {
+        match self {
+            PyErrLater::Trim(e) => trim_err(e),
+            PyErrLater::Model(e) => model_err(e),
+        }
+    }
+}
+
+/// A trim point (``waverider trim --json``).
+#[pyclass(module = "waverider", frozen)]
+pub struct Trim {
+    /// Flight Mach number.
+    #[pyo3(get)]
+    mach: f64,
+    /// Geometric altitude [m].
+    #[pyo3(get)]
+    altitude: f64,
+    x: Vec<f64>,
+    u: Vec<f64>,
+    residual: Vec<f64>,
+    /// max |r_s|.
+    #[pyo3(get)]
+    residual_max: f64,
+    /// Newton iterations.
+    #[pyo3(get)]
+    iterations: usize,
+}
+
+impl Trim {
+    fn from_rust(t: &analysis::Trim, n: usize) -> Self {
+        Trim {
+            mach: t.mach,
+            altitude: t.altitude,
+            x: t.x.as_slice()[..n].to_vec(),
+            u: t.u.as_slice().to_vec(),
+            residual: t.residual.clone(),
+            residual_max: t.residual_max,
+            iterations: t.iterations,
+        }
+    }
+}
+
+#[pymethods]
+impl Trim {
+    /// Trim state, shape (n_states,).
+    #[getter]
+    fn x<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.x)
+    }
+    /// Trim input ``[phi, delta_e]``, shape (2,).
+    #[getter]
+    fn u<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.u)
+    }
+    /// Scaled residual r_s of (S-10.1): ``[v_dot/g0, alpha_dot, q_dot, eta_i_ddot/omega_i^2...]``.
+    #[getter]
+    fn residual<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.residual)
+    }
+    fn __repr__(&self) -> String {
+        format!(
+            "Trim(mach={:?}, altitude={:?}, x={:?}, u={:?}, residual_max={:e})",
+            self.mach, self.altitude, self.x, self.u, self.residual_max
+        )
+    }
+}
+
+/// An LQR design (``waverider lqr --json``).
+#[pyclass(module = "waverider", frozen)]
+pub struct Lqr {
+    k: nalgebra::DMatrix<f64>,
+    a: nalgebra::DMatrix<f64>,
+    b: nalgebra::DMatrix<f64>,
+    q: Vec<f64>,
+    r: Vec<f64>,
+    e: Vec<(f64, f64)>,
+    x_trim: Vec<f64>,
+    u_trim: Vec<f64>,
+    /// Relative residual of the Riccati equation.
+    #[pyo3(get)]
+    riccati_residual: f64,
+}
+
+#[pymethods]
+impl Lqr {
+    /// Gain, shape (2, n), paper sign: u = u* + K (x − x*).
+    #[getter(K)]
+    fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        dmatrix_to_py(py, &self.k)
+    }
+    /// Design model A, shape (n, n).
+    #[getter(A)]
+    fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        dmatrix_to_py(py, &self.a)
+    }
+    /// Design model B, shape (n, 2).
+    #[getter(B)]
+    fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        dmatrix_to_py(py, &self.b)
+    }
+    /// State weight Q (diagonal), shape (n, n).
+    #[getter(Q)]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        dmatrix_to_py(py, &nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&self.q)))
+    }
+    /// Input weight R (diagonal), shape (2, 2).
+    #[getter(R)]
+    fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
+        dmatrix_to_py(py, &nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&self.r)))
+    }
+    /// Closed-loop eigenvalues of A + B K (complex), shape (n,).
+    #[getter(E)]
+    fn e<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let np = py.import("numpy")?;
+        let re = PyArray1::from_vec(py, self.e.iter().map(|c| c.0).collect());
+        let im = PyArray1::from_vec(py, self.e.iter().map(|c| c.1).collect());
+        let j = np.getattr("complex128")?.call1((0.0, 1.0))?;
+        re.add(im.mul(j)?)
+    }
+    /// The design model's trim state, shape (n,).
+    #[getter]
+    fn x_trim<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.x_trim)
+    }
+    /// The design model's trim input, shape (2,).
+    #[getter]
+    fn u_trim<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, &self.u_trim)
+    }
+    fn __repr__(&self) -> String {
+        format!("Lqr(n={}, riccati_residual={:e})", self.k.ncols(), self.riccati_residual)
+    }
+}
+
+fn model_params(model: &str, set: Option<&Bound<'_, PyDict>>, what: &str) -> PyResult<Params> {
+    // As the CLI's `params`: the --set values, then modes = 0 for the rigid model.
+    let mut p = params_from(3, "kinematic", None)?;
+    if let Some(kw) = set {
+        for (k, v) in kw.iter() {
+            let name: String = k.extract()?;
+            let text: String = v.str()?.extract()?;
+            p.set(&name, &text).map_err(model_err)?;
+        }
+    }
+    match model {
+        "rigid" => p.modes = 0,
+        "flexible" => {}
+        _ => return Err(PyValueError::new_err(format!("{what}: expected 'rigid' or 'flexible', got '{model}'"))),
+    }
+    Ok(p)
+}
+
+/// The native closed loop of ``waverider simulate`` (MODEL.md (S-10.5)); the package's
+/// ``waverider.simulate`` wraps it in a DataFrame. Returns (rows of the CLI's CSV, shape (N, 14);
+/// the CLI's JSON summary as a dict).
+#[pyfunction]
+#[pyo3(signature = (plant, controller, mach, altitude, step, duration, ordering, first_input,
+                    perturbation, inputs, tolerance, weights, params))]
+fn _simulate<'py>(
+    py: Python<'py>,
+    plant: &str,
+    controller: &str,
+    mach: f64,
+    altitude: f64,
+    step: f64,
+    duration: f64,
+    ordering: &str,
+    first_input: &str,
+    perturbation: [f64; 5],
+    inputs: Option<&Bound<'py, PyAny>>,
+    tolerance: f64,
+    weights: Option<&Bound<'py, PyDict>>,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyAny>)> {
+    let bad = |m: String| Err(PyValueError::new_err(m));
+    if !(mach.is_finite() && mach > 1.0) {
+        return bad(format!("mach {mach}: expected a finite Mach number > 1"));
+    }
+    if !altitude.is_finite() {
+        return bad(format!("altitude {altitude}: expected a finite altitude in m"));
+    }
+    if !(step.is_finite() && step > 0.0) {
+        return bad(format!("step {step}: expected a communication step > 0 s"));
+    }
+    if !(duration.is_finite() && duration > 0.0) || duration / step > 1e8 {
+        return bad(format!("duration {duration}: expected a horizon > 0 s of at most 1e8 steps"));
+    }
+    if !(tolerance.is_finite() && tolerance > 0.0 && tolerance < 1e-2) {
+        return bad(format!("tolerance {tolerance}: expected a number in (0, 1e-2)"));
+    }
+    for (name, v) in ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"].iter().zip(perturbation) {
+        if !v.is_finite() {
+            return bad(format!("{name} {v}: expected a finite number"));
+        }
+    }
+    let ord = match Ordering::parse(ordering) {
+        Some(o) => o,
+        None => return bad(format!("ordering: expected 'gauss-seidel' or 'jacobi', got '{ordering}'")),
+    };
+    let first_trim = match first_input {
+        "state" => false,
+        "trim" => true,
+        _ => return bad(format!("first_input: expected 'state' or 'trim', got '{first_input}'")),
+    };
+    if first_trim && (ord != Ordering::Jacobi || controller == "none") {
+        return bad("first_input 'trim' needs ordering 'jacobi' and a controller".into());
+    }
+    if inputs.is_some() && controller != "none" {
+        return bad("inputs needs controller 'none'".into());
+    }
+    let plant_p = model_params(plant, params, "plant")?;
+    let w = weights_from(weights)?;
+    let drive = match controller {
+        "rigid" | "flexible" => {
+            Drive::Lqr { design: Box::new(model_params(controller, params, "controller")?), weights: w }
+        }
+        "none" => match inputs {
+            Some(obj) => {
+                let (rows, n, _) = matrix(py, "inputs", obj, &[3])?;
+                if n == 0 {
+                    return bad("inputs: no rows".into());
+                }
+                let mut table = Vec::with_capacity(n);
+                for i in 0..n {
+                    let r = &rows[3 * i..3 * i + 3];
+                    for (j, name) in ["time", "phi", "delta_e"].iter().enumerate() {
+                        if !r[j].is_finite() {
+                            return bad(format!(
+                                "inputs row {i}: {name} = {} is not allowed: expected a finite number",
+                                r[j]
+                            ));
+                        }
+                    }
+                    if r[1] < 0.0 {
+                        return bad(format!(
+                            "inputs row {i}: phi = {} is not allowed: the fuel equivalence ratio must be >= 0",
+                            r[1]
+                        ));
+                    }
+                    if let Some((t0, _)) = table.last() {
+                        if r[0] < *t0 {
+                            return bad(format!(
+                                "inputs row {i}: time {} is before the previous row's {t0}; times must not decrease",
+                                r[0]
+                            ));
+                        }
+                    }
+                    table.push((r[0], Input::new(r[1], r[2])));
+                }
+                Drive::Table(table)
+            }
+            None => Drive::TrimInput,
+        },
+        _ => return bad(format!("controller: expected 'rigid', 'flexible' or 'none', got '{controller}'")),
+    };
+    let scenario = Scenario { plant: plant_p, drive, mach, altitude, perturbation };
+    let cfg = SimConfig {
+        step,
+        duration,
+        ordering: ord,
+        integrator: IntegratorSettings { tolerance, ..Default::default() },
+        stop_on_divergence: true,
+        first_input_trim: first_trim,
+    };
+    let (_, r) = py
+        .detach(|| scenario.run(&cfg))
+        .map_err(|e| if e.contains("no trim") { NoTrimError::new_err(e) } else { ModelError::new_err(e) })?;
+    let rows = r.times.len();
+    let cols = 1 + N_STATES + N_INPUTS;
+    let table = Array2::from_shape_fn((rows, cols), |(i, j)| match j {
+        0 => r.times[i],
+        j if j <= N_STATES => r.states[i][j - 1],
+        j => r.inputs[i][j - 1 - N_STATES],
+    });
+    let e_final = *r.errors.last().unwrap_or(&f64::NAN);
+    let summary = serde_json::json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
+        "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": step, "duration": duration,
+        "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
+        "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback});
+    Ok((table.into_pyarray(py), json_to_py(py, &summary)?))
+}
+
+/// Default values the Python wrappers show in their signatures (the library's definitions).
+fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("mach", DESIGN_MACH)?;
+    d.set_item("altitude", DESIGN_ALTITUDE)?;
+    d.set_item("perturbation", NOMINAL_PERTURBATION.to_vec())?;
+    d.set_item("tolerance", IntegratorSettings::default().tolerance)?;
+    d.set_item("step", SimConfig::default().step)?;
+    d.set_item("duration", SimConfig::default().duration)?;
+    let w = serde_json::to_value(Weights::default()).map_err(|e| PyValueError::new_err(e.to_string()))?;
+    d.set_item("weights", json_to_py(py, &w)?)?;
+    d.set_item("state_names", STATE_NAMES.to_vec())?;
+    d.set_item("input_names", INPUT_NAMES.to_vec())?;
+    d.set_item("state_scale", waverider::sim::STATE_SCALE.to_vec())?;
+    Ok(d)
+}
+
+/// Communication steps of a horizon (as `waverider simulate`: ⌈T/h⌉ with a 1e-9 h tolerance).
+#[pyfunction]
+fn _step_count(duration: f64, step: f64) -> usize {
+    step_count(duration, step)
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add_class::<Vehicle>()?;
+    m.add_class::<Trim>()?;
+    m.add_class::<Lqr>()?;
+    m.add("ModelError", py.get_type::<ModelError>())?;
+    m.add("NoTrimError", py.get_type::<NoTrimError>())?;
+    m.add("LqrError", py.get_type::<LqrError>())?;
+    m.add_function(wrap_pyfunction!(_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(_step_count, m)?)?;
+    m.add("DEFAULTS", defaults(py)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}
