@@ -96,12 +96,15 @@ fn main() {
     println!("cargo:rerun-if-changed=modelDescription");
     // fmi-sys' logger shim `callback_log` would otherwise be exported (FMI.md). GNU ld hides it
     // with --exclude-libs; zig's linker (cargo-zigbuild, the portable build) does not take that
-    // argument, and there a version script marks it local.
+    // argument, and there a version script marks it local. Cargo also passes these arguments to
+    // the cdylibs of the crates that depend on this one (the Python module of waverider-py, built
+    // with zig by `make wheel`), so the script keeps their module init functions (PyInit_*)
+    // global; the FMU binary has none.
     println!("cargo:rerun-if-env-changed=RUSTC_LINKER");
     let zig = std::env::var("RUSTC_LINKER").map(|l| l.contains("zig")).unwrap_or(false);
     if zig {
         let map = Path::new(&std::env::var("OUT_DIR").unwrap()).join("hide-callback-log.map");
-        std::fs::write(&map, "{\n  global: fmi2*;\n  local: *;\n};\n").unwrap();
+        std::fs::write(&map, "{\n  global: fmi2*; PyInit_*;\n  local: *;\n};\n").unwrap();
         println!("cargo:rustc-cdylib-link-arg=-Wl,--version-script={}", map.display());
     } else {
         println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");

@@ -15,7 +15,9 @@
 #![allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -90,6 +92,20 @@ fn vector(py: Python<'_>, name: &str, obj: &Bound<'_, PyAny>, out: &mut [f64], a
         }
         Ok(n)
     };
+    // Fast path (the one `rhs` takes for a trim's x): a contiguous float64 vector, copied out at
+    // once. SAFETY: the GIL is held from the check to the copy and no Python code runs between,
+    // so nothing can resize or write the buffer meanwhile; this module takes no numpy borrows
+    // that a copy could race with.
+    if let Ok(a) = obj.cast::<PyArray1<f64>>() {
+        if a.is_c_contiguous() {
+            let n = a.len();
+            if !allowed.contains(&n) {
+                return Err(shape_err(format!("({n},)")));
+            }
+            out[..n].copy_from_slice(unsafe { a.as_slice() }.map_err(|e| PyValueError::new_err(e.to_string()))?);
+            return Ok(n);
+        }
+    }
     if let Ok(a) = obj.extract::<PyReadonlyArray1<'_, f64>>() {
         return read(&a);
     }
@@ -107,7 +123,7 @@ fn matrix<'py>(
     name: &str,
     obj: &Bound<'py, PyAny>,
     cols: &[usize],
-) -> PyResult<(Vec<f64>, usize, usize)> {
+) -> PyResult<(PyReadonlyArray2<'py, f64>, usize, usize)> {
     let np = py.import("numpy")?;
     let arr = np.getattr("ascontiguousarray")?.call1((obj, np.getattr("float64")?))?;
     let want = cols.iter().map(|k| format!("(N, {k})")).collect::<Vec<_>>().join(" or ");
@@ -119,7 +135,7 @@ fn matrix<'py>(
     if !cols.contains(&k) {
         return Err(PyValueError::new_err(format!("{name}: expected an array of shape {want}, got shape ({n}, {k})")));
     }
-    Ok((a.as_slice()?.to_vec(), n, k))
+    Ok((a, n, k))
 }
 
 /// (A, B) of a linearization.
@@ -358,8 +374,10 @@ impl Vehicle {
     ) -> PyResult<Bound<'py, PyArray2<f64>>> {
         let n = self.n();
         let allowed: &[usize] = if n == N_STATES { &[N_STATES] } else { &[n, N_STATES] };
-        let (xs, rows, k) = matrix(py, "X", X, allowed)?;
-        let (us, urows, _) = matrix(py, "U", U, &[N_INPUTS])?;
+        let (xa, rows, k) = matrix(py, "X", X, allowed)?;
+        let (ua, urows, _) = matrix(py, "U", U, &[N_INPUTS])?;
+        // C-contiguous by construction (numpy.ascontiguousarray), read in place without the GIL.
+        let (xs, us) = (xa.as_slice()?, ua.as_slice()?);
         if urows != rows {
             return Err(PyValueError::new_err(format!(
                 "U: expected an array of shape ({rows}, 2) (one input per row of X), got ({urows}, 2)"
@@ -871,7 +889,8 @@ fn _simulate<'py>(
         }
         "none" => match inputs {
             Some(obj) => {
-                let (rows, n, _) = matrix(py, "inputs", obj, &[3])?;
+                let (arr, n, _) = matrix(py, "inputs", obj, &[3])?;
+                let rows = arr.as_slice()?;
                 if n == 0 {
                     return bad("inputs: no rows".into());
                 }
