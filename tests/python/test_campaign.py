@@ -5,6 +5,7 @@ import subprocess
 import sys
 
 import numpy as np
+import pytest
 
 from conftest import ROOT
 
@@ -74,7 +75,13 @@ def test_settling_rule_fails_a_drift():
     assert fmu_loop.judge(t, drifting, r["x_trim"], 30.0, "settle")["verdict"] == "bounded"
 
 
-def test_bad_arguments_are_clear():
+@pytest.mark.parametrize("entry", ["script", "module"])
+def test_bad_arguments_are_clear(entry):
+    """examples/monte_carlo.py and `python -m waverider.campaign` (the same main) reject bad arguments."""
+    def run(*args):
+        cmd = [SCRIPT] if entry == "script" else ["-m", "waverider.campaign"]
+        return subprocess.run([sys.executable, *cmd, *args], capture_output=True, text=True, cwd=ROOT)
+
     for args, msg in [(["--runs", "0"], "--runs must be >= 1"), (["--workers", "0"], "--workers must be >= 1"),
                       (["--workers", "2", "--scheduler", "tcp://x:1"], "exclude each other"),
                       (["--duration", "5"], "--duration must be >= 10"), (["--runs", "many"], "invalid int value")]:

@@ -13,6 +13,7 @@ import pandas as pd
 import pytest
 
 import waverider
+import waverider.fmu
 from conftest import ROOT
 
 EXE = ROOT / "target" / "release" / "waverider"
@@ -317,6 +318,8 @@ def test_outside_the_atmosphere(flex):
         flex.lqr(weights={"q_x": 1.0})
     with pytest.raises(ValueError, match="LQR weight r_phi = 0 is not allowed"):
         flex.lqr(weights={"r_phi": 0.0})
+    with pytest.raises(NotImplementedError, match="integral"):
+        flex.lqr(integral=True)
 
 
 def test_docstrings_and_names():
@@ -350,3 +353,54 @@ def test_closed_loop_example_runs(tmp_path):
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "fig8_flexible_modal_states.png").stat().st_size > 10_000
     assert "flexible plant + LqrRigid" in out.stdout and "diverged" in out.stdout
+
+
+def test_rhs_and_exact_jacobian_equal_the_model_exchange_fmu(flex):
+    """The plant FMU's fmi2GetDerivatives and fmi2GetDirectionalDerivative (dist/HypersonicVehicle.fmu,
+    through fmpy) against rhs and linearize(exact=True), bit for bit, at a point off the trim."""
+    from ctypes import POINTER, c_double
+
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Model
+
+    path = str(waverider.fmu.DIST / "HypersonicVehicle.fmu")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    fmu = FMU2Model(guid=md.guid, unzipDirectory=extract(path), modelIdentifier=md.modelExchange.modelIdentifier,
+                    instanceName="package")
+    fmu.instantiate()
+    try:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        fmu.enterContinuousTimeMode()
+        t = flex.trim()
+        x = t.x + np.array([3.0, 0.004, 0.01, 20.0, 0.002, 0.05, 0.1, -0.01, 0.2, 0.003, -0.1])
+        u = t.u + np.array([0.01, -0.002])
+        fmu.setReal([vr["phi"], vr["delta_e"]], list(u))
+        ptr = POINTER(c_double)
+        xs = np.ascontiguousarray(x)
+        fmu.setContinuousStates(xs.ctypes.data_as(ptr), 11)
+        dx = np.zeros(11)
+        fmu.getDerivatives(dx.ctypes.data_as(ptr), 11)
+        assert same_bits(dx, flex.rhs(x, u))
+        ders = [vr[f"der({s})"] for s in waverider.STATE_NAMES]
+        seeds = list(waverider.STATE_NAMES) + ["phi", "delta_e"]
+        jac = np.array([fmu.getDirectionalDerivative(ders, [vr[s]], [1.0]) for s in seeds]).T
+        a, b = flex.linearize(x, u, exact=True)
+        assert same_bits(jac[:, :11], a) and same_bits(jac[:, 11:], b)
+    finally:
+        fmu.terminate()
+        fmu.freeInstance()
+
+
+def test_readme_example_runs():
+    """The ten lines of README "Python" run as printed and give the verdict they show."""
+    text = (ROOT / "README.md").read_text()
+    section = text[text.index("## Python"):]
+    code = section[section.index("```python\n") + 10:]
+    code = code[:code.index("```")]
+    assert len(code.strip().splitlines()) == 10
+    scope = {}
+    exec(compile(code, "README.md", "exec"), scope)
+    assert (scope["summary"]["verdict"], scope["summary"]["diverged_at"]) == ("diverged", 0.32)

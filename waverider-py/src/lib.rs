@@ -633,6 +633,9 @@ impl Vehicle {
     /// weights : dict, optional
     ///     Any of ``q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e`` (diagonals of Q and
     ///     R); the rest keep the defaults of MODEL.md (S-10.4).
+    /// integral : bool, default False
+    ///     Integral action on v and h (the tracking design, DESIGN.md "Tracking"): not in this
+    ///     build; True raises NotImplementedError.
     ///
     /// Returns
     /// -------
@@ -644,9 +647,21 @@ impl Vehicle {
     /// Raises
     /// ------
     /// NoTrimError, ModelError, LqrError, ValueError
-    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE, weights = None),
-           text_signature = "(self, /, mach=8.0, altitude=26000.0, weights=None)")]
-    fn lqr(&self, py: Python<'_>, mach: f64, altitude: f64, weights: Option<&Bound<'_, PyDict>>) -> PyResult<Lqr> {
+    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE, weights = None, integral = false),
+           text_signature = "(self, /, mach=8.0, altitude=26000.0, weights=None, integral=False)")]
+    fn lqr(
+        &self,
+        py: Python<'_>,
+        mach: f64,
+        altitude: f64,
+        weights: Option<&Bound<'_, PyDict>>,
+        integral: bool,
+    ) -> PyResult<Lqr> {
+        if integral {
+            return Err(pyo3::exceptions::PyNotImplementedError::new_err(
+                "lqr(integral=True): the tracking design with integral action (DESIGN.md \"Tracking\") is not in this build",
+            ));
+        }
         let w = weights_from(weights)?;
         let l = py.detach(|| analysis::design(&self.inner, mach, altitude, &w)).map_err(lqr_err)?;
         let n = self.n();
