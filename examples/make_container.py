@@ -20,8 +20,7 @@ from fmpy.container_fmu.cli import create_container_fmu
 from fmpy.container_fmu.config import Component, Connection
 from fmpy.model_description import CoSimulation, DefaultExperiment, ModelDescription, ModelVariable, Unknown
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-import fmu_loop  # noqa: E402  (the nominal scenario, from the library)
+from waverider import fmu as fmu_loop  # the nominal scenario, from the library
 
 STATES, INPUTS = fmu_loop.STATES, fmu_loop.INPUTS
 GUID = "{5d2b8e61-7a4c-4f1e-b3d9-0c6a2f8e4b37}"
