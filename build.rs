@@ -1,6 +1,10 @@
 //! Reads the hand-reviewed interface contract `modelDescription/*.xml` (quick-xml) and generates
 //! the value-reference tables and GUIDs the FMI layer serves (`$OUT_DIR/model_descriptions.rs`).
 //!
+//! The FMI 3.0 model descriptions are rendered from the same files (`build_fmi3.rs` beside this file,
+//! `FMI3_XML` and `FMI3_VARIABLES` in the generated module), so the two standards cannot
+//! disagree on a variable's name, causality, variability, unit, start or description.
+//!
 //! The build fails on a duplicate value reference within a base type (in FMI 2 a repeated value
 //! reference is an alias, which no validator catches) and, through the generated `const`
 //! resolution of every variable name, on a variable the code does not serve.
@@ -10,6 +14,9 @@ use quick_xml::events::Event;
 use std::collections::HashSet;
 use std::fmt::Write as _;
 use std::path::Path;
+
+#[path = "build_fmi3.rs"]
+mod fmi3;
 
 struct Var {
     name: String,
@@ -94,6 +101,7 @@ fn camel(s: &str) -> String {
 
 fn main() {
     println!("cargo:rerun-if-changed=modelDescription");
+    println!("cargo:rerun-if-changed=build_fmi3.rs");
     // fmi-sys' logger shim `callback_log` would otherwise be exported (FMI.md). GNU ld hides it
     // with --exclude-libs; zig's linker (cargo-zigbuild, the portable build) does not take that
     // argument, and there a version script marks it local.
@@ -101,7 +109,7 @@ fn main() {
     let zig = std::env::var("RUSTC_LINKER").map(|l| l.contains("zig")).unwrap_or(false);
     if zig {
         let map = Path::new(&std::env::var("OUT_DIR").unwrap()).join("hide-callback-log.map");
-        std::fs::write(&map, "{\n  global: fmi2*;\n  local: *;\n};\n").unwrap();
+        std::fs::write(&map, "{\n  global: fmi2*; fmi3*;\n  local: *;\n};\n").unwrap();
         println!("cargo:rustc-cdylib-link-arg=-Wl,--version-script={}", map.display());
     } else {
         println!("cargo:rustc-cdylib-link-arg=-Wl,--exclude-libs,ALL");
@@ -169,6 +177,18 @@ fn main() {
             idx.sort();
             writeln!(out, "    pub static {}_INDEX: &[(u32, usize)] = &{idx:?};", ty.to_uppercase()).unwrap();
         }
+        let (xml3, vars3) = fmi3::render(&path);
+        writeln!(out, "    pub const FMI3_XML: &str = {xml3:?};").unwrap();
+        writeln!(out, "    pub static FMI3_VARIABLES: &[Var3] = &[").unwrap();
+        for v in &vars3 {
+            writeln!(
+                out,
+                "        Var3 {{ name: {:?}, vr: {}, ty3: {:?}, ty: VarType::{}, elements: &{:?}, independent: {} }},",
+                v.name, v.vr, v.ty3, v.ty, v.elements, v.independent
+            )
+            .unwrap();
+        }
+        writeln!(out, "    ];").unwrap();
         writeln!(out, "    pub static INFO: ModelInfo<{var_ty}> = ModelInfo {{ guid: GUID, model_identifier: MODEL_IDENTIFIER, variables: VARIABLES, index: [REAL_INDEX, INTEGER_INDEX, BOOLEAN_INDEX, STRING_INDEX] }};").unwrap();
         writeln!(out, "}}").unwrap();
     }

@@ -13,5 +13,6 @@
 
 pub mod analysis;
 pub mod fmi2;
+pub mod fmi3;
 pub mod model;
 pub mod sim;

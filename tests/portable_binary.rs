@@ -1,14 +1,22 @@
 //! The packaged binary is portable (issue 4): built with cargo-zigbuild against glibc 2.17, it
 //! needs no newer GLIBC symbol version, links only the C runtime, and exports the 44 fmi2
-//! functions and nothing else. Uses binutils (objdump, readelf) on the .so in the FMU.
+//! functions and the 75 fmi3 functions (issue 13) and nothing else. Uses binutils (objdump,
+//! readelf) on the .so in each FMU, FMI 2.0 (`dist/`, `binaries/linux64`) and FMI 3.0
+//! (`dist/fmi3/`, `binaries/x86_64-linux`).
 
 use std::process::Command;
 
-fn extracted(id: &str) -> std::path::PathBuf {
-    let fmu = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("dist").join(format!("{id}.fmu"));
+fn extracted(id: &str, fmi3: bool) -> std::path::PathBuf {
+    let dist = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("dist");
+    let (fmu, platform) = if fmi3 {
+        (dist.join("fmi3").join(format!("{id}.fmu")), "x86_64-linux")
+    } else {
+        (dist.join(format!("{id}.fmu")), "linux64")
+    };
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).expect("dist/*.fmu: run `make fmus`")).unwrap();
-    let mut so = zip.by_name(&format!("binaries/linux64/{id}.so")).unwrap();
-    let dir = std::env::temp_dir().join(format!("waverider-portable-{}", std::process::id()));
+    let mut so = zip.by_name(&format!("binaries/{platform}/{id}.so")).unwrap();
+    let dir =
+        std::env::temp_dir().join(format!("waverider-portable-{}-{}", std::process::id(), if fmi3 { 3 } else { 2 }));
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{id}.so"));
     std::io::copy(&mut so, &mut std::fs::File::create(&path).unwrap()).unwrap();
@@ -27,8 +35,10 @@ fn version(v: &str) -> Vec<u32> {
 
 #[test]
 fn glibc_floor_needed_and_exports() {
-    for id in ["HypersonicVehicle", "LqrRigid", "LqrFlexible"] {
-        let so = extracted(id);
+    for (id, fmi3) in
+        ["HypersonicVehicle", "LqrRigid", "LqrFlexible"].into_iter().flat_map(|id| [(id, false), (id, true)])
+    {
+        let so = extracted(id, fmi3);
         let dyn_syms = tool("objdump", &["-T"], &so);
         let max = dyn_syms
             .split_whitespace()
@@ -56,7 +66,8 @@ fn glibc_floor_needed_and_exports() {
             .filter(|l| l.contains(" DF ") && l.contains(".text"))
             .filter_map(|l| l.split_whitespace().last().map(str::to_string))
             .collect();
-        assert_eq!(exports.len(), 44, "{id}: {exports:?}");
-        assert!(exports.iter().all(|e| e.starts_with("fmi2")), "{id}: {exports:?}");
+        let fmi2 = exports.iter().filter(|e| e.starts_with("fmi2")).count();
+        let fmi3_count = exports.iter().filter(|e| e.starts_with("fmi3")).count();
+        assert_eq!((fmi2, fmi3_count, exports.len()), (44, 75, 119), "{id}: {exports:?}");
     }
 }

@@ -6,6 +6,11 @@
 //! table with units, a closed-loop or design result table computed with the same library) and
 //! `documentation/licenses/`. Forward slashes, deflate, no symlinks.
 //!
+//! The same FMUs as FMI 3.0 go to `dist/fmi3/<Name>.fmu`: the model description build.rs renders
+//! from the same `modelDescription/<Name>.xml` (`waverider::fmi2::generated::*::FMI3_XML`),
+//! `binaries/x86_64-linux/<modelIdentifier>.so` (the same library, which exports both standards),
+//! the same documentation and licenses.
+//!
 //! It also writes the closed loop's system files: `dist/ssp/closed-loop-lqr-{flexible,rigid}.ssp`
 //! (SSP 1.0: SystemStructure.ssd, the FMUs under resources/, parameter bindings in .ssv files) and
 //! `dist/osp/closed-loop-lqr-flexible/OspSystemStructure.xml` with the FMUs beside it (libcosim).
@@ -52,8 +57,26 @@ fn attr(e: &quick_xml::events::BytesStart, key: &str) -> String {
 fn variables(xml: &str) -> R<Vec<Row>> {
     let mut reader = Reader::from_str(xml);
     let mut rows: Vec<Row> = Vec::new();
+    let mut in_variables = false;
+    let fmi3 = xml.contains("fmiVersion=\"3.0\"");
     loop {
         match reader.read_event()? {
+            Event::Start(e) if e.name().as_ref() == b"ModelVariables" => in_variables = true,
+            Event::End(e) if e.name().as_ref() == b"ModelVariables" => in_variables = false,
+            Event::Start(e) | Event::Empty(e) if fmi3 && in_variables => {
+                if let t @ (b"Float64" | b"Int32" | b"Boolean" | b"Enumeration") = e.name().as_ref() {
+                    rows.push(Row {
+                        name: attr(&e, "name"),
+                        vr: attr(&e, "valueReference"),
+                        ty: String::from_utf8_lossy(t).into_owned(),
+                        causality: attr(&e, "causality"),
+                        variability: attr(&e, "variability"),
+                        unit: attr(&e, "unit"),
+                        start: attr(&e, "start"),
+                        description: attr(&e, "description"),
+                    });
+                }
+            }
             Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
                 b"ScalarVariable" => rows.push(Row {
                     name: attr(&e, "name"),
@@ -137,14 +160,14 @@ fn gain_table(flexible: bool) -> R<String> {
     Ok(t)
 }
 
-fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
+fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &str) -> String {
     let mut h = String::new();
     let _ = write!(
         h,
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}</title>\n<style>body{{font-family:sans-serif;max-width:70em}}\
          table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:2px 6px;font-size:90%}}</style></head><body>\n\
          <h1>{id}</h1>\n<p>{what}</p>\n<p>Part of waverider: the rigid/aeroelastic air-breathing hypersonic vehicle model of \
-         Xiao, Zhang &amp; Lu (2015), an SI restatement of the Bolender-Doman model. FMI 2.0 Model Exchange and Co-Simulation in one FMU; SI units, angles in rad \
+         Xiao, Zhang &amp; Lu (2015), an SI restatement of the Bolender-Doman model. {standard} Model Exchange and Co-Simulation in one FMU; SI units, angles in rad \
          (display unit deg). State order [v, alpha, q, h, theta, eta1, eta1_dot, eta2, eta2_dot, eta3, eta3_dot]; inputs phi \
          (fuel equivalence ratio) and delta_e (elevator, trailing edge down positive).</p>\n"
     );
@@ -153,10 +176,11 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
             "<p>At initialization the plant trims at (mach0, h0) and starts there plus the perturbations dv0 .. dtheta0 \
              (trim_start = true). Each DoStep integrates the 11-state equations with the inputs held (Dormand-Prince 5(4), \
              error-controlled against the per-state scale, tolerance parameter; with modes, in Lawson's integrating-factor \
-             form about the trim linearization, so the bending modes do not limit the step). fmi2GetDirectionalDerivative \
-             gives exact derivatives (forward-mode dual numbers). A step the model cannot complete (a detached \
-             shock, a non-finite result) returns fmi2Discard with the state unchanged and a log line naming the cause; \
-             fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) then answer.</p>\n\
+             form about the trim linearization, so the bending modes do not limit the step). GetDirectionalDerivative \
+             (and, in FMI 3.0, GetAdjointDerivative) gives exact derivatives (forward-mode dual numbers). A step the model cannot complete (a detached \
+             shock, a non-finite result) returns Discard with the state unchanged and a log line naming the cause; \
+             fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) (FMI 2.0), or fmi3DoStep's \
+             lastSuccessfulTime and terminateSimulation (FMI 3.0), then answer.</p>\n\
              <h2>Closed loops at Ma 8 / 26 km (dv0 = +10 m/s, dalpha0 = +0.01 rad, h = 5 ms, Gauss-Seidel, 30 s)</h2>\n",
         );
     } else {
@@ -188,8 +212,29 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str) -> String {
     h
 }
 
-fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<PathBuf> {
-    let xml = std::fs::read_to_string(Path::new("modelDescription").join(format!("{id}.xml")))?;
+/// The FMI 3.0 model description of `id`, rendered by build.rs from `modelDescription/<id>.xml`.
+fn fmi3_xml(id: &str) -> &'static str {
+    use waverider::fmi2::generated::*;
+    match id {
+        "HypersonicVehicle" => hypersonic_vehicle::FMI3_XML,
+        "LqrRigid" => lqr_rigid::FMI3_XML,
+        _ => lqr_flexible::FMI3_XML,
+    }
+}
+
+/// `fmi3`: the FMI 3.0 package (`out/fmi3/<id>.fmu`) instead of the FMI 2.0 one.
+fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bool) -> R<PathBuf> {
+    let (xml, platform, standard, out) = if fmi3 {
+        (fmi3_xml(id).to_string(), "x86_64-linux", "FMI 3.0", out.join("fmi3"))
+    } else {
+        (
+            std::fs::read_to_string(Path::new("modelDescription").join(format!("{id}.xml")))?,
+            "linux64",
+            "FMI 2.0",
+            out.to_path_buf(),
+        )
+    };
+    std::fs::create_dir_all(&out)?;
     let rows = variables(&xml)?;
     let so = std::fs::read(lib).map_err(|e| format!("{}: {e} (build it with cargo build --release)", lib.display()))?;
     let path = out.join(format!("{id}.fmu"));
@@ -198,10 +243,10 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str) -> R<Pat
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
     z.start_file("modelDescription.xml", opts)?;
     z.write_all(xml.as_bytes())?;
-    z.start_file(format!("binaries/linux64/{id}.so"), opts.unix_permissions(0o755))?;
+    z.start_file(format!("binaries/{platform}/{id}.so"), opts.unix_permissions(0o755))?;
     z.write_all(&so)?;
     z.start_file("documentation/index.html", opts)?;
-    z.write_all(documentation(id, what, &rows, results).as_bytes())?;
+    z.write_all(documentation(id, what, &rows, results, standard).as_bytes())?;
     z.start_file("documentation/licenses/LICENSE.txt", opts)?;
     z.write_all(include_bytes!("../../LICENSE"))?;
     z.finish()?;
@@ -366,8 +411,10 @@ fn run() -> R<()> {
             "LqrRigid" => gain_table(false)?,
             _ => gain_table(true)?,
         };
-        let p = package(id, what, &lib, &out, &results)?;
-        println!("wrote {}", p.display());
+        for fmi3 in [false, true] {
+            let p = package(id, what, &lib, &out, &results, fmi3)?;
+            println!("wrote {}", p.display());
+        }
     }
     for (name, controller) in [("closed-loop-lqr-flexible", "LqrFlexible"), ("closed-loop-lqr-rigid", "LqrRigid")] {
         println!("wrote {}", write_ssp(&out, name, controller)?.display());

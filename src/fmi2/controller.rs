@@ -7,7 +7,7 @@
 //! the first step the outputs are u*, whatever the inputs hold.
 
 use super::description::{ModelInfo, VarType, indices, position, str_eq};
-use super::slave::{Fmi2Error, Kind, Result, Slave, VarMeta, decode};
+use super::slave::{Kind, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::{Lqr, Weights, design};
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
@@ -176,8 +176,8 @@ impl ControllerSlave {
     }
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
-    Fmi2Error::error(format!("{name} = {value} is not allowed: {allowed}"))
+fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
+    SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
 }
 
 /// Range checks of the controller's own settings (the model parameters check themselves),
@@ -189,7 +189,7 @@ fn check_settings(c: &ControllerSettings) -> Result<()> {
     if us76(c.h0).is_err() {
         return Err(bad("h0", c.h0, "an altitude 0 .. 85999 m (US76 atmosphere)"));
     }
-    c.weights.validate().map_err(|e| Fmi2Error::error(e.to_string()))?;
+    c.weights.validate().map_err(|e| SlaveError::error(e.to_string()))?;
     let l = &c.limits;
     if let Some(i) = l.iter().position(|v| !v.is_finite()) {
         return Err(bad(LIMIT_NAMES[i], l[i], "a finite number"));
@@ -198,7 +198,7 @@ fn check_settings(c: &ControllerSettings) -> Result<()> {
         return Err(bad("phi_min", l[0], "a finite number >= 0 (phi >= 0)"));
     }
     if l[0] > l[1] || l[2] > l[3] {
-        return Err(Fmi2Error::error(format!(
+        return Err(SlaveError::error(format!(
             "output limits must satisfy phi_min <= phi_max and delta_e_min <= delta_e_max, got [{}, {}] and [{}, {}]",
             l[0], l[1], l[2], l[3]
         )));
@@ -241,7 +241,7 @@ impl Slave for ControllerSlave {
             Var::UTrim(i) => self.lqr()?.u_trim[i],
             Var::RiccatiResidual => self.lqr()?.relative_residual,
             Var::ClosedLoopMaxRe => self.lqr()?.max_closed_loop_re(),
-            v => return Err(Fmi2Error::error(format!("{v:?} is not a Real"))),
+            v => return Err(SlaveError::error(format!("{v:?} is not a Real"))),
         })
     }
 
@@ -249,12 +249,12 @@ impl Slave for ControllerSlave {
         Ok(match self.var(VarType::Integer, vr)? {
             Var::Modes => self.settings.params.modes as i32,
             Var::Coupling => self.settings.params.elastic_coupling.as_int(),
-            v => return Err(Fmi2Error::error(format!("{v:?} is not an Integer"))),
+            v => return Err(SlaveError::error(format!("{v:?} is not an Integer"))),
         })
     }
 
     fn get_boolean(&mut self, vr: u32) -> Result<bool> {
-        Err(Fmi2Error::error(format!("unknown Boolean value reference {vr}")))
+        Err(SlaveError::error(format!("unknown Boolean value reference {vr}")))
     }
 
     fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Result<()> {
@@ -271,13 +271,13 @@ impl Slave for ControllerSlave {
                     continue;
                 }
                 Var::ModelParam(i) => {
-                    s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| Fmi2Error::error(e.to_string()))?
+                    s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| SlaveError::error(e.to_string()))?
                 }
                 Var::Mach0 => s.mach0 = v,
                 Var::H0 => s.h0 = v,
                 Var::Weight(i) => *weight_mut(&mut s.weights, i) = v,
                 Var::Limit(i) => s.limits[i] = v,
-                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+                other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
             design_changed = true;
         }
@@ -302,7 +302,7 @@ impl Slave for ControllerSlave {
                     s.params.elastic_coupling = ElasticCoupling::from_int(v as i64)
                         .ok_or_else(|| bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)"))?
                 }
-                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+                other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
         }
         self.settings = s;
@@ -311,7 +311,7 @@ impl Slave for ControllerSlave {
     }
 
     fn set_boolean(&mut self, vrs: &[u32], _values: &[bool]) -> Result<()> {
-        Err(Fmi2Error::error(format!("unknown Boolean value reference {}", vrs.first().copied().unwrap_or(0))))
+        Err(SlaveError::error(format!("unknown Boolean value reference {}", vrs.first().copied().unwrap_or(0))))
     }
 
     fn initialize(&mut self) -> Result<()> {
@@ -319,9 +319,9 @@ impl Slave for ControllerSlave {
             return Ok(());
         }
         let s = &self.settings;
-        let vehicle = Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
+        let vehicle = Vehicle::new(s.params.clone()).map_err(|e| SlaveError::error(e.to_string()))?;
         let lqr = design(&vehicle, s.mach0, s.h0, &s.weights)
-            .map_err(|e| Fmi2Error::error(format!("LQR design failed: {e}")))?;
+            .map_err(|e| SlaveError::error(format!("LQR design failed: {e}")))?;
         self.u_out = self.limited(lqr.u_trim);
         self.lqr = Some(Box::new(lqr));
         Ok(())
@@ -360,15 +360,15 @@ impl Slave for ControllerSlave {
     fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
         let s: ControllerSnapshot = decode(snap, if self.flexible { "LqrFlexible" } else { "LqrRigid" })?;
         if s.flexible != self.flexible {
-            return Err(Fmi2Error::error("FMU state belongs to the other controller FMU"));
+            return Err(SlaveError::error("FMU state belongs to the other controller FMU"));
         }
         if !s.x_in.iter().chain(s.u_out.iter()).all(|v| v.is_finite()) {
-            return Err(Fmi2Error::error("FMU state holds non-finite values"));
+            return Err(SlaveError::error("FMU state holds non-finite values"));
         }
-        s.settings.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
-        check_settings(&s.settings).map_err(|e| Fmi2Error::error(format!("FMU state: {}", e.message)))?;
+        s.settings.params.validate().map_err(|e| SlaveError::error(format!("FMU state: {e}")))?;
+        check_settings(&s.settings).map_err(|e| SlaveError::error(format!("FMU state: {}", e.message)))?;
         if (s.settings.params.modes >= 1) != s.flexible {
-            return Err(Fmi2Error::error("FMU state: the design model's modes do not match this controller"));
+            return Err(SlaveError::error("FMU state: the design model's modes do not match this controller"));
         }
         let mut next = ControllerSlave {
             flexible: s.flexible,

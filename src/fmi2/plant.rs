@@ -13,7 +13,7 @@
 //! as `der(*)` is.
 
 use super::description::{ModelInfo, VarType, position, str_eq};
-use super::slave::{Fmi2Error, Kind, ModelExchange, Result, Slave, VarMeta, decode};
+use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::Trim;
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
@@ -175,8 +175,8 @@ impl Default for PlantSlave {
     }
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> Fmi2Error {
-    Fmi2Error::error(format!("{name} = {value} is not allowed: {allowed}"))
+fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
+    SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
 }
 
 /// The plant's start state from its settings: [`crate::sim::scenario::start_state`], the native
@@ -188,8 +188,8 @@ pub fn start_state(
     crate::sim::scenario::start_state(vehicle, s.mach0, s.h0, s.trim_start, &s.perturbation)
 }
 
-fn domain(e: crate::model::ModelError) -> Fmi2Error {
-    Fmi2Error::discard(format!("the directional derivative cannot be evaluated at this point: {e}"))
+fn domain(e: crate::model::ModelError) -> SlaveError {
+    SlaveError::discard(format!("the directional derivative cannot be evaluated at this point: {e}"))
 }
 
 /// Range checks of the plant's own settings (the model parameters check themselves), shared by
@@ -220,7 +220,7 @@ impl PlantSlave {
         let (_, o) = run
             .vehicle
             .outputs(&run.x, u)
-            .map_err(|e| Fmi2Error::discard(format!("no diagnostic outputs at this state: {e}")))?;
+            .map_err(|e| SlaveError::discard(format!("no diagnostic outputs at this state: {e}")))?;
         run.diag = [o.mach, o.gamma, o.thrust, o.lift, o.drag, o.pitching_moment];
         run.choked = o.choked;
         Ok(())
@@ -258,7 +258,7 @@ impl Slave for PlantSlave {
             Var::Derivative(i) => {
                 let u = self.u;
                 let run = self.run()?;
-                run.vehicle.rhs(&run.x, &u).map_err(|e| Fmi2Error::discard(e.to_string()))?[i]
+                run.vehicle.rhs(&run.x, &u).map_err(|e| SlaveError::discard(e.to_string()))?[i]
             }
             Var::Diag(i) => {
                 let me = self.me_mode;
@@ -283,7 +283,7 @@ impl Slave for PlantSlave {
                     },
                 }
             }
-            v => return Err(Fmi2Error::error(format!("{v:?} is not a Real"))),
+            v => return Err(SlaveError::error(format!("{v:?} is not a Real"))),
         })
     }
 
@@ -292,7 +292,7 @@ impl Slave for PlantSlave {
             Var::Modes => self.settings.params.modes as i32,
             Var::Coupling => self.settings.params.elastic_coupling.as_int(),
             Var::MaxSteps => self.settings.integrator.max_steps.min(i32::MAX as usize) as i32,
-            v => return Err(Fmi2Error::error(format!("{v:?} is not an Integer"))),
+            v => return Err(SlaveError::error(format!("{v:?} is not an Integer"))),
         })
     }
 
@@ -308,7 +308,7 @@ impl Slave for PlantSlave {
                 }
                 run.choked
             }
-            v => return Err(Fmi2Error::error(format!("{v:?} is not a Boolean"))),
+            v => return Err(SlaveError::error(format!("{v:?} is not a Boolean"))),
         })
     }
 
@@ -327,14 +327,14 @@ impl Slave for PlantSlave {
                 }
                 Var::Input(i) => u[i] = v,
                 Var::ModelParam(i) => {
-                    s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| Fmi2Error::error(e.to_string()))?;
+                    s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| SlaveError::error(e.to_string()))?;
                     params_changed = true;
                 }
                 Var::Mach0 => s.mach0 = v,
                 Var::H0 => s.h0 = v,
                 Var::Perturbation(i) => s.perturbation[i] = v,
                 Var::Tolerance => s.integrator.tolerance = v,
-                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+                other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
             if !matches!(var, Var::Input(_)) {
                 params_changed = true;
@@ -353,14 +353,14 @@ impl Slave for PlantSlave {
         let mut s = self.settings.clone();
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Integer, vr)? {
-                Var::Modes => s.params.set_modes(v as i64).map_err(|e| Fmi2Error::error(e.to_string()))?,
+                Var::Modes => s.params.set_modes(v as i64).map_err(|e| SlaveError::error(e.to_string()))?,
                 Var::Coupling => {
                     s.params.elastic_coupling = ElasticCoupling::from_int(v as i64)
                         .ok_or_else(|| bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)"))?
                 }
                 Var::MaxSteps if v < 1 => return Err(bad("max_steps", v, "an integer >= 1")),
                 Var::MaxSteps => s.integrator.max_steps = v as usize,
-                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+                other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
         }
         self.settings = s;
@@ -373,7 +373,7 @@ impl Slave for PlantSlave {
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Boolean, vr)? {
                 Var::TrimStart => s.trim_start = v,
-                other => return Err(Fmi2Error::error(format!("{other:?} cannot be set"))),
+                other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
         }
         self.settings = s;
@@ -386,8 +386,8 @@ impl Slave for PlantSlave {
             return Ok(());
         }
         let s = &self.settings;
-        let vehicle = Vehicle::new(s.params.clone()).map_err(|e| Fmi2Error::error(e.to_string()))?;
-        let (x, trim) = start_state(s, &vehicle).map_err(Fmi2Error::error)?;
+        let vehicle = Vehicle::new(s.params.clone()).map_err(|e| SlaveError::error(e.to_string()))?;
+        let (x, trim) = start_state(s, &vehicle).map_err(SlaveError::error)?;
         if let Err(why) = &trim {
             self.notes.push(format!(
                 "no trim at mach0 = {}, h0 = {} m ({why}); the calculated parameters v_trim .. trim_residual are NaN \
@@ -422,7 +422,7 @@ impl Slave for PlantSlave {
                 run.choked = o.choked;
                 Ok(())
             }
-            Err(e) => Err(Fmi2Error::discard(format!(
+            Err(e) => Err(SlaveError::discard(format!(
                 "the step from t = {t} s (h = {h} s) cannot be completed, state left at t = {t} s: {e}"
             ))),
         }
@@ -449,13 +449,13 @@ impl Slave for PlantSlave {
         let knowns: Vec<Var> = known.iter().map(|&vr| self.var(VarType::Real, vr)).collect::<Result<_>>()?;
         for v in &unknowns {
             if !matches!(v, Var::Derivative(_) | Var::State(_)) {
-                return Err(Fmi2Error::error(format!(
+                return Err(SlaveError::error(format!(
                     "{v:?} is not an unknown with a directional derivative (derivatives and states are)"
                 )));
             }
         }
         if let Some(s) = seed.iter().find(|s| !s.is_finite()) {
-            return Err(Fmi2Error::error(format!("seed value {s} is not allowed: seeds must be finite")));
+            return Err(SlaveError::error(format!("seed value {s} is not allowed: seeds must be finite")));
         }
         let u = self.u;
         let run = self.run()?;
@@ -466,7 +466,7 @@ impl Slave for PlantSlave {
             match *k {
                 Var::State(j) => dstate[j] += s,
                 Var::Input(j) => dinput[j] += s,
-                other => return Err(Fmi2Error::error(format!("{other:?} is not a known (states and inputs are)"))),
+                other => return Err(SlaveError::error(format!("{other:?} is not a known (states and inputs are)"))),
             }
         }
         let (_, dxdot) = veh.rhs_tangent(&x, &u, &dstate, &dinput).map_err(domain)?;
@@ -513,10 +513,10 @@ impl Slave for PlantSlave {
                 && r.step_sizes.iter().all(|h| h.is_finite() && *h > 0.0)
         });
         if !finite || s.u[0] < 0.0 || !step_sizes_ok {
-            return Err(Fmi2Error::error("FMU state holds non-finite or out-of-range values"));
+            return Err(SlaveError::error("FMU state holds non-finite or out-of-range values"));
         }
-        s.settings.params.validate().map_err(|e| Fmi2Error::error(format!("FMU state: {e}")))?;
-        check_settings(&s.settings).map_err(|e| Fmi2Error::error(format!("FMU state: {}", e.message)))?;
+        s.settings.params.validate().map_err(|e| SlaveError::error(format!("FMU state: {e}")))?;
+        check_settings(&s.settings).map_err(|e| SlaveError::error(format!("FMU state: {}", e.message)))?;
         let mut next = PlantSlave {
             settings: s.settings,
             u: Input::new(s.u[0], s.u[1]),
@@ -566,7 +566,7 @@ impl ModelExchange for PlantSlave {
         let xd = run
             .vehicle
             .rhs(&run.x, &u)
-            .map_err(|e| Fmi2Error::discard(format!("no derivatives at this state: {e}")))?;
+            .map_err(|e| SlaveError::discard(format!("no derivatives at this state: {e}")))?;
         dx.copy_from_slice(xd.as_slice());
         Ok(())
     }

@@ -1,11 +1,12 @@
 //! The safe side of the FMI layer: what every waverider FMU does, as a trait over value
-//! references. The `extern "C"` layer (`mod.rs`) does the null checks, the state machine, the
-//! per-variable legality of sets, panics and logging, and never touches physics.
+//! references (the FMI 2.0 ones of `modelDescription/*.xml`). It knows neither standard: the core
+//! (`core.rs`) does the null checks, the state machine, the per-variable legality of sets, panics
+//! and logging for both faces (`fmi2`, `fmi3`), and never touches physics.
 
 use super::description::{Causality, Initial, VarType, Variability};
 
-/// Status of a failed call: fmi2Discard (the step could not be completed, state unchanged) or
-/// fmi2Error (bad call or bad value).
+/// Status of a failed call: Discard (the step could not be completed, state unchanged) or
+/// Error (bad call or bad value).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Failure {
     Discard,
@@ -15,21 +16,21 @@ pub enum Failure {
 /// A failed call with the message the log line shows.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
-pub struct Fmi2Error {
+pub struct SlaveError {
     pub status: Failure,
     pub message: String,
 }
 
-impl Fmi2Error {
+impl SlaveError {
     pub fn error(message: impl Into<String>) -> Self {
-        Fmi2Error { status: Failure::Error, message: message.into() }
+        SlaveError { status: Failure::Error, message: message.into() }
     }
     pub fn discard(message: impl Into<String>) -> Self {
-        Fmi2Error { status: Failure::Discard, message: message.into() }
+        SlaveError { status: Failure::Discard, message: message.into() }
     }
 }
 
-pub type Result<T> = std::result::Result<T, Fmi2Error>;
+pub type Result<T> = std::result::Result<T, SlaveError>;
 
 /// Which of the three FMUs an instance is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -54,7 +55,7 @@ pub trait ModelExchange {
     fn set_time(&mut self, t: f64);
     fn set_states(&mut self, x: &[f64]) -> Result<()>;
     fn get_states(&mut self, x: &mut [f64]) -> Result<()>;
-    /// A point outside the model's domain is an fmi2Discard (the integrator may retry smaller).
+    /// A point outside the model's domain is a Discard (the integrator may retry smaller).
     fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<()>;
     fn nominals(&self, x: &mut [f64]);
 }
@@ -77,7 +78,7 @@ pub trait Slave: Send {
     fn do_step(&mut self, t: f64, h: f64) -> Result<()>;
     /// Back to the start values.
     fn reset(&mut self);
-    /// fmi2GetDirectionalDerivative: Σ_j seed_j ∂unknown_i/∂known_j at the current point.
+    /// Directional derivative: Σ_j seed_j ∂unknown_i/∂known_j at the current point.
     fn directional_derivative(
         &mut self,
         _unknown: &[u32],
@@ -85,7 +86,7 @@ pub trait Slave: Send {
         _seed: &[f64],
         _out: &mut [f64],
     ) -> Result<()> {
-        Err(Fmi2Error::error(
+        Err(SlaveError::error(
             "directional derivatives are not provided by this FMU (providesDirectionalDerivative = false)",
         ))
     }
@@ -93,7 +94,7 @@ pub trait Slave: Send {
     fn set_model_exchange(&mut self, on: bool);
     /// What the slave noted during the last call and the importer should hear (a fallback that
     /// changes how something is computed, a value it could not compute). The FMI layer logs each
-    /// as a warning and answers fmi2Warning instead of fmi2OK.
+    /// as a warning and answers Warning instead of OK.
     fn take_notes(&mut self) -> Vec<String> {
         Vec::new()
     }
@@ -101,7 +102,7 @@ pub trait Slave: Send {
     fn model_exchange(&mut self) -> Option<&mut dyn ModelExchange> {
         None
     }
-    /// A copy (for `fmi2GetFMUstate`).
+    /// A copy (for GetFMUState).
     fn clone_box(&self) -> Box<dyn Slave>;
     /// Everything needed to restore this slave bit for bit; derived data (vehicle, trim, gain)
     /// is recomputed deterministically on restore.
@@ -110,7 +111,7 @@ pub trait Slave: Send {
     fn restore(&mut self, snap: serde_json::Value) -> Result<()>;
 }
 
-/// Decode a snapshot, mapping serde's message to an fmi2Error.
+/// Decode a snapshot, mapping serde's message to an Error.
 pub fn decode<T: serde::de::DeserializeOwned>(v: serde_json::Value, what: &str) -> Result<T> {
-    serde_json::from_value(v).map_err(|e| Fmi2Error::error(format!("FMU state is not a valid {what} state: {e}")))
+    serde_json::from_value(v).map_err(|e| SlaveError::error(format!("FMU state is not a valid {what} state: {e}")))
 }

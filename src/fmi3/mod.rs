@@ -1,0 +1,948 @@
+//! The FMI 3.0 face (Model Exchange and Co-Simulation): the 75 `fmi3*` functions of
+//! `fmi3Functions.h`, each one call into the core (`crate::fmi2::core`) with its legality mask
+//! from the FMI 3.0 table ([`mask3`]), as the Reference FMUs' `fmi3Functions.c` is over
+//! `model.h`. The same slaves serve both standards; the FMI 3.0 variables (arrays included) are
+//! expanded to the FMI 2.0 scalars by the core's lookup, generated from the same
+//! `modelDescription/*.xml`.
+//!
+//! Co-Simulation has no event mode: Initialization Mode → Step Mode, `fmi3DoStep` never returns
+//! early and writes all four out-arguments on every return; a step the model cannot complete is
+//! fmi3Discard with the state kept, `lastSuccessfulTime` = the step's start and
+//! `terminateSimulation` = true. Model Exchange: 11 continuous states (plant), no event
+//! indicators. Not supported (one log line, fmi3Error; the descriptions do not declare them):
+//! clocks, scheduled execution, Configuration Mode (no structural parameters), variable
+//! dependencies at run time (the descriptions carry them), output derivatives, Float32, the
+//! 8/16/64-bit integer types, String and Binary (no such variables), and derivatives of the
+//! controllers.
+
+#![allow(non_upper_case_globals)]
+
+use crate::fmi2::core::{
+    self, CallResult, Elements, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st,
+    unsupported,
+};
+use crate::fmi2::description::VarType;
+use crate::fmi2::fmu_state;
+use crate::fmi2::slave::SlaveError;
+use fmi_sys::fmi3::*;
+use std::ffi::{CStr, c_char};
+
+pub use core::mask3 as mask;
+
+/// The core's wrapper for an FMI 3.0 function.
+fn call(c: fmi3Instance, func: &str, allowed: u16, body: impl FnOnce(&mut Instance) -> CallResult) -> fmi3Status {
+    core::call(c, Standard::Fmi3, func, allowed, body) as fmi3Status
+}
+
+// Each export is pinned to its header typedef so a wrong signature cannot compile.
+macro_rules! pin {
+    ($ty:ident, $f:ident) => {
+        const _: $ty = Some($f);
+    };
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi3GetVersion() -> *const c_char {
+    c"3.0".as_ptr()
+}
+pin!(fmi3GetVersionTYPE, fmi3GetVersion);
+
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
+unsafe fn opt_str(p: *const c_char) -> Option<&'static CStr> {
+    // SAFETY: the caller's contract; the borrow does not outlive the call that passed it.
+    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
+}
+
+/// # Safety
+/// C strings valid or NULL.
+unsafe fn instantiate(
+    name: fmi3String,
+    token: fmi3String,
+    logging_on: bool,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+    model_exchange: bool,
+    refusal: Option<&str>,
+) -> fmi3Instance {
+    contained(|| {
+        let logger = Logger::Fmi3 { logger: log, env };
+        // SAFETY: NUL-terminated strings from the importer, or NULL.
+        let name = unsafe { opt_str(name) }.filter(|s| !s.is_empty()).map(CStr::to_owned);
+        if let Some(why) = refusal {
+            let shown = name.clone().unwrap_or_else(|| c"(unnamed)".to_owned());
+            logger.log(&shown, Status::Error, "logStatusError", why);
+            return std::ptr::null_mut();
+        }
+        let token = unsafe { opt_str(token) }.map(|s| s.to_string_lossy().into_owned());
+        core::instantiate(logger, name, token, model_exchange, logging_on)
+            .map_or(std::ptr::null_mut(), |i| Box::into_raw(i) as fmi3Instance)
+    })
+    .unwrap_or(std::ptr::null_mut())
+}
+
+/// # Safety
+/// FMI 3.0 `fmi3InstantiateModelExchange`: C strings valid or NULL.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateModelExchange(
+    instance_name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+) -> fmi3Instance {
+    // SAFETY: the caller's contract.
+    unsafe { instantiate(instance_name, token, logging_on, env, log, true, None) }
+}
+pin!(fmi3InstantiateModelExchangeTYPE, fmi3InstantiateModelExchange);
+
+/// # Safety
+/// FMI 3.0 `fmi3InstantiateCoSimulation`: C strings valid or NULL.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
+    instance_name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    event_mode_used: fmi3Boolean,
+    _early_return_allowed: fmi3Boolean,
+    _required_intermediate: *const fmi3ValueReference,
+    n_required_intermediate: usize,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+    _intermediate_update: fmi3IntermediateUpdateCallback,
+) -> fmi3Instance {
+    let refusal = if event_mode_used {
+        Some("fmi3InstantiateCoSimulation: eventModeUsed = true, but this FMU has no event mode (hasEventMode = false)")
+    } else if n_required_intermediate > 0 {
+        Some(
+            "fmi3InstantiateCoSimulation: intermediate variables were requested, but this FMU provides no intermediate update",
+        )
+    } else {
+        None
+    };
+    // SAFETY: the caller's contract.
+    unsafe { instantiate(instance_name, token, logging_on, env, log, false, refusal) }
+}
+pin!(fmi3InstantiateCoSimulationTYPE, fmi3InstantiateCoSimulation);
+
+/// # Safety
+/// FMI 3.0 `fmi3InstantiateScheduledExecution`: not supported (logs, returns NULL).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
+    instance_name: fmi3String,
+    token: fmi3String,
+    _resource_path: fmi3String,
+    _visible: fmi3Boolean,
+    logging_on: fmi3Boolean,
+    env: fmi3InstanceEnvironment,
+    log: fmi3LogMessageCallback,
+    _clock_update: fmi3ClockUpdateCallback,
+    _lock: fmi3LockPreemptionCallback,
+    _unlock: fmi3UnlockPreemptionCallback,
+) -> fmi3Instance {
+    let why = "fmi3InstantiateScheduledExecution: scheduled execution is not supported by this FMU";
+    // SAFETY: the caller's contract.
+    unsafe { instantiate(instance_name, token, logging_on, env, log, false, Some(why)) }
+}
+pin!(fmi3InstantiateScheduledExecutionTYPE, fmi3InstantiateScheduledExecution);
+
+/// # Safety
+/// `c` is NULL or an instance from this library, not used afterwards.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeInstance(c: fmi3Instance) {
+    // SAFETY: the caller's contract.
+    unsafe { core::free_instance(c) }
+}
+pin!(fmi3FreeInstanceTYPE, fmi3FreeInstance);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetDebugLogging`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetDebugLogging(
+    c: fmi3Instance,
+    on: fmi3Boolean,
+    n: usize,
+    categories: *const fmi3String,
+) -> fmi3Status {
+    call(c, "fmi3SetDebugLogging", mask3::SET_DEBUG_LOGGING, |inst| {
+        // SAFETY: n C strings.
+        inst.set_debug_logging(on, &unsafe { crate::fmi2::category_names(categories, n) }?)
+    })
+}
+pin!(fmi3SetDebugLoggingTYPE, fmi3SetDebugLogging);
+
+/// # Safety
+/// FMI 3.0 `fmi3EnterInitializationMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterInitializationMode(
+    c: fmi3Instance,
+    tolerance_defined: fmi3Boolean,
+    tolerance: fmi3Float64,
+    start_time: fmi3Float64,
+    stop_time_defined: fmi3Boolean,
+    stop_time: fmi3Float64,
+) -> fmi3Status {
+    call(c, "fmi3EnterInitializationMode", mask3::ENTER_INITIALIZATION_MODE, |inst| {
+        inst.setup_experiment(
+            "fmi3EnterInitializationMode",
+            tolerance_defined.then_some(tolerance),
+            start_time,
+            stop_time_defined.then_some(stop_time),
+        )?;
+        inst.enter_initialization_mode()
+    })
+}
+pin!(fmi3EnterInitializationModeTYPE, fmi3EnterInitializationMode);
+
+/// # Safety
+/// FMI 3.0 `fmi3ExitInitializationMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3ExitInitializationMode", mask3::EXIT_INITIALIZATION_MODE, |inst| {
+        inst.exit_initialization_mode("fmi3ExitInitializationMode")
+    })
+}
+pin!(fmi3ExitInitializationModeTYPE, fmi3ExitInitializationMode);
+
+/// # Safety
+/// FMI 3.0 `fmi3EnterEventMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3EnterEventMode", mask3::ENTER_EVENT_MODE, |inst| inst.enter_state(st::EVENT_MODE))
+}
+pin!(fmi3EnterEventModeTYPE, fmi3EnterEventMode);
+
+/// # Safety
+/// FMI 3.0 `fmi3Terminate`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3Terminate(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3Terminate", mask3::TERMINATE, |inst| inst.enter_state(st::TERMINATED))
+}
+pin!(fmi3TerminateTYPE, fmi3Terminate);
+
+/// # Safety
+/// FMI 3.0 `fmi3Reset`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3Reset(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3Reset", mask3::RESET, |inst| inst.reset())
+}
+pin!(fmi3ResetTYPE, fmi3Reset);
+
+// --- Getting and setting values -------------------------------------------------------------
+
+/// The FMI 2.0 scalars of one FMI 3.0 get/set call (time excluded).
+fn scalars(inst: &Instance, want: &[&str], vrs: &[u32], n_values: usize) -> Result<(Option<()>, Vec<u32>), SlaveError> {
+    match inst.expand3(want, vrs, n_values)? {
+        Elements::Time => Ok((Some(()), Vec::new())),
+        Elements::Scalars(_, s) => Ok((None, s)),
+    }
+}
+
+/// # Safety
+/// FMI 3.0 `fmi3GetFloat64`: `vr` has `nvr` elements, `values` `n_values`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFloat64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetFloat64", mask3::GET, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
+        let out = unsafe { slice_mut(values, n_values, "values") }?;
+        match scalars(inst, &["Float64"], vrs, n_values)? {
+            (Some(()), _) => {
+                out[0] = inst.time;
+                Ok(Status::Ok)
+            }
+            (None, s) => inst.get_reals(&s, out),
+        }
+    })
+}
+pin!(fmi3GetFloat64TYPE, fmi3GetFloat64);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetFloat64`: `vr` has `nvr` elements, `values` `n_values`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFloat64(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Float64,
+    n_values: usize,
+) -> fmi3Status {
+    call(c, "fmi3SetFloat64", mask3::SET, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
+        let vals = unsafe { slice(values, n_values, "values") }?;
+        match scalars(inst, &["Float64"], vrs, n_values)? {
+            (Some(()), _) => {
+                Err(SlaveError::error("time (independent) cannot be set; fmi3SetTime sets it in Model Exchange"))
+            }
+            (None, s) => inst.set_reals(&s, vals),
+        }
+    })
+}
+pin!(fmi3SetFloat64TYPE, fmi3SetFloat64);
+
+macro_rules! int_access {
+    ($get:ident, $get_ty:ident, $set:ident, $set_ty:ident, $cty:ty, $want:expr) => {
+        /// # Safety
+        /// FMI 3.0 getter: `vr` has `nvr` elements, `values` `n_values`.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $get(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            values: *mut $cty,
+            n_values: usize,
+        ) -> fmi3Status {
+            call(c, stringify!($get), mask3::GET, |inst| {
+                // SAFETY: importer arrays of the given lengths.
+                let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
+                let out = unsafe { slice_mut(values, n_values, "values") }?;
+                let (_, s) = scalars(inst, &[$want], vrs, n_values)?;
+                let mut v = vec![0i32; s.len()];
+                inst.get_integers(&s, &mut v)?;
+                for (o, x) in out.iter_mut().zip(v) {
+                    *o = x as $cty;
+                }
+                Ok(Status::Ok)
+            })
+        }
+        pin!($get_ty, $get);
+
+        /// # Safety
+        /// FMI 3.0 setter: `vr` has `nvr` elements, `values` `n_values`.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            values: *const $cty,
+            n_values: usize,
+        ) -> fmi3Status {
+            call(c, stringify!($set), mask3::SET, |inst| {
+                // SAFETY: importer arrays of the given lengths.
+                let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
+                let vals = unsafe { slice(values, n_values, "values") }?;
+                let (_, s) = scalars(inst, &[$want], vrs, n_values)?;
+                let v = vals
+                    .iter()
+                    .map(|&x| i32::try_from(x).map_err(|_| SlaveError::error(format!("value {x} is out of range"))))
+                    .collect::<Result<Vec<i32>, _>>()?;
+                inst.set_integers(&s, &v)
+            })
+        }
+        pin!($set_ty, $set);
+    };
+}
+
+int_access!(fmi3GetInt32, fmi3GetInt32TYPE, fmi3SetInt32, fmi3SetInt32TYPE, fmi3Int32, "Int32");
+int_access!(fmi3GetInt64, fmi3GetInt64TYPE, fmi3SetInt64, fmi3SetInt64TYPE, fmi3Int64, "Enumeration");
+
+/// # Safety
+/// FMI 3.0 `fmi3GetBoolean`: `vr` has `nvr` elements, `values` `n_values`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBoolean(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *mut fmi3Boolean,
+    n_values: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetBoolean", mask3::GET, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
+        let out = unsafe { slice_mut(values, n_values, "values") }?;
+        let (_, s) = scalars(inst, &["Boolean"], vrs, n_values)?;
+        inst.get_booleans(&s, out)
+    })
+}
+pin!(fmi3GetBooleanTYPE, fmi3GetBoolean);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetBoolean`: `vr` has `nvr` elements, `values` `n_values`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBoolean(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    values: *const fmi3Boolean,
+    n_values: usize,
+) -> fmi3Status {
+    call(c, "fmi3SetBoolean", mask3::SET, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
+        let vals = unsafe { slice(values, n_values, "values") }?;
+        let (_, s) = scalars(inst, &["Boolean"], vrs, n_values)?;
+        inst.set_booleans(&s, vals)
+    })
+}
+pin!(fmi3SetBooleanTYPE, fmi3SetBoolean);
+
+/// Types without variables in these FMUs: no value reference is known (none with nvr = 0).
+fn no_variables(ty: &str, vrs: &[u32]) -> CallResult {
+    match vrs.first() {
+        None => Ok(Status::Ok),
+        Some(r) => Err(SlaveError::error(format!("unknown {ty} value reference {r} (this FMU has no {ty} variables)"))),
+    }
+}
+
+macro_rules! no_type {
+    ($get:ident, $get_ty:ident, $set:ident, $set_ty:ident, $cty:ty, $name:expr) => {
+        /// # Safety
+        /// FMI 3.0 getter of a type these FMUs do not declare.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $get(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            _values: *mut $cty,
+            _n_values: usize,
+        ) -> fmi3Status {
+            // SAFETY: importer array of nvr elements.
+            call(c, stringify!($get), mask3::GET, |_| {
+                no_variables($name, unsafe { slice(vr, nvr, "valueReferences") }?)
+            })
+        }
+        pin!($get_ty, $get);
+
+        /// # Safety
+        /// FMI 3.0 setter of a type these FMUs do not declare.
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $set(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            _values: *const $cty,
+            _n_values: usize,
+        ) -> fmi3Status {
+            // SAFETY: importer array of nvr elements.
+            call(c, stringify!($set), mask3::SET, |_| {
+                no_variables($name, unsafe { slice(vr, nvr, "valueReferences") }?)
+            })
+        }
+        pin!($set_ty, $set);
+    };
+}
+
+no_type!(fmi3GetFloat32, fmi3GetFloat32TYPE, fmi3SetFloat32, fmi3SetFloat32TYPE, fmi3Float32, "Float32");
+no_type!(fmi3GetInt8, fmi3GetInt8TYPE, fmi3SetInt8, fmi3SetInt8TYPE, fmi3Int8, "Int8");
+no_type!(fmi3GetUInt8, fmi3GetUInt8TYPE, fmi3SetUInt8, fmi3SetUInt8TYPE, fmi3UInt8, "UInt8");
+no_type!(fmi3GetInt16, fmi3GetInt16TYPE, fmi3SetInt16, fmi3SetInt16TYPE, fmi3Int16, "Int16");
+no_type!(fmi3GetUInt16, fmi3GetUInt16TYPE, fmi3SetUInt16, fmi3SetUInt16TYPE, fmi3UInt16, "UInt16");
+no_type!(fmi3GetUInt32, fmi3GetUInt32TYPE, fmi3SetUInt32, fmi3SetUInt32TYPE, fmi3UInt32, "UInt32");
+no_type!(fmi3GetUInt64, fmi3GetUInt64TYPE, fmi3SetUInt64, fmi3SetUInt64TYPE, fmi3UInt64, "UInt64");
+no_type!(fmi3GetString, fmi3GetStringTYPE, fmi3SetString, fmi3SetStringTYPE, fmi3String, "String");
+
+/// # Safety
+/// FMI 3.0 `fmi3GetBinary`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetBinary(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    _sizes: *mut usize,
+    _values: *mut fmi3Binary,
+    _n_values: usize,
+) -> fmi3Status {
+    // SAFETY: importer array of nvr elements.
+    call(c, "fmi3GetBinary", mask3::GET, |_| no_variables("Binary", unsafe { slice(vr, nvr, "valueReferences") }?))
+}
+pin!(fmi3GetBinaryTYPE, fmi3GetBinary);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetBinary`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetBinary(
+    c: fmi3Instance,
+    vr: *const fmi3ValueReference,
+    nvr: usize,
+    _sizes: *const usize,
+    _values: *const fmi3Binary,
+    _n_values: usize,
+) -> fmi3Status {
+    // SAFETY: importer array of nvr elements.
+    call(c, "fmi3SetBinary", mask3::SET, |_| no_variables("Binary", unsafe { slice(vr, nvr, "valueReferences") }?))
+}
+pin!(fmi3SetBinaryTYPE, fmi3SetBinary);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetClock`: no clocks.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetClock(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _values: *mut fmi3Clock,
+) -> fmi3Status {
+    call(c, "fmi3GetClock", mask3::UNSUPPORTED, unsupported("fmi3GetClock (clocks)"))
+}
+pin!(fmi3GetClockTYPE, fmi3GetClock);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetClock`: no clocks.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetClock(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _values: *const fmi3Clock,
+) -> fmi3Status {
+    call(c, "fmi3SetClock", mask3::UNSUPPORTED, unsupported("fmi3SetClock (clocks)"))
+}
+pin!(fmi3SetClockTYPE, fmi3SetClock);
+
+// --- Variable dependencies (declared in the model descriptions only) -----------------------
+
+/// # Safety
+/// FMI 3.0 `fmi3GetNumberOfVariableDependencies`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfVariableDependencies(
+    c: fmi3Instance,
+    _vr: fmi3ValueReference,
+    _n: *mut usize,
+) -> fmi3Status {
+    call(
+        c,
+        "fmi3GetNumberOfVariableDependencies",
+        mask3::UNSUPPORTED,
+        unsupported("fmi3GetNumberOfVariableDependencies (the ModelStructure declares them)"),
+    )
+}
+pin!(fmi3GetNumberOfVariableDependenciesTYPE, fmi3GetNumberOfVariableDependencies);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetVariableDependencies`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetVariableDependencies(
+    c: fmi3Instance,
+    _dependent: fmi3ValueReference,
+    _element_indices_of_dependent: *mut usize,
+    _independents: *mut fmi3ValueReference,
+    _element_indices_of_independents: *mut usize,
+    _kinds: *mut fmi3DependencyKind,
+    _n: usize,
+) -> fmi3Status {
+    call(
+        c,
+        "fmi3GetVariableDependencies",
+        mask3::UNSUPPORTED,
+        unsupported("fmi3GetVariableDependencies (the ModelStructure declares them)"),
+    )
+}
+pin!(fmi3GetVariableDependenciesTYPE, fmi3GetVariableDependencies);
+
+// --- FMU state -------------------------------------------------------------------------------
+
+/// # Safety
+/// FMI 3.0 `fmi3GetFMUState`: `state` points to NULL or to a state from this library.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
+    // SAFETY: the caller's contract.
+    call(c, "fmi3GetFMUState", mask3::FMU_STATE, |inst| unsafe { fmu_state::get_fmu_state(inst, state) })
+}
+pin!(fmi3GetFMUStateTYPE, fmi3GetFMUState);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetFMUState`: `state` from this library, not freed.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetFMUState(c: fmi3Instance, state: fmi3FMUState) -> fmi3Status {
+    // SAFETY: the caller's contract.
+    call(c, "fmi3SetFMUState", mask3::FMU_STATE, |inst| unsafe { fmu_state::set_fmu_state(inst, state) })
+}
+pin!(fmi3SetFMUStateTYPE, fmi3SetFMUState);
+
+/// # Safety
+/// FMI 3.0 `fmi3FreeFMUState`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3FreeFMUState(c: fmi3Instance, state: *mut fmi3FMUState) -> fmi3Status {
+    // SAFETY: the caller's contract.
+    call(c, "fmi3FreeFMUState", mask3::FMU_STATE, |_| unsafe { fmu_state::free_fmu_state(state) })
+}
+pin!(fmi3FreeFMUStateTYPE, fmi3FreeFMUState);
+
+/// # Safety
+/// FMI 3.0 `fmi3SerializedFMUStateSize`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    size: *mut usize,
+) -> fmi3Status {
+    // SAFETY: the caller's contract.
+    call(c, "fmi3SerializedFMUStateSize", mask3::FMU_STATE, |_| unsafe { fmu_state::serialized_size(state, size) })
+}
+pin!(fmi3SerializedFMUStateSizeTYPE, fmi3SerializedFMUStateSize);
+
+/// # Safety
+/// FMI 3.0 `fmi3SerializeFMUState`: `bytes` has `size` writable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SerializeFMUState(
+    c: fmi3Instance,
+    state: fmi3FMUState,
+    bytes: *mut fmi3Byte,
+    size: usize,
+) -> fmi3Status {
+    // SAFETY: the caller's contract.
+    call(c, "fmi3SerializeFMUState", mask3::FMU_STATE, |_| unsafe { fmu_state::serialize(state, bytes, size) })
+}
+pin!(fmi3SerializeFMUStateTYPE, fmi3SerializeFMUState);
+
+/// # Safety
+/// FMI 3.0 `fmi3DeserializeFMUState`: `bytes` has `size` readable bytes.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DeserializeFMUState(
+    c: fmi3Instance,
+    bytes: *const fmi3Byte,
+    size: usize,
+    state: *mut fmi3FMUState,
+) -> fmi3Status {
+    // SAFETY: the caller's contract.
+    call(c, "fmi3DeserializeFMUState", mask3::FMU_STATE, |inst| unsafe {
+        fmu_state::deserialize(inst, bytes, size, state)
+    })
+}
+pin!(fmi3DeserializeFMUStateTYPE, fmi3DeserializeFMUState);
+
+// --- Derivatives -----------------------------------------------------------------------------
+
+/// The FMI 2.0 Real scalars behind FMI 3.0 unknowns and knowns, checked against the counts.
+fn real_scalars(inst: &Instance, vrs: &[u32], n: usize, what: &str) -> Result<Vec<u32>, SlaveError> {
+    match inst.expand3(&["Float64"], vrs, n).map_err(|e| SlaveError::error(format!("{what}: {}", e.message)))? {
+        Elements::Time => Err(SlaveError::error(format!("{what}: time has no partial derivatives here"))),
+        Elements::Scalars(VarType::Real, s) => Ok(s),
+        Elements::Scalars(..) => unreachable!("Float64 variables are Real scalars"),
+    }
+}
+
+/// # Safety
+/// FMI 3.0 `fmi3GetDirectionalDerivative`: arrays of the given lengths.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetDirectionalDerivative(
+    c: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi3ValueReference,
+    n_knowns: usize,
+    seed: *const fmi3Float64,
+    n_seed: usize,
+    sensitivity: *mut fmi3Float64,
+    n_sensitivity: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetDirectionalDerivative", mask3::DERIVATIVES, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let u = unsafe { slice(unknowns, n_unknowns, "unknowns") }?;
+        let k = unsafe { slice(knowns, n_knowns, "knowns") }?;
+        let seed = unsafe { slice(seed, n_seed, "seed") }?;
+        let out = unsafe { slice_mut(sensitivity, n_sensitivity, "sensitivity") }?;
+        let u = real_scalars(inst, u, n_sensitivity, "unknowns (nSensitivity)")?;
+        let k = real_scalars(inst, k, n_seed, "knowns (nSeed)")?;
+        inst.directional_derivative(&u, &k, seed, out)
+    })
+}
+pin!(fmi3GetDirectionalDerivativeTYPE, fmi3GetDirectionalDerivative);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetAdjointDerivative`: arrays of the given lengths.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetAdjointDerivative(
+    c: fmi3Instance,
+    unknowns: *const fmi3ValueReference,
+    n_unknowns: usize,
+    knowns: *const fmi3ValueReference,
+    n_knowns: usize,
+    seed: *const fmi3Float64,
+    n_seed: usize,
+    sensitivity: *mut fmi3Float64,
+    n_sensitivity: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetAdjointDerivative", mask3::DERIVATIVES, |inst| {
+        // SAFETY: importer arrays of the given lengths.
+        let u = unsafe { slice(unknowns, n_unknowns, "unknowns") }?;
+        let k = unsafe { slice(knowns, n_knowns, "knowns") }?;
+        let seed = unsafe { slice(seed, n_seed, "seed") }?;
+        let out = unsafe { slice_mut(sensitivity, n_sensitivity, "sensitivity") }?;
+        let u = real_scalars(inst, u, n_seed, "unknowns (nSeed)")?;
+        let k = real_scalars(inst, k, n_sensitivity, "knowns (nSensitivity)")?;
+        inst.adjoint_derivative(&u, &k, seed, out)
+    })
+}
+pin!(fmi3GetAdjointDerivativeTYPE, fmi3GetAdjointDerivative);
+
+// --- Configuration Mode, clocks, scheduled execution: not supported -------------------------
+
+/// # Safety
+/// FMI 3.0 `fmi3EnterConfigurationMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
+    call(
+        c,
+        "fmi3EnterConfigurationMode",
+        mask3::CONFIGURATION_MODE,
+        unsupported("fmi3EnterConfigurationMode (no structural parameters)"),
+    )
+}
+pin!(fmi3EnterConfigurationModeTYPE, fmi3EnterConfigurationMode);
+
+/// # Safety
+/// FMI 3.0 `fmi3ExitConfigurationMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3ExitConfigurationMode", mask3::EXIT_CONFIGURATION_MODE, unsupported("fmi3ExitConfigurationMode"))
+}
+pin!(fmi3ExitConfigurationModeTYPE, fmi3ExitConfigurationMode);
+
+macro_rules! clock_fn {
+    ($name:ident, $ty:ident, ($($arg:ident : $aty:ty),*)) => {
+        /// # Safety
+        /// FMI 3.0 clock function: no clocks (logs, fmi3Error).
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $name(c: fmi3Instance, $($arg: $aty),*) -> fmi3Status {
+            $(let _ = $arg;)*
+            call(c, stringify!($name), mask3::UNSUPPORTED, unsupported(concat!(stringify!($name), " (clocks)")))
+        }
+        pin!($ty, $name);
+    };
+}
+
+clock_fn!(fmi3GetIntervalDecimal, fmi3GetIntervalDecimalTYPE, (_vr: *const fmi3ValueReference, _n: usize, _intervals: *mut fmi3Float64, _q: *mut fmi3IntervalQualifier));
+clock_fn!(fmi3GetIntervalFraction, fmi3GetIntervalFractionTYPE, (_vr: *const fmi3ValueReference, _n: usize, _counters: *mut fmi3UInt64, _res: *mut fmi3UInt64, _q: *mut fmi3IntervalQualifier));
+clock_fn!(fmi3GetShiftDecimal, fmi3GetShiftDecimalTYPE, (_vr: *const fmi3ValueReference, _n: usize, _shifts: *mut fmi3Float64));
+clock_fn!(fmi3GetShiftFraction, fmi3GetShiftFractionTYPE, (_vr: *const fmi3ValueReference, _n: usize, _counters: *mut fmi3UInt64, _res: *mut fmi3UInt64));
+clock_fn!(fmi3SetIntervalDecimal, fmi3SetIntervalDecimalTYPE, (_vr: *const fmi3ValueReference, _n: usize, _intervals: *const fmi3Float64));
+clock_fn!(fmi3SetIntervalFraction, fmi3SetIntervalFractionTYPE, (_vr: *const fmi3ValueReference, _n: usize, _counters: *const fmi3UInt64, _res: *const fmi3UInt64));
+clock_fn!(fmi3SetShiftDecimal, fmi3SetShiftDecimalTYPE, (_vr: *const fmi3ValueReference, _n: usize, _shifts: *const fmi3Float64));
+clock_fn!(fmi3SetShiftFraction, fmi3SetShiftFractionTYPE, (_vr: *const fmi3ValueReference, _n: usize, _counters: *const fmi3UInt64, _res: *const fmi3UInt64));
+clock_fn!(fmi3EvaluateDiscreteStates, fmi3EvaluateDiscreteStatesTYPE, ());
+clock_fn!(fmi3ActivateModelPartition, fmi3ActivateModelPartitionTYPE, (_clock: fmi3ValueReference, _time: fmi3Float64));
+
+// --- Model Exchange -----------------------------------------------------------------------------
+
+/// # Safety
+/// FMI 3.0 `fmi3UpdateDiscreteStates`: every out-pointer valid.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3UpdateDiscreteStates(
+    c: fmi3Instance,
+    discrete_states_need_update: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    nominals_changed: *mut fmi3Boolean,
+    values_changed: *mut fmi3Boolean,
+    next_event_time_defined: *mut fmi3Boolean,
+    next_event_time: *mut fmi3Float64,
+) -> fmi3Status {
+    call(c, "fmi3UpdateDiscreteStates", mask3::UPDATE_DISCRETE_STATES, |_| {
+        // SAFETY: the importer's out-pointers (NULL is refused). No events: nothing changes.
+        unsafe {
+            put(discrete_states_need_update, false, "discreteStatesNeedUpdate")?;
+            put(terminate_simulation, false, "terminateSimulation")?;
+            put(nominals_changed, false, "nominalsOfContinuousStatesChanged")?;
+            put(values_changed, false, "valuesOfContinuousStatesChanged")?;
+            put(next_event_time_defined, false, "nextEventTimeDefined")?;
+            put(next_event_time, 0.0, "nextEventTime")?;
+        }
+        Ok(Status::Ok)
+    })
+}
+pin!(fmi3UpdateDiscreteStatesTYPE, fmi3UpdateDiscreteStates);
+
+/// # Safety
+/// FMI 3.0 `fmi3EnterContinuousTimeMode`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3EnterContinuousTimeMode", mask3::ENTER_CONTINUOUS_TIME_MODE, |inst| {
+        inst.enter_state(st::CONTINUOUS_TIME_MODE)
+    })
+}
+pin!(fmi3EnterContinuousTimeModeTYPE, fmi3EnterContinuousTimeMode);
+
+/// # Safety
+/// FMI 3.0 `fmi3CompletedIntegratorStep`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3CompletedIntegratorStep(
+    c: fmi3Instance,
+    _no_prior: fmi3Boolean,
+    enter_event_mode: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+) -> fmi3Status {
+    call(c, "fmi3CompletedIntegratorStep", mask3::COMPLETED_INTEGRATOR_STEP, |_| {
+        // SAFETY: the importer's out-pointers (NULL is refused).
+        unsafe {
+            put(enter_event_mode, false, "enterEventMode")?;
+            put(terminate_simulation, false, "terminateSimulation")?;
+        }
+        Ok(Status::Ok)
+    })
+}
+pin!(fmi3CompletedIntegratorStepTYPE, fmi3CompletedIntegratorStep);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetTime`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetTime(c: fmi3Instance, time: fmi3Float64) -> fmi3Status {
+    call(c, "fmi3SetTime", mask3::SET_TIME, |inst| inst.set_time(time))
+}
+pin!(fmi3SetTimeTYPE, fmi3SetTime);
+
+/// # Safety
+/// FMI 3.0 `fmi3SetContinuousStates`: `x` has `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3SetContinuousStates(c: fmi3Instance, x: *const fmi3Float64, nx: usize) -> fmi3Status {
+    call(c, "fmi3SetContinuousStates", mask3::SET_CONTINUOUS_STATES, |inst| {
+        // SAFETY: nx readable elements.
+        inst.set_continuous_states("fmi3SetContinuousStates", unsafe { slice(x, nx, "continuousStates") }?)
+    })
+}
+pin!(fmi3SetContinuousStatesTYPE, fmi3SetContinuousStates);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetContinuousStateDerivatives`: `dx` has `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStateDerivatives(
+    c: fmi3Instance,
+    dx: *mut fmi3Float64,
+    nx: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetContinuousStateDerivatives", mask3::GET_CONTINUOUS_STATE_DERIVATIVES, |inst| {
+        // SAFETY: nx writable elements.
+        inst.get_derivatives("fmi3GetContinuousStateDerivatives", unsafe { slice_mut(dx, nx, "derivatives") }?)
+    })
+}
+pin!(fmi3GetContinuousStateDerivativesTYPE, fmi3GetContinuousStateDerivatives);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetEventIndicators`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetEventIndicators(c: fmi3Instance, _z: *mut fmi3Float64, nz: usize) -> fmi3Status {
+    call(c, "fmi3GetEventIndicators", mask3::GET_EVENT_INDICATORS, |inst| inst.get_event_indicators(nz))
+}
+pin!(fmi3GetEventIndicatorsTYPE, fmi3GetEventIndicators);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetContinuousStates`: `x` has `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetContinuousStates(c: fmi3Instance, x: *mut fmi3Float64, nx: usize) -> fmi3Status {
+    call(c, "fmi3GetContinuousStates", mask3::GET_CONTINUOUS_STATES, |inst| {
+        // SAFETY: nx writable elements.
+        inst.get_continuous_states("fmi3GetContinuousStates", unsafe { slice_mut(x, nx, "continuousStates") }?)
+    })
+}
+pin!(fmi3GetContinuousStatesTYPE, fmi3GetContinuousStates);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetNominalsOfContinuousStates`: `x` has `nx` elements.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNominalsOfContinuousStates(
+    c: fmi3Instance,
+    x: *mut fmi3Float64,
+    nx: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetNominalsOfContinuousStates", mask3::GET_NOMINALS, |inst| {
+        // SAFETY: nx writable elements.
+        inst.get_nominals("fmi3GetNominalsOfContinuousStates", unsafe { slice_mut(x, nx, "nominals") }?)
+    })
+}
+pin!(fmi3GetNominalsOfContinuousStatesTYPE, fmi3GetNominalsOfContinuousStates);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetNumberOfEventIndicators`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfEventIndicators(c: fmi3Instance, n: *mut usize) -> fmi3Status {
+    call(c, "fmi3GetNumberOfEventIndicators", mask3::GET_NUMBER_OF, |_| {
+        // SAFETY: NULL or one writable usize.
+        unsafe { put(n, 0, "nEventIndicators") }?;
+        Ok(Status::Ok)
+    })
+}
+pin!(fmi3GetNumberOfEventIndicatorsTYPE, fmi3GetNumberOfEventIndicators);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetNumberOfContinuousStates`.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetNumberOfContinuousStates(c: fmi3Instance, n: *mut usize) -> fmi3Status {
+    call(c, "fmi3GetNumberOfContinuousStates", mask3::GET_NUMBER_OF, |inst| {
+        // SAFETY: NULL or one writable usize.
+        unsafe { put(n, inst.n_states(), "nContinuousStates") }?;
+        Ok(Status::Ok)
+    })
+}
+pin!(fmi3GetNumberOfContinuousStatesTYPE, fmi3GetNumberOfContinuousStates);
+
+// --- Co-Simulation ------------------------------------------------------------------------------
+
+/// # Safety
+/// FMI 3.0 `fmi3EnterStepMode`: only after Event Mode, which Co-Simulation here does not have.
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3EnterStepMode", mask3::ENTER_STEP_MODE, |inst| inst.enter_state(st::STEP_COMPLETE))
+}
+pin!(fmi3EnterStepModeTYPE, fmi3EnterStepMode);
+
+/// # Safety
+/// FMI 3.0 `fmi3GetOutputDerivatives`: not provided (maxOutputDerivativeOrder = 0).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3GetOutputDerivatives(
+    c: fmi3Instance,
+    _vr: *const fmi3ValueReference,
+    _nvr: usize,
+    _orders: *const fmi3Int32,
+    _values: *mut fmi3Float64,
+    _n_values: usize,
+) -> fmi3Status {
+    call(c, "fmi3GetOutputDerivatives", mask3::GET_OUTPUT_DERIVATIVES, unsupported("fmi3GetOutputDerivatives"))
+}
+pin!(fmi3GetOutputDerivativesTYPE, fmi3GetOutputDerivatives);
+
+/// # Safety
+/// FMI 3.0 `fmi3DoStep`: the out-pointers are valid (NULL ones are refused before the step).
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi3DoStep(
+    c: fmi3Instance,
+    t: fmi3Float64,
+    h: fmi3Float64,
+    _no_prior: fmi3Boolean,
+    event_handling_needed: *mut fmi3Boolean,
+    terminate_simulation: *mut fmi3Boolean,
+    early_return: *mut fmi3Boolean,
+    last_successful_time: *mut fmi3Float64,
+) -> fmi3Status {
+    call(c, "fmi3DoStep", mask3::DO_STEP, |inst| {
+        if event_handling_needed.is_null()
+            || terminate_simulation.is_null()
+            || early_return.is_null()
+            || last_successful_time.is_null()
+        {
+            return Err(SlaveError::error(
+                "an out-argument (eventHandlingNeeded, terminateSimulation, earlyReturn, lastSuccessfulTime) is NULL",
+            ));
+        }
+        let result = inst.do_step(t, h);
+        // SAFETY: non-null out-pointers of the importer, written on every return.
+        unsafe {
+            *event_handling_needed = false;
+            *terminate_simulation = inst.model_terminated;
+            *early_return = false;
+            *last_successful_time = inst.last_successful_time;
+        }
+        result
+    })
+}
+pin!(fmi3DoStepTYPE, fmi3DoStep);
+
+/// The value of an `fmi3Status` for tests and tools.
+pub fn status_name(s: fmi3Status) -> &'static str {
+    match s {
+        fmi3Status_fmi3OK => "fmi3OK",
+        fmi3Status_fmi3Warning => "fmi3Warning",
+        fmi3Status_fmi3Discard => "fmi3Discard",
+        fmi3Status_fmi3Error => "fmi3Error",
+        _ => "fmi3Fatal",
+    }
+}
