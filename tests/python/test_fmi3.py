@@ -1,0 +1,300 @@
+"""The FMI 3.0 FMUs (dist/fmi3/*.fmu, `make fmus`) through fmpy, as a user drives them (issue 13).
+
+Each FMI 3.0 FMU is the same library and the same slaves as its FMI 2.0 twin, so what both can
+compute must agree bit for bit: fmpy's simulate_fmu in Co-Simulation, the Gauss-Seidel loops of
+examples/fmu_loop.py on FMU3Slave (examples/fmu3_loop.py) and a mixed loop (FMI 3.0 plant, FMI 2.0
+controller). Model Exchange with CVode agrees with Co-Simulation within the solver tolerance. The
+hardening cases of tests/fmu_hardening.rs and tests/fmu_state.rs that FMI 3.0 changes are ported:
+state table, bad values, wrong nValues, wrong instantiation token, Discard with lastSuccessfulTime,
+the FMU state round trip, corrupted and cross-standard state, 8 threads."""
+import ctypes
+import sys
+import threading
+
+import numpy as np
+import pytest
+from fmpy import extract, read_model_description, simulate_fmu
+from fmpy.fmi1 import FMICallException
+from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Model, FMU3Slave
+from fmpy.validation import validate_fmu
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "examples"))
+import fmu3_loop  # noqa: E402
+import fmu_loop  # noqa: E402
+
+FMUS = ["HypersonicVehicle", "LqrRigid", "LqrFlexible"]
+PLANT2 = str(fmu_loop.DIST / "HypersonicVehicle.fmu")
+PLANT3 = str(fmu3_loop.DIST3 / "HypersonicVehicle.fmu")
+ERROR, DISCARD = 3, 2
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_validate_fmi3(name):
+    path = str(fmu3_loop.DIST3 / f"{name}.fmu")
+    assert validate_fmu(path) == []
+    md = read_model_description(path)
+    md2 = read_model_description(str(fmu_loop.DIST / f"{name}.fmu"))
+    assert md.fmiVersion == "3.0" and md.guid == md2.guid
+    assert md.coSimulation is not None and md.modelExchange is not None
+    # One contract: every FMI 2.0 variable is there with its name (or as an array element), causality,
+    # variability, unit, start and description.
+    v3 = {v.name: v for v in md.modelVariables}
+    for v in md2.modelVariables:
+        base = v.name.split("[")[0] if v.name[0] in "Kxu" and "[" in v.name else v.name
+        w = v3[base]
+        assert (w.causality, w.variability) == (v.causality, v.variability), v.name
+        if base == v.name:
+            assert (w.unit, w.start, w.description) == (v.unit, v.start, v.description), v.name
+            if v.type == "Real":
+                assert w.valueReference == v.valueReference and w.type == "Float64"
+    assert sum(v.causality == "independent" for v in md.modelVariables) == 1
+
+
+def test_cs_equals_fmi2_bit_for_bit():
+    sv = {"dv0": 1.0, "dalpha0": 0.002}
+    kw = dict(stop_time=0.6, output_interval=0.005, start_values=sv, output=fmu_loop.STATES)
+    r2 = simulate_fmu(PLANT2, **kw)
+    r3 = simulate_fmu(PLANT3, **kw)
+    assert len(r3) == len(r2) == 121
+    for n in ["time", *fmu_loop.STATES]:
+        assert np.array_equal(r3[n], r2[n]), n
+
+
+def test_me_cvode_equals_cs():
+    # As tests/python/test_model_exchange.py for FMI 2.0 (1 s open loop, rtol 1e-10, 1e-5 of the scale).
+    sv = {"dv0": 1.0, "dalpha0": 1e-3}
+    me = simulate_fmu(PLANT3, fmi_type="ModelExchange", solver="CVode", relative_tolerance=1e-10, stop_time=1.0,
+                      output_interval=0.01, start_values=sv, output=fmu_loop.STATES)
+    cs = simulate_fmu(PLANT3, fmi_type="CoSimulation", stop_time=1.0, output_interval=0.01, start_values=sv,
+                      output=fmu_loop.STATES)
+    a = np.column_stack([me[n] for n in fmu_loop.STATES])
+    b = np.column_stack([cs[n] for n in fmu_loop.STATES])
+    err = np.max(np.abs(a - b) / fmu_loop.SCALE)
+    print(f"FMI 3.0 ME (CVode) vs CS: max |dx|/s = {err:.2e}")
+    assert len(me) == len(cs) == 101 and err <= 1e-5, err
+    assert np.max(np.abs(b[-1] - b[0]) / fmu_loop.SCALE) > 1e-2
+
+
+@pytest.mark.parametrize("case", [("LqrRigid", 0), ("LqrRigid", 3), ("LqrFlexible", 3)])
+def test_fmu3_loops_equal_fmi2_loops(case):
+    ctrl, modes = case
+    r2 = fmu_loop.closed_loop(ctrl, plant_modes=modes)
+    r3 = fmu3_loop.closed_loop(ctrl, plant_modes=modes)
+    assert r3["rows"].shape == r2["rows"].shape
+    assert np.array_equal(r3["rows"], r2["rows"])
+    assert (r2["discard"] is None) == (r3["discard"] is None)
+    if (ctrl, modes) == ("LqrRigid", 3):
+        # The Discard of MODEL.md §13 (t = 0.320 s), reported through fmi3DoStep's lastSuccessfulTime.
+        d = r3["discard"]
+        assert d["terminated"] and d["time"] == r2["discard"]["time"] and abs(d["time"] - 0.320) < 1e-9
+        assert "elevator windward shock detaches" in d["message"]
+
+
+def test_mixed_loop_fmi3_plant_fmi2_controller():
+    r2 = fmu_loop.closed_loop("LqrFlexible", duration=5.0)
+    mixed = fmu3_loop.closed_loop("LqrFlexible", duration=5.0, plant_standard=3, controller_standard=2)
+    assert np.array_equal(mixed["rows"], r2["rows"]) and mixed["discard"] is None
+
+
+# ---- raw FMU3Slave helpers ---------------------------------------------------------------------
+
+_UNZIPPED = {}
+
+
+def unzipped(path):
+    """One extraction per FMU: instances share one loaded library (dlopen counts references)."""
+    if path not in _UNZIPPED:
+        _UNZIPPED[path] = extract(path)
+    return _UNZIPPED[path]
+
+
+class Plant3:
+    """An FMU3Slave (or FMU3Model) of the plant, with its log lines."""
+
+    def __init__(self, name="p3", model_exchange=False, token=None, path=PLANT3):
+        self.md = read_model_description(path)
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.lines = []
+        cls = FMU3Model if model_exchange else FMU3Slave
+        self.fmu = cls(guid=token or self.md.guid, unzipDirectory=unzipped(path),
+                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
+
+        def log(_env, status, category, message):
+            self.lines.append((status, message.decode()))
+
+        self.log = log
+        self.fmu.instantiate(logMessage=log)
+
+    def init(self, **start):
+        self.fmu.enterInitializationMode(startTime=0.0)
+        for k, v in start.items():
+            self.fmu.setFloat64([self.vr[k]], [v])
+        self.fmu.exitInitializationMode()
+        return self
+
+    def raw(self, func, *args):
+        return getattr(self.fmu.dll, func)(self.fmu.component, *args)
+
+    def x(self):
+        return np.array(self.fmu.getFloat64([self.vr[s] for s in fmu_loop.STATES]))
+
+
+def test_state_table_and_illegal_calls():
+    p = Plant3("table")
+    b = fmi3_bool()
+    f = ctypes.c_double()
+    # DoStep before initialization: Illegal call sequence.
+    assert p.raw("fmi3DoStep", ctypes.c_double(0.0), ctypes.c_double(0.005), True, *[ctypes.byref(b)] * 3,
+                 ctypes.byref(f)) == ERROR
+    assert any("fmi3DoStep: Illegal call sequence." in m for _, m in p.lines)
+    # Reset brings it back to Instantiated with the start values; then a normal run.
+    p.fmu.reset()
+    p.init(dv0=1.0)
+    p.fmu.doStep(0.0, 0.005)
+    # ME-only calls on a CS instance; Configuration Mode; clocks: one log line, fmi3Error.
+    for func in ["fmi3EnterContinuousTimeMode", "fmi3EnterConfigurationMode"]:
+        p.fmu.reset()
+        p.init()
+        assert p.raw(func) == ERROR, func
+    assert any("fmi3EnterConfigurationMode (no structural parameters) is not supported" in m for _, m in p.lines)
+    p.fmu.freeInstance()
+
+
+def fmi3_bool():
+    from fmpy.fmi3 import fmi3Boolean
+    return fmi3Boolean()
+
+
+def test_bad_values_and_wrong_n_values():
+    p = Plant3("bad").init()
+    vr_phi = p.vr["phi"]
+    with pytest.raises(FMICallException):
+        p.fmu.setFloat64([vr_phi], [float("nan")])
+    assert any("phi = NaN is not allowed" in m for _, m in p.lines)
+    p.fmu.reset()
+    p.init()
+    # nValues must equal the values the value references hold (two inputs: 2, not 3).
+    vals = (ctypes.c_double * 3)(0.3, 0.5, 0.0)
+    vrs = (ctypes.c_uint32 * 2)(p.vr["phi"], p.vr["delta_e"])
+    assert p.raw("fmi3SetFloat64", vrs, ctypes.c_size_t(2), vals, ctypes.c_size_t(3)) == ERROR
+    assert any("nValues = 3 but the 2 value references hold 2 values" in m for _, m in p.lines)
+    p.fmu.reset()
+    p.init()
+    # Int32 through Float64: the type is checked.
+    assert p.raw("fmi3GetFloat64", (ctypes.c_uint32 * 1)(p.vr["modes"]), ctypes.c_size_t(1), vals,
+                 ctypes.c_size_t(1)) == ERROR
+    p.fmu.freeInstance()
+
+
+def test_wrong_token_is_refused():
+    with pytest.raises(Exception):
+        Plant3("token", token="{00000000-0000-0000-0000-000000000000}")
+
+
+def test_arrays_equal_fmi2_scalars():
+    path = str(fmu3_loop.DIST3 / "LqrFlexible.fmu")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    c3 = FMU3Slave(guid=md.guid, unzipDirectory=extract(path), modelIdentifier="LqrFlexible", instanceName="k3")
+    c3.instantiate()
+    c3.enterInitializationMode()
+    c3.exitInitializationMode()
+    k3 = np.array(c3.getFloat64([vr["K"]], nValues=22)).reshape(2, 11)
+    x3 = np.array(c3.getFloat64([vr["x_trim"], vr["u_trim"]], nValues=13))
+    coupling = c3.getInt64([vr["elastic_coupling"]])
+    modes = c3.getInt32([vr["modes"]])
+    with pytest.raises(FMICallException):
+        c3.getFloat64([vr["K"]], nValues=21)
+    c3.freeInstance()
+    c2 = fmu_loop.Fmu("LqrFlexible", instance_name="k2")
+    k2 = np.array([[c2.get([f"K[{i},{j}]"])[0] for j in range(1, 12)] for i in (1, 2)])
+    x2 = c2.get([f"x_trim[{j}]" for j in range(1, 12)] + ["u_trim[1]", "u_trim[2]"])
+    c2.close()
+    assert np.array_equal(k3, k2) and np.array_equal(x3, x2)
+    assert list(coupling) == [1] and list(modes) == [3]
+
+
+def test_adjoint_is_transpose_of_forward():
+    p = Plant3("adj").init(dalpha0=0.01, dq0=0.01)
+    p.fmu.doStep(0.0, 0.005)
+    der = [p.vr[f"der({s})"] for s in fmu_loop.STATES]
+    known = [p.vr[s] for s in fmu_loop.STATES] + [p.vr["phi"], p.vr["delta_e"]]
+    n, m = len(der), len(known)
+    fwd = np.column_stack([p.fmu.getDirectionalDerivative(der, known, list(np.eye(m)[j])) for j in range(m)])
+    adj = np.vstack([p.fmu.getAdjointDerivative(der, known, list(np.eye(n)[i]), nSensitivity=m) for i in range(n)])
+    rel = np.max(np.abs(adj - fwd)) / np.max(np.abs(fwd))
+    print(f"adjoint vs forward: max relative difference {rel:.1e}")
+    assert rel <= 1e-12
+    # and a general seed: v^T J
+    v = np.linspace(-1.0, 1.0, n)
+    vt_j = np.array(p.fmu.getAdjointDerivative(der, known, list(v), nSensitivity=m))
+    assert np.max(np.abs(vt_j - v @ fwd)) <= 1e-12 * np.max(np.abs(v @ fwd))
+    p.fmu.freeInstance()
+
+
+def test_state_round_trip_and_cross_standard_refused():
+    p = Plant3("state").init(dv0=1.0)
+    for k in range(10):
+        p.fmu.doStep(k * 0.005, 0.005)
+    s = p.fmu.getFMUState()
+    data = p.fmu.serializeFMUState(s)
+    assert data[:4] == b"WRFS" and data[7] == 0x11
+    ref = []
+    for k in range(10, 20):
+        p.fmu.doStep(k * 0.005, 0.005)
+        ref.append(p.x())
+    q = Plant3("state-restored").init()
+    s2 = q.fmu.deserializeFMUState(data)
+    q.fmu.setFMUState(s2)
+    for k in range(10, 20):
+        q.fmu.doStep(k * 0.005, 0.005)
+        assert np.array_equal(q.x(), ref[k - 10])
+    # Corrupted and truncated bytes.
+    bad = bytearray(data)
+    bad[20] ^= 1
+    for junk in [bytes(bad), data[:-3]]:
+        with pytest.raises(FMICallException):
+            q.fmu.deserializeFMUState(junk)
+    # FMI 2.0 bytes into the FMI 3.0 instance, and FMI 3.0 bytes into an FMI 2.0 instance.
+    md2 = read_model_description(PLANT2)
+    p2 = FMU2Slave(guid=md2.guid, unzipDirectory=extract(PLANT2), modelIdentifier="HypersonicVehicle",
+                   instanceName="state2")
+    p2.instantiate()
+    p2.setupExperiment(startTime=0.0)
+    p2.enterInitializationMode()
+    p2.exitInitializationMode()
+    data2 = p2.serializeFMUstate(p2.getFMUstate())
+    assert data2[7] == 1
+    q.lines.clear()
+    with pytest.raises(FMICallException):
+        q.fmu.deserializeFMUState(data2)
+    assert any("it is an FMI 2.0 Co-Simulation state" in m for _, m in q.lines)
+    with pytest.raises(FMICallException):
+        p2.deSerializeFMUstate(data)
+    p2.freeInstance()
+    q.fmu.freeInstance()
+    p.fmu.freeInstance()
+
+
+def test_eight_threads():
+    def run(results, i):
+        p = Plant3(f"thread{i}").init(dv0=1.0 + i % 2)
+        for k in range(100):
+            p.fmu.doStep(k * 0.005, 0.005)
+        results[i] = p.x()
+        p.fmu.freeInstance()
+
+    single = {}
+    run(single, 0)
+    run(single, 1)
+    results = {}
+    threads = [threading.Thread(target=run, args=(results, i)) for i in range(8)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    for i in range(8):
+        assert np.array_equal(results[i], single[i % 2])
