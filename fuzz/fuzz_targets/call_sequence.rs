@@ -1,6 +1,7 @@
-//! Fuzz random fmi2 call sequences through the exported C functions, in process: a plant and a
-//! controller instance, each byte an operation, arguments from the following bytes. No call may
-//! panic (the FFI layer would report fmi2Fatal) and no output may be NaN.
+//! Fuzz random fmi2 and fmi3 call sequences through the exported C functions, in process: one
+//! instance of one of the three FMUs (first byte: FMU, interface, standard), each following byte
+//! an operation, arguments from the bytes after it. No call may panic (the FFI layer would report
+//! Fatal) and no output may be NaN.
 #![no_main]
 use fmi_sys::fmi2::*;
 use libfuzzer_sys::fuzz_target;
@@ -38,13 +39,22 @@ impl Bytes<'_> {
 
 fuzz_target!(|data: &[u8]| {
     let mut b = Bytes(data);
-    let cb = fmi2CallbackFunctions { logger: None, allocateMemory: None, freeMemory: None, stepFinished: None, componentEnvironment: std::ptr::null_mut() };
+    let cb = fmi2CallbackFunctions {
+        logger: None,
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
     let name = CString::new("fuzz").unwrap();
     let loc = CString::new("file:///tmp").unwrap();
     let guids = [generated::hypersonic_vehicle::GUID, generated::lqr_rigid::GUID, generated::lqr_flexible::GUID];
     let Some(first) = b.u8() else { return };
     let guid = CString::new(guids[(first % 3) as usize]).unwrap();
     let me = (first / 3) % 2;
+    if (first / 6) % 2 == 1 {
+        return fmi3_sequence(&mut b, (first % 3) as usize, me == 1, &guid);
+    }
     let c = unsafe { f::fmi2Instantiate(name.as_ptr(), me as fmi2Type, guid.as_ptr(), loc.as_ptr(), &cb, 0, 0) };
     assert!(!c.is_null());
     let mut t = 0.0;
@@ -186,3 +196,221 @@ fuzz_target!(|data: &[u8]| {
     }
     unsafe { f::fmi2FreeInstance(c) };
 });
+
+/// The FMI 3.0 face: the same operations, with arrays, `nValues` (sometimes wrong), the adjoint
+/// derivative, Event/Continuous-Time Mode and the functions that are not supported.
+fn fmi3_sequence(b: &mut Bytes, kind: usize, me: bool, token: &CString) {
+    use fmi_sys::fmi3::*;
+    use waverider::fmi3 as g;
+    let vars = [
+        generated::hypersonic_vehicle::FMI3_VARIABLES,
+        generated::lqr_rigid::FMI3_VARIABLES,
+        generated::lqr_flexible::FMI3_VARIABLES,
+    ][kind];
+    let name = CString::new("fuzz3").unwrap();
+    let c = unsafe {
+        if me {
+            g::fmi3InstantiateModelExchange(
+                name.as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                std::ptr::null_mut(),
+                None,
+            )
+        } else {
+            g::fmi3InstantiateCoSimulation(
+                name.as_ptr(),
+                token.as_ptr(),
+                std::ptr::null(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                None,
+                None,
+            )
+        }
+    };
+    assert!(!c.is_null());
+    let mut t = 0.0;
+    let mut states: Vec<fmi3FMUState> = Vec::new();
+    let mut steps = 0;
+    while let Some(op) = b.u8() {
+        let var = &vars[b.u8().unwrap_or(0) as usize % vars.len()];
+        let vr = var.vr;
+        // The right element count mostly, a wrong one sometimes.
+        let n = if op & 0x40 != 0 { (b.u8().unwrap_or(0) % 4) as usize } else { var.elements.len().max(1) };
+        let status = unsafe {
+            match op % 26 {
+                0 => g::fmi3EnterInitializationMode(c, op & 1 != 0, 1e-6, 0.0, op & 2 != 0, b.f64().unwrap_or(1.0)),
+                1 => g::fmi3ExitInitializationMode(c),
+                2 => {
+                    steps += 1;
+                    if steps > 8 {
+                        continue;
+                    }
+                    let h = b.f64().unwrap_or(0.005).clamp(-1.0, 0.05);
+                    let (mut e, mut term, mut early, mut last) = (false, false, false, f64::NAN);
+                    let s = g::fmi3DoStep(c, t, h, true, &mut e, &mut term, &mut early, &mut last);
+                    if s == fmi3Status_fmi3OK {
+                        t += h;
+                    }
+                    if s <= fmi3Status_fmi3Discard {
+                        assert!(last.is_finite() && !e && !early, "DoStep out-arguments");
+                    }
+                    s
+                }
+                3 | 4 => {
+                    let v: Vec<f64> = (0..n).map(|_| b.f64().unwrap_or(0.0)).collect();
+                    g::fmi3SetFloat64(c, &vr, 1, v.as_ptr(), n)
+                }
+                5 | 6 => {
+                    let mut v = vec![0.0; n];
+                    let s = g::fmi3GetFloat64(c, &vr, 1, v.as_mut_ptr(), n);
+                    if s == fmi3Status_fmi3OK
+                        && vars.iter().any(|x| x.vr == vr && x.ty3 == "Float64" && !x.name.contains("trim"))
+                    {
+                        assert!(v.iter().all(|x| !x.is_nan()), "GetFloat64({vr}) gave NaN");
+                    }
+                    s
+                }
+                7 => {
+                    let v = vec![b.u8().unwrap_or(0) as i32 - 2; n];
+                    g::fmi3SetInt32(c, &vr, 1, v.as_ptr(), n)
+                }
+                8 => {
+                    let v = vec![b.u8().unwrap_or(0) as i64 - 2; n];
+                    g::fmi3SetInt64(c, &vr, 1, v.as_ptr(), n)
+                }
+                9 => {
+                    let v = vec![b.u8().unwrap_or(0) % 2 == 1; n];
+                    g::fmi3SetBoolean(c, &vr, 1, v.as_ptr(), n)
+                }
+                10 => {
+                    let mut v = vec![false; n];
+                    g::fmi3GetBoolean(c, &vr, 1, v.as_mut_ptr(), n)
+                }
+                11 => g::fmi3Terminate(c),
+                12 => {
+                    t = 0.0;
+                    g::fmi3Reset(c)
+                }
+                13 => {
+                    let mut s: fmi3FMUState = std::ptr::null_mut();
+                    let r = g::fmi3GetFMUState(c, &mut s);
+                    if !s.is_null() {
+                        states.push(s);
+                    }
+                    r
+                }
+                14 => match states.last() {
+                    Some(&s) => g::fmi3SetFMUState(c, s),
+                    None => continue,
+                },
+                15 => match states.last().copied() {
+                    Some(s) => {
+                        let mut size = 0usize;
+                        let r = g::fmi3SerializedFMUStateSize(c, s, &mut size);
+                        if r != fmi3Status_fmi3OK {
+                            r
+                        } else {
+                            let mut buf = vec![0u8; size];
+                            g::fmi3SerializeFMUState(c, s, buf.as_mut_ptr(), size);
+                            if let Some(i) = b.u8()
+                                && !buf.is_empty()
+                            {
+                                let k = i as usize % buf.len();
+                                buf[k] ^= b.u8().unwrap_or(1);
+                            }
+                            let mut d: fmi3FMUState = std::ptr::null_mut();
+                            let r = g::fmi3DeserializeFMUState(c, buf.as_ptr(), size, &mut d);
+                            if !d.is_null() {
+                                states.push(d);
+                            }
+                            r
+                        }
+                    }
+                    None => continue,
+                },
+                16 => match states.pop() {
+                    Some(mut s) => g::fmi3FreeFMUState(c, &mut s),
+                    None => continue,
+                },
+                17 => g::fmi3EnterEventMode(c),
+                18 => g::fmi3EnterContinuousTimeMode(c),
+                19 => {
+                    let (mut a, mut bb, mut cc, mut d, mut e, mut f) = (true, true, true, true, true, f64::NAN);
+                    g::fmi3UpdateDiscreteStates(c, &mut a, &mut bb, &mut cc, &mut d, &mut e, &mut f)
+                }
+                20 => {
+                    let mut x = [0.0; 11];
+                    x[0] = b.f64().unwrap_or(2400.0);
+                    x[3] = 26000.0;
+                    g::fmi3SetContinuousStates(c, x.as_ptr(), 11)
+                }
+                21 => {
+                    let mut dx = [0.0; 11];
+                    let r = g::fmi3GetContinuousStateDerivatives(c, dx.as_mut_ptr(), 11);
+                    if r == fmi3Status_fmi3OK {
+                        assert!(dx.iter().all(|v| v.is_finite()));
+                    }
+                    r
+                }
+                22 | 23 => {
+                    let unknown = 30 + (vr % 11);
+                    let known = vr;
+                    let seed = vec![b.f64().unwrap_or(1.0); n];
+                    let mut out = vec![0.0; n];
+                    if op % 26 == 22 {
+                        g::fmi3GetDirectionalDerivative(
+                            c,
+                            &unknown,
+                            1,
+                            &known,
+                            1,
+                            seed.as_ptr(),
+                            n,
+                            out.as_mut_ptr(),
+                            1.min(n),
+                        )
+                    } else {
+                        g::fmi3GetAdjointDerivative(
+                            c,
+                            &unknown,
+                            1,
+                            &known,
+                            1,
+                            seed.as_ptr(),
+                            1.min(n),
+                            out.as_mut_ptr(),
+                            n,
+                        )
+                    }
+                }
+                24 => {
+                    let (mut ev, mut term) = (true, true);
+                    g::fmi3CompletedIntegratorStep(c, true, &mut ev, &mut term)
+                }
+                _ => match b.u8().unwrap_or(0) % 4 {
+                    0 => g::fmi3EnterConfigurationMode(c),
+                    1 => g::fmi3EvaluateDiscreteStates(c),
+                    2 => g::fmi3EnterStepMode(c),
+                    _ => {
+                        let mut k = 0usize;
+                        g::fmi3GetNumberOfContinuousStates(c, &mut k)
+                    }
+                },
+            }
+        };
+        assert_ne!(status, fmi3Status_fmi3Fatal, "a call panicked (op {op})");
+    }
+    for mut s in states {
+        unsafe { g::fmi3FreeFMUState(c, &mut s) };
+    }
+    unsafe { g::fmi3FreeInstance(c) };
+}
