@@ -225,35 +225,54 @@ pub fn design(veh: &Vehicle, mach: f64, altitude: f64, w: &Weights) -> Result<Lq
     let t = trim(veh, mach, altitude)?;
     let (a, b) = linearize(veh, &t.x, &t.u).map_err(TrimError::from)?;
     let n = a.nrows();
-    let q = DMatrix::from_diagonal(&w.q_diag(n));
-    let r = DMatrix::from_diagonal(&w.r_diag());
-    let sol = care(&a, &b, &q, &r)?;
-    let r_inv = DMatrix::from_diagonal(&w.r_diag().map(|v| 1.0 / v));
+    let g = gain(&a, &b, &w.q_diag(n), &w.r_diag(), &format!("{w:?}"))?;
+    Ok(Lqr {
+        k: g.k,
+        x_trim: t.x,
+        u_trim: t.u,
+        a,
+        b,
+        closed_loop: g.closed_loop,
+        relative_residual: g.relative_residual,
+        trim_residual: t.residual_max,
+    })
+}
+
+/// A stabilizing gain K = −R⁻¹BᵀP of (A, B) with diagonal weights, checked: finite, Riccati
+/// residual ≤ [`CARE_TOL`], closed loop A + BK stable. `weights` names the weights in errors.
+pub(crate) struct Gain {
+    pub k: DMatrix<f64>,
+    pub closed_loop: Vec<(f64, f64)>,
+    pub relative_residual: f64,
+}
+
+pub(crate) fn gain(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q_diag: &DVector<f64>,
+    r_diag: &DVector<f64>,
+    weights: &str,
+) -> Result<Gain, LqrError> {
+    let q = DMatrix::from_diagonal(q_diag);
+    let r = DMatrix::from_diagonal(r_diag);
+    let sol = care(a, b, &q, &r)?;
+    let r_inv = DMatrix::from_diagonal(&r_diag.map(|v| 1.0 / v));
     let k = -(r_inv * b.transpose() * &sol.p);
     if !k.iter().all(|v| v.is_finite()) {
-        return Err(LqrError::Care(format!("the gain is not finite (weights {w:?})")));
+        return Err(LqrError::Care(format!("the gain is not finite (weights {weights})")));
     }
     if !(sol.relative_residual <= CARE_TOL) {
         return Err(LqrError::Care(format!(
-            "the solution's relative Riccati residual is {:.3e} > {CARE_TOL:e} (weights {w:?})",
+            "the solution's relative Riccati residual is {:.3e} > {CARE_TOL:e} (weights {weights})",
             sol.relative_residual
         )));
     }
-    let closed_loop = eigenvalues(&(&a + &b * &k))
+    let closed_loop = eigenvalues(&(a + b * &k))
         .ok_or_else(|| LqrError::Care("the closed-loop eigenvalues do not converge (QR iteration)".into()))?;
     if let Some(re) = closed_loop.iter().map(|e| e.0).filter(|re| !(*re < 0.0)).reduce(f64::max) {
         return Err(LqrError::Care(format!(
             "the gain does not stabilize the design model (closed-loop max Re = {re:.4})"
         )));
     }
-    Ok(Lqr {
-        k,
-        x_trim: t.x,
-        u_trim: t.u,
-        a,
-        b,
-        closed_loop,
-        relative_residual: sol.relative_residual,
-        trim_residual: t.residual_max,
-    })
+    Ok(Gain { k, closed_loop, relative_residual: sol.relative_residual })
 }

@@ -10,10 +10,17 @@ mod paper;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde_json::{Value, json};
 use std::process::ExitCode;
-use waverider::analysis::{self, Weights, classify, linearize, trim};
+use waverider::analysis::lqi::INTEGRATOR_NAMES;
+use waverider::analysis::schedule::{default_grid, parse_range};
+use waverider::analysis::{self, IntegralWeights, Weights, classify, linearize, trim};
 use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
+use waverider::sim::command::parse_segments;
 use waverider::sim::scenario::{NOMINAL_PERTURBATION, scaled_error};
-use waverider::sim::{Drive, IntegratorSettings, Ordering, Reference, Scenario, SimConfig, SimResult, VerdictRule};
+use waverider::sim::tracking::OUTPUT_LIMITS;
+use waverider::sim::{
+    Drive, IntegratorSettings, LawSpec, Ordering, Reference, Scenario, Segment, Shaping, SimConfig, SimResult,
+    TrackingResult, TrackingScenario, VerdictRule,
+};
 
 #[derive(Parser)]
 #[command(
@@ -81,9 +88,15 @@ enum Command {
         design: Model,
         #[command(flatten)]
         weights: WeightArgs,
+        /// LQI: augment the design model with the integrals of v - v_ref and h - h_ref (states
+        /// int_v, int_h) and print the 2 x (n + 2) gain, u = u* + K [x - x*; int_v; int_h].
+        #[arg(long)]
+        integral: bool,
+        #[command(flatten)]
+        integral_weights: IntegralWeightArgs,
     },
     /// Native sampled-data closed loop (MODEL.md S-10.5).
-    Simulate(SimArgs),
+    Simulate(Box<SimArgs>),
     /// The verdict of a trajectory by the rule of MODEL.md S-10.5 (the one definition the native
     /// loop uses): for loops flown elsewhere, e.g. through the FMUs with fmpy.
     Verdict(VerdictArgs),
@@ -103,9 +116,24 @@ enum Model {
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 enum CtrlKind {
+    /// The paper's LQR on the rigid design model.
     Rigid,
+    /// The paper's LQR on the flexible design model.
     Flexible,
+    /// Single-point LQI (integral action) on the rigid design model.
+    LqiRigid,
+    /// Single-point LQI on the flexible design model.
+    LqiFlexible,
+    /// Gain-scheduled LQI (flexible design model unless --set design_model=rigid).
+    LqiScheduled,
+    /// Open loop.
     None,
+}
+
+impl CtrlKind {
+    fn is_lqi(self) -> bool {
+        matches!(self, CtrlKind::LqiRigid | CtrlKind::LqiFlexible | CtrlKind::LqiScheduled)
+    }
 }
 
 #[derive(Args, Clone)]
@@ -173,6 +201,23 @@ struct WeightArgs {
     r_delta_e: f64,
 }
 
+/// The LQI integrator weights; defaults are [`IntegralWeights::default`], the one definition.
+#[derive(Args, Clone)]
+struct IntegralWeightArgs {
+    /// Weight of int_v (LQI) [1/m^2].
+    #[arg(long, default_value_t = IntegralWeights::default().q_int_v, allow_hyphen_values = true)]
+    q_int_v: f64,
+    /// Weight of int_h (LQI) [1/(m s)^2].
+    #[arg(long, default_value_t = IntegralWeights::default().q_int_h, allow_hyphen_values = true)]
+    q_int_h: f64,
+}
+
+impl IntegralWeightArgs {
+    fn weights(&self) -> IntegralWeights {
+        IntegralWeights { q_int_v: self.q_int_v, q_int_h: self.q_int_h }
+    }
+}
+
 impl WeightArgs {
     fn weights(&self) -> Weights {
         Weights {
@@ -211,21 +256,21 @@ struct SimArgs {
     /// u* + K (x(0) - x*) (MODEL.md S-10.5, default).
     #[arg(long, value_enum, default_value_t = FirstInput::State)]
     first_input: FirstInput,
-    /// Initial speed perturbation [m/s].
-    #[arg(long, default_value_t = NOMINAL_PERTURBATION[0], allow_hyphen_values = true)]
-    dv0: f64,
-    /// Initial angle-of-attack perturbation [rad].
-    #[arg(long, default_value_t = NOMINAL_PERTURBATION[1], allow_hyphen_values = true)]
-    dalpha0: f64,
+    /// Initial speed perturbation [m/s] (default 10; 0 when a command is given).
+    #[arg(long, allow_hyphen_values = true)]
+    dv0: Option<f64>,
+    /// Initial angle-of-attack perturbation [rad] (default 0.01; 0 when a command is given).
+    #[arg(long, allow_hyphen_values = true)]
+    dalpha0: Option<f64>,
     /// Initial pitch-rate perturbation [rad/s].
-    #[arg(long, default_value_t = NOMINAL_PERTURBATION[2], allow_hyphen_values = true)]
-    dq0: f64,
+    #[arg(long, allow_hyphen_values = true)]
+    dq0: Option<f64>,
     /// Initial altitude perturbation [m].
-    #[arg(long, default_value_t = NOMINAL_PERTURBATION[3], allow_hyphen_values = true)]
-    dh0: f64,
+    #[arg(long, allow_hyphen_values = true)]
+    dh0: Option<f64>,
     /// Initial pitch-angle perturbation [rad].
-    #[arg(long, default_value_t = NOMINAL_PERTURBATION[4], allow_hyphen_values = true)]
-    dtheta0: f64,
+    #[arg(long, allow_hyphen_values = true)]
+    dtheta0: Option<f64>,
     /// Open-loop input table (CSV with header time,phi,delta_e), with --controller none.
     #[arg(long)]
     inputs: Option<std::path::PathBuf>,
@@ -237,6 +282,27 @@ struct SimArgs {
     csv: Option<std::path::PathBuf>,
     #[command(flatten)]
     weights: WeightArgs,
+    #[command(flatten)]
+    integral_weights: IntegralWeightArgs,
+    /// Targets T:V:H[,T:V:H...]: from time T s on, v = V m/s and h = H m (absolute), shaped by
+    /// the rate limits (--rate-v, --rate-h); needs an lqi-* controller.
+    #[arg(long, conflicts_with = "command_file", allow_hyphen_values = true)]
+    command: Option<String>,
+    /// The targets as a CSV with header time,v,h.
+    #[arg(long)]
+    command_file: Option<std::path::PathBuf>,
+    /// Command shaping: largest |dv_ref/dt| [m/s^2].
+    #[arg(long, default_value_t = Shaping::default().rate_v, allow_hyphen_values = true)]
+    rate_v: f64,
+    /// Command shaping: largest |dh_ref/dt| [m/s].
+    #[arg(long, default_value_t = Shaping::default().rate_h, allow_hyphen_values = true)]
+    rate_h: f64,
+    /// Design grid of lqi-scheduled, Mach A:B:STEP (default 7:9:0.5).
+    #[arg(long)]
+    grid_mach: Option<String>,
+    /// Design grid of lqi-scheduled, altitude A:B:STEP in m (default 24000:30000:1000).
+    #[arg(long)]
+    grid_altitude: Option<String>,
 }
 
 type CliResult = Result<(), String>;
@@ -279,6 +345,9 @@ fn params(common: &Common, model: Option<Model>) -> Result<Params, String> {
     let mut p = Params::default();
     for s in &common.set {
         let (name, value) = s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
+        if name.trim() == DESIGN_MODEL {
+            continue;
+        }
         p.set(name.trim(), value).map_err(|e| format!("--set {s}: {e}"))?;
     }
     let rigid = match model {
@@ -289,6 +358,29 @@ fn params(common: &Common, model: Option<Model>) -> Result<Params, String> {
         p.modes = 0;
     }
     Ok(p)
+}
+
+/// `--set design_model=rigid|flexible`: the design model of `simulate --controller lqi-scheduled`.
+const DESIGN_MODEL: &str = "design_model";
+
+fn design_model_set(common: &Common) -> Result<Option<Model>, String> {
+    let mut m = None;
+    for s in &common.set {
+        if let Some((name, value)) = s.split_once('=') {
+            if name.trim() == DESIGN_MODEL {
+                m = Some(match value.trim() {
+                    "rigid" => Model::Rigid,
+                    "flexible" => Model::Flexible,
+                    v => {
+                        return Err(format!(
+                            "--set {s}: design_model = '{v}' is not allowed: expected rigid or flexible"
+                        ));
+                    }
+                });
+            }
+        }
+    }
+    Ok(m)
 }
 
 fn vehicle(p: Params) -> Result<Vehicle, String> {
@@ -323,12 +415,19 @@ fn run(cli: &Cli) -> CliResult {
     if !c.altitude.is_finite() {
         return Err(format!("--altitude {}: expected a finite altitude in m", c.altitude));
     }
+    let lqi_scheduled = matches!(&cli.command, Command::Simulate(a) if a.controller == CtrlKind::LqiScheduled);
+    if design_model_set(c)?.is_some() && !lqi_scheduled {
+        return Err("--set design_model applies to simulate --controller lqi-scheduled only".into());
+    }
     match &cli.command {
         Command::Eval { x, u } => cmd_eval(c, x, u),
         Command::Trim => cmd_trim(c),
         Command::Linearize { exact } => cmd_linearize(c, *exact),
         Command::Modes => cmd_modes(c),
-        Command::Lqr { design, weights } => cmd_lqr(c, *design, &weights.weights()),
+        Command::Lqr { design, weights, integral: false, .. } => cmd_lqr(c, *design, &weights.weights()),
+        Command::Lqr { design, weights, integral: true, integral_weights } => {
+            cmd_lqi(c, *design, &weights.weights(), &integral_weights.weights())
+        }
         Command::Simulate(a) => cmd_simulate(c, a),
         Command::Verdict(a) => cmd_verdict(c, a),
         Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
@@ -499,6 +598,45 @@ fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
     Ok(())
 }
 
+fn cmd_lqi(c: &Common, design: Model, w: &Weights, iw: &IntegralWeights) -> CliResult {
+    let veh = vehicle(params(c, Some(design))?)?;
+    let l = analysis::design_lqi(&veh, c.mach, c.altitude, w, iw).map_err(|e| e.to_string())?;
+    let n = l.n;
+    let states: Vec<&str> = STATE_NAMES[..n].iter().chain(INTEGRATOR_NAMES.iter()).copied().collect();
+    let cl: Vec<Value> = l.closed_loop.iter().map(|(re, im)| json!({"re": re, "im": im})).collect();
+    if c.json {
+        println!(
+            "{}",
+            json!({"design": model_name(n), "integral": true, "mach": c.mach, "altitude": c.altitude,
+                   "K": matrix_json(&l.k), "Q": l.q.as_slice(), "R": l.r.as_slice(), "states": states,
+                   "inputs": INPUT_NAMES, "x_trim": state_slice(&l.x_trim, n), "u_trim": [l.u_trim[0], l.u_trim[1]],
+                   "weights": w, "integral_weights": iw, "closed_loop": cl,
+                   "closed_loop_max_re": l.max_closed_loop_re(), "riccati_residual": l.relative_residual,
+                   "A": matrix_json(&l.a), "B": matrix_json(&l.b)})
+        );
+    } else {
+        println!(
+            "LQI on the {} model at Mach {}, h = {} m: u = u* + K [x - x*; int_v; int_h]",
+            model_name(n),
+            c.mach,
+            c.altitude
+        );
+        println!("  states: {}", states.join(", "));
+        for (i, name) in INPUT_NAMES.iter().enumerate() {
+            println!(
+                "  K[{name}] = [{}]",
+                (0..n + 2).map(|j| format!("{:.6e}", l.k[(i, j)])).collect::<Vec<_>>().join(", ")
+            );
+        }
+        println!(
+            "  closed-loop max Re = {:.6}, relative Riccati residual = {:.2e}",
+            l.max_closed_loop_re(),
+            l.relative_residual
+        );
+    }
+    Ok(())
+}
+
 /// Read a CSV of rows of `ncols` numbers under a header line starting with `header` (the first
 /// column time, non-decreasing). Each bad value is an error naming file, line, column and value.
 fn read_table(
@@ -581,16 +719,30 @@ pub(crate) fn run_loop(s: &Scenario, cfg: &SimConfig) -> Result<(State, SimResul
 }
 
 pub(crate) fn write_csv(path: &std::path::Path, r: &SimResult) -> std::io::Result<()> {
+    write_csv_refs(path, r, None)
+}
+
+/// The trajectory CSV; with references, the columns v_ref,h_ref after delta_e.
+pub(crate) fn write_csv_refs(
+    path: &std::path::Path,
+    r: &SimResult,
+    refs: Option<(&[f64], &[f64])>,
+) -> std::io::Result<()> {
     use std::io::Write;
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(f, "time,{},{}", STATE_NAMES.join(","), INPUT_NAMES.join(","))?;
+    let extra = if refs.is_some() { ",v_ref,h_ref" } else { "" };
+    writeln!(f, "time,{},{}{extra}", STATE_NAMES.join(","), INPUT_NAMES.join(","))?;
     for k in 0..r.times.len() {
         let x = &r.states[k];
         write!(f, "{}", r.times[k])?;
         for v in x.iter() {
             write!(f, ",{v}")?;
         }
-        writeln!(f, ",{},{}", r.inputs[k][0], r.inputs[k][1])?;
+        write!(f, ",{},{}", r.inputs[k][0], r.inputs[k][1])?;
+        if let Some((v, h)) = refs {
+            write!(f, ",{},{}", v[k], h[k])?;
+        }
+        writeln!(f)?;
     }
     f.flush()
 }
@@ -605,16 +757,19 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
     if !(a.tolerance.is_finite() && a.tolerance > 0.0 && a.tolerance < 1e-2) {
         return Err(format!("--tolerance {}: expected a number in (0, 1e-2)", a.tolerance));
     }
-    for (name, v) in [("dv0", a.dv0), ("dalpha0", a.dalpha0), ("dq0", a.dq0), ("dh0", a.dh0), ("dtheta0", a.dtheta0)] {
-        if !v.is_finite() {
-            return Err(format!("--{name} {v}: expected a finite number"));
+    let tracking = a.command.is_some() || a.command_file.is_some();
+    if tracking && !a.controller.is_lqi() {
+        return Err("--command and --command-file need an lqi-* controller".into());
+    }
+    let given = [a.dv0, a.dalpha0, a.dq0, a.dh0, a.dtheta0];
+    let mut perturbation = if tracking { [0.0; 5] } else { NOMINAL_PERTURBATION };
+    for (i, name) in ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"].iter().enumerate() {
+        if let Some(v) = given[i] {
+            if !v.is_finite() {
+                return Err(format!("--{name} {v}: expected a finite number"));
+            }
+            perturbation[i] = v;
         }
-    }
-    if a.first_input == FirstInput::Trim && (a.ordering != OrderingArg::Jacobi || a.controller == CtrlKind::None) {
-        return Err("--first-input trim needs --ordering jacobi and a controller".into());
-    }
-    if a.inputs.is_some() && a.controller != CtrlKind::None {
-        return Err("--inputs needs --controller none".into());
     }
     let plant = params(c, Some(a.plant))?;
     let drive = match (a.controller, &a.inputs) {
@@ -626,15 +781,25 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
         }
         (CtrlKind::None, Some(path)) => Drive::Table(read_inputs(path)?),
         (CtrlKind::None, None) => Drive::TrimInput,
+        (CtrlKind::LqiRigid | CtrlKind::LqiFlexible | CtrlKind::LqiScheduled, _) => {
+            return cmd_track(c, a, plant, perturbation);
+        }
     };
-    let scenario = Scenario {
-        plant,
-        drive,
-        mach: c.mach,
-        altitude: c.altitude,
-        perturbation: [a.dv0, a.dalpha0, a.dq0, a.dh0, a.dtheta0],
-    };
-    let cfg = SimConfig {
+    let scenario = Scenario { plant, drive, mach: c.mach, altitude: c.altitude, perturbation };
+    let cfg = sim_config(a);
+    let (_, r) = run_loop(&scenario, &cfg)?;
+    if let Some(fallback) = &r.integrator_fallback {
+        eprintln!("waverider: warning: {fallback}");
+    }
+    if let Some(path) = &a.csv {
+        write_csv(path, &r).map_err(|e| format!("--csv {}: {e}", path.display()))?;
+    }
+    print_sim(c, a, &cfg, &r, None);
+    Ok(())
+}
+
+fn sim_config(a: &SimArgs) -> SimConfig {
+    SimConfig {
         step: a.step,
         duration: a.duration,
         ordering: match a.ordering {
@@ -644,30 +809,106 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
         integrator: IntegratorSettings { tolerance: a.tolerance, ..Default::default() },
         stop_on_divergence: true,
         first_input_trim: a.first_input == FirstInput::Trim,
-    };
-    let (_, r) = run_loop(&scenario, &cfg)?;
-    if let Some(fallback) = &r.integrator_fallback {
-        eprintln!("waverider: warning: {fallback}");
     }
-    if let Some(path) = &a.csv {
-        write_csv(path, &r).map_err(|e| format!("--csv {}: {e}", path.display()))?;
-    }
+}
+
+/// The JSON or text summary of a run; `tracking` adds the tracking object and warnings.
+fn print_sim(c: &Common, a: &SimArgs, cfg: &SimConfig, r: &SimResult, tracking: Option<&TrackingResult>) {
     let e_final = *r.errors.last().unwrap_or(&f64::NAN);
     if c.json {
-        println!(
-            "{}",
-            json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
-                   "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": a.step, "duration": a.duration,
-                   "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
-                   "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback})
-        );
+        let mut v = json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
+               "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": a.step, "duration": a.duration,
+               "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
+               "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback});
+        if let Some(t) = tracking {
+            v["tracking"] = json!(t.tracking);
+            v["warnings"] = json!(t.warnings);
+        }
+        println!("{v}");
     } else {
         println!("verdict: {}", r.verdict.as_str());
         if let (Some(t), Some(why)) = (r.diverged_at, &r.reason) {
             println!("diverged at t = {t:.3} s: {why}");
         }
         println!("steps: {}, e(t_end) = {:.5}", r.steps, e_final);
+        if let Some(t) = tracking {
+            let m = &t.tracking;
+            let opt = |v: Option<f64>| v.map_or("-".to_string(), |v| format!("{v:.2}"));
+            println!(
+                "tracking: |v - v_ref| = {:.4} m/s, |h - h_ref| = {:.4} m, settling v/h = {} / {} s, overshoot v/h = {} / {} %",
+                m.v_error,
+                m.h_error,
+                opt(m.settling_time_v),
+                opt(m.settling_time_h),
+                opt(m.overshoot_v),
+                opt(m.overshoot_h)
+            );
+            println!(
+                "          peak |alpha - alpha*| = {:.5} rad, detachment margin = {:.4} rad ({}), limit bound: {}",
+                m.peak_alpha_error, m.detachment_margin, m.detachment_surface, m.limit_bound
+            );
+        }
     }
+}
+
+/// The targets of --command or --command-file (none: hold the start trim).
+fn command_segments(a: &SimArgs) -> Result<Vec<Segment>, String> {
+    if let Some(s) = &a.command {
+        return parse_segments(s).map_err(|e| format!("--command {e}"));
+    }
+    if let Some(path) = &a.command_file {
+        let rows = read_table("--command-file", path, "time", &["time", "v", "h"], |j, v| match j {
+            0 if v < 0.0 => Some("expected a time >= 0"),
+            1 if v <= 0.0 => Some("expected a speed > 0"),
+            _ => None,
+        })?;
+        return Ok(rows.iter().map(|r| Segment { time: r[0], v: r[1], h: r[2] }).collect());
+    }
+    Ok(vec![])
+}
+
+/// `simulate` with an LQI controller: the tracking loop of `sim::tracking`.
+fn cmd_track(c: &Common, a: &SimArgs, plant: Params, perturbation: [f64; 5]) -> CliResult {
+    let design_model = match a.controller {
+        CtrlKind::LqiRigid => Model::Rigid,
+        CtrlKind::LqiFlexible => Model::Flexible,
+        _ => design_model_set(c)?.unwrap_or(Model::Flexible),
+    };
+    let law = if a.controller == CtrlKind::LqiScheduled {
+        let (dm, dh) = default_grid();
+        let machs = a.grid_mach.as_deref().map(parse_range).transpose().map_err(|e| format!("--grid-mach {e}"))?;
+        let alts =
+            a.grid_altitude.as_deref().map(parse_range).transpose().map_err(|e| format!("--grid-altitude {e}"))?;
+        LawSpec::Scheduled { machs: machs.unwrap_or(dm), altitudes: alts.unwrap_or(dh) }
+    } else {
+        if a.grid_mach.is_some() || a.grid_altitude.is_some() {
+            return Err("--grid-mach and --grid-altitude need --controller lqi-scheduled".into());
+        }
+        LawSpec::Single
+    };
+    let scenario = TrackingScenario {
+        plant,
+        design: params(c, Some(design_model))?,
+        law,
+        weights: a.weights.weights(),
+        integral: a.integral_weights.weights(),
+        limits: OUTPUT_LIMITS,
+        mach: c.mach,
+        altitude: c.altitude,
+        perturbation,
+        profile: command_segments(a)?,
+        shaping: Shaping { rate_v: a.rate_v, rate_h: a.rate_h },
+    };
+    let cfg = sim_config(a);
+    let (_, t) = scenario.run(&cfg)?;
+    for w in t.sim.integrator_fallback.iter().chain(&t.warnings) {
+        eprintln!("waverider: warning: {w}");
+    }
+    if let Some(path) = &a.csv {
+        write_csv_refs(path, &t.sim, Some((&t.v_ref, &t.h_ref)))
+            .map_err(|e| format!("--csv {}: {e}", path.display()))?;
+    }
+    print_sim(c, a, &cfg, &t.sim, Some(&t));
     Ok(())
 }
 

@@ -15,11 +15,8 @@ use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, Sta
 
 pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
 pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
-/// Output limits. The defaults never bind in MODEL.md's reference cases (there φ stays in
-/// [0.13, 0.30] and δe in [0.23, 0.85] until the rigid-LQR loop's shock detachment); δe ≥ −0.5 rad
-/// keeps a controller fed all-zero inputs (fmpy's SSP runner starts every connector at 0.0) from
-/// commanding a deflection whose leeward shock detaches at once.
-pub const LIMIT_DEFAULTS: [f64; 4] = [0.0, 2.0, -0.5, 1.2];
+/// Output limits: the one definition, [`crate::sim::tracking::OUTPUT_LIMITS`].
+pub const LIMIT_DEFAULTS: [f64; 4] = crate::sim::tracking::OUTPUT_LIMITS;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {

@@ -9,7 +9,8 @@ use super::aero::{self, Aftbody, Geometry, Load};
 use super::atmosphere::us76;
 use super::engine::{Scramjet, scramjet};
 use super::error::ModelError;
-use super::gas::Flow;
+use super::error::Surface;
+use super::gas::{Flow, theta_max};
 use super::params::Params;
 use super::real::Real;
 use super::structure::Modes;
@@ -169,6 +170,34 @@ impl Vehicle {
             choked: c.eng.choked,
         };
         Ok((State::from(xdot), out))
+    }
+
+    /// The smallest margin to shock detachment at (x, u), MODEL.md (S-3.3): over the surfaces
+    /// whose flow turns through an oblique shock (turning angle δ > 0), min (θ_max(M) − δ) [rad]
+    /// and that surface. The free-stream surfaces are the lower forebody (α_f + τ1l), the upper
+    /// surface (τ1u − α), the nacelle (α) and the two elevator faces (±(α + δ_e,eff)); the cowl
+    /// turns the forebody flow by τ1l at M_s. A negative margin cannot occur: the model reports
+    /// a detached shock as an error instead.
+    pub fn detachment_margin(&self, x: &State, u: &Input) -> Result<(f64, Surface), ModelError> {
+        let (_, i) = self.evaluate(x, u)?;
+        let p = &self.params;
+        let alpha = x[1];
+        let d_cs = alpha + i.de_eff;
+        let free = [
+            (Surface::LowerForebody, i.alpha_f + p.tau1l),
+            (Surface::UpperSurface, p.tau1u - alpha),
+            (Surface::Nacelle, alpha),
+            (Surface::ElevatorWindward, d_cs),
+            (Surface::ElevatorLeeward, -d_cs),
+        ];
+        let th_inf = theta_max(i.M_inf);
+        let mut best = (theta_max(i.Ms) - p.tau1l, Surface::Cowl);
+        for (surface, delta) in free {
+            if delta > 0.0 && th_inf - delta < best.0 {
+                best = (th_inf - delta, surface);
+            }
+        }
+        Ok(best)
     }
 
     /// The right-hand side and its exact directional derivative J·(dx, du), J = ∂f/∂(x, u), by one

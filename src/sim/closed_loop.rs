@@ -160,8 +160,33 @@ pub fn simulate(
     ctrl: &Controller,
     cfg: &SimConfig,
 ) -> SimResult {
-    let n = plant.n_states();
+    let first = match ctrl {
+        Controller::Lqr(l) if cfg.first_input_trim => Some(l.u_trim),
+        _ => None,
+    };
     let rule = VerdictRule::for_reference(Reference::Trim);
+    simulate_with(plant, x_trim, u_trim, x0, &mut |t, x, _| ctrl.output(t, x), first, &rule, cfg)
+}
+
+/// The sampled-data loop of [`simulate`] with any controller: `control(t_k, x(t_k), h_k)` is
+/// called once per communication point, in order, with the length h_k of the hold interval
+/// that follows (0 at the last point), and returns the controller's output at t_k; a stateful
+/// controller (integral action, a command generator) advances its state by h_k in that call.
+/// Jacobi applies the output of the previous point; on the first interval it applies `first`
+/// if given (libcosim's convention, [`SimConfig::first_input_trim`]), else the output at t = 0.
+/// `cfg.first_input_trim` is not read here: the caller resolves it into `first`.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate_with(
+    plant: &Vehicle,
+    x_trim: &State,
+    u_trim: &Input,
+    x0: &State,
+    control: &mut dyn FnMut(f64, &State, f64) -> Input,
+    first: Option<Input>,
+    rule: &VerdictRule,
+    cfg: &SimConfig,
+) -> SimResult {
+    let n = plant.n_states();
     let n_steps = step_count(cfg.duration, cfg.step);
     let mut integ = Dopri5::for_plant(cfg.integrator, plant, x_trim, u_trim);
     let mut x = *x0;
@@ -180,18 +205,22 @@ pub fn simulate(
         integrator_fallback: integ.fallback().map(str::to_owned),
     };
     // Jacobi: the controller output computed at the previous point.
-    let mut u_prev = match ctrl {
-        Controller::Lqr(l) if cfg.first_input_trim => l.u_trim,
-        _ => ctrl.output(0.0, &x),
-    };
+    let mut u_prev = first;
     for k in 0..=n_steps {
         let t = if k == n_steps { cfg.duration } else { k as f64 * cfg.step };
-        let u_now = ctrl.output(t, &x);
+        let h = if k == n_steps {
+            0.0
+        } else if k + 1 == n_steps {
+            cfg.duration - t
+        } else {
+            cfg.step
+        };
+        let u_now = control(t, &x, h);
         let u = match cfg.ordering {
             Ordering::GaussSeidel => u_now,
-            Ordering::Jacobi => u_prev,
+            Ordering::Jacobi => u_prev.unwrap_or(u_now),
         };
-        u_prev = u_now;
+        u_prev = Some(u_now);
         res.times.push(t);
         res.states.push(x);
         res.inputs.push(u);
@@ -208,7 +237,6 @@ pub fn simulate(
         if k == n_steps {
             break;
         }
-        let h = if k + 1 == n_steps { cfg.duration - t } else { cfg.step };
         if let Err(e) = integ.integrate(plant, &mut x, &u, h) {
             res.diverged_at.get_or_insert(t);
             res.reason.get_or_insert_with(|| format!("model domain error in the hold interval from t = {t:.3} s: {e}"));

@@ -4,9 +4,13 @@
 //! communication point.
 
 pub mod closed_loop;
+pub mod command;
 pub mod integrator;
 pub mod scenario;
+pub mod tracking;
 
-pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate};
+pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate, simulate_with};
+pub use command::{Command, Segment, Shaping};
 pub use integrator::{Dopri5, IntegratorSettings};
 pub use scenario::{Drive, Reference, Scenario, VerdictRule};
+pub use tracking::{LawSpec, LqiController, Tracking, TrackingResult, TrackingScenario};

@@ -1,0 +1,205 @@
+//! Command shaping: the reference generator of the tracking loop (issue 11) and of the
+//! `Command` FMU (issue 12), one stepping definition for both.
+//!
+//! A command is a step-and-hold profile of targets: from time `time` on, the targets are
+//! v = `v` m/s and h = `h` m (absolute values); before the first segment the targets are the
+//! start values (the trim). The shaping is a **rate limiter** on each channel: the reference
+//! moves toward its target at most at `rate_v` [m/s²] and `rate_h` [m/s]. Rate limits were chosen
+//! over a second-order prefilter because they bound exactly what the vehicle has to deliver, the
+//! commanded acceleration (thrust margin) and climb rate (flight-path angle), and they make the
+//! duration of a maneuver plain, Δ/rate: Ma 7.5 / 25 km → Ma 8.5 / 27 km (Δv = 309.7 m/s,
+//! Δh = 2000 m) is shaped in 155 s at the defaults. Defaults: `rate_v` = 2 m/s² (0.2 g;
+//! ∂v̇/∂φ ≈ 134 m/s² at Ma 8 / 26 km, so Δφ ≈ 0.015 beyond the drag change), `rate_h` = 20 m/s
+//! (γ ≈ 0.008 rad at 2400 m/s).
+//!
+//! [`Command`] is a pure stepping struct with state (the two references and the time): the
+//! loop, or an FMU's `DoStep(t, h)`, reads [`Command::output`] at t and calls
+//! [`Command::step`]`(h)`. Over a step the target is the one in force at its start t, and the
+//! reference moves by at most rate·h, so the result does not depend on how a horizon is cut
+//! into steps as long as the steps end at the segment times. No I/O.
+
+/// One segment of a step-and-hold profile: from `time` [s] on, the targets `v` [m/s], `h` [m].
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Segment {
+    pub time: f64,
+    pub v: f64,
+    pub h: f64,
+}
+
+/// The rate limits of the shaping.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Shaping {
+    /// Largest |dv_ref/dt| [m/s²].
+    pub rate_v: f64,
+    /// Largest |dh_ref/dt| [m/s].
+    pub rate_h: f64,
+}
+
+impl Default for Shaping {
+    fn default() -> Self {
+        Shaping { rate_v: 2.0, rate_h: 20.0 }
+    }
+}
+
+/// The most segments a profile may have (the `Command` FMU's fixed parameter set, issue 12).
+pub const MAX_SEGMENTS: usize = 8;
+
+/// The shaped reference generator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Command {
+    profile: Vec<Segment>,
+    shaping: Shaping,
+    start: (f64, f64),
+    t: f64,
+    v_ref: f64,
+    h_ref: f64,
+}
+
+impl Command {
+    /// A command starting at t = 0 with the references (and the targets before the first
+    /// segment) at `v0`, `h0`. The profile must be sorted by time with finite values, at most
+    /// [`MAX_SEGMENTS`] segments, and the rates finite and > 0.
+    pub fn new(profile: Vec<Segment>, shaping: Shaping, v0: f64, h0: f64) -> Result<Self, String> {
+        for (name, r) in [("rate_v", shaping.rate_v), ("rate_h", shaping.rate_h)] {
+            if !(r.is_finite() && r > 0.0) {
+                return Err(format!("command shaping {name} = {r} is not allowed: expected a finite rate > 0"));
+            }
+        }
+        if !(v0.is_finite() && h0.is_finite()) {
+            return Err(format!("command start ({v0}, {h0}) is not finite"));
+        }
+        if profile.len() > MAX_SEGMENTS {
+            return Err(format!("a command has at most {MAX_SEGMENTS} segments, got {}", profile.len()));
+        }
+        for (i, s) in profile.iter().enumerate() {
+            if !(s.time.is_finite() && s.time >= 0.0 && s.v.is_finite() && s.v > 0.0 && s.h.is_finite()) {
+                return Err(format!(
+                    "command segment {} ({}:{}:{}) is not allowed: expected a time >= 0, v > 0 and h finite",
+                    i + 1,
+                    s.time,
+                    s.v,
+                    s.h
+                ));
+            }
+            if i > 0 && s.time < profile[i - 1].time {
+                return Err(format!(
+                    "command segment {} starts at {} s, before the previous one ({} s); times must not decrease",
+                    i + 1,
+                    s.time,
+                    profile[i - 1].time
+                ));
+            }
+        }
+        Ok(Command { profile, shaping, start: (v0, h0), t: 0.0, v_ref: v0, h_ref: h0 })
+    }
+
+    /// The unshaped targets in force at time t: the last segment with time ≤ t (to 1e-9 s), or
+    /// the start values.
+    pub fn target(&self, t: f64) -> (f64, f64) {
+        self.profile.iter().rev().find(|s| s.time <= t + 1e-9).map_or(self.start, |s| (s.v, s.h))
+    }
+
+    /// The final targets (of the last segment, or the start values).
+    pub fn final_target(&self) -> (f64, f64) {
+        self.profile.last().map_or(self.start, |s| (s.v, s.h))
+    }
+
+    /// The shaped references (v_ref, h_ref) at the current time.
+    pub fn output(&self) -> (f64, f64) {
+        (self.v_ref, self.h_ref)
+    }
+
+    /// The current time [s].
+    pub fn time(&self) -> f64 {
+        self.t
+    }
+
+    pub fn profile(&self) -> &[Segment] {
+        &self.profile
+    }
+
+    pub fn shaping(&self) -> Shaping {
+        self.shaping
+    }
+
+    /// Advance by `h` > 0 s: each reference moves toward the target in force at the step's start
+    /// by at most rate·h.
+    pub fn step(&mut self, h: f64) {
+        let (tv, th) = self.target(self.t);
+        self.v_ref += (tv - self.v_ref).clamp(-self.shaping.rate_v * h, self.shaping.rate_v * h);
+        self.h_ref += (th - self.h_ref).clamp(-self.shaping.rate_h * h, self.shaping.rate_h * h);
+        self.t += h;
+    }
+
+    /// The time at which the shaped references reach the final targets (exact for the rate
+    /// limiter with steps ending at the segment times), to size horizons and settling windows.
+    pub fn shaped_end(&self) -> f64 {
+        let (r_v, r_h) = (self.shaping.rate_v, self.shaping.rate_h);
+        let (mut t, (mut v, mut h)) = (0.0, self.start);
+        let (mut tv, mut th) = self.start;
+        for s in &self.profile {
+            let dt = (s.time - t).max(0.0);
+            v += (tv - v).clamp(-r_v * dt, r_v * dt);
+            h += (th - h).clamp(-r_h * dt, r_h * dt);
+            t = t.max(s.time);
+            (tv, th) = (s.v, s.h);
+        }
+        t + ((tv - v).abs() / r_v).max((th - h).abs() / r_h)
+    }
+}
+
+/// Parse `T:V:H[,T:V:H...]` (DESIGN.md "Tracking").
+pub fn parse_segments(s: &str) -> Result<Vec<Segment>, String> {
+    s.split(',')
+        .map(|part| {
+            let f: Vec<&str> = part.trim().split(':').collect();
+            if f.len() != 3 {
+                return Err(format!("'{part}': expected T:V:H (time s, speed m/s, altitude m)"));
+            }
+            let num = |i: usize, what: &str| {
+                f[i].trim().parse::<f64>().map_err(|_| format!("'{part}': {what} '{}' is not a number", f[i]))
+            };
+            Ok(Segment { time: num(0, "time")?, v: num(1, "speed")?, h: num(2, "altitude")? })
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rate_limited_step_and_hold() {
+        let prof = vec![Segment { time: 1.0, v: 2030.0, h: 26600.0 }, Segment { time: 50.0, v: 2000.0, h: 26600.0 }];
+        let mut c = Command::new(prof, Shaping::default(), 2000.0, 26000.0).unwrap();
+        let h = 0.5;
+        let mut rows = vec![];
+        for _ in 0..200 {
+            rows.push((c.time(), c.output()));
+            c.step(h);
+        }
+        // Before the first segment: the start values.
+        assert_eq!(rows[2].1, (2000.0, 26000.0));
+        // The ramps: 2 m/s² for 15 s, 20 m/s for 30 s.
+        let at = |t: f64| rows.iter().find(|r| (r.0 - t).abs() < 1e-9).unwrap().1;
+        assert!((at(8.5).0 - 2015.0).abs() < 1e-9);
+        assert!((at(16.0).0 - 2030.0).abs() < 1e-9 && (at(16.0).1 - 26300.0).abs() < 1e-9);
+        assert!((at(31.0).1 - 26600.0).abs() < 1e-9);
+        // And back down from t = 50 s.
+        assert!((at(57.5).0 - 2015.0).abs() < 1e-9 && (at(99.0).0 - 2000.0).abs() < 1e-9);
+        assert!((c.shaped_end() - 65.0).abs() < 1e-9, "{}", c.shaped_end());
+    }
+
+    #[test]
+    fn bad_profiles_are_refused() {
+        let seg = |t, v, h| Segment { time: t, v, h };
+        let s = Shaping::default();
+        assert!(Command::new(vec![seg(2.0, 1.0, 1.0), seg(1.0, 1.0, 1.0)], s, 1.0, 1.0).is_err());
+        assert!(Command::new(vec![seg(0.0, f64::NAN, 1.0)], s, 1.0, 1.0).is_err());
+        assert!(Command::new(vec![seg(0.0, 1.0, 1.0); 9], s, 1.0, 1.0).is_err());
+        assert!(Command::new(vec![], Shaping { rate_v: 0.0, rate_h: 1.0 }, 1.0, 1.0).is_err());
+        assert_eq!(parse_segments("0:2400:26000, 10:2430:26600").unwrap().len(), 2);
+        assert!(parse_segments("0:2400").is_err());
+        assert!(parse_segments("0:x:1").is_err());
+    }
+}

@@ -1,0 +1,459 @@
+//! The tracking loop (issue 11): an LQI controller, single-point or gain-scheduled, flying the
+//! shaped velocity and altitude commands of [`super::command`] in the sampled-data loop of
+//! [`super::closed_loop`] (same orderings and hold semantics as the regulators).
+//!
+//! **Control law** at a communication point t_k, with the reference r_k = (v_ref, h_ref) of the
+//! command and the law (K, x*, u*) of the design point (single) or interpolated at the scheduling
+//! point σ = (v_ref / a(h_ref), h_ref) ([`crate::analysis::schedule`]):
+//!
+//! u_k = sat(u* + K [x_k − x_r; int_v; int_h]), x_r = x* with v* → v_ref and h* → h_ref,
+//!
+//! so the proportional part acts on the tracking errors (not on the distance from the design
+//! trim) and u = u* + K [x − x*; int] exactly when the reference is the design trim (DESIGN.md's
+//! sign). The integrators are updated after the output (forward Euler over the hold interval, as
+//! a co-simulation controller that sees only samples does): int ← int + h·(y_k − r_k).
+//!
+//! **Anti-windup: conditional integration.** While an output limit binds (the unlimited u_i is
+//! outside [min_i, max_i]), each integrator j holds whenever its increment would push a bound
+//! output further out, i.e. K[i, n + j]·Δint_j has the sign of the excess of u_i; otherwise it
+//! integrates. Integration resumes by itself when the output comes back inside its limits.
+//! **Limits**: [`OUTPUT_LIMITS`] (the controller FMUs' defaults, one definition).
+//!
+//! **Verdict**: the divergence thresholds of [`VerdictRule`] about the plant's start trim and
+//! "converged" by the settle reference (the run came to rest), since a command moves the
+//! equilibrium. The tracking metrics are [`Tracking`]. No I/O: the warnings of the schedule's
+//! clamp are collected in [`LqiController::warnings`] for the caller to log.
+
+use super::closed_loop::{Ordering, SimConfig, SimResult, simulate_with};
+use super::command::{Command, Segment, Shaping};
+use super::scenario::{Reference, VerdictRule, start_state};
+use crate::analysis::lqi::{IntegralWeights, Lqi, design_lqi};
+use crate::analysis::schedule::{Schedule, default_grid, scheduling_mach};
+use crate::analysis::{Weights, trim};
+use crate::model::{Input, Params, State, Surface, Vehicle};
+use nalgebra::DMatrix;
+use std::borrow::Cow;
+
+/// Zero steady-state error of scenario (a): |v − v_ref| ≤ this [m/s] once settled. A commanded
+/// change in v smaller than this counts as no change (no settling time or overshoot).
+pub const STEADY_V: f64 = 0.01;
+/// Zero steady-state error of scenario (a): |h − h_ref| ≤ this [m] once settled (and the
+/// smallest change in h that counts as a command).
+pub const STEADY_H: f64 = 0.1;
+
+/// Output limits [φ_min, φ_max, δe_min, δe_max] of every controller (the FMU parameters'
+/// defaults). They never bind in MODEL.md's reference cases (there φ stays in [0.13, 0.30] and
+/// δe in [0.23, 0.85] until the rigid-LQR loop's shock detachment); δe ≥ −0.5 rad keeps a
+/// controller fed all-zero inputs (fmpy's SSP runner starts every connector at 0.0) from
+/// commanding a deflection whose leeward shock detaches at once.
+pub const OUTPUT_LIMITS: [f64; 4] = [0.0, 2.0, -0.5, 1.2];
+
+/// The gain source of an LQI controller.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Law {
+    /// One design point.
+    Single(Box<Lqi>),
+    /// A gain schedule, interpolated at the reference.
+    Scheduled(Box<Schedule>),
+}
+
+impl Law {
+    /// Plant states of the design model (5 or 11).
+    pub fn n(&self) -> usize {
+        match self {
+            Law::Single(l) => l.n,
+            Law::Scheduled(s) => s.n,
+        }
+    }
+}
+
+/// An LQI controller with its integrator states: a pure stepping struct (the `LqiScheduled`
+/// FMU of issue 12 wraps one).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LqiController {
+    law: Law,
+    limits: [f64; 4],
+    int: [f64; 2],
+    limit_bound: bool,
+    clamp_warned: bool,
+    warnings: Vec<String>,
+}
+
+impl LqiController {
+    /// A controller with zero integrators. The limits must satisfy min ≤ max; a schedule must
+    /// have a flyable cell.
+    pub fn new(law: Law, limits: [f64; 4]) -> Result<Self, String> {
+        if !(limits.iter().all(|v| v.is_finite()) && limits[0] <= limits[1] && limits[2] <= limits[3]) {
+            return Err(format!(
+                "output limits must be finite with phi_min <= phi_max and delta_e_min <= delta_e_max, got {limits:?}"
+            ));
+        }
+        if let Law::Scheduled(s) = &law {
+            s.interpolate(s.machs[0], s.altitudes[0])?;
+        }
+        Ok(LqiController { law, limits, int: [0.0; 2], limit_bound: false, clamp_warned: false, warnings: vec![] })
+    }
+
+    pub fn law(&self) -> &Law {
+        &self.law
+    }
+
+    /// (K, x*, u*) at the reference; the first clamp of the schedule is logged once.
+    pub fn law_at(&mut self, v_ref: f64, h_ref: f64) -> (Cow<'_, DMatrix<f64>>, State, Input) {
+        match &self.law {
+            Law::Single(l) => (Cow::Borrowed(&l.k), l.x_trim, l.u_trim),
+            Law::Scheduled(s) => {
+                let mach = scheduling_mach(v_ref, h_ref).unwrap_or(f64::NAN);
+                let p = s.interpolate(mach, h_ref).expect("a flyable cell exists (checked in new)");
+                if let Some(why) = p.clamped {
+                    if !self.clamp_warned {
+                        self.clamp_warned = true;
+                        self.warnings.push(format!("gain schedule: {why} (logged once)"));
+                    }
+                }
+                (Cow::Owned(p.k), p.x_trim, p.u_trim)
+            }
+        }
+    }
+
+    /// The output at a communication point (state `x`, reference (`v_ref`, `h_ref`)), then the
+    /// integrators advanced over the hold interval `dt` with conditional integration.
+    pub fn step(&mut self, x: &State, v_ref: f64, h_ref: f64, dt: f64) -> Input {
+        let n = self.law.n();
+        let (limits, int) = (self.limits, self.int);
+        let (k, xs, us) = self.law_at(v_ref, h_ref);
+        let mut dx = State::zeros();
+        for j in 0..n {
+            dx[j] = x[j] - xs[j];
+        }
+        dx[0] = x[0] - v_ref;
+        dx[3] = x[3] - h_ref;
+        let mut raw = us;
+        for i in 0..2 {
+            for j in 0..n {
+                raw[i] += k[(i, j)] * dx[j];
+            }
+            raw[i] += k[(i, n)] * int[0] + k[(i, n + 1)] * int[1];
+        }
+        let u = Input::new(raw[0].clamp(limits[0], limits[1]), raw[1].clamp(limits[2], limits[3]));
+        let excess = [raw[0] - u[0], raw[1] - u[1]];
+        let inc = [dt * dx[0], dt * dx[3]];
+        let held: Vec<bool> = (0..2)
+            .map(|j| (0..2).any(|i| excess[i] != 0.0 && excess[i].signum() * k[(i, n + j)] * inc[j] > 0.0))
+            .collect();
+        if excess.iter().any(|e| *e != 0.0) {
+            self.limit_bound = true;
+        }
+        for j in 0..2 {
+            if !held[j] {
+                self.int[j] += inc[j];
+            }
+        }
+        u
+    }
+
+    /// The integrator states [int_v, int_h].
+    pub fn integrators(&self) -> [f64; 2] {
+        self.int
+    }
+
+    pub fn set_integrators(&mut self, int: [f64; 2]) {
+        self.int = int;
+    }
+
+    /// Whether an output limit has bound at some step.
+    pub fn limit_bound(&self) -> bool {
+        self.limit_bound
+    }
+
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
+    }
+}
+
+/// Tracking verdicts of a run (DESIGN.md "Tracking": the JSON `tracking` object).
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+pub struct Tracking {
+    /// Final |v − v_ref| [m/s].
+    pub v_error: f64,
+    /// Final |h − h_ref| [m].
+    pub h_error: f64,
+    /// 2 % settling time of v [s], counted from the first command of a change in v: from then on
+    /// until the end |v − v_f| ≤ 0.02 |Δv| (v_f the final target, Δv = v_f − v_ref at the start).
+    /// None without a change in v (|Δv| < [`STEADY_V`]), or if the run ends outside the band.
+    pub settling_time_v: Option<f64>,
+    /// The same for h (no change: |Δh| < [`STEADY_H`]).
+    pub settling_time_h: Option<f64>,
+    /// Largest excursion beyond the final target in the direction of the change, in % of |Δv|
+    /// (0 without overshoot; None without a change).
+    pub overshoot_v: Option<f64>,
+    pub overshoot_h: Option<f64>,
+    /// max |v − v_ref| over the run [m/s] (the shaped reference).
+    pub peak_v_error: f64,
+    /// max |h − h_ref| over the run [m].
+    pub peak_h_error: f64,
+    /// max |α − α*| [rad], α* the plant's start trim (the divergence threshold's reference).
+    pub peak_alpha_error: f64,
+    /// Smallest margin to shock detachment over the run [rad] ([`Vehicle::detachment_margin`]).
+    pub detachment_margin: f64,
+    /// The surface where that margin is smallest.
+    pub detachment_surface: String,
+    /// Whether an output limit bound.
+    pub limit_bound: bool,
+}
+
+/// A tracking run: the loop's result, the references applied at each communication point, the
+/// metrics and the controller's warnings.
+#[derive(Debug, Clone)]
+pub struct TrackingResult {
+    pub sim: SimResult,
+    pub v_ref: Vec<f64>,
+    pub h_ref: Vec<f64>,
+    pub tracking: Tracking,
+    pub warnings: Vec<String>,
+}
+
+/// Fly `ctrl` with the command `cmd` (both at their start) from `x0`; the plant's start trim
+/// (`x_trim`, `u_trim`) is the reference of the thresholds and of the integrator's modal split.
+pub fn simulate_tracking(
+    plant: &Vehicle,
+    x_trim: &State,
+    u_trim: &Input,
+    x0: &State,
+    ctrl: &mut LqiController,
+    cmd: &mut Command,
+    cfg: &SimConfig,
+) -> TrackingResult {
+    let (v0, h0) = cmd.output();
+    let first = (cfg.first_input_trim && cfg.ordering == Ordering::Jacobi).then(|| ctrl.law_at(v0, h0).2);
+    let rule = VerdictRule::for_reference(Reference::Settle);
+    let (mut v_ref, mut h_ref) = (Vec::new(), Vec::new());
+    let sim = simulate_with(
+        plant,
+        x_trim,
+        u_trim,
+        x0,
+        &mut |_, x, h| {
+            let (vr, hr) = cmd.output();
+            v_ref.push(vr);
+            h_ref.push(hr);
+            let u = ctrl.step(x, vr, hr, h);
+            if h > 0.0 {
+                cmd.step(h);
+            }
+            u
+        },
+        first,
+        &rule,
+        cfg,
+    );
+    v_ref.truncate(sim.times.len());
+    h_ref.truncate(sim.times.len());
+    let tracking = metrics(plant, &sim, &v_ref, &h_ref, cmd, (v0, h0), x_trim, ctrl.limit_bound());
+    TrackingResult { sim, v_ref, h_ref, tracking, warnings: ctrl.warnings().to_vec() }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn metrics(
+    plant: &Vehicle,
+    r: &SimResult,
+    v_ref: &[f64],
+    h_ref: &[f64],
+    cmd: &Command,
+    start: (f64, f64),
+    x_trim: &State,
+    limit_bound: bool,
+) -> Tracking {
+    let last = r.states.len().saturating_sub(1);
+    let (vf, hf) = cmd.final_target();
+    let channel = |idx: usize, y0: f64, yf: f64, tol: f64, target_of: fn((f64, f64)) -> f64| {
+        let delta = yf - y0;
+        if delta.abs() < tol {
+            return (None, None);
+        }
+        let t_cmd = cmd.profile().iter().find(|s| target_of((s.v, s.h)) != y0).map_or(0.0, |s| s.time);
+        let band = 0.02 * delta.abs();
+        let ys: Vec<f64> = r.states.iter().map(|x| x[idx]).collect();
+        let overshoot = ys.iter().map(|y| (y - yf) * delta.signum()).fold(0.0, f64::max) / delta.abs() * 100.0;
+        let settled = match ys.iter().rposition(|y| (y - yf).abs() > band) {
+            None => Some(0.0),
+            Some(k) if k == last => None,
+            Some(k) => Some((r.times[k + 1] - t_cmd).max(0.0)),
+        };
+        (settled, Some(overshoot))
+    };
+    let (settling_time_v, overshoot_v) = channel(0, start.0, vf, STEADY_V, |t| t.0);
+    let (settling_time_h, overshoot_h) = channel(3, start.1, hf, STEADY_H, |t| t.1);
+    let mut margin = (f64::INFINITY, String::new());
+    for (x, u) in r.states.iter().zip(&r.inputs) {
+        if let Ok((m, s)) = plant.detachment_margin(x, u) {
+            if m < margin.0 {
+                margin = (m, surface_name(s));
+            }
+        }
+    }
+    let final_x = r.states.last().copied().unwrap_or(*x_trim);
+    Tracking {
+        v_error: (final_x[0] - v_ref.last().copied().unwrap_or(f64::NAN)).abs(),
+        h_error: (final_x[3] - h_ref.last().copied().unwrap_or(f64::NAN)).abs(),
+        settling_time_v,
+        settling_time_h,
+        peak_v_error: r.states.iter().zip(v_ref).map(|(x, v)| (x[0] - v).abs()).fold(0.0, f64::max),
+        peak_h_error: r.states.iter().zip(h_ref).map(|(x, h)| (x[3] - h).abs()).fold(0.0, f64::max),
+        overshoot_v,
+        overshoot_h,
+        peak_alpha_error: r.states.iter().map(|x| (x[1] - x_trim[1]).abs()).fold(0.0, f64::max),
+        detachment_margin: margin.0,
+        detachment_surface: margin.1,
+        limit_bound,
+    }
+}
+
+fn surface_name(s: Surface) -> String {
+    s.to_string()
+}
+
+/// Which LQI law a [`TrackingScenario`] flies.
+#[derive(Debug, Clone, PartialEq)]
+pub enum LawSpec {
+    /// One design at the scenario's start condition.
+    Single,
+    /// A schedule over the grid (Mach values, altitudes [m]).
+    Scheduled { machs: Vec<f64>, altitudes: Vec<f64> },
+}
+
+impl LawSpec {
+    /// The default design grid: Ma 7–9 step 0.5 × 24–30 km step 1 km.
+    pub fn default_schedule() -> Self {
+        let (machs, altitudes) = default_grid();
+        LawSpec::Scheduled { machs, altitudes }
+    }
+}
+
+/// A tracking scenario: plant, LQI design, start condition, command.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TrackingScenario {
+    pub plant: Params,
+    /// The design model (flexible or rigid).
+    pub design: Params,
+    pub law: LawSpec,
+    pub weights: Weights,
+    pub integral: IntegralWeights,
+    pub limits: [f64; 4],
+    /// Start condition: the plant starts at its trim there (plus `perturbation`).
+    pub mach: f64,
+    pub altitude: f64,
+    pub perturbation: [f64; 5],
+    pub profile: Vec<Segment>,
+    pub shaping: Shaping,
+}
+
+/// A tracking scenario made ready to fly.
+#[derive(Debug, Clone)]
+pub struct TrackingSetup {
+    pub plant: Vehicle,
+    pub trim: crate::analysis::Trim,
+    pub controller: LqiController,
+    pub command: Command,
+    pub x0: State,
+}
+
+/// The commands of scenario (a).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum StepKind {
+    /// +30 m/s.
+    Velocity,
+    /// +600 m.
+    Altitude,
+    /// Both together.
+    Both,
+}
+
+/// Scenario (a): start time of the step [s], its size in v [m/s] and h [m].
+pub const STEP_A: (f64, f64, f64) = (1.0, 30.0, 600.0);
+/// Scenario (a)'s horizon [s].
+pub const HORIZON_A: f64 = 150.0;
+/// Scenario (b): from Ma 7.5 / 25 km to Ma 8.5 / 27 km (two of the paper's trim points), commanded
+/// at t = 1 s, within 200 s.
+pub const CLIMB_B: ((f64, f64), (f64, f64)) = ((7.5, 25000.0), (8.5, 27000.0));
+pub const HORIZON_B: f64 = 200.0;
+
+impl TrackingScenario {
+    /// The flexible plant and flexible design model, default weights, limits and shaping, from
+    /// the trim of (`mach`, `altitude`) without perturbation.
+    pub fn flexible(law: LawSpec, mach: f64, altitude: f64, profile: Vec<Segment>) -> Self {
+        TrackingScenario {
+            plant: Params::default(),
+            design: Params::default(),
+            law,
+            weights: Weights::default(),
+            integral: IntegralWeights::default(),
+            limits: OUTPUT_LIMITS,
+            mach,
+            altitude,
+            perturbation: [0.0; 5],
+            profile,
+            shaping: Shaping::default(),
+        }
+    }
+
+    /// Scenario (a) at Ma 8 / 26 km on the flexible plant with the single-point flexible LQI.
+    pub fn step_a(kind: StepKind) -> Result<Self, String> {
+        let (m, h) = (super::scenario::DESIGN_MACH, super::scenario::DESIGN_ALTITUDE);
+        let v0 = m * crate::model::atmosphere::us76(h).map_err(|e| e.to_string())?.a;
+        let (t, dv, dh) = STEP_A;
+        let (dv, dh) = match kind {
+            StepKind::Velocity => (dv, 0.0),
+            StepKind::Altitude => (0.0, dh),
+            StepKind::Both => (dv, dh),
+        };
+        Ok(Self::flexible(LawSpec::Single, m, h, vec![Segment { time: t, v: v0 + dv, h: h + dh }]))
+    }
+
+    /// Scenario (b) on the flexible plant: scheduled (default grid) or single-point LQI.
+    pub fn climb_b(scheduled: bool) -> Result<Self, String> {
+        let ((m0, h0), (m1, h1)) = CLIMB_B;
+        let v1 = m1 * crate::model::atmosphere::us76(h1).map_err(|e| e.to_string())?.a;
+        let law = if scheduled { LawSpec::default_schedule() } else { LawSpec::Single };
+        Ok(Self::flexible(law, m0, h0, vec![Segment { time: 1.0, v: v1, h: h1 }]))
+    }
+
+    /// Build the plant, trim it, design the controller, make the command. Errors name the part.
+    pub fn setup(&self) -> Result<TrackingSetup, String> {
+        let plant = Vehicle::new(self.plant.clone()).map_err(|e| format!("plant: {e}"))?;
+        let (x0, t) = start_state(&plant, self.mach, self.altitude, true, &self.perturbation)
+            .map_err(|e| format!("plant: {e}"))?;
+        let trim_point = t.map_err(|e| format!("plant: {e}"))?;
+        let dv = Vehicle::new(self.design.clone()).map_err(|e| format!("controller: {e}"))?;
+        let law = match &self.law {
+            LawSpec::Single => Law::Single(Box::new(
+                design_lqi(&dv, self.mach, self.altitude, &self.weights, &self.integral)
+                    .map_err(|e| format!("controller: {e}"))?,
+            )),
+            LawSpec::Scheduled { machs, altitudes } => Law::Scheduled(Box::new(
+                Schedule::design(&dv, machs, altitudes, &self.weights, &self.integral, &self.limits)
+                    .map_err(|e| format!("controller: {e}"))?,
+            )),
+        };
+        let controller = LqiController::new(law, self.limits).map_err(|e| format!("controller: {e}"))?;
+        let command = Command::new(self.profile.clone(), self.shaping, trim_point.x[0], trim_point.x[3])
+            .map_err(|e| format!("command: {e}"))?;
+        Ok(TrackingSetup { plant, trim: trim_point, controller, command, x0 })
+    }
+
+    /// Set up and fly.
+    pub fn run(&self, cfg: &SimConfig) -> Result<(TrackingSetup, TrackingResult), String> {
+        let mut s = self.setup()?;
+        let (mut c, mut cmd) = (s.controller.clone(), s.command.clone());
+        let r = simulate_tracking(&s.plant, &s.trim.x, &s.trim.u, &s.x0, &mut c, &mut cmd, cfg);
+        s.controller = c;
+        Ok((s, r))
+    }
+}
+
+/// The trim of the design model at a flight condition (for reports: the trim the schedule's
+/// interpolation is compared with).
+pub fn design_trim(design: &Params, mach: f64, altitude: f64) -> Result<crate::analysis::Trim, String> {
+    let v = Vehicle::new(design.clone()).map_err(|e| e.to_string())?;
+    trim(&v, mach, altitude).map_err(|e| e.to_string())
+}
