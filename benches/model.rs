@@ -1,6 +1,7 @@
 //! Criterion benchmarks (issue 2 targets): rhs rigid and flexible (and its exact tangent), the
 //! two linearizations, trim rigid and flexible, LQR
-//! design, the 30 s flexible closed loop at h = 5 ms. `make bench` or `cargo bench --bench model`.
+//! design, the LQI design and the default gain schedule (issue 11), the 30 s flexible closed loop
+//! at h = 5 ms. `make bench` or `cargo bench --bench model`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use std::time::Duration;
@@ -37,6 +38,37 @@ fn benches(c: &mut Criterion) {
     c.bench_function("lqr_design_flexible", |b| {
         b.iter(|| design(black_box(&flex), 8.0, 26000.0, &Weights::default()).unwrap())
     });
+    // Issue 11: the gain schedule of the default grid (35 points, each trim + linearization +
+    // 13-state LQI), as the scheduled controller designs it at initialization.
+    let (gm, gh) = waverider::analysis::schedule::default_grid();
+    let mut g = c.benchmark_group("schedule");
+    g.sample_size(20);
+    g.bench_function("schedule_design_default_grid", |b| {
+        b.iter(|| {
+            waverider::analysis::Schedule::design(
+                black_box(&flex),
+                &gm,
+                &gh,
+                &Weights::default(),
+                &waverider::analysis::IntegralWeights::default(),
+                &waverider::sim::tracking::OUTPUT_LIMITS,
+            )
+            .unwrap()
+        })
+    });
+    g.bench_function("lqi_design_flexible", |b| {
+        b.iter(|| {
+            waverider::analysis::design_lqi(
+                black_box(&flex),
+                8.0,
+                26000.0,
+                &Weights::default(),
+                &waverider::analysis::IntegralWeights::default(),
+            )
+            .unwrap()
+        })
+    });
+    g.finish();
     // The nominal scenario (sim::scenario), set up once; the loop alone is timed.
     let s = Scenario::nominal(true, Some(true)).setup().unwrap();
     let cfg = SimConfig::default();

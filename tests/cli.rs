@@ -233,3 +233,82 @@ fn verdict_of_a_trajectory_equals_the_native_loop() {
     assert!(code == 2 && err.contains("--x-trim: expected 5 (rigid) or 11 values, got 3"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `lqr --integral` (issue 11, DESIGN.md "Tracking"): K is 2 × (n + 2) with the integrator
+/// states int_v, int_h after the plant states; Q and R are the diagonals used.
+#[test]
+fn lqr_integral_prints_the_augmented_gain() {
+    for (design, n) in [("rigid", 5), ("flexible", 11)] {
+        let v = json(&["lqr", "--design", design, "--integral", "--json"]);
+        let k = v["K"].as_array().unwrap();
+        assert_eq!(k.len(), 2);
+        assert!(k.iter().all(|row| row.as_array().unwrap().len() == n + 2));
+        let states: Vec<&str> = v["states"].as_array().unwrap().iter().map(|s| s.as_str().unwrap()).collect();
+        assert_eq!(states.len(), n + 2);
+        assert_eq!(&states[n..], &["int_v", "int_h"]);
+        assert_eq!(v["Q"].as_array().unwrap().len(), n + 2);
+        assert_eq!(v["R"].as_array().unwrap().len(), 2);
+        assert_eq!(v["closed_loop"].as_array().unwrap().len(), n + 2);
+        assert!(v["closed_loop_max_re"].as_f64().unwrap() < 0.0);
+    }
+    let (code, _, err) = run(&["lqr", "--integral", "--q-int-v", "0", "--json"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("q_int_v") && err.lines().count() == 1, "{err}");
+}
+
+/// `simulate --controller lqi-* --command`: the CSV gains v_ref,h_ref after delta_e, the JSON a
+/// `tracking` object; --command-file gives the same run; a command needs an LQI controller.
+#[test]
+fn simulate_with_a_command() {
+    let dir = std::env::temp_dir().join(format!("waverider-command-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("run.csv");
+    let file = dir.join("command.csv");
+    std::fs::write(&file, "time,v,h\n1,2422.45,26000\n").unwrap();
+    let base = ["simulate", "--controller", "lqi-flexible", "--duration", "20", "--json"];
+    let mut a = base.to_vec();
+    a.extend(["--command", "1:2422.45:26000", "--csv", csv.to_str().unwrap()]);
+    let v = json(&a);
+    let t = &v["tracking"];
+    for f in [
+        "v_error",
+        "h_error",
+        "settling_time_v",
+        "settling_time_h",
+        "overshoot_v",
+        "overshoot_h",
+        "peak_alpha_error",
+        "detachment_margin",
+        "limit_bound",
+    ] {
+        assert!(t.get(f).is_some(), "tracking.{f} missing: {t}");
+    }
+    assert_eq!(t["limit_bound"], false);
+    assert!(t["detachment_margin"].as_f64().unwrap() > 0.0);
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert!(lines.next().unwrap().ends_with(",phi,delta_e,v_ref,h_ref"));
+    // The reference at t = 0 is the trim, then ramps at 2 m/s² from t = 1 s.
+    let row = |t: f64| -> Vec<f64> {
+        text.lines()
+            .skip(1)
+            .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect::<Vec<f64>>())
+            .find(|r| (r[0] - t).abs() < 1e-9)
+            .unwrap()
+    };
+    assert!((row(0.0)[14] - 2392.451).abs() < 1e-3 && row(0.0)[15] == 26000.0);
+    assert!((row(6.0)[14] - row(0.0)[14] - 10.0).abs() < 1e-9);
+    let mut b = base.to_vec();
+    b.extend(["--command-file", file.to_str().unwrap()]);
+    assert_eq!(json(&b)["tracking"], v["tracking"]);
+    let (code, _, err) = run(&["simulate", "--controller", "flexible", "--command", "1:2422:26000"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("lqi"), "{err}");
+    let (code, _, err) = run(&["lqr", "--set", "design_model=rigid"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("design_model"), "{err}");
+    let (code, _, err) = run(&["simulate", "--controller", "lqi-flexible", "--command", "1:2422"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("T:V:H"), "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -196,16 +196,18 @@ impl Schedule {
                 .filter(|&(a, b)| flyable(a, b))
                 .min_by(|p, q| dist(p.0, p.1).total_cmp(&dist(q.0, q.1)))
                 .ok_or_else(|| "no cell of the design grid has four flyable corners".to_string())?;
+            let on_boundary = dist(best.0, best.1) == 0.0;
             (i, j) = best;
             fm_c = fm_c.clamp(i as f64, hi(i, nm) as f64);
             fh_c = fh_c.clamp(j as f64, hi(j, nh) as f64);
-            clamped = Some(format!(
+            // On the boundary of a flyable cell σ needs no clamp.
+            clamped = clamped.or((!on_boundary).then(|| format!(
                 "the scheduling point (Ma {mach:.4}, h {altitude:.1} m) is in a cell with a non-flyable grid point: clamped into the nearest flyable cell (Ma {}..{}, h {}..{} m)",
                 self.machs[i],
                 self.machs[hi(i, nm)],
                 self.altitudes[j],
                 self.altitudes[hi(j, nh)]
-            ));
+            )));
         }
         let (s, r) = ((fm_c - i as f64).clamp(0.0, 1.0), (fh_c - j as f64).clamp(0.0, 1.0));
         let corners = [

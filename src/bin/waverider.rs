@@ -771,6 +771,12 @@ fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
             perturbation[i] = v;
         }
     }
+    if a.first_input == FirstInput::Trim && (a.ordering != OrderingArg::Jacobi || a.controller == CtrlKind::None) {
+        return Err("--first-input trim needs --ordering jacobi and a controller".into());
+    }
+    if a.inputs.is_some() && a.controller != CtrlKind::None {
+        return Err("--inputs needs --controller none".into());
+    }
     let plant = params(c, Some(a.plant))?;
     let drive = match (a.controller, &a.inputs) {
         (CtrlKind::Rigid, _) => {

@@ -6,11 +6,14 @@
 //! command and the law (K, x*, u*) of the design point (single) or interpolated at the scheduling
 //! point σ = (v_ref / a(h_ref), h_ref) ([`crate::analysis::schedule`]):
 //!
-//! u_k = sat(u* + K [x_k − x_r; int_v; int_h]), x_r = x* with v* → v_ref and h* → h_ref,
+//! u_k = sat(u* + K [x_k − x_r; int_v; int_h]), x_r = x* with v* → v_ref, h* → h_ref and
+//! θ* → θ* + γ_ref (sin γ_ref = ḣ_ref / v_ref, the climb of the shaped reference over the hold
+//! interval),
 //!
 //! so the proportional part acts on the tracking errors (not on the distance from the design
-//! trim) and u = u* + K [x − x*; int] exactly when the reference is the design trim (DESIGN.md's
-//! sign). The integrators are updated after the output (forward Euler over the hold interval, as
+//! trim) and u = u* + K [x − x*; int] exactly when the reference is the design trim at rest
+//! (DESIGN.md's sign). The γ_ref feedforward lets the altitude follow a climb ramp without the
+//! lag a type-1 loop has on a ramp. The integrators are updated after the output (forward Euler over the hold interval, as
 //! a co-simulation controller that sees only samples does): int ← int + h·(y_k − r_k).
 //!
 //! **Anti-windup: conditional integration.** While an output limit binds (the unlimited u_i is
@@ -116,9 +119,10 @@ impl LqiController {
         }
     }
 
-    /// The output at a communication point (state `x`, reference (`v_ref`, `h_ref`)), then the
-    /// integrators advanced over the hold interval `dt` with conditional integration.
-    pub fn step(&mut self, x: &State, v_ref: f64, h_ref: f64, dt: f64) -> Input {
+    /// The output at a communication point (state `x`, reference (`v_ref`, `h_ref`), climb rate
+    /// of the reference `h_dot_ref`), then the integrators advanced over the hold interval `dt`
+    /// with conditional integration.
+    pub fn step(&mut self, x: &State, v_ref: f64, h_ref: f64, h_dot_ref: f64, dt: f64) -> Input {
         let n = self.law.n();
         let (limits, int) = (self.limits, self.int);
         let (k, xs, us) = self.law_at(v_ref, h_ref);
@@ -128,6 +132,8 @@ impl LqiController {
         }
         dx[0] = x[0] - v_ref;
         dx[3] = x[3] - h_ref;
+        // The climb the reference asks for: θ_r = θ* + γ_ref, sin γ_ref = ḣ_ref / v_ref.
+        dx[4] -= (h_dot_ref / v_ref).clamp(-1.0, 1.0).asin();
         let mut raw = us;
         for i in 0..2 {
             for j in 0..n {
@@ -237,7 +243,7 @@ pub fn simulate_tracking(
             let (vr, hr) = cmd.output();
             v_ref.push(vr);
             h_ref.push(hr);
-            let u = ctrl.step(x, vr, hr, h);
+            let u = ctrl.step(x, vr, hr, cmd.slope(h).1, h);
             if h > 0.0 {
                 cmd.step(h);
             }
