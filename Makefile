@@ -63,7 +63,9 @@ demo: fmus
 	$(PY) examples/cosim_ssp.py --out out
 	@echo "== the paper's tables and figures =="
 	./target/release/waverider paper --out out/paper
-	@echo "== summary: out/summary.txt, out/monte_carlo.csv, out/monte_carlo.png, out/libcosim_*.csv, out/paper/report.md =="
+	@echo "== scenario (b): Ma 7.5 / 25 km to Ma 8.5 / 27 km, scheduled vs single-point LQI (native loop) =="
+	$(PY) examples/scenarios.py --only b --out out/scenarios
+	@echo "== summary: out/summary.txt, out/monte_carlo.csv, out/monte_carlo.png, out/libcosim_*.csv, out/paper/report.md, out/scenarios/report.md =="
 
 test: fmus
 	$(CARGO) test --workspace --release

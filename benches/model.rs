@@ -69,6 +69,25 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
+    // Issue 11: the flexible envelope over Ma 6-10 step 0.1 x 20-34 km step 250 m (2337 points:
+    // trim or its cause, linearization, modes, thrust margin; without and with the LQR design).
+    let em = waverider::analysis::schedule::grid_range(6.0, 10.0, 0.1).unwrap();
+    let eh = waverider::analysis::schedule::grid_range(20000.0, 34000.0, 250.0).unwrap();
+    let opt = waverider::analysis::envelope::Options {
+        limits: waverider::sim::tracking::OUTPUT_LIMITS,
+        lqr: false,
+        weights: Weights::default(),
+    };
+    let mut g = c.benchmark_group("envelope");
+    g.sample_size(10).measurement_time(Duration::from_secs(10));
+    g.bench_function("envelope_flexible_2337_points", |b| {
+        b.iter(|| waverider::analysis::envelope::envelope(black_box(&Params::default()), &em, &eh, &opt).unwrap())
+    });
+    let with_lqr = waverider::analysis::envelope::Options { lqr: true, ..opt };
+    g.bench_function("envelope_flexible_2337_points_with_lqr", |b| {
+        b.iter(|| waverider::analysis::envelope::envelope(black_box(&Params::default()), &em, &eh, &with_lqr).unwrap())
+    });
+    g.finish();
     // The nominal scenario (sim::scenario), set up once; the loop alone is timed.
     let s = Scenario::nominal(true, Some(true)).setup().unwrap();
     let cfg = SimConfig::default();

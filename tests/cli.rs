@@ -312,3 +312,47 @@ fn simulate_with_a_command() {
     assert!(err.contains("T:V:H"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// `waverider envelope` (DESIGN.md "Envelope"): the JSON fields, the grid ranges, the files.
+#[test]
+fn envelope_json_and_files() {
+    let dir = std::env::temp_dir().join(format!("waverider-envelope-{}", std::process::id()));
+    let v = json(&[
+        "envelope",
+        "--mach",
+        "8:9:0.5",
+        "--altitude",
+        "24000:26000:1000",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert_eq!(v["mach"], serde_json::json!([8.0, 8.5, 9.0]));
+    assert_eq!(v["altitude"], serde_json::json!([24000.0, 25000.0, 26000.0]));
+    assert_eq!(v["model"], "flexible");
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 9);
+    for f in ["mach", "altitude", "trim", "cause", "x", "u", "short_period", "aeroelastic", "thrust_margin", "lqr"] {
+        assert!(pts.iter().all(|p| p.get(f).is_some()), "field {f}");
+    }
+    // Ma 9 / 24 km: no flexible trim (the elevator's windward shock detaches).
+    let p = &pts[6];
+    assert_eq!((p["mach"].as_f64(), p["altitude"].as_f64()), (Some(9.0), Some(24000.0)));
+    assert_eq!(p["trim"], false);
+    assert_eq!(p["cause"], "elevator windward shock detaches");
+    let q = &pts[4];
+    assert_eq!(q["trim"], true);
+    assert_eq!(q["lqr"], true);
+    assert_eq!(q["aeroelastic"].as_array().unwrap().len(), 3);
+    let csv = std::fs::read_to_string(dir.join("envelope.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 10);
+    assert!(csv.starts_with("mach,altitude,trim,cause,alpha,phi,delta_e"));
+    assert!(dir.join("envelope.json").exists());
+    for map in ["cause", "phi", "delta_e", "short_period"] {
+        assert!(dir.join(format!("envelope_{map}.png")).exists(), "envelope_{map}.png");
+    }
+    let (code, _, err) = run(&["envelope", "--mach", "9:8:0.5"]);
+    assert_eq!(code, 2);
+    assert!(err.contains("--mach") && err.lines().count() == 1, "{err}");
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -197,3 +197,42 @@ fn anti_windup_holds_the_integrator_while_a_limit_binds() {
     let u = limited.step(&x, l.x_trim[0], h_ref, 0.0, 0.01);
     assert!(u[0] < phi_max && (u - l.u_trim).abs().max() < 1e-12);
 }
+
+/// The envelope (issue 11) follows the flexible branch down in altitude as MODEL.md (S-10.1)
+/// does for its no-trim example: at Ma 8.2147, x_cg = −16.109 m, m = 2011 kg/m,
+/// I_yy = 486 297 kg·m²/m the branch passes 22 800 m and ends before 22 775 m, where the
+/// elevator's windward shock detaches; every point below shares that cause.
+#[test]
+fn envelope_follows_the_branch_to_its_end() {
+    use waverider::analysis::envelope::{Options, envelope};
+    let mut p = Params::default();
+    p.set("x_cg", "-16.109").unwrap();
+    p.set("m", "2011.0").unwrap();
+    p.set("I_yy", "486297").unwrap();
+    let alts: Vec<f64> = (0..=8).map(|k| 22600.0 + 25.0 * k as f64).chain([22984.0, 24000.0]).collect();
+    let opt = Options { limits: OUTPUT_LIMITS, lqr: true, weights: Weights::default() };
+    let env = envelope(&p, &[8.2147], &alts, &opt).unwrap();
+    let at = |h: f64| env.points.iter().find(|q| q.altitude == h).unwrap();
+    let p22984 = at(22984.0);
+    assert!(p22984.trim && p22984.lqr);
+    let u = p22984.u.unwrap();
+    let x = p22984.x.as_ref().unwrap();
+    // The continued branch is the trim of the direct solve there (tests/analysis.rs: α −0.051528,
+    // φ 0.650930, δe 0.964575, η1 −28.1311 at 22 984.000 m; MODEL.md prints the branch at 22 984 m
+    // to 5 digits, within the rounding of its h).
+    let direct = waverider::analysis::trim(&Vehicle::new(p.clone()).unwrap(), 8.2147, 22984.0).unwrap();
+    assert!((u[0] - direct.u[0]).abs() < 1e-9 && (u[1] - direct.u[1]).abs() < 1e-9);
+    assert!((0..11).all(|i| (x[i] - direct.x[i]).abs() <= 1e-9 * direct.x[i].abs().max(1.0)));
+    assert!((x[1] + 0.051528).abs() < 1e-6 && (u[0] - 0.650930).abs() < 1e-6 && (x[5] + 28.1311).abs() < 1e-4);
+    assert!(at(22800.0).trim);
+    for h in [22775.0, 22700.0, 22600.0] {
+        let q = at(h);
+        assert!(!q.trim && q.x.is_none());
+        assert_eq!(q.cause.as_deref(), Some("elevator windward shock detaches"), "{h}: {:?}", q.detail);
+    }
+    // A trimmed point has its modes and thrust margin.
+    let q = at(24000.0);
+    assert!(q.short_period.unwrap() > 0.0 && q.aeroelastic.len() == 3);
+    assert!(q.aeroelastic.iter().all(|m| m.frequency > 10.0 && m.damping > 0.0));
+    assert!(q.thrust_margin.unwrap() > 0.0);
+}

@@ -1,6 +1,7 @@
 //! Trim, linearization, modal analysis and LQR design on the model of [`crate::model`]
 //! (MODEL.md §10). `analysis` uses `model` and nothing else of this crate.
 
+pub mod envelope;
 pub mod lqi;
 pub mod lqr;
 pub mod modes;
@@ -11,4 +12,4 @@ pub use lqi::{IntegralWeights, Lqi, design_lqi, design_lqi_at};
 pub use lqr::{Lqr, LqrError, Weights, care, design};
 pub use modes::{Mode, classify};
 pub use schedule::{Schedule, Scheduled};
-pub use trim::{Trim, TrimError, linearize, linearize_exact, trim};
+pub use trim::{Trim, TrimError, linearize, linearize_exact, trim, trim_from};

@@ -251,6 +251,42 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
     Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations: it })
 }
 
+/// Trim at (Mach, h) by continuation from a neighbouring trim `from` (of the same vehicle): the
+/// undamped, quadratically converging Newton of the coupling continuation, started at the
+/// neighbour's unknowns z = [α, φ, δ_e, η]. It stays on the neighbour's branch or fails (it does
+/// not jump to another branch as a damped Newton could); the envelope follows the flexible branch
+/// across its grid with it. The residual requirement is that of [`trim`].
+pub fn trim_from(veh: &Vehicle, mach: f64, altitude: f64, from: &Trim) -> Result<Trim, TrimError> {
+    if !(mach.is_finite() && mach > 1.0) {
+        return Err(ModelError::InvalidInput { name: "mach", value: mach, allowed: "a finite Mach number > 1" }.into());
+    }
+    let air = us76(altitude)?;
+    let v = mach * air.a;
+    let n = veh.params().modes as usize;
+    let model = if n == 0 { "rigid" } else { "flexible" };
+    let mut z0 = vec![from.x[1], from.u[0], from.u[1]];
+    for i in 0..n {
+        z0.push(from.x[5 + 2 * i]);
+    }
+    let (z, r, it) = local_newton(veh, v, altitude, &z0).map_err(|e| TrimError::NoTrim {
+        mach,
+        altitude,
+        model,
+        reason: format!("continuation from the trim at Mach {}, h = {} m fails: {e}", from.mach, from.altitude),
+    })?;
+    let residual_max = max_abs(&r);
+    if residual_max > TRIM_TOL {
+        return Err(TrimError::NoTrim {
+            mach,
+            altitude,
+            model,
+            reason: format!("best residual {residual_max:.3e} > {TRIM_TOL:e}"),
+        });
+    }
+    let (x, u) = build_state(v, altitude, &z, n);
+    Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations: it })
+}
+
 /// Central-difference linearization A = ∂f/∂x, B = ∂f/∂u at (x, u), MODEL.md (S-10.2):
 /// d_j = 1e-6·max(1, |x_j|), over the vehicle's active states (5 + 2·modes).
 pub fn linearize(veh: &Vehicle, x: &State, u: &Input) -> Result<(DMatrix<f64>, DMatrix<f64>), ModelError> {

@@ -5,6 +5,7 @@
 //! `--flexible`, default flexible), any parameter (`--set name=value`, MODEL.md §11 names) and
 //! `--json`. Bad input exits with status 2 and one line on stderr.
 
+mod envelope;
 mod paper;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -37,11 +38,18 @@ struct Cli {
 
 #[derive(Args, Clone)]
 struct Common {
-    /// Flight Mach number.
-    #[arg(long, global = true, default_value_t = 8.0, allow_hyphen_values = true)]
+    /// Flight Mach number (default 8); `envelope`: the grid A:B:STEP (default 6:10:0.25).
+    #[arg(long = "mach", global = true, allow_hyphen_values = true, value_name = "M")]
+    mach_arg: Option<String>,
+    /// Geometric altitude [m] (default 26000); `envelope`: the grid A:B:STEP (default
+    /// 20000:34000:500).
+    #[arg(long = "altitude", global = true, allow_hyphen_values = true, value_name = "H")]
+    altitude_arg: Option<String>,
+    /// --mach as a number (every command but `envelope`).
+    #[arg(skip)]
     mach: f64,
-    /// Geometric altitude [m].
-    #[arg(long, global = true, default_value_t = 26000.0, allow_hyphen_values = true)]
+    /// --altitude as a number.
+    #[arg(skip)]
     altitude: f64,
     /// Use the rigid (5-state) model.
     #[arg(long, global = true, conflicts_with = "flexible")]
@@ -100,12 +108,27 @@ enum Command {
     /// The verdict of a trajectory by the rule of MODEL.md S-10.5 (the one definition the native
     /// loop uses): for loops flown elsewhere, e.g. through the FMUs with fmpy.
     Verdict(VerdictArgs),
+    /// The trimmable envelope over Mach x altitude: per point the trim or the cause of no trim,
+    /// short-period root, aeroelastic modes, thrust margin, LQR existence; CSV, JSON, PNG maps.
+    Envelope(EnvelopeArgs),
     /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
     Paper {
         /// Output directory.
         #[arg(long, default_value = "out")]
         out: std::path::PathBuf,
     },
+}
+
+/// `envelope` takes the grids from the global --mach and --altitude as A:B:STEP (both ends
+/// included when (B - A)/STEP is an integer; A:A:STEP is one point).
+#[derive(Args, Clone)]
+struct EnvelopeArgs {
+    /// Output directory for envelope.csv, envelope.json and envelope_*.png (no files without it).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Skip the LQR design at each point (`lqr` is then false everywhere).
+    #[arg(long)]
+    no_lqr: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -331,6 +354,27 @@ fn main() -> ExitCode {
             return ExitCode::from(2);
         }
     };
+    let mut cli = cli;
+    if !matches!(cli.command, Command::Envelope(_)) {
+        let number = |flag: &str, v: &Option<String>, default: f64| -> Result<f64, String> {
+            match v {
+                None => Ok(default),
+                Some(s) => s
+                    .trim()
+                    .parse::<f64>()
+                    .map_err(|_| format!("invalid value '{s}' for '--{flag}': expected a number")),
+            }
+        };
+        let parsed = number("mach <M>", &cli.common.mach_arg, 8.0)
+            .and_then(|m| Ok((m, number("altitude <H>", &cli.common.altitude_arg, 26000.0)?)));
+        match parsed {
+            Ok((m, h)) => (cli.common.mach, cli.common.altitude) = (m, h),
+            Err(msg) => {
+                eprintln!("waverider: error: {msg} (see waverider --help)");
+                return ExitCode::from(2);
+            }
+        }
+    }
     match run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(msg) => {
@@ -409,6 +453,9 @@ fn model_name(n: usize) -> &'static str {
 
 fn run(cli: &Cli) -> CliResult {
     let c = &cli.common;
+    if let Command::Envelope(a) = &cli.command {
+        return envelope::run(c, a);
+    }
     if !(c.mach.is_finite() && c.mach > 1.0) {
         return Err(format!("--mach {}: expected a finite Mach number > 1", c.mach));
     }
@@ -430,6 +477,7 @@ fn run(cli: &Cli) -> CliResult {
         }
         Command::Simulate(a) => cmd_simulate(c, a),
         Command::Verdict(a) => cmd_verdict(c, a),
+        Command::Envelope(_) => unreachable!("handled above"),
         Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
     }
 }

@@ -1,0 +1,402 @@
+//! The trimmable envelope over Mach × altitude (issue 11): at each grid point the trim or the
+//! cause of no trim, and for a trim φ*, δe*, α*, η*, the short-period root, the aeroelastic
+//! modes, the thrust margin and whether the LQR design exists.
+//!
+//! **Continuation.** Each Mach column is followed from its highest altitude (lowest dynamic
+//! pressure) downward, as MODEL.md (S-10.1) follows its no-trim example: the first trim of a
+//! column comes from the full [`trim`] (the rigid trim plus the coupling continuation), every
+//! point below from the last trimmed point by [`trim_from`] in altitude steps (a failed step
+//! halved up to 6 times). Where the branch ends, the first point below also gets the full solve;
+//! a point is "no trim" when both fail, and the points further below are past the end of the
+//! branch: no trim, with its cause (they are not solved again).
+//! A no-trim point between trimmed neighbours (Mach or altitude) is retried by continuation from
+//! those neighbours: if that succeeds the point is trimmed (with a note), else the note says why.
+//! Columns run in parallel ([`parallel_map`]).
+//!
+//! **Causes** (`cause`): the surface whose shock detaches along the branch (`"<surface> shock
+//! detaches"`), `"thermal choking"` (the trim needs a fuel ratio at or beyond the combustor's
+//! choking onset), `"phi outside the controller limits"` / `"delta_e outside the controller
+//! limits"` (a trim exists, with an input outside the limits), or `"no convergence"`. The full
+//! solver message is in `detail`. A no-trim point with trimmed neighbours on both sides (in Mach
+//! or in altitude) gets a `note` that says so and why: the continuation from each neighbour and
+//! the direct solve fail, with their messages.
+//!
+//! **Per trimmed point**: `short_period` is the largest real part among the short-period roots
+//! (the unstable one of this model), `aeroelastic` the frequency ω_n and damping ζ of each
+//! aeroelastic mode (MODEL.md (S-10.3)), `thrust_margin` = φ at choking onset − φ* at the trim
+//! state (bisection to 1e-6; None if the combustor does not choke for φ ≤ [`PHI_SEARCH_MAX`]),
+//! `lqr` whether the paper's LQR design (MODEL.md (S-10.4) weights) exists there: a stabilizing
+//! CARE solution with the residual of [`super::lqr::CARE_TOL`].
+//!
+//! No I/O: the CLI writes the CSV, the JSON and the maps.
+
+use super::lqr::{Weights, gain};
+use super::modes::classify;
+use super::schedule::parallel_map;
+use super::trim::{Trim, TrimError, linearize, trim, trim_from};
+use crate::model::{Input, Params, State, Surface, Vehicle};
+use serde::Serialize;
+
+/// Upper end of the fuel-ratio search for the choking onset.
+pub const PHI_SEARCH_MAX: f64 = 10.0;
+
+/// One aeroelastic mode.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Aeroelastic {
+    /// ω_n [rad/s].
+    pub frequency: f64,
+    pub damping: f64,
+}
+
+/// One grid point of the envelope (DESIGN.md "Envelope" field names).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Point {
+    pub mach: f64,
+    pub altitude: f64,
+    /// A trim exists with its input inside the controller limits.
+    pub trim: bool,
+    /// Why not (None with a trim).
+    pub cause: Option<String>,
+    /// The solver's message for a no-trim point.
+    pub detail: Option<String>,
+    /// The trim state (5 or 11 values) and input, also where the input is outside the limits.
+    pub x: Option<Vec<f64>>,
+    pub u: Option<[f64; 2]>,
+    pub short_period: Option<f64>,
+    pub aeroelastic: Vec<Aeroelastic>,
+    pub thrust_margin: Option<f64>,
+    pub lqr: bool,
+    /// How the trim was found: "continuation" (from the point above) or "direct".
+    pub method: Option<&'static str>,
+    /// For a no-trim point between trimmed neighbours: why.
+    pub note: Option<String>,
+}
+
+/// The envelope over a grid.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Envelope {
+    pub mach: Vec<f64>,
+    pub altitude: Vec<f64>,
+    pub model: &'static str,
+    /// Row-major: Mach index i, altitude index j at i · n_alt + j.
+    pub points: Vec<Point>,
+}
+
+/// What to compute besides trim, linearization and modes.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Controller limits [φ_min, φ_max, δe_min, δe_max] a trim input must lie within.
+    pub limits: [f64; 4],
+    /// Design the LQR at each trimmed point (`lqr`); false leaves `lqr` false.
+    pub lqr: bool,
+    /// The LQR weights.
+    pub weights: Weights,
+}
+
+/// The cause of a failed trim, from the solver's message: the surface whose shock detaches, or
+/// no convergence.
+fn cause_of(e: &TrimError) -> String {
+    let text = e.to_string();
+    for s in [
+        Surface::LowerForebody,
+        Surface::Cowl,
+        Surface::UpperSurface,
+        Surface::Nacelle,
+        Surface::ElevatorWindward,
+        Surface::ElevatorLeeward,
+    ] {
+        if text.contains(&format!("{s} shock detaches")) {
+            return format!("{s} shock detaches");
+        }
+    }
+    NO_CONVERGENCE.into()
+}
+
+const NO_CONVERGENCE: &str = "no convergence";
+
+/// φ at the combustor's choking onset with the rest of the trim held (bisection).
+fn choking_onset(veh: &Vehicle, x: &State, u: &Input) -> Option<f64> {
+    let choked = |phi: f64| veh.evaluate(x, &Input::new(phi, u[1])).map(|(_, i)| i.choked).ok();
+    if choked(u[0])? {
+        return Some(u[0]);
+    }
+    if !choked(PHI_SEARCH_MAX)? {
+        return None;
+    }
+    let (mut lo, mut hi) = (u[0], PHI_SEARCH_MAX);
+    while hi - lo > 1e-6 {
+        let mid = 0.5 * (lo + hi);
+        if choked(mid)? {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
+fn analyse(veh: &Vehicle, t: &Trim, method: &'static str, opt: &Options) -> Point {
+    let n = veh.n_states();
+    let (phi, de) = (t.u[0], t.u[1]);
+    let l = &opt.limits;
+    let onset = choking_onset(veh, &t.x, &t.u);
+    let cause = if onset.is_some_and(|c| c <= phi) {
+        Some("thermal choking".to_string())
+    } else if !(l[0]..=l[1]).contains(&phi) {
+        Some("phi outside the controller limits".to_string())
+    } else if !(l[2]..=l[3]).contains(&de) {
+        Some("delta_e outside the controller limits".to_string())
+    } else {
+        None
+    };
+    let mut p = Point {
+        mach: t.mach,
+        altitude: t.altitude,
+        trim: cause.is_none(),
+        cause,
+        detail: None,
+        x: Some(t.x.as_slice()[..n].to_vec()),
+        u: Some([phi, de]),
+        short_period: None,
+        aeroelastic: vec![],
+        thrust_margin: onset.map(|c| c - phi),
+        lqr: false,
+        method: Some(method),
+        note: None,
+    };
+    let Ok((a, b)) = linearize(veh, &t.x, &t.u) else {
+        p.detail = Some("the linearization leaves the model's domain".into());
+        return p;
+    };
+    if let Some(modes) = classify(&a) {
+        p.short_period = modes.iter().filter(|m| m.mode == "short period").map(|m| m.re).reduce(f64::max);
+        p.aeroelastic = modes
+            .iter()
+            .filter(|m| m.mode.ends_with("aeroelastic"))
+            .map(|m| Aeroelastic { frequency: m.frequency, damping: m.damping })
+            .collect();
+    }
+    if opt.lqr {
+        p.lqr = gain(&a, &b, &opt.weights.q_diag(n), &opt.weights.r_diag(), "default").is_ok();
+    }
+    p
+}
+
+fn no_trim(mach: f64, altitude: f64, e: &TrimError) -> Point {
+    Point {
+        mach,
+        altitude,
+        trim: false,
+        cause: Some(cause_of(e)),
+        detail: Some(e.to_string()),
+        x: None,
+        u: None,
+        short_period: None,
+        aeroelastic: vec![],
+        thrust_margin: None,
+        lqr: false,
+        method: None,
+        note: None,
+    }
+}
+
+/// Sub-steps of the altitude continuation: a failed step is halved down to 1/2^this of the
+/// grid step before the branch is declared ended.
+const MAX_HALVINGS: u32 = 6;
+
+/// Continue the trim `from` (same Mach) to `altitude`, halving a failed step (in altitude) up to
+/// [`MAX_HALVINGS`] times. Err: the first failure that could not be bridged, with the altitude
+/// the branch was last trimmed at.
+fn continue_to(veh: &Vehicle, from: &Trim, altitude: f64) -> Result<Trim, (f64, TrimError)> {
+    let mut cur = from.clone();
+    let full = altitude - from.altitude;
+    let mut dh = full;
+    let min = full.abs() / f64::from(1u32 << MAX_HALVINGS);
+    while (altitude - cur.altitude).abs() > 1e-9 {
+        let target = if (altitude - cur.altitude).abs() <= dh.abs() { altitude } else { cur.altitude + dh };
+        match trim_from(veh, cur.mach, target, &cur) {
+            Ok(t) => {
+                cur = t;
+                dh = (dh * 2.0).abs().min(full.abs()) * full.signum();
+            }
+            Err(e) => {
+                if dh.abs() * 0.5 < min * 0.999 {
+                    return Err((cur.altitude, e));
+                }
+                dh *= 0.5;
+            }
+        }
+    }
+    Ok(cur)
+}
+
+/// One Mach column, from the highest altitude down: the direct solve until a first trim, then
+/// the branch continued in altitude ([`continue_to`]). Where the branch ends, the first point
+/// below also gets the direct solve (which may find a trim the continuation does not reach); if
+/// that fails too, the points further below are past the end of the branch and share its cause.
+fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Point> {
+    let model = if veh.n_states() == 5 { "rigid" } else { "flexible" };
+    let mut out: Vec<Option<Point>> = vec![None; altitudes.len()];
+    let mut last: Option<Trim> = None;
+    // The point where the branch ended (cause, message), once it has.
+    let mut ended: Option<(String, String)> = None;
+    for j in (0..altitudes.len()).rev() {
+        let h = altitudes[j];
+        if let Some((cause, detail)) = &ended {
+            let mut p = no_trim(mach, h, &TrimError::NoTrim { mach, altitude: h, model, reason: String::new() });
+            p.cause = Some(cause.clone());
+            p.detail = Some(format!("below the end of the trim branch: {detail}"));
+            out[j] = Some(p);
+            continue;
+        }
+        let found = match &last {
+            None => trim(veh, mach, h).map(|t| (t, "direct")).map_err(|e| {
+                let c = cause_of(&e);
+                (e, c)
+            }),
+            Some(from) => match continue_to(veh, from, h) {
+                Ok(t) => Ok((t, "continuation")),
+                Err((h_end, e)) => {
+                    let end = TrimError::NoTrim {
+                        mach,
+                        altitude: h,
+                        model,
+                        reason: format!(
+                            "the trim branch continued down from h = {} m ends below h = {h_end} m: {e}",
+                            from.altitude
+                        ),
+                    };
+                    trim(veh, mach, h).map(|t| (t, "direct")).map_err(|direct| {
+                        // The continuation stalls at the branch's end; the direct solve names the
+                        // domain limit the branch meets, if it does.
+                        let cause = [cause_of(&direct), cause_of(&end)]
+                            .into_iter()
+                            .find(|c| c != NO_CONVERGENCE)
+                            .unwrap_or_else(|| NO_CONVERGENCE.into());
+                        let e = TrimError::NoTrim {
+                            mach,
+                            altitude: h,
+                            model,
+                            reason: format!("{end}; the direct solve: {direct}"),
+                        };
+                        ended = Some((cause.clone(), e.to_string()));
+                        (e, cause)
+                    })
+                }
+            },
+        };
+        out[j] = Some(match found {
+            Ok((t, method)) => {
+                let p = analyse(veh, &t, method, opt);
+                last = Some(t);
+                p
+            }
+            Err((e, cause)) => {
+                let mut p = no_trim(mach, h, &e);
+                p.cause = Some(cause);
+                p
+            }
+        });
+    }
+    out.into_iter().map(|p| p.expect("every altitude visited")).collect()
+}
+
+/// The envelope of the vehicle (rigid if `modes = 0`) over `machs` × `altitudes`.
+pub fn envelope(params: &Params, machs: &[f64], altitudes: &[f64], opt: &Options) -> Result<Envelope, String> {
+    let veh = Vehicle::new(params.clone()).map_err(|e| e.to_string())?;
+    if machs.is_empty() || altitudes.is_empty() {
+        return Err("the envelope grid is empty".into());
+    }
+    let cols = parallel_map(machs, |&m| column(&veh, m, altitudes, opt));
+    let mut points: Vec<Point> = cols.into_iter().flatten().collect();
+    explain_gaps(&veh, machs, altitudes, opt, &mut points);
+    Ok(Envelope {
+        mach: machs.to_vec(),
+        altitude: altitudes.to_vec(),
+        model: if veh.n_states() == 5 { "rigid" } else { "flexible" },
+        points,
+    })
+}
+
+/// A no-trim point between two trimmed neighbours (Mach or altitude): try the continuation from
+/// each neighbour and say what it gives.
+fn explain_gaps(veh: &Vehicle, machs: &[f64], altitudes: &[f64], opt: &Options, points: &mut [Point]) {
+    let nh = altitudes.len();
+    let idx = |i: usize, j: usize| i * nh + j;
+    let trimmed = |p: &Point| p.x.is_some();
+    let mut notes = vec![];
+    let mut found = vec![];
+    for i in 0..machs.len() {
+        for j in 0..nh {
+            let p = &points[idx(i, j)];
+            if trimmed(p) {
+                continue;
+            }
+            let pairs = [
+                (i > 0 && i + 1 < machs.len()).then(|| (idx(i - 1, j), idx(i + 1, j), "Mach")),
+                (j > 0 && j + 1 < nh).then(|| (idx(i, j - 1), idx(i, j + 1), "altitude")),
+            ];
+            for (a, b, axis) in pairs.into_iter().flatten() {
+                if !(trimmed(&points[a]) && trimmed(&points[b])) {
+                    continue;
+                }
+                let mut why = vec![];
+                let mut trimmed_here = None;
+                for k in [a, b] {
+                    let n = &points[k];
+                    let t = trim_point(n);
+                    let msg = match trim_from(veh, p.mach, p.altitude, &t) {
+                        Ok(t) => {
+                            trimmed_here.get_or_insert(t);
+                            "succeeds".to_string()
+                        }
+                        Err(e) => e.to_string(),
+                    };
+                    why.push(format!("from Ma {} / {} m: {msg}", n.mach, n.altitude));
+                }
+                if let Some(t) = trimmed_here {
+                    // The trim exists: the neighbour's branch reaches it across the grid.
+                    let mut q = analyse(veh, &t, "continuation", opt);
+                    q.note = Some(format!(
+                        "trimmed by continuation in {axis} from a neighbour, after the column's solve failed ({})",
+                        p.detail.as_deref().unwrap_or("no trim")
+                    ));
+                    found.push((idx(i, j), q));
+                    break;
+                }
+                notes.push((
+                    idx(i, j),
+                    format!(
+                        "no trim between trimmed neighbours in {axis}: {}; continuation {}",
+                        p.detail.as_deref().unwrap_or("no trim"),
+                        why.join("; ")
+                    ),
+                ));
+                break;
+            }
+        }
+    }
+    for (k, note) in notes {
+        points[k].note = Some(note);
+    }
+    for (k, q) in found {
+        points[k] = q;
+    }
+}
+
+/// The trim of an envelope point with a trim state (rebuilt from its x and u).
+fn trim_point(p: &Point) -> Trim {
+    let x_v = p.x.as_ref().expect("trimmed");
+    let mut x = State::zeros();
+    x.as_mut_slice()[..x_v.len()].copy_from_slice(x_v);
+    let u = p.u.expect("trimmed");
+    Trim {
+        mach: p.mach,
+        altitude: p.altitude,
+        x,
+        u: Input::new(u[0], u[1]),
+        residual: vec![],
+        residual_max: 0.0,
+        iterations: 0,
+    }
+}
