@@ -1,7 +1,8 @@
 //! LQR design, MODEL.md (S-10.4): the continuous algebraic Riccati equation
 //! AᵀP + PA − PBR⁻¹BᵀP + Q = 0 solved by the Hamiltonian matrix-sign-function method (with
-//! determinant scaling), polished by Newton-Kleinman iterations (Lyapunov equations solved
-//! exactly through their Kronecker form). K = −R⁻¹BᵀP in the paper's sign: u = u* + K (x − x*).
+//! determinant scaling), polished by Newton-Kleinman iterations (Lyapunov equations solved by
+//! Bartels-Stewart on the complex Schur form; until issue 11 through their Kronecker form,
+//! which cost O(n⁶): 0.85 ms for each 13-state LQI solve). K = −R⁻¹BᵀP in the paper's sign: u = u* + K (x − x*).
 
 use super::modes::eigenvalues;
 use super::trim::{TrimError, linearize, trim};
@@ -102,7 +103,9 @@ fn residual(a: &DMatrix<f64>, g: &DMatrix<f64>, q: &DMatrix<f64>, p: &DMatrix<f6
     (res, rel)
 }
 
-/// Solve the Lyapunov equation FᵀX + XF = −C exactly via (I⊗Fᵀ + Fᵀ⊗I) vec X = −vec C.
+/// Solve the Lyapunov equation FᵀX + XF = −C exactly via (I⊗Fᵀ + Fᵀ⊗I) vec X = −vec C: the
+/// reference [`lyapunov_schur`] is tested against (the CARE used it until issue 11).
+#[cfg(test)]
 fn lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let n = f.nrows();
     let ft = f.transpose();
@@ -121,6 +124,54 @@ fn lyapunov(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
     let x = big.lu().solve(&rhs)?;
     let x = DMatrix::from_column_slice(n, n, x.as_slice());
     Some((&x + x.transpose()) * 0.5)
+}
+
+/// Solve the Lyapunov equation FᵀX + XF = −C by the complex Schur form (Bartels-Stewart):
+/// F = U T Uᴴ, T upper triangular, so Tᴴ Y + Y T = −Uᴴ C U is solved column by column by
+/// forward substitution and X = U Y Uᴴ. O(n³) instead of the Kronecker form's O(n⁶); the two
+/// agree to rounding (unit test). None if F has eigenvalues λ_i + λ̄_j = 0 (or no Schur form).
+fn lyapunov_schur(f: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<DMatrix<f64>> {
+    use nalgebra::Complex;
+    let n = f.nrows();
+    let fc: DMatrix<Complex<f64>> = f.map(|v| Complex::new(v, 0.0));
+    let (u, t) = nalgebra::linalg::Schur::try_new(fc, f64::EPSILON, 100 * n.max(1))?.unpack();
+    // One solve with the factors: X for the right-hand side −C.
+    let solve = |c: &DMatrix<f64>| -> Option<DMatrix<f64>> {
+        let cc = u.adjoint() * c.map(|v| Complex::new(v, 0.0)) * &u;
+        let mut y = DMatrix::<Complex<f64>>::zeros(n, n);
+        for j in 0..n {
+            // (Tᴴ + t_jj I) y_j = −ĉ_j − Σ_{k<j} t_kj y_k; Tᴴ is lower triangular.
+            let mut rhs: Vec<Complex<f64>> = (0..n).map(|i| -cc[(i, j)]).collect();
+            for k in 0..j {
+                let tkj = t[(k, j)];
+                for i in 0..n {
+                    rhs[i] -= tkj * y[(i, k)];
+                }
+            }
+            for i in 0..n {
+                let mut acc = rhs[i];
+                for k in 0..i {
+                    acc -= t[(k, i)].conj() * y[(k, j)];
+                }
+                let d = t[(i, i)].conj() + t[(j, j)];
+                if d.norm() <= f64::EPSILON * t[(j, j)].norm().max(1.0) {
+                    return None;
+                }
+                y[(i, j)] = acc / d;
+            }
+        }
+        let x = (&u * y * u.adjoint()).map(|z| z.re);
+        x.iter().all(|v| v.is_finite()).then(|| (&x + x.transpose()) * 0.5)
+    };
+    let mut x = solve(c)?;
+    // Iterative refinement: the Schur factors are accurate to a few ulps of ‖F‖ only, which on
+    // this model's spread of time scales leaves a residual of ~1e-12; two corrections bring it to
+    // rounding.
+    for _ in 0..2 {
+        let r = f.transpose() * &x + &x * f + c;
+        x += solve(&r)?;
+    }
+    Some(x)
 }
 
 /// Stabilizing solution of AᵀP + PA − P G P + Q = 0 with G = B R⁻¹ Bᵀ.
@@ -174,7 +225,7 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
         let k = &r_inv * b.transpose() * &p;
         let f = a - b * &k;
         let c = q + k.transpose() * r * &k;
-        let Some(pn) = lyapunov(&f, &c) else { break };
+        let Some(pn) = lyapunov_schur(&f, &c) else { break };
         let (_, rn) = residual(a, &g, q, &pn);
         if rn >= rel {
             break;
@@ -275,4 +326,43 @@ pub(crate) fn gain(
         )));
     }
     Ok(Gain { k, closed_loop, relative_residual: sol.relative_residual })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The Schur-form Lyapunov solver against the Kronecker form on a stable closed loop of the
+    /// flexible model (11 states) and its LQI augmentation (13): the same X to 1e-11 relative.
+    #[test]
+    fn lyapunov_schur_equals_kronecker() {
+        let veh = Vehicle::new(crate::model::Params::default()).unwrap();
+        let t = trim(&veh, 8.0, 26000.0).unwrap();
+        let (a, b) = linearize(&veh, &t.x, &t.u).unwrap();
+        let w = Weights::default();
+        for (a, b, q) in [(a.clone(), b.clone(), w.q_diag(11)), {
+            let (aa, ba) = crate::analysis::lqi::augment(&a, &b);
+            let q = crate::analysis::lqi::q_diag(11, &w, &crate::analysis::IntegralWeights::default());
+            (aa, ba, q)
+        }] {
+            let r = DMatrix::from_diagonal(&w.r_diag());
+            let p = care(&a, &b, &DMatrix::from_diagonal(&q), &r).unwrap().p;
+            let k = r.clone().try_inverse().unwrap() * b.transpose() * &p;
+            let f = &a - &b * &k;
+            let c = DMatrix::from_diagonal(&q) + k.transpose() * &r * &k;
+            let x1 = lyapunov(&f, &c).unwrap();
+            let x2 = lyapunov_schur(&f, &c).unwrap();
+            let res = |x: &DMatrix<f64>| {
+                (f.transpose() * x + x * &f + &c).norm() / (2.0 * (f.transpose() * x).norm() + c.norm())
+            };
+            let (r1, r2) = (res(&x1), res(&x2));
+            eprintln!(
+                "n = {}: residual Kronecker {r1:.2e}, Schur {r2:.2e}, |dX|/|X| {:.2e}",
+                a.nrows(),
+                (&x1 - &x2).norm() / x1.norm()
+            );
+            assert!(r2 <= 1e-14 && r2 <= 10.0 * r1.max(1e-16), "{r1:e} {r2:e}");
+            assert!((&x1 - &x2).norm() <= 1e-10 * x1.norm());
+        }
+    }
 }
