@@ -236,3 +236,20 @@ fn envelope_follows_the_branch_to_its_end() {
     assert!(q.aeroelastic.iter().all(|m| m.frequency > 10.0 && m.damping > 0.0));
     assert!(q.thrust_margin.unwrap() > 0.0);
 }
+
+/// Thermal choking as a cause: at Ma 5 / 35 km the trim solve does not converge, and with φ at
+/// the combustor's choking onset (the most thrust it gives) and α, δe balancing lift and moment
+/// the vehicle still decelerates. At Ma 6 the same altitude trims, with a thrust margin that
+/// shrinks as the altitude rises.
+#[test]
+fn envelope_reports_thermal_choking() {
+    use waverider::analysis::envelope::{Options, envelope};
+    let opt = Options { limits: OUTPUT_LIMITS, lqr: false, weights: Weights::default() };
+    let env = envelope(&Params::default(), &[5.0, 6.0], &[34000.0, 35000.0, 36000.0], &opt).unwrap();
+    let p = &env.points[1];
+    assert_eq!((p.mach, p.altitude), (5.0, 35000.0));
+    assert_eq!(p.cause.as_deref(), Some("thermal choking"), "{:?}", p.detail);
+    assert!(p.detail.as_deref().unwrap().contains("cannot balance the drag"));
+    let m: Vec<f64> = env.points[3..].iter().map(|q| q.thrust_margin.unwrap()).collect();
+    assert!(env.points[3..].iter().all(|q| q.trim) && m[0] > m[1] && m[1] > m[2] && m[2] > 0.0, "{m:?}");
+}

@@ -15,7 +15,8 @@
 //!
 //! **Causes** (`cause`): the surface whose shock detaches along the branch (`"<surface> shock
 //! detaches"`), `"thermal choking"` (the trim needs a fuel ratio at or beyond the combustor's
-//! choking onset), `"phi outside the controller limits"` / `"delta_e outside the controller
+//! choking onset, or the solve does not converge and at the column's last trim attitude the
+//! thrust at the choking onset is below the drag), `"phi outside the controller limits"` / `"delta_e outside the controller
 //! limits"` (a trim exists, with an input outside the limits), or `"no convergence"`. The full
 //! solver message is in `detail`. A no-trim point with trimmed neighbours on both sides (in Mach
 //! or in altitude) gets a `note` that says so and why: the continuation from each neighbour and
@@ -113,6 +114,7 @@ fn cause_of(e: &TrimError) -> String {
 }
 
 const NO_CONVERGENCE: &str = "no convergence";
+const THERMAL_CHOKING: &str = "thermal choking";
 
 /// φ at the combustor's choking onset with the rest of the trim held (bisection).
 fn choking_onset(veh: &Vehicle, x: &State, u: &Input) -> Option<f64> {
@@ -135,13 +137,51 @@ fn choking_onset(veh: &Vehicle, x: &State, u: &Input) -> Option<f64> {
     Some(hi)
 }
 
+/// For a point where the trim solve does not converge: does the combustor choke before its
+/// thrust balances the drag? With φ held at the choking onset (the most thrust the engine
+/// gives), α and δe are solved for α̇ = q̇ = 0 in level flight at v = Ma·a(h) (Newton with
+/// central differences, the η of `hint`, the column's last trim, else 0); if then v̇ < 0, no φ
+/// trims the speed equation and the cause is thermal choking. Returns the explanation.
+fn choking_diagnosis(veh: &Vehicle, mach: f64, altitude: f64, hint: Option<&Trim>) -> Option<String> {
+    let a = crate::model::atmosphere::us76(altitude).ok()?.a;
+    let base = hint.map_or_else(State::zeros, |t| t.x);
+    let (mut alpha, mut de) = hint.map_or((0.02, 0.3), |t| (t.x[1], t.u[1]));
+    let eval = |alpha: f64, de: f64| -> Option<(State, f64)> {
+        let mut x = base;
+        (x[0], x[1], x[2], x[3], x[4]) = (mach * a, alpha, 0.0, altitude, alpha);
+        let phi_c = choking_onset(veh, &x, &Input::new(0.0, de))?;
+        Some((veh.rhs(&x, &Input::new(phi_c, de)).ok()?, phi_c))
+    };
+    for _ in 0..20 {
+        let (f, _) = eval(alpha, de)?;
+        let r = nalgebra::Vector2::new(f[1], f[2]);
+        if r.amax() < 1e-10 {
+            break;
+        }
+        let d = 1e-7;
+        let (fa, _) = eval(alpha + d, de)?;
+        let (fd, _) = eval(alpha, de + d)?;
+        let j = nalgebra::Matrix2::new((fa[1] - f[1]) / d, (fd[1] - f[1]) / d, (fa[2] - f[2]) / d, (fd[2] - f[2]) / d);
+        let step = j.lu().solve(&(-r))?;
+        alpha += step[0];
+        de += step[1];
+    }
+    let (f, phi_c) = eval(alpha, de)?;
+    (f[1].abs().max(f[2].abs()) < 1e-8 && f[0] < 0.0).then(|| {
+        format!(
+            "thermal choking: with phi at the choking onset ({phi_c:.4}) and alpha = {alpha:.4}, delta_e = {de:.4} balancing lift and moment, dv/dt = {:.3} m/s^2 < 0: the most thrust the combustor gives cannot balance the drag",
+            f[0]
+        )
+    })
+}
+
 fn analyse(veh: &Vehicle, t: &Trim, method: &'static str, opt: &Options) -> Point {
     let n = veh.n_states();
     let (phi, de) = (t.u[0], t.u[1]);
     let l = &opt.limits;
     let onset = choking_onset(veh, &t.x, &t.u);
     let cause = if onset.is_some_and(|c| c <= phi) {
-        Some("thermal choking".to_string())
+        Some(THERMAL_CHOKING.to_string())
     } else if !(l[0]..=l[1]).contains(&phi) {
         Some("phi outside the controller limits".to_string())
     } else if !(l[2]..=l[3]).contains(&de) {
@@ -294,6 +334,15 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Poi
             Err((e, cause)) => {
                 let mut p = no_trim(mach, h, &e);
                 p.cause = Some(cause);
+                if p.cause.as_deref() == Some(NO_CONVERGENCE) {
+                    if let Some(why) = choking_diagnosis(veh, mach, h, last.as_ref()) {
+                        p.cause = Some(THERMAL_CHOKING.into());
+                        p.detail = Some(format!("{e}; {why}"));
+                        if let Some(end) = ended.as_mut() {
+                            end.0 = THERMAL_CHOKING.into();
+                        }
+                    }
+                }
                 p
             }
         });
