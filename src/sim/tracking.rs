@@ -30,10 +30,10 @@
 use super::closed_loop::{Ordering, SimConfig, SimResult, simulate_with};
 use super::command::{Command, Segment, Shaping};
 use super::scenario::{Reference, VerdictRule, start_state};
+use crate::analysis::Weights;
 use crate::analysis::lqi::{IntegralWeights, Lqi, design_lqi};
 use crate::analysis::schedule::{Schedule, default_grid, scheduling_mach};
-use crate::analysis::{Weights, trim};
-use crate::model::{Input, Params, State, Surface, Vehicle};
+use crate::model::{Input, Params, State, Vehicle};
 use nalgebra::DMatrix;
 use std::borrow::Cow;
 
@@ -294,7 +294,7 @@ fn metrics(
     for (x, u) in r.states.iter().zip(&r.inputs) {
         if let Ok((m, s)) = plant.detachment_margin(x, u) {
             if m < margin.0 {
-                margin = (m, surface_name(s));
+                margin = (m, s.to_string());
             }
         }
     }
@@ -313,10 +313,6 @@ fn metrics(
         detachment_surface: margin.1,
         limit_bound,
     }
-}
-
-fn surface_name(s: Surface) -> String {
-    s.to_string()
 }
 
 /// Which LQI law a [`TrackingScenario`] flies.
@@ -447,19 +443,12 @@ impl TrackingScenario {
         Ok(TrackingSetup { plant, trim: trim_point, controller, command, x0 })
     }
 
-    /// Set up and fly.
+    /// Set up and fly; the setup returned holds the controller and command as they ended.
     pub fn run(&self, cfg: &SimConfig) -> Result<(TrackingSetup, TrackingResult), String> {
         let mut s = self.setup()?;
         let (mut c, mut cmd) = (s.controller.clone(), s.command.clone());
         let r = simulate_tracking(&s.plant, &s.trim.x, &s.trim.u, &s.x0, &mut c, &mut cmd, cfg);
-        s.controller = c;
+        (s.controller, s.command) = (c, cmd);
         Ok((s, r))
     }
-}
-
-/// The trim of the design model at a flight condition (for reports: the trim the schedule's
-/// interpolation is compared with).
-pub fn design_trim(design: &Params, mach: f64, altitude: f64) -> Result<crate::analysis::Trim, String> {
-    let v = Vehicle::new(design.clone()).map_err(|e| e.to_string())?;
-    trim(&v, mach, altitude).map_err(|e| e.to_string())
 }
