@@ -34,12 +34,14 @@ python-package: $(VENV)/.installed libclang
 	PATH="$(abspath $(VENV))/bin:$$PATH" $(VENV)/bin/pip install -q --no-build-isolation --no-deps -e .
 
 # dist/waverider-<version>-cp3XX-cp3XX-manylinux_2_17_x86_64.whl: glibc <= 2.17 like the FMU
-# binary (zig from the .venv links against the 2.17 symbols), for this interpreter.
+# binary (zig from the .venv links against the 2.17 symbols), for this interpreter. Its own
+# target directory: maturin's zig environment differs from cargo-zigbuild's (`portable`), and in
+# one directory each would rebuild every crate after the other.
 wheel: $(VENV)/.installed libclang
 	PATH="$(abspath $(VENV))/bin:$$PATH" \
 	  env "BINDGEN_EXTRA_CLANG_ARGS_x86_64-unknown-linux-gnu=-I$$(ls -d /usr/lib/llvm-*/lib/clang/*/include | head -1) -I/usr/include -I/usr/include/x86_64-linux-gnu" \
 	  $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --target x86_64-unknown-linux-gnu \
-	  --interpreter $(abspath $(PY)) --out dist
+	  --interpreter $(abspath $(PY)) --target-dir target/wheel --out dist
 
 build: setup
 	$(CARGO) build --release --workspace

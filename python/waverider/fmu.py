@@ -28,7 +28,6 @@ from fmpy.fmi2 import (FMU2Slave, fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFr
 from fmpy.fmi1 import FMICallException
 
 
-
 def _root():
     """The source tree: $WAVERIDER_ROOT, the checkout this file lives in, or the working directory."""
     env = os.environ.get("WAVERIDER_ROOT")
