@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks zigbuild portable
+.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks zigbuild portable fmi-sim
 
 all: demo
 
@@ -64,6 +64,18 @@ demo: fmus
 	@echo "== the paper's tables and figures =="
 	./target/release/waverider paper --out out/paper
 	@echo "== summary: out/summary.txt, out/monte_carlo.csv, out/monte_carlo.png, out/libcosim_*.csv, out/paper/report.md =="
+
+# rust-fmi's simulator, a second FMI 3.0 importer (issue 13), installed once into target/tools
+# (cached there; `make clean` removes it). tests/python/test_fmi_sim.py uses it when present; it
+# is not a prerequisite of `make test` because 0.7.0 cannot read the FMI 3.0 descriptions yet
+# (see that file), and it takes minutes to build.
+FMI_SIM := target/tools/bin/fmi-sim
+export WAVERIDER_FMI_SIM := $(abspath $(FMI_SIM))
+
+fmi-sim: $(FMI_SIM)
+
+$(FMI_SIM):
+	$(CARGO) install --locked fmi-sim --version 0.7.0 --root target/tools
 
 test: fmus
 	$(CARGO) test --workspace --release

@@ -492,8 +492,8 @@ pub fn fmi3_variables(kind: slave::Kind) -> &'static [Var3] {
     }
 }
 
-/// Create an instance; `Err` carries the log line of a refusal. `name` is the importer's
-/// instance name (None: NULL or empty).
+/// Create an instance, or log why not and give None. `name` is the importer's instance name
+/// (None: NULL or empty), `token` the GUID / instantiation token (None: NULL).
 pub fn instantiate(
     logger: Logger,
     name: Option<CString>,
