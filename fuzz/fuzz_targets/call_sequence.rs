@@ -88,7 +88,10 @@ fuzz_target!(|data: &[u8]| {
                 6 | 7 => {
                     let mut v = 0.0;
                     let s = f::fmi2GetReal(c, &vr, 1, &mut v);
-                    if s == fmi2Status_fmi2OK {
+                    // The plant's diagnostics (vr 11 ..= 16) are NaN, with OK, while the start point
+                    // is outside the model's domain and no step has evaluated them (plant.rs; a
+                    // value that was not computed is NaN, STYLE.md 6).
+                    if s == fmi2Status_fmi2OK && !(first % 3 == 0 && (11..=16).contains(&vr)) {
                         assert!(!v.is_nan(), "GetReal({vr}) gave NaN");
                     }
                     s
@@ -274,6 +277,7 @@ fn fmi3_sequence(b: &mut Bytes, kind: usize, me: bool, token: &CString) {
                     let s = g::fmi3GetFloat64(c, &vr, 1, v.as_mut_ptr(), n);
                     if s == fmi3Status_fmi3OK
                         && vars.iter().any(|x| x.vr == vr && x.ty3 == "Float64" && !x.name.contains("trim"))
+                        && !(kind == 0 && (11..=16).contains(&vr))
                     {
                         assert!(v.iter().all(|x| !x.is_nan()), "GetFloat64({vr}) gave NaN");
                     }
