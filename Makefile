@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks zigbuild portable fmi-sim
+.PHONY: all demo test fmus bench clean setup libclang venv paper build check-leaks zigbuild portable fmi-sim cross-check
 
 all: demo
 
@@ -49,6 +49,10 @@ portable: zigbuild libclang
 fmus: build portable
 	./target/release/fmu-build --lib $(PORTABLE_LIB) --out dist
 	$(PY) examples/make_container.py dist
+
+# FMI Cross-Check artifacts (exporter and fmpy importer side) in dist/cross-check (issue 13).
+cross-check: fmus
+	$(PY) examples/cross_check.py --out dist/cross-check
 
 paper: build
 	./target/release/waverider paper --out out
