@@ -298,3 +298,54 @@ def test_eight_threads():
         t.join()
     for i in range(8):
         assert np.array_equal(results[i], single[i % 2])
+
+
+# The FMI 3.0 Co-Simulation state table (mask3 in src/fmi2/core.rs; FMI 3.0.2 §4.2): in each state,
+# which calls are legal. An illegal one returns fmi3Error and logs "fmi3X: Illegal call sequence.".
+CS_TABLE = {
+    #                   EnterInit Exit  Term   DoStep Get    Set    EnterEvent EnterStep
+    "instantiated":    (True, False, False, False, False, True, False, False),
+    "initialization":  (False, True, False, False, True, True, False, False),
+    "step":            (False, False, True, True, True, True, False, False),
+    "terminated":      (False, False, False, False, True, False, False, False),
+}
+
+
+def _probe(p, k):
+    b = fmi3_bool()
+    f = ctypes.c_double()
+    vr = (ctypes.c_uint32 * 1)(p.vr["phi"])
+    val = (ctypes.c_double * 1)(0.29)
+    calls = [
+        lambda: p.raw("fmi3EnterInitializationMode", False, ctypes.c_double(0.0), ctypes.c_double(0.0), False,
+                      ctypes.c_double(0.0)),
+        lambda: p.raw("fmi3ExitInitializationMode"),
+        lambda: p.raw("fmi3Terminate"),
+        lambda: p.raw("fmi3DoStep", ctypes.c_double(0.0), ctypes.c_double(0.005), True, *[ctypes.byref(b)] * 3,
+                      ctypes.byref(f)),
+        lambda: p.raw("fmi3GetFloat64", vr, ctypes.c_size_t(1), val, ctypes.c_size_t(1)),
+        lambda: p.raw("fmi3SetFloat64", vr, ctypes.c_size_t(1), val, ctypes.c_size_t(1)),
+        lambda: p.raw("fmi3EnterEventMode"),
+        lambda: p.raw("fmi3EnterStepMode"),
+    ]
+    return calls[k]()
+
+
+@pytest.mark.parametrize("state", list(CS_TABLE))
+def test_cs_state_table(state):
+    names = ["fmi3EnterInitializationMode", "fmi3ExitInitializationMode", "fmi3Terminate", "fmi3DoStep",
+             "fmi3GetFloat64", "fmi3SetFloat64", "fmi3EnterEventMode", "fmi3EnterStepMode"]
+    for k, legal in enumerate(CS_TABLE[state]):
+        p = Plant3(f"table-{state}-{k}")
+        if state != "instantiated":
+            p.fmu.enterInitializationMode(startTime=0.0)
+        if state in ("step", "terminated"):
+            p.fmu.exitInitializationMode()
+        if state == "terminated":
+            p.fmu.terminate()
+        status = _probe(p, k)
+        illegal = any(m == f"{names[k]}: Illegal call sequence." for _, m in p.lines)
+        assert illegal == (not legal), (state, names[k], status, p.lines)
+        if not legal:
+            assert status == ERROR
+        p.fmu.freeInstance()
