@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable
+.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
 
 all: demo
 
@@ -65,6 +65,10 @@ fmus: build portable
 	./target/release/fmu-build --lib $(PORTABLE_LIB) --out dist
 	$(PY) examples/make_container.py dist
 
+# FMI Cross-Check artifacts (exporter and fmpy importer side) in dist/cross-check (issue 13).
+cross-check: fmus
+	$(PY) examples/cross_check.py --out dist/cross-check
+
 paper: build
 	./target/release/waverider paper --out out
 
@@ -81,6 +85,18 @@ demo: fmus
 	@echo "== scenario (b): Ma 7.5 / 25 km to Ma 8.5 / 27 km, scheduled vs single-point LQI (native loop) =="
 	$(PY) examples/scenarios.py --only b --out out/scenarios
 	@echo "== summary: out/summary.txt, out/monte_carlo.csv, out/monte_carlo.png, out/libcosim_*.csv, out/paper/report.md, out/scenarios/report.md =="
+
+# rust-fmi's simulator, a second FMI 3.0 importer (issue 13), installed once into target/tools
+# (cached there; `make clean` removes it). tests/python/test_fmi_sim.py uses it when present; it
+# is not a prerequisite of `make test` because 0.7.0 cannot read the FMI 3.0 descriptions yet
+# (see that file), and it takes minutes to build.
+FMI_SIM := target/tools/bin/fmi-sim
+export WAVERIDER_FMI_SIM := $(abspath $(FMI_SIM))
+
+fmi-sim: $(FMI_SIM)
+
+$(FMI_SIM):
+	$(CARGO) install --locked fmi-sim --version 0.7.0 --root target/tools
 
 test: fmus wheel
 	$(CARGO) test --workspace --release

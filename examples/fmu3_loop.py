@@ -3,10 +3,11 @@
 `Fmu3` has the interface of `fmu_loop.Fmu` (set, get, close, and a `.slave` with the FMI 2.0-named
 calls `fmu_loop.run` makes), so the very same loop runs FMI 2.0, FMI 3.0 and mixed pairs:
 
-    import fmu_loop, fmu3_loop
-    plant = fmu3_loop.Fmu3("HypersonicVehicle", instance_name="plant", start_values={"dv0": 10.0, "dalpha0": 0.01})
+    from waverider import fmu as fmu_loop
+    import fmu3_loop
+    plant = fmu3_loop.Fmu3("HypersonicVehicle", instance_name="plant", start_values=fmu_loop.nominal_start_values())
     ctrl = fmu3_loop.Fmu3("LqrFlexible", instance_name="controller")
-    result = fmu_loop.run(plant, ctrl, 0.005, 30.0, 26000.0)
+    result = fmu_loop.run(plant, ctrl, 0.005, 30.0)
 
 A Discarded fmi3DoStep keeps its out-arguments (lastSuccessfulTime, terminateSimulation), which
 `getRealStatus`/`getBooleanStatus` of the adapter answer, so `fmu_loop.run` reports it as for FMI 2.0.
@@ -20,7 +21,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
 
-import fmu_loop
+from waverider import fmu as fmu_loop
 
 DIST3 = pathlib.Path(fmu_loop.DIST) / "fmi3"
 
@@ -108,16 +109,19 @@ class Fmu3:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def closed_loop(controller, plant_modes=3, step=0.005, duration=30.0, dv0=10.0, dalpha0=0.01, mach0=8.0,
-                h0=26000.0, plant_standard=3, controller_standard=3):
-    """fmu_loop.closed_loop with each FMU as FMI 3.0 (3) or FMI 2.0 (2)."""
+def closed_loop(controller, plant_modes=3, step=None, duration=None, plant_standard=3, controller_standard=3,
+                **start):
+    """fmu_loop.closed_loop with each FMU as FMI 3.0 (3) or FMI 2.0 (2): the nominal scenario,
+    start values (mach0, h0, dv0 .. dtheta0) overridden by `start`."""
+    sc = fmu_loop.scenario()
+    values = dict(fmu_loop.nominal_start_values(), **start)
     make = {2: fmu_loop.Fmu, 3: Fmu3}
     plant = make[plant_standard]("HypersonicVehicle", instance_name="plant",
-                                 start_values={"modes": plant_modes, "dv0": dv0, "dalpha0": dalpha0, "mach0": mach0,
-                                               "h0": h0})
-    ctrl = make[controller_standard](controller, instance_name="controller", start_values={"mach0": mach0, "h0": h0})
+                                 start_values={"modes": plant_modes, **values})
+    ctrl = make[controller_standard](controller, instance_name="controller",
+                                     start_values={"mach0": values["mach0"], "h0": values["h0"]})
     try:
-        return fmu_loop.run(plant, ctrl, step, duration, h0)
+        return fmu_loop.run(plant, ctrl, step or sc["step"], duration or sc["duration"])
     finally:
         ctrl.close()
         plant.close()

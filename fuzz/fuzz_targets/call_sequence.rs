@@ -88,7 +88,11 @@ fuzz_target!(|data: &[u8]| {
                 6 | 7 => {
                     let mut v = 0.0;
                     let s = f::fmi2GetReal(c, &vr, 1, &mut v);
-                    if s == fmi2Status_fmi2OK {
+                    // The plant's calculated trim (v_trim .. trim_residual) is NaN, with OK, where
+                    // (mach0, h0) has no trim (plant.rs; a value that was not computed is NaN,
+                    // STYLE.md 6); every other OK value is a number. The diagnostics are a Discard
+                    // until they have been computed.
+                    if s == fmi2Status_fmi2OK && !(first % 3 == 0 && plant_trim_vr(vr)) {
                         assert!(!v.is_nan(), "GetReal({vr}) gave NaN");
                     }
                     s
@@ -413,4 +417,11 @@ fn fmi3_sequence(b: &mut Bytes, kind: usize, me: bool, token: &CString) {
         unsafe { g::fmi3FreeFMUState(c, &mut s) };
     }
     unsafe { g::fmi3FreeInstance(c) };
+}
+
+/// The plant's calculated trim parameters (NaN where there is no trim).
+fn plant_trim_vr(vr: u32) -> bool {
+    generated::hypersonic_vehicle::VARIABLES
+        .iter()
+        .any(|v| v.vr == vr && waverider::fmi2::plant::TRIM_NAMES.contains(&v.name))
 }

@@ -219,16 +219,26 @@ thread_local! {
 pub fn install_panic_hook() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
-        let previous = std::panic::take_hook();
-        std::panic::set_hook(Box::new(move |info| {
-            if IN_FMI_CALL.with(|d| d.get()) > 0 {
-                let loc = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
-                PANIC_LOCATION.with(|p| *p.borrow_mut() = loc);
-            } else {
-                previous(info);
-            }
-        }));
+        // The previous hook lives in a static and the new hook is a plain function, so that
+        // installing allocates nothing (std's default hook is a zero-sized box): a host that
+        // unloads the library (dlclose) is left with no heap block that only the library's
+        // statics referenced (valgrind would count it as lost).
+        let _ = PREVIOUS_HOOK.set(std::panic::take_hook());
+        std::panic::set_hook(Box::new(chained_hook));
     });
+}
+
+type PanicHook = Box<dyn Fn(&std::panic::PanicHookInfo<'_>) + Send + Sync + 'static>;
+
+static PREVIOUS_HOOK: std::sync::OnceLock<PanicHook> = std::sync::OnceLock::new();
+
+fn chained_hook(info: &std::panic::PanicHookInfo<'_>) {
+    if IN_FMI_CALL.with(|d| d.get()) > 0 {
+        let loc = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
+        PANIC_LOCATION.with(|p| *p.borrow_mut() = loc);
+    } else if let Some(previous) = PREVIOUS_HOOK.get() {
+        previous(info);
+    }
 }
 
 /// Marks this thread as inside an FMI call while alive (also when unwinding).
@@ -492,8 +502,8 @@ pub fn fmi3_variables(kind: slave::Kind) -> &'static [Var3] {
     }
 }
 
-/// Create an instance; `Err` carries the log line of a refusal. `name` is the importer's
-/// instance name (None: NULL or empty).
+/// Create an instance, or log why not and give None. `name` is the importer's instance name
+/// (None: NULL or empty), `token` the GUID / instantiation token (None: NULL).
 pub fn instantiate(
     logger: Logger,
     name: Option<CString>,
