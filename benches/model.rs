@@ -69,22 +69,26 @@ fn benches(c: &mut Criterion) {
         })
     });
     g.finish();
-    // Issue 11: the flexible envelope over Ma 6-10 step 0.1 x 20-34 km step 250 m (2337 points:
-    // trim or its cause, linearization, modes, thrust margin; without and with the LQR design).
+    // Issue 11: the flexible envelope over Ma 6-10 step 0.1 x 20-34 km step 200 m (2911 points,
+    // of which the number printed below have a trim and get linearization, modes and the thrust
+    // margin; the others below a branch end take its cause), without and with the LQR design.
     let em = waverider::analysis::schedule::grid_range(6.0, 10.0, 0.1).unwrap();
-    let eh = waverider::analysis::schedule::grid_range(20000.0, 34000.0, 250.0).unwrap();
+    let eh = waverider::analysis::schedule::grid_range(20000.0, 34000.0, 200.0).unwrap();
     let opt = waverider::analysis::envelope::Options {
         limits: waverider::sim::tracking::OUTPUT_LIMITS,
         lqr: false,
         weights: Weights::default(),
     };
+    let map = waverider::analysis::envelope::envelope(&Params::default(), &em, &eh, &opt).unwrap();
+    let trimmed = map.points.iter().filter(|p| p.trim).count();
+    eprintln!("envelope benchmark grid: {} points, {trimmed} with a trim", map.points.len());
     let mut g = c.benchmark_group("envelope");
     g.sample_size(10).measurement_time(Duration::from_secs(10));
-    g.bench_function("envelope_flexible_2337_points", |b| {
+    g.bench_function("envelope_flexible_2911_points", |b| {
         b.iter(|| waverider::analysis::envelope::envelope(black_box(&Params::default()), &em, &eh, &opt).unwrap())
     });
     let with_lqr = waverider::analysis::envelope::Options { lqr: true, ..opt };
-    g.bench_function("envelope_flexible_2337_points_with_lqr", |b| {
+    g.bench_function("envelope_flexible_2911_points_with_lqr", |b| {
         b.iter(|| waverider::analysis::envelope::envelope(black_box(&Params::default()), &em, &eh, &with_lqr).unwrap())
     });
     g.finish();

@@ -105,17 +105,24 @@ fn schedule_has_no_bump() {
     let p = sched.interpolate(8.0, h_ref).unwrap();
     let mut ctrl = LqiController::new(Law::Scheduled(Box::new(sched.clone())), OUTPUT_LIMITS).unwrap();
     let v_ref = 8.0 * a;
-    let mut prev: Option<(f64, waverider::model::Input)> = None;
-    let kmax = p.k.iter().fold(0.0f64, |s, v| s.max(v.abs()));
-    for i in 0..=200 {
-        let mach = 7.95 + 0.1 * i as f64 / 200.0;
+    // Scheduled on the reference: with the reference fixed, u is affine in the state across the
+    // cell boundary at Ma 8 (the state's Mach goes 7.95 .. 8.05): u(x) − u(x0) = K (x − x0)
+    // exactly, with K the gain interpolated at the reference. By construction no state can make
+    // it jump; a scheduling on the measured Mach would fail this.
+    let mut x0: State = p.x_trim;
+    x0[0] = 7.95 * a;
+    let u0 = ctrl.step(&x0, v_ref, h_ref, 0.0, 0.0);
+    for i in 1..=200 {
         let mut x: State = p.x_trim;
-        x[0] = mach * a;
+        x[0] = (7.95 + 0.1 * i as f64 / 200.0) * a;
+        x[1] += 1e-4 * i as f64;
+        x[3] += 0.5 * i as f64;
         let u = ctrl.step(&x, v_ref, h_ref, 0.0, 0.0);
-        if let Some((v_prev, u_prev)) = prev {
-            assert!((u - u_prev).abs().max() <= 1.0001 * kmax * (x[0] - v_prev).abs());
+        for r in 0..2 {
+            let want: f64 = (0..p.k.ncols().min(11)).map(|j| p.k[(r, j)] * (x[j] - x0[j])).sum();
+            let got = u[r] - u0[r];
+            assert!((got - want).abs() <= 1e-12 * (1.0 + want.abs()), "i = {i}, row {r}: {got} vs {want}");
         }
-        prev = Some((x[0], u));
     }
     // The reference across Ma 8 and across 26 km: continuity of the interpolation.
     for (m0, h0) in [(8.0, 26500.0), (7.7, 26000.0)] {

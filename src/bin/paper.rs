@@ -1,7 +1,7 @@
 //! `waverider paper --out DIR`: the seed paper's Tables 1-5, its LQR gain and Figs. 5-9 side by
 //! side with the model's, written as `DIR/report.md` with CSVs and PNG figures.
 //!
-//! The figures are drawn by `examples/plot_figures.py` (embedded in the binary, written to DIR
+//! The figures are drawn by `python/waverider/plots.py` (embedded in the binary, written to DIR
 //! and run with matplotlib): the interpreter is `$WAVERIDER_PYTHON`, else `.venv/bin/python`
 //! if present, else `python3`.
 
@@ -15,7 +15,9 @@ use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::{Ordering, Scenario, SimConfig, SimResult, Verdict};
 
 const TABLES: &str = include_str!("../../tests/data/paper-tables.json");
-const PLOT_SCRIPT: &str = include_str!("../../examples/plot_figures.py");
+// The plotting module itself (standard library, numpy and matplotlib only), not the thin
+// examples/plot_figures.py, which needs the installed package.
+const PLOT_SCRIPT: &str = include_str!("../../python/waverider/plots.py");
 
 type R<T> = Result<T, Box<dyn std::error::Error>>;
 

@@ -367,3 +367,13 @@ def test_figures(paper):
             assert len(drawn) == RUNS[name], (name, {c: counts.get(c, 0) for c in LINE_COLOURS})
             digests.add(hashlib.sha256(rgb.tobytes()).hexdigest())
     assert len(digests) == len(FIGURES)  # five different images
+
+
+def test_plot_script_needs_no_package(paper):
+    """`waverider paper` runs the plot script it embeds with any interpreter that has numpy and
+    matplotlib: the script must not import the waverider package (it used to be the thin
+    examples/plot_figures.py wrapper, which needs it)."""
+    out_dir, _, _ = paper
+    script = (out_dir / "plot_figures.py").read_text()
+    assert "def main(out)" in script
+    assert "import waverider" not in script and "from waverider" not in script
