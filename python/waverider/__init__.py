@@ -19,8 +19,8 @@ Errors: ``ValueError`` for bad arguments (a parameter out of range, a wrong shap
 message; ``ModelError`` (outside the atmosphere, a detached shock, ...), ``NoTrimError`` and
 ``LqrError``, all subclasses of ``ValueError``.
 
-Not here yet: ``envelope`` (waits for the envelope issue) and ``lqr(..., integral=True)`` (waits
-for the tracking issue).
+The trimmable envelope is :func:`envelope` (``waverider envelope``), the tracking design with
+integral action ``Vehicle.lqr(..., integral=True)`` (``waverider lqr --integral``).
 """
 
 from __future__ import annotations
@@ -41,6 +41,8 @@ __all__ = [
     "Trim",
     "Lqr",
     "simulate",
+    "envelope",
+    "ENVELOPE_COLUMNS",
     "ModelError",
     "NoTrimError",
     "LqrError",
@@ -58,6 +60,13 @@ STATE_NAMES: Tuple[str, ...] = tuple(DEFAULTS["state_names"])
 INPUT_NAMES: Tuple[str, ...] = tuple(DEFAULTS["input_names"])
 #: The columns of ``waverider simulate --csv`` and of the DataFrame of :func:`simulate`.
 CSV_COLUMNS: Tuple[str, ...] = ("time",) + STATE_NAMES + INPUT_NAMES
+
+#: The columns of ``waverider envelope --out DIR``'s envelope.csv and of the DataFrame of :func:`envelope`.
+ENVELOPE_COLUMNS: Tuple[str, ...] = (
+    "mach", "altitude", "trim", "cause", "alpha", "phi", "delta_e", "eta1", "eta2", "eta3", "short_period",
+    "ae1_frequency", "ae1_damping", "ae2_frequency", "ae2_damping", "ae3_frequency", "ae3_damping",
+    "thrust_margin", "lqr", "method", "note",
+)
 
 _MACH: float = DEFAULTS["mach"]
 _ALTITUDE: float = DEFAULTS["altitude"]
@@ -235,3 +244,67 @@ def simulate(
                                       None if weights is None else dict(weights),
                                       None if params is None else dict(params))
     return pd.DataFrame(rows, columns=list(CSV_COLUMNS)), summary
+
+
+def envelope(
+    mach: Tuple[float, float, float] = (6.0, 10.0, 0.25),
+    altitude: Tuple[float, float, float] = (20000.0, 34000.0, 500.0),
+    model: str = "flexible",
+    params: Optional[Mapping[str, Any]] = None,
+    lqr: bool = True,
+) -> "pandas.DataFrame":
+    """The trimmable envelope over Mach x altitude, as ``waverider envelope`` (DESIGN.md "Envelope").
+
+    At each grid point the trim (or the cause of no trim), the trim input and attitude, the
+    short-period root, the aeroelastic modes, the thrust margin to thermal choking and whether the
+    LQR design exists (``src/analysis/envelope.rs``). Each Mach column is followed by continuation
+    from its highest altitude down; columns run in parallel, with the GIL released.
+
+    Parameters
+    ----------
+    mach, altitude : (start, stop, step)
+        The grids ``--mach A:B:STEP`` and ``--altitude A:B:STEP``: both ends are included when
+        (stop - start) / step is an integer; ``(a, a, step)`` is one point. Defaults are the CLI's
+        ``6:10:0.25`` and ``20000:34000:500``.
+    model : {"flexible", "rigid"}
+        ``--flexible`` (11 states, the default) or ``--rigid`` (5 states).
+    params : mapping, optional
+        Model parameters, as ``--set name=value``.
+    lqr : bool, default True
+        Design the LQR (MODEL.md (S-10.4) weights) at each trimmed point; False is ``--no-lqr``
+        (the column ``lqr`` is then False).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per grid point (Mach-major, altitudes ascending within a Mach), with the columns
+        of the CLI's ``envelope.csv`` (:data:`ENVELOPE_COLUMNS`): ``mach, altitude, trim, cause,
+        alpha, phi, delta_e, eta1..eta3, short_period, ae1_frequency, ae1_damping, ...,
+        thrust_margin, lqr, method, note``. Numbers the CSV leaves empty are NaN, texts None;
+        ``trim`` and ``lqr`` are bool. ``df.attrs["model"]`` is the model name and
+        ``df.attrs["detail"]`` the solver's message per row (None with a trim), which the CSV
+        does not carry.
+
+    Raises
+    ------
+    ValueError
+        A bad range or Mach number, an unknown model or parameter, with the CLI's message (without
+        its ``--``: ``mach range 8.5:7.5:0.5: the end is below the start``).
+    """
+    import pandas as pd
+
+    def triple(name: str, r: Any) -> Tuple[float, float, float]:
+        try:
+            a, b, step = (float(v) for v in r)
+        except (TypeError, ValueError):
+            raise ValueError(f"{name}: expected (start, stop, step), got {r!r}") from None
+        return a, b, step
+
+    cols, model_name = _native._envelope(triple("mach", mach), triple("altitude", altitude), model,
+                                         None if params is None else dict(params), lqr)
+    detail = cols.pop("detail")
+    df = pd.DataFrame({name: (pd.Series(cols[name], dtype=object) if name in ("cause", "method", "note")
+                              else cols[name]) for name in ENVELOPE_COLUMNS})
+    df.attrs["model"] = model_name
+    df.attrs["detail"] = detail
+    return df

@@ -161,6 +161,55 @@ def test_lqr_equals_cli_and_python_control(design):
     assert np.allclose(np.sort_complex(lq.E), np.sort_complex(e_ref), rtol=1e-6, atol=1e-9)
 
 
+@pytest.mark.parametrize("design", ["rigid", "flexible"])
+def test_lqr_integral_equals_cli_and_python_control(design):
+    """lqr(integral=True) is `waverider lqr --integral --json` bit for bit, and python-control's
+    `lqr` on the augmented (A, B) (built here from the plain linearization as in test_lqr.py)
+    gives the same K to 1e-8 relative."""
+    veh = waverider.Vehicle(modes=0 if design == "rigid" else 3)
+    n = veh.n_states
+    w = {"q_alpha": 10.0, "q_int_v": 1e-3, "q_int_h": 1e-5}
+    lq = veh.lqr(8.0, 26000.0, weights=w, integral=True)
+    j = cli_ok("lqr", "--design", design, "--integral", "--q-alpha", "10", "--q-int-v", "1e-3", "--q-int-h", "1e-5")
+    assert lq.integral and lq.K.shape == (2, n + 2) and lq.states == j["states"]
+    assert lq.states == list(waverider.STATE_NAMES[:n]) + ["int_v", "int_h"]
+    assert same_bits(lq.K, j["K"]) and same_bits(lq.A, j["A"]) and same_bits(lq.B, j["B"])
+    assert same_bits(np.diag(lq.Q), j["Q"]) and same_bits(np.diag(lq.R), j["R"])
+    assert same_bits(lq.x_trim, j["x_trim"]) and same_bits(lq.u_trim, j["u_trim"])
+    assert same_bits(lq.E.real, [e["re"] for e in j["closed_loop"]])
+    assert same_bits(lq.E.imag, [e["im"] for e in j["closed_loop"]])
+    assert lq.riccati_residual == j["riccati_residual"] and j["integral_weights"] == {"q_int_v": 1e-3, "q_int_h": 1e-5}
+    assert np.diag(lq.Q)[-2:].tolist() == [1e-3, 1e-5]
+    # The augmented pair from the plain linearization: A_aug = [[A, 0], [C, 0]], B_aug = [B; 0].
+    t = veh.trim(8.0, 26000.0)
+    a0, b0 = veh.linearize(t.x, t.u)
+    a, b = np.zeros((n + 2, n + 2)), np.zeros((n + 2, 2))
+    a[:n, :n], b[:n] = a0, b0
+    a[n, 0] = a[n + 1, 3] = 1.0
+    assert same_bits(lq.A, a) and same_bits(lq.B, b)
+    k_ref, _, e_ref = control.lqr(a, b, lq.Q, lq.R)
+    err = np.max(np.abs(lq.K + k_ref)) / np.max(np.abs(k_ref))
+    assert err <= 1e-8, err
+    assert np.allclose(np.sort_complex(lq.E), np.sort_complex(e_ref), rtol=1e-6, atol=1e-9)
+    assert np.all(lq.E.real < 0)
+    # The defaults are the CLI's too; the plain design is unchanged by the flag's existence.
+    d = veh.lqr(integral=True)
+    assert same_bits(d.K, cli_ok("lqr", "--design", design, "--integral")["K"])
+    plain = veh.lqr()
+    assert not plain.integral and plain.K.shape == (2, n) and plain.states == list(waverider.STATE_NAMES[:n])
+
+
+def test_lqr_integral_weight_errors(flex):
+    with pytest.raises(ValueError, match="q_int_v.*needs integral=True"):
+        flex.lqr(weights={"q_int_v": 1e-3})
+    with pytest.raises(ValueError, match="known weights: .*q_int_v, q_int_h"):
+        flex.lqr(weights={"q_int_x": 1.0}, integral=True)
+    msg = cli_error("lqr", "--integral", "--q-int-h", "0")
+    with pytest.raises(ValueError) as e:
+        flex.lqr(weights={"q_int_h": 0.0}, integral=True)
+    assert str(e.value) == msg
+
+
 def test_statespace_round_trip(flex):
     ss = flex.statespace(8.0, 26000.0)
     assert isinstance(ss, control.StateSpace)
@@ -209,6 +258,59 @@ def test_simulate_with_inputs_table_equals_cli(tmp_path):
 
 
 # --- batch forms --------------------------------------------------------------------------------
+
+def envelope_csv(tmp_path, *args):
+    out = subprocess.run([str(EXE), "envelope", *args, "--out", str(tmp_path)], capture_output=True, text=True,
+                         cwd=ROOT)
+    assert (tmp_path / "envelope.csv").exists(), out.stderr
+    return pd.read_csv(tmp_path / "envelope.csv")  # pandas 3: round-trip float parsing by default
+
+
+@pytest.mark.parametrize("model,lqr,mach,altitude", [
+    ("flexible", True, (7.5, 8.5, 0.5), (24000.0, 28000.0, 2000.0)),
+    ("flexible", False, (6.0, 10.0, 2.0), (20000.0, 34000.0, 7000.0)),  # two points without a trim
+    ("rigid", True, (6.0, 10.0, 2.0), (20000.0, 34000.0, 7000.0)),
+])
+def test_envelope_equals_cli_csv(tmp_path, model, lqr, mach, altitude):
+    """waverider.envelope is `waverider envelope --out DIR`'s envelope.csv, value for value (the
+    floats bit for bit; the CSV's empty cells are NaN/None, its quotes are the CSV's)."""
+    df = waverider.envelope(mach, altitude, model=model, lqr=lqr)
+    ref = envelope_csv(tmp_path, "--mach", ":".join(map(repr, mach)), "--altitude", ":".join(map(repr, altitude)),
+                       f"--{model}", *([] if lqr else ["--no-lqr"]))
+    assert list(df.columns) == list(ref.columns) == list(waverider.ENVELOPE_COLUMNS)
+    assert len(df) == len(ref) == 9 and df.attrs["model"] == model
+    for name in df.columns:
+        got, want = df[name], ref[name]
+        if name in ("cause", "method", "note"):
+            assert [None if v is None else v.replace('"', "'") for v in got] == \
+                [None if isinstance(v, float) and math.isnan(v) else v for v in want], name
+        elif name in ("trim", "lqr"):
+            assert got.dtype == bool and got.tolist() == want.tolist(), name
+        else:
+            assert same_bits(got.to_numpy(), want.to_numpy(dtype=float)), name
+    assert df["trim"].any() and df["lqr"].any() == lqr
+    if model == "flexible" and not lqr:
+        assert (~df["trim"]).sum() == 2 and df["cause"].notna().sum() == 2
+    # The solver's message, which the CSV does not carry, is there for every point without a trim state.
+    assert all(isinstance(d, str) for d, a in zip(df.attrs["detail"], df["alpha"]) if math.isnan(a))
+
+
+def test_envelope_bad_ranges_have_the_cli_message():
+    cases = [({"mach": (8.5, 7.5, 0.5)}, ["--mach", "8.5:7.5:0.5"]),
+             ({"altitude": (24000, 28000, 0)}, ["--altitude", "24000:28000:0"]),
+             ({"altitude": (24000, float("inf"), 500)}, ["--altitude", "24000:inf:500"]),
+             ({"mach": (0.5, 2, 0.5)}, ["--mach", "0.5:2:0.5"])]
+    for kwargs, args in cases:
+        msg = cli_error("envelope", *args)
+        assert msg.startswith("--"), msg
+        with pytest.raises(ValueError) as e:
+            waverider.envelope(**kwargs)
+        assert str(e.value) == msg[2:], (str(e.value), msg)
+    with pytest.raises(ValueError, match="mach: expected \\(start, stop, step\\)"):
+        waverider.envelope(mach=(7.0, 8.0))  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="model: expected 'rigid' or 'flexible', got 'stiff'"):
+        waverider.envelope(mach=(8, 8, 1), altitude=(26000, 26000, 1), model="stiff")
+
 
 def test_rhs_batch_equals_rhs(flex, rigid):
     rng = np.random.default_rng(3)
@@ -318,14 +420,14 @@ def test_outside_the_atmosphere(flex):
         flex.lqr(weights={"q_x": 1.0})
     with pytest.raises(ValueError, match="LQR weight r_phi = 0 is not allowed"):
         flex.lqr(weights={"r_phi": 0.0})
-    with pytest.raises(NotImplementedError, match="integral"):
-        flex.lqr(integral=True)
+    with pytest.raises(ValueError, match="LQR weight q_int_v = -1 is not allowed"):
+        flex.lqr(weights={"q_int_v": -1.0}, integral=True)
 
 
 def test_docstrings_and_names():
     for obj in [waverider.Vehicle, waverider.Vehicle.rhs, waverider.Vehicle.rhs_batch, waverider.Vehicle.trim,
                 waverider.Vehicle.trim_batch, waverider.Vehicle.linearize, waverider.Vehicle.lqr,
-                waverider.Vehicle.modes, waverider.Vehicle.statespace, waverider.simulate]:
+                waverider.Vehicle.modes, waverider.Vehicle.statespace, waverider.simulate, waverider.envelope]:
         assert obj.__doc__ and ("Parameters" in obj.__doc__ or "Returns" in obj.__doc__), obj
     assert waverider.Vehicle().state_names == list(waverider.STATE_NAMES)
     assert waverider.Vehicle(modes=1).n_states == 7

@@ -22,12 +22,16 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use waverider::analysis::{self, LqrError as RsLqrError, TrimError, Weights};
+use waverider::analysis::envelope::{Options as EnvelopeOptions, envelope as rs_envelope};
+use waverider::analysis::lqi::INTEGRATOR_NAMES;
+use waverider::analysis::schedule::grid_range;
+use waverider::analysis::{self, IntegralWeights, LqrError as RsLqrError, TrimError, Weights};
 use waverider::model::{
     INPUT_NAMES, Input, ModelError as RsModelError, N_INPUTS, N_STATES, Params, STATE_NAMES, State,
 };
 use waverider::sim::closed_loop::step_count;
 use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
+use waverider::sim::tracking::OUTPUT_LIMITS;
 use waverider::sim::{Drive, IntegratorSettings, Ordering, Scenario, SimConfig};
 
 create_exception!(
@@ -199,7 +203,14 @@ fn params_from(modes: i64, elastic_coupling: &str, kwargs: Option<&Bound<'_, PyD
 }
 
 fn weights_from(w: Option<&Bound<'_, PyDict>>) -> PyResult<Weights> {
+    Ok(weights_and_integral(w, false)?.0)
+}
+
+/// The LQR weights of a `weights` dict, and with `integral` also the LQI integrator weights
+/// (`q_int_v`, `q_int_h`, as `waverider lqr --integral --q-int-v ... --q-int-h ...`).
+fn weights_and_integral(w: Option<&Bound<'_, PyDict>>, integral: bool) -> PyResult<(Weights, IntegralWeights)> {
     let mut out = Weights::default();
+    let mut iw = IntegralWeights::default();
     if let Some(w) = w {
         for (k, v) in w.iter() {
             let name: String = k.extract()?;
@@ -213,9 +224,17 @@ fn weights_from(w: Option<&Bound<'_, PyDict>>) -> PyResult<Weights> {
                 "q_eta" => &mut out.q_eta,
                 "r_phi" => &mut out.r_phi,
                 "r_delta_e" => &mut out.r_delta_e,
+                "q_int_v" | "q_int_h" if !integral => {
+                    return Err(PyValueError::new_err(format!(
+                        "LQR weight '{name}' weights an integrator state: it needs integral=True"
+                    )));
+                }
+                "q_int_v" => &mut iw.q_int_v,
+                "q_int_h" => &mut iw.q_int_h,
                 _ => {
                     return Err(PyValueError::new_err(format!(
-                        "unknown LQR weight '{name}'; known weights: q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e"
+                        "unknown LQR weight '{name}'; known weights: q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e{}",
+                        if integral { ", q_int_v, q_int_h" } else { "" }
                     )));
                 }
             };
@@ -223,7 +242,8 @@ fn weights_from(w: Option<&Bound<'_, PyDict>>) -> PyResult<Weights> {
         }
     }
     out.validate().map_err(lqr_err)?;
-    Ok(out)
+    iw.validate().map_err(lqr_err)?;
+    Ok((out, iw))
 }
 
 /// Threads for a batch of `n` items: one per core, none for small batches.
@@ -625,24 +645,31 @@ impl Vehicle {
         json_to_py(py, &v)
     }
 
-    /// LQR design about the trim of this vehicle's model, MODEL.md (S-10.4) (``waverider lqr``).
+    /// LQR design about the trim of this vehicle's model, MODEL.md (S-10.4) (``waverider lqr``);
+    /// with ``integral=True`` the LQI tracking design of DESIGN.md "Tracking"
+    /// (``waverider lqr --integral``).
     ///
     /// Parameters
     /// ----------
     /// mach, altitude : float
     /// weights : dict, optional
     ///     Any of ``q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e`` (diagonals of Q and
-    ///     R); the rest keep the defaults of MODEL.md (S-10.4).
+    ///     R), and with ``integral=True`` also ``q_int_v, q_int_h`` (the integrator weights,
+    ///     ``--q-int-v``, ``--q-int-h``); the rest keep the defaults of MODEL.md (S-10.4) and of
+    ///     the LQI design (1e-4, 1e-6).
     /// integral : bool, default False
-    ///     Integral action on v and h (the tracking design, DESIGN.md "Tracking"): not in this
-    ///     build; True raises NotImplementedError.
+    ///     Integral action on v and h: the design model augmented with the states
+    ///     ``int_v`` = ∫(v − v_ref) dt and ``int_h`` = ∫(h − h_ref) dt after the plant states,
+    ///     A_aug = [[A, 0], [C, 0]], B_aug = [B; 0] (C selects v and h).
     ///
     /// Returns
     /// -------
     /// Lqr
-    ///     ``K`` in the paper's sign (u = u* + K (x − x*); python-control's gain is −K),
-    ///     ``E`` closed-loop eigenvalues, ``x_trim``, ``u_trim``, ``A``, ``B``, ``Q``, ``R``,
-    ///     ``riccati_residual``.
+    ///     ``K`` in the paper's sign (u = u* + K (x − x*); with ``integral=True``
+    ///     u = u* + K [x − x*; int_v; int_h], K of shape (2, n + 2); python-control's gain is −K),
+    ///     ``E`` closed-loop eigenvalues, ``x_trim``, ``u_trim`` (plant states), ``A``, ``B``
+    ///     (augmented with ``integral=True``), ``Q``, ``R``, ``states`` (names, ending in
+    ///     ``int_v, int_h`` with ``integral=True``), ``integral``, ``riccati_residual``.
     ///
     /// Raises
     /// ------
@@ -657,14 +684,27 @@ impl Vehicle {
         weights: Option<&Bound<'_, PyDict>>,
         integral: bool,
     ) -> PyResult<Lqr> {
-        if integral {
-            return Err(pyo3::exceptions::PyNotImplementedError::new_err(
-                "lqr(integral=True): the tracking design with integral action (DESIGN.md \"Tracking\") is not in this build",
-            ));
-        }
-        let w = weights_from(weights)?;
-        let l = py.detach(|| analysis::design(&self.inner, mach, altitude, &w)).map_err(lqr_err)?;
+        let (w, iw) = weights_and_integral(weights, integral)?;
         let n = self.n();
+        let mut states: Vec<&'static str> = STATE_NAMES[..n].to_vec();
+        if integral {
+            let l = py.detach(|| analysis::design_lqi(&self.inner, mach, altitude, &w, &iw)).map_err(lqr_err)?;
+            states.extend(INTEGRATOR_NAMES);
+            return Ok(Lqr {
+                k: l.k,
+                a: l.a,
+                b: l.b,
+                q: l.q.as_slice().to_vec(),
+                r: l.r.as_slice().to_vec(),
+                e: l.closed_loop,
+                x_trim: l.x_trim.as_slice()[..n].to_vec(),
+                u_trim: l.u_trim.as_slice().to_vec(),
+                states,
+                integral: true,
+                riccati_residual: l.relative_residual,
+            });
+        }
+        let l = py.detach(|| analysis::design(&self.inner, mach, altitude, &w)).map_err(lqr_err)?;
         Ok(Lqr {
             k: l.k.clone(),
             a: l.a.clone(),
@@ -674,6 +714,8 @@ impl Vehicle {
             e: l.closed_loop.clone(),
             x_trim: l.x_trim.as_slice()[..n].to_vec(),
             u_trim: l.u_trim.as_slice().to_vec(),
+            states,
+            integral: false,
             riccati_residual: l.relative_residual,
         })
     }
@@ -753,7 +795,8 @@ impl Trim {
     }
 }
 
-/// An LQR design (``waverider lqr --json``).
+/// An LQR design (``waverider lqr --json``), or with ``integral`` the LQI design
+/// (``waverider lqr --integral --json``) on the augmented model.
 #[pyclass(module = "waverider", frozen)]
 pub struct Lqr {
     k: nalgebra::DMatrix<f64>,
@@ -764,6 +807,12 @@ pub struct Lqr {
     e: Vec<(f64, f64)>,
     x_trim: Vec<f64>,
     u_trim: Vec<f64>,
+    /// Names of the design's states in order (the plant's, then ``int_v, int_h`` with integral action).
+    #[pyo3(get)]
+    states: Vec<&'static str>,
+    /// Integral action on v and h (the LQI design, K of shape (2, n + 2)).
+    #[pyo3(get)]
+    integral: bool,
     /// Relative residual of the Riccati equation.
     #[pyo3(get)]
     riccati_residual: f64,
@@ -771,22 +820,22 @@ pub struct Lqr {
 
 #[pymethods]
 impl Lqr {
-    /// Gain, shape (2, n), paper sign: u = u* + K (x − x*).
+    /// Gain, shape (2, n) (LQI: (2, n + 2)), paper sign: u = u* + K (x − x*) (LQI: K [x − x*; int_v; int_h]).
     #[getter(K)]
     fn k<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         dmatrix_to_py(py, &self.k)
     }
-    /// Design model A, shape (n, n).
+    /// Design model A, shape (n, n) (LQI: the augmented A, (n + 2, n + 2)).
     #[getter(A)]
     fn a<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         dmatrix_to_py(py, &self.a)
     }
-    /// Design model B, shape (n, 2).
+    /// Design model B, shape (n, 2) (LQI: the augmented B, (n + 2, 2)).
     #[getter(B)]
     fn b<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         dmatrix_to_py(py, &self.b)
     }
-    /// State weight Q (diagonal), shape (n, n).
+    /// State weight Q (diagonal), shape (n, n) (LQI: (n + 2, n + 2)).
     #[getter(Q)]
     fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         dmatrix_to_py(py, &nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&self.q)))
@@ -796,7 +845,7 @@ impl Lqr {
     fn r<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray2<f64>> {
         dmatrix_to_py(py, &nalgebra::DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(&self.r)))
     }
-    /// Closed-loop eigenvalues of A + B K (complex), shape (n,).
+    /// Closed-loop eigenvalues of A + B K (complex), shape (n,) (LQI: (n + 2,)).
     #[getter(E)]
     fn e<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let np = py.import("numpy")?;
@@ -816,7 +865,7 @@ impl Lqr {
         PyArray1::from_slice(py, &self.u_trim)
     }
     fn __repr__(&self) -> String {
-        format!("Lqr(n={}, riccati_residual={:e})", self.k.ncols(), self.riccati_residual)
+        format!("Lqr(n={}, integral={}, riccati_residual={:e})", self.k.ncols(), self.integral, self.riccati_residual)
     }
 }
 
@@ -969,6 +1018,66 @@ fn _simulate<'py>(
     Ok((table.into_pyarray(py), json_to_py(py, &summary)?))
 }
 
+/// A grid `A:B:STEP` as `waverider envelope --mach/--altitude` (both ends included when
+/// (B − A)/STEP is an integer), with the CLI's message (without its `--`).
+fn grid(name: &str, r: (f64, f64, f64)) -> PyResult<Vec<f64>> {
+    grid_range(r.0, r.1, r.2).map_err(|e| PyValueError::new_err(format!("{name} {e}")))
+}
+
+/// The native envelope of ``waverider envelope`` (DESIGN.md "Envelope"); the package's
+/// ``waverider.envelope`` makes the DataFrame. Returns the columns of the CLI's envelope.csv
+/// (floats with NaN where the CSV is empty, strings or None) and the model name.
+#[pyfunction]
+#[pyo3(signature = (mach, altitude, model, params, lqr))]
+fn _envelope<'py>(
+    py: Python<'py>,
+    mach: (f64, f64, f64),
+    altitude: (f64, f64, f64),
+    model: &str,
+    params: Option<&Bound<'py, PyDict>>,
+    lqr: bool,
+) -> PyResult<(Bound<'py, PyDict>, &'static str)> {
+    let machs = grid("mach", mach)?;
+    let alts = grid("altitude", altitude)?;
+    if let Some(m) = machs.iter().find(|m| !(**m > 1.0)) {
+        return Err(PyValueError::new_err(format!("mach: {m} is not allowed: expected Mach numbers > 1")));
+    }
+    let p = model_params(model, params, "model")?;
+    let opt = EnvelopeOptions { limits: OUTPUT_LIMITS, lqr, weights: Weights::default() };
+    let env = py.detach(|| rs_envelope(&p, &machs, &alts, &opt)).map_err(PyValueError::new_err)?;
+    let pts = &env.points;
+    let nan = f64::NAN;
+    let col = |f: &dyn Fn(&analysis::envelope::Point) -> Option<f64>| -> Vec<f64> {
+        pts.iter().map(|p| f(p).unwrap_or(nan)).collect()
+    };
+    let xi = |i: usize| move |p: &analysis::envelope::Point| p.x.as_deref().and_then(|x| x.get(i).copied());
+    let ae = |k: usize, freq: bool| {
+        move |p: &analysis::envelope::Point| p.aeroelastic.get(k).map(|m| if freq { m.frequency } else { m.damping })
+    };
+    let d = PyDict::new(py);
+    d.set_item("mach", PyArray1::from_vec(py, col(&|p| Some(p.mach))))?;
+    d.set_item("altitude", PyArray1::from_vec(py, col(&|p| Some(p.altitude))))?;
+    d.set_item("trim", pts.iter().map(|p| p.trim).collect::<Vec<_>>())?;
+    d.set_item("cause", pts.iter().map(|p| p.cause.clone()).collect::<Vec<_>>())?;
+    d.set_item("alpha", PyArray1::from_vec(py, col(&xi(1))))?;
+    d.set_item("phi", PyArray1::from_vec(py, col(&|p| p.u.map(|u| u[0]))))?;
+    d.set_item("delta_e", PyArray1::from_vec(py, col(&|p| p.u.map(|u| u[1]))))?;
+    for (name, i) in [("eta1", 5), ("eta2", 7), ("eta3", 9)] {
+        d.set_item(name, PyArray1::from_vec(py, col(&xi(i))))?;
+    }
+    d.set_item("short_period", PyArray1::from_vec(py, col(&|p| p.short_period)))?;
+    for k in 0..3 {
+        d.set_item(format!("ae{}_frequency", k + 1), PyArray1::from_vec(py, col(&ae(k, true))))?;
+        d.set_item(format!("ae{}_damping", k + 1), PyArray1::from_vec(py, col(&ae(k, false))))?;
+    }
+    d.set_item("thrust_margin", PyArray1::from_vec(py, col(&|p| p.thrust_margin)))?;
+    d.set_item("lqr", pts.iter().map(|p| p.lqr).collect::<Vec<_>>())?;
+    d.set_item("method", pts.iter().map(|p| p.method).collect::<Vec<_>>())?;
+    d.set_item("note", pts.iter().map(|p| p.note.clone()).collect::<Vec<_>>())?;
+    d.set_item("detail", pts.iter().map(|p| p.detail.clone()).collect::<Vec<_>>())?;
+    Ok((d, env.model))
+}
+
 /// Default values the Python wrappers show in their signatures (the library's definitions).
 fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
@@ -1003,6 +1112,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LqrError", py.get_type::<LqrError>())?;
     m.add_function(wrap_pyfunction!(_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(_step_count, m)?)?;
+    m.add_function(wrap_pyfunction!(_envelope, m)?)?;
     m.add("DEFAULTS", defaults(py)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
