@@ -24,8 +24,9 @@ libclang:
 # the native module built by maturin into it; rebuilt by cargo when the Rust sources change).
 venv: $(VENV)/.installed python-package
 
+# An existing .venv is kept (requirements.txt changed: install what is new into it).
 $(VENV)/.installed: requirements.txt
-	python3 -m venv $(VENV)
+	test -x $(VENV)/bin/python || python3 -m venv $(VENV)
 	$(VENV)/bin/pip install -q --upgrade pip
 	$(VENV)/bin/pip install -q -r requirements.txt
 	touch $@
