@@ -260,3 +260,17 @@ fn envelope_reports_thermal_choking() {
     let m: Vec<f64> = env.points[3..].iter().map(|q| q.thrust_margin.unwrap()).collect();
     assert!(env.points[3..].iter().all(|q| q.trim) && m[0] > m[1] && m[1] > m[2] && m[2] > 0.0, "{m:?}");
 }
+
+/// MODEL.md (S-7.5): at the Ma 8 / 26 km rigid trim state thermal choking sets in at φ = 0.8606,
+/// so the envelope's thrust margin there is 0.8606 − φ* (to half a unit of the printed digit).
+#[test]
+fn thrust_margin_matches_model_md_choking_onset() {
+    use waverider::analysis::envelope::{Options, envelope};
+    let opt = Options { limits: OUTPUT_LIMITS, lqr: false, weights: Weights::default() };
+    let env = envelope(&Params::rigid(), &[8.0], &[26000.0], &opt).unwrap();
+    let p = &env.points[0];
+    assert!(p.trim, "{:?}", p.detail);
+    let phi = waverider::analysis::trim(&Vehicle::new(Params::rigid()).unwrap(), 8.0, 26000.0).unwrap().u[0];
+    let margin = p.thrust_margin.expect("a margin");
+    assert!((margin + phi - 0.8606).abs() <= 5e-5, "onset {} (margin {margin}, phi* {phi})", margin + phi);
+}
