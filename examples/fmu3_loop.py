@@ -111,17 +111,7 @@ class Fmu3:
 
 def closed_loop(controller, plant_modes=3, step=None, duration=None, plant_standard=3, controller_standard=3,
                 **start):
-    """fmu_loop.closed_loop with each FMU as FMI 3.0 (3) or FMI 2.0 (2): the nominal scenario,
-    start values (mach0, h0, dv0 .. dtheta0) overridden by `start`."""
-    sc = fmu_loop.scenario()
-    values = dict(fmu_loop.nominal_start_values(), **start)
+    """fmu_loop.closed_loop with each FMU as FMI 3.0 (3) or FMI 2.0 (2)."""
     make = {2: fmu_loop.Fmu, 3: Fmu3}
-    plant = make[plant_standard]("HypersonicVehicle", instance_name="plant",
-                                 start_values={"modes": plant_modes, **values})
-    ctrl = make[controller_standard](controller, instance_name="controller",
-                                     start_values={"mach0": values["mach0"], "h0": values["h0"]})
-    try:
-        return fmu_loop.run(plant, ctrl, step or sc["step"], duration or sc["duration"])
-    finally:
-        ctrl.close()
-        plant.close()
+    return fmu_loop.closed_loop(controller, plant_modes, step, duration, plant_class=make[plant_standard],
+                                controller_class=make[controller_standard], **start)

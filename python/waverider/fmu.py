@@ -170,15 +170,19 @@ def nominal_start_values():
     return {"mach0": sc["mach"], "h0": sc["altitude"], **sc["perturbation"]}
 
 
-def closed_loop(controller, plant_modes=3, step=None, duration=None, **start):
+def closed_loop(controller, plant_modes=3, step=None, duration=None, plant_class=None, controller_class=None,
+                **start):
     """Run plant + controller ("LqrRigid" or "LqrFlexible") on the nominal scenario, with any
     start value (mach0, h0, dv0 .. dtheta0) overridden by `start`. Returns a dict with the rows
     (time, 11 states, phi, delta_e; the inputs of a row applied from that time on), the
-    verdict inputs and, on a plant Discard, the time and the log line."""
+    verdict inputs and, on a plant Discard, the time and the log line. `plant_class` and
+    `controller_class` (default Fmu) are what instantiates each FMU, e.g. an FMI 3.0 adapter."""
     sc = scenario()
     values = dict(nominal_start_values(), **start)
-    plant = Fmu("HypersonicVehicle", instance_name="plant", start_values={"modes": plant_modes, **values})
-    ctrl = Fmu(controller, instance_name="controller", start_values={"mach0": values["mach0"], "h0": values["h0"]})
+    plant = (plant_class or Fmu)("HypersonicVehicle", instance_name="plant",
+                                 start_values={"modes": plant_modes, **values})
+    ctrl = (controller_class or Fmu)(controller, instance_name="controller",
+                                     start_values={"mach0": values["mach0"], "h0": values["h0"]})
     try:
         return run(plant, ctrl, step or sc["step"], duration or sc["duration"])
     finally:

@@ -146,6 +146,7 @@ pub fn design_lqi_at(
 /// LQI design on the vehicle's model (rigid if `modes = 0`) at (Mach, h): trim, linearize
 /// (MODEL.md (S-10.2)), augment, CARE.
 pub fn design_lqi(veh: &Vehicle, mach: f64, altitude: f64, w: &Weights, iw: &IntegralWeights) -> Result<Lqi, LqrError> {
+    // Bad weights fail before the trim is computed (design_lqi_at checks them again, cheaply).
     w.validate()?;
     iw.validate()?;
     let t = trim(veh, mach, altitude)?;

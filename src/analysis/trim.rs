@@ -209,15 +209,40 @@ fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>
     }
 }
 
-/// Trim at (Mach, h), MODEL.md (S-10.1). The vehicle's `modes` selects rigid (0) or flexible.
-pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> {
+/// The flight condition of a trim: v = Ma·a(h), the number of modes and the model's name.
+fn trim_condition(veh: &Vehicle, mach: f64, altitude: f64) -> Result<(f64, usize, &'static str), TrimError> {
     if !(mach.is_finite() && mach > 1.0) {
         return Err(ModelError::InvalidInput { name: "mach", value: mach, allowed: "a finite Mach number > 1" }.into());
     }
-    let air = us76(altitude)?;
-    let v = mach * air.a;
+    let v = mach * us76(altitude)?.a;
     let n = veh.params().modes as usize;
-    let model = if n == 0 { "rigid" } else { "flexible" };
+    Ok((v, n, if n == 0 { "rigid" } else { "flexible" }))
+}
+
+/// The trim of the converged unknowns `z` (residual `r`), if it meets (S-10.1)'s requirement.
+#[allow(clippy::too_many_arguments)]
+fn accept_trim(
+    mach: f64,
+    altitude: f64,
+    model: &'static str,
+    v: f64,
+    n: usize,
+    z: &[f64],
+    r: &DVector<f64>,
+    iterations: usize,
+) -> Result<Trim, TrimError> {
+    let residual_max = max_abs(r);
+    if residual_max > TRIM_TOL {
+        let reason = format!("best residual {residual_max:.3e} > {TRIM_TOL:e}");
+        return Err(TrimError::NoTrim { mach, altitude, model, reason });
+    }
+    let (x, u) = build_state(v, altitude, z, n);
+    Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations })
+}
+
+/// Trim at (Mach, h), MODEL.md (S-10.1). The vehicle's `modes` selects rigid (0) or flexible.
+pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> {
+    let (v, n, model) = trim_condition(veh, mach, altitude)?;
     let no_trim = |reason: String| TrimError::NoTrim { mach, altitude, model, reason };
 
     let rigid_veh;
@@ -243,12 +268,7 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
         let (z, r, it) = continuation(veh, v, altitude, z0).map_err(no_trim)?;
         (z, r, it + itr)
     };
-    let residual_max = max_abs(&r);
-    if residual_max > TRIM_TOL {
-        return Err(no_trim(format!("best residual {residual_max:.3e} > {TRIM_TOL:e}")));
-    }
-    let (x, u) = build_state(v, altitude, &z, n);
-    Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations: it })
+    accept_trim(mach, altitude, model, v, n, &z, &r, it)
 }
 
 /// Trim at (Mach, h) by continuation from a neighbouring trim `from` (of the same vehicle): the
@@ -257,13 +277,7 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
 /// not jump to another branch as a damped Newton could); the envelope follows the flexible branch
 /// across its grid with it. The residual requirement is that of [`trim`].
 pub fn trim_from(veh: &Vehicle, mach: f64, altitude: f64, from: &Trim) -> Result<Trim, TrimError> {
-    if !(mach.is_finite() && mach > 1.0) {
-        return Err(ModelError::InvalidInput { name: "mach", value: mach, allowed: "a finite Mach number > 1" }.into());
-    }
-    let air = us76(altitude)?;
-    let v = mach * air.a;
-    let n = veh.params().modes as usize;
-    let model = if n == 0 { "rigid" } else { "flexible" };
+    let (v, n, model) = trim_condition(veh, mach, altitude)?;
     let mut z0 = vec![from.x[1], from.u[0], from.u[1]];
     for i in 0..n {
         z0.push(from.x[5 + 2 * i]);
@@ -274,17 +288,7 @@ pub fn trim_from(veh: &Vehicle, mach: f64, altitude: f64, from: &Trim) -> Result
         model,
         reason: format!("continuation from the trim at Mach {}, h = {} m fails: {e}", from.mach, from.altitude),
     })?;
-    let residual_max = max_abs(&r);
-    if residual_max > TRIM_TOL {
-        return Err(TrimError::NoTrim {
-            mach,
-            altitude,
-            model,
-            reason: format!("best residual {residual_max:.3e} > {TRIM_TOL:e}"),
-        });
-    }
-    let (x, u) = build_state(v, altitude, &z, n);
-    Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations: it })
+    accept_trim(mach, altitude, model, v, n, &z, &r, it)
 }
 
 /// Central-difference linearization A = ∂f/∂x, B = ∂f/∂u at (x, u), MODEL.md (S-10.2):

@@ -12,32 +12,23 @@ gcc -O1 -g -o "$work/host" tests/leaks/host.c -ldl
 gcc -O1 -g -o "$work/host3" tests/leaks/host3.c -ldl
 guid() { sed -n 's/.*guid="\([^"]*\)".*/\1/p' "modelDescription/$1.xml" | head -1; }
 status=0
-for fmu in HypersonicVehicle LqrRigid LqrFlexible; do
-  unzip -q -o "dist/$fmu.fmu" "binaries/linux64/$fmu.so" -d "$work/$fmu"
-  kind=controller; [ "$fmu" = HypersonicVehicle ] && kind=plant
-  log="$work/$fmu.valgrind"
-  start=$(date +%s)
-  if ! valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite \
-      --error-exitcode=3 --log-file="$log" "$work/host" "$work/$fmu/binaries/linux64/$fmu.so" "$(guid $fmu)" "$kind" "$cycles"; then
-    status=1
-  fi
-  end=$(date +%s)
-  lost=$(grep -o 'definitely lost: [0-9,]* bytes' "$log" || echo "definitely lost: 0 bytes")
-  errors=$(grep -o 'ERROR SUMMARY: [0-9,]* errors' "$log")
-  echo "$fmu (FMI 2.0): $cycles cycles, $lost, $errors, $((end - start)) s"
-done
-for fmu in HypersonicVehicle LqrRigid LqrFlexible; do
-  unzip -q -o "dist/fmi3/$fmu.fmu" "binaries/x86_64-linux/$fmu.so" -d "$work/fmi3-$fmu"
-  kind=controller; [ "$fmu" = HypersonicVehicle ] && kind=plant
-  log="$work/$fmu.fmi3.valgrind"
-  start=$(date +%s)
-  if ! valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite \
-      --error-exitcode=3 --log-file="$log" "$work/host3" "$work/fmi3-$fmu/binaries/x86_64-linux/$fmu.so" "$(guid $fmu)" "$kind" "$cycles"; then
-    status=1
-  fi
-  end=$(date +%s)
-  lost=$(grep -o 'definitely lost: [0-9,]* bytes' "$log" || echo "definitely lost: 0 bytes")
-  errors=$(grep -o 'ERROR SUMMARY: [0-9,]* errors' "$log")
-  echo "$fmu (FMI 3.0): $cycles cycles, $lost, $errors, $((end - start)) s"
+# One pass per standard: (label, package dir under dist/, binaries dir, host program).
+for std in "2.0 . linux64 host" "3.0 fmi3 x86_64-linux host3"; do
+  read -r label pkg platform host <<<"$std"
+  for fmu in HypersonicVehicle LqrRigid LqrFlexible; do
+    dir="$work/$host-$fmu"
+    unzip -q -o "dist/$pkg/$fmu.fmu" "binaries/$platform/$fmu.so" -d "$dir"
+    kind=controller; [ "$fmu" = HypersonicVehicle ] && kind=plant
+    log="$dir.valgrind"
+    start=$(date +%s)
+    if ! valgrind --tool=memcheck --leak-check=full --show-leak-kinds=definite --errors-for-leak-kinds=definite \
+        --error-exitcode=3 --log-file="$log" "$work/$host" "$dir/binaries/$platform/$fmu.so" "$(guid $fmu)" "$kind" "$cycles"; then
+      status=1
+    fi
+    end=$(date +%s)
+    lost=$(grep -o 'definitely lost: [0-9,]* bytes' "$log" || echo "definitely lost: 0 bytes")
+    errors=$(grep -o 'ERROR SUMMARY: [0-9,]* errors' "$log")
+    echo "$fmu (FMI $label): $cycles cycles, $lost, $errors, $((end - start)) s"
+  done
 done
 exit $status
