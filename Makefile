@@ -41,7 +41,7 @@ python-package: $(VENV)/.installed libclang
 wheel: $(VENV)/.installed libclang
 	PATH="$(abspath $(VENV))/bin:$$PATH" \
 	  env "BINDGEN_EXTRA_CLANG_ARGS_x86_64-unknown-linux-gnu=-I$$(ls -d /usr/lib/llvm-*/lib/clang/*/include | head -1) -I/usr/include -I/usr/include/x86_64-linux-gnu" \
-	  $(VENV)/bin/maturin build --release --zig --compatibility manylinux2014 --target x86_64-unknown-linux-gnu \
+	  $(VENV)/bin/maturin build --zig --compatibility manylinux2014 --target x86_64-unknown-linux-gnu \
 	  --interpreter $(abspath $(PY)) --target-dir target/wheel --out dist
 
 build: setup

@@ -6,7 +6,7 @@
 
 use super::constants::GAMMA;
 use super::error::{ModelError, Surface};
-use super::gas::{Flow, oblique_shock, turn, turn_flow};
+use super::gas::{Flow, Freestream, oblique_shock};
 use super::params::Params;
 use super::real::Real;
 
@@ -115,12 +115,12 @@ pub fn freestream_turns<T: Real>(alpha: T, alpha_f: T, delta_e_eff: T, p: &Param
 /// Lower forebody, MODEL.md (S-6.1)-(S-6.3): the bow shock (or expansion) by α_f + τ1l.
 /// Returns the post-shock flow (M_s, P_s, T_s) and the load.
 pub fn forebody<T: Real>(
-    free: Flow<T>,
+    free: &Freestream<T>,
     alpha_f: T,
     p: &Params,
     g: &Geometry,
 ) -> Result<(Flow<T>, Load<T>), ModelError> {
-    let s = turn_flow(free, forebody_turn(alpha_f, p), Surface::LowerForebody)?;
+    let s = free.turn_flow(forebody_turn(alpha_f, p), Surface::LowerForebody)?;
     let fx = s.p * (-p.L_f * g.tan_tau1l);
     let fz = s.p * -p.L_f;
     let load = Load::at(fx, fz, T::c(-0.5 * p.L_f - p.x_cg), T::c(0.5 * p.L_f * g.tan_tau1l - p.z_cg));
@@ -139,16 +139,16 @@ pub fn inlet<T: Real>(s: Flow<T>, alpha_f: T, p: &Params, g: &Geometry) -> Resul
 }
 
 /// Upper surface, MODEL.md (S-6.7)-(S-6.9). Returns P_u and the load.
-pub fn upper<T: Real>(free: Flow<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
-    let pu = turn(free, upper_turn(alpha, p), Surface::UpperSurface)?.p;
+pub fn upper<T: Real>(free: &Freestream<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
+    let pu = free.turn(upper_turn(alpha, p), Surface::UpperSurface)?.p;
     let fx = pu * (-p.L_v * g.tan_tau1u);
     let fz = pu * p.L_v;
     Ok((pu, Load::at(fx, fz, T::c(-0.5 * p.L_v - p.x_cg), T::c(-0.5 * p.L_v * g.tan_tau1u - p.z_cg))))
 }
 
 /// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12). Returns P_n and the load.
-pub fn nacelle<T: Real>(free: Flow<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
-    let pn = turn(free, nacelle_turn(alpha), Surface::Nacelle)?.p;
+pub fn nacelle<T: Real>(free: &Freestream<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
+    let pn = free.turn(nacelle_turn(alpha), Surface::Nacelle)?.p;
     let fz = pn * -g.l_n;
     Ok((pn, Load::at(T::zero(), fz, T::c(-p.L_f - 0.5 * g.l_n - p.x_cg), T::zero())))
 }
@@ -182,10 +182,15 @@ pub fn aftbody<T: Real>(p_inf: T, p_e: T, p: &Params, g: &Geometry) -> (Aftbody<
 
 /// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward.
 /// Returns the net normal pressure P_cs and the load.
-pub fn elevator<T: Real>(free: Flow<T>, alpha: T, delta_e_eff: T, p: &Params) -> Result<(T, Load<T>), ModelError> {
+pub fn elevator<T: Real>(
+    free: &Freestream<T>,
+    alpha: T,
+    delta_e_eff: T,
+    p: &Params,
+) -> Result<(T, Load<T>), ModelError> {
     let (windward, leeward) = elevator_turns(alpha, delta_e_eff);
-    let pw = turn(free, windward, Surface::ElevatorWindward)?.p;
-    let pl = turn(free, leeward, Surface::ElevatorLeeward)?.p;
+    let pw = free.turn(windward, Surface::ElevatorWindward)?.p;
+    let pl = free.turn(leeward, Surface::ElevatorLeeward)?.p;
     let pcs = pw - pl;
     let (s, c) = delta_e_eff.sin_cos();
     let fx = -pcs * s * p.S_e;

@@ -129,10 +129,10 @@ fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
 ///
 /// Detached iff g(x_max) < 0 for the shock-angle function g of (S-3.1) at x_max = sin²β_max, the
 /// exact criterion of (S-3.3). Otherwise the root of [`shock_cubic`] in (0, z_max) by safeguarded
-/// Halley iteration from a blend of the small-deflection (w ≈ (γ+1)/2 M² δ/√(M²−1)) and the
-/// hypersonic (x ≈ ((γ+1)/2)² sin²δ) limits: three iterations over the vehicle's flight envelope
-/// (at most four for 2.5 ≤ M ≤ 12 and δ up to 0.97 θ_max; the `solver_iterations` test), against the acos and cos of
-/// Thompson's closed form (S-3.2), which is therefore not used.
+/// Halley iteration from [`weak_shock_start`] (tangent wedge): function evaluations per solve,
+/// the last one confirming convergence, 2.01 on average (at most 3) for 2.5 ≤ M ≤ 12 and δ up to
+/// half of θ_max, 2.46 (at most 4) up to 0.97 θ_max (the `solver_iterations` test), against the
+/// acos and cos of Thompson's closed form (S-3.2), which is therefore not used.
 fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> Result<T, ModelError> {
     let (mach, sigma) = (mach_t.re(), sin_dt.re());
     if !(mach > 1.0) || !mach.is_finite() {
@@ -143,7 +143,7 @@ fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> 
     if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, delta.tan()) < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let z0 = weak_shock_start(m2, sigma);
+    let z0 = weak_shock_start(mach, sigma);
     let z_max = (m2 * x_max - 1.0) / sigma;
     let z =
         bracketed_halley(z0, 0.0, z_max, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
@@ -155,12 +155,20 @@ fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> 
     Ok(T::implicit(z, dz, |zc| shock_cubic(zc, mach_t * mach_t, sin_dt).0) * sin_dt)
 }
 
-/// Start value of the weak-shock solve in z: the small-deflection limit
-/// w ≈ (γ+1)/2 M² sin δ/√(M²−1), blended with the hypersonic one x ≈ ((γ+1)/2)² sin²δ.
+/// Start value of the weak-shock solve in z: the tangent-wedge relation of hypersonic
+/// small-disturbance theory, w = ((γ+1)/4) M² σ [(γ+1)/2 σ + √(((γ+1)/2)² σ² + 4/(M² − 1))]
+/// (with √(M² − 1) for M in the similarity parameter, so that it is exact to first order in σ,
+/// w → (γ+1)/2 M² σ/√(M²−1), and tends to the hypersonic limit x → ((γ+1)/2)² σ² for M σ → ∞),
+/// times an empirical first-order correction 1 + σ (0.2 + 1/M²)/M fitted over 2.5 ≤ M ≤ 12.
+/// Within 1e-3 of the root up to half of θ_max (10 % near detachment), so that two Halley
+/// evaluations reach it over the vehicle's flight envelope. Only the start: the root does not
+/// depend on it.
 #[inline]
-fn weak_shock_start(m2: f64, sigma: f64) -> f64 {
-    let r = (m2 - 1.0).sqrt();
-    m2 * (K_SHOCK * sigma + 0.5 * GP1 / (r * (1.0 + 0.5 * GP1 * sigma * r)))
+fn weak_shock_start(mach: f64, sigma: f64) -> f64 {
+    let m2 = mach * mach;
+    let inv = 1.0 / mach;
+    let tangent_wedge = 0.25 * GP1 * m2 * (0.5 * GP1 * sigma + (K_SHOCK * sigma * sigma + 4.0 / (m2 - 1.0)).sqrt());
+    tangent_wedge * (1.0 + sigma * inv * (0.2 + inv * inv))
 }
 
 /// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
@@ -208,16 +216,24 @@ fn nu_of_b<T: Real>(b: T) -> T {
 pub const NU_MAX: f64 = 0.5 * PI * (K_PM - 1.0);
 
 /// ν as a function of b = √(M² − 1), with dν/db and d²ν/db²: ν = k atan(b/k) − atan b,
-/// ν′ = (k² − 1) b²/((k² + b²)(1 + b²)) (MODEL.md (S-4.2) in b; rational, no square root).
+/// ν′ = (k² − 1) b²/((k² + b²)(1 + b²)) (MODEL.md (S-4.2) in b; rational, no square root) and
+/// ν″ = 2 (k² − 1) b (k² − b⁴)/((k² + b²)(1 + b²))², one division for both.
 #[inline]
 fn prandtl_meyer_b(b: f64) -> (f64, f64, f64) {
     let b2 = b * b;
-    let (p, q) = (K_PM * K_PM + b2, 1.0 + b2);
-    let nu = nu_of_b(b);
-    let d = (K_PM * K_PM - 1.0) * b2 / (p * q);
-    // d ln ν′/db = 2/b − 2b/p − 2b/q
-    let d2 = d * (2.0 / b - 2.0 * b / p - 2.0 * b / q);
-    (nu, d, d2)
+    let r = 1.0 / ((K_PM * K_PM + b2) * (1.0 + b2));
+    let d = (K_PM * K_PM - 1.0) * b2 * r;
+    let d2 = 2.0 * (K_PM * K_PM - 1.0) * b * (K_PM * K_PM - b2 * b2) * r * r;
+    (nu_of_b(b), d, d2)
+}
+
+/// dν/db alone (the implicit-function lift of the inverse): the expression of
+/// [`prandtl_meyer_b`] without ν's two `atan` calls, which the optimizer cannot drop (libm calls
+/// are not known to be pure).
+#[inline]
+fn prandtl_meyer_db(b: f64) -> f64 {
+    let b2 = b * b;
+    (K_PM * K_PM - 1.0) * b2 / ((K_PM * K_PM + b2) * (1.0 + b2))
 }
 
 /// ∛r for 0 < r ≤ 1 to about 1e-6 relative, for a start value only: an exponent-thirds bit
@@ -268,7 +284,7 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
         what: "bracketed Halley",
         detail: format!("nu = {nu}"),
     })?;
-    let bt = T::implicit(b, prandtl_meyer_b(b).1, |_| -nu_t);
+    let bt = T::implicit(b, prandtl_meyer_db(b), |_| -nu_t);
     Ok((bt * bt + 1.0).sqrt())
 }
 
@@ -282,7 +298,12 @@ pub enum Expansion<T = f64> {
 
 /// Prandtl-Meyer expansion by `turn` > 0, MODEL.md (S-4.2)-(S-4.4).
 pub fn expansion<T: Real>(up: Flow<T>, turn: T) -> Result<Expansion<T>, ModelError> {
-    let target = prandtl_meyer(up.mach) + turn;
+    expansion_from(up, prandtl_meyer(up.mach), turn)
+}
+
+/// [`expansion`] from a flow whose Prandtl-Meyer angle `nu_up` = ν(M_up) is known.
+fn expansion_from<T: Real>(up: Flow<T>, nu_up: T, turn: T) -> Result<Expansion<T>, ModelError> {
+    let target = nu_up + turn;
     if target.re() >= NU_MAX {
         return Ok(Expansion::Vacuum);
     }
@@ -297,11 +318,22 @@ pub fn expansion<T: Real>(up: Flow<T>, turn: T) -> Result<Expansion<T>, ModelErr
 /// P = T = 0 and an infinite Mach number; callers that need the downstream flow must use
 /// [`turn_flow`].
 pub fn turn<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
+    turn_with(up, || prandtl_meyer(up.mach), delta, surface)
+}
+
+/// [`turn`] with ν(M_up) from `nu_up`, called only for an expansion.
+#[inline]
+fn turn_with<T: Real>(
+    up: Flow<T>,
+    nu_up: impl FnOnce() -> T,
+    delta: T,
+    surface: Surface,
+) -> Result<Flow<T>, ModelError> {
     let d = delta.re();
     if d > 0.0 {
         oblique_shock(up, delta, surface)
     } else if d < 0.0 {
-        match expansion(up, -delta)? {
+        match expansion_from(up, nu_up(), -delta)? {
             Expansion::Flow(f) => Ok(f),
             Expansion::Vacuum => Ok(Flow { mach: T::c(f64::INFINITY), p: T::zero(), t: T::zero() }),
         }
@@ -314,11 +346,44 @@ pub fn turn<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>,
 
 /// [`turn`] for surfaces whose downstream flow feeds further stations: vacuum is an error.
 pub fn turn_flow<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-    let f = turn(up, delta, surface)?;
+    non_vacuum(up, turn(up, delta, surface)?, delta, surface)
+}
+
+fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
     if f.p.re() == 0.0 {
         return Err(ModelError::ExpansionToVacuum { surface, mach: up.mach.re(), delta: delta.re() });
     }
     Ok(f)
+}
+
+/// The free stream that several panels turn (MODEL.md §6), with its Prandtl-Meyer angle ν(M∞)
+/// computed on the first expansion and reused by the others (the upper surface and the leeward
+/// elevator face usually both expand: two `atan` calls less per right-hand side). The results
+/// equal [`turn`] and [`turn_flow`] on `flow` bit for bit.
+#[derive(Debug, Clone)]
+pub struct Freestream<T = f64> {
+    pub flow: Flow<T>,
+    nu: std::cell::OnceCell<T>,
+}
+
+impl<T: Real> Freestream<T> {
+    pub fn new(flow: Flow<T>) -> Self {
+        Self { flow, nu: std::cell::OnceCell::new() }
+    }
+
+    fn nu(&self) -> T {
+        *self.nu.get_or_init(|| prandtl_meyer(self.flow.mach))
+    }
+
+    /// [`turn`] of the free stream.
+    pub fn turn(&self, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
+        turn_with(self.flow, || self.nu(), delta, surface)
+    }
+
+    /// [`turn_flow`] of the free stream.
+    pub fn turn_flow(&self, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
+        non_vacuum(self.flow, self.turn(delta, surface)?, delta, surface)
+    }
 }
 
 /// F(M) = ((γ+1)/(γ−1)) ln(1 + (γ−1)/2 M²) − 2 ln M, MODEL.md (S-7.7).
@@ -332,8 +397,8 @@ pub fn area_function<T: Real>(mach: T) -> T {
 /// Exponentiated, the area rule is the polynomial equation h(y) = (1 + (γ−1)/2 y)⁶ − C y = 0 in
 /// y = M² (γ = 1.4: (γ+1)/(γ−1) = 6), with C = area_ratio² (1 + (γ−1)/2 M_in²)⁶/M_in²: no
 /// logarithm per iteration. h < 0 between the sonic point y = 1 and the supersonic root, > 0
-/// above it; safeguarded Halley iteration from M_in² (5.7 evaluations on average at A_n = 6.25;
-/// the `solver_iterations` test).
+/// above it; safeguarded Halley iteration from [`area_start`] (2.15 evaluations on average, at
+/// most 3, at A_n = 6.25 for 1 ≤ M_in ≤ 12; the `solver_iterations` test).
 pub fn supersonic_area_mach<T: Real>(
     mach_in_t: T,
     area_ratio: f64,
@@ -353,7 +418,7 @@ pub fn supersonic_area_mach<T: Real>(
     // The root lies above max(M_in², 1) for area_ratio > 1; the bracket's upper end starts open.
     let (lo, hi) = if area_ratio > 1.0 { (y_in.max(1.0), f64::INFINITY) } else { (1.0, y_in) };
     let h = |y: f64| area_residual(y, c);
-    let y = bracketed_halley(y_in.max(1.0), lo, hi, h).ok_or_else(|| ModelError::NoConvergence {
+    let y = bracketed_halley(area_start(y_in, c, area_ratio), lo, hi, h).ok_or_else(|| ModelError::NoConvergence {
         equation,
         what: "bracketed Halley",
         detail: format!("{surface}: M_in = {mach_in}, area ratio = {area_ratio}"),
@@ -363,6 +428,35 @@ pub fn supersonic_area_mach<T: Real>(
         area_poly(yc) - area_poly(y_in) / y_in * yc * (area_ratio * area_ratio)
     });
     Ok(yt.sqrt())
+}
+
+/// Start value of the area-rule solve for C of [`supersonic_area_mach`]. For an expansion
+/// (area ratio > 1), in u = 1 + (γ−1)/2 y the rule reads u⁶ = 5C (u − 1), so the root has
+/// u < û = (5C)^(1/5) and u = û (1 − 1/u)^(1/5) ≈ û (1 − e/5 − 2e²/25) with e = 1/û (two terms of
+/// the binomial series at u ≈ û): at A_n = 6.25 within 1.1 % of the root at M_in = 1 and
+/// 0.04 % from M_in = 5; farther near A = 1 at M_in ≈ 1, where the solve takes up to five
+/// evaluations. For a contraction, M_in² (the root lies between 1 and M_in²).
+#[inline]
+fn area_start(y_in: f64, c: f64, area_ratio: f64) -> f64 {
+    if !(area_ratio > 1.0) {
+        return y_in.max(1.0);
+    }
+    let u_hat = rough_fifth_root(c / (0.5 * GM1));
+    let e = 1.0 / u_hat;
+    (u_hat * (1.0 - e * (0.2 + 0.08 * e)) - 1.0) / (0.5 * GM1)
+}
+
+/// x^(1/5) for a positive normal x to about 1e-4 relative, for a start value only: an
+/// exponent-fifths bit estimate (within 6.1 %) and two Newton steps (0.66 %, then 8.7e-5).
+#[inline]
+fn rough_fifth_root(x: f64) -> f64 {
+    // bits/5 + (4/5) 1023 · 2^52: the biased exponent divided by 5 and re-biased.
+    let mut c = f64::from_bits(x.to_bits() / 5 + (4092u64 << 52) / 5);
+    for _ in 0..2 {
+        let c2 = c * c;
+        c = 0.8 * c + 0.2 * x / (c2 * c2);
+    }
+    c
 }
 
 /// h(y) = (1 + (γ−1)/2 y)⁶ − C y with h′ and h″: the exponentiated area rule in y = M².
@@ -404,14 +498,19 @@ mod tests {
             n.get()
         };
         // Weak shock: 2.5 <= M <= 12, 0.005 <= δ/θ_max <= 0.97.
-        let mut shock = Vec::new();
+        let (mut shock, mut shock_half) = (Vec::new(), Vec::new());
         for i in 0..30 {
             let mach = 2.5 + 9.5 * i as f64 / 29.0;
             let (m2, x_max) = (mach * mach, sin2_beta_max(mach * mach));
             for j in 0..40 {
-                let sigma = ((0.005 + 0.965 * j as f64 / 39.0) * theta_max(mach)).sin();
+                let frac = 0.005 + 0.965 * j as f64 / 39.0;
+                let sigma = (frac * theta_max(mach)).sin();
                 let z_max = (m2 * x_max - 1.0) / sigma;
-                shock.push(solve(weak_shock_start(m2, sigma), 0.0, z_max, &|z| shock_cubic(z, m2, sigma)));
+                let n = solve(weak_shock_start(mach, sigma), 0.0, z_max, &|z| shock_cubic(z, m2, sigma));
+                shock.push(n);
+                if frac <= 0.5 {
+                    shock_half.push(n);
+                }
             }
         }
         // Inverse Prandtl-Meyer: 2 <= M <= 12, turns 0.001 .. 0.4 rad away from vacuum.
@@ -430,24 +529,68 @@ mod tests {
             }
         }
         let (s_max, s_mean) = stats(&shock);
+        let (h_max, h_mean) = stats(&shock_half);
         let (p_max, p_mean) = stats(&pm);
-        eprintln!("weak shock: max {s_max}, mean {s_mean:.2}; inverse Prandtl-Meyer: max {p_max}, mean {p_mean:.2}");
-        assert!(s_max <= 4 && s_mean <= 3.2, "shock {s_max} {s_mean}");
+        eprintln!(
+            "weak shock: max {s_max}, mean {s_mean:.2} (up to half of theta_max: max {h_max}, mean {h_mean:.2}); \
+             inverse Prandtl-Meyer: max {p_max}, mean {p_mean:.2}"
+        );
+        assert!(s_max <= 4 && s_mean <= 2.5, "shock {s_max} {s_mean}");
+        assert!(h_max <= 3 && h_mean <= 2.05, "shock up to half of theta_max {h_max} {h_mean}");
         assert!(p_max <= 2, "Prandtl-Meyer {p_max} {p_mean}");
-        // Nozzle area rule at the model's A_n = 6.25, 1 <= M3 <= 6 (and, for the record, 1.5 .. 30).
-        for an in [6.25, 1.5, 30.0] {
+        // Nozzle area rule at the model's A_n = 6.25, 1 <= M3 <= 12 (and, for the record, 1.01 .. 1000).
+        for an in [6.25, 1.01, 1.5, 30.0, 1000.0] {
             let mut noz = Vec::new();
-            for i in 0..50 {
-                let m3: f64 = 1.0 + 5.0 * i as f64 / 49.0;
+            for i in 0..200 {
+                let m3: f64 = 1.0 + 11.0 * i as f64 / 199.0;
                 let y_in = m3 * m3;
                 let c = an * an * area_poly(y_in) / y_in;
-                noz.push(solve(y_in.max(1.0), y_in.max(1.0), f64::INFINITY, &|y| area_residual(y, c)));
+                noz.push(solve(area_start(y_in, c, an), y_in.max(1.0), f64::INFINITY, &|y| area_residual(y, c)));
             }
             let (n_max, n_mean) = stats(&noz);
             eprintln!("nozzle area rule, A_n = {an}: max {n_max}, mean {n_mean:.2}");
             if an == 6.25 {
-                assert!(n_max <= 8 && n_mean <= 6.0, "nozzle {n_max} {n_mean}");
+                assert!(n_max <= 3 && n_mean <= 2.2, "nozzle {n_max} {n_mean}");
             }
+        }
+    }
+
+    /// ν′ and ν″ of the inverse Prandtl-Meyer solve against central differences of ν, and the
+    /// lift's ν′ alone against the solve's.
+    #[test]
+    fn prandtl_meyer_derivatives() {
+        for k in 1..200 {
+            let b = 0.05 * k as f64;
+            let (_, d, d2) = prandtl_meyer_b(b);
+            let h = 1e-5 * b.max(1.0);
+            let fd = (nu_of_b(b + h) - nu_of_b(b - h)) / (2.0 * h);
+            let fd2 = (prandtl_meyer_b(b + h).1 - prandtl_meyer_b(b - h).1) / (2.0 * h);
+            // Central differences at this h: truncation ~1e-10, rounding ~1e-11 (ν, ν′ = O(1)).
+            assert!((d - fd).abs() <= 1e-9, "b = {b}: {d} vs {fd}");
+            assert!((d2 - fd2).abs() <= 1e-8, "b = {b}: {d2} vs {fd2}");
+            assert!((prandtl_meyer_db(b) - d).abs() <= 4.0 * f64::EPSILON * d, "b = {b}");
+        }
+    }
+
+    #[test]
+    fn rough_fifth_root_is_a_good_start() {
+        for k in 0..20000 {
+            let x = 10f64.powf(-6.0 + 18.0 * k as f64 / 20000.0);
+            assert!((rough_fifth_root(x) / x.powf(0.2) - 1.0).abs() < 1e-4, "{x}");
+        }
+    }
+
+    /// At the model's A_n = 6.25 the start lies within 1.1 % of the supersonic root for
+    /// 1 <= M_in <= 12 and within 0.04 % from M_in = 5 (the figures of `area_start`'s doc).
+    #[test]
+    fn area_start_is_near_the_root() {
+        let an = 6.25;
+        for i in 0..200 {
+            let m_in: f64 = 1.0 + 11.0 * i as f64 / 199.0;
+            let m = supersonic_area_mach(m_in, an, Surface::Nozzle, "x").unwrap();
+            let y_in = m_in * m_in;
+            let err = (area_start(y_in, an * an * area_poly(y_in) / y_in, an) / (m * m) - 1.0).abs();
+            assert!(err < if m_in >= 5.0 { 4e-4 } else { 1.1e-2 }, "M_in = {m_in}: {err}");
         }
     }
 

@@ -10,7 +10,7 @@ use super::atmosphere::us76;
 use super::engine::{Scramjet, scramjet};
 use super::error::ModelError;
 use super::error::Surface;
-use super::gas::{Flow, theta_max};
+use super::gas::{Flow, Freestream, theta_max};
 use super::params::Params;
 use super::real::Real;
 use super::structure::Modes;
@@ -244,13 +244,14 @@ impl Vehicle {
         }
 
         // §6 panels; §7 engine between the inlet and the aftbody
-        let (s, l_fore) = aero::forebody(free, alpha_f, p, g)?;
+        let stream = Freestream::new(free);
+        let (s, l_fore) = aero::forebody(&stream, alpha_f, p, g)?;
         let (st1, l_inlet) = aero::inlet(s, alpha_f, p, g)?;
-        let (pu, l_upper) = aero::upper(free, alpha, p, g)?;
-        let (pn, l_nac) = aero::nacelle(free, alpha, p, g)?;
+        let (pu, l_upper) = aero::upper(&stream, alpha, p, g)?;
+        let (pn, l_nac) = aero::nacelle(&stream, alpha, p, g)?;
         let eng = scramjet(st1, phi, v, free.p, p)?;
         let (aft, l_aft) = aero::aftbody(free.p, eng.exit.p, p, g);
-        let (pcs, l_elev) = aero::elevator(free, alpha, de_eff, p)?;
+        let (pcs, l_elev) = aero::elevator(&stream, alpha, de_eff, p)?;
 
         // (S-6.20), (S-6.21)
         let tot: Load<T> = l_fore + l_inlet + l_upper + l_nac + l_aft + l_elev;

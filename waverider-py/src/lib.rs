@@ -20,6 +20,7 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
+use rayon::prelude::*;
 use waverider::analysis::envelope::{Options as EnvelopeOptions, envelope as rs_envelope};
 use waverider::analysis::lqi::INTEGRATOR_NAMES;
 use waverider::analysis::schedule::grid_range;
@@ -293,11 +294,9 @@ fn weights_and_integral(w: Option<&Bound<'_, PyDict>>, integral: bool) -> PyResu
     Ok((out, iw))
 }
 
-/// Threads for a batch of `n` items: one per core, none for small batches.
-fn threads_for(n: usize) -> usize {
-    let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
-    cores.min(n.div_ceil(2048)).max(1)
-}
+/// The smallest block of rows one thread of `rhs_batch` takes: about 0.2 ms of work, against
+/// microseconds of rayon's scheduling per block.
+const BATCH_MIN_ROWS: usize = 256;
 
 /// The vehicle model: validated parameters plus what is precomputed from them.
 ///
@@ -456,41 +455,21 @@ impl Vehicle {
         }
         let veh = &self.inner;
         let mut out = vec![0.0; rows * k];
+        // rayon's work stealing over blocks of rows: the cores of a shared machine do not run at
+        // the same speed, and a fixed split leaves the faster one idle at the end.
         let result: Result<(), (usize, RsModelError)> = py.detach(|| {
-            let threads = threads_for(rows);
-            let chunk = rows.div_ceil(threads).max(1);
-            let work = |first: usize, dst: &mut [f64]| -> Result<(), (usize, RsModelError)> {
-                for (r, o) in dst.chunks_mut(k).enumerate() {
-                    let i = first + r;
-                    let mut x = State::zeros();
-                    x.as_mut_slice()[..k].copy_from_slice(&xs[i * k..(i + 1) * k]);
-                    let u = Input::new(us[2 * i], us[2 * i + 1]);
-                    let xd = veh.rhs(&x, &u).map_err(|e| (i, e))?;
-                    o.copy_from_slice(&xd.as_slice()[..k]);
-                }
-                Ok(())
+            let row = |i: usize| {
+                let mut x = State::zeros();
+                x.as_mut_slice()[..k].copy_from_slice(&xs[i * k..(i + 1) * k]);
+                veh.rhs(&x, &Input::new(us[2 * i], us[2 * i + 1])).map_err(|e| (i, e))
             };
-            if threads == 1 {
-                return work(0, &mut out);
-            }
-            std::thread::scope(|s| {
-                let handles: Vec<_> = out
-                    .chunks_mut(chunk * k)
-                    .enumerate()
-                    .map(|(c, dst)| {
-                        let work = &work;
-                        s.spawn(move || work(c * chunk, dst))
-                    })
-                    .collect();
-                let mut first: Result<(), (usize, RsModelError)> = Ok(());
-                for h in handles {
-                    let r = h.join().expect("rhs_batch worker panicked");
-                    if let (Err(e), true) = (&r, first.is_ok()) {
-                        first = Err(e.clone());
-                    }
-                }
-                first
-            })
+            let failed = out.par_chunks_mut(k).with_min_len(BATCH_MIN_ROWS).enumerate().try_for_each(|(i, o)| {
+                o.copy_from_slice(&row(i)?.as_slice()[..k]);
+                Ok(())
+            });
+            // The threads stop at some failing row, not necessarily the first: the error names
+            // the first one (found again in order up to it), as a sequential loop would.
+            failed.map_err(|(last, _)| (0..=last).find_map(|i| row(i).err()).expect("row `last` fails"))
         });
         if let Err((i, e)) = result {
             let err = model_err(e);
@@ -644,26 +623,9 @@ impl Vehicle {
         let rows = machs.len();
         let veh = &self.inner;
         let results: Vec<Result<analysis::Trim, TrimError>> = py.detach(|| {
-            let cores = std::thread::available_parallelism().map(|c| c.get()).unwrap_or(1);
-            let threads = cores.min(rows).max(1);
-            let next = std::sync::atomic::AtomicUsize::new(0);
-            let mut slots: Vec<Option<Result<analysis::Trim, TrimError>>> = (0..rows).map(|_| None).collect();
-            let done = std::sync::Mutex::new(&mut slots);
-            std::thread::scope(|s| {
-                for _ in 0..threads {
-                    s.spawn(|| {
-                        loop {
-                            let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-                            if i >= rows {
-                                break;
-                            }
-                            let r = analysis::trim(veh, machs[i], altitudes[i]);
-                            done.lock().expect("trim_batch lock")[i] = Some(r);
-                        }
-                    });
-                }
-            });
-            slots.into_iter().map(|r| r.expect("every trim ran")).collect()
+            // One trim per task: a condition without trim fails slowly, and work stealing keeps
+            // such points from piling up on one thread.
+            machs.par_iter().zip(altitudes.par_iter()).map(|(&m, &h)| analysis::trim(veh, m, h)).collect()
         });
         let mut x = Array2::from_elem((rows, n), f64::NAN);
         let mut u = Array2::from_elem((rows, N_INPUTS), f64::NAN);
