@@ -1,13 +1,16 @@
 """Times the Python package's native calls (issue 14 targets): one `rhs` call (<= 2 us),
 `rhs_batch` over 100 000 states (<= 60 ms on 2 cores), one `trim` (<= 0.3 ms), and for scale the
-flexible `linearize` and `lqr`. Best of --repeat rounds of each (default 7); each round of the
-single calls averages over many calls.
+flexible `linearize` and `lqr`. Each figure is the median over --repeat rounds (default 15), with
+the best round beside it; each round of the single calls averages over many calls. The batch
+also reports its CPU time per state and its parallelism (CPU time / wall time) in the median
+round: on a machine shared with other jobs the wall time alone says little.
 
 usage: python examples/bench_python.py [--repeat N] [--json]
 """
 import argparse
 import json
 import os
+import statistics
 import time
 from typing import Callable
 
@@ -16,20 +19,20 @@ import numpy as np
 import waverider
 
 
-def best(f: Callable[[], object], calls: int, repeat: int) -> float:
-    """Best over `repeat` rounds of the mean time of one call, in seconds."""
+def rounds(f: Callable[[], object], calls: int, repeat: int) -> "list[float]":
+    """The mean time of one call, in seconds, in each of `repeat` rounds of `calls` calls."""
     times = []
     for _ in range(repeat):
         t0 = time.perf_counter()
         for _ in range(calls):
             f()
         times.append((time.perf_counter() - t0) / calls)
-    return min(times)
+    return times
 
 
 def main(argv: "list[str] | None" = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--repeat", type=int, default=7, help="rounds per figure (default 7)")
+    ap.add_argument("--repeat", type=int, default=15, help="rounds per figure (default 15)")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
     a = ap.parse_args(argv)
     if a.repeat < 1:
@@ -42,37 +45,45 @@ def main(argv: "list[str] | None" = None) -> None:
     scale = np.array([10, 1e-3, 1e-3, 10, 1e-3, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2])
     X = x + rng.normal(0.0, 1.0, (n, 11)) * scale
     U = u + rng.normal(0.0, 1e-3, (n, 2))
-    # The batch's CPU time (all threads) per state and its parallelism (CPU time / wall time):
-    # on a machine shared with other jobs the wall time alone says little.
     cpu, wall = [], []
     for _ in range(a.repeat):
         w0, c0 = time.perf_counter(), time.process_time()
         veh.rhs_batch(X, U)
         wall.append(time.perf_counter() - w0)
         cpu.append(time.process_time() - c0)
-    k = min(range(a.repeat), key=lambda i: wall[i])
-    figures = {
-        "rhs_batch_cpu_per_state_us": 1e6 * cpu[k] / n,
-        "rhs_batch_parallelism": cpu[k] / wall[k],
-        "rhs_us": 1e6 * best(lambda: veh.rhs(x, u), 20_000, a.repeat),
-        "rhs_batch_100k_ms": 1e3 * best(lambda: veh.rhs_batch(X, U), 1, a.repeat),
-        "trim_ms": 1e3 * best(lambda: veh.trim(8.0, 26000.0), 50, a.repeat),
-        "linearize_us": 1e6 * best(lambda: veh.linearize(x, u), 500, a.repeat),
-        "lqr_ms": 1e3 * best(lambda: veh.lqr(8.0, 26000.0), 5, a.repeat),
-        "cores": float(os.cpu_count() or 1),
+    k = sorted(range(a.repeat), key=lambda i: wall[i])[a.repeat // 2]
+    timed = {
+        "rhs_us": (1e6, rounds(lambda: veh.rhs(x, u), 20_000, a.repeat)),
+        "rhs_batch_100k_ms": (1e3, wall),
+        "trim_ms": (1e3, rounds(lambda: veh.trim(8.0, 26000.0), 50, a.repeat)),
+        "linearize_us": (1e6, rounds(lambda: veh.linearize(x, u), 500, a.repeat)),
+        "lqr_ms": (1e3, rounds(lambda: veh.lqr(8.0, 26000.0), 5, a.repeat)),
     }
+    figures: "dict[str, float]" = {}
+    for name, (unit, times) in timed.items():
+        figures[name] = unit * statistics.median(times)
+        figures[name + "_best"] = unit * min(times)
+    figures["rhs_batch_cpu_per_state_us"] = 1e6 * cpu[k] / n
+    figures["rhs_batch_parallelism"] = cpu[k] / wall[k]
+    figures["cores"] = float(os.cpu_count() or 1)
     if a.json:
         print(json.dumps(figures))
         return
     print(f"waverider {waverider.__version__}, {os.cpu_count()} cores, load average {os.getloadavg()[0]:.2f} "
-          f"(best of {a.repeat} rounds)")
-    print(f"  rhs (one call, flexible)       {figures['rhs_us']:8.3f} us   (target <= 2 us)")
-    print(f"  rhs_batch (100 000 states)     {figures['rhs_batch_100k_ms']:8.2f} ms   (target <= 60 ms)")
-    print(f"    its CPU time per state {figures['rhs_batch_cpu_per_state_us']:.3f} us, "
-          f"parallelism {figures['rhs_batch_parallelism']:.2f} (CPU time / wall time of the fastest round)")
-    print(f"  trim (flexible, Ma 8 / 26 km)  {figures['trim_ms']:8.3f} ms   (target <= 0.3 ms)")
-    print(f"  linearize (central diff.)      {figures['linearize_us']:8.1f} us")
-    print(f"  lqr (flexible design)          {figures['lqr_ms']:8.2f} ms")
+          f"(median of {a.repeat} rounds, best in brackets)")
+    rows = [
+        ("rhs (one call, flexible)", "rhs_us", "us", "<= 2 us"),
+        ("rhs_batch (100 000 states)", "rhs_batch_100k_ms", "ms", "<= 60 ms"),
+        ("trim (flexible, Ma 8 / 26 km)", "trim_ms", "ms", "<= 0.3 ms"),
+        ("linearize (central diff.)", "linearize_us", "us", ""),
+        ("lqr (flexible design)", "lqr_ms", "ms", ""),
+    ]
+    for label, key, suffix, target in rows:
+        line = f"  {label:30} {figures[key]:8.3f} {suffix}  ({figures[key + '_best']:.3f})"
+        print(line + (f"   target {target}" if target else ""))
+        if key == "rhs_batch_100k_ms":
+            print(f"    median round: CPU time per state {figures['rhs_batch_cpu_per_state_us']:.3f} us, "
+                  f"parallelism {figures['rhs_batch_parallelism']:.2f} (CPU time / wall time)")
 
 
 if __name__ == "__main__":

@@ -215,25 +215,58 @@ fn nu_of_b<T: Real>(b: T) -> T {
 /// ν_max = (π/2)(k − 1), MODEL.md (S-4.3).
 pub const NU_MAX: f64 = 0.5 * PI * (K_PM - 1.0);
 
-/// ν as a function of b = √(M² − 1), with dν/db and d²ν/db²: ν = k atan(b/k) − atan b,
-/// ν′ = (k² − 1) b²/((k² + b²)(1 + b²)) (MODEL.md (S-4.2) in b; rational, no square root) and
-/// ν″ = 2 (k² − 1) b (k² − b⁴)/((k² + b²)(1 + b²))², one division for both.
+/// dν/db and d²ν/db² as functions of b = √(M² − 1) (MODEL.md (S-4.2) in b; rational, no square
+/// root): ν′ = (k² − 1) b²/((k² + b²)(1 + b²)) and ν″ = 2 (k² − 1) b (k² − b⁴)/((k² + b²)(1 + b²))²,
+/// one division for both.
 #[inline]
-fn prandtl_meyer_b(b: f64) -> (f64, f64, f64) {
+fn prandtl_meyer_d(b: f64) -> (f64, f64) {
     let b2 = b * b;
     let r = 1.0 / ((K_PM * K_PM + b2) * (1.0 + b2));
     let d = (K_PM * K_PM - 1.0) * b2 * r;
-    let d2 = 2.0 * (K_PM * K_PM - 1.0) * b * (K_PM * K_PM - b2 * b2) * r * r;
-    (nu_of_b(b), d, d2)
+    (d, 2.0 * (K_PM * K_PM - 1.0) * b * (K_PM * K_PM - b2 * b2) * r * r)
 }
 
-/// dν/db alone (the implicit-function lift of the inverse): the expression of
-/// [`prandtl_meyer_b`] without ν's two `atan` calls, which the optimizer cannot drop (libm calls
-/// are not known to be pure).
+/// dν/db alone (the implicit-function lift of the inverse), without [`prandtl_meyer_d`]'s ν″.
 #[inline]
 fn prandtl_meyer_db(b: f64) -> f64 {
     let b2 = b * b;
     (K_PM * K_PM - 1.0) * b2 / ((K_PM * K_PM + b2) * (1.0 + b2))
+}
+
+/// The arguments below which [`atan_small`]'s three terms are atan to rounding.
+const ATAN_SMALL: f64 = 1e-3;
+
+/// atan x = x − x³/3 + x⁵/5 for |x| ≤ [`ATAN_SMALL`]: the first term left out, x⁷/7, is below
+/// 1.5e-19 of x.
+#[inline]
+fn atan_small(x: f64) -> f64 {
+    let x2 = x * x;
+    x * (1.0 - x2 * (1.0 / 3.0 - 0.2 * x2))
+}
+
+/// ν(b) from ν(b_p) at a nearby b_p, by the atan subtraction formula
+/// ν(b) − ν(b_p) = k atan(k (b − b_p)/(k² + b b_p)) − atan((b − b_p)/(1 + b b_p)) (b, b_p ≥ 0),
+/// whose arguments are small once the solve is near its root: then two divisions and
+/// [`atan_small`] instead of ν's two `atan` calls. None when an argument exceeds [`ATAN_SMALL`].
+#[inline]
+fn nu_near(b: f64, b_p: f64, nu_p: f64) -> Option<f64> {
+    let db = b - b_p;
+    let x1 = K_PM * db / (K_PM * K_PM + b * b_p);
+    let x2 = db / (1.0 + b * b_p);
+    (x1.abs() <= ATAN_SMALL && x2.abs() <= ATAN_SMALL).then(|| nu_p + K_PM * atan_small(x1) - atan_small(x2))
+}
+
+/// The residual of the inverse Prandtl-Meyer solve in b, ν(b) − `nu`, with ν′ and ν″. Each
+/// evaluation after the first takes ν from the previous one by [`nu_near`] when it can: the
+/// Halley iterate that confirms convergence (the second from Hall's start) then costs no `atan`.
+fn prandtl_meyer_residual(nu: f64) -> impl Fn(f64) -> (f64, f64, f64) {
+    let prev = std::cell::Cell::new(None::<(f64, f64)>);
+    move |b| {
+        let v = prev.get().and_then(|(b_p, nu_p)| nu_near(b, b_p, nu_p)).unwrap_or_else(|| nu_of_b(b));
+        prev.set(Some((b, v)));
+        let (d, d2) = prandtl_meyer_d(b);
+        (v - nu, d, d2)
+    }
 }
 
 /// ∛r for 0 < r ≤ 1 to about 1e-6 relative, for a start value only: an exponent-thirds bit
@@ -275,14 +308,12 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
     }
     let b0 = hall_start(nu);
     let b_lo = (m_lo * m_lo - 1.0).max(0.0).sqrt();
-    let b = bracketed_halley(b0, b_lo, f64::INFINITY, |b| {
-        let (v, d, d2) = prandtl_meyer_b(b);
-        (v - nu, d, d2)
-    })
-    .ok_or_else(|| ModelError::NoConvergence {
-        equation: "inverse Prandtl-Meyer (S-4.2)",
-        what: "bracketed Halley",
-        detail: format!("nu = {nu}"),
+    let b = bracketed_halley(b0, b_lo, f64::INFINITY, prandtl_meyer_residual(nu)).ok_or_else(|| {
+        ModelError::NoConvergence {
+            equation: "inverse Prandtl-Meyer (S-4.2)",
+            what: "bracketed Halley",
+            detail: format!("nu = {nu}"),
+        }
     })?;
     let bt = T::implicit(b, prandtl_meyer_db(b), |_| -nu_t);
     Ok((bt * bt + 1.0).sqrt())
@@ -521,10 +552,7 @@ mod tests {
                 let nu = prandtl_meyer(mach) + 0.001 + 0.399 * j as f64 / 39.0;
                 if nu < NU_MAX - 1e-3 {
                     let b_lo = (mach * mach - 1.0).sqrt();
-                    pm.push(solve(hall_start(nu), b_lo, f64::INFINITY, &|b| {
-                        let (v, d, d2) = prandtl_meyer_b(b);
-                        (v - nu, d, d2)
-                    }));
+                    pm.push(solve(hall_start(nu), b_lo, f64::INFINITY, &prandtl_meyer_residual(nu)));
                 }
             }
         }
@@ -561,14 +589,58 @@ mod tests {
     fn prandtl_meyer_derivatives() {
         for k in 1..200 {
             let b = 0.05 * k as f64;
-            let (_, d, d2) = prandtl_meyer_b(b);
+            let (d, d2) = prandtl_meyer_d(b);
             let h = 1e-5 * b.max(1.0);
             let fd = (nu_of_b(b + h) - nu_of_b(b - h)) / (2.0 * h);
-            let fd2 = (prandtl_meyer_b(b + h).1 - prandtl_meyer_b(b - h).1) / (2.0 * h);
+            let fd2 = (prandtl_meyer_d(b + h).0 - prandtl_meyer_d(b - h).0) / (2.0 * h);
             // Central differences at this h: truncation ~1e-10, rounding ~1e-11 (ν, ν′ = O(1)).
             assert!((d - fd).abs() <= 1e-9, "b = {b}: {d} vs {fd}");
             assert!((d2 - fd2).abs() <= 1e-8, "b = {b}: {d2} vs {fd2}");
             assert!((prandtl_meyer_db(b) - d).abs() <= 4.0 * f64::EPSILON * d, "b = {b}");
+        }
+    }
+
+    /// ν by the subtraction formula equals ν from its two atan calls to rounding (ν ≤ 2.28, so
+    /// 4 ulp of 2 is 1.8e-15), over b from 0.02 to 100 and steps up to the limit of `nu_near`;
+    /// beyond it, None.
+    #[test]
+    fn nu_near_is_nu() {
+        let mut used = 0;
+        for i in 0..400 {
+            let b_p = 0.02 * 1.0233f64.powi(i);
+            for j in -20..=20 {
+                let b = b_p * (1.0 + 1.2e-3 * j as f64 / 20.0);
+                match nu_near(b, b_p, nu_of_b(b_p)) {
+                    Some(v) => {
+                        assert!((v - nu_of_b(b)).abs() <= 1.8e-15, "b_p = {b_p}, b = {b}: {v} vs {}", nu_of_b(b));
+                        used += 1;
+                    }
+                    None => {
+                        let db = b - b_p;
+                        let x = (K_PM * db / (K_PM * K_PM + b * b_p)).abs().max((db / (1.0 + b * b_p)).abs());
+                        assert!(x > ATAN_SMALL, "b_p = {b_p}, b = {b}: refused at {x}");
+                    }
+                }
+            }
+        }
+        assert!(used > 10_000, "{used}");
+    }
+
+    /// The inverse with the incremental ν lands on the root of the direct residual: ν(M) of the
+    /// result (two atan calls) is the target to rounding, M = 1.05 .. 12, turns 0.001 .. 0.4 rad.
+    #[test]
+    fn inverse_prandtl_meyer_is_the_root() {
+        for i in 0..60 {
+            let mach: f64 = 1.05 + 10.95 * i as f64 / 59.0;
+            for j in 0..40 {
+                let nu = prandtl_meyer(mach) + 0.001 + 0.399 * j as f64 / 39.0;
+                if nu < NU_MAX - 1e-3 {
+                    let m = inverse_prandtl_meyer_above(nu, mach).unwrap();
+                    // |ν(M) − ν| ≤ rounding of ν plus ν′ times half an ulp of M.
+                    let tol = 2e-15 + prandtl_meyer_db((m * m - 1.0).sqrt()) * m * f64::EPSILON;
+                    assert!((prandtl_meyer(m) - nu).abs() <= tol, "M = {mach}, nu = {nu}: {m}");
+                }
+            }
         }
     }
 
