@@ -6,7 +6,7 @@
 
 use super::constants::GAMMA;
 use super::error::{ModelError, Surface};
-use super::gas::{Flow, Freestream, oblique_shock};
+use super::gas::{FixedTurn, Flow, Freestream, oblique_shock_by};
 use super::params::Params;
 use super::real::Real;
 
@@ -48,6 +48,8 @@ pub struct Geometry {
     /// Engine exit / start of the aft ramp E (S-5.3).
     pub x_exit: f64,
     pub z_exit: f64,
+    /// The cowl's turning angle [`cowl_turn`] with its sine, cosine and tangent.
+    pub cowl: FixedTurn,
 }
 
 impl Geometry {
@@ -62,6 +64,7 @@ impl Geometry {
             tan_tau_a: tau_a.tan(),
             x_exit: -(p.L_f + l_n),
             z_exit: p.L_f * p.tau1l.tan(),
+            cowl: FixedTurn::new(cowl_turn(p)),
         }
     }
 }
@@ -129,7 +132,7 @@ pub fn forebody<T: Real>(
 
 /// Cowl shock to station 1, MODEL.md (S-6.4), and the inlet flow-turning force (S-6.5)-(S-6.6).
 pub fn inlet<T: Real>(s: Flow<T>, alpha_f: T, p: &Params, g: &Geometry) -> Result<(Flow<T>, Load<T>), ModelError> {
-    let st1 = oblique_shock(s, T::c(cowl_turn(p)), Surface::Cowl)?;
+    let st1 = oblique_shock_by(s, &g.cowl, Surface::Cowl)?;
     let mom = st1.mach * st1.mach * st1.p * (GAMMA * p.h_i);
     // The flow at station 1 is turned through the forebody's angle τ1l + α_f (S-6.5).
     let (sin_t, cos_t) = forebody_turn(alpha_f, p).sin_cos();

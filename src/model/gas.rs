@@ -125,7 +125,7 @@ fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
 }
 
 /// The weak-branch normal-Mach excess w = M² sin²β − 1 for deflection `delta` > 0 at Mach `mach`,
-/// MODEL.md (S-3.1)-(S-3.3), from sin δ and cos δ.
+/// MODEL.md (S-3.1)-(S-3.3), from sin δ and tan δ.
 ///
 /// Detached iff g(x_max) < 0 for the shock-angle function g of (S-3.1) at x_max = sin²β_max, the
 /// exact criterion of (S-3.3). Otherwise the root of [`shock_cubic`] in (0, z_max) by safeguarded
@@ -133,14 +133,14 @@ fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
 /// the last one confirming convergence, 2.01 on average (at most 3) for 2.5 ≤ M ≤ 12 and δ up to
 /// half of θ_max, 2.46 (at most 4) up to 0.97 θ_max (the `solver_iterations` test), against the
 /// acos and cos of Thompson's closed form (S-3.2), which is therefore not used.
-fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, delta: f64, surface: Surface) -> Result<T, ModelError> {
+fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, tan_d: f64, delta: f64, surface: Surface) -> Result<T, ModelError> {
     let (mach, sigma) = (mach_t.re(), sin_dt.re());
     if !(mach > 1.0) || !mach.is_finite() {
         return Err(ModelError::SubsonicShock { surface, mach });
     }
     let m2 = mach * mach;
     let x_max = sin2_beta_max(m2);
-    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, delta.tan()) < 0.0 {
+    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, tan_d) < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
     let z0 = weak_shock_start(mach, sigma);
@@ -173,7 +173,8 @@ fn weak_shock_start(mach: f64, sigma: f64) -> f64 {
 
 /// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
 pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, ModelError> {
-    let w = weak_shock_w(mach, delta.sin(), delta, surface)?;
+    let (sin_d, cos_d) = delta.sin_cos();
+    let w = weak_shock_w(mach, sin_d, sin_d / cos_d, delta, surface)?;
     let x = (1.0 + w) / (mach * mach);
     Ok(x.sqrt().atan2((1.0 - x).sqrt()))
 }
@@ -181,7 +182,42 @@ pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, Model
 /// Flow behind the weak oblique shock, MODEL.md (S-3.4); seed Eqs. (2)-(4).
 pub fn oblique_shock<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
     let (sin_d, cos_d) = delta.sin_cos();
-    let w = weak_shock_w(up.mach, sin_d, delta.re(), surface)?;
+    shock_flow(up, sin_d, cos_d, sin_d.re() / cos_d.re(), delta.re(), surface)
+}
+
+/// A constant turning angle with its sine, cosine and tangent, computed once (the cowl's).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FixedTurn {
+    pub delta: f64,
+    sin: f64,
+    cos: f64,
+    tan: f64,
+}
+
+impl FixedTurn {
+    pub fn new(delta: f64) -> Self {
+        let (sin, cos) = delta.sin_cos();
+        Self { delta, sin, cos, tan: sin / cos }
+    }
+}
+
+/// [`oblique_shock`] by a constant angle: equal to `oblique_shock(up, T::c(turn.delta), surface)`
+/// bit for bit, without the sine, cosine and tangent of each call.
+pub fn oblique_shock_by<T: Real>(up: Flow<T>, turn: &FixedTurn, surface: Surface) -> Result<Flow<T>, ModelError> {
+    shock_flow(up, T::c(turn.sin), T::c(turn.cos), turn.tan, turn.delta, surface)
+}
+
+/// (S-3.4) from sin δ, cos δ and tan δ (= sin δ / cos δ, for the detachment test).
+#[inline]
+fn shock_flow<T: Real>(
+    up: Flow<T>,
+    sin_d: T,
+    cos_d: T,
+    tan_d: f64,
+    delta: f64,
+    surface: Surface,
+) -> Result<Flow<T>, ModelError> {
+    let w = weak_shock_w(up.mach, sin_d, tan_d, delta, surface)?;
     let mn2 = w + 1.0;
     let x = mn2 / (up.mach * up.mach);
     let p_ratio = w * (2.0 * GAMMA / GP1) + 1.0;
@@ -639,6 +675,25 @@ mod tests {
                     // |ν(M) − ν| ≤ rounding of ν plus ν′ times half an ulp of M.
                     let tol = 2e-15 + prandtl_meyer_db((m * m - 1.0).sqrt()) * m * f64::EPSILON;
                     assert!((prandtl_meyer(m) - nu).abs() <= tol, "M = {mach}, nu = {nu}: {m}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn shock_by_a_fixed_turn_is_the_shock() {
+        for i in 0..50 {
+            let up = Flow { mach: 2.0 + 0.2 * i as f64, p: 1000.0, t: 230.0 };
+            for j in 1..40 {
+                let turn = FixedTurn::new(0.02 * j as f64);
+                let a = oblique_shock(up, turn.delta, Surface::Cowl);
+                let b = oblique_shock_by(up, &turn, Surface::Cowl);
+                match (a, b) {
+                    (Ok(a), Ok(b)) => {
+                        assert_eq!([a.mach, a.p, a.t].map(f64::to_bits), [b.mach, b.p, b.t].map(f64::to_bits))
+                    }
+                    (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
+                    (a, b) => panic!("M = {}, delta = {}: {a:?} vs {b:?}", up.mach, turn.delta),
                 }
             }
         }
