@@ -112,16 +112,22 @@ import tempfile
 import threading
 import time
 import uuid
+from typing import IO, TYPE_CHECKING, Any, Iterable, Iterator, Literal, Mapping, Optional, Sequence, TypedDict, cast
 
 import numpy as np
+import numpy.typing as npt
 
 from waverider import fmu as fmu_loop
 from waverider import plots as _plots
 
-try:
+if sys.version_info >= (3, 11):
     import tomllib
-except ModuleNotFoundError:  # Python < 3.11
-    import tomli as tomllib  # type: ignore[no-redef]
+else:  # Python < 3.11
+    import tomli as tomllib
+
+if TYPE_CHECKING:
+    import pandas
+    import pyarrow
 
 #: Today's controllers (the default of the default spec).
 CONTROLLERS = ["LqrRigid", "LqrFlexible"]
@@ -146,11 +152,55 @@ CSV_LIMIT = 10_000
 RESUBMITS = 2
 Z95 = 1.959963984540054  # the 97.5 % quantile of the standard normal
 
+#: One parameter's distribution (:func:`parse_distribution`): ``"dist"`` (a key of
+#: DISTRIBUTIONS) and that distribution's keys, floats (a discrete parameter's fixed ``value``
+#: is an int).
+Distribution = dict[str, Any]
+#: One sample (:func:`sample`): ``"sample"`` (its id, an int) and each parameter's value.
+Sample = dict[str, Any]
+#: One run's result row (:func:`fly`, :func:`failed_row`): the sample, ``controller``,
+#: ``verdict``, ``diverged_at``, ``reason``, ``peak_alpha_error``, ``e_final`` (+ ``v_error``,
+#: ``h_error`` for ``track``); the columns of :func:`columns`.
+Row = dict[str, Any]
+#: The arrays of the draws, one per parameter (:func:`draw_arrays`).
+Arrays = dict[str, npt.NDArray[Any]]
+#: The keys of a campaign, in the order of its record DIR/campaign.json.
+CampaignKey = Literal["runs", "seed", "scenario", "controllers", "duration", "step", "parameters"]
+
+
+class Campaign(TypedDict):
+    """A resolved campaign (:func:`resolve`): the spec with the overrides and the defaults."""
+    runs: int
+    seed: int
+    scenario: str
+    controllers: list[str]
+    parameters: dict[str, Distribution]
+    duration: float
+    step: float
+
+
+class _RunConfigRequired(TypedDict):
+    duration: float
+    step: float
+    scenario: str
+
+
+class RunConfig(_RunConfigRequired, total=False):
+    """What a worker needs besides the sample and the controller (sent with each task)."""
+    timeout: Optional[float]  # --run-timeout, s
+    session: str  # the client's ResultStore session (trace lines)
+    fault: Optional[str]  # WAVERIDER_CAMPAIGN_FAULT (test hook)
+    trace: Optional[str]  # WAVERIDER_CAMPAIGN_TRACE (test hook)
+
+
+#: A request to a worker's child process (:func:`serve`) and its answer (status, payload).
+Reply = tuple[str, Any]
+
 
 class SpecError(ValueError):
     """A bad campaign specification; ``key`` is the offending key (dotted)."""
 
-    def __init__(self, key, message):
+    def __init__(self, key: str, message: str) -> None:
         super().__init__(f"{key} {message}" if key.startswith("--") else f"{key}: {message}")
         self.key = key
 
@@ -159,14 +209,14 @@ class SpecError(ValueError):
 # The specification
 
 
-def _number(key, v):
+def _number(key: str, v: Any) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v):
         raise SpecError(key, f"expected a finite number, got {v!r}")
     return float(v)
 
 
 @functools.lru_cache(maxsize=None)
-def model_parameter_names():
+def model_parameter_names() -> tuple[tuple[str, ...], tuple[str, ...]]:
     """The model parameters of MODEL.md §11 by name, as the library lists them (real ones, then
     the discrete ``modes`` and ``elastic_coupling``)."""
     import waverider
@@ -175,7 +225,7 @@ def model_parameter_names():
             tuple(k for k, v in p.items() if not isinstance(v, float)))
 
 
-def parse_distribution(key, d):
+def parse_distribution(key: str, d: Any) -> Distribution:
     """One parameter's distribution from the spec (a table with ``dist``, or a number = fixed)."""
     if isinstance(d, (int, float)) and not isinstance(d, bool):
         return {"dist": "fixed", "value": _number(key, d)}
@@ -188,7 +238,7 @@ def parse_distribution(key, d):
     for k in d:
         if k != "dist" and k not in need:
             raise SpecError(f"{key}.{k}", f"not a key of a {kind} distribution (its keys: {', '.join(need)})")
-    out = {"dist": kind}
+    out: Distribution = {"dist": kind}
     for k in need:
         if k not in d:
             raise SpecError(f"{key}.{k}", f"missing: a {kind} distribution needs {', '.join(need)}")
@@ -206,7 +256,7 @@ def parse_distribution(key, d):
     return out
 
 
-def parse_spec(raw, source="spec"):
+def parse_spec(raw: Any, source: str = "spec") -> dict[str, Any]:
     """Check a spec (the dict of a TOML file) for structure and distributions; returns the
     normalized spec. Ranges are checked by :func:`check_ranges`."""
     if not isinstance(raw, dict):
@@ -214,7 +264,7 @@ def parse_spec(raw, source="spec"):
     for k in raw:
         if k not in SPEC_KEYS:
             raise SpecError(k, f"unknown key; allowed: {', '.join(SPEC_KEYS)}")
-    spec = {}
+    spec: dict[str, Any] = {}
     if "seed" in raw:
         s = raw["seed"]
         if isinstance(s, bool) or not isinstance(s, int) or s < 0:
@@ -238,7 +288,7 @@ def parse_spec(raw, source="spec"):
     for name, d in params.items():
         key = f"parameters.{name}"
         if name in discrete:
-            def is_int(v):
+            def is_int(v: Any) -> bool:
                 return isinstance(v, int) and not isinstance(v, bool)
             if not is_int(d) and not (isinstance(d, dict) and set(d) == {"dist", "value"} and d["dist"] == "fixed"
                                       and is_int(d["value"])):
@@ -252,7 +302,7 @@ def parse_spec(raw, source="spec"):
     return spec
 
 
-def parse_controllers(v, key="--controllers"):
+def parse_controllers(v: Any, key: str = "--controllers") -> list[str]:
     names = [s.strip() for s in v.split(",")] if isinstance(v, str) else v
     if not isinstance(names, list) or not names or not all(isinstance(s, str) and s for s in names):
         raise SpecError(key, f"expected a non-empty list of controller names, got {v!r}")
@@ -264,7 +314,7 @@ def parse_controllers(v, key="--controllers"):
     return names
 
 
-def load_spec(path):
+def load_spec(path: str | os.PathLike[str]) -> dict[str, Any]:
     """Read and check a TOML spec file (structure and distributions)."""
     try:
         with open(path, "rb") as f:
@@ -276,7 +326,7 @@ def load_spec(path):
     return parse_spec(raw, str(path))
 
 
-def scenario_defaults(scenario):
+def scenario_defaults(scenario: str) -> dict[str, Any]:
     """The library's start values, horizon and step of a scenario (``waverider scenario --json``)."""
     sc = fmu_loop.scenario()
     if scenario == "track":
@@ -286,12 +336,13 @@ def scenario_defaults(scenario):
     return {"start": fmu_loop.nominal_start_values(), "duration": sc["duration"], "step": sc["step"]}
 
 
-def resolve(spec, runs, seed=None, controllers=None, scenario=None, duration=None):
+def resolve(spec: Mapping[str, Any], runs: int, seed: Optional[int] = None, controllers: Optional[list[str]] = None,
+            scenario: Optional[str] = None, duration: Optional[float] = None) -> Campaign:
     """The campaign: the spec with the command line's overrides and the library's defaults."""
-    c = {"runs": int(runs), "seed": spec.get("seed", 1) if seed is None else seed,
-         "scenario": scenario or spec.get("scenario", "regulate"),
-         "controllers": controllers or spec.get("controllers", list(CONTROLLERS)),
-         "parameters": spec["parameters"]}
+    c: dict[str, Any] = {"runs": int(runs), "seed": spec.get("seed", 1) if seed is None else seed,
+                         "scenario": scenario or spec.get("scenario", "regulate"),
+                         "controllers": controllers or spec.get("controllers", list(CONTROLLERS)),
+                         "parameters": spec["parameters"]}
     d = scenario_defaults(c["scenario"])
     c["duration"] = float(duration if duration is not None else spec.get("duration", d["duration"]))
     c["step"] = float(spec.get("step", d["step"]))
@@ -301,7 +352,8 @@ def resolve(spec, runs, seed=None, controllers=None, scenario=None, duration=Non
                                     f"windows), got {c['duration']!r}")
     if not 0 < c["step"] <= c["duration"]:
         raise SpecError("step", f"must be > 0 and <= the duration, got {c['step']!r}")
-    return c
+    return Campaign(runs=c["runs"], seed=c["seed"], scenario=c["scenario"], controllers=c["controllers"],
+                    parameters=c["parameters"], duration=c["duration"], step=c["step"])
 
 
 class _RangeCheck:
@@ -309,11 +361,11 @@ class _RangeCheck:
     fmi2SetReal/fmi2SetInteger check (the model parameters' ranges and the start values'),
     on a scratch instance reset after each question."""
 
-    def __init__(self):
+    def __init__(self) -> None:
         self.fmu = fmu_loop.Fmu("HypersonicVehicle", instance_name="spec-check")
         self.fmu.slave.reset()
 
-    def __call__(self, name, value):
+    def __call__(self, name: str, value: Any) -> Optional[str]:
         from fmpy.fmi1 import FMICallException
         try:
             self.fmu.set(name, value)
@@ -324,11 +376,11 @@ class _RangeCheck:
         finally:
             self.fmu.slave.reset()
 
-    def close(self):
+    def close(self) -> None:
         self.fmu.close()
 
 
-def check_ranges(parameters, arrays):
+def check_ranges(parameters: Mapping[str, Distribution], arrays: Arrays) -> None:
     """Refuse values outside a parameter's range (the library's): the bounds of a uniform or
     truncated normal, a fixed value, the mean of a normal and, for every distribution, the
     smallest and largest value drawn (the ranges are intervals); then, per sample, the model
@@ -359,7 +411,8 @@ def check_ranges(parameters, arrays):
         n = len(next(iter(arrays.values())))
         for i in range(n if model else 1):
             try:
-                drawn = {k: float(arrays[k][i]) for k in model}
+                # Real parameters only (the stub's int modes / str elastic_coupling are not among them).
+                drawn: dict[str, Any] = {k: float(arrays[k][i]) for k in model}
                 waverider.Vehicle(**fixed, **drawn)
             except ValueError as e:
                 what = ", ".join(f"{k} = {v!r}" for k, v in drawn.items())
@@ -370,10 +423,10 @@ def check_ranges(parameters, arrays):
 # Sampling
 
 
-def draw_arrays(parameters, n, seed):
+def draw_arrays(parameters: Mapping[str, Distribution], n: int, seed: int) -> Arrays:
     """The campaign's samples as one array per parameter (see the module docstring)."""
     rng = np.random.default_rng(seed)
-    out = {}
+    out: Arrays = {}
     for name, d in parameters.items():
         kind = d["dist"]
         if kind == "normal":
@@ -391,12 +444,12 @@ def draw_arrays(parameters, n, seed):
     return out
 
 
-def sample(arrays, i):
+def sample(arrays: Mapping[str, npt.NDArray[Any]], i: int) -> Sample:
     """Sample i as a dict {"sample": i, parameter: value, ...}."""
     return {"sample": int(i), **{k: a[i].item() for k, a in arrays.items()}}
 
 
-def draw(n, seed, parameters=None):
+def draw(n: int, seed: int, parameters: Optional[Mapping[str, Distribution]] = None) -> list[Sample]:
     """The samples of a campaign as a list of dicts (default: the default spec's parameters)."""
     if parameters is None:
         parameters = load_spec(DEFAULT_SPEC)["parameters"]
@@ -408,20 +461,20 @@ def draw(n, seed, parameters=None):
 # One flight (in a worker's child process)
 
 
-def _faults(cfg, sample_id, controller):
+def _faults(cfg: RunConfig, sample_id: int, controller: str) -> Iterator[str]:
     for item in filter(None, (cfg.get("fault") or "").split(",")):
         kind, s, c = item.split(":")
         if int(s) == sample_id and c == controller:
             yield kind
 
 
-def _fmu(cache, name, instance):
+def _fmu(cache: dict[str, fmu_loop.Fmu], name: str, instance: str) -> fmu_loop.Fmu:
     if name not in cache:
         cache[name] = fmu_loop.Fmu(name, instance_name=instance)
     return cache[name]
 
 
-def _no_trim(params, start):
+def _no_trim(params: Mapping[str, Any], start: Mapping[str, Any]) -> bool:
     """Whether the plant's initialization failed for want of a trim, asked of the library by
     kind (``waverider.NoTrimError`` of the same trim the plant FMU starts from), not read from
     the FMU's message."""
@@ -437,7 +490,8 @@ def _no_trim(params, start):
     return False
 
 
-def _reference_path(params, start, rows):
+def _reference_path(params: Mapping[str, Any], start: Mapping[str, Any],
+                    rows: npt.NDArray[np.float64]) -> npt.NDArray[np.float64] | str:
     """x_r(t) of a track run (the library's reference path, as `waverider simulate --command`
     judges against: the plant's trim at v_ref, h_ref of each row, columns 14 and 15), or the
     reason why the plant has no trim along it (a str: the run then keeps the settle verdict)."""
@@ -450,14 +504,14 @@ def _reference_path(params, start, rows):
         return f"tracking verdict: {e}; the run keeps the settle verdict about its start trim"
 
 
-def fly(cache, sample, controller, cfg):
+def fly(cache: dict[str, fmu_loop.Fmu], sample: Sample, controller: str, cfg: RunConfig) -> Row:
     """Fly one (sample, controller) on the cached FMU instances (loaded on first use, fmi2Reset
     between runs); returns the result row. FMU errors propagate (the caller records them)."""
     from fmpy.fmi1 import FMICallException
     duration, step, scenario = cfg["duration"], cfg["step"], cfg["scenario"]
     params = {k: v for k, v in sample.items() if k != "sample"}
-    row = dict(sample, controller=controller, verdict="", diverged_at=None, reason="", peak_alpha_error=None,
-               e_final=None)
+    row: Row = dict(sample, controller=controller, verdict="", diverged_at=None, reason="", peak_alpha_error=None,
+                    e_final=None)
     if scenario == "track":
         row.update(v_error=None, h_error=None)
     plant = _fmu(cache, "HypersonicVehicle", "plant")
@@ -471,7 +525,7 @@ def fly(cache, sample, controller, cfg):
         return row
     ctrl = _fmu(cache, controller, "controller")
     ctrl.restart({})
-    command = None
+    command: Optional[fmu_loop.Fmu] = None
     if scenario == "track":
         a = fmu_loop.scenario()["track"]["a"]
         command = _fmu(cache, "Command", "command")
@@ -514,13 +568,13 @@ def fly(cache, sample, controller, cfg):
     return row
 
 
-def _write_frame(f, obj):
+def _write_frame(f: IO[bytes], obj: Any) -> None:
     data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
     f.write(struct.pack("<Q", len(data)) + data)
     f.flush()
 
 
-def _read_frame(f):
+def _read_frame(f: IO[bytes]) -> Any:
     head = f.read(8)
     if len(head) < 8:
         return None
@@ -528,13 +582,13 @@ def _read_frame(f):
     return pickle.loads(f.read(n))
 
 
-def serve():
+def serve() -> None:
     """The child process of a worker: read (sample, controller, cfg) requests on stdin, fly
     them, answer ("ok", row) or ("error", message) on stdout; exit at the end of stdin."""
     out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # anything else printed goes to stderr, not into the protocol
     inp = sys.stdin.buffer
-    cache = {}
+    cache: dict[str, fmu_loop.Fmu] = {}
     while True:
         req = _read_frame(inp)
         if req is None:
@@ -546,7 +600,7 @@ def serve():
             try:
                 for name, instance in req["warm"]:
                     _fmu(cache, name, instance)
-                reply = ("ok", None)
+                reply: Reply = ("ok", None)
             except Exception as e:
                 reply = ("error", f"{type(e).__name__}: {e}")
             _write_frame(out, reply)
@@ -578,11 +632,11 @@ class _Child:
     the package imported, the run's FMUs loaded), so a slow start on a loaded machine is never a
     run's ``timeout``."""
 
-    def __init__(self):
-        self.proc = None
-        self.err = None
+    def __init__(self) -> None:
+        self.proc: Optional[subprocess.Popen[bytes]] = None
+        self.err: Optional[IO[bytes]] = None
 
-    def _start(self, warm):
+    def _start(self, warm: list[tuple[str, str]]) -> None:
         self.err = tempfile.TemporaryFile()
         self.proc = subprocess.Popen([sys.executable, "-c", "from waverider.campaign import serve; serve()"],
                                      stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err)
@@ -591,13 +645,14 @@ class _Child:
             self.kill()
             raise ChildStartError(f"the worker's run process did not start: {payload}")
 
-    def kill(self):
+    def kill(self) -> None:
         if self.proc is not None:
             self.proc.kill()
             self.proc.wait()
             self.proc = None
 
-    def _stderr_tail(self):
+    def _stderr_tail(self) -> str:
+        assert self.err is not None, "called after _start"
         try:
             self.err.seek(0)
             lines = [s for s in self.err.read().decode(errors="replace").splitlines() if s.strip()]
@@ -605,7 +660,7 @@ class _Child:
         except (OSError, ValueError):
             return ""
 
-    def call(self, req, timeout, warm=()):
+    def call(self, req: Any, timeout: Optional[float], warm: Iterable[tuple[str, str]] = ()) -> Reply:
         """("ok", row) | ("error", message) | ("timeout", message). Starts the child first if
         there is none (``warm``: the (FMU, instance) pairs it loads before answering); raises
         :class:`ChildStartError` if that fails."""
@@ -613,7 +668,8 @@ class _Child:
             self._start(list(warm))
         return self._exchange(req, timeout)
 
-    def _exchange(self, req, timeout):
+    def _exchange(self, req: Any, timeout: Optional[float]) -> Reply:
+        assert self.proc is not None and self.proc.stdin is not None and self.proc.stdout is not None, "started"
         t0 = time.monotonic()
         try:
             _write_frame(self.proc.stdin, req)
@@ -636,9 +692,11 @@ class _Child:
             buf += chunk
             if need == 8 and len(buf) >= 8:
                 need = 8 + struct.unpack("<Q", buf[:8])[0]
-        return pickle.loads(buf[8:need])
+        reply: Reply = pickle.loads(buf[8:need])
+        return reply
 
-    def _died(self):
+    def _died(self) -> Reply:
+        assert self.proc is not None, "called while the child runs"
         code = self.proc.wait()
         tail = self._stderr_tail()
         self.proc = None
@@ -646,7 +704,7 @@ class _Child:
         return ("error", f"the run's process died ({how}) inside the FMU run" + (f": {tail}" if tail else ""))
 
 
-def _signame(n):
+def _signame(n: int) -> str:
     import signal
     try:
         return signal.Signals(n).name
@@ -654,22 +712,22 @@ def _signame(n):
         return str(n)
 
 
-_CHILDREN = {}
+_CHILDREN: dict[int, _Child] = {}
 _LOCK = threading.Lock()
 
 
-def _child():
+def _child() -> _Child:
     with _LOCK:
         return _CHILDREN.setdefault(threading.get_ident(), _Child())
 
 
-def _warm_list(controllers, scenario):
+def _warm_list(controllers: Sequence[str], scenario: str) -> list[tuple[str, str]]:
     """The (FMU, instance name) pairs a child loads at its start (as :func:`fly` names them)."""
     return ([("HypersonicVehicle", "plant")] + [(c, "controller") for c in controllers]
             + ([("Command", "command")] if scenario == "track" else []))
 
 
-def run_sample(sample, controllers, cfg):
+def run_sample(sample: Sample, controllers: Sequence[str], cfg: RunConfig) -> list[Row]:
     """The Dask task: fly one sample with each of `controllers` in this worker's child process.
     Never raises for a run: a failed run is a row with verdict "error" or "timeout". Raises
     :class:`ChildStartError` when the child process cannot be started (a worker's failure)."""
@@ -677,10 +735,11 @@ def run_sample(sample, controllers, cfg):
     warm = _warm_list(controllers, cfg["scenario"])
     if any(k == "task" for c in controllers for k in _faults(cfg, sample["sample"], c)):
         raise RuntimeError(f"test fault: the task of sample {sample['sample']} fails")  # not a run's failure
-    out = []
+    out: list[Row] = []
     for name in controllers:
-        if cfg.get("trace"):
-            fd = os.open(cfg["trace"], os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+        trace = cfg.get("trace")
+        if trace:
+            fd = os.open(trace, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
             try:
                 os.write(fd, f"{cfg.get('session', '-')} {sample['sample']} {name}\n".encode())
             finally:
@@ -690,9 +749,9 @@ def run_sample(sample, controllers, cfg):
     return out
 
 
-def failed_row(sample, controller, scenario, verdict, message):
-    row = dict(sample, controller=controller, verdict=verdict, diverged_at=None, reason=message,
-               peak_alpha_error=None, e_final=None)
+def failed_row(sample: Sample, controller: str, scenario: str, verdict: str, message: str) -> Row:
+    row: Row = dict(sample, controller=controller, verdict=verdict, diverged_at=None, reason=message,
+                    peak_alpha_error=None, e_final=None)
     if scenario == "track":
         row.update(v_error=None, h_error=None)
     return row
@@ -702,13 +761,13 @@ def failed_row(sample, controller, scenario, verdict, message):
 # Results
 
 
-def columns(campaign):
+def columns(campaign: Campaign) -> list[str]:
     cols = ["sample", "controller", *campaign["parameters"], "verdict", "diverged_at", "reason", "peak_alpha_error",
             "e_final"]
     return cols + (["v_error", "h_error"] if campaign["scenario"] == "track" else [])
 
 
-def _schema(campaign):
+def _schema(campaign: Campaign) -> pyarrow.Schema:
     import pyarrow as pa
     types = {"sample": pa.int64(), "controller": pa.string(), "verdict": pa.string(), "reason": pa.string()}
     for k, d in campaign["parameters"].items():
@@ -716,7 +775,7 @@ def _schema(campaign):
     return pa.schema([(c, types.get(c, pa.float64())) for c in columns(campaign)])
 
 
-def _fsync_dir(path):
+def _fsync_dir(path: str | os.PathLike[str]) -> None:
     fd = os.open(path, os.O_RDONLY)
     try:
         os.fsync(fd)
@@ -728,7 +787,7 @@ class ResultsError(RuntimeError):
     """A results directory that is not one campaign's (e.g. repeated keys)."""
 
 
-def lock_campaign(out):
+def lock_campaign(out: str | os.PathLike[str]) -> IO[str]:
     """Hold an exclusive lock on DIR/.campaign.lock (fcntl.flock, non-blocking) for the rest of
     the client's life (returns the open file; the lock goes with the process). Raises
     :class:`ResultsError` when another client holds it: two clients on one --out would fly and
@@ -749,13 +808,14 @@ class ResultStore:
     docstring). :meth:`add` buffers rows; :meth:`flush` makes them durable and returns how many
     it wrote (only these count as done)."""
 
-    def __init__(self, out, campaign, batch_rows=256, batch_seconds=2.0):
+    def __init__(self, out: str | os.PathLike[str], campaign: Campaign, batch_rows: int = 256,
+                 batch_seconds: float = 2.0) -> None:
         self.dir = pathlib.Path(out) / RESULTS
         self.schema = _schema(campaign)
         self.session = uuid.uuid4().hex[:12]
         self.seq = 0
-        self.buf = []
-        self.first = None
+        self.buf: list[Row] = []
+        self.first: Optional[float] = None
         self.batch_rows, self.batch_seconds = batch_rows, batch_seconds
         if not self.dir.is_dir():
             self.dir.mkdir(parents=True)
@@ -765,13 +825,13 @@ class ResultStore:
         for p in self.dir.glob(".*.tmp"):
             p.unlink()
 
-    def read(self):
+    def read(self) -> Optional[pandas.DataFrame]:
         """The landed rows as a pandas DataFrame (sorted by sample, controller), or None."""
         import pyarrow.parquet as pq
         if not any(self.dir.glob("*.parquet")):
             return None
         t = pq.read_table(self.dir, schema=self.schema)
-        df = t.to_pandas().sort_values(["sample", "controller"], kind="stable").reset_index(drop=True)
+        df: pandas.DataFrame = t.to_pandas().sort_values(["sample", "controller"], kind="stable").reset_index(drop=True)
         dup = df[df.duplicated(["sample", "controller"], keep=False)]
         if len(dup):
             s, c = dup.iloc[0]["sample"], dup.iloc[0]["controller"]
@@ -779,15 +839,18 @@ class ResultStore:
                                f"({s}, {c}): not written by one client at a time; remove the repeated batch files")
         return df
 
-    def add(self, rows):
+    def add(self, rows: Sequence[Row]) -> None:
         if rows and self.first is None:
             self.first = time.monotonic()
         self.buf.extend(rows)
 
-    def due(self):
-        return bool(self.buf) and (len(self.buf) >= self.batch_rows or time.monotonic() - self.first >= self.batch_seconds)
+    def due(self) -> bool:
+        if not self.buf:
+            return False
+        assert self.first is not None, "set by add with the first buffered row"
+        return len(self.buf) >= self.batch_rows or time.monotonic() - self.first >= self.batch_seconds
 
-    def flush(self):
+    def flush(self) -> int:
         if not self.buf:
             return 0
         import pyarrow as pa
@@ -807,7 +870,7 @@ class ResultStore:
         return n
 
 
-def write_atomic(path, text):
+def write_atomic(path: str | os.PathLike[str], text: str) -> None:
     tmp = f"{path}.tmp"
     with open(tmp, "w", newline="") as f:
         f.write(text)
@@ -817,7 +880,7 @@ def write_atomic(path, text):
     _fsync_dir(os.path.dirname(os.path.abspath(path)))
 
 
-def export_csv(df, path, cols):
+def export_csv(df: pandas.DataFrame, path: str | os.PathLike[str], cols: list[str]) -> None:
     """monte_carlo.csv: one row per run, sorted; missing numbers are empty (as before)."""
     import io
     buf = io.StringIO()
@@ -832,7 +895,7 @@ def export_csv(df, path, cols):
 # Summary
 
 
-def wilson(k, n, z=Z95):
+def wilson(k: int, n: int, z: float = Z95) -> tuple[float, float]:
     """The Wilson score interval (lo, hi) of a binomial proportion k/n."""
     if n == 0:
         return (float("nan"), float("nan"))
@@ -843,7 +906,7 @@ def wilson(k, n, z=Z95):
     return (max(0.0, mid - half), min(1.0, mid + half))
 
 
-def summary(df, campaign):
+def summary(df: pandas.DataFrame, campaign: Campaign) -> str:
     """The table of verdict fractions per controller with 95 % Wilson intervals (a string)."""
     present = [v for v in VERDICTS if (df["verdict"] == v).any()]
     cols = present + (["tracked"] if campaign["scenario"] == "track" else [])
@@ -868,13 +931,14 @@ def summary(df, campaign):
     return "\n".join(lines + [note])
 
 
-def plots(rows, out, controllers=None, param="x_cg", bins=None):
+def plots(rows: Sequence[Mapping[str, Any]], out: str, controllers: Optional[Sequence[str]] = None, param: str = "x_cg",
+          bins: Optional[Any] = None) -> str:
     """The campaign's PNG (waverider.plots.campaign): fraction converged and peak |alpha - alpha*|
     against a sampled parameter (x_cg by default), per controller. Returns the path."""
     return _plots.campaign(rows, out, controllers or CONTROLLERS, param=param, bins=bins)
 
 
-def _plot_axis(campaign, df):
+def _plot_axis(campaign: Campaign, df: pandas.DataFrame) -> tuple[Optional[str], Optional[npt.NDArray[np.float64]]]:
     """The parameter the plot is drawn against: x_cg if sampled, else the first varying one."""
     varying = [k for k, d in campaign["parameters"].items() if d["dist"] != "fixed"]
     if not varying:
@@ -889,14 +953,15 @@ def _plot_axis(campaign, df):
 # The client
 
 
-def _manifest_view(c):
-    return {k: c[k] for k in _manifest_view.KEYS}
+#: The keys of DIR/campaign.json, in its order.
+_MANIFEST_KEYS: tuple[CampaignKey, ...] = ("runs", "seed", "scenario", "controllers", "duration", "step", "parameters")
 
 
-_manifest_view.KEYS = ("runs", "seed", "scenario", "controllers", "duration", "step", "parameters")
+def _manifest_view(c: Campaign) -> dict[str, Any]:
+    return {k: c[k] for k in _MANIFEST_KEYS}
 
 
-def _ordered(v):
+def _ordered(v: Any) -> Any:
     """v with every table as its list of (key, value) pairs: the order of [parameters] is the
     order of the draws, so two specs that differ only in it are different campaigns."""
     if isinstance(v, dict):
@@ -906,11 +971,11 @@ def _ordered(v):
     return v
 
 
-def _compare(stored, now):
+def _compare(stored: Mapping[str, Any], now: Mapping[str, Any]) -> list[str]:
     return [k for k in stored if _ordered(stored[k]) != _ordered(now.get(k))]
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--spec", default=None, help="campaign specification (TOML; default examples/campaigns/default.toml)")
     ap.add_argument("--runs", type=int, default=None, help="number of samples, each flown with every controller (default 100)")
@@ -942,8 +1007,8 @@ def main(argv=None):
     if manifest_path.exists():
         try:
             stored = json.loads(manifest_path.read_text())
-            if not isinstance(stored, dict) or set(stored) != set(_manifest_view.KEYS):
-                raise ValueError(f"expected the keys {', '.join(_manifest_view.KEYS)}")
+            if not isinstance(stored, dict) or set(stored) != set(_MANIFEST_KEYS):
+                raise ValueError(f"expected the keys {', '.join(_MANIFEST_KEYS)}")
         except ValueError as e:
             ap.error(f"{manifest_path} is not a campaign record ({e}): remove {a.out} or choose another --out")
     elif (pathlib.Path(a.out) / RESULTS).exists() and any((pathlib.Path(a.out) / RESULTS).glob("*.parquet")):
@@ -952,6 +1017,7 @@ def main(argv=None):
     source = manifest_path if from_record else (a.spec or DEFAULT_SPEC)
     try:
         if from_record:  # checked like a spec file
+            assert stored is not None
             spec = parse_spec({k: stored[k] for k in SPEC_KEYS}, str(manifest_path))
         else:
             spec = load_spec(a.spec or DEFAULT_SPEC)
@@ -968,9 +1034,10 @@ def main(argv=None):
         if not a.resume:
             ap.error(f"{a.out} already holds a campaign ({manifest_path}): pass --resume to continue it, or choose "
                      "another --out (or remove it)")
-        diff = _compare(stored, _manifest_view(camp))
+        view = _manifest_view(camp)
+        diff = _compare(stored, view)
         if diff:
-            ap.error(f"--resume: {a.out} holds a different campaign ({', '.join(f'{k}: {stored[k]!r} there, {camp[k]!r} now' for k in diff)})")
+            ap.error(f"--resume: {a.out} holds a different campaign ({', '.join(f'{k}: {stored[k]!r} there, {view[k]!r} now' for k in diff)})")
     arrays = draw_arrays(camp["parameters"], camp["runs"], camp["seed"])
     try:
         check_ranges(camp["parameters"], arrays)
@@ -1011,9 +1078,10 @@ def main(argv=None):
     if a.resume and landed is not None:
         print(f"--resume: {len(done)} of {total} runs already landed, {total - len(done)} to run", flush=True)
 
-    from distributed import Client, LocalCluster, wait
+    from distributed import Client, Future, LocalCluster, wait
     from tqdm import tqdm
-    cluster = client = None
+    cluster: Optional[LocalCluster] = None
+    client: Optional[Client] = None
     if not todo:  # nothing to run: no cluster
         pass
     elif a.scheduler:
@@ -1029,8 +1097,9 @@ def main(argv=None):
                disable=a.quiet, smoothing=0.05)
     t0 = time.perf_counter()
     ran = 0
-    pending = {}
-    tries, lost = {}, {}
+    pending: dict[Future[list[Row]], tuple[int, list[str]]] = {}
+    tries: dict[int, int] = {}
+    lost: dict[int, tuple[list[str], str]] = {}
     it = iter(todo)
     window = max(16, 4 * workers)
     try:
@@ -1040,6 +1109,7 @@ def main(argv=None):
                 if nxt is None:
                     break
                 i, cs = nxt
+                assert client is not None, "a cluster when there is work (todo)"
                 f = client.submit(task, sample(arrays, i), cs, cfg, pure=False)
                 pending[f] = (i, cs)
             if not pending:
@@ -1063,6 +1133,7 @@ def main(argv=None):
                     if tries[i] <= RESUBMITS and left:
                         print(f"sample {i}: the task failed ({why}); submitted again ({tries[i]} of {RESUBMITS})",
                               file=sys.stderr, flush=True)
+                        assert client is not None
                         g = client.submit(task, sample(arrays, i), left, cfg, pure=False)
                         pending[g] = (i, left)
                     elif left:
@@ -1092,7 +1163,9 @@ def main(argv=None):
     if total <= CSV_LIMIT:
         export_csv(df, csv_path, cols)
     param, bins = _plot_axis(camp, df)
-    png = plots(df.to_dict("records"), a.out, camp["controllers"], param, bins) if param else None
+    # cast: pandas-stubs types the records' keys Hashable; these columns are str (columns()).
+    png = (plots(cast(list[dict[str, Any]], df.to_dict("records")), a.out, camp["controllers"], param, bins)
+           if param else None)
     print(f"{camp['runs']} samples x {len(camp['controllers'])} controllers = {total} runs ({camp['scenario']}); "
           f"this session ran {ran} on {workers} workers in {wall:.1f} s: {ran / wall if wall > 0 else 0:.2f} runs/s "
           "(includes the first FMU load per worker)")
@@ -1107,7 +1180,7 @@ def main(argv=None):
         raise SystemExit(3)
 
 
-def _report_lost(lost, store):
+def _report_lost(lost: Mapping[int, tuple[list[str], str]], store: ResultStore) -> None:
     if not lost:
         return
     n_lost = sum(len(cs) for cs, _ in lost.values())

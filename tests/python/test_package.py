@@ -439,9 +439,11 @@ def test_docstrings_and_names():
 
 def test_examples_are_typed_and_run(tmp_path):
     """mypy --strict on the examples that use the native API (against the .pyi stubs) and on the
-    package's fmu and plots modules, then run. (waverider.campaign is not covered yet.)"""
-    typed = [ROOT / "examples" / "quickstart.py", ROOT / "examples" / "bench_python.py"]
-    package = [ROOT / "python" / "waverider" / "fmu.py", ROOT / "python" / "waverider" / "plots.py"]
+    package's fmu, plots and campaign modules, then run."""
+    typed = [ROOT / "examples" / "quickstart.py", ROOT / "examples" / "bench_python.py",
+             ROOT / "examples" / "monte_carlo.py"]
+    package = [ROOT / "python" / "waverider" / "fmu.py", ROOT / "python" / "waverider" / "plots.py",
+               ROOT / "python" / "waverider" / "campaign.py"]
     out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", *map(str, typed + package)],
                          capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
