@@ -19,4 +19,5 @@ pub mod fmi2;
 #[allow(non_snake_case)]
 pub mod fmi3;
 pub mod model;
+pub mod parallel;
 pub mod sim;

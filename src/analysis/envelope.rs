@@ -11,7 +11,7 @@
 //! branch: no trim, with its cause (they are not solved again).
 //! A no-trim point between trimmed neighbours (Mach or altitude) is retried by continuation from
 //! those neighbours: if that succeeds the point is trimmed (with a note), else the note says why.
-//! Columns run in parallel ([`parallel_map`]).
+//! Columns run in parallel ([`crate::parallel::map`]).
 //!
 //! **Causes** (`cause`): the surface whose shock detaches along the branch (`"<surface> shock
 //! detaches"`), `"thermal choking"` (the trim needs a fuel ratio at or beyond the combustor's
@@ -41,7 +41,7 @@
 
 use super::lqr::{Weights, gain};
 use super::modes::classify;
-use super::schedule::{THERMAL_CHOKING, flyability, parallel_map};
+use super::schedule::{THERMAL_CHOKING, flyability};
 use super::trim::{Trim, TrimError, damped_newton, linearize, trim, trim_from};
 use crate::model::{Input, ModelError, Params, State, Surface, Vehicle};
 use nalgebra::DVector;
@@ -420,7 +420,7 @@ pub fn envelope(params: &Params, machs: &[f64], altitudes: &[f64], opt: &Options
     if machs.is_empty() || altitudes.is_empty() {
         return Err("the envelope grid is empty".into());
     }
-    let cols = parallel_map(machs, |&m| column(&veh, m, altitudes, opt));
+    let cols = crate::parallel::map(machs, |&m| column(&veh, m, altitudes, opt));
     let mut points: Vec<Point> = cols.into_iter().flatten().collect();
     explain_gaps(&veh, machs, altitudes, opt, &mut points);
     Ok(Envelope {

@@ -168,7 +168,7 @@ impl Schedule {
             let (a, b) = linearize(design, &t.x, &t.u).map_err(|e| e.to_string())?;
             design_lqi_at(&t, &a, &b, w, iw).map_err(|e| e.to_string())
         };
-        let points = parallel_map(&conds, point);
+        let points = crate::parallel::map(&conds, point);
         Ok(Schedule { machs: machs.to_vec(), altitudes: altitudes.to_vec(), points, n: design.n_states() })
     }
 
@@ -275,37 +275,6 @@ impl Schedule {
 /// The scheduling Mach number of a reference: Ma_ref = v_ref / a(h_ref) (US76).
 pub fn scheduling_mach(v_ref: f64, h_ref: f64) -> Result<f64, String> {
     Ok(v_ref / us76(h_ref).map_err(|e| e.to_string())?.a)
-}
-
-/// `f` over `items` on one scoped thread per available core, results in order. The items are
-/// handed out one at a time (an atomic counter), so costly items (grid points without trim,
-/// whose solver fails slowly) do not pile up on one thread.
-pub fn parallel_map<T: Sync, R: Send>(items: &[T], f: impl Fn(&T) -> R + Sync) -> Vec<R> {
-    use std::sync::atomic::{AtomicUsize, Ordering};
-    let threads = std::thread::available_parallelism().map_or(1, |n| n.get()).min(items.len()).max(1);
-    if threads == 1 {
-        return items.iter().map(&f).collect();
-    }
-    let next = AtomicUsize::new(0);
-    let mut done: Vec<(usize, R)> = std::thread::scope(|s| {
-        let handles: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut mine = vec![];
-                    loop {
-                        let k = next.fetch_add(1, Ordering::Relaxed);
-                        if k >= items.len() {
-                            break mine;
-                        }
-                        mine.push((k, f(&items[k])));
-                    }
-                })
-            })
-            .collect();
-        handles.into_iter().flat_map(|h| h.join().expect("a worker thread panicked")).collect()
-    });
-    done.sort_unstable_by_key(|(k, _)| *k);
-    done.into_iter().map(|(_, r)| r).collect()
 }
 
 #[cfg(test)]

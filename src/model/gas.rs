@@ -133,26 +133,58 @@ fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
 /// the last one confirming convergence, 2.01 on average (at most 3) for 2.5 ≤ M ≤ 12 and δ up to
 /// half of θ_max, 2.46 (at most 4) up to 0.97 θ_max (the `solver_iterations` test), against the
 /// acos and cos of Thompson's closed form (S-3.2), which is therefore not used.
-fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, tan_d: f64, delta: f64, surface: Surface) -> Result<T, ModelError> {
-    let (mach, sigma) = (mach_t.re(), sin_dt.re());
+fn weak_shock_w<T: Real>(
+    mach_t: T,
+    sm: &ShockMach,
+    sin_dt: T,
+    tan_d: f64,
+    delta: f64,
+    surface: Surface,
+) -> Result<T, ModelError> {
+    let (mach, sigma) = (sm.mach, sin_dt.re());
     if !(mach > 1.0) || !mach.is_finite() {
         return Err(ModelError::SubsonicShock { surface, mach });
     }
-    let m2 = mach * mach;
-    let x_max = sin2_beta_max(m2);
-    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(x_max, m2, tan_d) < 0.0 {
+    let m2 = sm.m2;
+    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(sm.x_max, m2, tan_d) < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let z0 = weak_shock_start(mach, sigma);
-    let z_max = (m2 * x_max - 1.0) / sigma;
-    let z =
-        bracketed_halley(z0, 0.0, z_max, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
-            equation: "weak shock angle (S-3.2)",
-            what: "bracketed Halley",
-            detail: format!("{surface}: M = {mach}, delta = {delta}"),
-        })?;
+    let z = weak_root(sm, sigma, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
+        equation: "weak shock angle (S-3.2)",
+        what: "bracketed Halley",
+        detail: format!("{surface}: M = {mach}, delta = {delta}"),
+    })?;
     let dz = shock_cubic(z, m2, sigma).1;
     Ok(T::implicit(z, dz, |zc| shock_cubic(zc, mach_t * mach_t, sin_dt).0) * sin_dt)
+}
+
+/// What the weak-shock solve needs of the upstream Mach number alone: M², x_max = sin²β_max of
+/// (S-3.3), 1/M and 4/(M² − 1). Computed once per Mach number: [`Freestream`] shares it between
+/// the panels that shock the free stream (the lower forebody, the nacelle, the windward elevator
+/// face), bit for bit what each would compute.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct ShockMach {
+    mach: f64,
+    m2: f64,
+    x_max: f64,
+    inv: f64,
+    four_over_beta2: f64,
+}
+
+impl ShockMach {
+    /// For any `mach` ([`weak_shock_w`] refuses M ≤ 1 and non-finite M before using the rest).
+    fn new(mach: f64) -> Self {
+        let m2 = mach * mach;
+        Self { mach, m2, x_max: sin2_beta_max(m2), inv: 1.0 / mach, four_over_beta2: 4.0 / (m2 - 1.0) }
+    }
+}
+
+/// The weak root of `cubic` ([`shock_cubic`] at M = `sm.mach`, σ = `sigma`) in (0, z_max), z_max
+/// from x_max = sin²β_max, from [`weak_shock_start`] (the solve of [`weak_shock_w`], and of the
+/// `solver_iterations` test, which counts the evaluations of `cubic`).
+#[inline]
+fn weak_root(sm: &ShockMach, sigma: f64, cubic: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
+    bracketed_halley(weak_shock_start(sm, sigma), 0.0, (sm.m2 * sm.x_max - 1.0) / sigma, cubic)
 }
 
 /// Start value of the weak-shock solve in z: the tangent-wedge relation of hypersonic
@@ -160,29 +192,35 @@ fn weak_shock_w<T: Real>(mach_t: T, sin_dt: T, tan_d: f64, delta: f64, surface: 
 /// (with √(M² − 1) for M in the similarity parameter, so that it is exact to first order in σ,
 /// w → (γ+1)/2 M² σ/√(M²−1), and tends to the hypersonic limit x → ((γ+1)/2)² σ² for M σ → ∞),
 /// times an empirical first-order correction 1 + σ (0.2 + 1/M²)/M fitted over 2.5 ≤ M ≤ 12.
-/// Within 1e-3 of the root up to half of θ_max (10 % near detachment), so that two Halley
-/// evaluations reach it over the vehicle's flight envelope. Only the start: the root does not
-/// depend on it.
+/// For 2.5 ≤ M ≤ 12: within 1e-3 of the root up to a fifth of θ_max, 1 % up to half of it,
+/// 13 % near detachment (the `weak_shock_start_is_near_the_root` test), so that two Halley
+/// evaluations reach the root over most of the vehicle's flight envelope. Only the start: the
+/// root does not depend on it.
 #[inline]
-fn weak_shock_start(mach: f64, sigma: f64) -> f64 {
-    let m2 = mach * mach;
-    let inv = 1.0 / mach;
-    let tangent_wedge = 0.25 * GP1 * m2 * (0.5 * GP1 * sigma + (K_SHOCK * sigma * sigma + 4.0 / (m2 - 1.0)).sqrt());
-    tangent_wedge * (1.0 + sigma * inv * (0.2 + inv * inv))
+fn weak_shock_start(sm: &ShockMach, sigma: f64) -> f64 {
+    let tangent_wedge =
+        0.25 * GP1 * sm.m2 * (0.5 * GP1 * sigma + (K_SHOCK * sigma * sigma + sm.four_over_beta2).sqrt());
+    tangent_wedge * (1.0 + sigma * sm.inv * (0.2 + sm.inv * sm.inv))
 }
 
 /// Weak-branch shock angle β for deflection `delta` > 0 at Mach `mach`, MODEL.md (S-3.1)-(S-3.3).
 pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, ModelError> {
     let (sin_d, cos_d) = delta.sin_cos();
-    let w = weak_shock_w(mach, sin_d, sin_d / cos_d, delta, surface)?;
+    let w = weak_shock_w(mach, &ShockMach::new(mach), sin_d, sin_d / cos_d, delta, surface)?;
     let x = (1.0 + w) / (mach * mach);
     Ok(x.sqrt().atan2((1.0 - x).sqrt()))
 }
 
 /// Flow behind the weak oblique shock, MODEL.md (S-3.4); seed Eqs. (2)-(4).
 pub fn oblique_shock<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
+    shock_at(up, &ShockMach::new(up.mach.re()), delta, surface)
+}
+
+/// [`oblique_shock`] with the upstream Mach number's [`ShockMach`].
+#[inline]
+fn shock_at<T: Real>(up: Flow<T>, sm: &ShockMach, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
     let (sin_d, cos_d) = delta.sin_cos();
-    shock_flow(up, sin_d, cos_d, sin_d.re() / cos_d.re(), delta.re(), surface)
+    shock_flow(up, sm, sin_d, cos_d, sin_d.re() / cos_d.re(), delta.re(), surface)
 }
 
 /// A constant turning angle with its sine, cosine and tangent, computed once (the cowl's).
@@ -201,23 +239,25 @@ impl FixedTurn {
     }
 }
 
-/// [`oblique_shock`] by a constant angle: equal to `oblique_shock(up, T::c(turn.delta), surface)`
-/// bit for bit, without the sine, cosine and tangent of each call.
+/// [`oblique_shock`] by a constant angle, without the sine, cosine and tangent of each call:
+/// equal to `oblique_shock(up, T::c(turn.delta), surface)` bit for bit in f64; in dual numbers
+/// the constant's cosine carries a +0 tangent where `sin_cos` gives −0, the same value.
 pub fn oblique_shock_by<T: Real>(up: Flow<T>, turn: &FixedTurn, surface: Surface) -> Result<Flow<T>, ModelError> {
-    shock_flow(up, T::c(turn.sin), T::c(turn.cos), turn.tan, turn.delta, surface)
+    shock_flow(up, &ShockMach::new(up.mach.re()), T::c(turn.sin), T::c(turn.cos), turn.tan, turn.delta, surface)
 }
 
 /// (S-3.4) from sin δ, cos δ and tan δ (= sin δ / cos δ, for the detachment test).
 #[inline]
 fn shock_flow<T: Real>(
     up: Flow<T>,
+    sm: &ShockMach,
     sin_d: T,
     cos_d: T,
     tan_d: f64,
     delta: f64,
     surface: Surface,
 ) -> Result<Flow<T>, ModelError> {
-    let w = weak_shock_w(up.mach, sin_d, tan_d, delta, surface)?;
+    let w = weak_shock_w(up.mach, sm, sin_d, tan_d, delta, surface)?;
     let mn2 = w + 1.0;
     let x = mn2 / (up.mach * up.mach);
     let p_ratio = w * (2.0 * GAMMA / GP1) + 1.0;
@@ -262,13 +302,6 @@ fn prandtl_meyer_d(b: f64) -> (f64, f64) {
     (d, 2.0 * (K_PM * K_PM - 1.0) * b * (K_PM * K_PM - b2 * b2) * r * r)
 }
 
-/// dν/db alone (the implicit-function lift of the inverse), without [`prandtl_meyer_d`]'s ν″.
-#[inline]
-fn prandtl_meyer_db(b: f64) -> f64 {
-    let b2 = b * b;
-    (K_PM * K_PM - 1.0) * b2 / ((K_PM * K_PM + b2) * (1.0 + b2))
-}
-
 /// The arguments below which [`atan_small`]'s three terms are atan to rounding.
 const ATAN_SMALL: f64 = 1e-3;
 
@@ -292,14 +325,18 @@ fn nu_near(b: f64, b_p: f64, nu_p: f64) -> Option<f64> {
     (x1.abs() <= ATAN_SMALL && x2.abs() <= ATAN_SMALL).then(|| nu_p + K_PM * atan_small(x1) - atan_small(x2))
 }
 
-/// The residual of the inverse Prandtl-Meyer solve in b, ν(b) − `nu`, with ν′ and ν″. Each
-/// evaluation after the first takes ν from the previous one by [`nu_near`] when it can: the
-/// Halley iterate that confirms convergence (the second from Hall's start) then costs no `atan`.
+/// The residual of the inverse Prandtl-Meyer solve in b, ν(b) − `nu`, with ν′ and ν″. An
+/// evaluation near the last one whose ν came from the two `atan` calls takes ν from it by
+/// [`nu_near`] (so increments never chain): the Halley iterate that confirms convergence (the
+/// second from Hall's start) then costs no `atan`.
 fn prandtl_meyer_residual(nu: f64) -> impl Fn(f64) -> (f64, f64, f64) {
-    let prev = std::cell::Cell::new(None::<(f64, f64)>);
+    let direct = std::cell::Cell::new(None::<(f64, f64)>);
     move |b| {
-        let v = prev.get().and_then(|(b_p, nu_p)| nu_near(b, b_p, nu_p)).unwrap_or_else(|| nu_of_b(b));
-        prev.set(Some((b, v)));
+        let v = direct.get().and_then(|(b_p, nu_p)| nu_near(b, b_p, nu_p)).unwrap_or_else(|| {
+            let v = nu_of_b(b);
+            direct.set(Some((b, v)));
+            v
+        });
         let (d, d2) = prandtl_meyer_d(b);
         (v - nu, d, d2)
     }
@@ -342,17 +379,21 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
             detail: format!("nu = {nu}"),
         });
     }
-    let b0 = hall_start(nu);
-    let b_lo = (m_lo * m_lo - 1.0).max(0.0).sqrt();
-    let b = bracketed_halley(b0, b_lo, f64::INFINITY, prandtl_meyer_residual(nu)).ok_or_else(|| {
-        ModelError::NoConvergence {
-            equation: "inverse Prandtl-Meyer (S-4.2)",
-            what: "bracketed Halley",
-            detail: format!("nu = {nu}"),
-        }
+    let b = inverse_pm_root(nu, m_lo, prandtl_meyer_residual(nu)).ok_or_else(|| ModelError::NoConvergence {
+        equation: "inverse Prandtl-Meyer (S-4.2)",
+        what: "bracketed Halley",
+        detail: format!("nu = {nu}"),
     })?;
-    let bt = T::implicit(b, prandtl_meyer_db(b), |_| -nu_t);
+    let bt = T::implicit(b, prandtl_meyer_d(b).0, |_| -nu_t);
     Ok((bt * bt + 1.0).sqrt())
+}
+
+/// The root b of `residual` ([`prandtl_meyer_residual`] of `nu`) above √(m_lo² − 1), from
+/// [`hall_start`] (the solve of [`inverse_prandtl_meyer_above`], and of the `solver_iterations`
+/// test).
+#[inline]
+fn inverse_pm_root(nu: f64, m_lo: f64, residual: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
+    bracketed_halley(hall_start(nu), (m_lo * m_lo - 1.0).max(0.0).sqrt(), f64::INFINITY, residual)
 }
 
 /// Outcome of a Prandtl-Meyer expansion: a flow, or vacuum (S-4.3).
@@ -385,20 +426,22 @@ fn expansion_from<T: Real>(up: Flow<T>, nu_up: T, turn: T) -> Result<Expansion<T
 /// P = T = 0 and an infinite Mach number; callers that need the downstream flow must use
 /// [`turn_flow`].
 pub fn turn<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-    turn_with(up, || prandtl_meyer(up.mach), delta, surface)
+    turn_with(up, || ShockMach::new(up.mach.re()), || prandtl_meyer(up.mach), delta, surface)
 }
 
-/// [`turn`] with ν(M_up) from `nu_up`, called only for an expansion.
+/// [`turn`] with the [`ShockMach`] of M_up from `shock_up`, called only for a shock, and ν(M_up)
+/// from `nu_up`, called only for an expansion.
 #[inline]
 fn turn_with<T: Real>(
     up: Flow<T>,
+    shock_up: impl FnOnce() -> ShockMach,
     nu_up: impl FnOnce() -> T,
     delta: T,
     surface: Surface,
 ) -> Result<Flow<T>, ModelError> {
     let d = delta.re();
     if d > 0.0 {
-        oblique_shock(up, delta, surface)
+        shock_at(up, &shock_up(), delta, surface)
     } else if d < 0.0 {
         match expansion_from(up, nu_up(), -delta)? {
             Expansion::Flow(f) => Ok(f),
@@ -423,28 +466,35 @@ fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> R
     Ok(f)
 }
 
-/// The free stream that several panels turn (MODEL.md §6), with its Prandtl-Meyer angle ν(M∞)
-/// computed on the first expansion and reused by the others (the upper surface and the leeward
-/// elevator face usually both expand: two `atan` calls less per right-hand side). The results
-/// equal [`turn`] and [`turn_flow`] on `flow` bit for bit.
+/// The free stream that several panels turn (MODEL.md §6), with what depends on M∞ alone
+/// computed on first use and reused by the other panels: its Prandtl-Meyer angle ν(M∞) (the
+/// upper surface and the leeward elevator face usually both expand: two `atan` calls less per
+/// right-hand side) and the weak-shock solve's [`ShockMach`] (the lower forebody, the nacelle
+/// and the windward face shock it: two square roots and six divisions less). The results equal
+/// [`turn`] and [`turn_flow`] on `flow` bit for bit.
 #[derive(Debug, Clone)]
 pub struct Freestream<T = f64> {
     pub flow: Flow<T>,
     nu: std::cell::OnceCell<T>,
+    shock: std::cell::OnceCell<ShockMach>,
 }
 
 impl<T: Real> Freestream<T> {
     pub fn new(flow: Flow<T>) -> Self {
-        Self { flow, nu: std::cell::OnceCell::new() }
+        Self { flow, nu: std::cell::OnceCell::new(), shock: std::cell::OnceCell::new() }
     }
 
     fn nu(&self) -> T {
         *self.nu.get_or_init(|| prandtl_meyer(self.flow.mach))
     }
 
+    fn shock(&self) -> ShockMach {
+        *self.shock.get_or_init(|| ShockMach::new(self.flow.mach.re()))
+    }
+
     /// [`turn`] of the free stream.
     pub fn turn(&self, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-        turn_with(self.flow, || self.nu(), delta, surface)
+        turn_with(self.flow, || self.shock(), || self.nu(), delta, surface)
     }
 
     /// [`turn_flow`] of the free stream.
@@ -482,10 +532,8 @@ pub fn supersonic_area_mach<T: Real>(
     if !(c >= area_poly(1.0)) || !(mach_in >= 1.0) || !c.is_finite() {
         return Err(ModelError::NoSupersonicRoot { surface, equation, mach_in, area_ratio });
     }
-    // The root lies above max(M_in², 1) for area_ratio > 1; the bracket's upper end starts open.
-    let (lo, hi) = if area_ratio > 1.0 { (y_in.max(1.0), f64::INFINITY) } else { (1.0, y_in) };
     let h = |y: f64| area_residual(y, c);
-    let y = bracketed_halley(area_start(y_in, c, area_ratio), lo, hi, h).ok_or_else(|| ModelError::NoConvergence {
+    let y = area_root(y_in, c, area_ratio, h).ok_or_else(|| ModelError::NoConvergence {
         equation,
         what: "bracketed Halley",
         detail: format!("{surface}: M_in = {mach_in}, area ratio = {area_ratio}"),
@@ -497,15 +545,26 @@ pub fn supersonic_area_mach<T: Real>(
     Ok(yt.sqrt())
 }
 
+/// The supersonic root y = M² of `residual` ([`area_residual`] of C) from [`area_start`]: above
+/// max(M_in², 1) for an area ratio > 1 (the bracket's upper end starts open), between 1 and M_in²
+/// otherwise (the solve of [`supersonic_area_mach`], and of the `solver_iterations` test).
+#[inline]
+fn area_root(y_in: f64, c: f64, area_ratio: f64, residual: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
+    let (lo, hi) = if area_ratio > 1.0 { (y_in.max(1.0), f64::INFINITY) } else { (1.0, y_in) };
+    bracketed_halley(area_start(y_in, c, area_ratio), lo, hi, residual)
+}
+
 /// Start value of the area-rule solve for C of [`supersonic_area_mach`]. For an expansion
 /// (area ratio > 1), in u = 1 + (γ−1)/2 y the rule reads u⁶ = 5C (u − 1), so the root has
 /// u < û = (5C)^(1/5) and u = û (1 − 1/u)^(1/5) ≈ û (1 − e/5 − 2e²/25) with e = 1/û (two terms of
 /// the binomial series at u ≈ û): at A_n = 6.25 within 1.1 % of the root at M_in = 1 and
-/// 0.04 % from M_in = 5; farther near A = 1 at M_in ≈ 1, where the solve takes up to five
-/// evaluations. For a contraction, M_in² (the root lies between 1 and M_in²).
+/// 0.04 % from M_in = 5. For an area ratio up to 1.001, whose root lies just above M_in², and
+/// for a contraction (the root between 1 and M_in²): M_in² (2.0 evaluations on average and at
+/// most 7 up to 1.001, the `solver_iterations` test; from û the solve took up to 12 at
+/// A − 1 = 1e-9).
 #[inline]
 fn area_start(y_in: f64, c: f64, area_ratio: f64) -> f64 {
-    if !(area_ratio > 1.0) {
+    if !(area_ratio > 1.001) {
         return y_in.max(1.0);
     }
     let u_hat = rough_fifth_root(c / (0.5 * GM1));
@@ -555,9 +614,11 @@ mod tests {
         let stats = |counts: &[usize]| {
             (*counts.iter().max().unwrap(), counts.iter().sum::<usize>() as f64 / counts.len() as f64)
         };
-        let solve = |x0: f64, lo: f64, hi: f64, g: &dyn Fn(f64) -> (f64, f64, f64)| {
+        // The production solve with a counting residual: evaluations per solve.
+        let count = |solve: &dyn Fn(&dyn Fn(f64) -> (f64, f64, f64)) -> Option<f64>,
+                     g: &dyn Fn(f64) -> (f64, f64, f64)| {
             let n = Cell::new(0);
-            bracketed_halley(x0, lo, hi, |x| {
+            solve(&|x| {
                 n.set(n.get() + 1);
                 g(x)
             })
@@ -568,12 +629,11 @@ mod tests {
         let (mut shock, mut shock_half) = (Vec::new(), Vec::new());
         for i in 0..30 {
             let mach = 2.5 + 9.5 * i as f64 / 29.0;
-            let (m2, x_max) = (mach * mach, sin2_beta_max(mach * mach));
+            let m2 = mach * mach;
             for j in 0..40 {
                 let frac = 0.005 + 0.965 * j as f64 / 39.0;
                 let sigma = (frac * theta_max(mach)).sin();
-                let z_max = (m2 * x_max - 1.0) / sigma;
-                let n = solve(weak_shock_start(mach, sigma), 0.0, z_max, &|z| shock_cubic(z, m2, sigma));
+                let n = count(&|g| weak_root(&ShockMach::new(mach), sigma, g), &|z| shock_cubic(z, m2, sigma));
                 shock.push(n);
                 if frac <= 0.5 {
                     shock_half.push(n);
@@ -587,8 +647,7 @@ mod tests {
             for j in 0..40 {
                 let nu = prandtl_meyer(mach) + 0.001 + 0.399 * j as f64 / 39.0;
                 if nu < NU_MAX - 1e-3 {
-                    let b_lo = (mach * mach - 1.0).sqrt();
-                    pm.push(solve(hall_start(nu), b_lo, f64::INFINITY, &prandtl_meyer_residual(nu)));
+                    pm.push(count(&|g| inverse_pm_root(nu, mach, g), &prandtl_meyer_residual(nu)));
                 }
             }
         }
@@ -602,19 +661,23 @@ mod tests {
         assert!(s_max <= 4 && s_mean <= 2.5, "shock {s_max} {s_mean}");
         assert!(h_max <= 3 && h_mean <= 2.05, "shock up to half of theta_max {h_max} {h_mean}");
         assert!(p_max <= 2, "Prandtl-Meyer {p_max} {p_mean}");
-        // Nozzle area rule at the model's A_n = 6.25, 1 <= M3 <= 12 (and, for the record, 1.01 .. 1000).
-        for an in [6.25, 1.01, 1.5, 30.0, 1000.0] {
+        // Nozzle area rule at the model's A_n = 6.25, 1 <= M3 <= 12, and near A = 1 where the start
+        // is M3² (1 + 1e-9 .. 1.001), and for the record 1.01 .. 1000.
+        for an in [6.25, 1.0 + 1e-9, 1.0 + 1e-6, 1.0001, 1.001, 1.01, 1.5, 30.0, 1000.0] {
             let mut noz = Vec::new();
             for i in 0..200 {
                 let m3: f64 = 1.0 + 11.0 * i as f64 / 199.0;
                 let y_in = m3 * m3;
                 let c = an * an * area_poly(y_in) / y_in;
-                noz.push(solve(area_start(y_in, c, an), y_in.max(1.0), f64::INFINITY, &|y| area_residual(y, c)));
+                noz.push(count(&|g| area_root(y_in, c, an, g), &|y| area_residual(y, c)));
             }
             let (n_max, n_mean) = stats(&noz);
             eprintln!("nozzle area rule, A_n = {an}: max {n_max}, mean {n_mean:.2}");
             if an == 6.25 {
                 assert!(n_max <= 3 && n_mean <= 2.2, "nozzle {n_max} {n_mean}");
+            }
+            if an <= 1.001 {
+                assert!(n_max <= 7 && n_mean <= 2.1, "nozzle near A = 1, A_n = {an}: {n_max} {n_mean}");
             }
         }
     }
@@ -632,13 +695,14 @@ mod tests {
             // Central differences at this h: truncation ~1e-10, rounding ~1e-11 (ν, ν′ = O(1)).
             assert!((d - fd).abs() <= 1e-9, "b = {b}: {d} vs {fd}");
             assert!((d2 - fd2).abs() <= 1e-8, "b = {b}: {d2} vs {fd2}");
-            assert!((prandtl_meyer_db(b) - d).abs() <= 4.0 * f64::EPSILON * d, "b = {b}");
+            assert!((prandtl_meyer_d(b).0 - d).abs() <= 4.0 * f64::EPSILON * d, "b = {b}");
         }
     }
 
     /// ν by the subtraction formula equals ν from its two atan calls to rounding (ν ≤ 2.28, so
-    /// 4 ulp of 2 is 1.8e-15), over b from 0.02 to 100 and steps up to the limit of `nu_near`;
-    /// beyond it, None.
+    /// 4 ulp of 2 is 1.8e-15), over b_p from 0.02 to 200 and relative steps up to 1.2e-3; it is
+    /// always taken for |b − b_p| ≤ 1e-3, where both arguments are below 1e-3 (1 + b b_p ≥ 1 and
+    /// k² + b b_p ≥ k²).
     #[test]
     fn nu_near_is_nu() {
         let mut used = 0;
@@ -651,15 +715,35 @@ mod tests {
                         assert!((v - nu_of_b(b)).abs() <= 1.8e-15, "b_p = {b_p}, b = {b}: {v} vs {}", nu_of_b(b));
                         used += 1;
                     }
-                    None => {
-                        let db = b - b_p;
-                        let x = (K_PM * db / (K_PM * K_PM + b * b_p)).abs().max((db / (1.0 + b * b_p)).abs());
-                        assert!(x > ATAN_SMALL, "b_p = {b_p}, b = {b}: refused at {x}");
-                    }
+                    None => assert!((b - b_p).abs() > 1e-3, "b_p = {b_p}, b = {b}: refused"),
                 }
             }
         }
         assert!(used > 10_000, "{used}");
+    }
+
+    /// The tangent-wedge start against the weak root, 2.5 <= M <= 12: the accuracy its doc states.
+    #[test]
+    fn weak_shock_start_is_near_the_root() {
+        for i in 0..40 {
+            let mach = 2.5 + 9.5 * i as f64 / 39.0;
+            let m2 = mach * mach;
+            for j in 1..=97 {
+                let frac = 0.01 * j as f64;
+                let sigma = (frac * theta_max(mach)).sin();
+                let sm = ShockMach::new(mach);
+                let z = weak_root(&sm, sigma, |z| shock_cubic(z, m2, sigma)).unwrap();
+                let err = (weak_shock_start(&sm, sigma) / z - 1.0).abs();
+                let bound = if frac <= 0.2 {
+                    1e-3
+                } else if frac <= 0.5 {
+                    1e-2
+                } else {
+                    0.13
+                };
+                assert!(err <= bound, "M = {mach}, delta = {frac} theta_max: {err}");
+            }
+        }
     }
 
     /// The inverse with the incremental ν lands on the root of the direct residual: ν(M) of the
@@ -673,7 +757,7 @@ mod tests {
                 if nu < NU_MAX - 1e-3 {
                     let m = inverse_prandtl_meyer_above(nu, mach).unwrap();
                     // |ν(M) − ν| ≤ rounding of ν plus ν′ times half an ulp of M.
-                    let tol = 2e-15 + prandtl_meyer_db((m * m - 1.0).sqrt()) * m * f64::EPSILON;
+                    let tol = 2e-15 + prandtl_meyer_d((m * m - 1.0).sqrt()).0 * m * f64::EPSILON;
                     assert!((prandtl_meyer(m) - nu).abs() <= tol, "M = {mach}, nu = {nu}: {m}");
                 }
             }

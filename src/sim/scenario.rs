@@ -738,7 +738,6 @@ mod tests {
             ScenarioError::FirstInputZeroNeedsJacobi.message(Spelling::Python),
             "first_input 'zero' needs ordering 'jacobi' and a controller"
         );
-        cfg.first_input_zero = false;
         let e = check_perturbation(&[0.0, 0.0, f64::NAN, 0.0, 0.0]).unwrap_err();
         assert_eq!(e.message(Spelling::Python), "dq0 NaN: expected a finite number");
         let table = vec![(1.0, Input::new(0.3, 0.0)), (0.5, Input::new(0.3, 0.0))];

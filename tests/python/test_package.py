@@ -315,7 +315,7 @@ def test_envelope_bad_ranges_have_the_cli_message():
 def test_rhs_batch_equals_rhs(flex, rigid):
     rng = np.random.default_rng(3)
     t = flex.trim()
-    n = 5000  # above the threshold for threads
+    n = 5000  # 20 blocks of 256 rows, shared between the threads
     X = t.x + rng.normal(0.0, 1.0, (n, 11)) * np.array([10, 1e-3, 1e-3, 10, 1e-3, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2])
     U = t.u + rng.normal(0.0, 1e-3, (n, 2))
     Y = flex.rhs_batch(X, U)
@@ -765,3 +765,45 @@ def test_two_trim_batches_run_concurrently(flex):
     overlap = min(r1["end"], r2["end"]) - max(r1["start"], r2["start"])
     shorter = min(r1["end"] - r1["start"], r2["end"] - r2["start"])
     assert overlap > 0.5 * shorter, (overlap, shorter)
+
+
+def _batch_in_child(out: "multiprocessing.queues.Queue[object]") -> None:
+    veh = waverider.Vehicle()
+    t = veh.trim(8.0, 26000.0)
+    Y = veh.rhs_batch(np.tile(t.x, (3000, 1)), np.tile(t.u, (3000, 1)))
+    df = veh.trim_batch([7.5, 8.0, 8.5], [26000.0, 26000.0, 26000.0])
+    out.put((Y.shape, bool(df["ok"].all())))
+
+
+def test_batch_functions_work_in_a_forked_child(flex):
+    """multiprocessing's default start method on Linux forks: a child of a process that ran the
+    parallel batch functions can run them too (no worker thread outlives a call; a persistent
+    pool's threads would not exist in the child, which would wait for them forever)."""
+    import multiprocessing
+
+    t = flex.trim()
+    flex.rhs_batch(np.tile(t.x, (3000, 1)), np.tile(t.u, (3000, 1)))
+    flex.trim_batch([7.5, 8.0], [26000.0, 26000.0])
+    ctx = multiprocessing.get_context("fork")
+    out = ctx.Queue()
+    p = ctx.Process(target=_batch_in_child, args=(out,))
+    p.start()
+    p.join(timeout=60)
+    if p.is_alive():
+        p.kill()
+        pytest.fail("the forked child hangs in a batch function")
+    assert p.exitcode == 0
+    assert out.get(timeout=5) == ((3000, 11), True)
+
+
+def test_rhs_batch_names_the_first_failing_row(flex):
+    """Rows outside the atmosphere at 20 000 and 70 000 of 100 000: the error names row 20000
+    however the blocks were shared between the threads."""
+    t = flex.trim()
+    X = np.tile(t.x, (100_000, 1))
+    X[70_000, 3] = 95_000.0
+    X[20_000, 3] = -10.0
+    U = np.tile(t.u, (100_000, 1))
+    for _ in range(3):
+        with pytest.raises(waverider.ModelError, match=r"^row 20000: "):
+            flex.rhs_batch(X, U)

@@ -4,7 +4,8 @@
 //! calls the Rust library and converts the answer back. No physics, no rule of its own: trim,
 //! linearization, modes, LQR, the closed loop and its verdict are the library's
 //! (`waverider::analysis`, `waverider::sim`). Anything longer than a microsecond runs with the GIL
-//! released (`Python::detach`); the batch forms also run in parallel on scoped threads.
+//! released (`Python::detach`); the batch forms also run in parallel on scoped threads
+//! (`waverider::parallel`: none outlives the call, so a `fork()` of the process is safe).
 //!
 //! Errors map one Rust type to one Python class: the model's `ModelError` (a model-domain error: outside the
 //! atmosphere, a detached shock, ...) to `waverider.ModelError`, the no-trim case of
@@ -15,12 +16,13 @@
 #![allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 use numpy::ndarray::Array2;
-use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods};
+use numpy::{
+    IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
+};
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
-use rayon::prelude::*;
 use waverider::analysis::envelope::{Options as EnvelopeOptions, envelope as rs_envelope};
 use waverider::analysis::lqi::INTEGRATOR_NAMES;
 use waverider::analysis::schedule::grid_range;
@@ -294,9 +296,22 @@ fn weights_and_integral(w: Option<&Bound<'_, PyDict>>, integral: bool) -> PyResu
     Ok((out, iw))
 }
 
-/// The smallest block of rows one thread of `rhs_batch` takes: about 0.2 ms of work, against
-/// microseconds of rayon's scheduling per block.
-const BATCH_MIN_ROWS: usize = 256;
+/// A copy of `src` made by one scoped thread per core, in blocks of 64 Ki values.
+fn parallel_copy(src: &[f64]) -> Vec<f64> {
+    const BLOCK: usize = 1 << 16;
+    let mut dst = vec![0.0; src.len()];
+    let copied: Result<(), std::convert::Infallible> = waverider::parallel::try_chunks_mut(&mut dst, BLOCK, |c, d| {
+        d.copy_from_slice(&src[c * BLOCK..c * BLOCK + d.len()]);
+        Ok(())
+    });
+    match copied {
+        Ok(()) => dst,
+    }
+}
+
+/// The rows of one block of `rhs_batch` (the unit handed to a thread): about 0.2 ms of work,
+/// against microseconds of handing out.
+const BATCH_BLOCK_ROWS: usize = 256;
 
 /// The vehicle model: validated parameters plus what is precomputed from them.
 ///
@@ -442,35 +457,41 @@ impl Vehicle {
         let allowed: &[usize] = if n == N_STATES { &[N_STATES] } else { &[n, N_STATES] };
         let (xa, rows, k) = matrix(py, "X", X, allowed)?;
         let (ua, urows, _) = matrix(py, "U", U, &[N_INPUTS])?;
-        // Copied while attached: numpy.ascontiguousarray returns the caller's own buffer when it
-        // is already C-contiguous float64, and numpy's borrow checker guards only Rust borrows,
-        // so another Python thread could write it while the rows are computed without the GIL
-        // (a data race). The copy is one pass over the inputs, small against a row's rhs.
-        let (xs, us) = (xa.as_slice()?.to_vec(), ua.as_slice()?.to_vec());
-        let (xs, us) = (xs.as_slice(), us.as_slice());
         if urows != rows {
             return Err(PyValueError::new_err(format!(
                 "U: expected an array of shape ({rows}, 2) (one input per row of X), got ({urows}, 2)"
             )));
         }
+        // Copied while attached: numpy.ascontiguousarray returns the caller's own buffer when it
+        // is already C-contiguous float64, and numpy's borrow checker guards only Rust borrows,
+        // so another Python thread could write it while the rows are computed without the GIL
+        // (a data race). X is copied by the batch's threads (the GIL held meanwhile): the copy and
+        // the result's first touch are memory-bound, about 5 % of the batch on one thread.
+        let xs = parallel_copy(xa.as_slice()?);
+        let us = ua.as_slice()?.to_vec();
+        let (xs, us) = (xs.as_slice(), us.as_slice());
         let veh = &self.inner;
-        let mut out = vec![0.0; rows * k];
-        // rayon's work stealing over blocks of rows: the cores of a shared machine do not run at
-        // the same speed, and a fixed split leaves the faster one idle at the end.
+        // The result is numpy's own zeroed array (its pages are touched first by the threads
+        // that write them), borrowed read-write while the rows are computed: nothing else can
+        // reach it before it is returned.
+        let result_array = PyArray2::<f64>::zeros(py, (rows, k), false);
+        let mut rw = result_array.readwrite();
+        let out = rw.as_slice_mut()?;
+        // Blocks of rows handed out in order to one scoped thread per core; the error is the first
+        // failing row's, as in a sequential loop (`waverider::parallel::try_chunks_mut`).
         let result: Result<(), (usize, RsModelError)> = py.detach(|| {
-            let row = |i: usize| {
-                let mut x = State::zeros();
-                x.as_mut_slice()[..k].copy_from_slice(&xs[i * k..(i + 1) * k]);
-                veh.rhs(&x, &Input::new(us[2 * i], us[2 * i + 1])).map_err(|e| (i, e))
-            };
-            let failed = out.par_chunks_mut(k).with_min_len(BATCH_MIN_ROWS).enumerate().try_for_each(|(i, o)| {
-                o.copy_from_slice(&row(i)?.as_slice()[..k]);
+            waverider::parallel::try_chunks_mut(out, BATCH_BLOCK_ROWS * k, |c, block| {
+                for (r, o) in block.chunks_mut(k).enumerate() {
+                    let i = c * BATCH_BLOCK_ROWS + r;
+                    let mut x = State::zeros();
+                    x.as_mut_slice()[..k].copy_from_slice(&xs[i * k..(i + 1) * k]);
+                    let xd = veh.rhs(&x, &Input::new(us[2 * i], us[2 * i + 1])).map_err(|e| (i, e))?;
+                    o.copy_from_slice(&xd.as_slice()[..k]);
+                }
                 Ok(())
-            });
-            // The threads stop at some failing row, not necessarily the first: the error names
-            // the first one (found again in order up to it), as a sequential loop would.
-            failed.map_err(|(last, _)| (0..=last).find_map(|i| row(i).err()).expect("row `last` fails"))
+            })
         });
+        drop(rw);
         if let Err((i, e)) = result {
             let err = model_err(e);
             let msg = format!("row {i}: {}", err.value(py));
@@ -480,7 +501,7 @@ impl Vehicle {
                 PyValueError::new_err(msg)
             });
         }
-        Ok(Array2::from_shape_vec((rows, k), out).expect("shape").into_pyarray(py))
+        Ok(result_array)
     }
 
     /// ẋ and the plant's diagnostic outputs (the plant FMU's output names).
@@ -622,11 +643,10 @@ impl Vehicle {
         let n = self.n();
         let rows = machs.len();
         let veh = &self.inner;
-        let results: Vec<Result<analysis::Trim, TrimError>> = py.detach(|| {
-            // One trim per task: a condition without trim fails slowly, and work stealing keeps
-            // such points from piling up on one thread.
-            machs.par_iter().zip(altitudes.par_iter()).map(|(&m, &h)| analysis::trim(veh, m, h)).collect()
-        });
+        // One trim per task, handed out in order (a condition without trim fails slowly).
+        let conds: Vec<(f64, f64)> = machs.iter().copied().zip(altitudes.iter().copied()).collect();
+        let results: Vec<Result<analysis::Trim, TrimError>> =
+            py.detach(|| waverider::parallel::map(&conds, |&(m, h)| analysis::trim(veh, m, h)));
         let mut x = Array2::from_elem((rows, n), f64::NAN);
         let mut u = Array2::from_elem((rows, N_INPUTS), f64::NAN);
         let mut res = vec![f64::NAN; rows];
