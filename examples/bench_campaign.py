@@ -20,16 +20,16 @@ from waverider import campaign
 from waverider import fmu as fmu_loop
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
     a = ap.parse_args()
     camp = campaign.resolve(campaign.load_spec(campaign.DEFAULT_SPEC), a.repeat)
     samples = campaign.draw(a.repeat, camp["seed"], camp["parameters"])
-    cfg = {k: camp[k] for k in ("duration", "step", "scenario")}
-    med = {}
+    cfg: campaign.RunConfig = {"duration": camp["duration"], "step": camp["step"], "scenario": camp["scenario"]}
+    med: dict[str, list[float]] = {}
 
-    def rec(name, dt):
+    def rec(name: str, dt: float) -> None:
         med.setdefault(name, []).append(dt)
 
     for _ in range(a.repeat):
@@ -38,7 +38,7 @@ def main():
         rec("FMU load (plant + 2 controllers)", time.perf_counter() - t)
         for f in fmus:
             f.close()
-    cache = {}
+    cache: dict[str, fmu_loop.Fmu] = {}
     campaign.fly(cache, samples[0], "LqrFlexible", cfg)  # load once
     plant = cache["HypersonicVehicle"]
     start = campaign.scenario_defaults("regulate")["start"]

@@ -10,15 +10,18 @@ usage: python examples/bench_fmpy_loop.py [--repeat N]
 import argparse
 import statistics
 import time
+from collections.abc import Callable, Sequence
+from typing import Any
 
 from waverider import fmu as fmu_loop
 
 
-def timed(obj, names, acc):
+def timed(obj: Any, names: Sequence[str], acc: list[float]) -> None:
+    """Replaces each method `names` of `obj` by a wrapper adding its time to acc[0]."""
     for n in names:
         f = getattr(obj, n)
 
-        def wrap(*a, _f=f, **k):
+        def wrap(*a: Any, _f: Callable[..., Any] = f, **k: Any) -> Any:
             t = time.perf_counter()
             try:
                 return _f(*a, **k)
@@ -27,7 +30,7 @@ def timed(obj, names, acc):
         setattr(obj, n, wrap)
 
 
-def once():
+def once() -> tuple[float, float, float]:
     plant = fmu_loop.Fmu("HypersonicVehicle", instance_name="plant", start_values=fmu_loop.nominal_start_values())
     ctrl = fmu_loop.Fmu("LqrFlexible", instance_name="controller")
     acc = [0.0]
@@ -45,7 +48,7 @@ def once():
     return wall, acc[0], judge
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
     a = ap.parse_args()

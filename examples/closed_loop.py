@@ -19,6 +19,8 @@ out/summary.txt, and prints the summary. Run after `make fmus` (or `make demo`).
 import argparse
 import os
 import time
+from collections.abc import Sequence
+from typing import Optional
 
 import numpy as np
 
@@ -32,7 +34,7 @@ CASES = [
 ]
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--out", default="out", help="output directory (default out)")
     ap.add_argument("--step", type=float, default=0.005, help="communication step in s (default 0.005)")
@@ -75,7 +77,7 @@ def main(argv=None):
         f.write(text + "\n")
 
 
-def climb(out, step):
+def climb(out: str, step: float) -> list[str]:
     """Scenario (b) with LqiScheduled and with LqrFlexible in its place; CSVs, a plot, summary lines."""
     import matplotlib
     matplotlib.use("Agg")

@@ -8,6 +8,8 @@ usage: python examples/cosim_ssp.py [--ssp FILE] [--duration S] [--out DIR]
 import argparse
 import os
 import sys
+from collections.abc import Sequence
+from typing import Optional
 
 import numpy as np
 
@@ -15,7 +17,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 STATES = ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"]
 
 
-def main(argv=None):
+def main(argv: Optional[Sequence[str]] = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--ssp", default=os.path.join(HERE, "..", "dist", "ssp", "closed-loop-lqr-flexible.ssp"))
     ap.add_argument("--duration", type=float, default=30.0)

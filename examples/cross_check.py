@@ -19,6 +19,7 @@ import sys
 
 import fmpy
 import numpy as np
+import numpy.typing as npt
 from fmpy import read_model_description, simulate_fmu
 from fmpy.cross_check import validate_result
 from fmpy.util import read_ref_opt_file, write_csv
@@ -34,18 +35,18 @@ START, STOP, STEP, RELTOL = 0.0, 1.0, 0.005, 1e-6
 INPUT = (0.30, 0.58)
 
 
-def fmu_path(name, version):
+def fmu_path(name: str, version: str) -> pathlib.Path:
     return fmu_loop.DIST / f"{name}.fmu" if version == "2.0" else fmu_loop.DIST / "fmi3" / f"{name}.fmu"
 
 
-def plant_inputs():
+def plant_inputs() -> npt.NDArray[np.void]:
     # Constant, off-trim inputs from the start (a step inside the run would leave the instant of
     # the switch to each importer's input convention).
     rows = [(START, *INPUT), (STOP, *INPUT)]
     return np.array(rows, dtype=[("time", float), ("phi", float), ("delta_e", float)])
 
 
-def native_plant(inputs, tmp):
+def native_plant(inputs: npt.NDArray[np.void], tmp: pathlib.Path) -> npt.NDArray[np.void]:
     csv_in, csv_out = tmp / "in.csv", tmp / "native.csv"
     # The native simulator takes a table of sample-and-hold rows (time, phi, delta_e).
     rows = [(START, *INPUT)]
@@ -58,7 +59,7 @@ def native_plant(inputs, tmp):
                     dtype=[("time", float)] + [(s, float) for s in fmu_loop.STATES])
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=str(fmu_loop.DIST / "cross-check"))
     out = pathlib.Path(ap.parse_args().out)
@@ -92,6 +93,7 @@ def main():
                        "the FMI 2.0 Co-Simulation FMU in fmpy, with the plant's reference trajectory as input.")
                     + "\n")
                 opt = read_ref_opt_file(str(d / f"{name}_ref.opt"))
+                assert ref.dtype.names is not None  # a structured array: time, then the outputs
                 kw = dict(start_time=opt["StartTime"], stop_time=opt["StopTime"], output_interval=opt["StepSize"],
                           input=inp, output=list(ref.dtype.names[1:]))
                 if kind == "me":

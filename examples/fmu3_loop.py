@@ -15,8 +15,11 @@ A Discarded fmi3DoStep keeps its out-arguments (lastSuccessfulTime, terminateSim
 import ctypes
 import pathlib
 import shutil
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any, Optional
 
 import numpy as np
+import numpy.typing as npt
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi3 import FMU3Slave, fmi3Boolean, fmi3Float64
@@ -29,63 +32,66 @@ DIST3 = pathlib.Path(fmu_loop.DIST) / "fmi3"
 class _Slave3:
     """FMU3Slave with the FMI 2.0 method names fmu_loop.run calls."""
 
-    def __init__(self, slave):
+    def __init__(self, slave: Any) -> None:
         self.s = slave
-        self.last_successful_time = None
+        self.last_successful_time: Optional[float] = None
         self.terminated = False
 
-    def setReal(self, vr, values):
+    def setReal(self, vr: Sequence[int], values: Sequence[float]) -> None:
         self.s.setFloat64(vr, values)
 
-    def getReal(self, vr):
-        return self.s.getFloat64(vr)
+    def getReal(self, vr: Sequence[int]) -> list[float]:
+        values: list[float] = self.s.getFloat64(vr)  # FMU3Slave.getFloat64 returns a list of floats
+        return values
 
-    def doStep(self, t, h):
+    def doStep(self, t: float, h: float) -> tuple[bool, bool, bool, float]:
         event, terminate, early = fmi3Boolean(), fmi3Boolean(), fmi3Boolean()
         last = fmi3Float64()
         status = self.s.dll.fmi3DoStep(self.s.component, t, h, fmi3Boolean(True), ctypes.byref(event),
                                        ctypes.byref(terminate), ctypes.byref(early), ctypes.byref(last))
         self.last_successful_time, self.terminated = last.value, terminate.value
-        self.out = (event.value, terminate.value, early.value, last.value)
+        self.out: tuple[bool, bool, bool, float] = (event.value, terminate.value, early.value, last.value)
         if status > 1:
             raise FMICallException("fmi3DoStep", status)
         return self.out
 
-    def getRealStatus(self, _kind):
+    def getRealStatus(self, _kind: int) -> Optional[float]:
         return self.last_successful_time
 
-    def getBooleanStatus(self, _kind):
+    def getBooleanStatus(self, _kind: int) -> bool:
         return self.terminated
 
 
 class Fmu3:
     """One instance of a packaged FMI 3.0 FMU (a fresh FMU3Slave per instance)."""
 
-    def __init__(self, name, instance_name=None, start_values=None, start_time=0.0, stop_time=None):
+    def __init__(self, name: str, instance_name: Optional[str] = None, start_values: Optional[Mapping[str, Any]] = None,
+                 start_time: float = 0.0, stop_time: Optional[float] = None) -> None:
         path = DIST3 / f"{name}.fmu"
         self.md = read_model_description(str(path))
         assert self.md.fmiVersion == "3.0"
         self.dir = extract(str(path))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.types = {v.name: v.type for v in self.md.modelVariables}
+        self.vr: dict[str, int] = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.types: dict[str, str] = {v.name: v.type for v in self.md.modelVariables}
         self.name = instance_name or name
         self.fmu = FMU3Slave(guid=self.md.guid, unzipDirectory=self.dir,
                              modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=self.name)
         self.slave = _Slave3(self.fmu)
 
-        def log(_env, status, category, message):
+        def log(_env: Any, status: int, category: bytes, message: bytes) -> None:
             fmu_loop.LOG.lines.append((self.name, status, category.decode(), message.decode()))
 
         self.fmu.instantiate(logMessage=log)
         self.initialize(start_values, start_time, stop_time)
 
-    def initialize(self, start_values=None, start_time=0.0, stop_time=None):
+    def initialize(self, start_values: Optional[Mapping[str, Any]] = None, start_time: float = 0.0,
+                   stop_time: Optional[float] = None) -> None:
         self.fmu.enterInitializationMode(startTime=start_time, stopTime=stop_time)
         for k, v in (start_values or {}).items():
             self.set(k, v)
         self.fmu.exitInitializationMode()
 
-    def set(self, name, value):
+    def set(self, name: str, value: Any) -> None:
         vr = [self.vr[name]]
         t = self.types[name]
         if t == "Float64":
@@ -97,10 +103,10 @@ class Fmu3:
         else:
             self.fmu.setBoolean(vr, [bool(value)])
 
-    def get(self, names):
+    def get(self, names: Sequence[str]) -> npt.NDArray[np.float64]:
         return np.array(self.fmu.getFloat64([self.vr[n] for n in names]))
 
-    def close(self):
+    def close(self) -> None:
         try:
             self.fmu.terminate()
         except FMICallException:
@@ -109,9 +115,9 @@ class Fmu3:
         shutil.rmtree(self.dir, ignore_errors=True)
 
 
-def closed_loop(controller, plant_modes=3, step=None, duration=None, plant_standard=3, controller_standard=3,
-                **start):
+def closed_loop(controller: str, plant_modes: int = 3, step: Optional[float] = None, duration: Optional[float] = None,
+                plant_standard: int = 3, controller_standard: int = 3, **start: float) -> dict[str, Any]:
     """fmu_loop.closed_loop with each FMU as FMI 3.0 (3) or FMI 2.0 (2)."""
-    make = {2: fmu_loop.Fmu, 3: Fmu3}
+    make: dict[int, Callable[..., Any]] = {2: fmu_loop.Fmu, 3: Fmu3}
     return fmu_loop.closed_loop(controller, plant_modes, step, duration, plant_class=make[plant_standard],
                                 controller_class=make[controller_standard], **start)

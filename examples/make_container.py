@@ -12,6 +12,7 @@ usage: python examples/make_container.py [dist]
 import sys
 import tempfile
 from pathlib import Path
+from typing import Optional
 
 import attrs
 from fmpy import read_model_description
@@ -26,7 +27,7 @@ STATES, INPUTS = fmu_loop.STATES, fmu_loop.INPUTS
 GUID = "{5d2b8e61-7a4c-4f1e-b3d9-0c6a2f8e4b37}"
 
 
-def main(dist):
+def main(dist: str | Path) -> None:
     dist = Path(dist)
     plant_md = read_model_description(str(dist / "HypersonicVehicle.fmu"))
     ctrl_md = read_model_description(str(dist / "LqrFlexible.fmu"))
@@ -35,7 +36,7 @@ def main(dist):
     pv = {v.name: v for v in plant_md.modelVariables}
     cv = {v.name: v for v in ctrl_md.modelVariables}
 
-    def f64(v):
+    def f64(v: ModelVariable) -> ModelVariable:
         return attrs.evolve(v, type="Float64")
 
     connections = [Connection(startElement=plant, startConnectors=[f64(pv[n])], endElement=ctrl, endConnectors=[f64(cv[n])])
@@ -43,9 +44,11 @@ def main(dist):
     connections += [Connection(startElement=ctrl, startConnectors=[f64(cv[n])], endElement=plant, endConnectors=[f64(pv[n])])
                     for n in INPUTS]
 
-    variables, mappings = [], {}
+    variables: list[ModelVariable] = []
+    mappings: dict[ModelVariable, list[tuple[Component, ModelVariable]]] = {}
 
-    def var(name, causality, variability, description, maps, start=None, unit=None, initial=None):
+    def var(name: str, causality: str, variability: str, description: str, maps: list[tuple[Component, ModelVariable]],
+            start: Optional[float] = None, unit: Optional[str] = None, initial: Optional[str] = None) -> ModelVariable:
         v = ModelVariable(name=name, type="Real", causality=causality, variability=variability, description=description,
                           initial=initial)
         v.start = None if start is None else str(start)

@@ -6,16 +6,20 @@ Usage: python plot_envelope.py DIR   (reads DIR/envelope.json, writes DIR/envelo
 import json
 import os
 import sys
+from collections.abc import Callable, Mapping
+from typing import Any, Optional
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import numpy.typing as npt  # noqa: E402
 from matplotlib.colors import ListedColormap  # noqa: E402
 
 
-def grid(env, value):
+def grid(env: Mapping[str, Any], value: Callable[[Mapping[str, Any]], Optional[float]]
+         ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
     m, h = env["mach"], env["altitude"]
     z = np.full((len(h), len(m)), np.nan)
     for k, p in enumerate(env["points"]):
@@ -25,7 +29,7 @@ def grid(env, value):
     return np.array(m), np.array(h) / 1000.0, z
 
 
-def main(out):
+def main(out: str) -> None:
     with open(os.path.join(out, "envelope.json")) as f:
         env = json.load(f)
     causes = ["trim"] + sorted({p["cause"] for p in env["points"] if p["cause"]})
@@ -34,7 +38,7 @@ def main(out):
     fig, ax = plt.subplots(figsize=(7.5, 5))
     dm = (m[1] - m[0]) / 2 if len(m) > 1 else 0.1
     dh = (h[1] - h[0]) / 2 if len(h) > 1 else 0.1
-    ax.imshow(c, origin="lower", aspect="auto", extent=[m[0] - dm, m[-1] + dm, h[0] - dh, h[-1] + dh],
+    ax.imshow(c, origin="lower", aspect="auto", extent=(m[0] - dm, m[-1] + dm, h[0] - dh, h[-1] + dh),
               cmap=ListedColormap(colors[:len(causes)]), vmin=-0.5, vmax=len(causes) - 0.5, interpolation="nearest")
     for k, name in enumerate(causes):
         ax.plot([], [], "s", color=colors[k], label=name)

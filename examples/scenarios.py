@@ -21,29 +21,33 @@ import os
 import pathlib
 import subprocess
 import sys
+import types
+from collections.abc import Mapping
+from typing import Any, Optional
 
 import importlib.util
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
-def _plots():
+def _plots() -> types.ModuleType:
     """python/waverider/plots.py of this checkout (standard library, numpy and matplotlib only),
     loaded by path so that the script needs no installed package: its `tracking_panel` is the one
     tracking figure, also drawn by `waverider paper`."""
     spec = importlib.util.spec_from_file_location("waverider_plots", ROOT / "python" / "waverider" / "plots.py")
+    assert spec is not None and spec.loader is not None  # a .py path always has a source loader
     mod = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(mod)
     return mod
 
 
-def tracking_scenarios(exe):
+def tracking_scenarios(exe: str) -> dict[str, dict[str, Any]]:
     """The README's tracking scenarios, as the library defines them (`waverider scenario --json`)."""
     out = subprocess.run([exe, "scenario", "--json"], capture_output=True, text=True, check=True)
     return {t["name"]: t for t in json.loads(out.stdout)["tracking"]}
 
 
-def simulate(exe, out, sc):
+def simulate(exe: str, out: pathlib.Path, sc: Mapping[str, Any]) -> tuple[dict[str, Any], dict[str, list[float]]]:
     """Fly one scenario of `tracking_scenarios` with `waverider simulate`."""
     name = sc["name"]
     csv_path = out / f"scenario_{name}.csv"
@@ -57,13 +61,13 @@ def simulate(exe, out, sc):
     return summary, load(csv_path)
 
 
-def load(path):
+def load(path: str | os.PathLike[str]) -> dict[str, list[float]]:
     with open(path) as f:
         rows = list(csv.DictReader(f))
     return {k: [float(r[k]) for r in rows] for k in rows[0]}
 
 
-def fmt(v, digits=3):
+def fmt(v: Optional[float | bool], digits: int = 3) -> str:
     if v is None:
         return "-"
     if isinstance(v, bool):
@@ -71,7 +75,7 @@ def fmt(v, digits=3):
     return f"{v:.{digits}g}"
 
 
-def main():
+def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--out", default="out/scenarios")
     ap.add_argument("--only", choices=["a", "b"], help="fly only scenario (a) or (b)")
@@ -80,7 +84,7 @@ def main():
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     exe = args.waverider
-    results = []
+    results: list[tuple[str, str, dict[str, Any]]] = []
     plots = _plots()
     scenarios = tracking_scenarios(exe)
     # The figures and their runs are plots.TRACKING_FIGURES (the ones `waverider paper` draws):
@@ -89,7 +93,7 @@ def main():
         which = names[0][0][0]
         if args.only not in (None, which):
             continue
-        runs = []
+        runs: list[tuple[str, dict[str, list[float]]]] = []
         for name, label in names:
             s, d = simulate(exe, out, scenarios[name])
             results.append((name, scenarios[name]["controller"], s))

@@ -438,16 +438,17 @@ def test_docstrings_and_names():
 # --- the examples ---------------------------------------------------------------------------------
 
 def test_examples_are_typed_and_run(tmp_path):
-    """mypy --strict on the examples that use the native API (against the .pyi stubs) and on the
-    package's fmu, plots and campaign modules, then run."""
-    typed = [ROOT / "examples" / "quickstart.py", ROOT / "examples" / "bench_python.py",
-             ROOT / "examples" / "monte_carlo.py"]
+    """mypy --strict on every script of examples/ (the native API against the .pyi stubs) and on
+    the package's fmu, plots and campaign modules, then quickstart.py run."""
+    typed = sorted((ROOT / "examples").glob("*.py"))
+    assert ROOT / "examples" / "quickstart.py" in typed and len(typed) >= 13, typed
     package = [ROOT / "python" / "waverider" / "fmu.py", ROOT / "python" / "waverider" / "plots.py",
                ROOT / "python" / "waverider" / "campaign.py"]
     out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", *map(str, typed + package)],
                          capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
-    out = subprocess.run([sys.executable, str(typed[0])], capture_output=True, text=True, cwd=ROOT)
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "quickstart.py")], capture_output=True, text=True,
+                         cwd=ROOT)
     assert out.returncode == 0, out.stderr
     assert "short period" in out.stdout and "converged" in out.stdout
 
