@@ -72,11 +72,12 @@ fn bracketed_halley(mut x: f64, mut lo: f64, mut hi: f64, g: impl Fn(f64) -> (f6
 
 /// The shock-angle function of (S-3.1) written in x = sin²β (cot β = √((1−x)/x)), used for the
 /// exact detachment test of (S-3.3):
-/// g(x) = 2 √((1−x)/x) (M² x − 1) − tan δ (M² (γ + 1 − 2x) + 2).
+/// g(x) = 2 √((1−x)/x) (M² x − 1) − tan δ (M² (γ + 1 − 2x) + 2) = a − tan δ · b,
+/// returned as (a, b): at x = x_max they depend on M alone ([`ShockMach`]).
 #[inline]
-fn shock_g(x: f64, m2: f64, tan_d: f64) -> f64 {
+fn shock_g_terms(x: f64, m2: f64) -> (f64, f64) {
     let c = ((1.0 - x) / x).sqrt();
-    2.0 * c * (m2 * x - 1.0) - tan_d * (m2 * (GP1 - 2.0 * x) + 2.0)
+    (2.0 * c * (m2 * x - 1.0), m2 * (GP1 - 2.0 * x) + 2.0)
 }
 
 /// sin²β_max of (S-3.3).
@@ -146,7 +147,7 @@ fn weak_shock_w<T: Real>(
         return Err(ModelError::SubsonicShock { surface, mach });
     }
     let m2 = sm.m2;
-    if !(delta > 0.0 && delta < PI / 2.0) || shock_g(sm.x_max, m2, tan_d) < 0.0 {
+    if !(delta > 0.0 && delta < PI / 2.0) || sm.detach_a - tan_d * sm.detach_b < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
     let z = weak_root(sm, sigma, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
@@ -159,7 +160,8 @@ fn weak_shock_w<T: Real>(
 }
 
 /// What the weak-shock solve needs of the upstream Mach number alone: M², x_max = sin²β_max of
-/// (S-3.3), 1/M and 4/(M² − 1). Computed once per Mach number: [`Freestream`] shares it between
+/// (S-3.3), the detachment test's g(x_max) = a − tan δ · b ([`shock_g_terms`]), 1/M and
+/// 4/(M² − 1). Computed once per Mach number: [`Freestream`] shares it between
 /// the panels that shock the free stream (the lower forebody, the nacelle, the windward elevator
 /// face), bit for bit what each would compute.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -167,6 +169,8 @@ struct ShockMach {
     mach: f64,
     m2: f64,
     x_max: f64,
+    detach_a: f64,
+    detach_b: f64,
     inv: f64,
     four_over_beta2: f64,
 }
@@ -175,7 +179,9 @@ impl ShockMach {
     /// For any `mach` ([`weak_shock_w`] refuses M ≤ 1 and non-finite M before using the rest).
     fn new(mach: f64) -> Self {
         let m2 = mach * mach;
-        Self { mach, m2, x_max: sin2_beta_max(m2), inv: 1.0 / mach, four_over_beta2: 4.0 / (m2 - 1.0) }
+        let x_max = sin2_beta_max(m2);
+        let (detach_a, detach_b) = shock_g_terms(x_max, m2);
+        Self { mach, m2, x_max, detach_a, detach_b, inv: 1.0 / mach, four_over_beta2: 4.0 / (m2 - 1.0) }
     }
 }
 
