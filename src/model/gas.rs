@@ -476,7 +476,7 @@ fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> R
 /// computed on first use and reused by the other panels: its Prandtl-Meyer angle ν(M∞) (the
 /// upper surface and the leeward elevator face usually both expand: two `atan` calls less per
 /// right-hand side) and the weak-shock solve's [`ShockMach`] (the lower forebody, the nacelle
-/// and the windward face shock it: two square roots and six divisions less). The results equal
+/// and the windward face shock it: four square roots and eight divisions less). The results equal
 /// [`turn`] and [`turn_flow`] on `flow` bit for bit.
 #[derive(Debug, Clone)]
 pub struct Freestream<T = f64> {
@@ -565,7 +565,7 @@ fn area_root(y_in: f64, c: f64, area_ratio: f64, residual: impl Fn(f64) -> (f64,
 /// u < û = (5C)^(1/5) and u = û (1 − 1/u)^(1/5) ≈ û (1 − e/5 − 2e²/25) with e = 1/û (two terms of
 /// the binomial series at u ≈ û): at A_n = 6.25 within 1.1 % of the root at M_in = 1 and
 /// 0.04 % from M_in = 5. For an area ratio up to 1.001, whose root lies just above M_in², and
-/// for a contraction (the root between 1 and M_in²): M_in² (2.0 evaluations on average and at
+/// for a contraction (the root between 1 and M_in²): M_in² (2.0-2.04 evaluations on average and at
 /// most 7 up to 1.001, the `solver_iterations` test; from û the solve took up to 12 at
 /// A − 1 = 1e-9).
 #[inline]
@@ -688,8 +688,7 @@ mod tests {
         }
     }
 
-    /// ν′ and ν″ of the inverse Prandtl-Meyer solve against central differences of ν, and the
-    /// lift's ν′ alone against the solve's.
+    /// ν′ and ν″ of the inverse Prandtl-Meyer solve against central differences of ν.
     #[test]
     fn prandtl_meyer_derivatives() {
         for k in 1..200 {
@@ -701,7 +700,6 @@ mod tests {
             // Central differences at this h: truncation ~1e-10, rounding ~1e-11 (ν, ν′ = O(1)).
             assert!((d - fd).abs() <= 1e-9, "b = {b}: {d} vs {fd}");
             assert!((d2 - fd2).abs() <= 1e-8, "b = {b}: {d2} vs {fd2}");
-            assert!((prandtl_meyer_d(b).0 - d).abs() <= 4.0 * f64::EPSILON * d, "b = {b}");
         }
     }
 

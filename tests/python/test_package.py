@@ -798,13 +798,15 @@ def test_batch_functions_work_in_a_forked_child(flex):
 
 
 def test_rhs_batch_names_the_first_failing_row(flex):
-    """Rows outside the atmosphere at 20 000 and 70 000 of 100 000: the error names row 20000
-    however the blocks were shared between the threads."""
+    """Rows outside the atmosphere at the last row of one block of 256 and the first row of the
+    next (blocks taken by the two threads at about the same time, so the later row fails first
+    in time), and again 50 000 rows on: the error names the earliest row, as a sequential loop."""
     t = flex.trim()
     X = np.tile(t.x, (100_000, 1))
-    X[70_000, 3] = 95_000.0
-    X[20_000, 3] = -10.0
+    first = 256 * 100 + 255
+    for row in (first, first + 1, first + 50_000):
+        X[row, 3] = -10.0
     U = np.tile(t.u, (100_000, 1))
-    for _ in range(3):
-        with pytest.raises(waverider.ModelError, match=r"^row 20000: "):
+    for _ in range(5):
+        with pytest.raises(waverider.ModelError, match=rf"^row {first}: "):
             flex.rhs_batch(X, U)

@@ -465,8 +465,10 @@ impl Vehicle {
         // Copied while attached: numpy.ascontiguousarray returns the caller's own buffer when it
         // is already C-contiguous float64, and numpy's borrow checker guards only Rust borrows,
         // so another Python thread could write it while the rows are computed without the GIL
-        // (a data race). X is copied by the batch's threads (the GIL held meanwhile): the copy and
-        // the result's first touch are memory-bound, about 5 % of the batch on one thread.
+        // (a data race). X is copied by the batch's threads while this thread holds the GIL (which
+        // keeps other Python threads out only in a CPython with a GIL; see the module's doc for
+        // the free-threaded build): the copy and the result's first touch are memory-bound, about
+        // 3 ms on one thread for 100 000 rows.
         let xs = parallel_copy(xa.as_slice()?);
         let us = ua.as_slice()?.to_vec();
         let (xs, us) = (xs.as_slice(), us.as_slice());
