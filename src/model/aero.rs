@@ -6,7 +6,7 @@
 
 use super::constants::GAMMA;
 use super::error::{ModelError, Surface};
-use super::gas::{FixedTurn, Flow, Freestream, oblique_shock_by};
+use super::gas::{Angle, FixedTurn, Flow, Freestream, oblique_shock_by};
 use super::params::Params;
 use super::real::Real;
 
@@ -115,27 +115,33 @@ pub fn freestream_turns<T: Real>(alpha: T, alpha_f: T, delta_e_eff: T, p: &Param
     ]
 }
 
-/// Lower forebody, MODEL.md (S-6.1)-(S-6.3): the bow shock (or expansion) by α_f + τ1l.
-/// Returns the post-shock flow (M_s, P_s, T_s) and the load.
+/// Lower forebody, MODEL.md (S-6.1)-(S-6.3): the bow shock (or expansion) by `turn` =
+/// [`forebody_turn`] = α_f + τ1l. Returns the post-shock flow (M_s, P_s, T_s) and the load.
 pub fn forebody<T: Real>(
     free: &Freestream<T>,
-    alpha_f: T,
+    turn: &Angle<T>,
     p: &Params,
     g: &Geometry,
 ) -> Result<(Flow<T>, Load<T>), ModelError> {
-    let s = free.turn_flow(forebody_turn(alpha_f, p), Surface::LowerForebody)?;
+    let s = free.turn_flow_by(turn, Surface::LowerForebody)?;
     let fx = s.p * (-p.L_f * g.tan_tau1l);
     let fz = s.p * -p.L_f;
     let load = Load::at(fx, fz, T::c(-0.5 * p.L_f - p.x_cg), T::c(0.5 * p.L_f * g.tan_tau1l - p.z_cg));
     Ok((s, load))
 }
 
-/// Cowl shock to station 1, MODEL.md (S-6.4), and the inlet flow-turning force (S-6.5)-(S-6.6).
-pub fn inlet<T: Real>(s: Flow<T>, alpha_f: T, p: &Params, g: &Geometry) -> Result<(Flow<T>, Load<T>), ModelError> {
+/// Cowl shock to station 1, MODEL.md (S-6.4), and the inlet flow-turning force (S-6.5)-(S-6.6);
+/// `forebody_turn` is the lower forebody's [`forebody_turn`] α_f + τ1l.
+pub fn inlet<T: Real>(
+    s: Flow<T>,
+    forebody_turn: &Angle<T>,
+    p: &Params,
+    g: &Geometry,
+) -> Result<(Flow<T>, Load<T>), ModelError> {
     let st1 = oblique_shock_by(s, &g.cowl, Surface::Cowl)?;
     let mom = st1.mach * st1.mach * st1.p * (GAMMA * p.h_i);
     // The flow at station 1 is turned through the forebody's angle τ1l + α_f (S-6.5).
-    let (sin_t, cos_t) = forebody_turn(alpha_f, p).sin_cos();
+    let (sin_t, cos_t) = (forebody_turn.sin, forebody_turn.cos);
     let fx = mom * (-cos_t + 1.0);
     let fz = mom * sin_t;
     Ok((st1, Load::at(fx, fz, T::c(-p.L_f - p.x_cg), T::c(g.z_exit - p.z_cg))))
@@ -149,9 +155,15 @@ pub fn upper<T: Real>(free: &Freestream<T>, alpha: T, p: &Params, g: &Geometry) 
     Ok((pu, Load::at(fx, fz, T::c(-0.5 * p.L_v - p.x_cg), T::c(-0.5 * p.L_v * g.tan_tau1u - p.z_cg))))
 }
 
-/// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12). Returns P_n and the load.
-pub fn nacelle<T: Real>(free: &Freestream<T>, alpha: T, p: &Params, g: &Geometry) -> Result<(T, Load<T>), ModelError> {
-    let pn = free.turn(nacelle_turn(alpha), Surface::Nacelle)?.p;
+/// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12), turned by [`nacelle_turn`] = α (`alpha`).
+/// Returns P_n and the load.
+pub fn nacelle<T: Real>(
+    free: &Freestream<T>,
+    alpha: &Angle<T>,
+    p: &Params,
+    g: &Geometry,
+) -> Result<(T, Load<T>), ModelError> {
+    let pn = free.turn_by(alpha, Surface::Nacelle)?.p;
     let fz = pn * -g.l_n;
     Ok((pn, Load::at(T::zero(), fz, T::c(-p.L_f - 0.5 * g.l_n - p.x_cg), T::zero())))
 }
@@ -170,12 +182,13 @@ pub fn aftbody<T: Real>(p_inf: T, p_e: T, p: &Params, g: &Geometry) -> (Aftbody<
     let r = p_e / p_inf;
     let k = r - 1.0;
     let kr = k.re();
-    let p_bar = if kr.abs() <= 1e-8 { p_inf * (k * 0.5 - k * k / 6.0 + 1.0) } else { p_inf * r * r.ln() / k };
-    let s_bar = if kr.abs() > 1e-6 {
-        let l = k.ln_1p();
-        (k - l) / (k * l) * p.L_a
+    // ln r = ln(1 + k): one logarithm for both.
+    let (p_bar, s_bar) = if kr.abs() <= 1e-8 {
+        (p_inf * (k * 0.5 - k * k / 6.0 + 1.0), T::c(0.5 * p.L_a))
     } else {
-        T::c(0.5 * p.L_a)
+        let l = k.ln_1p();
+        let s_bar = if kr.abs() > 1e-6 { (k - l) / (k * l) * p.L_a } else { T::c(0.5 * p.L_a) };
+        (p_inf * r * l / k, s_bar)
     };
     let fx = p_bar * (p.L_a * g.tan_tau_a);
     let fz = p_bar * -p.L_a;
@@ -183,19 +196,21 @@ pub fn aftbody<T: Real>(p_inf: T, p_e: T, p: &Params, g: &Geometry) -> (Aftbody<
     (Aftbody { k, p_bar, s_bar }, load)
 }
 
-/// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward.
-/// Returns the net normal pressure P_cs and the load.
+/// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward,
+/// the faces turned by [`elevator_turns`] ±(α + δ_e,eff) (the windward face's sine and cosine by
+/// [`Angle::plus`]). Returns the net normal pressure P_cs and the load.
 pub fn elevator<T: Real>(
     free: &Freestream<T>,
-    alpha: T,
-    delta_e_eff: T,
+    alpha: &Angle<T>,
+    delta_e_eff: &Angle<T>,
     p: &Params,
 ) -> Result<(T, Load<T>), ModelError> {
-    let (windward, leeward) = elevator_turns(alpha, delta_e_eff);
-    let pw = free.turn(windward, Surface::ElevatorWindward)?.p;
-    let pl = free.turn(leeward, Surface::ElevatorLeeward)?.p;
+    let windward = alpha.plus(delta_e_eff);
+    let leeward = windward.neg();
+    let pw = free.turn_by(&windward, Surface::ElevatorWindward)?.p;
+    let pl = free.turn_by(&leeward, Surface::ElevatorLeeward)?.p;
     let pcs = pw - pl;
-    let (s, c) = delta_e_eff.sin_cos();
+    let (s, c) = (delta_e_eff.sin, delta_e_eff.cos);
     let fx = -pcs * s * p.S_e;
     let fz = -pcs * c * p.S_e;
     Ok((pcs, Load::at(fx, fz, T::c(p.x_e - p.x_cg), T::c(p.z_e - p.z_cg))))

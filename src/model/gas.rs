@@ -111,10 +111,10 @@ const K_SHOCK: f64 = 0.25 * GP1 * GP1;
 /// with a spurious one at the Mach angle as δ → 0 (a double root, so a solve in x loses half the
 /// digits); in z the weak root stays simple and O(1) for every δ > 0 down to the smallest double,
 /// and nothing cancels. Roots: one z < 0 (spurious), the weak z in (0, z_max), the strong above.
-/// Returns −G, −G′ and −G″ (negative below the weak root).
+/// Returns −G, −G′ and −G″ (negative below the weak root). `inv_m2` is 1/M² (computed once per
+/// Mach number in the solve: [`ShockMach`]).
 #[inline]
-fn shock_cubic<T: Real>(z: T, m2: T, sigma: T) -> (T, T, T) {
-    let inv_m2 = m2.recip();
+fn shock_cubic<T: Real>(z: T, m2: T, inv_m2: T, sigma: T) -> (T, T, T) {
     let a3 = sigma * inv_m2;
     let a2 = inv_m2 - sigma * sigma * GAMMA - 1.0;
     let a1 = sigma * (m2 * K_SHOCK - GAMMA - 1.0);
@@ -150,17 +150,20 @@ fn weak_shock_w<T: Real>(
     if !(delta > 0.0 && delta < PI / 2.0) || sm.detach_a - tan_d * sm.detach_b < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let z = weak_root(sm, sigma, |z| shock_cubic(z, m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
+    let z = weak_root(sm, sigma, |z| shock_cubic(z, m2, sm.inv_m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
         equation: "weak shock angle (S-3.2)",
         what: "bracketed Halley",
         detail: format!("{surface}: M = {mach}, delta = {delta}"),
     })?;
-    let dz = shock_cubic(z, m2, sigma).1;
-    Ok(T::implicit(z, dz, |zc| shock_cubic(zc, mach_t * mach_t, sin_dt).0) * sin_dt)
+    let dz = shock_cubic(z, m2, sm.inv_m2, sigma).1;
+    Ok(T::implicit(z, dz, |zc| {
+        let m2t = mach_t * mach_t;
+        shock_cubic(zc, m2t, m2t.recip(), sin_dt).0
+    }) * sin_dt)
 }
 
-/// What the weak-shock solve needs of the upstream Mach number alone: M², x_max = sin²β_max of
-/// (S-3.3), the detachment test's g(x_max) = a − tan δ · b ([`shock_g_terms`]), 1/M and
+/// What the weak-shock solve needs of the upstream Mach number alone: M², 1/M², x_max = sin²β_max
+/// of (S-3.3), the detachment test's g(x_max) = a − tan δ · b ([`shock_g_terms`]), 1/M and
 /// 4/(M² − 1). Computed once per Mach number: [`Freestream`] shares it between
 /// the panels that shock the free stream (the lower forebody, the nacelle, the windward elevator
 /// face), bit for bit what each would compute.
@@ -168,6 +171,7 @@ fn weak_shock_w<T: Real>(
 struct ShockMach {
     mach: f64,
     m2: f64,
+    inv_m2: f64,
     x_max: f64,
     detach_a: f64,
     detach_b: f64,
@@ -181,7 +185,16 @@ impl ShockMach {
         let m2 = mach * mach;
         let x_max = sin2_beta_max(m2);
         let (detach_a, detach_b) = shock_g_terms(x_max, m2);
-        Self { mach, m2, x_max, detach_a, detach_b, inv: 1.0 / mach, four_over_beta2: 4.0 / (m2 - 1.0) }
+        Self {
+            mach,
+            m2,
+            inv_m2: 1.0 / m2,
+            x_max,
+            detach_a,
+            detach_b,
+            inv: 1.0 / mach,
+            four_over_beta2: 4.0 / (m2 - 1.0),
+        }
     }
 }
 
@@ -219,37 +232,81 @@ pub fn shock_angle(mach: f64, delta: f64, surface: Surface) -> Result<f64, Model
 
 /// Flow behind the weak oblique shock, MODEL.md (S-3.4); seed Eqs. (2)-(4).
 pub fn oblique_shock<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-    shock_at(up, &ShockMach::new(up.mach.re()), delta, surface)
+    shock_at(up, &ShockMach::new(up.mach.re()), &Angle::new(delta), surface)
 }
 
-/// [`oblique_shock`] with the upstream Mach number's [`ShockMach`].
+/// [`oblique_shock`] with the upstream Mach number's [`ShockMach`] and the turn's sine and cosine.
 #[inline]
-fn shock_at<T: Real>(up: Flow<T>, sm: &ShockMach, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-    let (sin_d, cos_d) = delta.sin_cos();
-    shock_flow(up, sm, sin_d, cos_d, sin_d.re() / cos_d.re(), delta.re(), surface)
+fn shock_at<T: Real>(up: Flow<T>, sm: &ShockMach, delta: &Angle<T>, surface: Surface) -> Result<Flow<T>, ModelError> {
+    shock_flow(up, sm, delta.sin, delta.cos, delta.sin.re() / delta.cos.re(), delta.rad.re(), surface)
+}
+
+/// An angle with its sine and cosine, computed once for the panels that share it: the angle of
+/// attack (the nacelle's turn and the lift and drag axes), the lower forebody's turn (its bow
+/// shock and the inlet's turning force), the effective elevator deflection (the elevator's force
+/// axes and, with α, its faces' turns).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Angle<T = f64> {
+    pub rad: T,
+    pub sin: T,
+    pub cos: T,
+}
+
+/// The magnitude of a sum below which [`Angle::plus`] takes `sin_cos` of the sum instead of the
+/// addition formulas, whose error is a few ulp of the larger term: from 0.25 rad on that is
+/// within 1e-15 of the sum's sine, and a sum near zero (a face turned almost parallel to the
+/// free stream) keeps a sine of its own sign and relative accuracy.
+const PLUS_BY_FORMULA: f64 = 0.25;
+
+impl<T: Real> Angle<T> {
+    #[inline]
+    pub fn new(rad: T) -> Self {
+        let (sin, cos) = rad.sin_cos();
+        Self { rad, sin, cos }
+    }
+
+    /// The angle `self + other`, its sine and cosine by the addition formulas (no `sin_cos`)
+    /// when the sum is at least [`PLUS_BY_FORMULA`] in magnitude.
+    #[inline]
+    pub fn plus(&self, other: &Angle<T>) -> Self {
+        let rad = self.rad + other.rad;
+        if rad.re().abs() < PLUS_BY_FORMULA {
+            return Self::new(rad);
+        }
+        Self {
+            rad,
+            sin: self.sin * other.cos + self.cos * other.sin,
+            cos: self.cos * other.cos - self.sin * other.sin,
+        }
+    }
+
+    /// The angle −`self`.
+    #[inline]
+    pub fn neg(&self) -> Self {
+        Self { rad: -self.rad, sin: -self.sin, cos: self.cos }
+    }
 }
 
 /// A constant turning angle with its sine, cosine and tangent, computed once (the cowl's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FixedTurn {
-    pub delta: f64,
-    sin: f64,
-    cos: f64,
+    pub angle: Angle<f64>,
     tan: f64,
 }
 
 impl FixedTurn {
     pub fn new(delta: f64) -> Self {
-        let (sin, cos) = delta.sin_cos();
-        Self { delta, sin, cos, tan: sin / cos }
+        let angle = Angle::new(delta);
+        Self { angle, tan: angle.sin / angle.cos }
     }
 }
 
 /// [`oblique_shock`] by a constant angle, without the sine, cosine and tangent of each call:
-/// equal to `oblique_shock(up, T::c(turn.delta), surface)` bit for bit in f64; in dual numbers
-/// the constant's cosine carries a +0 tangent where `sin_cos` gives −0, the same value.
+/// equal to `oblique_shock(up, T::c(turn.angle.rad), surface)` bit for bit in f64; in dual
+/// numbers the constant's cosine carries a +0 tangent where `sin_cos` gives −0, the same value.
 pub fn oblique_shock_by<T: Real>(up: Flow<T>, turn: &FixedTurn, surface: Surface) -> Result<Flow<T>, ModelError> {
-    shock_flow(up, &ShockMach::new(up.mach.re()), T::c(turn.sin), T::c(turn.cos), turn.tan, turn.delta, surface)
+    let a = &turn.angle;
+    shock_flow(up, &ShockMach::new(up.mach.re()), T::c(a.sin), T::c(a.cos), turn.tan, a.rad, surface)
 }
 
 /// (S-3.4) from sin δ, cos δ and tan δ (= sin δ / cos δ, for the detachment test).
@@ -284,14 +341,30 @@ const K_PM: f64 = 2.449489742783178; // √((γ+1)/(γ−1)) = √6 for γ = 1.4
 
 /// Prandtl-Meyer function ν(M), MODEL.md (S-4.1) (the seed's Eq. (5) corrected).
 pub fn prandtl_meyer<T: Real>(mach: T) -> T {
-    let b2 = mach * mach - 1.0;
-    nu_of_b(if b2.re() > 0.0 { b2.sqrt() } else { T::zero() })
+    pm_angle(mach).nu
 }
 
-/// ν = k atan(b/k) − atan b with b = √(M² − 1), MODEL.md (S-4.1).
+/// A flow's Prandtl-Meyer angle ν with b = √(M² − 1) (its real part), from which an expansion
+/// by a small turn is solved ([`inverse_pm_from`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PmAngle<T> {
+    b: f64,
+    nu: T,
+}
+
+/// ν(M) with its b ([`PmAngle`]).
+#[inline]
+fn pm_angle<T: Real>(mach: T) -> PmAngle<T> {
+    let b2 = mach * mach - 1.0;
+    let b = if b2.re() > 0.0 { b2.sqrt() } else { T::zero() };
+    PmAngle { b: b.re(), nu: nu_of_b(b) }
+}
+
+/// ν = k atan(b/k) − atan b with b = √(M² − 1), MODEL.md (S-4.1) (b/k as b · (1/k): a
+/// multiplication instead of a division ahead of the `atan`).
 #[inline]
 fn nu_of_b<T: Real>(b: T) -> T {
-    (b / K_PM).atan() * K_PM - b.atan()
+    (b * (1.0 / K_PM)).atan() * K_PM - b.atan()
 }
 
 /// ν_max = (π/2)(k − 1), MODEL.md (S-4.3).
@@ -308,27 +381,45 @@ fn prandtl_meyer_d(b: f64) -> (f64, f64) {
     (d, 2.0 * (K_PM * K_PM - 1.0) * b * (K_PM * K_PM - b2 * b2) * r * r)
 }
 
-/// The arguments below which [`atan_small`]'s three terms are atan to rounding.
-const ATAN_SMALL: f64 = 1e-3;
+/// The arguments up to which [`atan_series`]'s five terms are atan to rounding.
+const ATAN_SERIES: f64 = 0.02;
 
-/// atan x = x − x³/3 + x⁵/5 for |x| ≤ [`ATAN_SMALL`]: the first term left out, x⁷/7, is below
-/// 1.5e-19 of x.
+/// atan x = x − x³/3 + x⁵/5 − x⁷/7 + x⁹/9 for |x| ≤ [`ATAN_SERIES`]: the first term left out,
+/// x¹¹/11, is below 1e-18 of x.
 #[inline]
-fn atan_small(x: f64) -> f64 {
+fn atan_series(x: f64) -> f64 {
     let x2 = x * x;
-    x * (1.0 - x2 * (1.0 / 3.0 - 0.2 * x2))
+    x * (1.0 - x2 * (1.0 / 3.0 - x2 * (1.0 / 5.0 - x2 * (1.0 / 7.0 - x2 * (1.0 / 9.0)))))
 }
 
-/// ν(b) from ν(b_p) at a nearby b_p, by the atan subtraction formula
-/// ν(b) − ν(b_p) = k atan(k (b − b_p)/(k² + b b_p)) − atan((b − b_p)/(1 + b b_p)) (b, b_p ≥ 0),
-/// whose arguments are small once the solve is near its root: then two divisions and
-/// [`atan_small`] instead of ν's two `atan` calls. None when an argument exceeds [`ATAN_SMALL`].
+/// The arguments of the atan subtraction formula
+/// ν(b) − ν(b_p) = k atan(x1) − atan(x2), x1 = k (b − b_p)/(k² + b b_p), x2 = (b − b_p)/(1 + b b_p)
+/// (b, b_p ≥ 0, so the formula holds without a branch correction).
+#[inline]
+fn nu_increment_args(b: f64, b_p: f64) -> (f64, f64) {
+    let db = b - b_p;
+    (K_PM * db / (K_PM * K_PM + b * b_p), db / (1.0 + b * b_p))
+}
+
+/// ν(b) − ν(b_p) by the subtraction formula: [`atan_series`] when both arguments are at most
+/// [`ATAN_SERIES`], else two `atan` calls. Well conditioned (no difference of the two ν).
+#[inline]
+fn nu_increment(b: f64, b_p: f64) -> f64 {
+    let (x1, x2) = nu_increment_args(b, b_p);
+    if x1.abs() <= ATAN_SERIES && x2.abs() <= ATAN_SERIES {
+        K_PM * atan_series(x1) - atan_series(x2)
+    } else {
+        K_PM * x1.atan() - x2.atan()
+    }
+}
+
+/// ν(b) from ν(b_p) at a nearby b_p by the subtraction formula with [`atan_series`]: two
+/// divisions and no `atan` once the solve is near its root. None when an argument exceeds
+/// [`ATAN_SERIES`].
 #[inline]
 fn nu_near(b: f64, b_p: f64, nu_p: f64) -> Option<f64> {
-    let db = b - b_p;
-    let x1 = K_PM * db / (K_PM * K_PM + b * b_p);
-    let x2 = db / (1.0 + b * b_p);
-    (x1.abs() <= ATAN_SMALL && x2.abs() <= ATAN_SMALL).then(|| nu_p + K_PM * atan_small(x1) - atan_small(x2))
+    let (x1, x2) = nu_increment_args(b, b_p);
+    (x1.abs() <= ATAN_SERIES && x2.abs() <= ATAN_SERIES).then(|| nu_p + K_PM * atan_series(x1) - atan_series(x2))
 }
 
 /// The residual of the inverse Prandtl-Meyer solve in b, ν(b) − `nu`, with ν′ and ν″. An
@@ -385,13 +476,50 @@ pub fn inverse_prandtl_meyer_above<T: Real>(nu_t: T, m_lo: f64) -> Result<T, Mod
             detail: format!("nu = {nu}"),
         });
     }
-    let b = inverse_pm_root(nu, m_lo, prandtl_meyer_residual(nu)).ok_or_else(|| ModelError::NoConvergence {
+    lift_pm_root(inverse_pm_root(nu, m_lo, prandtl_meyer_residual(nu)), nu_t)
+}
+
+/// M = √(b² + 1) from the root b of ν(b) = `nu_t` (None: the solve did not converge), lifted to
+/// dual numbers by the implicit-function theorem.
+#[inline]
+fn lift_pm_root<T: Real>(b: Option<f64>, nu_t: T) -> Result<T, ModelError> {
+    let b = b.ok_or_else(|| ModelError::NoConvergence {
         equation: "inverse Prandtl-Meyer (S-4.2)",
         what: "bracketed Halley",
-        detail: format!("nu = {nu}"),
+        detail: format!("nu = {}", nu_t.re()),
     })?;
     let bt = T::implicit(b, prandtl_meyer_d(b).0, |_| -nu_t);
     Ok((bt * bt + 1.0).sqrt())
+}
+
+/// Turns up to which an expansion is solved from its upstream state ([`inverse_pm_from`]), if
+/// the upstream b = √(M² − 1) is at least [`B_FROM_UPSTREAM`]; beyond, from Hall's start.
+const TURN_FROM_UPSTREAM: f64 = 0.1;
+const B_FROM_UPSTREAM: f64 = 1.0;
+
+/// The root b of `residual` ([`increment_residual`] of b_up = `up.b` and `turn`) above b_up:
+/// the expansion by `turn` of a flow whose ν and b are `up`. The residual at b_up is −turn
+/// exactly, so the first Halley step from b_up (its ν′ and ν″ only) is the start: for
+/// 2 ≤ b_up ≤ 12, within 5e-7 of the root up to turns of 0.01 rad and 4e-4 up to 0.1, for
+/// 1 ≤ b_up < 2 within 1e-5 and 5e-3 (the `expansion_from_upstream_is_the_root` test; Hall's
+/// start is within 5e-4). The solve then takes one evaluation for turns up to 0.005 rad from
+/// b_up = 2, at most two up to 0.1 (the `solver_iterations` test). Each evaluation is the increment ν(b) − ν(b_up) by [`nu_increment`], whose series
+/// replaces the two `atan` calls for the small turns (the upper surface and the nacelle near
+/// trim); the solve of [`expansion_from`], and of the `solver_iterations` test.
+#[inline]
+fn inverse_pm_from(up: PmAngle<f64>, turn: f64, residual: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
+    let (d, d2) = prandtl_meyer_d(up.b);
+    let start = up.b + 2.0 * turn * d / (2.0 * d * d + turn * d2);
+    bracketed_halley(start, up.b, f64::INFINITY, residual)
+}
+
+/// The residual of [`inverse_pm_from`]: (ν(b) − ν(b_up)) − `turn`, with ν′ and ν″.
+#[inline]
+fn increment_residual(b_up: f64, turn: f64) -> impl Fn(f64) -> (f64, f64, f64) {
+    move |b| {
+        let (d, d2) = prandtl_meyer_d(b);
+        (nu_increment(b, b_up) - turn, d, d2)
+    }
 }
 
 /// The root b of `residual` ([`prandtl_meyer_residual`] of `nu`) above √(m_lo² − 1), from
@@ -412,16 +540,24 @@ pub enum Expansion<T = f64> {
 
 /// Prandtl-Meyer expansion by `turn` > 0, MODEL.md (S-4.2)-(S-4.4).
 pub fn expansion<T: Real>(up: Flow<T>, turn: T) -> Result<Expansion<T>, ModelError> {
-    expansion_from(up, prandtl_meyer(up.mach), turn)
+    expansion_from(up, pm_angle(up.mach), turn)
 }
 
-/// [`expansion`] from a flow whose Prandtl-Meyer angle `nu_up` = ν(M_up) is known.
-fn expansion_from<T: Real>(up: Flow<T>, nu_up: T, turn: T) -> Result<Expansion<T>, ModelError> {
-    let target = nu_up + turn;
+/// [`expansion`] from a flow whose Prandtl-Meyer angle `pm_up` = ν(M_up) (with its b) is known:
+/// a small turn from the upstream state ([`inverse_pm_from`]), a larger one from Hall's start
+/// ([`inverse_prandtl_meyer_above`]).
+fn expansion_from<T: Real>(up: Flow<T>, pm_up: PmAngle<T>, turn: T) -> Result<Expansion<T>, ModelError> {
+    let target = pm_up.nu + turn;
     if target.re() >= NU_MAX {
         return Ok(Expansion::Vacuum);
     }
-    let mach = inverse_prandtl_meyer_above(target, up.mach.re())?;
+    let t = turn.re();
+    let mach = if t <= TURN_FROM_UPSTREAM && pm_up.b >= B_FROM_UPSTREAM {
+        let from = PmAngle { b: pm_up.b, nu: pm_up.nu.re() };
+        lift_pm_root(inverse_pm_from(from, t, increment_residual(from.b, t)), target)?
+    } else {
+        inverse_prandtl_meyer_above(target, up.mach.re())?
+    };
     let mm = mach * mach;
     let r = (up.mach * up.mach * (0.5 * GM1) + 1.0) / (mm * (0.5 * GM1) + 1.0);
     Ok(Expansion::Flow(Flow { mach, p: up.p * pow_isentropic(r), t: up.t * r }))
@@ -432,22 +568,24 @@ fn expansion_from<T: Real>(up: Flow<T>, nu_up: T, turn: T) -> Result<Expansion<T
 /// P = T = 0 and an infinite Mach number; callers that need the downstream flow must use
 /// [`turn_flow`].
 pub fn turn<T: Real>(up: Flow<T>, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-    turn_with(up, || ShockMach::new(up.mach.re()), || prandtl_meyer(up.mach), delta, surface)
+    turn_with(up, || ShockMach::new(up.mach.re()), || pm_angle(up.mach), delta, || Angle::new(delta), surface)
 }
 
-/// [`turn`] with the [`ShockMach`] of M_up from `shock_up`, called only for a shock, and ν(M_up)
-/// from `nu_up`, called only for an expansion.
+/// [`turn`] with the [`ShockMach`] of M_up from `shock_up` and the turn's [`Angle`] from `angle`,
+/// both called only for a shock, and ν(M_up) (with its b) from `nu_up`, called only for an
+/// expansion.
 #[inline]
 fn turn_with<T: Real>(
     up: Flow<T>,
     shock_up: impl FnOnce() -> ShockMach,
-    nu_up: impl FnOnce() -> T,
+    nu_up: impl FnOnce() -> PmAngle<T>,
     delta: T,
+    angle: impl FnOnce() -> Angle<T>,
     surface: Surface,
 ) -> Result<Flow<T>, ModelError> {
     let d = delta.re();
     if d > 0.0 {
-        shock_at(up, &shock_up(), delta, surface)
+        shock_at(up, &shock_up(), &angle(), surface)
     } else if d < 0.0 {
         match expansion_from(up, nu_up(), -delta)? {
             Expansion::Flow(f) => Ok(f),
@@ -481,7 +619,7 @@ fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> R
 #[derive(Debug, Clone)]
 pub struct Freestream<T = f64> {
     pub flow: Flow<T>,
-    nu: std::cell::OnceCell<T>,
+    nu: std::cell::OnceCell<PmAngle<T>>,
     shock: std::cell::OnceCell<ShockMach>,
 }
 
@@ -490,8 +628,8 @@ impl<T: Real> Freestream<T> {
         Self { flow, nu: std::cell::OnceCell::new(), shock: std::cell::OnceCell::new() }
     }
 
-    fn nu(&self) -> T {
-        *self.nu.get_or_init(|| prandtl_meyer(self.flow.mach))
+    fn nu(&self) -> PmAngle<T> {
+        *self.nu.get_or_init(|| pm_angle(self.flow.mach))
     }
 
     fn shock(&self) -> ShockMach {
@@ -500,12 +638,18 @@ impl<T: Real> Freestream<T> {
 
     /// [`turn`] of the free stream.
     pub fn turn(&self, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-        turn_with(self.flow, || self.shock(), || self.nu(), delta, surface)
+        turn_with(self.flow, || self.shock(), || self.nu(), delta, || Angle::new(delta), surface)
     }
 
-    /// [`turn_flow`] of the free stream.
-    pub fn turn_flow(&self, delta: T, surface: Surface) -> Result<Flow<T>, ModelError> {
-        non_vacuum(self.flow, self.turn(delta, surface)?, delta, surface)
+    /// [`Freestream::turn`] by an angle whose sine and cosine are known (used for a shock):
+    /// equal to `turn(delta.rad, surface)` bit for bit when they are `delta.rad.sin_cos()`.
+    pub fn turn_by(&self, delta: &Angle<T>, surface: Surface) -> Result<Flow<T>, ModelError> {
+        turn_with(self.flow, || self.shock(), || self.nu(), delta.rad, || *delta, surface)
+    }
+
+    /// [`turn_flow`] of the free stream by an [`Angle`] ([`Freestream::turn_by`]).
+    pub fn turn_flow_by(&self, delta: &Angle<T>, surface: Surface) -> Result<Flow<T>, ModelError> {
+        non_vacuum(self.flow, self.turn_by(delta, surface)?, delta.rad, surface)
     }
 }
 
@@ -639,7 +783,7 @@ mod tests {
             for j in 0..40 {
                 let frac = 0.005 + 0.965 * j as f64 / 39.0;
                 let sigma = (frac * theta_max(mach)).sin();
-                let n = count(&|g| weak_root(&ShockMach::new(mach), sigma, g), &|z| shock_cubic(z, m2, sigma));
+                let n = count(&|g| weak_root(&ShockMach::new(mach), sigma, g), &|z| shock_cubic(z, m2, 1.0 / m2, sigma));
                 shock.push(n);
                 if frac <= 0.5 {
                     shock_half.push(n);
@@ -657,6 +801,26 @@ mod tests {
                 }
             }
         }
+        // Inverse Prandtl-Meyer from the upstream state: 1 <= b_up <= 12, turns 1e-6 .. 0.1 rad.
+        let (mut near, mut near_small) = (Vec::new(), Vec::new());
+        for i in 0..40 {
+            let b_up: f64 = 1.0 + 11.0 * i as f64 / 39.0;
+            let up = PmAngle { b: b_up, nu: nu_of_b(b_up) };
+            for j in 0..=40 {
+                let turn = 1e-6 * 1e5f64.powf(j as f64 / 40.0);
+                let n = count(&|g| inverse_pm_from(up, turn, g), &increment_residual(b_up, turn));
+                near.push(n);
+                if turn <= 0.005 && b_up >= 2.0 {
+                    near_small.push(n);
+                }
+            }
+        }
+        let (n_max, n_mean) = stats(&near);
+        let (ns_max, ns_mean) = stats(&near_small);
+        eprintln!(
+            "inverse Prandtl-Meyer from upstream: max {n_max}, mean {n_mean:.2} (turns up to 0.005 from b_up = 2: max {ns_max}, mean {ns_mean:.2})"
+        );
+        assert!(n_max <= 2 && ns_max <= 1, "from upstream {n_max} {n_mean}; {ns_max} {ns_mean}");
         let (s_max, s_mean) = stats(&shock);
         let (h_max, h_mean) = stats(&shock_half);
         let (p_max, p_mean) = stats(&pm);
@@ -713,13 +877,19 @@ mod tests {
         for i in 0..400 {
             let b_p = 0.02 * 1.0233f64.powi(i);
             for j in -20..=20 {
-                let b = b_p * (1.0 + 1.2e-3 * j as f64 / 20.0);
+                let b = b_p * (1.0 + 0.05 * j as f64 / 20.0);
                 match nu_near(b, b_p, nu_of_b(b_p)) {
                     Some(v) => {
                         assert!((v - nu_of_b(b)).abs() <= 1.8e-15, "b_p = {b_p}, b = {b}: {v} vs {}", nu_of_b(b));
                         used += 1;
                     }
-                    None => assert!((b - b_p).abs() > 1e-3, "b_p = {b_p}, b = {b}: refused"),
+                    None => {
+                        // Refused only when an argument of the subtraction formula exceeds the series' range.
+                        let db = (b - b_p).abs();
+                        let x1 = K_PM * db / (K_PM * K_PM + b * b_p);
+                        let x2 = db / (1.0 + b * b_p);
+                        assert!(x1.max(x2) > ATAN_SERIES, "b_p = {b_p}, b = {b}: refused")
+                    }
                 }
             }
         }
@@ -736,7 +906,7 @@ mod tests {
                 let frac = 0.01 * j as f64;
                 let sigma = (frac * theta_max(mach)).sin();
                 let sm = ShockMach::new(mach);
-                let z = weak_root(&sm, sigma, |z| shock_cubic(z, m2, sigma)).unwrap();
+                let z = weak_root(&sm, sigma, |z| shock_cubic(z, m2, 1.0 / m2, sigma)).unwrap();
                 let err = (weak_shock_start(&sm, sigma) / z - 1.0).abs();
                 let bound = if frac <= 0.2 {
                     1e-3
@@ -752,6 +922,38 @@ mod tests {
 
     /// The inverse with the incremental ν lands on the root of the direct residual: ν(M) of the
     /// result (two atan calls) is the target to rounding, M = 1.05 .. 12, turns 0.001 .. 0.4 rad.
+    #[test]
+    fn expansion_from_upstream_is_the_root() {
+        // Against the Hall-started solve of ν(b) = ν(b_up) + turn, to the rounding of that target
+        // (an ulp of ν ≈ 2 over ν′ b); the start's accuracy as the doc states.
+        let (mut used_series, mut used_atan) = (0, 0);
+        for i in 0..60 {
+            let b_up: f64 = 1.0 + 11.0 * i as f64 / 59.0;
+            let up = PmAngle { b: b_up, nu: nu_of_b(b_up) };
+            for j in 0..=50 {
+                let turn = 1e-6 * 1e5f64.powf(j as f64 / 50.0);
+                let b = inverse_pm_from(up, turn, increment_residual(b_up, turn)).unwrap();
+                let nu = up.nu + turn;
+                let b_hall = inverse_pm_root(nu, (b_up * b_up + 1.0).sqrt(), prandtl_meyer_residual(nu)).unwrap();
+                let tol = 4.0 * f64::EPSILON / prandtl_meyer_d(b).0 + 2.0 * f64::EPSILON * b;
+                assert!((b - b_hall).abs() <= tol, "b_up = {b_up}, turn = {turn}: {b} vs {b_hall}");
+                let (d, d2) = prandtl_meyer_d(b_up);
+                let start = b_up + 2.0 * turn * d / (2.0 * d * d + turn * d2);
+                let err = ((start - b) / b).abs();
+                let bound = match (b_up >= 2.0, turn <= 0.01) {
+                    (true, true) => 5e-7,
+                    (true, false) => 4e-4,
+                    (false, true) => 1e-5,
+                    (false, false) => 5e-3,
+                };
+                assert!(err <= bound, "b_up = {b_up}, turn = {turn}: start {err:.1e}");
+                let (x1, x2) = nu_increment_args(b, b_up);
+                if x1.abs().max(x2.abs()) <= ATAN_SERIES { used_series += 1 } else { used_atan += 1 }
+            }
+        }
+        assert!(used_series > 1000 && used_atan > 100, "{used_series} {used_atan}");
+    }
+
     #[test]
     fn inverse_prandtl_meyer_is_the_root() {
         for i in 0..60 {
@@ -774,14 +976,14 @@ mod tests {
             let up = Flow { mach: 2.0 + 0.2 * i as f64, p: 1000.0, t: 230.0 };
             for j in 1..40 {
                 let turn = FixedTurn::new(0.02 * j as f64);
-                let a = oblique_shock(up, turn.delta, Surface::Cowl);
+                let a = oblique_shock(up, turn.angle.rad, Surface::Cowl);
                 let b = oblique_shock_by(up, &turn, Surface::Cowl);
                 match (a, b) {
                     (Ok(a), Ok(b)) => {
                         assert_eq!([a.mach, a.p, a.t].map(f64::to_bits), [b.mach, b.p, b.t].map(f64::to_bits))
                     }
                     (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string()),
-                    (a, b) => panic!("M = {}, delta = {}: {a:?} vs {b:?}", up.mach, turn.delta),
+                    (a, b) => panic!("M = {}, delta = {}: {a:?} vs {b:?}", up.mach, turn.angle.rad),
                 }
             }
         }

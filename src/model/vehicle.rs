@@ -10,7 +10,7 @@ use super::atmosphere::us76;
 use super::engine::{Scramjet, scramjet};
 use super::error::ModelError;
 use super::error::Surface;
-use super::gas::{Flow, Freestream, theta_max};
+use super::gas::{Angle, Flow, Freestream, theta_max};
 use super::params::Params;
 use super::real::Real;
 use super::structure::Modes;
@@ -243,19 +243,23 @@ impl Vehicle {
             de_eff += eta[i] * md.elevator_slope[i];
         }
 
-        // §6 panels; §7 engine between the inlet and the aftbody
+        // §6 panels; §7 engine between the inlet and the aftbody. The angles whose sine and
+        // cosine several of them share are computed once.
         let stream = Freestream::new(free);
-        let (s, l_fore) = aero::forebody(&stream, alpha_f, p, g)?;
-        let (st1, l_inlet) = aero::inlet(s, alpha_f, p, g)?;
+        let alpha_a = Angle::new(alpha);
+        let fore_a = Angle::new(aero::forebody_turn(alpha_f, p));
+        let de_a = Angle::new(de_eff);
+        let (s, l_fore) = aero::forebody(&stream, &fore_a, p, g)?;
+        let (st1, l_inlet) = aero::inlet(s, &fore_a, p, g)?;
         let (pu, l_upper) = aero::upper(&stream, alpha, p, g)?;
-        let (pn, l_nac) = aero::nacelle(&stream, alpha, p, g)?;
+        let (pn, l_nac) = aero::nacelle(&stream, &alpha_a, p, g)?;
         let eng = scramjet(st1, phi, v, free.p, p)?;
         let (aft, l_aft) = aero::aftbody(free.p, eng.exit.p, p, g);
-        let (pcs, l_elev) = aero::elevator(&stream, alpha, de_eff, p)?;
+        let (pcs, l_elev) = aero::elevator(&stream, &alpha_a, &de_a, p)?;
 
         // (S-6.20), (S-6.21)
         let tot: Load<T> = l_fore + l_inlet + l_upper + l_nac + l_aft + l_elev;
-        let (sa, ca) = alpha.sin_cos();
+        let (sa, ca) = (alpha_a.sin, alpha_a.cos);
         let lift = tot.fx * sa - tot.fz * ca;
         let drag = -tot.fx * ca - tot.fz * sa;
         let thrust = eng.thrust;
