@@ -67,7 +67,7 @@
     <Real unit="m/s" start="2392.4506271395016"/>
   </ScalarVariable>
   <ScalarVariable name="alpha" valueReference="1" causality="input" variability="continuous" description="angle of attack (plant output); start: the flexible design trim at Ma 8 / 26 km">
-    <Real unit="rad" displayUnit="deg" start="-0.0036287448578572294"/>
+    <Real unit="rad" displayUnit="deg" start="-0.003628744857857257"/>
   </ScalarVariable>
   <ScalarVariable name="q" valueReference="2" causality="input" variability="continuous" description="pitch rate (plant output); start: the flexible design trim at Ma 8 / 26 km">
     <Real unit="rad/s" displayUnit="deg/s" start="0.0"/>
@@ -76,22 +76,22 @@
     <Real unit="m" start="26000.0"/>
   </ScalarVariable>
   <ScalarVariable name="theta" valueReference="4" causality="input" variability="continuous" description="pitch angle (plant output); start: the flexible design trim at Ma 8 / 26 km">
-    <Real unit="rad" displayUnit="deg" start="-0.0036287448578572294"/>
+    <Real unit="rad" displayUnit="deg" start="-0.003628744857857257"/>
   </ScalarVariable>
   <ScalarVariable name="eta1" valueReference="5" causality="input" variability="continuous" description="1st bending mode generalized coordinate (mass-normalized) (plant output); start: the flexible design trim at Ma 8 / 26 km">
-    <Real start="-11.063641517439265"/>
+    <Real start="-11.063641517439228"/>
   </ScalarVariable>
   <ScalarVariable name="eta1_dot" valueReference="6" causality="input" variability="continuous" description="rate of eta1 (plant output); start: the flexible design trim at Ma 8 / 26 km">
     <Real unit="1/s" start="0.0"/>
   </ScalarVariable>
   <ScalarVariable name="eta2" valueReference="7" causality="input" variability="continuous" description="2nd bending mode generalized coordinate (plant output); start: the flexible design trim at Ma 8 / 26 km">
-    <Real start="-0.2910404917204954"/>
+    <Real start="-0.29104049172049473"/>
   </ScalarVariable>
   <ScalarVariable name="eta2_dot" valueReference="8" causality="input" variability="continuous" description="rate of eta2 (plant output); start: the flexible design trim at Ma 8 / 26 km">
     <Real unit="1/s" start="0.0"/>
   </ScalarVariable>
   <ScalarVariable name="eta3" valueReference="9" causality="input" variability="continuous" description="3rd bending mode generalized coordinate (plant output); start: the flexible design trim at Ma 8 / 26 km">
-    <Real start="0.7493810055629593"/>
+    <Real start="0.749381005562957"/>
   </ScalarVariable>
   <ScalarVariable name="eta3_dot" valueReference="10" causality="input" variability="continuous" description="rate of eta3 (plant output); start: the flexible design trim at Ma 8 / 26 km">
     <Real unit="1/s" start="0.0"/>

@@ -12,6 +12,51 @@ pub const BETA_L: [f64; 3] = [4.730040744862704, 7.853204624095838, 10.995607838
 /// Gauss-Legendre order used for the aftbody segment integral (S-8.6).
 pub const GAUSS_N: usize = 48;
 
+/// The lower Gauss-Legendre order of the aftbody integral, used for k = P_e/P∞ − 1 in
+/// [`FEW_NODES_K`], where the integrand's pole at ξ-offset −L_a/k lies far enough from the
+/// segment: there it agrees with 128 nodes to 3e-15 of the largest modal integral, the rounding
+/// floor, as 48 nodes do (the `aftbody_quadrature_orders_agree` test); outside, 48 nodes.
+pub const GAUSS_FEW: usize = 20;
+pub const FEW_NODES_K: std::ops::RangeInclusive<f64> = -0.6..=4.0;
+
+/// Gauss-Legendre quadrature of the aftbody load (S-8.6) with N nodes: ∫ −P_e/(1 + k s/L_a) Φ_i dξ
+/// over the aftbody, the node positions s/L_a and the weights times Φ_i precomputed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AftQuadrature<const N: usize> {
+    /// s_j/L_a at the nodes (s measured from the ramp start).
+    pub s: [f64; N],
+    /// Weight × Φ_i at the nodes (includes the Jacobian L_a/2); zero for the modes not kept.
+    pub w_phi: [[f64; N]; 3],
+}
+
+impl<const N: usize> AftQuadrature<N> {
+    fn new(p: &Params, shapes: &[ModeShape; 3], n_kept: usize) -> Self {
+        let (gx, gw) = gauss_legendre(N);
+        let xi0 = p.L_f + p.l_n();
+        let s: [f64; N] = std::array::from_fn(|j| 0.5 * (gx[j] + 1.0));
+        let w_phi = std::array::from_fn(|i| {
+            std::array::from_fn(|j| if i < n_kept { 0.5 * p.L_a * gw[j] * shapes[i].phi(xi0 + s[j] * p.L_a) } else { 0.0 })
+        });
+        AftQuadrature { s, w_phi }
+    }
+
+    /// The aftbody term of Q_i for the first `n` modes.
+    #[inline]
+    fn loads<T: Real>(&self, pe: T, k_aft: T, n: usize) -> [T; 3] {
+        let mut load = [T::zero(); N];
+        for j in 0..N {
+            load[j] = -pe / (k_aft * self.s[j] + 1.0);
+        }
+        let mut q = [T::zero(); 3];
+        for i in 0..n {
+            for j in 0..N {
+                q[i] += load[j] * self.w_phi[i][j];
+            }
+        }
+        q
+    }
+}
+
 /// One mode shape Φ_i(ξ) of (S-8.2), written with exponentials so that cosh − σ sinh does not
 /// cancel: 1 − σ is evaluated in closed form.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -116,10 +161,10 @@ pub struct Modes {
     pub phi_inlet: [f64; 3],
     /// Φ_i at the elevator ξ = −x_e.
     pub phi_elevator: [f64; 3],
-    /// Aftbody quadrature: s_j/L_a at the nodes (s measured from the ramp start).
-    pub aft_s: [f64; GAUSS_N],
-    /// Weight × Φ_i at the aftbody nodes (includes the Jacobian L_a/2).
-    pub aft_w_phi: [[f64; GAUSS_N]; 3],
+    /// Aftbody quadrature, 48 nodes.
+    pub aft: AftQuadrature<GAUSS_N>,
+    /// Aftbody quadrature, [`GAUSS_FEW`] nodes (for k in [`FEW_NODES_K`]).
+    pub aft_few: AftQuadrature<GAUSS_FEW>,
 }
 
 impl Modes {
@@ -134,16 +179,6 @@ impl Modes {
         };
         let n = p.modes as usize;
         let keep = |i: usize, v: f64| if i < n { v } else { 0.0 };
-        let (gx, gw) = gauss_legendre(GAUSS_N);
-        let mut aft_s = [0.0; GAUSS_N];
-        let mut aft_w_phi = [[0.0; GAUSS_N]; 3];
-        let xi0 = p.L_f + l_n;
-        for j in 0..GAUSS_N {
-            aft_s[j] = 0.5 * (gx[j] + 1.0);
-            for i in 0..3 {
-                aft_w_phi[i][j] = keep(i, 0.5 * p.L_a * gw[j] * shapes[i].phi(xi0 + aft_s[j] * p.L_a));
-            }
-        }
         Modes {
             n,
             shapes,
@@ -154,8 +189,8 @@ impl Modes {
             int_nacelle: std::array::from_fn(|i| keep(i, shapes[i].integral(p.L_f, p.L_f + l_n))),
             phi_inlet: std::array::from_fn(|i| keep(i, shapes[i].phi(p.L_f))),
             phi_elevator: std::array::from_fn(|i| keep(i, shapes[i].phi(xi_e))),
-            aft_s,
-            aft_w_phi,
+            aft: AftQuadrature::new(p, &shapes, n),
+            aft_few: AftQuadrature::new(p, &shapes, n),
         }
     }
 
@@ -167,17 +202,14 @@ impl Modes {
         if self.n == 0 {
             return q;
         }
-        let mut aft_load = [T::zero(); GAUSS_N];
-        for j in 0..GAUSS_N {
-            aft_load[j] = -pe / (k_aft * self.aft_s[j] + 1.0);
-        }
+        let aft = if FEW_NODES_K.contains(&k_aft.re()) {
+            self.aft_few.loads(pe, k_aft, self.n)
+        } else {
+            self.aft.loads(pe, k_aft, self.n)
+        };
         for i in 0..self.n {
-            let mut aft = T::zero();
-            for j in 0..GAUSS_N {
-                aft += aft_load[j] * self.aft_w_phi[i][j];
-            }
             q[i] = -ps * self.int_forebody[i] + pu * self.int_upper[i] - pn * self.int_nacelle[i]
-                + aft
+                + aft[i]
                 + fz_in * self.phi_inlet[i]
                 + fz_cs * self.phi_elevator[i];
         }
@@ -188,6 +220,38 @@ impl Modes {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The two aftbody quadratures against 128 nodes: the 20-node one over its range of k to 3e-15
+    /// of the largest modal integral, the rounding floor (48 nodes are 2.9e-15 from 128 there),
+    /// and the 48-node one from there to k = 30 to 2e-14; and the 20-node one visibly short of that just outside
+    /// its range, so that the range is not wider than it may be.
+    #[test]
+    fn aftbody_quadrature_orders_agree() {
+        let p = Params::default();
+        let m = Modes::new(&p);
+        let reference = AftQuadrature::<128>::new(&p, &m.shapes, 3);
+        let error = |q: [f64; 3], k: f64| {
+            let r = reference.loads(1.0, k, 3);
+            let scale = r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
+            (0..3).map(|i| (q[i] - r[i]).abs()).fold(0.0, f64::max) / scale
+        };
+        let (lo, hi) = (*FEW_NODES_K.start(), *FEW_NODES_K.end());
+        for i in 0..=200 {
+            let k = lo + (hi - lo) * i as f64 / 200.0;
+            let e = error(m.aft_few.loads(1.0, k, 3), k);
+            assert!(e <= 3e-15, "{GAUSS_FEW} nodes at k = {k}: {e:.1e}");
+        }
+        for i in 0..=200 {
+            let k = lo + (30.0 - lo) * i as f64 / 200.0;
+            let e = error(m.aft.loads(1.0, k, 3), k);
+            assert!(e <= 2e-14, "{GAUSS_N} nodes at k = {k}: {e:.1e}");
+        }
+        assert!(error(m.aft_few.loads(1.0, 8.0, 3), 8.0) > 1e-13 && error(m.aft_few.loads(1.0, -0.9, 3), -0.9) > 1e-12);
+        // And the generalized forces pick the quadrature by k.
+        let q = |k: f64| m.generalized_forces(0.0, 0.0, 0.0, 1.0, k, 0.0, 0.0);
+        assert_eq!(q(1.5), m.aft_few.loads(1.0, 1.5, 3));
+        assert_eq!(q(10.0), m.aft.loads(1.0, 10.0, 3));
+    }
 
     /// MODEL.md (S-8.3) check values at m = 2000 (given to 6-9 digits).
     #[test]
