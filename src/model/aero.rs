@@ -155,15 +155,16 @@ pub fn upper<T: Real>(free: &Freestream<T>, alpha: T, p: &Params, g: &Geometry) 
     Ok((pu, Load::at(fx, fz, T::c(-0.5 * p.L_v - p.x_cg), T::c(-0.5 * p.L_v * g.tan_tau1u - p.z_cg))))
 }
 
-/// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12), turned by [`nacelle_turn`] = α (`alpha`).
-/// Returns P_n and the load.
+/// Nacelle bottom, MODEL.md (S-6.10)-(S-6.12), turned by [`nacelle_turn`] (α: `alpha`'s sine and
+/// cosine, for a shock). Returns P_n and the load.
 pub fn nacelle<T: Real>(
     free: &Freestream<T>,
     alpha: &Angle<T>,
     p: &Params,
     g: &Geometry,
 ) -> Result<(T, Load<T>), ModelError> {
-    let pn = free.turn_by(alpha, Surface::Nacelle)?.p;
+    let turn = nacelle_turn(alpha.rad);
+    let pn = free.turn_lazy(turn, || Angle::reusing(turn, alpha), Surface::Nacelle)?.p;
     let fz = pn * -g.l_n;
     Ok((pn, Load::at(T::zero(), fz, T::c(-p.L_f - 0.5 * g.l_n - p.x_cg), T::zero())))
 }
@@ -197,18 +198,17 @@ pub fn aftbody<T: Real>(p_inf: T, p_e: T, p: &Params, g: &Geometry) -> (Aftbody<
 }
 
 /// Elevator as a flat plate in the freestream, MODEL.md (S-6.17)-(S-6.19): windward minus leeward,
-/// the faces turned by [`elevator_turns`] ±(α + δ_e,eff) (the windward face's sine and cosine by
-/// [`Angle::plus`]). Returns the net normal pressure P_cs and the load.
+/// the faces turned by [`elevator_turns`] ±(α + δ_e,eff) (the windward face's sine and cosine,
+/// for a shock, by [`Angle::of_sum`]). Returns the net normal pressure P_cs and the load.
 pub fn elevator<T: Real>(
     free: &Freestream<T>,
     alpha: &Angle<T>,
     delta_e_eff: &Angle<T>,
     p: &Params,
 ) -> Result<(T, Load<T>), ModelError> {
-    let windward = alpha.plus(delta_e_eff);
-    let leeward = windward.neg();
-    let pw = free.turn_by(&windward, Surface::ElevatorWindward)?.p;
-    let pl = free.turn_by(&leeward, Surface::ElevatorLeeward)?.p;
+    let (windward, leeward) = elevator_turns(alpha.rad, delta_e_eff.rad);
+    let pw = free.turn_lazy(windward, || Angle::of_sum(windward, alpha, delta_e_eff), Surface::ElevatorWindward)?.p;
+    let pl = free.turn(leeward, Surface::ElevatorLeeward)?.p;
     let pcs = pw - pl;
     let (s, c) = (delta_e_eff.sin, delta_e_eff.cos);
     let fx = -pcs * s * p.S_e;

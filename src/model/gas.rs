@@ -150,11 +150,12 @@ fn weak_shock_w<T: Real>(
     if !(delta > 0.0 && delta < PI / 2.0) || sm.detach_a - tan_d * sm.detach_b < 0.0 {
         return Err(ModelError::DetachedShock { surface, mach, delta, delta_max: theta_max(mach) });
     }
-    let z = weak_root(sm, sigma, |z| shock_cubic(z, m2, sm.inv_m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
-        equation: "weak shock angle (S-3.2)",
-        what: "bracketed Halley",
-        detail: format!("{surface}: M = {mach}, delta = {delta}"),
-    })?;
+    let z =
+        weak_root(sm, sigma, |z| shock_cubic(z, m2, sm.inv_m2, sigma)).ok_or_else(|| ModelError::NoConvergence {
+            equation: "weak shock angle (S-3.2)",
+            what: "bracketed Halley",
+            detail: format!("{surface}: M = {mach}, delta = {delta}"),
+        })?;
     let dz = shock_cubic(z, m2, sm.inv_m2, sigma).1;
     Ok(T::implicit(z, dz, |zc| {
         let m2t = mach_t * mach_t;
@@ -244,7 +245,7 @@ fn shock_at<T: Real>(up: Flow<T>, sm: &ShockMach, delta: &Angle<T>, surface: Sur
 /// An angle with its sine and cosine, computed once for the panels that share it: the angle of
 /// attack (the nacelle's turn and the lift and drag axes), the lower forebody's turn (its bow
 /// shock and the inlet's turning force), the effective elevator deflection (the elevator's force
-/// axes and, with α, its faces' turns).
+/// axes and, with α, its windward face's turn).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Angle<T = f64> {
     pub rad: T,
@@ -252,11 +253,12 @@ pub struct Angle<T = f64> {
     pub cos: T,
 }
 
-/// The magnitude of a sum below which [`Angle::plus`] takes `sin_cos` of the sum instead of the
+/// The magnitude of a sum below which [`Angle::of_sum`] takes `sin_cos` of the sum instead of the
 /// addition formulas, whose error is a few ulp of the larger term: from 0.25 rad on that is
-/// within 1e-15 of the sum's sine, and a sum near zero (a face turned almost parallel to the
-/// free stream) keeps a sine of its own sign and relative accuracy.
-const PLUS_BY_FORMULA: f64 = 0.25;
+/// within 2e-15 of the sum's sine, relative, and of its cosine up to 1.2 rad (the
+/// `angle_of_sum_is_its_sin_cos` test), and a sum near zero (a face turned almost parallel to
+/// the free stream) keeps a sine of its own sign and relative accuracy.
+const SUM_BY_FORMULA: f64 = 0.25;
 
 impl<T: Real> Angle<T> {
     #[inline]
@@ -265,25 +267,22 @@ impl<T: Real> Angle<T> {
         Self { rad, sin, cos }
     }
 
-    /// The angle `self + other`, its sine and cosine by the addition formulas (no `sin_cos`)
-    /// when the sum is at least [`PLUS_BY_FORMULA`] in magnitude.
+    /// The angle `rad` with the sine and cosine of `known` when `rad` is `known.rad` (bit for
+    /// bit, tangent included), else its own `sin_cos`.
     #[inline]
-    pub fn plus(&self, other: &Angle<T>) -> Self {
-        let rad = self.rad + other.rad;
-        if rad.re().abs() < PLUS_BY_FORMULA {
-            return Self::new(rad);
-        }
-        Self {
-            rad,
-            sin: self.sin * other.cos + self.cos * other.sin,
-            cos: self.cos * other.cos - self.sin * other.sin,
-        }
+    pub fn reusing(rad: T, known: &Angle<T>) -> Self {
+        if rad == known.rad { *known } else { Self::new(rad) }
     }
 
-    /// The angle −`self`.
+    /// The angle `rad` that is `a.rad + b.rad` (as the caller computed it), its sine and cosine
+    /// by the addition formulas, without `sin_cos`, when it is that sum bit for bit and at least
+    /// [`SUM_BY_FORMULA`] in magnitude; else its own `sin_cos`.
     #[inline]
-    pub fn neg(&self) -> Self {
-        Self { rad: -self.rad, sin: -self.sin, cos: self.cos }
+    pub fn of_sum(rad: T, a: &Angle<T>, b: &Angle<T>) -> Self {
+        if rad.re().abs() < SUM_BY_FORMULA || rad != a.rad + b.rad {
+            return Self::new(rad);
+        }
+        Self { rad, sin: a.sin * b.cos + a.cos * b.sin, cos: a.cos * b.cos - a.sin * b.sin }
     }
 }
 
@@ -345,7 +344,7 @@ pub fn prandtl_meyer<T: Real>(mach: T) -> T {
 }
 
 /// A flow's Prandtl-Meyer angle ν with b = √(M² − 1) (its real part), from which an expansion
-/// by a small turn is solved ([`inverse_pm_from`]).
+/// by a small turn is solved ([`inverse_pm_from`] takes b).
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct PmAngle<T> {
     b: f64,
@@ -497,20 +496,27 @@ fn lift_pm_root<T: Real>(b: Option<f64>, nu_t: T) -> Result<T, ModelError> {
 const TURN_FROM_UPSTREAM: f64 = 0.1;
 const B_FROM_UPSTREAM: f64 = 1.0;
 
-/// The root b of `residual` ([`increment_residual`] of b_up = `up.b` and `turn`) above b_up:
-/// the expansion by `turn` of a flow whose ν and b are `up`. The residual at b_up is −turn
-/// exactly, so the first Halley step from b_up (its ν′ and ν″ only) is the start: for
+/// The root b of `residual` ([`increment_residual`] of `b_up` and `turn`) above `b_up`: the
+/// expansion by `turn` of a flow whose b = √(M² − 1) is `b_up`. The residual at b_up is −turn
+/// exactly, so the first Halley step from b_up ([`upstream_start`]) is the start: for
 /// 2 ≤ b_up ≤ 12, within 5e-7 of the root up to turns of 0.01 rad and 4e-4 up to 0.1, for
 /// 1 ≤ b_up < 2 within 1e-5 and 5e-3 (the `expansion_from_upstream_is_the_root` test; Hall's
 /// start is within 5e-4). The solve then takes one evaluation for turns up to 0.005 rad from
-/// b_up = 2, at most two up to 0.1 (the `solver_iterations` test). Each evaluation is the increment ν(b) − ν(b_up) by [`nu_increment`], whose series
-/// replaces the two `atan` calls for the small turns (the upper surface and the nacelle near
-/// trim); the solve of [`expansion_from`], and of the `solver_iterations` test.
+/// b_up = 2, at most two up to 0.1 (the `solver_iterations` test). Each evaluation is the
+/// increment ν(b) − ν(b_up) by [`nu_increment`], whose series replaces the two `atan` calls for
+/// small turns (the nacelle's at a small negative α, the upper surface's just above α = τ1u);
+/// the solve of [`expansion_from`], and of the `solver_iterations` test.
 #[inline]
-fn inverse_pm_from(up: PmAngle<f64>, turn: f64, residual: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
-    let (d, d2) = prandtl_meyer_d(up.b);
-    let start = up.b + 2.0 * turn * d / (2.0 * d * d + turn * d2);
-    bracketed_halley(start, up.b, f64::INFINITY, residual)
+fn inverse_pm_from(b_up: f64, turn: f64, residual: impl Fn(f64) -> (f64, f64, f64)) -> Option<f64> {
+    bracketed_halley(upstream_start(b_up, turn), b_up, f64::INFINITY, residual)
+}
+
+/// The Halley step from b_up, where the residual of [`increment_residual`] is −`turn`: the
+/// start of [`inverse_pm_from`].
+#[inline]
+fn upstream_start(b_up: f64, turn: f64) -> f64 {
+    let (d, d2) = prandtl_meyer_d(b_up);
+    b_up + 2.0 * turn * d / (2.0 * d * d + turn * d2)
 }
 
 /// The residual of [`inverse_pm_from`]: (ν(b) − ν(b_up)) − `turn`, with ν′ and ν″.
@@ -553,8 +559,7 @@ fn expansion_from<T: Real>(up: Flow<T>, pm_up: PmAngle<T>, turn: T) -> Result<Ex
     }
     let t = turn.re();
     let mach = if t <= TURN_FROM_UPSTREAM && pm_up.b >= B_FROM_UPSTREAM {
-        let from = PmAngle { b: pm_up.b, nu: pm_up.nu.re() };
-        lift_pm_root(inverse_pm_from(from, t, increment_residual(from.b, t)), target)?
+        lift_pm_root(inverse_pm_from(pm_up.b, t, increment_residual(pm_up.b, t)), target)?
     } else {
         inverse_prandtl_meyer_above(target, up.mach.re())?
     };
@@ -611,11 +616,13 @@ fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> R
 }
 
 /// The free stream that several panels turn (MODEL.md §6), with what depends on M∞ alone
-/// computed on first use and reused by the other panels: its Prandtl-Meyer angle ν(M∞) (the
-/// upper surface and the leeward elevator face usually both expand: two `atan` calls less per
-/// right-hand side) and the weak-shock solve's [`ShockMach`] (the lower forebody, the nacelle
-/// and the windward face shock it: four square roots and eight divisions less). The results equal
-/// [`turn`] and [`turn_flow`] on `flow` bit for bit.
+/// computed on first use and reused by the other panels: its Prandtl-Meyer angle ν(M∞) with its
+/// b (the leeward elevator face expands, and the nacelle or the upper surface, by the sign of α
+/// and of α − τ1u: two `atan` calls less per right-hand side) and the weak-shock solve's
+/// [`ShockMach`] (the lower forebody, the windward face and the nacelle or the upper surface
+/// shock it: four square roots and eight divisions less). The results equal [`turn`] and
+/// [`turn_flow`] on `flow` bit for bit, given the same sine and cosine of the turn (an angle from
+/// [`Angle::of_sum`] may differ from `sin_cos` by a few ulp).
 #[derive(Debug, Clone)]
 pub struct Freestream<T = f64> {
     pub flow: Flow<T>,
@@ -641,15 +648,20 @@ impl<T: Real> Freestream<T> {
         turn_with(self.flow, || self.shock(), || self.nu(), delta, || Angle::new(delta), surface)
     }
 
-    /// [`Freestream::turn`] by an angle whose sine and cosine are known (used for a shock):
-    /// equal to `turn(delta.rad, surface)` bit for bit when they are `delta.rad.sin_cos()`.
-    pub fn turn_by(&self, delta: &Angle<T>, surface: Surface) -> Result<Flow<T>, ModelError> {
-        turn_with(self.flow, || self.shock(), || self.nu(), delta.rad, || *delta, surface)
+    /// [`Freestream::turn`] by `delta` with its sine and cosine from `angle` (called only for a
+    /// shock; its `rad` must be `delta`).
+    pub fn turn_lazy(
+        &self,
+        delta: T,
+        angle: impl FnOnce() -> Angle<T>,
+        surface: Surface,
+    ) -> Result<Flow<T>, ModelError> {
+        turn_with(self.flow, || self.shock(), || self.nu(), delta, angle, surface)
     }
 
-    /// [`turn_flow`] of the free stream by an [`Angle`] ([`Freestream::turn_by`]).
+    /// [`turn_flow`] of the free stream by an [`Angle`].
     pub fn turn_flow_by(&self, delta: &Angle<T>, surface: Surface) -> Result<Flow<T>, ModelError> {
-        non_vacuum(self.flow, self.turn_by(delta, surface)?, delta.rad, surface)
+        non_vacuum(self.flow, self.turn_lazy(delta.rad, || *delta, surface)?, delta.rad, surface)
     }
 }
 
@@ -783,7 +795,8 @@ mod tests {
             for j in 0..40 {
                 let frac = 0.005 + 0.965 * j as f64 / 39.0;
                 let sigma = (frac * theta_max(mach)).sin();
-                let n = count(&|g| weak_root(&ShockMach::new(mach), sigma, g), &|z| shock_cubic(z, m2, 1.0 / m2, sigma));
+                let n =
+                    count(&|g| weak_root(&ShockMach::new(mach), sigma, g), &|z| shock_cubic(z, m2, 1.0 / m2, sigma));
                 shock.push(n);
                 if frac <= 0.5 {
                     shock_half.push(n);
@@ -805,10 +818,9 @@ mod tests {
         let (mut near, mut near_small) = (Vec::new(), Vec::new());
         for i in 0..40 {
             let b_up: f64 = 1.0 + 11.0 * i as f64 / 39.0;
-            let up = PmAngle { b: b_up, nu: nu_of_b(b_up) };
             for j in 0..=40 {
                 let turn = 1e-6 * 1e5f64.powf(j as f64 / 40.0);
-                let n = count(&|g| inverse_pm_from(up, turn, g), &increment_residual(b_up, turn));
+                let n = count(&|g| inverse_pm_from(b_up, turn, g), &increment_residual(b_up, turn));
                 near.push(n);
                 if turn <= 0.005 && b_up >= 2.0 {
                     near_small.push(n);
@@ -818,7 +830,8 @@ mod tests {
         let (n_max, n_mean) = stats(&near);
         let (ns_max, ns_mean) = stats(&near_small);
         eprintln!(
-            "inverse Prandtl-Meyer from upstream: max {n_max}, mean {n_mean:.2} (turns up to 0.005 from b_up = 2: max {ns_max}, mean {ns_mean:.2})"
+            "inverse Prandtl-Meyer from upstream: max {n_max}, mean {n_mean:.2} \
+             (turns up to 0.005 from b_up = 2: max {ns_max}, mean {ns_mean:.2})"
         );
         assert!(n_max <= 2 && ns_max <= 1, "from upstream {n_max} {n_mean}; {ns_max} {ns_mean}");
         let (s_max, s_mean) = stats(&shock);
@@ -868,9 +881,9 @@ mod tests {
     }
 
     /// ν by the subtraction formula equals ν from its two atan calls to rounding (ν ≤ 2.28, so
-    /// 4 ulp of 2 is 1.8e-15), over b_p from 0.02 to 200 and relative steps up to 1.2e-3; it is
-    /// always taken for |b − b_p| ≤ 1e-3, where both arguments are below 1e-3 (1 + b b_p ≥ 1 and
-    /// k² + b b_p ≥ k²).
+    /// 4 ulp of 2 is 1.8e-15), over b_p from 0.02 to 200 and relative steps up to 5 %; it is
+    /// always taken for k |b − b_p| ≤ 0.02 (1 + b b_p), where both arguments are at most 0.02
+    /// (k² + b b_p ≥ 1 + b b_p, and k ≥ 1).
     #[test]
     fn nu_near_is_nu() {
         let mut used = 0;
@@ -883,13 +896,7 @@ mod tests {
                         assert!((v - nu_of_b(b)).abs() <= 1.8e-15, "b_p = {b_p}, b = {b}: {v} vs {}", nu_of_b(b));
                         used += 1;
                     }
-                    None => {
-                        // Refused only when an argument of the subtraction formula exceeds the series' range.
-                        let db = (b - b_p).abs();
-                        let x1 = K_PM * db / (K_PM * K_PM + b * b_p);
-                        let x2 = db / (1.0 + b * b_p);
-                        assert!(x1.max(x2) > ATAN_SERIES, "b_p = {b_p}, b = {b}: refused")
-                    }
+                    None => assert!(K_PM * (b - b_p).abs() > 0.02 * (1.0 + b * b_p), "b_p = {b_p}, b = {b}: refused"),
                 }
             }
         }
@@ -920,26 +927,25 @@ mod tests {
         }
     }
 
-    /// The inverse with the incremental ν lands on the root of the direct residual: ν(M) of the
-    /// result (two atan calls) is the target to rounding, M = 1.05 .. 12, turns 0.001 .. 0.4 rad.
+    /// The expansion solved from the upstream state ([`inverse_pm_from`]) is the root of the
+    /// direct residual: against the Hall-started solve of ν(b) = ν(b_up) + turn and against ν(b)
+    /// from its two atan calls, to the rounding of that target (4 ulp of ν ≈ 2, over ν′ in b),
+    /// for 1 ≤ b_up ≤ 12 and turns 1e-6 .. 0.1 rad; its start within the bounds its doc states;
+    /// both branches of [`nu_increment`] taken.
     #[test]
     fn expansion_from_upstream_is_the_root() {
-        // Against the Hall-started solve of ν(b) = ν(b_up) + turn, to the rounding of that target
-        // (an ulp of ν ≈ 2 over ν′ b); the start's accuracy as the doc states.
         let (mut used_series, mut used_atan) = (0, 0);
         for i in 0..60 {
             let b_up: f64 = 1.0 + 11.0 * i as f64 / 59.0;
-            let up = PmAngle { b: b_up, nu: nu_of_b(b_up) };
             for j in 0..=50 {
                 let turn = 1e-6 * 1e5f64.powf(j as f64 / 50.0);
-                let b = inverse_pm_from(up, turn, increment_residual(b_up, turn)).unwrap();
-                let nu = up.nu + turn;
+                let b = inverse_pm_from(b_up, turn, increment_residual(b_up, turn)).unwrap();
+                let nu = nu_of_b(b_up) + turn;
                 let b_hall = inverse_pm_root(nu, (b_up * b_up + 1.0).sqrt(), prandtl_meyer_residual(nu)).unwrap();
                 let tol = 4.0 * f64::EPSILON / prandtl_meyer_d(b).0 + 2.0 * f64::EPSILON * b;
                 assert!((b - b_hall).abs() <= tol, "b_up = {b_up}, turn = {turn}: {b} vs {b_hall}");
-                let (d, d2) = prandtl_meyer_d(b_up);
-                let start = b_up + 2.0 * turn * d / (2.0 * d * d + turn * d2);
-                let err = ((start - b) / b).abs();
+                assert!((nu_of_b(b) - nu).abs() <= 8.0 * f64::EPSILON, "b_up = {b_up}, turn = {turn}: residual");
+                let err = ((upstream_start(b_up, turn) - b) / b).abs();
                 let bound = match (b_up >= 2.0, turn <= 0.01) {
                     (true, true) => 5e-7,
                     (true, false) => 4e-4,
@@ -954,6 +960,40 @@ mod tests {
         assert!(used_series > 1000 && used_atan > 100, "{used_series} {used_atan}");
     }
 
+    /// An angle of a sum takes the addition formulas from 0.25 rad on, within 2e-15 relative of
+    /// the sum's own sine, and of its cosine up to 1.2 rad (1e-15 absolute beyond); below, and
+    /// for a `rad` that is not the sum, it is `sin_cos` bit for bit; `reusing` reuses only the
+    /// very same angle.
+    #[test]
+    fn angle_of_sum_is_its_sin_cos() {
+        let mut by_formula = 0;
+        for i in -60..=60 {
+            for j in -60..=60 {
+                let (a, b) = (Angle::new(0.02 * i as f64), Angle::new(0.013 * j as f64));
+                let rad = a.rad + b.rad;
+                let sum = Angle::of_sum(rad, &a, &b);
+                let (sin, cos) = rad.sin_cos();
+                if rad.abs() < 0.25 {
+                    assert_eq!((sum.sin, sum.cos), (sin, cos), "{rad}");
+                } else {
+                    by_formula += 1;
+                    assert!((sum.sin - sin).abs() <= 2e-15 * sin.abs(), "{rad}: {} vs {sin}", sum.sin);
+                    // Relative in the cosine while it is at least cos 1.2 (a shock turns less than θ_max < 0.8).
+                    let cos_tol = if rad.abs() <= 1.2 { 2e-15 * cos.abs() } else { 1e-15 };
+                    assert!((sum.cos - cos).abs() <= cos_tol, "{rad}: {} vs {cos}", sum.cos);
+                }
+                let other = Angle::of_sum(rad + 1e-3, &a, &b);
+                assert_eq!((other.sin, other.cos), (rad + 1e-3).sin_cos());
+            }
+        }
+        assert!(by_formula > 5000, "{by_formula}");
+        let a = Angle::new(0.3);
+        assert_eq!(Angle::reusing(0.3, &a), a);
+        assert_eq!(Angle::reusing(0.30000000000000004, &a), Angle::new(0.30000000000000004));
+    }
+
+    /// The Hall-started inverse lands on the root of the direct residual: ν(M) of the result (two
+    /// atan calls) is the target to rounding, M = 1.05 .. 12, turns 0.001 .. 0.4 rad.
     #[test]
     fn inverse_prandtl_meyer_is_the_root() {
         for i in 0..60 {

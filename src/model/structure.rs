@@ -9,13 +9,15 @@ use super::real::Real;
 /// β_i L_v of the free-free beam, MODEL.md (S-8.1).
 pub const BETA_L: [f64; 3] = [4.730040744862704, 7.853204624095838, 10.995607838001671];
 
-/// Gauss-Legendre order used for the aftbody segment integral (S-8.6).
+/// Gauss-Legendre order of the aftbody segment integral (S-8.6) outside [`FEW_NODES_K`], and of
+/// the tests' reference quadratures.
 pub const GAUSS_N: usize = 48;
 
 /// The lower Gauss-Legendre order of the aftbody integral, used for k = P_e/P∞ − 1 in
 /// [`FEW_NODES_K`], where the integrand's pole at ξ-offset −L_a/k lies far enough from the
-/// segment: there it agrees with 128 nodes to 3e-15 of the largest modal integral, the rounding
-/// floor, as 48 nodes do (the `aftbody_quadrature_orders_agree` test); outside, 48 nodes.
+/// segment: there it is as close to Romberg integration as 48 nodes are (to the rounding floor,
+/// within 1e-14 of the largest modal integral; the `aftbody_quadrature_orders_agree` test);
+/// outside, 48 nodes.
 pub const GAUSS_FEW: usize = 20;
 pub const FEW_NODES_K: std::ops::RangeInclusive<f64> = -0.6..=4.0;
 
@@ -35,7 +37,9 @@ impl<const N: usize> AftQuadrature<N> {
         let xi0 = p.L_f + p.l_n();
         let s: [f64; N] = std::array::from_fn(|j| 0.5 * (gx[j] + 1.0));
         let w_phi = std::array::from_fn(|i| {
-            std::array::from_fn(|j| if i < n_kept { 0.5 * p.L_a * gw[j] * shapes[i].phi(xi0 + s[j] * p.L_a) } else { 0.0 })
+            std::array::from_fn(
+                |j| if i < n_kept { 0.5 * p.L_a * gw[j] * shapes[i].phi(xi0 + s[j] * p.L_a) } else { 0.0 },
+            )
         });
         AftQuadrature { s, w_phi }
     }
@@ -221,33 +225,69 @@ impl Modes {
 mod tests {
     use super::*;
 
-    /// The two aftbody quadratures against 128 nodes: the 20-node one over its range of k to 3e-15
-    /// of the largest modal integral, the rounding floor (48 nodes are 2.9e-15 from 128 there),
-    /// and the 48-node one from there to k = 30 to 2e-14; and the 20-node one visibly short of that just outside
-    /// its range, so that the range is not wider than it may be.
+    /// Romberg integration of f over [0, 1] (trapezoid sums of 2^levels intervals, Richardson
+    /// extrapolated): an independent reference for the Gauss quadratures (no node, weight or
+    /// table in common with them).
+    fn romberg(f: impl Fn(f64) -> f64, levels: usize) -> f64 {
+        let mut r = vec![0.5 * (f(0.0) + f(1.0))];
+        for l in 1..=levels {
+            let n = 1usize << l;
+            let h = 1.0 / n as f64;
+            let mid: f64 = (0..n / 2).map(|m| f((2 * m + 1) as f64 * h)).sum();
+            let mut row = vec![0.5 * r[0] + h * mid];
+            for c in 1..=l {
+                let q = 4f64.powi(c as i32);
+                row.push(row[c - 1] + (row[c - 1] - r[c - 1]) / (q - 1.0));
+            }
+            r = row;
+        }
+        r[levels]
+    }
+
+    /// The two aftbody quadratures against Romberg integration of the same integral
+    /// −∫ Φ_i/(1 + k s/L_a) dξ: the 20-node one over its range of k, and the 48-node one from
+    /// there to k = 30, beyond the flight envelope's nozzle pressure ratios, to 1e-14 of the
+    /// largest modal integral (the reference's own rounding is about 5e-15; 20 nodes are no
+    /// farther from it than 48 on the 20-node range; a bound relative to each integral cannot hold
+    /// where one crosses zero, near k = −0.35); the range's margin (20 nodes still hold at k = 5
+    /// and −0.8, not at 7 and −0.9); the generalized forces pick the quadrature by k.
     #[test]
     fn aftbody_quadrature_orders_agree() {
         let p = Params::default();
         let m = Modes::new(&p);
-        let reference = AftQuadrature::<128>::new(&p, &m.shapes, 3);
-        let error = |q: [f64; 3], k: f64| {
-            let r = reference.loads(1.0, k, 3);
+        let xi0 = p.L_f + p.l_n();
+        let reference = |k: f64| -> [f64; 3] {
+            std::array::from_fn(|i| -romberg(|s| p.L_a * m.shapes[i].phi(xi0 + s * p.L_a) / (1.0 + k * s), 13))
+        };
+        let errors = |q: [f64; 3], k: f64| {
+            let r = reference(k);
             let scale = r.iter().fold(0.0f64, |a, b| a.max(b.abs()));
-            (0..3).map(|i| (q[i] - r[i]).abs()).fold(0.0, f64::max) / scale
+            let own = (0..3).map(|i| (q[i] - r[i]).abs() / r[i].abs()).fold(0.0, f64::max);
+            (own, (0..3).map(|i| (q[i] - r[i]).abs()).fold(0.0, f64::max) / scale)
         };
         let (lo, hi) = (*FEW_NODES_K.start(), *FEW_NODES_K.end());
-        for i in 0..=200 {
-            let k = lo + (hi - lo) * i as f64 / 200.0;
-            let e = error(m.aft_few.loads(1.0, k, 3), k);
-            assert!(e <= 3e-15, "{GAUSS_FEW} nodes at k = {k}: {e:.1e}");
+        let mut worst = (0.0f64, 0.0f64, 0.0f64);
+        for i in 0..=40 {
+            let k = lo + (hi - lo) * i as f64 / 40.0;
+            let (own, e) = errors(m.aft_few.loads(1.0, k, 3), k);
+            let (_, e48) = errors(m.aft.loads(1.0, k, 3), k);
+            worst = (worst.0.max(own), worst.1.max(e), worst.2.max(e48));
+            assert!(e <= 1e-14, "{GAUSS_FEW} nodes at k = {k}: {own:.1e} {e:.1e}");
         }
-        for i in 0..=200 {
-            let k = lo + (30.0 - lo) * i as f64 / 200.0;
-            let e = error(m.aft.loads(1.0, k, 3), k);
-            assert!(e <= 2e-14, "{GAUSS_N} nodes at k = {k}: {e:.1e}");
+        eprintln!(
+            "20 nodes on [{lo}, {hi}]: own {:.1e}, scaled {:.1e}; 48 nodes there: {:.1e}",
+            worst.0, worst.1, worst.2
+        );
+        assert!(worst.1 <= worst.2 + 1e-15, "20 nodes {:.1e} against 48 nodes {:.1e}", worst.1, worst.2);
+        for i in 0..=40 {
+            let k = hi + (30.0 - hi) * i as f64 / 40.0;
+            let (own, e) = errors(m.aft.loads(1.0, k, 3), k);
+            assert!(e <= 1e-14, "{GAUSS_N} nodes at k = {k}: {own:.1e} {e:.1e}");
         }
-        assert!(error(m.aft_few.loads(1.0, 8.0, 3), 8.0) > 1e-13 && error(m.aft_few.loads(1.0, -0.9, 3), -0.9) > 1e-12);
-        // And the generalized forces pick the quadrature by k.
+        // The range's margin: 20 nodes still hold at k = 5 and −0.8, no longer at 7 and −0.9.
+        let e20 = |k: f64| errors(m.aft_few.loads(1.0, k, 3), k).1;
+        assert!(e20(5.0) <= 1e-14 && e20(-0.8) <= 1e-14, "{:.1e} {:.1e}", e20(5.0), e20(-0.8));
+        assert!(e20(7.0) > 1e-13 && e20(-0.9) > 1e-12, "{:.1e} {:.1e}", e20(7.0), e20(-0.9));
         let q = |k: f64| m.generalized_forces(0.0, 0.0, 0.0, 1.0, k, 0.0, 0.0);
         assert_eq!(q(1.5), m.aft_few.loads(1.0, 1.5, 3));
         assert_eq!(q(10.0), m.aft.loads(1.0, 10.0, 3));
