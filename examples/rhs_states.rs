@@ -30,13 +30,29 @@ impl Normal {
     }
 }
 
-fn main() {
-    let arg = |i: usize, default: usize| -> usize {
-        std::env::args().nth(i).map_or(default, |s| {
-            s.parse().unwrap_or_else(|_| panic!("argument {i}: expected a positive integer, got {s:?}"))
-        })
+const USAGE: &str = "usage: rhs_states [N] [ROUNDS] (positive integers; default 100000 10)";
+
+/// The positional arguments N and ROUNDS, or the reason they are refused.
+fn arguments() -> Result<(usize, usize), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.len() > 2 {
+        return Err(format!("expected at most 2 arguments, got {}", args.len()));
+    }
+    let get = |i: usize, name: &str, default: usize| match args.get(i) {
+        None => Ok(default),
+        Some(s) => match s.parse::<usize>() {
+            Ok(v) if v > 0 => Ok(v),
+            _ => Err(format!("{name}: expected a positive integer, got {s:?}")),
+        },
     };
-    let (n, rounds) = (arg(1, 100_000).max(1), arg(2, 10).max(1));
+    Ok((get(0, "N", 100_000)?, get(1, "ROUNDS", 10)?))
+}
+
+fn main() {
+    let (n, rounds) = arguments().unwrap_or_else(|e| {
+        eprintln!("rhs_states: {e}\n{USAGE}");
+        std::process::exit(2)
+    });
     let veh = Vehicle::new(Params::default()).expect("nominal parameters");
     let t = trim(&veh, 8.0, 26000.0).expect("the nominal trim");
     let scale = [10.0, 1e-3, 1e-3, 10.0, 1e-3, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2];
@@ -57,10 +73,10 @@ fn main() {
         times.push(t0.elapsed().as_secs_f64() * 1e6 / n as f64);
     }
     times.sort_by(f64::total_cmp);
+    let median = if rounds % 2 == 1 { times[rounds / 2] } else { 0.5 * (times[rounds / 2 - 1] + times[rounds / 2]) };
     println!(
         "rhs over {n} random states near the trim, one thread: median {:.3} µs, best {:.3} µs a state \
          ({rounds} rounds; checksum {sum:.6e})",
-        times[rounds / 2],
-        times[0]
+        median, times[0]
     );
 }

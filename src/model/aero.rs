@@ -215,3 +215,32 @@ pub fn elevator<T: Real>(
     let fz = -pcs * c * p.S_e;
     Ok((pcs, Load::at(fx, fz, T::c(p.x_e - p.x_cg), T::c(p.z_e - p.z_cg))))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::testing::romberg;
+
+    /// The aftbody law (S-6.13)-(S-6.16) against its definition integrated numerically: the mean
+    /// of P_e/(1 + k σ) over σ in [0, 1] and its centroid, for k on both sides of the thresholds
+    /// (1e-8 for P̄, 1e-6 for s̄) and across the model's range. P̄ to 1e-14 relative everywhere.
+    /// s̄ as (S-6.16) prescribes it: its closed form (k − ln(1+k))/(k ln(1+k)) loses digits as
+    /// |k| → 0 (the difference k − ln(1+k) ≈ k²/2 cancels: about 2.2e-16 · 4/|k| relative, so the
+    /// bound is that or 1e-14), and below 1e-6 the specification's L_a/2 is off by about |k|/6.
+    #[test]
+    fn aftbody_is_its_integral() {
+        let p = Params::default();
+        let g = Geometry::new(&p);
+        let p_inf = 2188.4;
+        for k in [-0.5, -0.05, -1e-3, -3e-7, -2e-9, 0.0, 2e-9, 5e-7, 2e-6, 1e-3, 0.05, 0.3, 1.52, 4.0, 10.0] {
+            let (a, _) = aftbody(p_inf, p_inf * (1.0 + k), &p, &g);
+            let pe = p_inf * (1.0 + k);
+            let force = romberg(|s| pe / (1.0 + k * s), 12);
+            let centroid = p.L_a * romberg(|s| s * pe / (1.0 + k * s), 12) / force;
+            let rel = |x: f64, y: f64| ((x - y) / y).abs();
+            assert!(rel(a.p_bar, force) <= 1e-14, "k = {k}: P_bar {} vs {force}", a.p_bar);
+            let s_tol = if k.abs() <= 1e-6 { k.abs() / 5.0 } else { (4.0 * f64::EPSILON / k.abs()).max(1e-14) };
+            assert!(rel(a.s_bar, centroid) <= s_tol, "k = {k}: s_bar {} vs {centroid}", a.s_bar);
+        }
+    }
+}

@@ -271,7 +271,7 @@ impl<T: Real> Angle<T> {
     /// bit, tangent included), else its own `sin_cos`.
     #[inline]
     pub fn reusing(rad: T, known: &Angle<T>) -> Self {
-        if rad == known.rad { *known } else { Self::new(rad) }
+        if rad.same(known.rad) { *known } else { Self::new(rad) }
     }
 
     /// The angle `rad` that is `a.rad + b.rad` (as the caller computed it), its sine and cosine
@@ -279,7 +279,7 @@ impl<T: Real> Angle<T> {
     /// [`SUM_BY_FORMULA`] in magnitude; else its own `sin_cos`.
     #[inline]
     pub fn of_sum(rad: T, a: &Angle<T>, b: &Angle<T>) -> Self {
-        if rad.re().abs() < SUM_BY_FORMULA || rad != a.rad + b.rad {
+        if rad.re().abs() < SUM_BY_FORMULA || !rad.same(a.rad + b.rad) {
             return Self::new(rad);
         }
         Self { rad, sin: a.sin * b.cos + a.cos * b.sin, cos: a.cos * b.cos - a.sin * b.sin }
@@ -400,25 +400,26 @@ fn nu_increment_args(b: f64, b_p: f64) -> (f64, f64) {
     (K_PM * db / (K_PM * K_PM + b * b_p), db / (1.0 + b * b_p))
 }
 
-/// ν(b) − ν(b_p) by the subtraction formula: [`atan_series`] when both arguments are at most
-/// [`ATAN_SERIES`], else two `atan` calls. Well conditioned (no difference of the two ν).
+/// k atan(x1) − atan(x2) by [`atan_series`], when both arguments are at most [`ATAN_SERIES`].
+#[inline]
+fn series_increment((x1, x2): (f64, f64)) -> Option<f64> {
+    (x1.abs() <= ATAN_SERIES && x2.abs() <= ATAN_SERIES).then(|| K_PM * atan_series(x1) - atan_series(x2))
+}
+
+/// ν(b) − ν(b_p) by the subtraction formula: [`series_increment`] when both arguments are at
+/// most [`ATAN_SERIES`], else two `atan` calls. Well conditioned (no difference of the two ν).
 #[inline]
 fn nu_increment(b: f64, b_p: f64) -> f64 {
     let (x1, x2) = nu_increment_args(b, b_p);
-    if x1.abs() <= ATAN_SERIES && x2.abs() <= ATAN_SERIES {
-        K_PM * atan_series(x1) - atan_series(x2)
-    } else {
-        K_PM * x1.atan() - x2.atan()
-    }
+    series_increment((x1, x2)).unwrap_or_else(|| K_PM * x1.atan() - x2.atan())
 }
 
-/// ν(b) from ν(b_p) at a nearby b_p by the subtraction formula with [`atan_series`]: two
+/// ν(b) from ν(b_p) at a nearby b_p by the subtraction formula with [`series_increment`]: two
 /// divisions and no `atan` once the solve is near its root. None when an argument exceeds
 /// [`ATAN_SERIES`].
 #[inline]
 fn nu_near(b: f64, b_p: f64, nu_p: f64) -> Option<f64> {
-    let (x1, x2) = nu_increment_args(b, b_p);
-    (x1.abs() <= ATAN_SERIES && x2.abs() <= ATAN_SERIES).then(|| nu_p + K_PM * atan_series(x1) - atan_series(x2))
+    series_increment(nu_increment_args(b, b_p)).map(|d| nu_p + d)
 }
 
 /// The residual of the inverse Prandtl-Meyer solve in b, ν(b) − `nu`, with ν′ and ν″. An
@@ -492,9 +493,10 @@ fn lift_pm_root<T: Real>(b: Option<f64>, nu_t: T) -> Result<T, ModelError> {
 }
 
 /// Turns up to which an expansion is solved from its upstream state ([`inverse_pm_from`]), if
-/// the upstream b = √(M² − 1) is at least [`B_FROM_UPSTREAM`]; beyond, from Hall's start.
+/// the upstream b = √(M² − 1) is in [`B_FROM_UPSTREAM`] (M from √2 to 12.04, where the start's
+/// accuracy is tested); otherwise from Hall's start.
 const TURN_FROM_UPSTREAM: f64 = 0.1;
-const B_FROM_UPSTREAM: f64 = 1.0;
+const B_FROM_UPSTREAM: std::ops::RangeInclusive<f64> = 1.0..=12.0;
 
 /// The root b of `residual` ([`increment_residual`] of `b_up` and `turn`) above `b_up`: the
 /// expansion by `turn` of a flow whose b = √(M² − 1) is `b_up`. The residual at b_up is −turn
@@ -558,7 +560,7 @@ fn expansion_from<T: Real>(up: Flow<T>, pm_up: PmAngle<T>, turn: T) -> Result<Ex
         return Ok(Expansion::Vacuum);
     }
     let t = turn.re();
-    let mach = if t <= TURN_FROM_UPSTREAM && pm_up.b >= B_FROM_UPSTREAM {
+    let mach = if t <= TURN_FROM_UPSTREAM && B_FROM_UPSTREAM.contains(&pm_up.b) {
         lift_pm_root(inverse_pm_from(pm_up.b, t, increment_residual(pm_up.b, t)), target)?
     } else {
         inverse_prandtl_meyer_above(target, up.mach.re())?
@@ -590,7 +592,9 @@ fn turn_with<T: Real>(
 ) -> Result<Flow<T>, ModelError> {
     let d = delta.re();
     if d > 0.0 {
-        shock_at(up, &shock_up(), &angle(), surface)
+        let a = angle();
+        debug_assert!(a.rad.same(delta), "{surface}: the angle's sine and cosine are not of the turn");
+        shock_at(up, &shock_up(), &a, surface)
     } else if d < 0.0 {
         match expansion_from(up, nu_up(), -delta)? {
             Expansion::Flow(f) => Ok(f),
@@ -649,7 +653,7 @@ impl<T: Real> Freestream<T> {
     }
 
     /// [`Freestream::turn`] by `delta` with its sine and cosine from `angle` (called only for a
-    /// shock; its `rad` must be `delta`).
+    /// shock; its `rad` must be `delta`, checked in debug builds).
     pub fn turn_lazy(
         &self,
         delta: T,
@@ -766,6 +770,7 @@ fn area_poly<T: Real>(y: T) -> T {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::model::real::Dual64;
 
     /// The iteration counts quoted in the docs and the README (function evaluations per solve,
     /// the last one confirming convergence), over the grids named there:
@@ -929,20 +934,21 @@ mod tests {
 
     /// The expansion solved from the upstream state ([`inverse_pm_from`]) is the root of the
     /// direct residual: against the Hall-started solve of ν(b) = ν(b_up) + turn and against ν(b)
-    /// from its two atan calls, to the rounding of that target (4 ulp of ν ≈ 2, over ν′ in b),
+    /// from its two atan calls, to the rounding of that target (8 ulp of 1 in ν, the rounding of
+    /// ν(b_up) and of the sum; over ν′ in b),
     /// for 1 ≤ b_up ≤ 12 and turns 1e-6 .. 0.1 rad; its start within the bounds its doc states;
     /// both branches of [`nu_increment`] taken.
     #[test]
     fn expansion_from_upstream_is_the_root() {
         let (mut used_series, mut used_atan) = (0, 0);
-        for i in 0..60 {
-            let b_up: f64 = 1.0 + 11.0 * i as f64 / 59.0;
+        for i in 0..80 {
+            let b_up: f64 = 1.0 + 11.0 * i as f64 / 79.0;
             for j in 0..=50 {
                 let turn = 1e-6 * 1e5f64.powf(j as f64 / 50.0);
                 let b = inverse_pm_from(b_up, turn, increment_residual(b_up, turn)).unwrap();
                 let nu = nu_of_b(b_up) + turn;
                 let b_hall = inverse_pm_root(nu, (b_up * b_up + 1.0).sqrt(), prandtl_meyer_residual(nu)).unwrap();
-                let tol = 4.0 * f64::EPSILON / prandtl_meyer_d(b).0 + 2.0 * f64::EPSILON * b;
+                let tol = 8.0 * f64::EPSILON / prandtl_meyer_d(b).0 + 2.0 * f64::EPSILON * b;
                 assert!((b - b_hall).abs() <= tol, "b_up = {b_up}, turn = {turn}: {b} vs {b_hall}");
                 assert!((nu_of_b(b) - nu).abs() <= 8.0 * f64::EPSILON, "b_up = {b_up}, turn = {turn}: residual");
                 let err = ((upstream_start(b_up, turn) - b) / b).abs();
@@ -953,8 +959,7 @@ mod tests {
                     (false, false) => 5e-3,
                 };
                 assert!(err <= bound, "b_up = {b_up}, turn = {turn}: start {err:.1e}");
-                let (x1, x2) = nu_increment_args(b, b_up);
-                if x1.abs().max(x2.abs()) <= ATAN_SERIES { used_series += 1 } else { used_atan += 1 }
+                if series_increment(nu_increment_args(b, b_up)).is_some() { used_series += 1 } else { used_atan += 1 }
             }
         }
         assert!(used_series > 1000 && used_atan > 100, "{used_series} {used_atan}");
@@ -990,6 +995,15 @@ mod tests {
         let a = Angle::new(0.3);
         assert_eq!(Angle::reusing(0.3, &a), a);
         assert_eq!(Angle::reusing(0.30000000000000004, &a), Angle::new(0.30000000000000004));
+        // In dual numbers "the very same angle" includes the tangent (num-dual's == does not).
+        let (ad, bd) = (Angle::new(Dual64::new(0.3, 1.0)), Angle::new(Dual64::new(0.2, 0.0)));
+        let other = Angle::reusing(Dual64::new(0.3, 2.0), &ad);
+        assert_eq!((other.sin.eps, other.cos.eps), (2.0 * 0.3f64.cos(), -2.0 * 0.3f64.sin()));
+        assert!(Angle::reusing(ad.rad, &ad).sin.same(ad.sin));
+        let sum = Angle::of_sum(ad.rad + bd.rad, &ad, &bd);
+        assert!((sum.sin.eps - 0.5f64.cos()).abs() <= 2e-15 && (sum.cos.eps + 0.5f64.sin()).abs() <= 2e-15);
+        let not_sum = Angle::of_sum(Dual64::new(0.5, 3.0), &ad, &bd);
+        assert!((not_sum.sin.eps - 3.0 * 0.5f64.cos()).abs() <= 1e-15);
     }
 
     /// The Hall-started inverse lands on the root of the direct residual: ν(M) of the result (two

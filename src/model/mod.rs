@@ -17,5 +17,36 @@ pub mod structure;
 pub mod vehicle;
 
 pub use error::{ModelError, Surface};
+
+/// Helpers of the model's unit tests.
+#[cfg(test)]
+pub(crate) mod testing {
+    /// Romberg integration of f over [0, 1] (trapezoid sums of 2^levels intervals, compensated,
+    /// Richardson extrapolated): a reference that shares no node, weight or table with the model's
+    /// quadratures.
+    pub fn romberg(f: impl Fn(f64) -> f64, levels: usize) -> f64 {
+        let mut r = vec![0.5 * (f(0.0) + f(1.0))];
+        for l in 1..=levels {
+            let n = 1usize << l;
+            let h = 1.0 / n as f64;
+            // Neumaier's compensated sum: thousands of terms, summed to rounding.
+            let (mut mid, mut carry) = (0.0f64, 0.0f64);
+            for m in 0..n / 2 {
+                let v = f((2 * m + 1) as f64 * h);
+                let t = mid + v;
+                carry += if mid.abs() >= v.abs() { (mid - t) + v } else { (v - t) + mid };
+                mid = t;
+            }
+            let mid = mid + carry;
+            let mut row = vec![0.5 * r[0] + h * mid];
+            for c in 1..=l {
+                let q = 4f64.powi(c as i32);
+                row.push(row[c - 1] + (row[c - 1] - r[c - 1]) / (q - 1.0));
+            }
+            r = row;
+        }
+        r[levels]
+    }
+}
 pub use params::{ElasticCoupling, Params};
 pub use vehicle::{INPUT_NAMES, Input, Intermediates, N_INPUTS, N_STATES, STATE_NAMES, State, Vehicle};

@@ -19,6 +19,10 @@ pub trait Real: DualNum<f64> + Copy {
     /// `dg_dx` is ∂g/∂x at the root. The real part is `root` bit for bit.
     fn implicit(root: f64, dg_dx: f64, residual: impl FnOnce(Self) -> Self) -> Self;
 
+    /// The very same number: equal real parts and, for a dual number, equal tangents (num-dual's
+    /// `==` compares the real parts only).
+    fn same(self, other: Self) -> bool;
+
     /// A constant (zero tangent).
     #[inline(always)]
     fn c(v: f64) -> Self {
@@ -31,6 +35,11 @@ impl Real for f64 {
     fn implicit(root: f64, _dg_dx: f64, _residual: impl FnOnce(f64) -> f64) -> f64 {
         root
     }
+
+    #[inline(always)]
+    fn same(self, other: f64) -> bool {
+        self == other
+    }
 }
 
 impl Real for Dual64 {
@@ -38,6 +47,11 @@ impl Real for Dual64 {
     fn implicit(root: f64, dg_dx: f64, residual: impl FnOnce(Dual64) -> Dual64) -> Dual64 {
         let g = residual(Dual64::from_re(root));
         Dual64::new(root, -g.eps / dg_dx)
+    }
+
+    #[inline]
+    fn same(self, other: Dual64) -> bool {
+        self.re == other.re && self.eps == other.eps
     }
 }
 

@@ -15,9 +15,9 @@ pub const GAUSS_N: usize = 48;
 
 /// The lower Gauss-Legendre order of the aftbody integral, used for k = P_e/P∞ − 1 in
 /// [`FEW_NODES_K`], where the integrand's pole at ξ-offset −L_a/k lies far enough from the
-/// segment: there it is as close to Romberg integration as 48 nodes are (to the rounding floor,
-/// within 1e-14 of the largest modal integral; the `aftbody_quadrature_orders_agree` test);
-/// outside, 48 nodes.
+/// segment: there it agrees with Romberg integration to 1e-14 of each modal integral and 2e-15 of
+/// the largest, the rounding floor, no farther than 48 nodes do (the
+/// `aftbody_quadrature_orders_agree` test); outside, 48 nodes.
 pub const GAUSS_FEW: usize = 20;
 pub const FEW_NODES_K: std::ops::RangeInclusive<f64> = -0.6..=4.0;
 
@@ -224,33 +224,16 @@ impl Modes {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// Romberg integration of f over [0, 1] (trapezoid sums of 2^levels intervals, Richardson
-    /// extrapolated): an independent reference for the Gauss quadratures (no node, weight or
-    /// table in common with them).
-    fn romberg(f: impl Fn(f64) -> f64, levels: usize) -> f64 {
-        let mut r = vec![0.5 * (f(0.0) + f(1.0))];
-        for l in 1..=levels {
-            let n = 1usize << l;
-            let h = 1.0 / n as f64;
-            let mid: f64 = (0..n / 2).map(|m| f((2 * m + 1) as f64 * h)).sum();
-            let mut row = vec![0.5 * r[0] + h * mid];
-            for c in 1..=l {
-                let q = 4f64.powi(c as i32);
-                row.push(row[c - 1] + (row[c - 1] - r[c - 1]) / (q - 1.0));
-            }
-            r = row;
-        }
-        r[levels]
-    }
+    use crate::model::testing::romberg;
 
     /// The two aftbody quadratures against Romberg integration of the same integral
-    /// −∫ Φ_i/(1 + k s/L_a) dξ: the 20-node one over its range of k, and the 48-node one from
-    /// there to k = 30, beyond the flight envelope's nozzle pressure ratios, to 1e-14 of the
-    /// largest modal integral (the reference's own rounding is about 5e-15; 20 nodes are no
-    /// farther from it than 48 on the 20-node range; a bound relative to each integral cannot hold
-    /// where one crosses zero, near k = −0.35); the range's margin (20 nodes still hold at k = 5
-    /// and −0.8, not at 7 and −0.9); the generalized forces pick the quadrature by k.
+    /// −∫ Φ_i/(1 + k s/L_a) dξ (compensated, so its own rounding is below 1e-15): the 20-node one
+    /// over its range of k to 1e-14 of each modal integral (MODEL.md S-8.6) and 2e-15 of the
+    /// largest, and no farther from the reference than the 48-node one there; the 48-node one
+    /// outside the range, from k = −0.9 and up to k = 30, beyond the flight envelope's nozzle
+    /// pressure ratios, to 1e-14 of the largest (their convergence slows towards k = 30; below −0.6 one modal integral is small: 48 nodes
+    /// reach 2.2e-14 of it at k = −0.8); the range's margin (20 nodes still hold at k = 5 and
+    /// −0.8, not at 7 and −0.9); the generalized forces pick the quadrature by k.
     #[test]
     fn aftbody_quadrature_orders_agree() {
         let p = Params::default();
@@ -272,7 +255,7 @@ mod tests {
             let (own, e) = errors(m.aft_few.loads(1.0, k, 3), k);
             let (_, e48) = errors(m.aft.loads(1.0, k, 3), k);
             worst = (worst.0.max(own), worst.1.max(e), worst.2.max(e48));
-            assert!(e <= 1e-14, "{GAUSS_FEW} nodes at k = {k}: {own:.1e} {e:.1e}");
+            assert!(own <= 1e-14 && e <= 2e-15, "{GAUSS_FEW} nodes at k = {k}: {own:.1e} {e:.1e}");
         }
         eprintln!(
             "20 nodes on [{lo}, {hi}]: own {:.1e}, scaled {:.1e}; 48 nodes there: {:.1e}",
@@ -280,7 +263,7 @@ mod tests {
         );
         assert!(worst.1 <= worst.2 + 1e-15, "20 nodes {:.1e} against 48 nodes {:.1e}", worst.1, worst.2);
         for i in 0..=40 {
-            let k = hi + (30.0 - hi) * i as f64 / 40.0;
+            let k = if i < 6 { -0.9 + (lo + 0.9) * i as f64 / 6.0 } else { hi + (30.0 - hi) * (i - 6) as f64 / 34.0 };
             let (own, e) = errors(m.aft.loads(1.0, k, 3), k);
             assert!(e <= 1e-14, "{GAUSS_N} nodes at k = {k}: {own:.1e} {e:.1e}");
         }
