@@ -166,8 +166,9 @@ fn weak_shock_w<T: Real>(
 /// What the weak-shock solve needs of the upstream Mach number alone: M², 1/M², x_max = sin²β_max
 /// of (S-3.3), the detachment test's g(x_max) = a − tan δ · b ([`shock_g_terms`]), 1/M and
 /// 4/(M² − 1). Computed once per Mach number: [`Freestream`] shares it between
-/// the panels that shock the free stream (the lower forebody, the nacelle, the windward elevator
-/// face), bit for bit what each would compute.
+/// the panels that shock the free stream (the lower forebody, the windward elevator face, and
+/// the nacelle or the upper surface by the sign of α and of α − τ1u), bit for bit what each
+/// would compute.
 #[derive(Debug, Clone, Copy, PartialEq)]
 struct ShockMach {
     mach: f64,

@@ -231,9 +231,10 @@ mod tests {
     /// over its range of k to 1e-14 of each modal integral (MODEL.md S-8.6) and 2e-15 of the
     /// largest, and no farther from the reference than the 48-node one there; the 48-node one
     /// outside the range, from k = −0.9 and up to k = 30, beyond the flight envelope's nozzle
-    /// pressure ratios, to 1e-14 of the largest (their convergence slows towards k = 30; below −0.6 one modal integral is small: 48 nodes
-    /// reach 2.2e-14 of it at k = −0.8); the range's margin (20 nodes still hold at k = 5 and
-    /// −0.8, not at 7 and −0.9); the generalized forces pick the quadrature by k.
+    /// pressure ratios, to 1e-14 of the largest (their convergence slows towards k = 30; below
+    /// −0.6 one modal integral is small: 48 nodes reach 2.2e-14 of it at k = −0.8); the range's
+    /// margin (20 nodes still hold at k = 5 and −0.8, not at 7 and −0.9); the generalized forces
+    /// pick the quadrature by k.
     #[test]
     fn aftbody_quadrature_orders_agree() {
         let p = Params::default();
