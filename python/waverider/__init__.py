@@ -83,17 +83,23 @@ class Vehicle(_native.Vehicle):
         machs, altitudes : array_like
             Broadcast against each other to one dimension (a scalar with a vector is fine).
 
+        Row i is ``trim(machs[i], altitudes[i])``, with "no trim" (a valid condition without a
+        trim: where `trim` raises NoTrimError) as a row with ``ok`` False and its cause.
+
         Returns
         -------
         pandas.DataFrame
-            One row per condition: ``mach``, ``altitude``, ``ok``, ``cause`` (the error message
-            where there is no trim, else None), ``residual_max``, the trim state by name and
-            ``phi``, ``delta_e`` (NaN where there is no trim).
+            One row per condition: ``mach``, ``altitude``, ``ok``, ``cause`` (the NoTrimError
+            message where there is no trim, else None), ``residual_max``, the trim state by name
+            and ``phi``, ``delta_e`` (NaN where there is no trim).
 
         Raises
         ------
         ValueError
-            Arguments that do not broadcast to one dimension.
+            Arguments that do not broadcast to one dimension; bad input (a Mach number that is
+            not a finite number > 1, an altitude outside the atmosphere model: ModelError, a
+            ValueError): the error `trim` raises for the first such row, its message prefixed
+            with ``row i: ``.
         """
         import pandas as pd
 

@@ -331,17 +331,31 @@ def test_rhs_batch_equals_rhs(flex, rigid):
 
 
 def test_trim_batch_equals_trim(flex):
-    machs = [7.5, 8.0, 8.5, 8.0, 8.0]
-    alts = [25000.0, 26000.0, 27000.0, 90000.0, 26000.0]
+    machs = [7.5, 8.0, 8.5, 8.0]
+    alts = [25000.0, 26000.0, 27000.0, 26000.0]
     df = flex.trim_batch(machs, alts)
-    assert list(df["ok"]) == [True, True, True, False, True]
-    for i in [0, 1, 2, 4]:
+    assert list(df["ok"]) == [True, True, True, True]
+    for i in range(4):
         t = flex.trim(machs[i], alts[i])
         assert same_bits(df.loc[i, list(waverider.STATE_NAMES)].to_numpy(dtype=float), t.x)
         assert same_bits(df.loc[i, ["phi", "delta_e"]].to_numpy(dtype=float), t.u)
         assert df.loc[i, "residual_max"] == t.residual_max and df.loc[i, "cause"] is None
-    assert "outside the US76 atmosphere" in df.loc[3, "cause"] and math.isnan(df.loc[3, "v"])
     assert len(flex.trim_batch(8.0, [25000.0, 26000.0])) == 2  # broadcasting
+
+
+@pytest.mark.parametrize("mach, altitude", [(float("nan"), 26000.0), (0.5, 26000.0), (8.0, float("inf")),
+                                            (8.0, 90000.0), (8.0, -1.0)])
+def test_trim_batch_refuses_bad_input_as_trim_does(flex, mach, altitude):
+    """Bad input is an error naming the row, with the class and the message of trim's own check
+    (no "no trim" row); the first bad row is named, however many follow."""
+    with pytest.raises(ValueError) as want:
+        flex.trim(mach, altitude)
+    machs = [8.0, 7.5, mach, 8.0, mach]
+    alts = [26000.0, 25000.0, altitude, 26000.0, altitude]
+    with pytest.raises(ValueError) as got:
+        flex.trim_batch(machs, alts)
+    assert type(got.value) is type(want.value)
+    assert str(got.value) == f"row 2: {want.value}"
 
 
 # --- errors ---------------------------------------------------------------------------------------
@@ -394,7 +408,8 @@ def test_no_trim_is_a_no_trim_error_with_the_cause():
     with pytest.raises(waverider.NoTrimError):
         veh.lqr(8.2147, 22000.0)
     df = veh.trim_batch(8.2147, [22000.0, 24000.0])
-    assert list(df["ok"]) == [False, True] and "no trim" in df.loc[0, "cause"]
+    assert list(df["ok"]) == [False, True] and df.loc[0, "cause"] == str(e.value)  # a valid condition without trim
+    assert math.isnan(df.loc[0, "v"]) and df.loc[1, "cause"] is None
 
 
 def test_outside_the_atmosphere(flex):

@@ -623,7 +623,10 @@ impl Vehicle {
         Ok(Array2::from_shape_vec((rows, n), out).expect("shape").into_pyarray(py))
     }
 
-    /// Trims of many flight conditions, in parallel with the GIL released.
+    /// Trims of many flight conditions, in parallel with the GIL released. Row i is
+    /// ``trim(machs[i], altitudes[i])``: where `trim` raises ``NoTrimError`` (a valid condition
+    /// without a trim) the row has ``ok`` False and the cause; where it raises anything else (bad
+    /// input: its own check of the condition) the batch raises that, naming the first such row.
     ///
     /// Parameters
     /// ----------
@@ -633,7 +636,12 @@ impl Vehicle {
     /// -------
     /// dict
     ///     ``x`` (N, n_states) and ``u`` (N, 2) (NaN where there is no trim), ``residual_max``
-    ///     (N,), ``ok`` (N,) bool, ``cause`` (list of N ``str`` or ``None``: the error message).
+    ///     (N,), ``ok`` (N,) bool, ``cause`` (list of N ``str`` or ``None``: the no-trim message).
+    ///
+    /// Raises
+    /// ------
+    /// ValueError, ModelError
+    ///     As `trim` for the first row it refuses, the message prefixed with ``row i: ``.
     fn _trim_batch<'py>(&self, py: Python<'py>, machs: Vec<f64>, altitudes: Vec<f64>) -> PyResult<Bound<'py, PyDict>> {
         if machs.len() != altitudes.len() {
             return Err(PyValueError::new_err(format!(
@@ -653,6 +661,14 @@ impl Vehicle {
         let mut u = Array2::from_elem((rows, N_INPUTS), f64::NAN);
         let mut res = vec![f64::NAN; rows];
         let mut ok = vec![false; rows];
+        // Bad input is trim's error, not a row: the first row whose trim is refused for another
+        // reason than "no trim" (trim's own check of the condition, by the error's kind).
+        if let Some((i, e)) = results.iter().enumerate().find_map(|(i, r)| match r {
+            Err(e @ TrimError::Model(_)) => Some((i, e)),
+            _ => None,
+        }) {
+            return Err(trim_kind(e)(format!("row {i}: {e}")));
+        }
         let causes = PyList::empty(py);
         for (i, r) in results.iter().enumerate() {
             match r {
