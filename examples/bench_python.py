@@ -3,14 +3,21 @@
 flexible `linearize` and `lqr`. Each figure is the median over --repeat rounds (default 15), with
 the best round beside it; each round of the single calls averages over many calls. The batch
 also reports its CPU time per state and its parallelism (CPU time / wall time) in the median
-round: on a machine shared with other jobs the wall time alone says little.
+round: on a machine shared with other jobs the wall time alone says little. Its speed-up is the
+median wall time of the same batch with the process pinned to one core (the batch then runs on one
+thread: it takes one per core of the CPU affinity) over the median with every core.
 
-usage: python examples/bench_python.py [--repeat N] [--json]
+usage: python examples/bench_python.py [--repeat N] [--json] [--json-out FILE]
+
+--json-out FILE writes the figures, with the command, the time (UTC) and the load average, to
+FILE (the README's figures are read from such files).
 """
 import argparse
+import datetime
 import json
 import os
 import statistics
+import sys
 import time
 from typing import Callable
 
@@ -34,6 +41,7 @@ def main(argv: "list[str] | None" = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=15, help="rounds per figure (default 15)")
     ap.add_argument("--json", action="store_true", help="print the figures as JSON")
+    ap.add_argument("--json-out", default=None, metavar="FILE", help="also write the figures as JSON to FILE")
     a = ap.parse_args(argv)
     if a.repeat < 1:
         ap.error(f"--repeat must be >= 1, got {a.repeat}")
@@ -52,6 +60,17 @@ def main(argv: "list[str] | None" = None) -> None:
         wall.append(time.perf_counter() - w0)
         cpu.append(time.process_time() - c0)
     k = sorted(range(a.repeat), key=lambda i: wall[i])[a.repeat // 2]
+    # The same batch on one thread: the process pinned to one core for these rounds.
+    cores = os.sched_getaffinity(0)
+    one_core = []
+    os.sched_setaffinity(0, {min(cores)})
+    try:
+        for _ in range(a.repeat):
+            w0 = time.perf_counter()
+            veh.rhs_batch(X, U)
+            one_core.append(time.perf_counter() - w0)
+    finally:
+        os.sched_setaffinity(0, cores)
     timed = {
         "rhs_us": (1e6, rounds(lambda: veh.rhs(x, u), 20_000, a.repeat)),
         "rhs_batch_100k_ms": (1e3, wall),
@@ -65,7 +84,16 @@ def main(argv: "list[str] | None" = None) -> None:
         figures[name + "_best"] = unit * min(times)
     figures["rhs_batch_cpu_per_state_us"] = 1e6 * cpu[k] / n
     figures["rhs_batch_parallelism"] = cpu[k] / wall[k]
-    figures["cores"] = float(os.cpu_count() or 1)
+    figures["rhs_batch_100k_one_core_ms"] = 1e3 * statistics.median(one_core)
+    figures["rhs_batch_speedup"] = statistics.median(one_core) / statistics.median(wall)
+    figures["cores"] = float(len(cores))
+    if a.json_out:
+        record = {"command": " ".join(["python", *sys.argv]), "utc": datetime.datetime.now(datetime.timezone.utc)
+                  .strftime("%Y-%m-%dT%H:%M:%SZ"), "load_average": os.getloadavg()[0],
+                  "version": waverider.__version__, "figures": figures}
+        with open(a.json_out, "w") as f:
+            json.dump(record, f, indent=1)
+            f.write("\n")
     if a.json:
         print(json.dumps(figures))
         return
@@ -84,6 +112,8 @@ def main(argv: "list[str] | None" = None) -> None:
         if key == "rhs_batch_100k_ms":
             print(f"    median round: CPU time per state {figures['rhs_batch_cpu_per_state_us']:.3f} us, "
                   f"parallelism {figures['rhs_batch_parallelism']:.2f} (CPU time / wall time)")
+            print(f"    on one core: {figures['rhs_batch_100k_one_core_ms']:.3f} ms (median), speed-up "
+                  f"{figures['rhs_batch_speedup']:.2f} on {len(cores)} cores")
 
 
 if __name__ == "__main__":

@@ -748,26 +748,62 @@ def test_batch_functions_release_the_gil(flex, batch):
     assert len(inside) > 1000 and gaps.max() < 0.5 * duration, (len(inside), gaps.max(), duration)
 
 
-def test_rhs_batch_uses_more_than_one_core(flex):
-    """One rhs_batch runs its rows on several threads: the process's CPU time over the wall
-    time of the call exceeds 1.3 (one thread cannot exceed 1). Needs 2 free cores."""
+def _native_thread_cpu(call):
+    """Run call() while a Python thread watches /proc/self/task: the CPU time (ns, schedstat) of
+    each thread that appeared during the call, other than the watcher, at its last sighting."""
     import os
+    import threading
     import time
 
-    cores = os.cpu_count() or 1
-    free = cores - os.getloadavg()[0]
-    if cores < 2 or free < 2:
-        pytest.skip(f"needs 2 free cores: {cores} cores, load {os.getloadavg()[0]:.2f}")
+    before = set(os.listdir("/proc/self/task"))
+    seen: dict[str, int] = {}
+    stop = threading.Event()
+    me: list[str] = []
+
+    def watch():
+        me.append(str(threading.get_native_id()))
+        while not stop.is_set():
+            for tid in set(os.listdir("/proc/self/task")) - before - set(me):
+                try:
+                    with open(f"/proc/self/task/{tid}/schedstat") as f:
+                        seen[tid] = max(seen.get(tid, 0), int(f.read().split()[0]))
+                except (FileNotFoundError, ProcessLookupError):
+                    pass  # ended between the listing and the read
+            time.sleep(0.001)
+
+    th = threading.Thread(target=watch)
+    th.start()
+    while not me:
+        pass
+    try:
+        result = call()
+    finally:
+        stop.set()
+        th.join()
+    return result, seen
+
+
+def test_rhs_batch_runs_on_two_threads_with_the_serial_results(flex):
+    """One rhs_batch runs its rows on one scoped thread per available core (2 here), each of which
+    computes a share of them (its CPU time, /proc/self/task/TID/schedstat, is at least 5 % of the
+    threads' total: a thread that got no block has only its start-up), and the result is bit for
+    bit the serial one (rhs row by row). The speed-up is a benchmark figure:
+    ``python examples/bench_python.py --json-out FILE`` (README, Python)."""
+    import os
+
+    cores = len(os.sched_getaffinity(0))
+    if cores < 2:
+        pytest.skip(f"one core available (affinity {os.sched_getaffinity(0)}): rhs_batch runs on one thread")
     t = flex.trim()
-    X, U = np.tile(t.x, (400_000, 1)), np.tile(t.u, (400_000, 1))
-    flex.rhs_batch(X[:1000], U[:1000])
-    best = 0.0
-    for _ in range(3):
-        c0, w0 = time.process_time(), time.perf_counter()
-        flex.rhs_batch(X, U)
-        c1, w1 = time.process_time(), time.perf_counter()
-        best = max(best, (c1 - c0) / (w1 - w0))
-    assert best > 1.3, best
+    rng = np.random.default_rng(3)
+    scale = np.array([10, 1e-3, 1e-3, 10, 1e-3, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2, 1e-2])
+    X = t.x + rng.normal(0.0, 1.0, (200_000, 11)) * scale
+    U = t.u + rng.normal(0.0, 1e-3, (200_000, 2))
+    Y, cpu = _native_thread_cpu(lambda: flex.rhs_batch(X, U))
+    assert len(cpu) == min(cores, -(-len(X) // 256)), cpu  # one per core (256-row blocks: plenty)
+    total = sum(cpu.values())
+    assert all(ns >= 0.05 * total for ns in cpu.values()), cpu
+    assert same_bits(Y, np.array([flex.rhs(x, u) for x, u in zip(X, U)]))
 
 
 def test_two_trim_batches_run_concurrently(flex):
