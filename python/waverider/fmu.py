@@ -185,19 +185,32 @@ def closed_loop(controller: str, plant_modes: int = 3, step: Optional[float] = N
 
 
 def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: bool = False,
-        command: Optional[Any] = None) -> dict[str, Any]:
+        command: Optional[Any] = None, keep_from: Optional[float] = None) -> dict[str, Any]:
     """The Gauss-Seidel loop on two initialized instances (see closed_loop), with the
-    communication points of `waverider simulate`: ceil(T/h) steps, the last one shorter where h
-    does not divide T, stamped T. With stop_at_threshold the run ends at the first point where
-    the rule's divergence threshold is crossed (that row, with its input, is the last).
+    communication points of `waverider simulate` (the library's: ``_step_count`` steps, the last
+    one ``_last_step_length``, shorter where h does not divide T, stamped T). With
+    stop_at_threshold the run ends at the first point where the rule's divergence threshold is
+    crossed (the library's ``_threshold_crossed``; that row, with its input, is the last).
 
     With `command` (an initialized ``Command`` instance) the loop is Command -> controller ->
     plant: at each point the command's v_ref, h_ref (its outputs at t) go to the controller's
     inputs of those names, if it has them (a regulator has not: it ignores the command), then
-    the command steps; the rows gain the columns v_ref, h_ref after delta_e."""
-    limits = rule()
-    n = int(np.ceil(duration / step - 1e-9))
+    the command steps; the rows gain the columns v_ref, h_ref after delta_e.
+
+    `keep_from` (s; needs stop_at_threshold) reduces the rows as the run goes, so that its memory
+    does not grow with the horizon: of the rows before t = keep_from only the last one and the
+    one of the largest |alpha - alpha*| are kept (besides, in time order, every row from
+    keep_from on). The verdict (:func:`judge`) of the kept rows is that of all rows when keep_from
+    is at most the start of the rule's early window (T - 2 w): the windows, the end state, the
+    peak |alpha - alpha*| and the divergence (the last row: the run stops at the threshold) are
+    all among them. :func:`judged_rows_from` gives that time."""
+    if keep_from is not None and not stop_at_threshold:
+        raise ValueError("keep_from needs stop_at_threshold: a divergence before keep_from would be dropped")
+    n = _native._step_count(duration, step)
     rows: list[npt.NDArray[np.float64]] = []
+    # keep_from: the latest row before it, and the earlier one of the largest |alpha - alpha*|.
+    before: Optional[npt.NDArray[np.float64]] = None
+    peak: Optional[npt.NDArray[np.float64]] = None
     discard: Optional[dict[str, Any]] = None
     x_vr = [plant.vr[s] for s in STATES]
     tracks = command is not None and all(r in ctrl.vr for r in REFS)
@@ -210,15 +223,20 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
     x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
     for k in range(n + 1):
         t = duration if k == n else k * step
-        rest = duration - t
-        h = rest if k + 1 == n and abs(rest - step) > 1e-9 * step else step
+        h = _native._last_step_length(duration, step, t, k + 1 == n)
         r: list[float] = list(command.slave.getReal(r_out)) if command is not None else []
         ctrl.slave.setReal(c_in, list(x) + (r if tracks else []))
         ctrl.slave.doStep(t, h)  # also at the last point: its output is that row's input
         u = ctrl.slave.getReal(c_out)
-        rows.append(np.concatenate([[t], x, u, r]))
-        crossed = not (abs(x[1] - x_trim[1]) <= limits["alpha_limit"] and abs(x[2]) <= limits["q_limit"])
-        if k == n or (stop_at_threshold and crossed):
+        row = np.concatenate([[t], x, u, r])
+        if keep_from is None or t >= keep_from:
+            rows.append(row)
+        else:
+            if before is not None and (peak is None or (not np.isnan(peak[2])
+                                                        and not abs(before[2] - x_trim[1]) <= abs(peak[2] - x_trim[1]))):
+                peak = before  # NaN (the peak from then on), or larger than the kept peak
+            before = row
+        if k == n or (stop_at_threshold and _native._threshold_crossed(x, x_trim) is not None):
             break
         if command is not None:
             command.slave.doStep(t, h)
@@ -234,7 +252,16 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
             discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
             break
         x = np.array(plant.slave.getReal(x_vr))
-    return {"rows": np.array(rows), "x_trim": x_trim, "discard": discard}
+    head = [p for p in (peak, before) if p is not None]
+    return {"rows": np.array(head + rows), "x_trim": x_trim, "discard": discard}
+
+
+def judged_rows_from(duration: float) -> float:
+    """The earliest time whose rows the verdict rule's windows can read (T - 2 w, with the
+    rule's 1e-9 s tolerance and a margin of 1e-6 s): :func:`run`'s `keep_from` for a verdict
+    identical to that of every row."""
+    window: float = rule("trim")["window"]
+    return duration - 2.0 * window - 1e-6
 
 
 def judge(t: npt.ArrayLike, x: npt.ArrayLike, x_trim: npt.ArrayLike, duration: float = 30.0, reference: str = "trim",

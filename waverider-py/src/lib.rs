@@ -1211,6 +1211,25 @@ fn _step_count(duration: f64, step: f64) -> usize {
     step_count(duration, step)
 }
 
+/// The step from communication point `t` (``sim::closed_loop::last_step_length``): `step`, but
+/// the `last` one ends exactly at `duration` (unless the horizon is a whole number of steps).
+#[pyfunction]
+fn _last_step_length(duration: f64, step: f64, t: f64, last: bool) -> f64 {
+    waverider::sim::closed_loop::last_step_length(duration, step, t, last)
+}
+
+/// The verdict rule's divergence threshold crossed at the plant state `x` (11 values; α* =
+/// ``x_trim[1]``), as the reason text, or None (``VerdictRule::threshold_crossed``: the same
+/// thresholds for both references; a non-finite state has crossed it).
+#[pyfunction]
+fn _threshold_crossed(x: [f64; N_STATES], x_trim: [f64; N_STATES]) -> Option<String> {
+    waverider::sim::VerdictRule::for_reference(Reference::Trim).threshold_crossed(
+        &State::from_column_slice(&x),
+        &State::from_column_slice(&x_trim),
+        N_STATES,
+    )
+}
+
 /// `gil_used = false` (PyO3 0.30's default, stated here): the module holds no global state,
 /// reads numpy arrays only through numpy's borrow checker (no `unsafe` access) and only while
 /// attached, copying what it computes on without the GIL (`rhs_batch`), and its lazy state (the
@@ -1229,6 +1248,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LqrError", py.get_type::<LqrError>())?;
     m.add_function(wrap_pyfunction!(_simulate, m)?)?;
     m.add_function(wrap_pyfunction!(_step_count, m)?)?;
+    m.add_function(wrap_pyfunction!(_last_step_length, m)?)?;
+    m.add_function(wrap_pyfunction!(_threshold_crossed, m)?)?;
     m.add_function(wrap_pyfunction!(_envelope, m)?)?;
     m.add_function(wrap_pyfunction!(_judge, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario, m)?)?;
