@@ -74,7 +74,13 @@ its FMUs). A lost worker costs its running task, which Dask reschedules. A task 
 whole (Dask's KilledWorker, a lost connection, a child that cannot start) is never saved as a
 result: the client submits it again up to twice, then leaves its runs missing and exits with
 status 3, so that ``--resume`` flies them. A lost client costs the runs not yet written
-(``--resume``).
+(``--resume``). A child process never outlives its worker: it asks Linux for SIGKILL when the
+worker's thread that started it ends (``PR_SET_PDEATHSIG``, also when the worker is killed in
+the middle of a run), so a killed cluster leaves no flight running. A ``regulate`` run keeps
+only the rows its verdict reads (the rule's two windows at the horizon, the last row and the
+one of the largest |alpha - alpha*|: ``waverider.fmu.run``'s ``keep_from``), so its memory does
+not grow with the horizon; a ``track`` run keeps its rows (its verdict reads x(t) - x_r(t) at
+every one).
 
 Test-only hooks (environment of the client; forwarded to the workers with the tasks):
 ``WAVERIDER_CAMPAIGN_FAULT="KIND:SAMPLE:CONTROLLER[,...]"`` with KIND ``hang`` (the run
@@ -544,7 +550,11 @@ def fly(cache: dict[str, fmu_loop.Fmu], sample: Sample, controller: str, cfg: Ru
             ctypes.string_at(0)  # a segmentation fault in this process
         elif kind == "error":
             plant.set("phi", -1.0)  # the plant FMU refuses it: fmi2Error with its message
-    r = fmu_loop.run(plant, ctrl, step, duration, stop_at_threshold=True, command=command)
+    # A regulate run keeps only what its verdict reads (fmu.run's keep_from: the rule's two
+    # windows, the end, the peak |alpha - alpha*|), so a long horizon costs no memory; a track
+    # run's verdict reads x(t) - x_r(t) at every row (the reference path is computed at the end).
+    keep = fmu_loop.judged_rows_from(duration) if command is None else None
+    r = fmu_loop.run(plant, ctrl, step, duration, stop_at_threshold=True, command=command, keep_from=keep)
     rows = r["rows"]
     x_r = _reference_path(params, start, rows) if command is not None else None
     if x_r is not None and not isinstance(x_r, str):
@@ -582,9 +592,36 @@ def _read_frame(f: IO[bytes]) -> Any:
     return pickle.loads(f.read(n))
 
 
+#: The environment variable by which a worker tells its child process its own pid.
+PARENT_ENV = "WAVERIDER_CAMPAIGN_PARENT"
+_PR_SET_PDEATHSIG = 1  # linux/prctl.h
+
+
+def _die_with_parent() -> None:
+    """Make this process end when the worker that started it ends, also by SIGKILL, and also in
+    the middle of a run: Linux's PR_SET_PDEATHSIG (SIGKILL when the thread that started it
+    exits). The parent may have died before the call: then the parent is no longer the pid the
+    worker passed in PARENT_ENV, and the process ends at once."""
+    import ctypes
+    import signal
+    if not sys.platform.startswith("linux"):
+        raise RuntimeError(f"the campaign's run process needs Linux's PR_SET_PDEATHSIG, not available on {sys.platform}")
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) != 0:
+        e = ctypes.get_errno()
+        raise OSError(e, f"prctl(PR_SET_PDEATHSIG): {os.strerror(e)}")
+    expected = os.environ.get(PARENT_ENV)
+    if expected is None:
+        raise RuntimeError(f"{PARENT_ENV} is not set: serve() is started by a campaign worker (_Child)")
+    if os.getppid() != int(expected):
+        os._exit(1)  # the worker is gone already
+
+
 def serve() -> None:
     """The child process of a worker: read (sample, controller, cfg) requests on stdin, fly
-    them, answer ("ok", row) or ("error", message) on stdout; exit at the end of stdin."""
+    them, answer ("ok", row) or ("error", message) on stdout; exit at the end of stdin. It
+    does not outlive its worker (:func:`_die_with_parent`)."""
+    _die_with_parent()
     out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # anything else printed goes to stderr, not into the protocol
     inp = sys.stdin.buffer
@@ -639,7 +676,8 @@ class _Child:
     def _start(self, warm: list[tuple[str, str]]) -> None:
         self.err = tempfile.TemporaryFile()
         self.proc = subprocess.Popen([sys.executable, "-c", "from waverider.campaign import serve; serve()"],
-                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err)
+                                     stdin=subprocess.PIPE, stdout=subprocess.PIPE, stderr=self.err,
+                                     env=dict(os.environ, **{PARENT_ENV: str(os.getpid())}))
         status, payload = self._exchange({"warm": warm}, None)
         if status != "ok":
             self.kill()

@@ -6,9 +6,12 @@ process (`python -m waverider.campaign --scheduler ...`).
 with SIGKILL midway, then `--resume`; (c) runs that hang, crash or fail inside the FMU's process.
 In each, every (sample, controller) is present exactly once and the values are bit-identical
 to a fault-free campaign with the same seed. Small runs (10 s flights) keep the module short.
+(d) the client and the workers killed with SIGKILL during long runs: no run process outlives
+its worker; and a long flight's memory does not grow with its horizon.
 """
 import contextlib
 import json
+import math
 import os
 import pathlib
 import signal
@@ -16,6 +19,8 @@ import socket
 import subprocess
 import sys
 import time
+import tracemalloc
+import uuid
 
 import pandas as pd
 import pyarrow.parquet as pq
@@ -40,9 +45,10 @@ DASK = pathlib.Path(sys.executable).with_name("dask")
 class Cluster:
     """A scheduler and workers as separate process groups; close() kills every one of them."""
 
-    def __init__(self, tmp):
+    def __init__(self, tmp, env=None):
         self.tmp = tmp
         self.procs = []
+        self.env = dict(os.environ, **(env or {}))
         # Port 0: the scheduler picks a free port itself and writes its address to the file (no
         # race between choosing a port and binding it).
         info = tmp / "scheduler.json"
@@ -63,7 +69,7 @@ class Cluster:
 
     def _start(self, name, cmd):
         log = open(self.tmp / f"{name}.log", "ab")
-        p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, cwd=ROOT)
+        p = subprocess.Popen(cmd, stdout=log, stderr=subprocess.STDOUT, start_new_session=True, cwd=ROOT, env=self.env)
         self.procs.append(p)
         return p
 
@@ -274,3 +280,103 @@ def test_hang_crash_and_fmu_error_are_recorded(cluster, spec, reference, tmp_pat
     pd.testing.assert_frame_equal(got[rest], ref[rest], check_exact=True)
     # The summary counts them.
     assert "timeout" in r.stdout and "error" in r.stdout
+
+
+def flight_processes(marker):
+    """The live run processes (`serve()`) whose environment holds `marker` (a zombie has none)."""
+    found = []
+    for d in pathlib.Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            env = (d / "environ").read_bytes().split(b"\0")
+            cmd = (d / "cmdline").read_bytes()
+        except OSError:  # ended meanwhile, or not ours to read
+            continue
+        if marker.encode() in env and b"waverider.campaign import serve" in cmd:
+            found.append(int(d.name))
+    return found
+
+
+def test_killed_campaign_leaves_no_flight_running(spec, tmp_path):
+    """SIGKILL of the client and then of both workers while their run processes are busy, one
+    in a run that does not end (the hang fault: as a hung native call, or a horizon too long to
+    wait for) and one flying a 400 s horizon: a few seconds later no run process of the campaign
+    is left (they are found by a marker in the workers' environment, which they inherit)."""
+    marker = f"WAVERIDER_TEST_MARKER={uuid.uuid4().hex}"
+    name, value = marker.split("=")
+    (tmp_path / "cluster").mkdir()
+    c = Cluster(tmp_path / "cluster", env={name: value})
+    try:
+        c.ensure_workers(2)
+        long_spec = tmp_path / "long.toml"
+        long_spec.write_text(spec.read_text().replace("duration = 10.0", "duration = 400.0")
+                             .replace('controllers = ["LqrRigid", "LqrFlexible"]', 'controllers = ["LqrFlexible"]'))
+        trace = tmp_path / "trace.txt"
+        cmd = [sys.executable, "-m", "waverider.campaign", "--spec", str(long_spec), "--runs", "2", "--scheduler",
+               c.address, "--out", str(tmp_path / "out"), "--quiet"]
+        env = dict(os.environ, WAVERIDER_CAMPAIGN_FAULT="hang:0:LqrFlexible", WAVERIDER_CAMPAIGN_TRACE=str(trace))
+        client = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env, cwd=ROOT,
+                                  start_new_session=True)
+        try:
+            deadline = time.monotonic() + 90
+            while len(flight_processes(marker)) < 2 or not trace.exists() or len(trace.read_text().splitlines()) < 2:
+                assert client.poll() is None, client.communicate()[0].decode()
+                assert time.monotonic() < deadline, f"run processes: {flight_processes(marker)}"
+                time.sleep(0.1)
+            time.sleep(1.0)  # into the runs
+            assert client.poll() is None, "the campaign ended: a run did not hang"
+            children = flight_processes(marker)
+            assert len(children) == 2, children
+            client.kill()
+            client.wait()
+            for w in c.workers:
+                w.kill()
+                w.wait()
+            deadline = time.monotonic() + 5
+            while flight_processes(marker) and time.monotonic() < deadline:
+                time.sleep(0.1)
+            assert flight_processes(marker) == [], f"run processes left after their workers died: {children}"
+        finally:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(client.pid, signal.SIGKILL)
+            client.communicate()
+    finally:
+        c.close()
+
+
+def test_a_long_flight_keeps_only_what_its_verdict_needs():
+    """A 120 s regulate flight (24 000 steps) in the run process's own code (campaign.fly) keeps
+    its memory: the most Python allocates during the flight (tracemalloc, numpy included) stays
+    below 3 MB, where the rows of every step take 3.1 MB as one array alone (16 float64 each;
+    about 9 MB at the peak when every row is kept, 0.8 MB with the reduction, measured at 200 s:
+    15.4 and 0.78 MB); and the result is bit for bit that of the same flight judged on every
+    row."""
+    from waverider import campaign
+    from waverider import fmu as fmu_loop
+
+    cache = {}
+    cfg = {"duration": 120.0, "step": 0.005, "scenario": "regulate"}
+    s = {"sample": 0, "m": 2010.0}
+    campaign.fly(cache, s, "LqrFlexible", dict(cfg, duration=10.0))  # loads the FMUs
+    try:
+        tracemalloc.start()
+        reduced = campaign.fly(cache, s, "LqrFlexible", cfg)
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        assert peak < 3e6, f"{peak / 1e6:.1f} MB allocated at most during a 120 s flight"
+        # Flown to the horizon (the rows reduced), its peak |alpha - alpha*| near the start (the
+        # 0.01 rad perturbation), far before the windows of the verdict.
+        assert reduced["verdict"] in ("converged", "bounded") and reduced["peak_alpha_error"] > 0.009, reduced
+        every_row = fmu_loop.judged_rows_from
+        fmu_loop.judged_rows_from = lambda duration: -math.inf  # keeps every row
+        try:
+            full = campaign.fly(cache, s, "LqrFlexible", cfg)
+        finally:
+            fmu_loop.judged_rows_from = every_row
+    finally:
+        for f in cache.values():
+            f.close()
+    assert reduced.keys() == full.keys()
+    for k in full:
+        assert repr(reduced[k]) == repr(full[k]), (k, reduced[k], full[k])
