@@ -96,3 +96,31 @@ def test_q_alpha_changes_gain_as_python_control(waverider):
         k_ref, _, _ = control.lqr(a, b, qq, r)
         assert np.max(np.abs(k + k_ref)) / np.max(np.abs(k_ref)) <= 1e-7
     assert np.max(np.abs(gains[10.0] - gains[1e-4])) > 1e-4 * np.max(np.abs(gains[1e-4]))
+
+
+def test_run_takes_the_librarys_communication_points_and_threshold(tmp_path):
+    """fmu.run's steps are the library's (`_step_count`, `_last_step_length`): on a horizon that
+    is not a whole number of steps the communication times are bit for bit those of `waverider
+    simulate` (the last step shorter, stamped T), and the states agree as in the 30 s loops above.
+    Its stop at the threshold is the library's rule (`_threshold_crossed`): a start beyond |q| = 2
+    rad/s stops at the first row with the rule's reason, before any step."""
+    r = fmu_loop.closed_loop("LqrFlexible", step=0.005, duration=1.0123)
+    ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--step", "0.005", "--duration",
+                 "1.0123", "--ordering", "gauss-seidel")
+    rows = r["rows"]
+    assert rows.shape == ref.shape == (204, 14)
+    assert np.array_equal(rows[:, 0].view(np.uint64), ref[:, 0].view(np.uint64)) and rows[-1, 0] == 1.0123
+    err = np.max(np.abs(rows[:, 1:] - ref[:, 1:]) / np.concatenate([fmu_loop.SCALE, [1.0, 1.0]]))
+    assert err <= 1e-15, err
+    values = dict(fmu_loop.nominal_start_values(), dq0=2.5)
+    plant = fmu_loop.Fmu("HypersonicVehicle", instance_name="plant", start_values={"modes": 3, **values})
+    ctrl = fmu_loop.Fmu("LqrFlexible", instance_name="controller", start_values={"mach0": values["mach0"],
+                                                                                "h0": values["h0"]})
+    try:
+        r = fmu_loop.run(plant, ctrl, 0.005, 30.0, stop_at_threshold=True)
+    finally:
+        ctrl.close()
+        plant.close()
+    assert len(r["rows"]) == 1 and r["discard"] is None
+    j = fmu_loop.judge(r["rows"][:, 0], r["rows"][:, 1:12], r["x_trim"], 30.0, "settle")
+    assert j["diverged_at"] == 0.0 and j["reason"] == "threshold: |q| = 2.5000 rad/s > 2 rad/s", j
