@@ -599,22 +599,33 @@ _PR_SET_PDEATHSIG = 1  # linux/prctl.h
 
 def _die_with_parent() -> None:
     """Make this process end when the worker that started it ends, also by SIGKILL, and also in
-    the middle of a run: Linux's PR_SET_PDEATHSIG (SIGKILL when the thread that started it
-    exits). The parent may have died before the call: then the parent is no longer the pid the
-    worker passed in PARENT_ENV, and the process ends at once."""
-    import ctypes
-    import signal
-    if not sys.platform.startswith("linux"):
-        raise RuntimeError(f"the campaign's run process needs Linux's PR_SET_PDEATHSIG, not available on {sys.platform}")
-    libc = ctypes.CDLL(None, use_errno=True)
-    if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) != 0:
-        e = ctypes.get_errno()
-        raise OSError(e, f"prctl(PR_SET_PDEATHSIG): {os.strerror(e)}")
+    the middle of a run. On Linux: PR_SET_PDEATHSIG (SIGKILL when the thread that started it
+    exits). Elsewhere (no such call): a daemon thread that checks every 0.2 s whether the
+    parent is still the worker (:func:`_watch_parent`; it runs while the run's native calls
+    release the GIL, as fmpy's do). The parent may have died before the call: then the parent
+    is no longer the pid the worker passed in PARENT_ENV, and the process ends at once."""
     expected = os.environ.get(PARENT_ENV)
     if expected is None:
         raise RuntimeError(f"{PARENT_ENV} is not set: serve() is started by a campaign worker (_Child)")
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(_PR_SET_PDEATHSIG, int(signal.SIGKILL), 0, 0, 0) != 0:
+            e = ctypes.get_errno()
+            raise OSError(e, f"prctl(PR_SET_PDEATHSIG): {os.strerror(e)}")
+    else:
+        threading.Thread(target=_watch_parent, args=(int(expected),), name="parent-watch", daemon=True).start()
     if os.getppid() != int(expected):
         os._exit(1)  # the worker is gone already
+
+
+def _watch_parent(parent: int, period: float = 0.2) -> None:
+    """End this process (os._exit(1)) once its parent is no longer `parent` (it died: the
+    process was re-parented). Checked every `period` s."""
+    while os.getppid() == parent:
+        time.sleep(period)
+    os._exit(1)
 
 
 def serve() -> None:

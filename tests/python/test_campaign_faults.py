@@ -380,3 +380,34 @@ def test_a_long_flight_keeps_only_what_its_verdict_needs():
     assert reduced.keys() == full.keys()
     for k in full:
         assert repr(reduced[k]) == repr(full[k]), (k, reduced[k], full[k])
+
+
+def test_parent_watch_ends_an_orphaned_run_process(tmp_path):
+    """The liveness check that replaces PR_SET_PDEATHSIG off Linux (campaign._watch_parent, here
+    run on Linux): a process that watches its parent ends within a few seconds of the parent's
+    SIGKILL, while its main thread sleeps as a long run would."""
+    marker = f"WAVERIDER_TEST_MARKER={uuid.uuid4().hex}"
+    name, value = marker.split("=")
+    # Its parent's pid first (before the slow import), "ready" on the shared stdout once watching.
+    child = ("import os; parent = os.getppid(); import threading, time; from waverider import campaign; "
+             "threading.Thread(target=campaign._watch_parent, args=(parent,), daemon=True).start(); "
+             "print('ready', flush=True); time.sleep(1e6)  # waverider.campaign import serve")
+    parent = subprocess.Popen([sys.executable, "-c", "import subprocess, sys, time; "
+                               f"p = subprocess.Popen([sys.executable, '-c', {child!r}]); print(p.pid, flush=True); "
+                               "time.sleep(1e6)"], stdout=subprocess.PIPE, env=dict(os.environ, **{name: value}),
+                              start_new_session=True)
+    try:
+        pid = int(parent.stdout.readline())
+        assert parent.stdout.readline() == b"ready\n"
+        time.sleep(0.5)
+        assert pid in flight_processes(marker)  # alive while its parent is (whose command line holds its code)
+        parent.kill()
+        parent.wait()
+        deadline = time.monotonic() + 5
+        while flight_processes(marker) and time.monotonic() < deadline:
+            time.sleep(0.1)
+        assert flight_processes(marker) == [], "the orphaned process still runs"
+    finally:
+        with contextlib.suppress(ProcessLookupError):
+            os.killpg(parent.pid, signal.SIGKILL)
+        parent.communicate()
