@@ -123,7 +123,17 @@ fn enumeration_of(name: &str) -> Option<(&'static str, Items)> {
     }
 }
 
+/// The FMUs whose outputs depend on time itself (the independent variable, not only through
+/// inputs and states): the Command's v_ref and h_ref are r(t), the rate-limited profile. FMI 2.0
+/// descriptions declare no independent variable, so the dependency cannot be written in the
+/// hand-reviewed FMI 2.0 file; the FMI 3.0 `<Output>`s of these FMUs list `time` (999) besides
+/// what the FMI 2.0 `dependencies` give (issue 22 item 5; FMI 3.0.2 §2.4.8: the knowns an
+/// output may depend on are the inputs, the continuous states and the independent variable).
+/// tests/python/test_fmi3.py checks every FMU's declared dependencies against the FMU.
+const TIME_DEPENDENT_OUTPUTS: &[&str] = &["Command"];
+
 pub fn render(path: &Path) -> (String, Vec<Var3>) {
+    let time_dependent = path.file_stem().and_then(|s| s.to_str()).is_some_and(|s| TIME_DEPENDENT_OUTPUTS.contains(&s));
     let text = std::fs::read_to_string(path).unwrap();
     let mut reader = Reader::from_str(&text);
     let mut root = Vec::new();
@@ -316,6 +326,9 @@ pub fn render(path: &Path) -> (String, Vec<Var3>) {
                     if !list.contains(&v) {
                         list.push(v);
                     }
+                }
+                if section == "Outputs" && time_dependent {
+                    list.push(TIME_VR);
                 }
                 let list: Vec<String> = list.iter().map(|v| v.to_string()).collect();
                 write!(ms, " dependencies=\"{}\"", list.join(" ")).unwrap();

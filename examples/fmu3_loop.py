@@ -10,7 +10,9 @@ calls `fmu_loop.run` makes), so the very same loop runs FMI 2.0, FMI 3.0 and mix
     result = fmu_loop.run(plant, ctrl, 0.005, 30.0)
 
 A Discarded fmi3DoStep keeps its out-arguments (lastSuccessfulTime, terminateSimulation), which
-`getRealStatus`/`getBooleanStatus` of the adapter answer, so `fmu_loop.run` reports it as for FMI 2.0.
+`getRealStatus`/`getBooleanStatus` of the adapter answer, so `fmu_loop.run` reports it as for FMI 2.0
+(in FMI 3.0 terminateSimulation is false: the instance stays in Step Mode at the same point and
+could retry with a smaller step; see docs/fmi.md).
 """
 import ctypes
 import pathlib
@@ -81,7 +83,9 @@ class Fmu3:
         def log(_env: Any, status: int, category: bytes, message: bytes) -> None:
             fmu_loop.LOG.lines.append((self.name, status, category.decode(), message.decode()))
 
-        self.fmu.instantiate(logMessage=log)
+        # loggingOn = true: FMI 3.0 calls logMessage only for enabled categories (FMI 3.0.2 §2.3.1),
+        # and fmu_loop.run reports a Discard with the FMU's log line.
+        self.fmu.instantiate(loggingOn=True, logMessage=log)
         self.initialize(start_values, start_time, stop_time)
 
     def initialize(self, start_values: Optional[Mapping[str, Any]] = None, start_time: float = 0.0,

@@ -374,3 +374,77 @@ fn threads_match_sequential() {
     });
     assert_eq!(sequential, parallel);
 }
+
+/// Issue 21, "Also" (OpenModelica's OMSimulator calls fmi2Terminate after a refused fmi2SetReal
+/// that followed a Discarded step). FMI 2.0.5 §2.1.3: "fmi2Error – the FMU encountered an error.
+/// The simulation cannot be continued with this FMU instance. If one of the functions returns
+/// fmi2Error, it can be tried to restart the simulation from a formerly stored FMU state by
+/// calling fmi2SetFMUstate. [...] If not, the simulation cannot be continued and
+/// fmi2FreeInstance or fmi2Reset must be called afterwards." This holds for every fmi2Error, an
+/// illegal call included (the Reference FMUs' `CALL(Error)` after their state check moves the
+/// instance out of the running states too), and the §4.2.4 table allows fmi2Terminate only in
+/// stepComplete and stepFailed. So: SetReal in stepFailed is refused, the instance is then in the
+/// error state, fmi2Terminate is refused as well, and fmi2Reset or fmi2SetFMUstate recover it
+/// (docs/fmi.md, "State after a refused call").
+#[test]
+fn refused_call_after_discard_then_terminate() {
+    let p = in_state(StepComplete, "oms");
+    let mut saved: fmi2FMUstate = std::ptr::null_mut();
+    assert_eq!(unsafe { p.b.fmi2GetFMUstate(p.c, &mut saved) }, OK);
+    assert_eq!(p.set_real(&[p.vr(ID, "delta_e")], &[1.3]), OK);
+    assert_eq!(p.do_step(0.005, 0.005), DISCARD);
+    assert_eq!(p.set_real(&[p.vr(ID, "delta_e")], &[0.0]), ERROR);
+    assert!(p.log().iter().any(|l| l == "fmi2SetReal: Illegal call sequence."), "{:?}", p.log());
+    assert_eq!(unsafe { p.b.fmi2Terminate(p.c) }, ERROR);
+    assert_eq!(p.log().last().map(String::as_str), Some("fmi2Terminate: Illegal call sequence."));
+    // The error state allows getters (for debugging) and the recoveries.
+    assert_eq!(p.get_real(&[p.vr(ID, "v")]).0, OK);
+    assert_eq!(unsafe { p.b.fmi2SetFMUstate(p.c, saved) }, OK);
+    assert_eq!(p.do_step(0.005, 0.005), OK, "{:?}", p.log());
+    assert_eq!(unsafe { p.b.fmi2Terminate(p.c) }, OK);
+    assert_eq!(unsafe { p.b.fmi2Reset(p.c) }, OK);
+    assert_eq!(p.setup(None), OK);
+    assert_eq!(p.enter(), OK);
+    assert_eq!(p.exit(), OK);
+    assert_eq!(p.do_step(0.0, 0.005), OK);
+    assert_eq!(unsafe { p.b.fmi2FreeFMUstate(p.c, &mut saved) }, OK);
+}
+
+/// Issue 22 item 4, FMI 2.0 side, kept to FMI 2.0.5 §2.1.5's own text: "If loggingOn = fmi2True,
+/// debug logging is enabled, otherwise it is switched off. If loggingOn = fmi2True and
+/// nCategories = 0, then all debug messages shall be output. If loggingOn = fmi2True and
+/// nCategories > 0, then only debug messages according to the categories argument shall be
+/// output." So (true, [logEvents]) then (true, [logFmiCalls]) leaves only logFmiCalls, and
+/// (false, [logFmiCalls]) switches all debug logging off. What the switch governs is debug
+/// logging: status lines (here fmi2Error's) still reach the logger, with loggingOn = false at
+/// fmi2Instantiate too (FMI 3.0 differs: tests/python/test_fmi3.py).
+#[test]
+fn debug_logging_follows_the_fmi2_text() {
+    let cats = |p: &Inst, on: i32, names: &[&str]| {
+        let c: Vec<CString> = names.iter().map(|s| CString::new(*s).unwrap()).collect();
+        let ptrs: Vec<_> = c.iter().map(|c| c.as_ptr()).collect();
+        assert_eq!(unsafe { p.b.fmi2SetDebugLogging(p.c, on, ptrs.len(), ptrs.as_ptr()) }, OK);
+    };
+    let start = |p: &Inst| {
+        assert_eq!(p.setup(None), OK);
+        assert_eq!(p.enter(), OK);
+        assert_eq!(p.exit(), OK);
+    };
+    let initialized = |p: &Inst| p.log().iter().any(|l| l == "fmi2ExitInitializationMode: initialized");
+    let calls = |p: &Inst| p.log().iter().any(|l| l == "fmi2ExitInitializationMode");
+    let p = in_state(Instantiated, "log2-ab");
+    cats(&p, 1, &["logEvents"]);
+    cats(&p, 1, &["logFmiCalls"]);
+    start(&p);
+    assert!(calls(&p) && !initialized(&p), "only the last categories: {:?}", p.log());
+    let q = in_state(Instantiated, "log2-off");
+    cats(&q, 1, &[]);
+    cats(&q, 0, &["logFmiCalls"]);
+    start(&q);
+    assert!(!calls(&q) && !initialized(&q), "debug logging off: {:?}", q.log());
+    assert_eq!(q.exit(), ERROR);
+    assert_eq!(q.log(), ["fmi2ExitInitializationMode: Illegal call sequence."]);
+    let r = try_instantiate_as(ID, hv::GUID, "log2-quiet", fmi2Type_fmi2CoSimulation, false).unwrap();
+    assert_eq!(r.do_step(0.0, 0.005), ERROR);
+    assert_eq!(r.log(), ["fmi2DoStep: Illegal call sequence."]);
+}

@@ -138,3 +138,51 @@ fn model_exchange_states_of_every_kind() {
         assert!(logged(&p, "Illegal call sequence"), "{id}: {:?}", p.log());
     }
 }
+
+/// A Model Exchange instance in Event Mode after initialization.
+fn me_in_event_mode(id: &str, guid: &str, tag: &str) -> Inst {
+    let p = try_instantiate_as(id, guid, &format!("kinds-ev-{tag}-{id}"), fmi2Type_fmi2ModelExchange, false)
+        .expect("instantiate ME");
+    start(&p);
+    p
+}
+
+/// Issue 22 item 7, FMI 2.0 side: fmi2SetTime in Event Mode is allowed only for an FMU without
+/// continuous states (FMI 2.0.5 §3.2.3, the calling-sequence table of Model Exchange); in
+/// Continuous-Time Mode always. The plant (11 states) and LqiScheduled (2) refuse it in Event Mode
+/// with "Illegal call sequence."; the regulators and the Command (0) accept it.
+#[test]
+fn set_time_in_event_mode_only_without_states() {
+    for (id, guid, _, _, nx) in KINDS {
+        let p = me_in_event_mode(id, guid, "settime");
+        let s = unsafe { p.b.fmi2SetTime(p.c, 0.0) };
+        if nx > 0 {
+            assert_eq!(s, ERROR, "{id}");
+            assert!(logged(&p, "fmi2SetTime: Illegal call sequence."), "{id}: {:?}", p.log());
+        } else {
+            assert_eq!(s, OK, "{id}: {:?}", p.log());
+        }
+        let q = me_started(id, guid, "settime-ct");
+        assert_eq!(unsafe { q.b.fmi2SetTime(q.c, 0.01) }, OK, "{id}: {:?}", q.log());
+    }
+}
+
+/// Pinned (issue 22 item 3, no change): a continuous state is set with fmi2SetContinuousStates,
+/// not fmi2SetReal. FMI 2.0.5 §3.2.3 allows fmi2SetReal in Continuous-Time Mode only for
+/// "variables with causality = input and variability = continuous" (FMI 3.0.2 §2.4: "In super
+/// state Initialized, fmi3Set{VariableType} must not be called on any of the local variables").
+/// The plant's state outputs and LqiScheduled's integrator int_v are refused there, by name.
+#[test]
+fn states_are_not_set_with_set_real() {
+    for (id, guid, var) in [("HypersonicVehicle", hv::GUID, "v"), ("HypersonicVehicle", hv::GUID, "theta"), ("LqiScheduled", lq::GUID, "int_v")] {
+        let p = me_started(id, guid, &format!("setstate-{var}"));
+        let vr = p.vr(id, var);
+        let (_, before) = p.get_real(&[vr]);
+        assert_eq!(p.set_real(&[vr], &[before[0] + 1.0]), ERROR, "{id} {var}");
+        assert!(
+            logged(&p, &format!("variable {var} ")) && logged(&p, "cannot be set in state continuousTimeMode"),
+            "{id} {var}: {:?}",
+            p.log()
+        );
+    }
+}

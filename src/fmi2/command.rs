@@ -11,8 +11,9 @@
 //! ExitInitializationMode, since a host may set them in any order.
 //!
 //! **Co-Simulation.** The outputs are the references at the current time: (v0, h0) after
-//! initialization, and after DoStep(t, h) the references at t + h, moved over the step toward
-//! the target in force at t (exactly `Command::step`). The profile's times are absolute: with a
+//! initialization, and after DoStep(t, h) the references at t + h of the continuous profile,
+//! whatever the step grid: moved over the step toward the target in force at t (exactly
+//! `Command::step`), cut at any segment time inside the step. The profile's times are absolute: with a
 //! start time t0 ≠ 0 the outputs after initialization are the references at t0 (advanced from 0
 //! through the segment times), and a step from a time the command is not at restarts it there.
 //!
@@ -305,14 +306,27 @@ impl Slave for CommandSlave {
         }
     }
 
+    /// The references at t + h as the continuous profile gives them, whatever the step grid
+    /// (issue 22 item 6): a step with no segment time strictly inside (t, t + h) is one rate-limited
+    /// move toward the target in force at t (`Command::step`, exact for a straight ramp, and
+    /// bit for bit the stepping of `waverider simulate --command`); a step that straddles segment
+    /// times is cut at them (`Command::advance_to`), so the ramp starts at its segment time and
+    /// not at the next communication point. Model Exchange evaluates the same profile.
     fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         self.initialize()?;
+        let start = self.start.as_ref().expect("initialized");
         let cmd = self.cmd.as_mut().expect("initialized");
         if (cmd.time() - t).abs() > 1e-9 * t.abs().max(1.0) {
-            *cmd = self.start.clone().expect("initialized");
+            *cmd = start.clone();
             cmd.advance_to(t);
         }
-        cmd.step(h);
+        let end = t + h;
+        let tol = 1e-9 * end.abs().max(1.0);
+        if start.profile().iter().any(|s| s.time > t + tol && s.time < end - tol) {
+            cmd.advance_to(end);
+        } else {
+            cmd.step(h);
+        }
         Ok(())
     }
 

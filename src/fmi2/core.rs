@@ -116,7 +116,8 @@ pub mod mask3 {
     pub const ENTER_EVENT_MODE: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
     pub const TERMINATE: u16 = STEP | ME_RUN;
     pub const RESET: u16 = ALL_BUT_FATAL;
-    pub const GET: u16 = INITIALIZATION | STEP | TERMINATED | ERROR | ME_RUN;
+    /// Instantiated included: start values (FMI 3.0.2 §2.3.2; see `check_has_start`).
+    pub const GET: u16 = INSTANTIATED | INITIALIZATION | STEP | TERMINATED | ERROR | ME_RUN;
     pub const SET: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | ME_RUN;
     pub const FMU_STATE: u16 = ALL_BUT_FATAL;
     pub const DERIVATIVES: u16 = INITIALIZATION | STEP | TERMINATED | ERROR | ME_RUN;
@@ -125,7 +126,9 @@ pub mod mask3 {
     pub const UPDATE_DISCRETE_STATES: u16 = ME_ONLY | EVENT_MODE;
     pub const ENTER_CONTINUOUS_TIME_MODE: u16 = ME_ONLY | EVENT_MODE;
     pub const COMPLETED_INTEGRATOR_STEP: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    pub const SET_TIME: u16 = ME_ONLY | ME_RUN;
+    /// Continuous-Time Mode only: FMI 3.0.2 §3.2.1 lists fmi3SetTime among the calls of
+    /// Continuous-Time Mode, and the Event Mode of §2.3.6 does not list it.
+    pub const SET_TIME: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
     /// Continuous-Time Mode only (FMI 3.0.2 §3.2.1; Event Mode does not list it, as FMI 2.0's
     /// table does not: a re-initialized state is read with fmi3GetContinuousStates there).
     pub const SET_CONTINUOUS_STATES: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
@@ -146,6 +149,8 @@ pub mod mask3 {
 pub const LOG_CATEGORIES: [&str; 6] =
     ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logFmiCalls"];
 pub const CAT_EVENTS: usize = 0;
+/// Every declared category's bit.
+pub const ALL_CATEGORIES: u32 = (1 << LOG_CATEGORIES.len()) - 1;
 const CAT_FMI_CALLS: usize = 5;
 
 /// The importer's logger, as each standard passes it.
@@ -268,12 +273,30 @@ impl Instance {
         self.logger.standard()
     }
 
+    /// Log one line of a declared category. FMI 2.0 always passes status lines (Warning, Discard,
+    /// Error, Fatal) to the logger: FMI 2.0.5 §2.1.5 switches only *debug* logging with loggingOn
+    /// and fmi2SetDebugLogging. FMI 3.0 passes a line only if its category is enabled: FMI 3.0.2
+    /// §2.3.1, "If loggingOn == fmi3False, then any logging is disabled and the logMessage
+    /// callback function is not called by the FMU", and "logMessage should only be called for log
+    /// categories that were enabled by a call to fmi3SetDebugLogging or via loggingOn ==
+    /// fmi3True in fmi3Instantiate".
     pub fn log(&self, status: Status, category: &str, msg: &str) {
+        if self.standard() == Standard::Fmi3
+            && let Some(cat) = LOG_CATEGORIES.iter().position(|c| *c == category)
+            && self.categories & (1 << cat) == 0
+        {
+            return;
+        }
         self.logger.log(&self.name, status, category, msg);
     }
 
+    /// Is the debug category `cat` on? FMI 2.0: debug logging on and the category selected;
+    /// FMI 3.0: the category enabled (FMI 3.0 has no separate debug switch).
     fn category_on(&self, cat: usize) -> bool {
-        self.debug && self.categories & (1 << cat) != 0
+        match self.standard() {
+            Standard::Fmi2 => self.debug && self.categories & (1 << cat) != 0,
+            Standard::Fmi3 => self.categories & (1 << cat) != 0,
+        }
     }
 
     pub fn log_debug(&self, cat: usize, msg: &str) {
@@ -456,6 +479,44 @@ pub fn check_settable(inst: &Instance, ty: VarType, vrs: &[u32]) -> Result<(), S
     Ok(())
 }
 
+/// Does the variable have a start value (FMI 2.0.5 §2.2.7 defaults of `initial`: parameters
+/// and inputs have one, calculated variables do not)?
+fn has_start(meta: &super::slave::VarMeta) -> bool {
+    match meta.initial {
+        Initial::Exact | Initial::Approx => true,
+        Initial::Calculated => false,
+        Initial::Unset => {
+            matches!(meta.causality, Causality::Parameter | Causality::Input) || meta.variability == Variability::Constant
+        }
+    }
+}
+
+/// FMI 3.0 allows fmi3Get{VariableType} in Instantiated to read start values (FMI 3.0.2 §2.3.2,
+/// state Instantiated: "Get variable start values as defined in modelDescription.xml"; the state
+/// table of fmi-standard issue #1278; the Reference FMUs' masks). A variable without a start value
+/// (initial = calculated: outputs, calculated parameters) has nothing to return before
+/// initialization and is refused with a message naming it. No effect in other states (and in FMI
+/// 2.0 the mask keeps Instantiated out: FMI 2.0.5 §4.2.4 does not allow fmi2GetXXX there).
+fn check_has_start(inst: &Instance, ty: VarType, vrs: &[u32]) -> Result<(), SlaveError> {
+    if inst.state != st::INSTANTIATED {
+        return Ok(());
+    }
+    for &vr in vrs {
+        let meta = inst
+            .slave
+            .describe(ty, vr)
+            .ok_or_else(|| SlaveError::error(format!("unknown {ty:?} value reference {vr}")))?;
+        if !has_start(&meta) {
+            return Err(SlaveError::error(format!(
+                "variable {} ({:?}, initial = calculated) has no start value to get in Instantiated; \
+                 it is computed from Initialization Mode on",
+                meta.name, meta.causality
+            )));
+        }
+    }
+    Ok(())
+}
+
 pub fn state_name(s: u16) -> &'static str {
     match s {
         st::INSTANTIATED => "instantiated",
@@ -550,7 +611,9 @@ pub fn instantiate(
         name,
         logger,
         debug: logging_on,
-        categories: u32::MAX,
+        // FMI 3.0: loggingOn enables the vendor-defined set (here all declared categories) or
+        // none; FMI 2.0: loggingOn is the debug switch, every category selected.
+        categories: if logger.standard() == Standard::Fmi3 && !logging_on { 0 } else { ALL_CATEGORIES },
         state: st::INSTANTIATED,
         slave,
         start_time: 0.0,
@@ -593,8 +656,25 @@ impl Instance {
             })?;
             bits |= 1 << i;
         }
-        self.debug = on;
-        self.categories = if names.is_empty() { u32::MAX } else { bits };
+        match self.standard() {
+            // FMI 2.0.5 §2.1.5: "If loggingOn = fmi2True, debug logging is enabled, otherwise
+            // it is switched off. If loggingOn = fmi2True and nCategories = 0, then all debug
+            // messages shall be output. If loggingOn = fmi2True and nCategories > 0, then only
+            // debug messages according to the categories argument shall be output."
+            Standard::Fmi2 => {
+                self.debug = on;
+                self.categories = if names.is_empty() { ALL_CATEGORIES } else { bits };
+            }
+            // FMI 3.0.2 §2.3.1: "If loggingOn == fmi3True, debug logging is enabled for the log
+            // categories specified in categories, otherwise it is disabled. [...] If nCategories
+            // == 0, loggingOn applies to all log categories": each call switches the categories
+            // it names, and only those.
+            Standard::Fmi3 => {
+                let named = if names.is_empty() { ALL_CATEGORIES } else { bits };
+                self.categories = if on { self.categories | named } else { self.categories & !named };
+                self.debug = self.categories != 0;
+            }
+        }
         Ok(Status::Ok)
     }
 
@@ -677,6 +757,7 @@ impl Instance {
 
     /// Scalar getters by FMI 2.0 value reference.
     pub fn get_reals(&mut self, vrs: &[u32], out: &mut [f64]) -> CallResult {
+        check_has_start(self, VarType::Real, vrs)?;
         for (o, &r) in out.iter_mut().zip(vrs) {
             *o = self.slave.get_real(r)?;
         }
@@ -684,6 +765,7 @@ impl Instance {
     }
 
     pub fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
+        check_has_start(self, VarType::Integer, vrs)?;
         for (o, &r) in out.iter_mut().zip(vrs) {
             *o = self.slave.get_integer(r)?;
         }
@@ -691,6 +773,7 @@ impl Instance {
     }
 
     pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
+        check_has_start(self, VarType::Boolean, vrs)?;
         for (o, &r) in out.iter_mut().zip(vrs) {
             *o = self.slave.get_boolean(r)?;
         }
@@ -717,8 +800,22 @@ impl Instance {
         Ok(Status::Ok)
     }
 
-    /// One communication step. On a Discard the state stays at `t`, `last_successful_time` is
-    /// `t`, and the instance is in stepFailed.
+    /// One communication step. On a Discard the model state stays at `t` and
+    /// `last_successful_time` is `t`; what follows depends on the standard:
+    ///
+    /// - FMI 2.0: the instance is in stepFailed (FMI 2.0.5 §4.2.4: after fmi2Discard only
+    ///   fmi2Terminate, fmi2Reset, the status getters, fmi2GetXXX and fmi2SetFMUstate), and
+    ///   fmi2Terminated answers true, since this state machine has no way back to stepComplete
+    ///   but fmi2SetFMUstate.
+    /// - FMI 3.0: the instance stays in Step Mode at the same communication point, and
+    ///   terminateSimulation is false. FMI 3.0.2 §2.2.3: "fmi3Discard: The call was not
+    ///   successful and the FMU is in the same state as before the call. The output argument
+    ///   values are not defined, but the computation can continue. [...] Advanced simulation
+    ///   algorithms can try alternative approaches to drive the simulation by calling the
+    ///   function with different arguments or calling another function." FMI 3.0 has no
+    ///   step-failed state (§4.2), so a retry from `t` with a smaller step, or new inputs, are
+    ///   answered as in Step Mode. The state at `t` is one the model completed, so a smaller step
+    ///   from it may succeed: terminateSimulation is never true here.
     pub fn do_step(&mut self, t: f64, h: f64) -> CallResult {
         let tol = 1e-9 * self.time.abs().max(1.0);
         if !((t - self.time).abs() <= tol) {
@@ -743,8 +840,10 @@ impl Instance {
             }
             Err(e) if e.status == Failure::Discard => {
                 self.last_successful_time = t;
-                self.model_terminated = true;
-                self.state = st::STEP_FAILED;
+                if self.standard() == Standard::Fmi2 {
+                    self.model_terminated = true;
+                    self.state = st::STEP_FAILED;
+                }
                 Err(e)
             }
             Err(e) => Err(e),
@@ -850,22 +949,27 @@ impl Instance {
 }
 
 /// FMI 3.0 variable lookup: each value reference names one variable (scalar or array) that
-/// stands for FMI 2.0 scalars of one base type, in row-major order.
-pub enum Elements {
-    /// The independent variable `time`.
-    Time,
-    /// FMI 2.0 value references of `ty`.
-    Scalars(VarType, Vec<u32>),
+/// stands for FMI 2.0 scalars of one base type, in row-major order; `time` (the independent
+/// variable, FMI 3.0 only) stands for itself.
+pub struct Elements {
+    /// The base type of the scalars (Real when there are none).
+    pub ty: VarType,
+    /// The FMI 2.0 value references, in the order of the values, time left out.
+    pub scalars: Vec<u32>,
+    /// The positions in the values array that are `time`.
+    pub time_at: Vec<usize>,
 }
 
 impl Instance {
     /// The FMI 2.0 scalars behind FMI 3.0 value references of type `want` (the name of the FMI
-    /// 3.0 type for messages); `n_values` must be their total count.
+    /// 3.0 type for messages); `n_values` must be their total count. Any mix of value references
+    /// is allowed in one call, `time` included (FMI 3.0.2 §2.2.6.2: the arrays hold the values of
+    /// the `nValueReferences` variables in their order, with no rule against any of them).
     pub fn expand3(&self, want: &[&str], vrs: &[u32], n_values: usize) -> Result<Elements, SlaveError> {
         let vars = fmi3_variables(self.slave.kind());
         let mut base = None;
         let mut scalars = Vec::new();
-        let mut time = false;
+        let mut time_at = Vec::new();
         for &vr in vrs {
             let v = vars
                 .binary_search_by_key(&vr, |v| v.vr)
@@ -880,23 +984,19 @@ impl Instance {
                 )));
             }
             if v.independent {
-                time = true;
+                time_at.push(scalars.len() + time_at.len());
             } else {
                 base = Some(v.ty);
                 scalars.extend_from_slice(v.elements);
             }
         }
-        let count = scalars.len() + time as usize;
+        let count = scalars.len() + time_at.len();
         if count != n_values {
             return Err(SlaveError::error(format!(
                 "nValues = {n_values} but the {} value references hold {count} values",
                 vrs.len()
             )));
         }
-        match (time, base) {
-            (true, None) if vrs.len() == 1 => Ok(Elements::Time),
-            (true, _) => Err(SlaveError::error("time is read alone (one value reference per call)")),
-            (false, base) => Ok(Elements::Scalars(base.unwrap_or(VarType::Real), scalars)),
-        }
+        Ok(Elements { ty: base.unwrap_or(VarType::Real), scalars, time_at })
     }
 }

@@ -593,10 +593,21 @@ pub unsafe extern "C" fn fmi2CompletedIntegratorStep(
 pin!(fmi2CompletedIntegratorStepTYPE, fmi2CompletedIntegratorStep);
 
 /// # Safety
-/// FMI 2.0 `fmi2SetTime`.
+/// FMI 2.0 `fmi2SetTime`: Continuous-Time Mode, and Event Mode only for an FMU without
+/// continuous states (FMI 2.0.5 §3.2.3; the Command and the regulators have none, the plant and
+/// LqiScheduled have states, so for them it is an illegal call there).
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
-    call(c, "fmi2SetTime", mask::SET_TIME, |inst| inst.set_time(time))
+    call(c, "fmi2SetTime", mask::SET_TIME, |inst| {
+        let nx = inst.n_states();
+        if inst.state == st::EVENT_MODE && nx > 0 {
+            return Err(SlaveError::error(format!(
+                "Illegal call sequence. In Event Mode fmi2SetTime is allowed only for an FMU without \
+                 continuous states; this one has {nx} (FMI 2.0.5 §3.2.3)"
+            )));
+        }
+        inst.set_time(time)
+    })
 }
 pin!(fmi2SetTimeTYPE, fmi2SetTime);
 

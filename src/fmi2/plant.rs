@@ -439,6 +439,10 @@ impl Slave for PlantSlave {
         let u = self.u;
         let run = self.run()?;
         let mut x = run.x;
+        // A Discard leaves the instance as it was before the call (FMI 3.0.2 §2.2.3, "the FMU is
+        // in the same state as before the call"): the integrator's step-size memory included,
+        // so that a retry from t is the run a restored FMU state would give.
+        let integ_before = run.integ.clone();
         match run.integ.integrate(&run.vehicle, &mut x, &u, h) {
             Ok(o) => {
                 run.x = x;
@@ -447,9 +451,12 @@ impl Slave for PlantSlave {
                 run.diag_error = None;
                 Ok(())
             }
-            Err(e) => Err(SlaveError::discard(format!(
-                "the step from t = {t} s (h = {h} s) cannot be completed, state left at t = {t} s: {e}"
-            ))),
+            Err(e) => {
+                run.integ = integ_before;
+                Err(SlaveError::discard(format!(
+                    "the step from t = {t} s (h = {h} s) cannot be completed, state left at t = {t} s: {e}"
+                )))
+            }
         }
     }
 

@@ -18,7 +18,7 @@
 #![allow(non_upper_case_globals)]
 
 use crate::fmi2::core::{
-    self, CallResult, Elements, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st,
+    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st,
     unsupported,
 };
 use crate::fmi2::description::VarType;
@@ -234,16 +234,15 @@ pin!(fmi3ResetTYPE, fmi3Reset);
 
 // --- Getting and setting values -------------------------------------------------------------
 
-/// The FMI 2.0 scalars of one FMI 3.0 get/set call (time excluded).
-fn scalars(inst: &Instance, want: &[&str], vrs: &[u32], n_values: usize) -> Result<(Option<()>, Vec<u32>), SlaveError> {
-    match inst.expand3(want, vrs, n_values)? {
-        Elements::Time => Ok((Some(()), Vec::new())),
-        Elements::Scalars(_, s) => Ok((None, s)),
-    }
+/// The FMI 2.0 scalars of one FMI 3.0 get/set call of a type without `time` (Int32,
+/// Enumeration, Boolean: the type check leaves time out).
+fn scalars(inst: &Instance, want: &[&str], vrs: &[u32], n_values: usize) -> Result<Vec<u32>, SlaveError> {
+    Ok(inst.expand3(want, vrs, n_values)?.scalars)
 }
 
 /// # Safety
-/// FMI 3.0 `fmi3GetFloat64`: `vr` has `nvr` elements, `values` `n_values`.
+/// FMI 3.0 `fmi3GetFloat64`: `vr` has `nvr` elements, `values` `n_values`. `time` may come with
+/// any other Float64 variables, in any position.
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi3GetFloat64(
     c: fmi3Instance,
@@ -256,13 +255,17 @@ pub unsafe extern "C" fn fmi3GetFloat64(
         // SAFETY: importer arrays of the given lengths.
         let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
         let out = unsafe { slice_mut(values, n_values, "values") }?;
-        match scalars(inst, &["Float64"], vrs, n_values)? {
-            (Some(()), _) => {
-                out[0] = inst.time;
-                Ok(Status::Ok)
-            }
-            (None, s) => inst.get_reals(&s, out),
+        let e = inst.expand3(&["Float64"], vrs, n_values)?;
+        if e.time_at.is_empty() {
+            return inst.get_reals(&e.scalars, out);
         }
+        let mut reals = vec![0.0; e.scalars.len()];
+        let status = inst.get_reals(&e.scalars, &mut reals)?;
+        let mut next = reals.into_iter();
+        for (k, o) in out.iter_mut().enumerate() {
+            *o = if e.time_at.contains(&k) { inst.time } else { next.next().expect("one value per scalar") };
+        }
+        Ok(status)
     })
 }
 pin!(fmi3GetFloat64TYPE, fmi3GetFloat64);
@@ -281,12 +284,11 @@ pub unsafe extern "C" fn fmi3SetFloat64(
         // SAFETY: importer arrays of the given lengths.
         let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
         let vals = unsafe { slice(values, n_values, "values") }?;
-        match scalars(inst, &["Float64"], vrs, n_values)? {
-            (Some(()), _) => {
-                Err(SlaveError::error("time (independent) cannot be set; fmi3SetTime sets it in Model Exchange"))
-            }
-            (None, s) => inst.set_reals(&s, vals),
+        let e = inst.expand3(&["Float64"], vrs, n_values)?;
+        if !e.time_at.is_empty() {
+            return Err(SlaveError::error("time (independent) cannot be set; fmi3SetTime sets it in Model Exchange"));
         }
+        inst.set_reals(&e.scalars, vals)
     })
 }
 pin!(fmi3SetFloat64TYPE, fmi3SetFloat64);
@@ -307,7 +309,7 @@ macro_rules! int_access {
                 // SAFETY: importer arrays of the given lengths.
                 let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
                 let out = unsafe { slice_mut(values, n_values, "values") }?;
-                let (_, s) = scalars(inst, &[$want], vrs, n_values)?;
+                let s = scalars(inst, &[$want], vrs, n_values)?;
                 let mut v = vec![0i32; s.len()];
                 inst.get_integers(&s, &mut v)?;
                 for (o, x) in out.iter_mut().zip(v) {
@@ -332,7 +334,7 @@ macro_rules! int_access {
                 // SAFETY: importer arrays of the given lengths.
                 let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
                 let vals = unsafe { slice(values, n_values, "values") }?;
-                let (_, s) = scalars(inst, &[$want], vrs, n_values)?;
+                let s = scalars(inst, &[$want], vrs, n_values)?;
                 let v = vals
                     .iter()
                     .map(|&x| i32::try_from(x).map_err(|_| SlaveError::error(format!("value {x} is out of range"))))
@@ -361,7 +363,7 @@ pub unsafe extern "C" fn fmi3GetBoolean(
         // SAFETY: importer arrays of the given lengths.
         let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
         let out = unsafe { slice_mut(values, n_values, "values") }?;
-        let (_, s) = scalars(inst, &["Boolean"], vrs, n_values)?;
+        let s = scalars(inst, &["Boolean"], vrs, n_values)?;
         inst.get_booleans(&s, out)
     })
 }
@@ -381,7 +383,7 @@ pub unsafe extern "C" fn fmi3SetBoolean(
         // SAFETY: importer arrays of the given lengths.
         let vrs = unsafe { slice(vr, nvr, "valueReferences") }?;
         let vals = unsafe { slice(values, n_values, "values") }?;
-        let (_, s) = scalars(inst, &["Boolean"], vrs, n_values)?;
+        let s = scalars(inst, &["Boolean"], vrs, n_values)?;
         inst.set_booleans(&s, vals)
     })
 }
@@ -616,11 +618,12 @@ pin!(fmi3DeserializeFMUStateTYPE, fmi3DeserializeFMUState);
 
 /// The FMI 2.0 Real scalars behind FMI 3.0 unknowns and knowns, checked against the counts.
 fn real_scalars(inst: &Instance, vrs: &[u32], n: usize, what: &str) -> Result<Vec<u32>, SlaveError> {
-    match inst.expand3(&["Float64"], vrs, n).map_err(|e| SlaveError::error(format!("{what}: {}", e.message)))? {
-        Elements::Time => Err(SlaveError::error(format!("{what}: time has no partial derivatives here"))),
-        Elements::Scalars(VarType::Real, s) => Ok(s),
-        Elements::Scalars(..) => unreachable!("Float64 variables are Real scalars"),
+    let e = inst.expand3(&["Float64"], vrs, n).map_err(|e| SlaveError::error(format!("{what}: {}", e.message)))?;
+    if !e.time_at.is_empty() {
+        return Err(SlaveError::error(format!("{what}: time has no partial derivatives here")));
     }
+    debug_assert!(e.scalars.is_empty() || e.ty == VarType::Real, "Float64 variables are Real scalars");
+    Ok(e.scalars)
 }
 
 /// # Safety
@@ -721,7 +724,23 @@ clock_fn!(fmi3SetIntervalDecimal, fmi3SetIntervalDecimalTYPE, (_vr: *const fmi3V
 clock_fn!(fmi3SetIntervalFraction, fmi3SetIntervalFractionTYPE, (_vr: *const fmi3ValueReference, _n: usize, _counters: *const fmi3UInt64, _res: *const fmi3UInt64));
 clock_fn!(fmi3SetShiftDecimal, fmi3SetShiftDecimalTYPE, (_vr: *const fmi3ValueReference, _n: usize, _shifts: *const fmi3Float64));
 clock_fn!(fmi3SetShiftFraction, fmi3SetShiftFractionTYPE, (_vr: *const fmi3ValueReference, _n: usize, _counters: *const fmi3UInt64, _res: *const fmi3UInt64));
-clock_fn!(fmi3EvaluateDiscreteStates, fmi3EvaluateDiscreteStatesTYPE, ());
+
+/// # Safety
+/// FMI 3.0 `fmi3EvaluateDiscreteStates`. These FMUs have no discrete states
+/// (`providesEvaluateDiscreteStates` is not declared). In Event Mode the call has nothing to
+/// evaluate and is answered fmi3OK without effect, as the state table has it ignored there;
+/// anywhere else it is not supported (one log line, fmi3Error).
+#[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
+pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
+    call(c, "fmi3EvaluateDiscreteStates", mask3::UNSUPPORTED, |inst| {
+        if inst.state == st::EVENT_MODE {
+            inst.log_debug(core::CAT_EVENTS, "fmi3EvaluateDiscreteStates: no discrete states, ignored");
+            return Ok(Status::Ok);
+        }
+        unsupported("fmi3EvaluateDiscreteStates (no discrete states, no clocks)")(inst)
+    })
+}
+pin!(fmi3EvaluateDiscreteStatesTYPE, fmi3EvaluateDiscreteStates);
 clock_fn!(fmi3ActivateModelPartition, fmi3ActivateModelPartitionTYPE, (_clock: fmi3ValueReference, _time: fmi3Float64));
 
 // --- Model Exchange -----------------------------------------------------------------------------

@@ -98,8 +98,11 @@ def test_fmu3_loops_equal_fmi2_loops(case):
     assert (r2["discard"] is None) == (r3["discard"] is None)
     if (ctrl, modes) == ("LqrRigid", 3):
         # The Discard of MODEL.md §13 (t = 0.320 s), reported through fmi3DoStep's lastSuccessfulTime.
+        # FMI 2.0 answers fmi2Terminated = true (stepFailed has no way back but fmi2SetFMUstate);
+        # FMI 3.0 terminateSimulation = false: the instance stays in Step Mode (issue 22 item 1).
         d = r3["discard"]
-        assert d["terminated"] and d["time"] == r2["discard"]["time"] and abs(d["time"] - 0.320) < 1e-9
+        assert r2["discard"]["terminated"] and not d["terminated"]
+        assert d["time"] == r2["discard"]["time"] and abs(d["time"] - 0.320) < 1e-9
         assert "elevator windward shock detaches" in d["message"]
 
 
@@ -124,7 +127,7 @@ def unzipped(path):
 class Plant3:
     """An FMU3Slave (or FMU3Model) of the plant, with its log lines."""
 
-    def __init__(self, name="p3", model_exchange=False, token=None, path=PLANT3):
+    def __init__(self, name="p3", model_exchange=False, token=None, path=PLANT3, logging_on=True):
         self.md = read_model_description(path)
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
         self.lines = []
@@ -136,7 +139,7 @@ class Plant3:
             self.lines.append((status, message.decode()))
 
         self.log = log
-        self.fmu.instantiate(logMessage=log)
+        self.fmu.instantiate(loggingOn=logging_on, logMessage=log)
 
     def init(self, **start):
         self.fmu.enterInitializationMode(startTime=0.0)
@@ -314,7 +317,7 @@ def test_eight_threads():
 # which calls are legal. An illegal one returns fmi3Error and logs "fmi3X: Illegal call sequence.".
 CS_TABLE = {
     #                   EnterInit Exit  Term   DoStep Get    Set    EnterEvent EnterStep
-    "instantiated":    (True, False, False, False, False, True, False, False),
+    "instantiated":    (True, False, False, False, True, True, False, False),  # Get: start values
     "initialization":  (False, True, False, False, True, True, False, False),
     "step":            (False, False, True, True, True, True, False, False),
     "terminated":      (False, False, False, False, True, False, False, False),
@@ -375,7 +378,7 @@ ME_TABLE = {
     "fmi3UpdateDiscreteStates": {E},
     "fmi3EnterContinuousTimeMode": {E},
     "fmi3CompletedIntegratorStep": {C},
-    "fmi3SetTime": {E, C},
+    "fmi3SetTime": {C},  # FMI 3.0.2 §3.2.1; Event Mode (§2.3.6) does not list it (issue 22 item 7)
     "fmi3SetContinuousStates": {C},
     "fmi3GetContinuousStateDerivatives": {N, E, C, T},
     "fmi3GetEventIndicators": {N, E, C, T},
@@ -383,7 +386,7 @@ ME_TABLE = {
     "fmi3GetNominalsOfContinuousStates": {N, E, C, T},
     "fmi3GetNumberOfContinuousStates": {I, N, E, C, T},
     "fmi3GetNumberOfEventIndicators": {I, N, E, C, T},
-    "fmi3GetFloat64": {N, E, C, T},
+    "fmi3GetFloat64": {I, N, E, C, T},  # Instantiated: start values (issue 22 item 2)
     "fmi3SetFloat64": {I, N, E, C},
     "fmi3Terminate": {E, C},
     "fmi3DoStep": set(),  # Co-Simulation only
@@ -479,3 +482,354 @@ def test_variable_dependencies_unsupported(func):
         lines = [m for s, m in p.lines if s == ERROR]
         assert len(lines) == 1 and lines[0].startswith(func) and "not supported" in lines[0], (func, state, p.lines)
         p.fmu.freeInstance()
+
+
+# ---- issue 22: FMI conformance defects, FMI 3.0 side ------------------------------------------
+
+def _do_step(p, t, h):
+    """fmi3DoStep through the C ABI: (status, terminateSimulation, lastSuccessfulTime)."""
+    b = [fmi3_bool() for _ in range(3)]
+    last = ctypes.c_double(-1.0)
+    status = p.raw("fmi3DoStep", ctypes.c_double(t), ctypes.c_double(h), True, *[ctypes.byref(v) for v in b],
+                   ctypes.byref(last))
+    return status, bool(b[1].value), last.value
+
+
+def test_discarded_step_stays_in_step_mode_and_a_smaller_step_succeeds():
+    """FMI 3.0.2 §2.2.3: "fmi3Discard: The call was not successful and the FMU is in the same state as
+    before the call. The output argument values are not defined, but the computation can continue.
+    [...] Advanced simulation algorithms can try alternative approaches to drive the simulation by
+    calling the function with different arguments or calling another function." FMI 3.0 has no
+    step-failed state (§4.2): after a Discarded fmi3DoStep the instance is in Step Mode at the same
+    communication point with the state unchanged, terminateSimulation is false, and every call of
+    Step Mode is answered as there: the issue's reproduction (phi = 0.3, delta_e = 1.0, doStep(0,
+    0.05) Discarded, then doStep(0, 0.001), which was "Illegal call sequence" and Error) is now a
+    normal answer (here a Discard again: the shock detaches at once), and with new inputs the step
+    succeeds, bit for bit as from a saved FMU state."""
+    p = Plant3("discard-retry").init()
+    saved = p.fmu.getFMUState()
+    x0 = p.x()
+    p.fmu.setFloat64([p.vr["phi"], p.vr["delta_e"]], [0.3, 1.0])
+    status, terminate, last = _do_step(p, 0.0, 0.05)
+    assert (status, terminate, last) == (DISCARD, False, 0.0), (status, terminate, last, p.lines)
+    assert np.array_equal(p.x(), x0), "state left at the start of the step"
+    status, terminate, last = _do_step(p, 0.0, 0.001)
+    assert (status, terminate, last) == (DISCARD, False, 0.0), (status, p.lines)
+    assert not any("Illegal call sequence" in m for _, m in p.lines), p.lines
+    p.fmu.setFloat64([p.vr["delta_e"]], [0.0])
+    assert _do_step(p, 0.0, 0.005) == (0, False, 0.005), p.lines
+    q = Plant3("discard-reference").init()
+    q.fmu.setFMUState(saved)
+    q.fmu.setFloat64([q.vr["phi"], q.vr["delta_e"]], [0.3, 0.0])
+    assert _do_step(q, 0.0, 0.005)[0] == 0
+    assert np.array_equal(q.x(), p.x())
+    q.fmu.freeInstance()
+    p.fmu.freeInstance()
+
+
+def test_discard_mid_run_retry_with_a_smaller_step():
+    """The issue's case: with delta_e = 0.8 from trim the step at t = 0.85 s is discarded at h = 0.05 s,
+    and h = 0.01 s from the same point succeeds with no FMU state restored, bit for bit as the same
+    step from an FMU state saved at 0.85 s (the Discard left the integrator's memory as it was)."""
+    p = Plant3("discard-mid").init()
+    p.fmu.setFloat64([p.vr["delta_e"]], [0.8])
+    t, h = 0.0, 0.05
+    while True:
+        saved = p.fmu.getFMUState()
+        status, terminate, last = _do_step(p, t, h)
+        if status == DISCARD:
+            break
+        assert status == 0 and t < 2.0, (t, status, p.lines)
+        t = round(t + h, 12)
+    assert t == pytest.approx(0.85, abs=1e-9) and not terminate and last == pytest.approx(t, abs=1e-12)
+    assert _do_step(p, t, 0.01) == (0, False, pytest.approx(t + 0.01, abs=1e-12)), p.lines
+    q = Plant3("discard-mid-ref").init()
+    q.fmu.setFMUState(saved)
+    assert _do_step(q, t, 0.01)[0] == 0
+    assert np.array_equal(q.x(), p.x())
+    q.fmu.freeInstance()
+    p.fmu.freeInstance()
+
+
+def _start_value(v):
+    if v.type == "Boolean":
+        return [s in ("true", "1") for s in v.start.split()]
+    if v.type in ("Int32", "Enumeration"):
+        return [int(s) for s in v.start.split()]
+    return [float(s) for s in v.start.split()]
+
+
+def _get(fmu, v, n):
+    return {"Float64": fmu.getFloat64, "Int32": fmu.getInt32, "Enumeration": fmu.getInt64,
+            "Boolean": fmu.getBoolean}[v.type]([v.valueReference], nValues=n)
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_get_start_values_in_instantiated(name):
+    """FMI 3.0.2 §2.3.2, state Instantiated, "Get variable start values as defined in
+    modelDescription.xml" with fmi3Get{VariableType} (fmi-standard issue #1278; the Reference FMUs'
+    masks allow it). Every variable with a start value, of every type, answers it in Instantiated, and
+    the instance goes on to Initialization Mode; a calculated one (no start) is refused by name."""
+    path = str(fmu3_loop.DIST3 / f"{name}.fmu")
+    p = Plant3(f"start-{name}", path=path)
+    with_start = [v for v in p.md.modelVariables if v.start is not None]
+    assert {v.type for v in with_start} >= {"Float64"}
+    for v in with_start:
+        want = _start_value(v)
+        got = list(_get(p.fmu, v, len(want)))
+        if v.type == "Float64":
+            assert np.array_equal(np.array(got), np.array(want)), (name, v.name, got, want)
+        else:
+            assert [type(w)(g) for g, w in zip(got, want)] == want, (name, v.name, got, want)
+    assert not any(s >= ERROR for s, _ in p.lines), p.lines
+    p.fmu.enterInitializationMode(startTime=0.0)
+    p.fmu.exitInitializationMode()
+    calculated = [v for v in p.md.modelVariables if v.start is None and v.causality != "independent"]
+    assert calculated
+    p.fmu.reset()
+    p.lines.clear()
+    v = calculated[0]
+    with pytest.raises(FMICallException):
+        _get(p.fmu, v, 1)
+    assert any(f"variable {v.name} " in m and "no start value" in m for _, m in p.lines), p.lines
+    p.fmu.freeInstance()
+
+
+@pytest.mark.parametrize("case", [("HypersonicVehicle", "v"), ("HypersonicVehicle", "theta"),
+                                  ("LqiScheduled", "int_v")])
+def test_states_are_not_set_with_set_float64(case):
+    """Pinned (issue 22 item 3, no change): FMI 3.0.2 §2.4 "In super state Initialized,
+    fmi3Set{VariableType} must not be called on any of the local variables"; a state is set with
+    fmi3SetContinuousStates. In Continuous-Time Mode fmi3SetFloat64 of a state (the plant's state
+    outputs, LqiScheduled's integrator int_v) is fmi3Error with a line naming it."""
+    name, var = case
+    p = Plant3(f"set-state-{var}", model_exchange=True, path=str(fmu3_loop.DIST3 / f"{name}.fmu"))
+    p.fmu.enterInitializationMode(startTime=0.0)
+    p.fmu.exitInitializationMode()
+    p.fmu.enterContinuousTimeMode()
+    with pytest.raises(FMICallException):
+        p.fmu.setFloat64([p.vr[var]], [1.0])
+    assert any(f"variable {var} " in m and "cannot be set in state continuousTimeMode" in m for _, m in p.lines), \
+        p.lines
+    p.fmu.freeInstance()
+
+
+def _logged(p):
+    return [m for _, m in p.lines]
+
+
+def test_logging_off_at_instantiate_calls_no_logger():
+    """FMI 3.0.2 §2.3.1: "If loggingOn == fmi3False, then any logging is disabled and the logMessage
+    callback function is not called by the FMU." An illegal call is still fmi3Error, silently; with
+    loggingOn == fmi3True the same call logs its line (category logStatusError)."""
+    quiet = Plant3("quiet", logging_on=False)
+    status, _, _ = _do_step(quiet, 0.0, 0.005)
+    assert status == ERROR and quiet.lines == []
+    loud = Plant3("loud", logging_on=True)
+    assert _do_step(loud, 0.0, 0.005)[0] == ERROR
+    assert _logged(loud)[-1] == "fmi3DoStep: Illegal call sequence.", loud.lines
+    quiet.fmu.freeInstance()
+    loud.fmu.freeInstance()
+
+
+def test_set_debug_logging_switches_only_the_named_categories():
+    """FMI 3.0.2 §2.3.1, fmi3SetDebugLogging: "If loggingOn == fmi3True, debug logging is enabled for
+    the log categories specified in categories, otherwise it is disabled. [...] If nCategories == 0,
+    loggingOn applies to all log categories." So (false, [logFmiCalls]) leaves logEvents on (the
+    "initialized" line), and (true, [A]) then (true, [B]) leaves A and B on."""
+    p = Plant3("cats3")
+    p.fmu.setDebugLogging(False, ["logFmiCalls"])
+    p.init()
+    assert "fmi3ExitInitializationMode: initialized" in _logged(p)
+    assert "fmi3ExitInitializationMode" not in _logged(p)
+    p.fmu.reset()
+    p.fmu.setDebugLogging(False, [])  # all off
+    p.fmu.setDebugLogging(True, ["logEvents"])
+    p.fmu.setDebugLogging(True, ["logFmiCalls"])
+    p.lines.clear()
+    p.init()
+    assert "fmi3ExitInitializationMode: initialized" in _logged(p) and "fmi3ExitInitializationMode" in _logged(p)
+    # All off: not even an error line.
+    p.fmu.setDebugLogging(False, [])
+    p.lines.clear()
+    assert p.raw("fmi3EnterInitializationMode", False, ctypes.c_double(0.0), ctypes.c_double(0.0), False,
+                 ctypes.c_double(0.0)) == ERROR
+    assert p.lines == []
+    p.fmu.freeInstance()
+
+
+def test_get_time_with_other_float64s():
+    """Issue 21 item 4: one fmi3GetFloat64 may mix `time` (999) with any other Float64 variables, in any
+    order (FMI 3.0.2 §2.2.6.2 has no rule against it); in Step Mode [999, v] returns both, and the
+    instance stays usable."""
+    p = Plant3("time-mix").init()
+    p.fmu.doStep(0.0, 0.005)
+    v = p.fmu.getFloat64([p.vr["v"]])[0]
+    assert list(p.fmu.getFloat64([999, p.vr["v"]])) == [0.005, v]
+    both = p.fmu.getFloat64([p.vr["v"], 999, p.vr["alpha"], 999])
+    assert list(both) == [v, 0.005, p.fmu.getFloat64([p.vr["alpha"]])[0], 0.005]
+    with pytest.raises(FMICallException):
+        p.fmu.setFloat64([999, p.vr["phi"]], [1.0, 0.3])
+    p.fmu.reset()
+    p.init()
+    p.fmu.doStep(0.0, 0.005)
+    assert not any("Illegal" in m for m in _logged(p))
+    p.fmu.freeInstance()
+
+
+def test_an_error_leaves_the_instance_terminated():
+    """FMI 3.0.2 §2.3.1: "If any function called in super state FMU State Setable returns fmi3Error, the
+    FMU enters state Terminated", and §2.2.3 fmi3Error: "When detecting illegal arguments or a function
+    call not allowed in the current state according to the respective state machine, the FMU must
+    return fmi3Error." So an illegal call changes the state: after it, only what Terminated allows
+    (getters, Reset, FMU state functions, FreeInstance); fmi3Terminate is then itself illegal, and
+    fmi3Reset or fmi3SetFMUState bring the instance back."""
+    p = Plant3("error-terminated").init()
+    saved = p.fmu.getFMUState()
+    assert p.raw("fmi3ExitInitializationMode") == ERROR
+    assert p.fmu.getFloat64([p.vr["v"]])[0] > 0.0
+    assert p.raw("fmi3Terminate") == ERROR
+    assert _logged(p)[-1] == "fmi3Terminate: Illegal call sequence."
+    p.fmu.setFMUState(saved)
+    p.fmu.doStep(0.0, 0.005)
+    p.fmu.terminate()
+    p.fmu.reset()
+    p.init()
+    p.fmu.doStep(0.0, 0.005)
+    p.fmu.freeInstance()
+
+
+def test_evaluate_discrete_states_in_event_mode_is_ignored():
+    """Issue 22 item 7: fmi3EvaluateDiscreteStates in Event Mode has nothing to evaluate (no discrete
+    states, no clocks) and is answered fmi3OK without effect; outside Event Mode it stays unsupported."""
+    p = Plant3("eval-ds", model_exchange=True)
+    p.fmu.enterInitializationMode(startTime=0.0)
+    p.fmu.exitInitializationMode()
+    x = p.x()
+    assert p.raw("fmi3EvaluateDiscreteStates") == 0
+    assert np.array_equal(p.x(), x)
+    p.fmu.enterContinuousTimeMode()
+    assert p.raw("fmi3EvaluateDiscreteStates") == ERROR
+    p.fmu.freeInstance()
+
+
+# ---- declared output dependencies against the FMUs (issue 22 item 5) --------------------------
+
+# A point where each FMU's outputs move with every known they depend on: the Command 0.5 s into a
+# ramp (both references change with time), the others at their start values.
+DEP_SETUP = {"Command": ({"time_1": 0.5, "v_1": 2400.0, "h_1": 26100.0}, {"segments": 1}, 1.0)}
+
+
+def _me_instance(name, standard):
+    from fmpy.fmi2 import FMU2Model
+    path = str((fmu3_loop.DIST3 if standard == 3 else fmu_loop.DIST) / f"{name}.fmu")
+    md = read_model_description(path)
+    cls = FMU3Model if standard == 3 else FMU2Model
+    fmu = cls(guid=md.guid, unzipDirectory=unzipped(path), modelIdentifier=md.modelExchange.modelIdentifier,
+              instanceName=f"deps{standard}-{name}")
+    fmu.instantiate()
+    reals, ints, t = DEP_SETUP.get(name, ({}, {}, 0.0))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    if standard == 3:
+        fmu.enterInitializationMode(startTime=0.0)
+        fmu.setInt32([vr[k] for k in ints], list(ints.values()))
+        fmu.setFloat64([vr[k] for k in reals], list(reals.values()))
+        fmu.exitInitializationMode()
+        fmu.updateDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        get, set_ = fmu.getFloat64, fmu.setFloat64
+    else:
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.setInteger([vr[k] for k in ints], list(ints.values()))
+        fmu.setReal([vr[k] for k in reals], list(reals.values()))
+        fmu.exitInitializationMode()
+        fmu.newDiscreteStates()
+        fmu.enterContinuousTimeMode()
+        get, set_ = fmu.getReal, fmu.setReal
+    fmu.setTime(t)
+    return md, fmu, get, set_, t
+
+
+@pytest.mark.parametrize("standard", [2, 3])
+@pytest.mark.parametrize("name", FMUS)
+def test_declared_output_dependencies(name, standard):
+    """Every output's declared `dependencies` (ModelStructure) against the FMU, in Model Exchange
+    (Continuous-Time Mode): a known the output is not declared to depend on must not move it. The
+    knowns are the inputs, the continuous states and the independent variable (FMI 3.0.2 §2.4.8;
+    FMI 2.0.5 §2.2.8). Sensitivities: the directional derivatives where the FMU provides them (the
+    plant), central finite differences otherwise, and for time a finite difference in time
+    (fmi3SetTime). FMI 2.0 descriptions declare no independent variable, so time is checked for
+    FMI 3.0 only (the Command's v_ref and h_ref list time, 999, there: issue 22 item 5). An output
+    that is itself a state is its own known, not a dependency."""
+    md, fmu, get, set_, t0 = _me_instance(name, standard)
+    states = [d.variable.derivative for d in md.derivatives]
+    inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in ("Real", "Float64")]
+    nx = len(states)
+    x0 = (ctypes.c_double * max(nx, 1))()
+    if nx:
+        fmu.getContinuousStates(x0, nx)
+    provides_dd = bool(md.modelExchange.providesDirectionalDerivative)
+    if provides_dd and (inputs or states):
+        # Provided for these unknowns? (An fmiError ends an instance's run: ask a throwaway one.)
+        _, probe, *_ = _me_instance(name, standard)
+        try:
+            probe.getDirectionalDerivative([u.variable.valueReference for u in md.outputs
+                                            if u.variable.type in ("Real", "Float64")],
+                                           [(inputs or states)[0].valueReference], [1.0])
+        except FMICallException:
+            provides_dd = False
+        probe.freeInstance()
+    # Real outputs (the plant's Boolean `choked` has no derivative to compare).
+    outputs = [u for u in md.outputs if u.variable.type in ("Real", "Float64")]
+    out_vrs = [u.variable.valueReference for u in outputs]
+    y0 = np.array(get(out_vrs))
+    scale = np.maximum(np.abs(y0), 1.0)
+
+    def moved_by(kind, k):
+        """|dy/dk| * (a unit-relative change of k) for every output."""
+        if kind == "time":
+            d = 1e-4
+            fmu.setTime(t0 + d)
+            y = np.array(get(out_vrs))
+            fmu.setTime(t0)
+            return np.abs(y - y0) / d
+        var = inputs[k] if kind == "input" else states[k]
+        if provides_dd:
+            return np.abs(np.array(fmu.getDirectionalDerivative(out_vrs, [var.valueReference], [1.0])))
+        if kind == "input":
+            u = get([var.valueReference])[0]
+            d = 1e-6 * max(abs(u), 1.0)
+            set_([var.valueReference], [u + d])
+            y = np.array(get(out_vrs))
+            set_([var.valueReference], [u])
+        else:
+            x = (ctypes.c_double * nx)(*x0)
+            d = 1e-6 * max(abs(x0[k]), 1.0)
+            x[k] += d
+            fmu.setContinuousStates(x, nx)
+            y = np.array(get(out_vrs))
+            fmu.setContinuousStates(x0, nx)
+        return np.abs(y - y0) / d
+
+    knowns = [("input", k, v) for k, v in enumerate(inputs)] + [("state", k, v) for k, v in enumerate(states)]
+    if standard == 3:
+        knowns.append(("time", 0, next(v for v in md.modelVariables if v.causality == "independent")))
+    checked = 0
+    for kind, k, var in knowns:
+        sens = moved_by(kind, k)
+        for i, u in enumerate(outputs):
+            if u.variable is var:
+                continue
+            declared = u.dependencies is None or any(d is var for d in u.dependencies)
+            if not declared:
+                assert sens[i] <= 1e-9 * scale[i], (
+                    f"{name} FMI {standard}.0: output {u.variable.name} moves with {kind} {var.name} "
+                    f"(|d/d{var.name}| = {sens[i]:.3e}) but its dependencies do not list it")
+            checked += 1
+    assert checked == len(knowns) * len(outputs) - sum(u.variable in [v for _, _, v in knowns] for u in outputs)
+    if name == "Command" and standard == 3:
+        t_var = knowns[-1][2]
+        assert all(any(d is t_var for d in u.dependencies) for u in outputs)
+        assert np.all(moved_by("time", 0) > 1.0), "v_ref and h_ref ramp at 2 m/s^2 and 20 m/s"
+    fmu.freeInstance()

@@ -133,6 +133,33 @@ def test_command_model_exchange_is_the_shaped_reference(fmi3):
     assert cs["h_ref"][-1] == sv["h_1"] and cs["v_ref"][-1] == sv["v_1"]
 
 
+@pytest.mark.parametrize("h", [0.3, 0.37, 0.25])
+@pytest.mark.parametrize("fmi3", [False, True])
+def test_command_cs_equals_me_whatever_the_grid(fmi3, h):
+    """Issue 22 item 6: DoStep(t, h) gives the references at t + h of the continuous profile, also when
+    a segment time lies inside the step. time_1 = 1 s, v_1 = 2400 m/s, h_1 = 26100 m: with h = 0.3 s
+    the step (0.9, 1.2) straddles time_1, and at t = 1.2 s the ramp (2 m/s^2, 20 m/s) has run 0.2 s:
+    (v0 + 0.4, h0 + 4), as Model Exchange (a function of time) gives; before the fix CS started the
+    ramp at the next communication point, 0.2 s late for the whole ramp. CS = ME to 1e-9 on grids that
+    straddle time_1 (0.3, 0.37) and one that hits it (0.25)."""
+    path = str((fmu3_loop.DIST3 if fmi3 else DIST) / "Command.fmu")
+    start = {v.name: float(v.start) for v in read_model_description(path).modelVariables
+             if v.start is not None and v.name in ("v0", "h0")}
+    sv = {"segments": 1, "time_1": 1.0, "v_1": 2400.0, "h_1": 26100.0}
+    kw = dict(stop_time=round(32 * h, 10), output_interval=h, start_values=sv, output=["v_ref", "h_ref"])
+    cs = simulate_fmu(path, fmi_type="CoSimulation", **kw)
+    me = simulate_fmu(path, fmi_type="ModelExchange", solver="Euler", step_size=h, **kw)
+    assert len(cs) == len(me) and np.array_equal(cs["time"], me["time"])
+    for n in ("v_ref", "h_ref"):
+        assert np.max(np.abs(cs[n] - me[n])) <= 1e-9 * np.max(np.abs(me[n])), (n, np.max(np.abs(cs[n] - me[n])))
+    if h == 0.3:
+        k = int(np.argmin(np.abs(cs["time"] - 1.2)))
+        assert cs["v_ref"][k] == pytest.approx(start["v0"] + 0.4, abs=1e-9)
+        assert cs["h_ref"][k] == pytest.approx(start["h0"] + 4.0, abs=1e-9)
+    # The shaped end: h reaches h_1 at 1 + 100/20 = 6 s, v reaches v_1 at 1 + (2400 - v0)/2.
+    assert cs["h_ref"][-1] == pytest.approx(26100.0, abs=1e-9) and cs["v_ref"][-1] == pytest.approx(2400.0, abs=1e-9)
+
+
 @pytest.mark.parametrize("fmi3", [False, True])
 @pytest.mark.parametrize("fmi_type", ["CoSimulation", "ModelExchange"])
 def test_command_starts_at_the_start_time(fmi3, fmi_type):
