@@ -443,7 +443,8 @@ fn debug_logging_follows_the_fmi2_text() {
     start(&q);
     assert!(!calls(&q) && !initialized(&q), "debug logging off: {:?}", q.log());
     assert_eq!(q.exit(), ERROR);
-    assert_eq!(q.log(), ["fmi2ExitInitializationMode: Illegal call sequence."]);
+    // The switching call itself is logged (debug logging was still on), then only the status line.
+    assert_eq!(q.log(), ["fmi2SetDebugLogging", "fmi2ExitInitializationMode: Illegal call sequence."]);
     let r = try_instantiate_as(ID, hv::GUID, "log2-quiet", fmi2Type_fmi2CoSimulation, false).unwrap();
     assert_eq!(r.do_step(0.0, 0.005), ERROR);
     assert_eq!(r.log(), ["fmi2DoStep: Illegal call sequence."]);

@@ -219,8 +219,9 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
              form about the trim linearization, so the bending modes do not limit the step). GetDirectionalDerivative \
              (and, in FMI 3.0, GetAdjointDerivative) gives exact derivatives (forward-mode dual numbers). A step the model cannot complete (a detached \
              shock, a non-finite result) returns Discard with the state unchanged and a log line naming the cause; \
-             fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) (FMI 2.0), or fmi3DoStep's \
-             lastSuccessfulTime and terminateSimulation (FMI 3.0), then answer.</p>\n\
+             fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) (FMI 2.0: stepFailed, \
+             fmi2Terminated true), or fmi3DoStep's lastSuccessfulTime and terminateSimulation (FMI 3.0: false, the instance stays \
+             in Step Mode at the same point, so a smaller step may be tried), then answer.</p>\n\
              <h2>Closed loops at Ma 8 / 26 km (dv0 = +10 m/s, dalpha0 = +0.01 rad, h = 5 ms, Gauss-Seidel, 30 s)</h2>\n",
         );
     } else if id == "LqiScheduled" {
@@ -232,7 +233,10 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
              u = sat(u* + K [x - x_r; int_v; int_h]), (K, x*, u*) interpolated bilinearly at the reference (v_ref / a(h_ref), h_ref), \
              x_r = x* with v, h replaced by v_ref, h_ref; its output after the step; then the integrators advance by h (v - v_ref, h - h_ref), \
              held while an output limit binds and the increment would push it further (conditional integration). Model Exchange: \
-             int_v, int_h are continuous states, the outputs follow the inputs. A non-finite input is refused (Error); a reference \
+             int_v, int_h are continuous states, the outputs follow the inputs. Model Exchange and Co-Simulation are different \
+             systems: flown fully continuous (plant + LqiScheduled + Command as Model Exchange, RK45 at rtol 1e-9) the climb of \
+             scenario (b) differs from the 5 ms Co-Simulation loop by up to 2.9e-3 of a state's nominal over 20 s (eta1 at 1.25 s; \
+             examples/lqi_me_vs_cs.py), since Co-Simulation holds the inputs over each step: expect that, not the tolerance. A non-finite input is refused (Error); a reference \
              v_ref <= 0 (a host whose connections start at 0) is refused with a warning and the step holds outputs and integrators. \
              The inputs start at the flexible design trim at Ma 8 / 26 km: unconnected, the controller holds that trim. It has the \
              inputs and outputs of LqrFlexible plus v_ref, h_ref: swapping is a drop-in change of the controller.</p>\n\
@@ -243,8 +247,9 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
             "<p>The reference generator of waverider's tracking loop (waverider::sim::command, the code of `waverider simulate \
              --command`). segments (0 .. 8) segments (time_i, v_i, h_i) are used: from time_i on, the targets are v_i m/s and h_i m; \
              before the first the targets are v0, h0, where the references start at t = 0. Each reference moves toward its target \
-             at most at rate_v (m/s2) and rate_h (m/s). Co-Simulation: after DoStep(t, h) the outputs are the references at t + h, \
-             moved toward the target in force at t. Model Exchange: no states; the outputs are the exact rate-limited references at \
+             at most at rate_v (m/s2) and rate_h (m/s). Co-Simulation: after DoStep(t, h) the outputs are the references at t + h \
+             of the continuous profile whatever the step grid (a step is cut at the segment times inside it), so they equal the \
+             Model Exchange outputs at the communication points. In FMI 3.0 v_ref and h_ref depend on time (999). Model Exchange: no states; the outputs are the exact rate-limited references at \
              the time of the last SetTime (continuous, with kinks at the segment times). Values are checked when set; the order of \
              the used segments' times at ExitInitializationMode.</p>\n",
         );
