@@ -174,7 +174,11 @@ fn set_time_in_event_mode_only_without_states() {
 /// The plant's state outputs and LqiScheduled's integrator int_v are refused there, by name.
 #[test]
 fn states_are_not_set_with_set_real() {
-    for (id, guid, var) in [("HypersonicVehicle", hv::GUID, "v"), ("HypersonicVehicle", hv::GUID, "theta"), ("LqiScheduled", lq::GUID, "int_v")] {
+    for (id, guid, var) in [
+        ("HypersonicVehicle", hv::GUID, "v"),
+        ("HypersonicVehicle", hv::GUID, "theta"),
+        ("LqiScheduled", lq::GUID, "int_v"),
+    ] {
         let p = me_started(id, guid, &format!("setstate-{var}"));
         let vr = p.vr(id, var);
         let (_, before) = p.get_real(&[vr]);

@@ -44,7 +44,9 @@ pub enum Status {
 pub type CallResult = Result<Status, SlaveError>;
 
 /// FMI states (bit set), shared by both standards: FMI 2.0 stepComplete is FMI 3.0 Step Mode;
-/// stepFailed is where both go after a Discarded step.
+/// stepFailed is where FMI 2.0 goes after a Discarded step (FMI 3.0 stays in Step Mode); the
+/// error state is FMI 2.0's error and, for FMI 3.0, Terminated as an fmi3Error leaves it (FMI
+/// 3.0.2 §2.3.1: the masks allow there what Terminated allows).
 pub mod st {
     pub const INSTANTIATED: u16 = 1 << 0;
     pub const INITIALIZATION: u16 = 1 << 1;
@@ -102,9 +104,9 @@ pub mod mask {
 }
 
 /// The FMI 3.0 legality table (FMI 3.0.2 §3.2 Model Exchange, §4.2 Co-Simulation without event
-/// mode: Initialization Mode → Step Mode), one mask per function. Step Mode is `STEP_COMPLETE`;
-/// after a Discarded step the instance is in `STEP_FAILED` (it may be terminated, reset or set to
-/// a saved state, not stepped).
+/// mode: Initialization Mode → Step Mode), one mask per function. Step Mode is `STEP_COMPLETE`,
+/// also after a Discarded step (FMI 3.0 has no step-failed state); `STEP_FAILED` stays in the masks
+/// only for FMU states saved there by earlier builds.
 pub mod mask3 {
     use super::st::*;
     const ME_RUN: u16 = EVENT_MODE | CONTINUOUS_TIME_MODE;
@@ -357,6 +359,11 @@ pub fn call(
     }
     let wrong_interface =
         (allowed & st::ME_ONLY != 0 && !inst.model_exchange) || (allowed & st::CS_ONLY != 0 && inst.model_exchange);
+    // An illegal call is an Error like any other, and so changes the state (issue 21, "Also"):
+    // FMI 2.0.5 §2.1.3, after fmi2Error "the simulation cannot be continued with this FMU
+    // instance" (fmi2SetFMUstate, fmi2Reset or fmi2FreeInstance); FMI 3.0.2 §2.3.1, "If any
+    // function called in super state FMU State Setable returns fmi3Error, the FMU enters state
+    // Terminated". The Reference FMUs do the same (their state check fails into CALL(Error)).
     if inst.state & allowed == 0 || wrong_interface {
         inst.log(Status::Error, "logStatusError", &format!("{func}: Illegal call sequence."));
         inst.state = st::ERROR;
@@ -486,7 +493,8 @@ fn has_start(meta: &super::slave::VarMeta) -> bool {
         Initial::Exact | Initial::Approx => true,
         Initial::Calculated => false,
         Initial::Unset => {
-            matches!(meta.causality, Causality::Parameter | Causality::Input) || meta.variability == Variability::Constant
+            matches!(meta.causality, Causality::Parameter | Causality::Input)
+                || meta.variability == Variability::Constant
         }
     }
 }

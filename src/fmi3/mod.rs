@@ -7,8 +7,10 @@
 //!
 //! Co-Simulation has no event mode: Initialization Mode → Step Mode, `fmi3DoStep` never returns
 //! early and writes all four out-arguments on every return; a step the model cannot complete is
-//! fmi3Discard with the state kept, `lastSuccessfulTime` = the step's start and
-//! `terminateSimulation` = true. Model Exchange: 11 continuous states (plant), no event
+//! fmi3Discard with the state kept, `lastSuccessfulTime` = the step's start,
+//! `terminateSimulation` = false and the instance still in Step Mode at that point (FMI 3.0.2
+//! §2.2.3; docs/fmi.md). Logging follows the enabled categories only (loggingOn = false: no
+//! logger call at all). Model Exchange: 11 continuous states (plant), no event
 //! indicators. Not supported (one log line, fmi3Error; the descriptions do not declare them):
 //! clocks, scheduled execution, Configuration Mode (no structural parameters), variable
 //! dependencies at run time (the descriptions carry them), output derivatives, Float32, the
@@ -18,8 +20,7 @@
 #![allow(non_upper_case_globals)]
 
 use crate::fmi2::core::{
-    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st,
-    unsupported,
+    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st, unsupported,
 };
 use crate::fmi2::description::VarType;
 use crate::fmi2::fmu_state;

@@ -385,3 +385,15 @@ def test_calculated_parameters(waverider):
         assert n == envelope_trimmed(waverider, "--rigid", "--mach", "7:8:0.5", "--altitude", "24000:30000:1000") == 21
     finally:
         r.close()
+
+
+def test_lqi_model_exchange_against_co_simulation_figure():
+    """The figure docs/fmi.md and LqiScheduled's FMU documentation state (issue 22, "Also"): flown fully
+    continuous (plant + LqiScheduled + Command in Model Exchange, RK45 at rtol 1e-9) the climb differs
+    from the 5 ms Co-Simulation loop by a few thousandths of a state's nominal over 20 s (2.87e-3,
+    eta1 at 1.25 s; `examples/lqi_me_vs_cs.py 20`): more than the tolerance by far, as expected from
+    held against continuous inputs, and bounded."""
+    import lqi_me_vs_cs
+    err, state, t = lqi_me_vs_cs.main(20.0)
+    assert 1e-3 < err < 5e-3 and state.startswith("eta"), (err, state, t)
+    assert f"{err:.1e}" == "2.9e-03", err
