@@ -142,6 +142,9 @@ def test_fmpy_ssp_flexible_loop(tmp_path, waverider):
 
 def test_fmpy_ssp_rigid_loop_ends_in_discard():
     ssp = DIST / "ssp" / "closed-loop-lqr-rigid.ssp"
+    # LOG keeps every test's lines, and an earlier loop's plant (also "plant") may have logged its
+    # own Discard: read only this run's.
+    fmu_loop.LOG.lines.clear()
     with pytest.raises(FMICallException) as e:
         simulate_ssp(str(ssp), stop_time=30.0, step_size=H, parameter_set=bindings(ssp))
     assert e.value.status == 2  # fmi2Discard
