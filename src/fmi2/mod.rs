@@ -594,8 +594,11 @@ pin!(fmi2CompletedIntegratorStepTYPE, fmi2CompletedIntegratorStep);
 
 /// # Safety
 /// FMI 2.0 `fmi2SetTime`: Continuous-Time Mode, and Event Mode only for an FMU without
-/// continuous states (FMI 2.0.5 §3.2.3; the Command and the regulators have none, the plant and
-/// LqiScheduled have states, so for them it is an illegal call there).
+/// continuous states (FMI 2.0.5 §3.2.3: the table's Event Mode entry for fmi2SetTime carries the
+/// footnote added by fmi-standard issue #394, only for a pure discrete-time FMU, the variant of
+/// §3.1 whose time advances by fmi2SetTime in Event Mode because it has no continuous-time
+/// equations). The Command and the regulators have no states; the plant and LqiScheduled have,
+/// so for them it is an illegal call there.
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2SetTime(c: fmi2Component, time: fmi2Real) -> fmi2Status {
     call(c, "fmi2SetTime", mask::SET_TIME, |inst| {

@@ -728,9 +728,10 @@ clock_fn!(fmi3SetShiftFraction, fmi3SetShiftFractionTYPE, (_vr: *const fmi3Value
 
 /// # Safety
 /// FMI 3.0 `fmi3EvaluateDiscreteStates`. These FMUs have no discrete states
-/// (`providesEvaluateDiscreteStates` is not declared). In Event Mode the call has nothing to
-/// evaluate and is answered fmi3OK without effect, as the state table has it ignored there;
-/// anywhere else it is not supported (one log line, fmi3Error).
+/// (`providesEvaluateDiscreteStates` is not declared). FMI 3.0.2 §2.3.6, Event Mode: "If
+/// providesEvaluateDiscreteStates is true, then execute state transition function of the model
+/// partitions [...] else function is ignored": there it is fmi3OK without effect; anywhere else
+/// it is not supported (one log line, fmi3Error).
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
     call(c, "fmi3EvaluateDiscreteStates", mask3::UNSUPPORTED, |inst| {

@@ -700,8 +700,10 @@ def test_an_error_leaves_the_instance_terminated():
 
 
 def test_evaluate_discrete_states_in_event_mode_is_ignored():
-    """Issue 22 item 7: fmi3EvaluateDiscreteStates in Event Mode has nothing to evaluate (no discrete
-    states, no clocks) and is answered fmi3OK without effect; outside Event Mode it stays unsupported."""
+    """Issue 22 item 7: FMI 3.0.2 §2.3.6, Event Mode: "If providesEvaluateDiscreteStates is true, then
+    execute state transition function of the model partitions [...] else function is ignored". These
+    FMUs do not provide it (no discrete states, no clocks): in Event Mode fmi3OK without effect; outside
+    Event Mode it stays unsupported (fmi3Error)."""
     p = Plant3("eval-ds", model_exchange=True)
     p.fmu.enterInitializationMode(startTime=0.0)
     p.fmu.exitInitializationMode()
