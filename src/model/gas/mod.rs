@@ -9,21 +9,16 @@
 //! The flow functions are generic over [`Real`]: the solves run on the real parts and their roots
 //! are lifted to dual numbers by the implicit-function theorem (see [`super::real`]).
 
+mod flow;
+
+pub use flow::{Flow, pow_isentropic};
+
 use super::constants::GAMMA;
 use super::error::{ModelError, Surface};
 use super::real::Real;
+use flow::{GM1, GP1};
 use std::f64::consts::PI;
 
-/// A uniform flow state (Mach number, static pressure [Pa], static temperature [K]).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Flow<T = f64> {
-    pub mach: T,
-    pub p: T,
-    pub t: T,
-}
-
-const GM1: f64 = GAMMA - 1.0;
-const GP1: f64 = GAMMA + 1.0;
 const MAX_ITER: usize = 200;
 
 /// A Halley (or Newton) step ends the solve when it is at most this fraction of the iterate:
@@ -329,12 +324,6 @@ fn shock_flow<T: Real>(
     let sin_turned = x.sqrt() * cos_d - (-x + 1.0).sqrt() * sin_d;
     let mach = ((mn2 * (0.5 * GM1) + 1.0) / (mn2 * GAMMA - 0.5 * GM1)).sqrt() / sin_turned;
     Ok(Flow { mach, p: up.p * p_ratio, t: up.t * t_ratio })
-}
-
-/// r^(γ/(γ−1)) = r^3.5 for γ = 1.4, as r³√r (no `powf`).
-#[inline]
-pub fn pow_isentropic<T: Real>(r: T) -> T {
-    r * r * r * r.sqrt()
 }
 
 const K_PM: f64 = 2.449489742783178; // √((γ+1)/(γ−1)) = √6 for γ = 1.4
