@@ -2,6 +2,23 @@
 //! the Prandtl-Meyer expansion and its inverse (§4), the turn operator (S-4.5) and the
 //! supersonic root of the isentropic area rule (S-7.1, S-7.7).
 //!
+//! One file per flow solver, each reading as its equations, over the pieces they share:
+//!
+//! - `shock`: the weak oblique shock, (S-3.1)-(S-3.4);
+//! - `prandtl_meyer`: ν(M), its inverse, vacuum and the expanded flow, (S-4.1)-(S-4.4);
+//! - `area`: the isentropic area rule of the diffuser and the inner nozzle, (S-7.1), (S-7.7);
+//! - `angle`: the shared trigonometry, an angle with its sine and cosine ([`Angle`]) and the
+//!   cowl's constant turn ([`FixedTurn`]);
+//! - `flow`: the flow state [`Flow`], γ ± 1 and the isentropic pressure law ([`pow_isentropic`]);
+//! - `solve`: the bracketed Halley iteration all three solves use.
+//!
+//! This file holds the turn operator (S-4.5), which picks the shock or the expansion, and
+//! [`Freestream`], which shares what depends on M∞ alone between the panels that turn the free
+//! stream; it re-exports the solvers' public items, so that `model::gas::X` names them all. The
+//! solver files name none of this file's items (no import circle). The Rayleigh line of the
+//! combustor (S-7.4)-(S-7.6) is a closed form with no solve and no shared trigonometry: it stays
+//! with the scramjet's stations in [`super::engine`].
+//!
 //! Every iterative solve is a unique root converged to 1e-14 relative or better, kept inside a
 //! bracket (bisection whenever a Newton step leaves it), so no input can make it loop or return a
 //! point outside the model's domain.
