@@ -17,6 +17,8 @@ pub mod structure;
 pub mod vehicle;
 
 pub use error::{ModelError, Surface};
+pub use params::{ElasticCoupling, Params};
+pub use vehicle::{INPUT_NAMES, Input, Intermediates, N_INPUTS, N_STATES, STATE_NAMES, State, Vehicle};
 
 /// Helpers of the model's unit tests.
 #[cfg(test)]
@@ -48,5 +50,3 @@ pub(crate) mod testing {
         r[levels]
     }
 }
-pub use params::{ElasticCoupling, Params};
-pub use vehicle::{INPUT_NAMES, Input, Intermediates, N_INPUTS, N_STATES, STATE_NAMES, State, Vehicle};

@@ -72,8 +72,8 @@ mod tests {
             (*counts.iter().max().unwrap(), counts.iter().sum::<usize>() as f64 / counts.len() as f64)
         };
         // The production solve with a counting residual: evaluations per solve.
-        let count = |solve: &dyn Fn(&dyn Fn(f64) -> (f64, f64, f64)) -> Option<f64>,
-                     g: &dyn Fn(f64) -> (f64, f64, f64)| {
+        type Residual<'a> = &'a dyn Fn(f64) -> (f64, f64, f64);
+        let count = |solve: &dyn Fn(Residual) -> Option<f64>, g: Residual| {
             let n = Cell::new(0);
             solve(&|x| {
                 n.set(n.get() + 1);
