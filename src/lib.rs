@@ -20,4 +20,5 @@ pub mod fmi2;
 pub mod fmi3;
 pub mod model;
 pub mod parallel;
+pub mod settings;
 pub mod sim;

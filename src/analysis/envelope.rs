@@ -108,24 +108,43 @@ pub struct Options {
     pub weights: Weights,
 }
 
-/// The cause of a failed trim, from the solver's message: the surface whose shock detaches, or
-/// no convergence.
-fn cause_of(e: &TrimError) -> String {
-    let text = e.to_string();
-    for s in [
-        Surface::LowerForebody,
-        Surface::Cowl,
-        Surface::UpperSurface,
-        Surface::Nacelle,
-        Surface::ElevatorWindward,
-        Surface::ElevatorLeeward,
-    ] {
-        if text.contains(&format!("{s} shock detaches")) {
-            return format!("{s} shock detaches");
-        }
-    }
-    NO_CONVERGENCE.into()
+/// The cause of a failed trim, by the error's kind (no catch-all): a model limit the trim meets
+/// (the surface whose shock detaches, a subsonic upstream flow, an expansion to vacuum, no
+/// supersonic area-rule root, a non-finite quantity), or "no convergence" for the solver's
+/// [`TrimError::NoTrim`] (a detachment named in its message is reported as such). A point
+/// outside the model's inputs (the atmosphere, an invalid Mach number, a parameter) is not a
+/// cause of "no trim" but bad input: it is returned as the error.
+fn cause_of(e: &TrimError) -> Result<String, TrimError> {
+    use crate::model::ModelError as M;
+    Ok(match e {
+        TrimError::NoTrim { reason, .. } => SURFACES
+            .iter()
+            .map(|s| format!("{s} shock detaches"))
+            .find(|c| reason.contains(c.as_str()))
+            .unwrap_or_else(|| NO_CONVERGENCE.into()),
+        TrimError::Model(m) => match m {
+            M::DetachedShock { surface, .. } => format!("{surface} shock detaches"),
+            M::SubsonicShock { surface, .. } => format!("{surface}: subsonic upstream flow"),
+            M::ExpansionToVacuum { surface, .. } => format!("{surface} flow expands to vacuum"),
+            M::NoSupersonicRoot { surface, .. } => format!("{surface}: no supersonic area-rule solution"),
+            M::NoConvergence { .. } => NO_CONVERGENCE.into(),
+            M::NonFinite { quantity, .. } => format!("{quantity} is not finite"),
+            M::OutsideAtmosphere { .. }
+            | M::InvalidInput { .. }
+            | M::UnknownParameter { .. }
+            | M::InvalidParameter { .. } => return Err(e.clone()),
+        },
+    })
 }
+
+const SURFACES: [Surface; 6] = [
+    Surface::LowerForebody,
+    Surface::Cowl,
+    Surface::UpperSurface,
+    Surface::Nacelle,
+    Surface::ElevatorWindward,
+    Surface::ElevatorLeeward,
+];
 
 const NO_CONVERGENCE: &str = "no convergence";
 
@@ -281,12 +300,12 @@ fn analyse(veh: &Vehicle, t: &Trim, method: &'static str, opt: &Options) -> Poin
     p
 }
 
-fn no_trim(mach: f64, altitude: f64, e: &TrimError) -> Point {
+fn no_trim(mach: f64, altitude: f64, e: &TrimError, cause: String) -> Point {
     Point {
         mach,
         altitude,
         trim: false,
-        cause: Some(cause_of(e)),
+        cause: Some(cause),
         detail: Some(e.to_string()),
         x: None,
         u: None,
@@ -334,7 +353,7 @@ fn continue_to(veh: &Vehicle, from: &Trim, altitude: f64) -> Result<Trim, (f64, 
 /// the branch continued in altitude ([`continue_to`]). Where the branch ends, the first point
 /// below also gets the direct solve (which may find a trim the continuation does not reach); if
 /// that fails too, the points further below are past the end of the branch and share its cause.
-fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Point> {
+fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Result<Vec<Point>, TrimError> {
     let model = if veh.n_states() == 5 { "rigid" } else { "flexible" };
     let mut out: Vec<Option<Point>> = vec![None; altitudes.len()];
     let mut last: Option<Trim> = None;
@@ -343,17 +362,20 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Poi
     for j in (0..altitudes.len()).rev() {
         let h = altitudes[j];
         if let Some((cause, detail)) = &ended {
-            let mut p = no_trim(mach, h, &TrimError::NoTrim { mach, altitude: h, model, reason: String::new() });
-            p.cause = Some(cause.clone());
+            let blank = TrimError::NoTrim { mach, altitude: h, model, reason: String::new() };
+            let mut p = no_trim(mach, h, &blank, cause.clone());
             p.detail = Some(format!("below the end of the trim branch: {detail}"));
             out[j] = Some(p);
             continue;
         }
         let found = match &last {
-            None => trim(veh, mach, h).map(|t| (t, "direct")).map_err(|e| {
-                let c = cause_of(&e);
-                (e, c)
-            }),
+            None => match trim(veh, mach, h) {
+                Ok(t) => Ok((t, "direct")),
+                Err(e) => {
+                    let c = cause_of(&e)?;
+                    Err((e, c))
+                }
+            },
             Some(from) => match continue_to(veh, from, h) {
                 Ok(t) => Ok((t, "continuation")),
                 Err((h_end, e)) => {
@@ -366,22 +388,25 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Poi
                             from.altitude
                         ),
                     };
-                    trim(veh, mach, h).map(|t| (t, "direct")).map_err(|direct| {
-                        // The continuation stalls at the branch's end; the direct solve names the
-                        // domain limit the branch meets, if it does.
-                        let cause = [cause_of(&direct), cause_of(&end)]
-                            .into_iter()
-                            .find(|c| c != NO_CONVERGENCE)
-                            .unwrap_or_else(|| NO_CONVERGENCE.into());
-                        let e = TrimError::NoTrim {
-                            mach,
-                            altitude: h,
-                            model,
-                            reason: format!("{end}; the direct solve: {direct}"),
-                        };
-                        ended = Some((cause.clone(), e.to_string()));
-                        (e, cause)
-                    })
+                    match trim(veh, mach, h) {
+                        Ok(t) => Ok((t, "direct")),
+                        Err(direct) => {
+                            // The continuation stalls at the branch's end; the direct solve names
+                            // the domain limit the branch meets, if it does.
+                            let cause = [cause_of(&direct)?, cause_of(&end)?]
+                                .into_iter()
+                                .find(|c| c != NO_CONVERGENCE)
+                                .unwrap_or_else(|| NO_CONVERGENCE.into());
+                            let e = TrimError::NoTrim {
+                                mach,
+                                altitude: h,
+                                model,
+                                reason: format!("{end}; the direct solve: {direct}"),
+                            };
+                            ended = Some((cause.clone(), e.to_string()));
+                            Err((e, cause))
+                        }
+                    }
                 }
             },
         };
@@ -392,8 +417,7 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Poi
                 p
             }
             Err((e, cause)) => {
-                let mut p = no_trim(mach, h, &e);
-                p.cause = Some(cause);
+                let mut p = no_trim(mach, h, &e, cause);
                 if p.cause.as_deref() == Some(NO_CONVERGENCE) {
                     match choking_diagnosis(veh, mach, h, last.as_ref()) {
                         Ok(Some(why)) => {
@@ -411,7 +435,7 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Vec<Poi
             }
         });
     }
-    out.into_iter().map(|p| p.expect("every altitude visited")).collect()
+    Ok(out.into_iter().map(|p| p.expect("every altitude visited")).collect())
 }
 
 /// The envelope of the vehicle (rigid if `modes = 0`) over `machs` × `altitudes`.
@@ -421,6 +445,7 @@ pub fn envelope(params: &Params, machs: &[f64], altitudes: &[f64], opt: &Options
         return Err("the envelope grid is empty".into());
     }
     let cols = crate::parallel::map(machs, |&m| column(&veh, m, altitudes, opt));
+    let cols = cols.into_iter().collect::<Result<Vec<_>, _>>().map_err(|e| e.to_string())?;
     let mut points: Vec<Point> = cols.into_iter().flatten().collect();
     explain_gaps(&veh, machs, altitudes, opt, &mut points);
     Ok(Envelope {
@@ -592,7 +617,7 @@ mod tests {
         let mut pts = env.points.clone();
         let orig = pts[1].x.clone().unwrap();
         let fail = TrimError::NoTrim { mach: 8.0, altitude: 26500.0, model: "flexible", reason: "blanked".into() };
-        pts[1] = no_trim(8.0, 26500.0, &fail);
+        pts[1] = no_trim(8.0, 26500.0, &fail, NO_CONVERGENCE.into());
         explain_gaps(&veh, &[8.0], &alts, &opt(), &mut pts);
         let p = &pts[1];
         assert!(p.trim, "{p:?}");
@@ -611,7 +636,7 @@ mod tests {
         let fail = trim(&veh, m, 22700.0).unwrap_err();
         let mut pts = vec![
             analyse(&veh, &near, "continuation", &opt()),
-            no_trim(m, 22700.0, &fail),
+            no_trim(m, 22700.0, &fail, cause_of(&fail).unwrap()),
             analyse(&veh, &above, "direct", &opt()),
         ];
         assert!(pts[0].x.is_some() && pts[2].x.is_some());
@@ -624,5 +649,24 @@ mod tests {
             assert!(note.contains(from), "{from}: {note}");
         }
         assert!(note.contains(&fail.to_string()), "{note}");
+    }
+
+    /// Bad input is an error, not a cause; each kind of model limit is its own cause.
+    #[test]
+    fn cause_of_has_no_catch_all() {
+        use crate::model::ModelError;
+        let outside = TrimError::Model(ModelError::OutsideAtmosphere { h: 90000.0 });
+        assert_eq!(cause_of(&outside), Err(outside.clone()));
+        let e = envelope(&Params::default(), &[8.0], &[90000.0], &opt()).unwrap_err();
+        assert!(e.contains("outside the US76 atmosphere"), "{e}");
+        let detach = TrimError::Model(ModelError::DetachedShock {
+            surface: Surface::Cowl,
+            mach: 8.0,
+            delta: 0.5,
+            delta_max: 0.4,
+        });
+        assert_eq!(cause_of(&detach).unwrap(), format!("{} shock detaches", Surface::Cowl));
+        let solver = TrimError::NoTrim { mach: 8.0, altitude: 26000.0, model: "flexible", reason: "stalled".into() };
+        assert_eq!(cause_of(&solver).unwrap(), NO_CONVERGENCE);
     }
 }

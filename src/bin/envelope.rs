@@ -19,10 +19,8 @@ pub(crate) fn run(c: &Common, a: &EnvelopeArgs) -> Result<(), String> {
     let machs = parse_range(c.mach_arg.as_deref().unwrap_or("6:10:0.25")).map_err(|e| format!("--mach {e}"))?;
     let alts =
         parse_range(c.altitude_arg.as_deref().unwrap_or("20000:34000:500")).map_err(|e| format!("--altitude {e}"))?;
-    if let Some(m) = machs.iter().find(|m| !(**m > 1.0)) {
-        return Err(format!("--mach: {m} is not allowed: expected Mach numbers > 1"));
-    }
-    let p = params(c, None)?;
+    waverider::settings::check_grid(&machs, &alts)?;
+    let p = params(c)?;
     let opt = Options { limits: OUTPUT_LIMITS, lqr: !a.no_lqr, weights: Weights::default() };
     let t0 = std::time::Instant::now();
     let env = envelope(&p, &machs, &alts, &opt)?;

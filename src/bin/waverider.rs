@@ -5,24 +5,45 @@
 //! `--flexible`, default flexible), any parameter (`--set name=value`, MODEL.md §11 names) and
 //! `--json`. Bad input exits with status 2 and one line on stderr.
 
+/// Every line on stdout goes through [`out`]: a reader that closed the pipe (`| head`) ends the
+/// command quietly (exit 0) instead of a panic with a backtrace. Defined before the modules so
+/// that theirs go through it too.
+macro_rules! println {
+    () => {
+        $crate::out(format_args!(""))
+    };
+    ($($arg:tt)*) => {
+        $crate::out(format_args!($($arg)*))
+    };
+}
+
 mod envelope;
 mod paper;
+
+/// Write one line on stdout; a closed pipe (EPIPE) ends the process quietly with status 0, any
+/// other write error with status 1 and one line on stderr.
+pub(crate) fn out(args: std::fmt::Arguments<'_>) {
+    use std::io::Write as _;
+    let mut o = std::io::stdout().lock();
+    if let Err(e) = o.write_fmt(args).and_then(|_| o.write_all(b"\n")) {
+        if e.kind() == std::io::ErrorKind::BrokenPipe {
+            std::process::exit(0);
+        }
+        eprintln!("waverider: error: stdout: {e}");
+        std::process::exit(1);
+    }
+}
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 use serde_json::{Value, json};
 use std::process::ExitCode;
 use waverider::analysis::lqi::INTEGRATOR_NAMES;
-use waverider::analysis::schedule::{default_grid, parse_range};
 use waverider::analysis::{self, IntegralWeights, Weights, classify, linearize, trim};
 use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
-use waverider::sim::command::parse_segments;
-use waverider::sim::scenario::{
-    DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, ScenarioError, Trajectory, check_config,
-    check_flight_condition, check_perturbation,
-};
-use waverider::sim::tracking::OUTPUT_LIMITS;
+use waverider::settings::{self as settings, ControllerKind, Purpose, RunSettings, Validated};
+use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, ScenarioError, Trajectory};
 use waverider::sim::{
-    Drive, IntegratorSettings, LawSpec, Ordering, Reference, Scenario, Segment, Shaping, SimConfig, SimResult,
+    LawSpec, Ordering, Reference, Scenario, Segment, SimConfig, SimResult,
     TrackingResult, TrackingScenario,
 };
 
@@ -54,10 +75,12 @@ struct Common {
     /// --altitude as a number.
     #[arg(skip)]
     altitude: f64,
-    /// Use the rigid (5-state) model.
+    /// Use the rigid (5-state) model. `simulate`: --plant rigid and the LQR on the rigid model
+    /// (--controller rigid); `lqr`: --design rigid. Refused together with --plant, --controller
+    /// or --design (ambiguous).
     #[arg(long, global = true, conflicts_with = "flexible")]
     rigid: bool,
-    /// Use the flexible (11-state) model (default).
+    /// Use the flexible (11-state) model (default); as --rigid, for the flexible model.
     #[arg(long, global = true)]
     flexible: bool,
     /// Set a model parameter, e.g. --set x_cg=-16.5 (repeatable; MODEL.md §11 names).
@@ -94,9 +117,9 @@ enum Command {
     Modes,
     /// LQR gain (u = u* + K (x - x*)) and closed-loop eigenvalues.
     Lqr {
-        /// Design model.
-        #[arg(long, value_enum, default_value_t = Model::Flexible)]
-        design: Model,
+        /// Design model (default flexible).
+        #[arg(long, value_enum)]
+        design: Option<Model>,
         #[command(flatten)]
         weights: WeightArgs,
         /// LQI: augment the design model with the integrals of v - v_ref and h - h_ref (states
@@ -159,12 +182,6 @@ enum CtrlKind {
     None,
 }
 
-impl CtrlKind {
-    fn is_lqi(self) -> bool {
-        matches!(self, CtrlKind::LqiRigid | CtrlKind::LqiFlexible | CtrlKind::LqiScheduled)
-    }
-}
-
 #[derive(Args, Clone)]
 struct VerdictArgs {
     /// Trajectory CSV with a header: `time` and the state columns by name (simulate's CSV;
@@ -220,83 +237,77 @@ enum OrderingArg {
     Jacobi,
 }
 
-/// The LQR weights; defaults are [`Weights::default`] (MODEL.md (S-10.4)), the one definition.
+/// The LQR weights; unset ones are [`Weights::default`] (MODEL.md (S-10.4)), the one definition.
 #[derive(Args, Clone)]
 struct WeightArgs {
-    #[arg(long, default_value_t = Weights::default().q_v, allow_hyphen_values = true)]
-    q_v: f64,
-    #[arg(long, default_value_t = Weights::default().q_alpha, allow_hyphen_values = true)]
-    q_alpha: f64,
-    #[arg(long, default_value_t = Weights::default().q_q, allow_hyphen_values = true)]
-    q_q: f64,
-    #[arg(long, default_value_t = Weights::default().q_h, allow_hyphen_values = true)]
-    q_h: f64,
-    #[arg(long, default_value_t = Weights::default().q_theta, allow_hyphen_values = true)]
-    q_theta: f64,
-    #[arg(long, default_value_t = Weights::default().q_eta, allow_hyphen_values = true)]
-    q_eta: f64,
-    #[arg(long, default_value_t = Weights::default().r_phi, allow_hyphen_values = true)]
-    r_phi: f64,
-    #[arg(long, default_value_t = Weights::default().r_delta_e, allow_hyphen_values = true)]
-    r_delta_e: f64,
-}
-
-/// The LQI integrator weights; defaults are [`IntegralWeights::default`], the one definition.
-#[derive(Args, Clone)]
-struct IntegralWeightArgs {
-    /// Weight of int_v (LQI) [1/m^2].
-    #[arg(long, default_value_t = IntegralWeights::default().q_int_v, allow_hyphen_values = true)]
-    q_int_v: f64,
-    /// Weight of int_h (LQI) [1/(m s)^2].
-    #[arg(long, default_value_t = IntegralWeights::default().q_int_h, allow_hyphen_values = true)]
-    q_int_h: f64,
-}
-
-impl IntegralWeightArgs {
-    fn weights(&self) -> IntegralWeights {
-        IntegralWeights { q_int_v: self.q_int_v, q_int_h: self.q_int_h }
-    }
+    /// LQR weight of v (default MODEL.md (S-10.4)).
+    #[arg(long, allow_hyphen_values = true)]
+    q_v: Option<f64>,
+    /// LQR weight of alpha.
+    #[arg(long, allow_hyphen_values = true)]
+    q_alpha: Option<f64>,
+    /// LQR weight of q.
+    #[arg(long, allow_hyphen_values = true)]
+    q_q: Option<f64>,
+    /// LQR weight of h.
+    #[arg(long, allow_hyphen_values = true)]
+    q_h: Option<f64>,
+    /// LQR weight of theta.
+    #[arg(long, allow_hyphen_values = true)]
+    q_theta: Option<f64>,
+    /// LQR weight of the modal states.
+    #[arg(long, allow_hyphen_values = true)]
+    q_eta: Option<f64>,
+    /// LQR weight of phi.
+    #[arg(long, allow_hyphen_values = true)]
+    r_phi: Option<f64>,
+    /// LQR weight of delta_e.
+    #[arg(long, allow_hyphen_values = true)]
+    r_delta_e: Option<f64>,
 }
 
 impl WeightArgs {
-    fn weights(&self) -> Weights {
-        Weights {
-            q_v: self.q_v,
-            q_alpha: self.q_alpha,
-            q_q: self.q_q,
-            q_h: self.q_h,
-            q_theta: self.q_theta,
-            q_eta: self.q_eta,
-            r_phi: self.r_phi,
-            r_delta_e: self.r_delta_e,
-        }
+    fn given(&self) -> [Option<f64>; 8] {
+        [self.q_v, self.q_alpha, self.q_q, self.q_h, self.q_theta, self.q_eta, self.r_phi, self.r_delta_e]
     }
+}
+
+/// The LQI integrator weights; unset ones are [`IntegralWeights::default`], the one definition.
+#[derive(Args, Clone)]
+struct IntegralWeightArgs {
+    /// Weight of int_v (LQI) [1/m^2] (default 1e-4).
+    #[arg(long, allow_hyphen_values = true)]
+    q_int_v: Option<f64>,
+    /// Weight of int_h (LQI) [1/(m s)^2] (default 1e-6).
+    #[arg(long, allow_hyphen_values = true)]
+    q_int_h: Option<f64>,
 }
 
 #[derive(Args, Clone)]
 struct SimArgs {
-    /// Plant model.
-    #[arg(long, value_enum, default_value_t = Model::Flexible)]
-    plant: Model,
-    /// Controller: LQR designed on the rigid or flexible model, or none (open loop).
-    #[arg(long, value_enum, default_value_t = CtrlKind::Flexible)]
-    controller: CtrlKind,
-    /// Communication step h [s].
-    #[arg(long, default_value_t = SimConfig::default().step, allow_hyphen_values = true)]
-    step: f64,
-    /// Horizon T [s]. When T is not a whole number of steps, the last step is shorter and ends
-    /// exactly at T (the JSON's `last_step`).
-    #[arg(long, default_value_t = SimConfig::default().duration, allow_hyphen_values = true)]
-    duration: f64,
-    /// Master algorithm.
-    #[arg(long, value_enum, default_value_t = OrderingArg::GaussSeidel)]
-    ordering: OrderingArg,
+    /// Plant model (default flexible; --rigid: rigid).
+    #[arg(long, value_enum)]
+    plant: Option<Model>,
+    /// Controller: LQR designed on the rigid or flexible model, LQI, or none (open loop)
+    /// (default flexible; --rigid: rigid).
+    #[arg(long, value_enum)]
+    controller: Option<CtrlKind>,
+    /// Communication step h [s], in (0, 0.5] (default 0.005).
+    #[arg(long, allow_hyphen_values = true)]
+    step: Option<f64>,
+    /// Horizon T [s] (default 30). When T is not a whole number of steps, the last step is
+    /// shorter and ends exactly at T (the JSON's `last_step`).
+    #[arg(long, allow_hyphen_values = true)]
+    duration: Option<f64>,
+    /// Master algorithm (default gauss-seidel).
+    #[arg(long, value_enum)]
+    ordering: Option<OrderingArg>,
     /// Jacobi: the input on the first interval is the controller's trim u* (libcosim's
     /// convention: the plant's first step sees the controller's initialization output) or
     /// u* + K (x(0) - x*) (MODEL.md S-10.5, default), or zero (fmpy's SSP runner: every
     /// connector starts at 0, so the plant's first step sees phi = delta_e = 0).
-    #[arg(long, value_enum, default_value_t = FirstInput::State)]
-    first_input: FirstInput,
+    #[arg(long, value_enum)]
+    first_input: Option<FirstInput>,
     /// Initial speed perturbation [m/s] (default 10; 0 when a command is given).
     #[arg(long, allow_hyphen_values = true)]
     dv0: Option<f64>,
@@ -315,9 +326,10 @@ struct SimArgs {
     /// Open-loop input table (CSV with header time,phi,delta_e), with --controller none.
     #[arg(long)]
     inputs: Option<std::path::PathBuf>,
-    /// Integrator tolerance relative to the per-state scale of MODEL.md (S-10.5).
-    #[arg(long, default_value_t = IntegratorSettings::default().tolerance, allow_hyphen_values = true)]
-    tolerance: f64,
+    /// Integrator tolerance relative to the per-state scale of MODEL.md (S-10.5), in
+    /// [1e-14, 1e-3] (default 1e-8).
+    #[arg(long, allow_hyphen_values = true)]
+    tolerance: Option<f64>,
     /// Write the trajectory as CSV.
     #[arg(long)]
     csv: Option<std::path::PathBuf>,
@@ -332,17 +344,17 @@ struct SimArgs {
     /// The targets as a CSV with header time,v,h.
     #[arg(long)]
     command_file: Option<std::path::PathBuf>,
-    /// Command shaping: largest |dv_ref/dt| [m/s^2].
-    #[arg(long, default_value_t = Shaping::default().rate_v, allow_hyphen_values = true)]
-    rate_v: f64,
-    /// Command shaping: largest |dh_ref/dt| [m/s].
-    #[arg(long, default_value_t = Shaping::default().rate_h, allow_hyphen_values = true)]
-    rate_h: f64,
+    /// Command shaping: largest |dv_ref/dt| [m/s^2] (default 2; lqi-* only).
+    #[arg(long, allow_hyphen_values = true)]
+    rate_v: Option<f64>,
+    /// Command shaping: largest |dh_ref/dt| [m/s] (default 20; lqi-* only).
+    #[arg(long, allow_hyphen_values = true)]
+    rate_h: Option<f64>,
     /// Design grid of lqi-scheduled, Mach A:B:STEP (default 7:9:0.5).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     grid_mach: Option<String>,
     /// Design grid of lqi-scheduled, altitude A:B:STEP in m (default 24000:30000:1000).
-    #[arg(long)]
+    #[arg(long, allow_hyphen_values = true)]
     grid_altitude: Option<String>,
 }
 
@@ -405,8 +417,8 @@ fn resolve_flight_condition(cli: &mut Cli) -> Result<(), String> {
     Ok(())
 }
 
-/// Parameters from --set, with `modes` forced to 0 for the rigid model.
-fn params(common: &Common, model: Option<Model>) -> Result<Params, String> {
+/// The model parameters of --set as given (`design_model` is a run setting, not a parameter).
+fn set_params(common: &Common) -> Result<Params, String> {
     let mut p = Params::default();
     for s in &common.set {
         let (name, value) = s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
@@ -415,37 +427,107 @@ fn params(common: &Common, model: Option<Model>) -> Result<Params, String> {
         }
         p.set(name.trim(), value).map_err(|e| format!("--set {s}: {e}"))?;
     }
-    let rigid = match model {
-        Some(m) => m == Model::Rigid,
-        None => common.rigid,
-    };
-    if rigid {
+    Ok(p)
+}
+
+/// The parameters of --set with `modes` forced to 0 by --rigid: the model of `eval` and
+/// `envelope`, which take no other run setting (`--set design_model` is refused).
+pub(crate) fn params(common: &Common) -> Result<Params, String> {
+    if let Some(m) = design_model_set(common)? {
+        return Err(ScenarioError::NotApplicable {
+            arg: settings::Arg::DesignModel,
+            value: m.as_str().into(),
+            applies: settings::Applies::Scheduled,
+        }
+        .into());
+    }
+    let mut p = set_params(common)?;
+    if common.rigid {
         p.modes = 0;
     }
     Ok(p)
 }
 
+/// The run settings every command shares: the flight condition (as given), --rigid/--flexible,
+/// --set (and --set design_model).
+fn base_settings(c: &Common) -> Result<RunSettings, String> {
+    Ok(RunSettings {
+        mach: c.mach_arg.is_some().then_some(c.mach),
+        altitude: c.altitude_arg.is_some().then_some(c.altitude),
+        model: if c.rigid {
+            Some(settings::Model::Rigid)
+        } else if c.flexible {
+            Some(settings::Model::Flexible)
+        } else {
+            None
+        },
+        params: set_params(c)?,
+        design_model: design_model_set(c)?,
+        ..Default::default()
+    })
+}
+
 /// `--set design_model=rigid|flexible`: the design model of `simulate --controller lqi-scheduled`.
 const DESIGN_MODEL: &str = "design_model";
 
-fn design_model_set(common: &Common) -> Result<Option<Model>, String> {
+fn design_model_set(common: &Common) -> Result<Option<settings::Model>, String> {
     let mut m = None;
     for s in &common.set {
         if let Some((name, value)) = s.split_once('=') {
             if name.trim() == DESIGN_MODEL {
-                m = Some(match value.trim() {
-                    "rigid" => Model::Rigid,
-                    "flexible" => Model::Flexible,
-                    v => {
-                        return Err(format!(
-                            "--set {s}: design_model = '{v}' is not allowed: expected rigid or flexible"
-                        ));
-                    }
-                });
+                m = Some(settings::Model::parse(value.trim()).ok_or_else(|| {
+                    format!("--set {s}: design_model = '{}' is not allowed: expected rigid or flexible", value.trim())
+                })?);
             }
         }
     }
     Ok(m)
+}
+
+impl Model {
+    fn settings(self) -> settings::Model {
+        match self {
+            Model::Rigid => settings::Model::Rigid,
+            Model::Flexible => settings::Model::Flexible,
+        }
+    }
+}
+
+impl CtrlKind {
+    fn settings(self) -> ControllerKind {
+        match self {
+            CtrlKind::Rigid => ControllerKind::Rigid,
+            CtrlKind::Flexible => ControllerKind::Flexible,
+            CtrlKind::LqiRigid => ControllerKind::LqiRigid,
+            CtrlKind::LqiFlexible => ControllerKind::LqiFlexible,
+            CtrlKind::LqiScheduled => ControllerKind::LqiScheduled,
+            CtrlKind::None => ControllerKind::None,
+        }
+    }
+}
+
+/// The flight condition and model of `trim`, `linearize` and `modes`: validated run settings.
+fn condition(c: &Common) -> Result<(Params, f64, f64), String> {
+    match base_settings(c)?.validate(Purpose::Condition)? {
+        Validated::Condition { params, mach, altitude } => Ok((params, mach, altitude)),
+        _ => unreachable!("Purpose::Condition"),
+    }
+}
+
+/// Commands that take no run setting: --mach, --altitude, --rigid/--flexible and --set would be
+/// ignored, so they are refused.
+fn refuse_run_flags(c: &Common, command: &str) -> CliResult {
+    let given = [
+        ("--mach", c.mach_arg.is_some()),
+        ("--altitude", c.altitude_arg.is_some()),
+        ("--rigid", c.rigid),
+        ("--flexible", c.flexible),
+        ("--set", !c.set.is_empty()),
+    ];
+    match given.iter().find(|g| g.1) {
+        Some((flag, _)) => Err(format!("{flag} does not apply to {command}: it takes no flight condition or model")),
+        None => Ok(()),
+    }
 }
 
 fn vehicle(p: Params) -> Result<Vehicle, String> {
@@ -474,28 +556,44 @@ fn model_name(n: usize) -> &'static str {
 
 fn run(cli: &Cli) -> CliResult {
     let c = &cli.common;
-    if let Command::Envelope(a) = &cli.command {
-        return envelope::run(c, a);
-    }
-    check_flight_condition(c.mach, c.altitude)?;
-    let lqi_scheduled = matches!(&cli.command, Command::Simulate(a) if a.controller == CtrlKind::LqiScheduled);
-    if design_model_set(c)?.is_some() && !lqi_scheduled {
-        return Err("--set design_model applies to simulate --controller lqi-scheduled only".into());
-    }
     match &cli.command {
+        Command::Envelope(a) => envelope::run(c, a),
         Command::Eval { x, u } => cmd_eval(c, x, u),
         Command::Trim => cmd_trim(c),
         Command::Linearize { exact } => cmd_linearize(c, *exact),
         Command::Modes => cmd_modes(c),
-        Command::Lqr { design, weights, integral: false, .. } => cmd_lqr(c, *design, &weights.weights()),
-        Command::Lqr { design, weights, integral: true, integral_weights } => {
-            cmd_lqi(c, *design, &weights.weights(), &integral_weights.weights())
+        Command::Lqr { design, weights, integral, integral_weights } => {
+            let s = RunSettings {
+                design: design.map(Model::settings),
+                integral: *integral,
+                weights: weights.given(),
+                q_int_v: integral_weights.q_int_v,
+                q_int_h: integral_weights.q_int_h,
+                ..base_settings(c)?
+            };
+            match s.validate(Purpose::Lqr)? {
+                Validated::Lqr { design, mach, altitude, weights, integral: None } => {
+                    cmd_lqr(c, design, mach, altitude, &weights)
+                }
+                Validated::Lqr { design, mach, altitude, weights, integral: Some(iw) } => {
+                    cmd_lqi(c, design, mach, altitude, &weights, &iw)
+                }
+                _ => unreachable!("Purpose::Lqr"),
+            }
         }
         Command::Simulate(a) => cmd_simulate(c, a),
-        Command::Verdict(a) => cmd_verdict(c, a),
-        Command::Scenario => cmd_scenario(c),
-        Command::Envelope(_) => unreachable!("handled above"),
-        Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
+        Command::Verdict(a) => {
+            refuse_run_flags(c, "verdict")?;
+            cmd_verdict(c, a)
+        }
+        Command::Scenario => {
+            refuse_run_flags(c, "scenario")?;
+            cmd_scenario(c)
+        }
+        Command::Paper { out } => {
+            refuse_run_flags(c, "paper")?;
+            paper::write(c.json, out).map_err(|e| e.to_string())
+        }
     }
 }
 
@@ -508,7 +606,10 @@ fn cmd_eval(c: &Common, xs: &str, us: &str) -> CliResult {
     if uv.len() != 2 {
         return Err(format!("--u: expected 2 values (phi,delta_e), got {}", uv.len()));
     }
-    let mut p = params(c, None)?;
+    if c.mach_arg.is_some() || c.altitude_arg.is_some() {
+        return Err("--mach and --altitude do not apply to eval: the state --x holds v and h".into());
+    }
+    let mut p = params(c)?;
     if xv.len() == 5 {
         p.modes = 0;
     } else if p.modes == 0 {
@@ -543,8 +644,9 @@ fn cmd_eval(c: &Common, xs: &str, us: &str) -> CliResult {
 }
 
 fn do_trim(c: &Common) -> Result<(Vehicle, analysis::Trim), String> {
-    let veh = vehicle(params(c, None)?)?;
-    let t = trim(&veh, c.mach, c.altitude).map_err(|e| e.to_string())?;
+    let (p, mach, altitude) = condition(c)?;
+    let veh = vehicle(p)?;
+    let t = trim(&veh, mach, altitude).map_err(|e| e.to_string())?;
     Ok((veh, t))
 }
 
@@ -632,8 +734,9 @@ fn cmd_modes(c: &Common) -> CliResult {
     Ok(())
 }
 
-fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
-    let veh = vehicle(params(c, Some(design))?)?;
+fn cmd_lqr(c: &Common, design: Params, mach: f64, altitude: f64, w: &Weights) -> CliResult {
+    debug_assert_eq!((mach, altitude), (c.mach, c.altitude));
+    let veh = vehicle(design)?;
     let l = analysis::design(&veh, c.mach, c.altitude, w).map_err(|e| e.to_string())?;
     let n = veh.n_states();
     let cl: Vec<Value> = l.closed_loop.iter().map(|(re, im)| json!({"re": re, "im": im})).collect();
@@ -663,8 +766,9 @@ fn cmd_lqr(c: &Common, design: Model, w: &Weights) -> CliResult {
     Ok(())
 }
 
-fn cmd_lqi(c: &Common, design: Model, w: &Weights, iw: &IntegralWeights) -> CliResult {
-    let veh = vehicle(params(c, Some(design))?)?;
+fn cmd_lqi(c: &Common, design: Params, mach: f64, altitude: f64, w: &Weights, iw: &IntegralWeights) -> CliResult {
+    debug_assert_eq!((mach, altitude), (c.mach, c.altitude));
+    let veh = vehicle(design)?;
     let l = analysis::design_lqi(&veh, c.mach, c.altitude, w, iw).map_err(|e| e.to_string())?;
     let n = l.n;
     let states: Vec<&str> = STATE_NAMES[..n].iter().chain(INTEGRATOR_NAMES.iter()).copied().collect();
@@ -817,83 +921,86 @@ pub(crate) fn write_csv_refs(
     f.flush()
 }
 
-fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
-    let cfg = sim_config(a);
-    let open_loop = a.controller == CtrlKind::None;
-    check_config(&cfg, open_loop)?;
-    let tracking = a.command.is_some() || a.command_file.is_some();
-    if tracking && !a.controller.is_lqi() {
-        return Err("--command and --command-file need an lqi-* controller".into());
-    }
-    let perturbation = perturbation(a, tracking)?;
-    let plant = params(c, Some(a.plant))?;
-    let lqr = match a.controller {
-        CtrlKind::Rigid => Some((params(c, Some(Model::Rigid))?, a.weights.weights())),
-        CtrlKind::Flexible => Some((params(c, Some(Model::Flexible))?, a.weights.weights())),
-        CtrlKind::None => None,
-        CtrlKind::LqiRigid | CtrlKind::LqiFlexible | CtrlKind::LqiScheduled => {
-            Drive::check_combination(true, a.inputs.is_some())?;
-            return cmd_track(c, a, plant, perturbation);
-        }
+/// The run settings of `simulate`: every flag as given (unset ones `None`). The tables of
+/// --inputs and --command-file are read here, after the checks that do not need them.
+fn sim_settings(c: &Common, a: &SimArgs) -> Result<RunSettings, String> {
+    let mut s = RunSettings {
+        plant: a.plant.map(Model::settings),
+        controller: a.controller.map(CtrlKind::settings),
+        weights: a.weights.given(),
+        q_int_v: a.integral_weights.q_int_v,
+        q_int_h: a.integral_weights.q_int_h,
+        step: a.step,
+        duration: a.duration,
+        tolerance: a.tolerance,
+        ordering: a.ordering.map(|o| match o {
+            OrderingArg::GaussSeidel => Ordering::GaussSeidel,
+            OrderingArg::Jacobi => Ordering::Jacobi,
+        }),
+        first_input: a.first_input.map(|f| match f {
+            FirstInput::State => settings::FirstInput::State,
+            FirstInput::Trim => settings::FirstInput::Trim,
+            FirstInput::Zero => settings::FirstInput::Zero,
+        }),
+        perturbation: [a.dv0, a.dalpha0, a.dq0, a.dh0, a.dtheta0],
+        command: a.command.clone(),
+        rate_v: a.rate_v,
+        rate_h: a.rate_h,
+        grid_mach: a.grid_mach.clone(),
+        grid_altitude: a.grid_altitude.clone(),
+        ..base_settings(c)?
     };
-    // Before the table is read: the conflict is the error, not a missing file.
-    Drive::check_combination(lqr.is_some(), a.inputs.is_some())?;
-    let inputs = a.inputs.as_ref().map(|p| read_inputs(p)).transpose()?;
-    let drive = Drive::from_options(lqr, inputs)?;
-    let scenario = Scenario { plant, drive, mach: c.mach, altitude: c.altitude, perturbation };
-    let (_, r) = run_loop(&scenario, &cfg)?;
-    if let Some(fallback) = &r.integrator_fallback {
-        eprintln!("waverider: warning: {fallback}");
+    // Validated once without the tables (placeholders of the right kind), so that a table
+    // given where it does not apply is refused before the file is read.
+    if let Some(path) = &a.command_file {
+        s.command_file = Some((path.display().to_string(), vec![]));
     }
-    if let Some(path) = &a.csv {
-        write_csv(path, &r).map_err(|e| format!("--csv {}: {e}", path.display()))?;
+    if a.inputs.is_some() {
+        s.inputs = Some(vec![(0.0, Input::zeros())]);
     }
-    print_sim(c, a, &cfg, &r, None);
+    s.validate(Purpose::Simulate)?;
+    if let Some(path) = &a.inputs {
+        s.inputs = Some(read_inputs(path)?);
+    }
+    if let Some(path) = &a.command_file {
+        s.command_file = Some((path.display().to_string(), command_file(path)?));
+    }
+    Ok(s)
+}
+
+fn cmd_simulate(c: &Common, a: &SimArgs) -> CliResult {
+    match sim_settings(c, a)?.validate(Purpose::Simulate)? {
+        Validated::Regulate { scenario, config } => {
+            let (_, r) = run_loop(&scenario, &config)?;
+            if let Some(fallback) = &r.integrator_fallback {
+                eprintln!("waverider: warning: {fallback}");
+            }
+            if let Some(path) = &a.csv {
+                write_csv(path, &r).map_err(|e| format!("--csv {}: {e}", path.display()))?;
+            }
+            print_sim(c, &config, &r, None);
+        }
+        Validated::Track { scenario, config, .. } => {
+            let (_, t) = scenario.run(&config)?;
+            for w in t.sim.integrator_fallback.iter().chain(&t.warnings) {
+                eprintln!("waverider: warning: {w}");
+            }
+            if let Some(path) = &a.csv {
+                write_csv_refs(path, &t.sim, Some((&t.v_ref, &t.h_ref)))
+                    .map_err(|e| format!("--csv {}: {e}", path.display()))?;
+            }
+            print_sim(c, &config, &t.sim, Some(&t));
+        }
+        _ => unreachable!("Purpose::Simulate"),
+    }
     Ok(())
 }
 
-/// The start perturbation: --dv0 .. --dtheta0 over the nominal one (none for a tracking run).
-fn perturbation(a: &SimArgs, tracking: bool) -> Result<[f64; 5], String> {
-    let given = [a.dv0, a.dalpha0, a.dq0, a.dh0, a.dtheta0];
-    let mut perturbation = if tracking { [0.0; 5] } else { NOMINAL_PERTURBATION };
-    for (i, v) in given.iter().enumerate() {
-        if let Some(v) = v {
-            perturbation[i] = *v;
-        }
-    }
-    check_perturbation(&perturbation)?;
-    Ok(perturbation)
-}
-
-fn sim_config(a: &SimArgs) -> SimConfig {
-    SimConfig {
-        step: a.step,
-        duration: a.duration,
-        ordering: match a.ordering {
-            OrderingArg::GaussSeidel => Ordering::GaussSeidel,
-            OrderingArg::Jacobi => Ordering::Jacobi,
-        },
-        integrator: IntegratorSettings { tolerance: a.tolerance, ..Default::default() },
-        stop_on_divergence: true,
-        first_input_trim: a.first_input == FirstInput::Trim,
-        first_input_zero: a.first_input == FirstInput::Zero,
-    }
-}
-
 /// The JSON or text summary of a run; `tracking` adds the tracking object and warnings.
-fn print_sim(c: &Common, a: &SimArgs, cfg: &SimConfig, r: &SimResult, tracking: Option<&TrackingResult>) {
+fn print_sim(c: &Common, cfg: &SimConfig, r: &SimResult, tracking: Option<&TrackingResult>) {
     let e_final = *r.errors.last().unwrap_or(&f64::NAN);
     if c.json {
-        let mut v = json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
-               "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": a.step, "duration": a.duration,
-               "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
-               "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback});
-        if let Some(t) = tracking {
-            v["verdict_reference"] = json!(t.verdict_reference);
-            v["tracking"] = json!(t.tracking);
-            v["warnings"] = json!(t.warnings);
-        }
-        println!("{v}");
+        println!("{}", waverider::sim::summary_json(cfg, r, tracking));
     } else {
         println!("verdict: {}", r.verdict.as_str());
         if let (Some(t), Some(why)) = (r.diverged_at, &r.reason) {
@@ -920,76 +1027,11 @@ fn print_sim(c: &Common, a: &SimArgs, cfg: &SimConfig, r: &SimResult, tracking: 
     }
 }
 
-/// The targets of --command or --command-file (none: hold the start trim).
-fn command_segments(a: &SimArgs) -> Result<Vec<Segment>, String> {
-    if let Some(s) = &a.command {
-        return parse_segments(s).map_err(|e| format!("--command {e}"));
-    }
-    if let Some(path) = &a.command_file {
-        let rows = read_table("--command-file", path, "time", &["time", "v", "h"], |j, v| match j {
-            0 if v < 0.0 => Some("expected a time >= 0"),
-            1 if v <= 0.0 => Some("expected a speed > 0"),
-            _ => None,
-        })?;
-        return Ok(rows.iter().map(|r| Segment { time: r[0], v: r[1], h: r[2] }).collect());
-    }
-    Ok(vec![])
-}
-
-/// `simulate` with an LQI controller: the tracking loop of `sim::tracking`.
-fn cmd_track(c: &Common, a: &SimArgs, plant: Params, perturbation: [f64; 5]) -> CliResult {
-    let scenario = tracking_scenario(c, a, plant, perturbation)?;
-    let cfg = sim_config(a);
-    let (_, t) = scenario.run(&cfg)?;
-    for w in t.sim.integrator_fallback.iter().chain(&t.warnings) {
-        eprintln!("waverider: warning: {w}");
-    }
-    if let Some(path) = &a.csv {
-        write_csv_refs(path, &t.sim, Some((&t.v_ref, &t.h_ref)))
-            .map_err(|e| format!("--csv {}: {e}", path.display()))?;
-    }
-    print_sim(c, a, &cfg, &t.sim, Some(&t));
-    Ok(())
-}
-
-/// The tracking scenario that `simulate` with an lqi-* controller flies: the one builder of
-/// `cmd_track` and of [`tracking_scenarios`]' round trip.
-fn tracking_scenario(
-    c: &Common,
-    a: &SimArgs,
-    plant: Params,
-    perturbation: [f64; 5],
-) -> Result<TrackingScenario, String> {
-    let design_model = match a.controller {
-        CtrlKind::LqiRigid => Model::Rigid,
-        CtrlKind::LqiFlexible => Model::Flexible,
-        _ => design_model_set(c)?.unwrap_or(Model::Flexible),
-    };
-    let law = if a.controller == CtrlKind::LqiScheduled {
-        let (dm, dh) = default_grid();
-        let machs = a.grid_mach.as_deref().map(parse_range).transpose().map_err(|e| format!("--grid-mach {e}"))?;
-        let alts =
-            a.grid_altitude.as_deref().map(parse_range).transpose().map_err(|e| format!("--grid-altitude {e}"))?;
-        LawSpec::Scheduled { machs: machs.unwrap_or(dm), altitudes: alts.unwrap_or(dh) }
-    } else {
-        if a.grid_mach.is_some() || a.grid_altitude.is_some() {
-            return Err("--grid-mach and --grid-altitude need --controller lqi-scheduled".into());
-        }
-        LawSpec::Single
-    };
-    Ok(TrackingScenario {
-        plant,
-        design: params(c, Some(design_model))?,
-        law,
-        weights: a.weights.weights(),
-        integral: a.integral_weights.weights(),
-        limits: OUTPUT_LIMITS,
-        mach: c.mach,
-        altitude: c.altitude,
-        perturbation,
-        profile: command_segments(a)?,
-        shaping: Shaping { rate_v: a.rate_v, rate_h: a.rate_h },
-    })
+/// The targets of --command-file: a CSV `time,v,h` ([`waverider::sim::command::read_segments`]).
+fn command_file(path: &std::path::Path) -> Result<Vec<Segment>, String> {
+    let at = format!("--command-file {}", path.display());
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{at}: {e}"))?;
+    waverider::sim::command::read_segments(&text).map_err(|e| format!("{at} {e}"))
 }
 
 fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
@@ -1099,7 +1141,7 @@ impl ListedScenario {
 /// flight condition, `--controller`, `--command` (each number in Rust's shortest round-trip
 /// form, so it parses back to the same f64), the rate limits and `--duration`. Each argument
 /// list is parsed back by simulate's own parser and built by its own builder
-/// ([`tracking_scenario`]); a scenario that does not come back field for field equal (plant,
+/// ([`sim_settings`]); a scenario that does not come back field for field equal (plant,
 /// design model, law and grid, weights, integrator weights, limits, start, perturbation,
 /// command, shaping) or with another horizon is an error, not a wrong command line.
 fn tracking_scenarios() -> Result<Vec<ListedScenario>, String> {
@@ -1153,12 +1195,10 @@ fn rebuild(args: &[String]) -> Result<(TrackingScenario, f64), String> {
     let Command::Simulate(a) = &cli.command else {
         return Err("not a simulate command".into());
     };
-    if !a.controller.is_lqi() {
-        return Err("not an lqi-* controller".into());
+    match sim_settings(&cli.common, a)?.validate(Purpose::Simulate)? {
+        Validated::Track { scenario, config, .. } => Ok((*scenario, config.duration)),
+        _ => Err("not an lqi-* controller".into()),
     }
-    let plant = params(&cli.common, Some(a.plant))?;
-    let perturbation = perturbation(a, true)?;
-    Ok((tracking_scenario(&cli.common, a, plant, perturbation)?, a.duration))
 }
 
 fn cmd_scenario(c: &Common) -> CliResult {

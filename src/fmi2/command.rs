@@ -143,11 +143,12 @@ fn check_value(var: Var, v: f64) -> Result<()> {
             Err(bad(&n, v, "a finite altitude in m"))
         }
         Var::Time(i) if !(v.is_finite() && v >= 0.0) => Err(bad(&name("time", i), v, "a finite time >= 0 s")),
-        Var::RateV | Var::RateH if !(v.is_finite() && v > 0.0) => Err(bad(
-            if var == Var::RateV { "rate_v" } else { "rate_h" },
-            v,
-            "a finite rate > 0 (m/s2 for rate_v, m/s for rate_h)",
-        )),
+        Var::RateV | Var::RateH => {
+            let name = if var == Var::RateV { "rate_v" } else { "rate_h" };
+            crate::settings::check_rate(crate::settings::Arg::RateV, v)
+                .map(|_| ())
+                .map_err(|e| SlaveError::error(crate::settings::fmu_message(name, &e)))
+        }
         _ => Ok(()),
     }
 }

@@ -9,7 +9,6 @@
 use super::description::{ModelInfo, VarType, indices, position, str_eq};
 use super::slave::{Kind, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::{Lqr, Weights, design};
-use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 
@@ -180,12 +179,11 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
 /// Range checks of the controller's own settings (the model parameters check themselves),
 /// shared by fmi2SetReal and the FMU-state restore.
 fn check_settings(c: &ControllerSettings) -> Result<()> {
-    if !(c.mach0.is_finite() && c.mach0 > 1.0) {
-        return Err(bad("mach0", c.mach0, "a finite Mach number > 1"));
-    }
-    if us76(c.h0).is_err() {
-        return Err(bad("h0", c.h0, "an altitude 0 .. 85999 m (US76 atmosphere)"));
-    }
+    // The run settings' ranges (crate::settings), in the FMU's variable names.
+    use crate::settings::{Spelling, check_altitude, check_mach};
+    let fmu = |e: crate::sim::scenario::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
+    check_mach(c.mach0).map_err(fmu)?;
+    check_altitude(c.h0).map_err(fmu)?;
     c.weights.validate().map_err(|e| SlaveError::error(e.to_string()))?;
     check_limits(&c.limits)
 }

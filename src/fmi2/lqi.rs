@@ -44,7 +44,6 @@ use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, deco
 use crate::analysis::Weights;
 use crate::analysis::lqi::IntegralWeights;
 use crate::analysis::schedule::{Schedule, grid_range};
-use crate::model::atmosphere::us76;
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
 use crate::sim::tracking::{Law, LqiController, check_reference};
 
@@ -426,12 +425,13 @@ impl Slave for LqiSlave {
                 }
                 Var::Grid(i) => {
                     check_value(name, v, false)?;
-                    if (i == 0 || i == 1) && v < 1.0 {
-                        return Err(bad(name, v, "a Mach number >= 1 (the modelDescription's min)"));
-                    }
-                    if (i == 3 || i == 4) && us76(v).is_err() {
-                        return Err(bad(name, v, "an altitude 0 .. 85999 m (US76 atmosphere)"));
-                    }
+                    // The run settings' ranges (crate::settings) for the grid's ends.
+                    let range = match i {
+                        0 | 1 => crate::settings::check_mach(v),
+                        3 | 4 => crate::settings::check_altitude(v),
+                        _ => Ok(()),
+                    };
+                    range.map_err(|e| SlaveError::error(crate::settings::fmu_message(name, &e)))?;
                     s.grid[i] = v;
                     design_changed = true;
                 }

@@ -15,7 +15,6 @@
 use super::description::{ModelInfo, VarType, position, str_eq};
 use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::Trim;
-use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 use crate::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
@@ -200,18 +199,13 @@ fn domain(e: crate::model::ModelError) -> SlaveError {
 /// Range checks of the plant's own settings (the model parameters check themselves), shared by
 /// fmi2SetReal/fmi2SetInteger and the FMU-state restore.
 fn check_settings(s: &PlantSettings) -> Result<()> {
-    if !(s.mach0.is_finite() && s.mach0 > 1.0) {
-        return Err(bad("mach0", s.mach0, "a finite Mach number > 1"));
-    }
-    if us76(s.h0).is_err() {
-        return Err(bad("h0", s.h0, "an altitude 0 .. 85999 m (US76 atmosphere)"));
-    }
-    if let Some(i) = s.perturbation.iter().position(|v| !v.is_finite()) {
-        return Err(bad(PERTURBATION_NAMES[i], s.perturbation[i], "a finite number"));
-    }
-    if !(1e-14..=1e-3).contains(&s.integrator.tolerance) {
-        return Err(bad("tolerance", s.integrator.tolerance, "a number in [1e-14, 1e-3]"));
-    }
+    // The run settings' ranges (crate::settings), in the FMU's variable names.
+    use crate::settings::{Spelling, check_altitude, check_mach, check_perturbation, check_tolerance};
+    let fmu = |e: crate::sim::scenario::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
+    check_mach(s.mach0).map_err(fmu)?;
+    check_altitude(s.h0).map_err(fmu)?;
+    check_perturbation(&s.perturbation).map_err(fmu)?;
+    check_tolerance(s.integrator.tolerance).map_err(fmu)?;
     if s.integrator.max_steps < 1 {
         return Err(bad("max_steps", s.integrator.max_steps, "an integer >= 1"));
     }

@@ -20,6 +20,11 @@ const LAYERS: [(f64, f64, f64); 8] = [
 /// Top of the model in geopotential metres.
 pub const H_TOP: f64 = 84852.0;
 
+/// Top of the model as a geometric altitude [m] (about 85 999 m): the inverse of (S-2.1) at
+/// [`H_TOP`], rounded down to a whole metre so that [`us76`] accepts it (tested). The run
+/// settings' altitude range ends here (`crate::settings::ALTITUDE`).
+pub const ALTITUDE_MAX: f64 = ((H_TOP * R0_US76 / (R0_US76 - H_TOP)) as u64) as f64;
+
 /// Base pressures, propagated once in double precision from 101325 Pa (S-2.2).
 static BASE_PRESSURES: LazyLock<[f64; 8]> = LazyLock::new(|| {
     let mut p = [0.0; 8];
@@ -95,6 +100,7 @@ mod tests {
         assert!(matches!(us76(90_000.0), Err(ModelError::OutsideAtmosphere { .. })));
         assert!(matches!(us76(f64::NAN), Err(ModelError::OutsideAtmosphere { .. })));
         assert!(us76(0.0).is_ok());
+        assert!(us76(ALTITUDE_MAX).is_ok() && us76(ALTITUDE_MAX + 1.0).is_err());
     }
 
     #[test]

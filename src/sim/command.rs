@@ -194,6 +194,43 @@ pub fn parse_segments(s: &str) -> Result<Vec<Segment>, String> {
         .collect()
 }
 
+/// The targets of a CSV text `time,v,h` (a header line starting with `time`, then one row per
+/// segment): what `simulate --command-file` and the Python `command_file` read. Errors name the
+/// line (from 1), the column and the value: `line 2: v = -1 is not allowed: expected a speed > 0`.
+/// The segments' own rules (times that do not decrease, h in the atmosphere) are [`Command::new`]'s.
+pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
+    let mut out = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || (i == 0 && line.starts_with("time")) {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != 3 {
+            return Err(format!("line {}: expected 3 values (time,v,h), got {}", i + 1, cells.len()));
+        }
+        let mut row = [0.0; 3];
+        for (j, (cell, name)) in cells.iter().zip(["time", "v", "h"]).enumerate() {
+            let v: f64 = cell.parse().map_err(|_| format!("line {}: {name} = '{cell}' is not a number", i + 1))?;
+            let refused = match j {
+                _ if !v.is_finite() => Some("expected a finite number"),
+                0 if v < 0.0 => Some("expected a time >= 0"),
+                1 if v <= 0.0 => Some("expected a speed > 0"),
+                _ => None,
+            };
+            if let Some(allowed) = refused {
+                return Err(format!("line {}: {name} = {cell} is not allowed: {allowed}", i + 1));
+            }
+            row[j] = v;
+        }
+        out.push(Segment { time: row[0], v: row[1], h: row[2] });
+    }
+    if out.is_empty() {
+        return Err("no rows".into());
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -12,5 +12,5 @@ pub mod tracking;
 pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate, simulate_with};
 pub use command::{Command, Segment, Shaping};
 pub use integrator::{Dopri5, IntegratorSettings};
-pub use scenario::{Drive, Reference, Scenario, VerdictRule};
+pub use scenario::{Drive, Reference, Scenario, VerdictRule, summary_json};
 pub use tracking::{LawSpec, LqiController, Tracking, TrackingResult, TrackingScenario};

@@ -398,48 +398,7 @@ impl Drive {
     }
 }
 
-/// An argument of a scenario, its run or its verdict, as the front ends name it
-/// ([`Spelling`]): the CLI's flags and the Python package's keyword arguments.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Arg {
-    Mach,
-    Altitude,
-    Step,
-    Duration,
-    Tolerance,
-    /// One of [`PERTURBATION_NAMES`].
-    Perturbation(usize),
-    XTrim,
-    DiscardAt,
-}
-
-/// How a front end spells an [`Arg`] in its messages.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Spelling {
-    /// `--step`, `--first-input trim`.
-    Cli,
-    /// `step`, `first_input 'trim'` (the CLI's message without its `--`).
-    Python,
-}
-
-impl Arg {
-    pub fn name(self, s: Spelling) -> String {
-        let base = match self {
-            Arg::Mach => "mach",
-            Arg::Altitude => "altitude",
-            Arg::Step => "step",
-            Arg::Duration => "duration",
-            Arg::Tolerance => "tolerance",
-            Arg::Perturbation(i) => PERTURBATION_NAMES[i],
-            Arg::XTrim => "x-trim",
-            Arg::DiscardAt => "discard-at",
-        };
-        match s {
-            Spelling::Cli => format!("--{base}"),
-            Spelling::Python => base.replace('-', "_"),
-        }
-    }
-}
+pub use crate::settings::{Applies, Arg, Spelling, check_config, check_perturbation};
 
 /// Why a scenario (or a trajectory handed to the verdict) cannot be flown or judged, by kind:
 /// the front ends map kinds to their errors (the CLI to its message, the Python package to
@@ -447,7 +406,13 @@ impl Arg {
 #[derive(Debug, Clone, PartialEq)]
 pub enum ScenarioError {
     /// `arg` = `value` is outside what is allowed, `expected`.
-    Invalid { arg: Arg, value: f64, expected: &'static str },
+    Invalid { arg: Arg, value: f64, expected: std::borrow::Cow<'static, str> },
+    /// `arg` (given as `value`) does not apply to this run ([`Applies`] says where it does).
+    NotApplicable { arg: Arg, value: String, applies: Applies },
+    /// `given` together with `with`: which one counts is not clear.
+    Ambiguous { given: Arg, with: Arg },
+    /// A setting given as text that does not parse or names a value outside its range.
+    Text { arg: Arg, message: String },
     /// The trim x* handed to the verdict has a wrong length or a non-finite value.
     XTrim(String),
     /// A trajectory handed to the verdict without rows.
@@ -479,7 +444,9 @@ impl ScenarioError {
     /// The kind, a stable identifier for programs (the Python exceptions' `kind` attribute).
     pub fn kind(&self) -> &'static str {
         match self {
-            ScenarioError::Invalid { .. } => "invalid",
+            ScenarioError::Invalid { .. } | ScenarioError::Text { .. } => "invalid",
+            ScenarioError::NotApplicable { .. } => "not_applicable",
+            ScenarioError::Ambiguous { .. } => "ambiguous",
             ScenarioError::XTrim(_) => "x_trim",
             ScenarioError::FirstInputTrimNeedsJacobi => "first_input_trim_needs_jacobi",
             ScenarioError::FirstInputZeroNeedsJacobi => "first_input_zero_needs_jacobi",
@@ -498,7 +465,32 @@ impl ScenarioError {
     pub fn message(&self, s: Spelling) -> String {
         let cli = s == Spelling::Cli;
         match self {
-            ScenarioError::Invalid { arg, value, expected } => format!("{} {value}: expected {expected}", arg.name(s)),
+            ScenarioError::Invalid { arg, value, expected } if s == Spelling::Fmu => {
+                format!("{} = {} is not allowed: expected {expected}", arg.name(s), crate::settings::value_text(*value))
+            }
+            ScenarioError::Invalid { arg, value, expected } => {
+                format!("{} {}: expected {expected}", arg.name(s), crate::settings::value_text(*value))
+            }
+            ScenarioError::Text { arg, message } => format!("{} {message}", arg.name(s)),
+            ScenarioError::NotApplicable { arg, value, applies } => {
+                format!("{} {value}: {}", arg.name(s), applies.text(s))
+            }
+            ScenarioError::Ambiguous { given, with } => {
+                let (g, w) = (given.name(s), with.name(s));
+                let m = if *given == Arg::Rigid { "rigid" } else { "flexible" };
+                match (given, with) {
+                    (Arg::Rigid | Arg::Flexible, Arg::Design) => {
+                        format!("{g} together with {w} is ambiguous: {g} means {w} {m}; give one of them")
+                    }
+                    (Arg::Rigid | Arg::Flexible, _) => format!(
+                        "{g} together with {w} is ambiguous: {g} means {} {m} and a controller on the {m} model; give {} and {} instead",
+                        Arg::Plant.name(s),
+                        Arg::Plant.name(s),
+                        Arg::Controller.name(s)
+                    ),
+                    _ => format!("{g} together with {w} is ambiguous: give one of them"),
+                }
+            }
             ScenarioError::XTrim(m) => format!("{}: {m}", Arg::XTrim.name(s)),
             ScenarioError::FirstInputTrimNeedsJacobi if cli => {
                 "--first-input trim needs --ordering jacobi and a controller".into()
@@ -549,46 +541,9 @@ impl From<ScenarioError> for String {
     }
 }
 
-/// The flight condition of a scenario: a finite Mach number > 1 and a finite altitude.
+/// The flight condition of a scenario: [`crate::settings::check_condition`].
 pub fn check_flight_condition(mach: f64, altitude: f64) -> Result<(), ScenarioError> {
-    if !(mach.is_finite() && mach > 1.0) {
-        return Err(ScenarioError::Invalid { arg: Arg::Mach, value: mach, expected: "a finite Mach number > 1" });
-    }
-    if !altitude.is_finite() {
-        return Err(ScenarioError::Invalid { arg: Arg::Altitude, value: altitude, expected: "a finite altitude in m" });
-    }
-    Ok(())
-}
-
-/// The initial perturbation [`PERTURBATION_NAMES`]: finite numbers.
-pub fn check_perturbation(p: &[f64; 5]) -> Result<(), ScenarioError> {
-    match p.iter().position(|v| !v.is_finite()) {
-        Some(i) => Err(ScenarioError::Invalid { arg: Arg::Perturbation(i), value: p[i], expected: "a finite number" }),
-        None => Ok(()),
-    }
-}
-
-/// A run's settings: step > 0, a horizon > 0 of at most 1e8 steps, a tolerance in (0, 1e-2);
-/// the trim first input only with Jacobi and a controller (`open_loop`: none).
-pub fn check_config(cfg: &SimConfig, open_loop: bool) -> Result<(), ScenarioError> {
-    let invalid = |arg, value, expected| Err(ScenarioError::Invalid { arg, value, expected });
-    if !(cfg.step.is_finite() && cfg.step > 0.0) {
-        return invalid(Arg::Step, cfg.step, "a communication step > 0 s");
-    }
-    if !(cfg.duration.is_finite() && cfg.duration > 0.0) || cfg.duration / cfg.step > 1e8 {
-        return invalid(Arg::Duration, cfg.duration, "a horizon > 0 s of at most 1e8 steps");
-    }
-    let tol = cfg.integrator.tolerance;
-    if !(tol.is_finite() && tol > 0.0 && tol < 1e-2) {
-        return invalid(Arg::Tolerance, tol, "a number in (0, 1e-2)");
-    }
-    if cfg.first_input_trim && (cfg.ordering != super::Ordering::Jacobi || open_loop) {
-        return Err(ScenarioError::FirstInputTrimNeedsJacobi);
-    }
-    if cfg.first_input_zero && (cfg.ordering != super::Ordering::Jacobi || open_loop || cfg.first_input_trim) {
-        return Err(ScenarioError::FirstInputZeroNeedsJacobi);
-    }
-    Ok(())
+    crate::settings::check_condition(mach, altitude)
 }
 
 /// The nominal scenario and the verdict rule as data (`waverider scenario --json`, the Python
@@ -608,6 +563,28 @@ pub fn nominal_description() -> serde_json::Value {
         "rule": {"trim": VerdictRule::for_reference(Reference::Trim),
                  "settle": VerdictRule::for_reference(Reference::Settle)},
         "track": super::tracking::scenario_a_description()})
+}
+
+/// The JSON summary of a native run (`waverider simulate --json`, the Python package's
+/// `simulate`): verdict, diverged_at, reason, steps, ordering, step, duration, last_step,
+/// e_final, t_final, rhs_evaluations, integrator_fallback; a tracking run adds
+/// verdict_reference, tracking (the metrics) and warnings.
+pub fn summary_json(
+    cfg: &SimConfig,
+    r: &SimResult,
+    tracking: Option<&super::tracking::TrackingResult>,
+) -> serde_json::Value {
+    let e_final = *r.errors.last().unwrap_or(&f64::NAN);
+    let mut v = serde_json::json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
+           "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": cfg.step, "duration": cfg.duration,
+           "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
+           "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback});
+    if let Some(t) = tracking {
+        v["verdict_reference"] = serde_json::json!(t.verdict_reference);
+        v["tracking"] = serde_json::json!(t.tracking);
+        v["warnings"] = serde_json::json!(t.warnings);
+    }
+    v
 }
 
 /// The JSON of a judged trajectory (`waverider verdict --json`, the Python package's `judge`).
@@ -676,10 +653,16 @@ impl Trajectory {
         discard: Option<(f64, Option<String>)>,
     ) -> Result<(VerdictRule, Judgement), ScenarioError> {
         if !(duration.is_finite() && duration > 0.0) {
-            return Err(ScenarioError::Invalid { arg: Arg::Duration, value: duration, expected: "a horizon > 0 s" });
+            return Err(ScenarioError::Invalid { arg: Arg::Duration, value: duration, expected: "a horizon > 0 s".into() });
         }
-        if let Some((t, _)) = discard.as_ref().filter(|(t, _)| !t.is_finite()) {
-            return Err(ScenarioError::Invalid { arg: Arg::DiscardAt, value: *t, expected: "a finite time in s" });
+        // Trajectory::new refuses an empty table: the first and last times exist.
+        let (t0, t_final) = (self.times[0], self.times[self.times.len() - 1]);
+        if let Some((t, _)) = discard.as_ref().filter(|(t, _)| !(*t >= t0 && *t <= t_final)) {
+            return Err(ScenarioError::Invalid {
+                arg: Arg::DiscardAt,
+                value: *t,
+                expected: format!("a time in [{t0}, {t_final}] s (the trajectory's first and last times)").into(),
+            });
         }
         let discard = discard.map(|(t, why)| {
             (t, why.unwrap_or_else(|| format!("model domain error in the hold interval from t = {t:.3} s")))
@@ -714,9 +697,12 @@ mod tests {
     fn scenario_errors_by_kind_and_spelling() {
         let mut cfg = SimConfig { step: 0.0, ..SimConfig::default() };
         let e = check_config(&cfg, false).unwrap_err();
-        assert_eq!(e, ScenarioError::Invalid { arg: Arg::Step, value: 0.0, expected: "a communication step > 0 s" });
-        assert_eq!(e.message(Spelling::Cli), "--step 0: expected a communication step > 0 s");
-        assert_eq!(e.message(Spelling::Python), "step 0: expected a communication step > 0 s");
+        assert_eq!(
+            e,
+            ScenarioError::Invalid { arg: Arg::Step, value: 0.0, expected: "a communication step in (0, 0.5] s".into() }
+        );
+        assert_eq!(e.message(Spelling::Cli), "--step 0: expected a communication step in (0, 0.5] s");
+        assert_eq!(e.message(Spelling::Python), "step 0: expected a communication step in (0, 0.5] s");
         cfg.step = 0.005;
         cfg.first_input_trim = true;
         assert_eq!(check_config(&cfg, false), Err(ScenarioError::FirstInputTrimNeedsJacobi));

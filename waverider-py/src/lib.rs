@@ -35,8 +35,9 @@ use waverider::sim::scenario::{
     DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, ScenarioError, Spelling, StartError, Trajectory,
     judgement_description, nominal_description,
 };
+use waverider::settings::{self, ControllerKind, FirstInput, Purpose, RunSettings, Validated};
 use waverider::sim::tracking::OUTPUT_LIMITS;
-use waverider::sim::{Drive, IntegratorSettings, Ordering, Reference, Scenario, SimConfig};
+use waverider::sim::{IntegratorSettings, Ordering, Reference, SimConfig, summary_json};
 
 create_exception!(
     waverider,
@@ -105,6 +106,9 @@ fn scenario_err(e: ScenarioError) -> PyErr {
         ScenarioError::Start(StartError::Model(m)) => model_kind(m),
         ScenarioError::Design(l) => lqr_kind(l),
         ScenarioError::Invalid { .. }
+        | ScenarioError::NotApplicable { .. }
+        | ScenarioError::Ambiguous { .. }
+        | ScenarioError::Text { .. }
         | ScenarioError::XTrim(_)
         | ScenarioError::EmptyTrajectory
         | ScenarioError::FirstInputTrimNeedsJacobi
@@ -576,6 +580,7 @@ impl Vehicle {
     #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE),
            text_signature = "(self, /, mach=8.0, altitude=26000.0)")]
     fn trim(&self, py: Python<'_>, mach: f64, altitude: f64) -> PyResult<Trim> {
+        settings::check_condition(mach, altitude).map_err(scenario_err)?;
         let t = py.detach(|| analysis::trim(&self.inner, mach, altitude)).map_err(trim_err)?;
         Ok(Trim::from_rust(&t, self.n()))
     }
@@ -991,79 +996,181 @@ fn model_params(model: &str, set: Option<&Bound<'_, PyDict>>, what: &str) -> PyR
     Ok(p)
 }
 
-/// The native closed loop of ``waverider simulate`` (MODEL.md (S-10.5)); the package's
-/// ``waverider.simulate`` wraps it in a DataFrame. Returns (rows of the CLI's CSV, shape (N, 14);
-/// the CLI's JSON summary as a dict).
+/// The run settings of keyword arguments named as `waverider simulate`'s flags in snake_case
+/// (`None` or absent: not given, the library's default). Only the conversion is done here (the
+/// names of the choices, the shapes); every rule on the values is `RunSettings::validate`'s.
+fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResult<RunSettings> {
+    let mut s = RunSettings::default();
+    let Some(kw) = kw else { return Ok(s) };
+    let bad = |m: String| PyValueError::new_err(m);
+    let choice = |name: &str, v: &Bound<'py, PyAny>, allowed: &str| -> PyResult<String> {
+        v.extract::<String>().map_err(|_| bad(format!("{name}: expected {allowed}, got {v}")))
+    };
+    for (k, v) in kw.iter() {
+        let name: String = k.extract()?;
+        if v.is_none() {
+            continue;
+        }
+        let num = || -> PyResult<f64> { v.extract::<f64>().map_err(|_| bad(format!("{name}: expected a number, got {v}"))) };
+        let text = |v: &Bound<'py, PyAny>| -> PyResult<String> {
+            // A (start, stop, step) or (t, v, h) sequence as the CLI's text, each number in its
+            // shortest round-trip form (parsed back to the same f64).
+            if let Ok(t) = v.extract::<String>() {
+                return Ok(t);
+            }
+            let seq: Vec<f64> = v.extract().map_err(|_| bad(format!("{name}: expected A:B:STEP text or (start, stop, step), got {v}")))?;
+            Ok(seq.iter().map(f64::to_string).collect::<Vec<_>>().join(":"))
+        };
+        match name.as_str() {
+            "mach" => s.mach = Some(num()?),
+            "altitude" => s.altitude = Some(num()?),
+            "plant" | "design_model" => {
+                let m = choice(&name, &v, "'rigid' or 'flexible'")?;
+                let m = settings::Model::parse(&m)
+                    .ok_or_else(|| bad(format!("{name}: expected 'rigid' or 'flexible', got '{m}'")))?;
+                if name == "plant" { s.plant = Some(m) } else { s.design_model = Some(m) }
+            }
+            "controller" => {
+                let allowed = "'rigid', 'flexible', 'lqi-rigid', 'lqi-flexible', 'lqi-scheduled' or 'none'";
+                let c = choice(&name, &v, allowed)?;
+                s.controller =
+                    Some(ControllerKind::parse(&c).ok_or_else(|| bad(format!("controller: expected {allowed}, got '{c}'")))?);
+            }
+            "step" => s.step = Some(num()?),
+            "duration" => s.duration = Some(num()?),
+            "tolerance" => s.tolerance = Some(num()?),
+            "ordering" => {
+                let o = choice(&name, &v, "'gauss-seidel' or 'jacobi'")?;
+                s.ordering = Some(
+                    Ordering::parse(&o)
+                        .ok_or_else(|| bad(format!("ordering: expected 'gauss-seidel' or 'jacobi', got '{o}'")))?,
+                );
+            }
+            "first_input" => {
+                let f = choice(&name, &v, "'state', 'trim' or 'zero'")?;
+                s.first_input = Some(
+                    FirstInput::parse(&f)
+                        .ok_or_else(|| bad(format!("first_input: expected 'state', 'trim' or 'zero', got '{f}'")))?,
+                );
+            }
+            "inputs" => {
+                let (arr, n, _) = matrix(py, "inputs", &v, &[3])?;
+                let rows = arr.as_slice()?;
+                s.inputs = Some((0..n).map(|i| (rows[3 * i], Input::new(rows[3 * i + 1], rows[3 * i + 2]))).collect());
+            }
+            "q_int_v" => s.q_int_v = Some(num()?),
+            "q_int_h" => s.q_int_h = Some(num()?),
+            "rate_v" => s.rate_v = Some(num()?),
+            "rate_h" => s.rate_h = Some(num()?),
+            "grid_mach" => s.grid_mach = Some(text(&v)?),
+            "grid_altitude" => s.grid_altitude = Some(text(&v)?),
+            "command" => {
+                s.command = Some(match v.extract::<String>() {
+                    Ok(t) => t,
+                    Err(_) => {
+                        let segs: Vec<(f64, f64, f64)> = v.extract().map_err(|_| {
+                            bad(format!("command: expected 'T:V:H,...' or a sequence of (time, v, h), got {v}"))
+                        })?;
+                        segs.iter().map(|(t, a, h)| format!("{t}:{a}:{h}")).collect::<Vec<_>>().join(",")
+                    }
+                })
+            }
+            "command_file" => {
+                let path: std::path::PathBuf = v.extract()?;
+                let text = std::fs::read_to_string(&path)
+                    .map_err(|e| bad(format!("command_file {}: {e}", path.display())))?;
+                let rows = waverider::sim::command::read_segments(&text)
+                    .map_err(|e| bad(format!("command_file {} {e}", path.display())))?;
+                s.command_file = Some((path.display().to_string(), rows));
+            }
+            "params" => {
+                let d = v.downcast::<PyDict>().map_err(|_| bad(format!("params: expected a mapping, got {v}")))?;
+                let mut p = Params::default();
+                for (pk, pv) in d.iter() {
+                    let pname: String = pk.extract()?;
+                    let ptext: String = pv.str()?.extract()?;
+                    p.set(&pname, &ptext).map_err(model_err)?;
+                }
+                s.params = p;
+            }
+            n => match settings::WEIGHT_NAMES.iter().position(|w| *w == n) {
+                Some(i) => s.weights[i] = Some(num()?),
+                None => match waverider::sim::scenario::PERTURBATION_NAMES.iter().position(|w| *w == n) {
+                    Some(i) => s.perturbation[i] = Some(num()?),
+                    None => return Err(bad(format!("unknown run setting '{n}'"))),
+                },
+            },
+        }
+    }
+    Ok(s)
+}
+
+/// Check run settings (keyword arguments named as `waverider simulate`'s flags in snake_case)
+/// with the library's one ``validate()``, and return the run they make with the defaults filled
+/// in: ``mach, altitude, plant, controller, step, duration, tolerance, ordering, steps``. What a
+/// campaign spec checks before it flies anything.
 #[pyfunction]
-#[pyo3(signature = (plant, controller, mach, altitude, step, duration, ordering, first_input,
-                    perturbation, inputs, tolerance, weights, params))]
+#[pyo3(signature = (**kwargs))]
+fn validate_run<'py>(py: Python<'py>, kwargs: Option<&Bound<'py, PyDict>>) -> PyResult<Bound<'py, PyAny>> {
+    let s = run_settings(py, kwargs)?;
+    let (plant, controller, mach, altitude, cfg) = match s.validate(Purpose::Simulate).map_err(scenario_err)? {
+        Validated::Regulate { scenario, config } => {
+            let c = match &scenario.drive {
+                waverider::sim::Drive::Lqr { design, .. } if design.modes == 0 => "rigid",
+                waverider::sim::Drive::Lqr { .. } => "flexible",
+                _ => "none",
+            };
+            (scenario.plant.modes, c, scenario.mach, scenario.altitude, config)
+        }
+        Validated::Track { scenario, config, controller } => {
+            (scenario.plant.modes, controller.as_str(), scenario.mach, scenario.altitude, config)
+        }
+        _ => unreachable!("Purpose::Simulate"),
+    };
+    let d = serde_json::json!({"mach": mach, "altitude": altitude,
+        "plant": if plant == 0 { "rigid" } else { "flexible" }, "controller": controller,
+        "step": cfg.step, "duration": cfg.duration, "tolerance": cfg.integrator.tolerance,
+        "ordering": cfg.ordering.as_str(), "steps": step_count(cfg.duration, cfg.step).0});
+    json_to_py(py, &d)
+}
+
+/// The native closed loop of ``waverider simulate`` (MODEL.md (S-10.5)) with every option of
+/// the CLI ([`run_settings`]); the package's ``waverider.simulate`` wraps it in a DataFrame.
+/// Returns (rows of the CLI's CSV: shape (N, 14), (N, 16) with v_ref, h_ref for a tracking run;
+/// the CLI's JSON summary as a dict, with ``tracking`` for a tracking run).
+#[pyfunction]
+#[pyo3(signature = (**kwargs))]
 fn _simulate<'py>(
     py: Python<'py>,
-    plant: &str,
-    controller: &str,
-    mach: f64,
-    altitude: f64,
-    step: f64,
-    duration: f64,
-    ordering: &str,
-    first_input: &str,
-    perturbation: [f64; 5],
-    inputs: Option<&Bound<'py, PyAny>>,
-    tolerance: f64,
-    weights: Option<&Bound<'py, PyDict>>,
-    params: Option<&Bound<'py, PyDict>>,
+    kwargs: Option<&Bound<'py, PyDict>>,
 ) -> PyResult<(Bound<'py, PyArray2<f64>>, Bound<'py, PyAny>)> {
-    // Only what the CLI leaves to clap is checked here (the names of the choices and the table's
-    // shape); every rule on the values is the library's (ScenarioError).
-    let bad = |m: String| Err(PyValueError::new_err(m));
-    let ord = match Ordering::parse(ordering) {
-        Some(o) => o,
-        None => return bad(format!("ordering: expected 'gauss-seidel' or 'jacobi', got '{ordering}'")),
-    };
-    let (first_trim, first_zero) = match first_input {
-        "state" => (false, false),
-        "trim" => (true, false),
-        "zero" => (false, true),
-        _ => return bad(format!("first_input: expected 'state', 'trim' or 'zero', got '{first_input}'")),
-    };
-    let plant_p = model_params(plant, params, "plant")?;
-    let lqr = match controller {
-        "rigid" | "flexible" => Some((model_params(controller, params, "controller")?, weights_from(weights)?)),
-        "none" => None,
-        _ => return bad(format!("controller: expected 'rigid', 'flexible' or 'none', got '{controller}'")),
-    };
-    let table = match inputs {
-        Some(obj) => {
-            let (arr, n, _) = matrix(py, "inputs", obj, &[3])?;
-            let rows = arr.as_slice()?;
-            Some((0..n).map(|i| (rows[3 * i], Input::new(rows[3 * i + 1], rows[3 * i + 2]))).collect())
+    let s = run_settings(py, kwargs)?;
+    let validated = s.validate(Purpose::Simulate).map_err(scenario_err)?;
+    let (r, cfg, refs, summary) = match validated {
+        Validated::Regulate { scenario, config } => {
+            let (_, r) = py.detach(|| scenario.run(&config)).map_err(scenario_err)?;
+            let summary = summary_json(&config, &r, None);
+            (r, config, None, summary)
         }
-        None => None,
+        Validated::Track { scenario, config, .. } => {
+            let (_, t) = py.detach(|| scenario.run(&config)).map_err(PyValueError::new_err)?;
+            let summary = summary_json(&config, &t.sim, Some(&t));
+            (t.sim, config, Some((t.v_ref, t.h_ref)), summary)
+        }
+        _ => unreachable!("Purpose::Simulate"),
     };
-    let drive = Drive::from_options(lqr, table).map_err(scenario_err)?;
-    let scenario = Scenario { plant: plant_p, drive, mach, altitude, perturbation };
-    let cfg = SimConfig {
-        step,
-        duration,
-        ordering: ord,
-        integrator: IntegratorSettings { tolerance, ..Default::default() },
-        stop_on_divergence: true,
-        first_input_trim: first_trim,
-        first_input_zero: first_zero,
-    };
-    let (_, r) = py.detach(|| scenario.run(&cfg)).map_err(scenario_err)?;
+    debug_assert_eq!(summary["step"], serde_json::json!(cfg.step));
     let rows = r.times.len();
-    let cols = 1 + N_STATES + N_INPUTS;
+    let cols = 1 + N_STATES + N_INPUTS + if refs.is_some() { 2 } else { 0 };
     let table = Array2::from_shape_fn((rows, cols), |(i, j)| match j {
         0 => r.times[i],
         j if j <= N_STATES => r.states[i][j - 1],
-        j => r.inputs[i][j - 1 - N_STATES],
+        j if j <= N_STATES + N_INPUTS => r.inputs[i][j - 1 - N_STATES],
+        j => {
+            let (v, h) = refs.as_ref().expect("tracking columns");
+            if j == N_STATES + N_INPUTS + 1 { v[i] } else { h[i] }
+        }
     });
-    let e_final = *r.errors.last().unwrap_or(&f64::NAN);
-    let summary = serde_json::json!({"verdict": r.verdict.as_str(), "diverged_at": r.diverged_at, "reason": r.reason,
-        "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": step, "duration": duration,
-        "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
-        "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback});
     Ok((table.into_pyarray(py), json_to_py(py, &summary)?))
 }
 
@@ -1088,9 +1195,7 @@ fn _envelope<'py>(
 ) -> PyResult<(Bound<'py, PyDict>, &'static str)> {
     let machs = grid("mach", mach)?;
     let alts = grid("altitude", altitude)?;
-    if let Some(m) = machs.iter().find(|m| !(**m > 1.0)) {
-        return Err(PyValueError::new_err(format!("mach: {m} is not allowed: expected Mach numbers > 1")));
-    }
+    settings::check_grid(&machs, &alts).map_err(scenario_err)?;
     let p = model_params(model, params, "model")?;
     let opt = EnvelopeOptions { limits: OUTPUT_LIMITS, lqr, weights: Weights::default() };
     let env = py.detach(|| rs_envelope(&p, &machs, &alts, &opt)).map_err(PyValueError::new_err)?;
@@ -1212,6 +1317,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("NoTrimError", py.get_type::<NoTrimError>())?;
     m.add("LqrError", py.get_type::<LqrError>())?;
     m.add_function(wrap_pyfunction!(_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(validate_run, m)?)?;
     m.add_function(wrap_pyfunction!(_step_count, m)?)?;
     m.add_function(wrap_pyfunction!(_envelope, m)?)?;
     m.add_function(wrap_pyfunction!(_judge, m)?)?;
