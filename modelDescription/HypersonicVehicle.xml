@@ -271,7 +271,7 @@
     <Real start="8.0"/>
   </ScalarVariable>
   <ScalarVariable name="h0" valueReference="151" causality="parameter" variability="fixed" initial="exact" description="altitude of the initial trim">
-    <Real unit="m" start="26000.0"/>
+    <Real unit="m" start="26000.0" min="0.0" max="85999.0"/>
   </ScalarVariable>
   <ScalarVariable name="trim_start" valueReference="2001" causality="parameter" variability="fixed" initial="exact" description="start at the trim of (mach0, h0); false: untrimmed level flight v = mach0 a(h0), alpha = theta = 0, eta = 0">
     <Boolean start="true"/>

@@ -130,10 +130,10 @@
     <Real min="0.0" start="0.5"/>
   </ScalarVariable>
   <ScalarVariable name="altitude_min" valueReference="153" causality="parameter" variability="fixed" initial="exact" description="design grid: first altitude">
-    <Real unit="m" start="24000.0"/>
+    <Real unit="m" start="24000.0" min="0.0" max="85999.0"/>
   </ScalarVariable>
   <ScalarVariable name="altitude_max" valueReference="154" causality="parameter" variability="fixed" initial="exact" description="design grid: last altitude">
-    <Real unit="m" start="30000.0"/>
+    <Real unit="m" start="30000.0" min="0.0" max="85999.0"/>
   </ScalarVariable>
   <ScalarVariable name="altitude_step" valueReference="155" causality="parameter" variability="fixed" initial="exact" description="design grid: altitude step">
     <Real unit="m" min="0.0" start="1000.0"/>

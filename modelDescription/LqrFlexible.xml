@@ -205,7 +205,7 @@
     <Real start="8.0"/>
   </ScalarVariable>
   <ScalarVariable name="h0" valueReference="151" causality="parameter" variability="fixed" initial="exact" description="design altitude">
-    <Real unit="m" start="26000.0"/>
+    <Real unit="m" start="26000.0" min="0.0" max="85999.0"/>
   </ScalarVariable>
   <ScalarVariable name="q_v" valueReference="160" causality="parameter" variability="fixed" initial="exact" description="LQR state weight on v (MODEL.md S-10.4)">
     <Real start="0.01" min="0.0"/>

@@ -376,6 +376,11 @@ pub fn check_tolerance(tolerance: f64) -> Result<(), ScenarioError> {
     }
 }
 
+/// The horizon a trajectory is judged for (`verdict --duration`): finite and > 0 s.
+pub fn check_horizon(duration: f64) -> Result<(), ScenarioError> {
+    if duration.is_finite() && duration > 0.0 { Ok(()) } else { Err(invalid(Arg::Duration, duration, "a horizon > 0 s")) }
+}
+
 /// The start perturbation: finite numbers.
 pub fn check_perturbation(p: &[f64; 5]) -> Result<(), ScenarioError> {
     match p.iter().position(|v| !v.is_finite()) {
@@ -524,7 +529,26 @@ impl RunSettings {
             r_phi: w[6].unwrap_or(d.r_phi),
             r_delta_e: w[7].unwrap_or(d.r_delta_e),
         };
-        weights.validate().map_err(ScenarioError::Design)?;
+        for (i, v) in [
+            weights.q_v,
+            weights.q_alpha,
+            weights.q_q,
+            weights.q_h,
+            weights.q_theta,
+            weights.q_eta,
+            weights.r_phi,
+            weights.r_delta_e,
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            // Q >= 0, R > 0 (MODEL.md (S-10.4)).
+            let ok = v.is_finite() && if i < 6 { v >= 0.0 } else { v > 0.0 };
+            if !ok {
+                let expected = if i < 6 { "a finite weight >= 0" } else { "a finite weight > 0" };
+                return Err(invalid(Arg::Weight(i), v, expected));
+            }
+        }
         Ok(weights)
     }
 
@@ -784,6 +808,35 @@ mod tests {
         );
         assert!(check_altitude(ALTITUDE_MAX).is_ok() && check_altitude(-1.0).is_err());
         assert_eq!(STEP_MAX, 0.5);
+    }
+
+    /// The table's defaults are the library's.
+    #[test]
+    fn listed_defaults_are_the_defaults() {
+        let cfg = SimConfig::default();
+        let (shaping, iw) = (Shaping::default(), IntegralWeights::default());
+        let want = [
+            (Arg::Mach, DESIGN_MACH),
+            (Arg::Altitude, DESIGN_ALTITUDE),
+            (Arg::Step, cfg.step),
+            (Arg::Duration, cfg.duration),
+            (Arg::Tolerance, cfg.integrator.tolerance),
+            (Arg::RateV, shaping.rate_v),
+            (Arg::RateH, shaping.rate_h),
+            (Arg::QIntV, iw.q_int_v),
+            (Arg::QIntH, iw.q_int_h),
+            (Arg::Perturbation(2), 0.0),
+        ];
+        for (arg, v) in want {
+            let s = SIMULATE_SETTINGS.iter().find(|s| s.arg == arg).unwrap();
+            assert_eq!(s.default.parse::<f64>().unwrap(), v, "{arg:?}");
+        }
+        let dv0 = SIMULATE_SETTINGS.iter().find(|s| s.arg == Arg::Perturbation(0)).unwrap();
+        assert!(dv0.default.starts_with(&format!("{} ", NOMINAL_PERTURBATION[0])));
+        let (dm, dh) = default_grid();
+        let grid = |a: Arg| parse_range(SIMULATE_SETTINGS.iter().find(|s| s.arg == a).unwrap().default).unwrap();
+        assert_eq!((grid(Arg::GridMach), grid(Arg::GridAltitude)), (dm, dh));
+        assert_eq!(ALTITUDE_MAX, 85999.0, "the table's and messages' 85999");
     }
 
     #[test]

@@ -85,7 +85,7 @@ fn bad_input_is_one_clear_line() {
         (&["trim", "--set", "zeta=-0.1"], "zeta = -0.1 is not allowed"),
         (&["trim", "--set", "elastic_coupling=sideways"], "kinematic (1) or seed_literal (2)"),
         (&["trim", "--set", "x_cg"], "expected NAME=VALUE"),
-        (&["trim", "--altitude", "120000"], "outside the US76 atmosphere"),
+        (&["trim", "--altitude", "120000"], "--altitude 120000: expected an altitude in [0, 85999] m"),
         (&["trim", "--mach", "0.5"], "Mach number > 1"),
         (&["trim", "--mach", "abc"], "invalid value 'abc'"),
         (&["eval", "--x", "1,2,3", "--u", "0.1,0.1"], "expected 5 (rigid) or 11"),
@@ -93,7 +93,7 @@ fn bad_input_is_one_clear_line() {
         (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.2,1.3"], "elevator windward shock detaches"),
         (&["eval", "--x", "2400,NaN,0.01,26100,0.025", "--u", "0.2,0.3"], "alpha = NaN is not allowed"),
         (&["simulate", "--step", "-1"], "--step -1"),
-        (&["lqr", "--r-phi", "0"], "r_phi = 0 is not allowed"),
+        (&["lqr", "--r-phi", "0"], "--r-phi 0: expected a finite weight > 0"),
         (&["lqr", "--q-alpha", "1e200"], "relative Riccati residual is NaN"),
         (&["lqr", "--r-phi", "1e-300", "--r-delta-e", "1e-300"], "R is singular"),
         (&["frobnicate"], "unrecognized subcommand"),
@@ -268,7 +268,7 @@ fn lqr_integral_prints_the_augmented_gain() {
     }
     let (code, _, err) = run(&["lqr", "--integral", "--q-int-v", "0", "--json"]);
     assert_eq!(code, 2);
-    assert!(err.contains("q_int_v") && err.lines().count() == 1, "{err}");
+    assert!(err.contains("--q-int-v 0: expected a finite weight > 0") && err.lines().count() == 1, "{err}");
 }
 
 /// `simulate --controller lqi-* --command`: the CSV gains v_ref,h_ref after delta_e, the JSON a
@@ -379,4 +379,120 @@ fn envelope_json_and_files() {
     assert_eq!(code, 2);
     assert!(err.contains("--mach") && err.lines().count() == 1, "{err}");
     std::fs::remove_dir_all(&dir).ok();
+}
+
+/// Issue 21, item 1: --rigid means the rigid model for every model choice of the command
+/// (simulate: --plant rigid --controller rigid; lqr: --design rigid), and is refused together
+/// with an explicit choice (ambiguous). Before, simulate and lqr ignored it.
+#[test]
+fn rigid_is_the_rigid_model_everywhere() {
+    let lqr = json(&["lqr", "--rigid", "--json"]);
+    assert_eq!((lqr["design"].as_str(), lqr["K"][0].as_array().unwrap().len()), (Some("rigid"), 5));
+    assert_eq!(lqr, json(&["lqr", "--design", "rigid", "--json"]));
+    let short = ["--duration", "2", "--json"];
+    let rigid = json(&[&["simulate", "--rigid"][..], &short].concat());
+    let explicit = json(&[&["simulate", "--plant", "rigid", "--controller", "rigid"][..], &short].concat());
+    assert_eq!(rigid, explicit);
+    assert_ne!(rigid, json(&[&["simulate"][..], &short].concat()), "not the flexible default");
+    assert_eq!(json(&[&["simulate", "--flexible"][..], &short].concat()), json(&[&["simulate"][..], &short].concat()));
+    for (args, with) in [
+        (&["simulate", "--rigid", "--plant", "flexible"][..], "--plant"),
+        (&["simulate", "--rigid", "--controller", "none"][..], "--controller"),
+        (&["simulate", "--flexible", "--plant", "rigid"][..], "--plant"),
+        (&["lqr", "--rigid", "--design", "flexible"][..], "--design"),
+    ] {
+        let (code, out, err) = run(args);
+        assert!(code == 2 && out.is_empty(), "{args:?}: {code} {out}");
+        assert!(err.contains(&format!("together with {with} is ambiguous")), "{args:?}: {err}");
+    }
+    assert_eq!(json(&["modes", "--rigid", "--json"])["model"], "rigid");
+}
+
+/// Issue 21, items 2, 3 and 5: one tolerance range, the US76 altitude range for the envelope, and
+/// settings that do not apply to the run refused (each flag on its own), with the setting, the
+/// value and what is allowed.
+#[test]
+fn run_settings_are_validated_once() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["simulate", "--tolerance", "1e-300"], "--tolerance 1e-300: expected a number in [1e-14, 1e-3]"),
+        (&["simulate", "--tolerance", "0.005"], "--tolerance 0.005: expected a number in [1e-14, 1e-3]"),
+        (&["simulate", "--step", "29"], "--step 29: expected a communication step in (0, 0.5] s"),
+        (&["simulate", "--duration", "1e9"], "--duration 1000000000: expected a horizon > 0 s of at most 1e8 steps"),
+        (&["simulate", "--altitude", "90000"], "--altitude 90000: expected an altitude in [0, 85999] m"),
+        (&["envelope", "--mach", "8:8:1", "--altitude", "90000:90000:1"], "--altitude 90000: expected an altitude"),
+        (&["envelope", "--mach", "0.5:8:0.5", "--altitude", "26000:26000:1"], "--mach 0.5: expected a finite Mach"),
+        (&["simulate", "--duration", "1", "--grid-mach", "garbage", "--rate-v", "-5", "--q-int-v", "-1", "--json"], "applies"),
+        (&["simulate", "--grid-mach", "garbage"], "--grid-mach garbage: applies to --controller lqi-scheduled only"),
+        (&["simulate", "--grid-altitude", "1:2:1"], "--grid-altitude 1:2:1: applies to --controller lqi-scheduled only"),
+        (&["simulate", "--controller", "lqi-flexible", "--grid-mach", "7:9:1"], "applies to --controller lqi-scheduled only"),
+        (&["simulate", "--rate-v", "-5"], "--rate-v -5: applies to a tracking run only"),
+        (&["simulate", "--rate-h", "10"], "--rate-h 10: applies to a tracking run only"),
+        (&["simulate", "--q-int-v", "-1"], "--q-int-v -1: applies with integral action only"),
+        (&["simulate", "--q-int-h", "1"], "--q-int-h 1: applies with integral action only"),
+        (&["simulate", "--command", "1:2400:26000"], "--command 1:2400:26000: applies to a tracking run only"),
+        (&["simulate", "--command-file", "/nonexistent.csv"], "--command-file /nonexistent.csv: applies to a tracking run only"),
+        (&["simulate", "--controller", "none", "--q-v", "2"], "--q-v 2: applies with a controller only"),
+        (&["simulate", "--set", "design_model=rigid"], "--set design_model rigid: applies to --controller lqi-scheduled only"),
+        (&["simulate", "--controller", "lqi-scheduled", "--grid-mach", "0.5:2:0.5"], "--grid-mach '0.5:2:0.5': 0.5 is not allowed"),
+        (&["simulate", "--controller", "lqi-flexible", "--rate-v", "-5"], "--rate-v -5: expected a finite rate > 0"),
+        (&["lqr", "--q-int-v", "nan"], "--q-int-v NaN: applies with integral action only"),
+        (&["lqr", "--integral", "--q-int-v", "nan"], "--q-int-v NaN: expected a finite weight > 0"),
+        (&["scenario", "--mach", "5"], "--mach does not apply to scenario"),
+        (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.2,0.3", "--mach", "5"], "do not apply to eval"),
+        (&["envelope", "--mach", "8:8:1", "--altitude", "26000:26000:1", "--set", "design_model=rigid"], "design_model"),
+    ];
+    for (args, want) in cases {
+        let (code, out, err) = run(args);
+        assert_eq!(code, 2, "{args:?} should be refused: {out} {err}");
+        assert!(out.is_empty(), "{args:?}: nothing on stdout, got {out}");
+        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: one line, got {err}");
+        assert!(err.contains(want), "{args:?}: '{want}' not in {err}");
+    }
+    // The ends of the ranges are allowed.
+    json(&["simulate", "--tolerance", "1e-3", "--duration", "0.5", "--json"]);
+    json(&["simulate", "--step", "0.5", "--duration", "1", "--json"]);
+}
+
+/// Issue 21, item 6: --discard-at outside [t0, t_final] of the trajectory is refused.
+#[test]
+fn discard_at_lies_in_the_trajectory() {
+    let dir = std::env::temp_dir().join(format!("waverider-discard-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let csv = dir.join("loop.csv");
+    json(&["simulate", "--plant", "rigid", "--controller", "rigid", "--duration", "2", "--csv", csv.to_str().unwrap(), "--json"]);
+    let trim = json(&["trim", "--rigid", "--json"]);
+    let x_trim: Vec<String> = trim["x"].as_array().unwrap().iter().map(|v| v.to_string()).collect();
+    let x_trim = x_trim.join(",");
+    let base = ["verdict", "--csv", csv.to_str().unwrap(), "--x-trim", &x_trim, "--duration", "2"];
+    for t in ["100", "-1", "2.001"] {
+        let (code, _, err) = run(&[&base[..], &["--discard-at", t]].concat());
+        assert_eq!(code, 2, "--discard-at {t}: {err}");
+        assert!(err.contains(&format!("--discard-at {t}: expected a time in [0, 2] s")), "{err}");
+    }
+    for t in ["0", "2", "1.5"] {
+        let v = json(&[&base[..], &["--discard-at", t, "--json"]].concat());
+        assert_eq!(v["diverged_at"].as_f64(), Some(t.parse().unwrap()));
+    }
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Issue 21: a reader that closes the pipe ends the command quietly (status 0, no panic, no
+/// backtrace), for every command's output (all go through one writer).
+#[test]
+fn closed_pipe_ends_quietly() {
+    use std::process::Stdio;
+    for args in [&["scenario", "--json"][..], &["scenario"], &["trim"], &["modes", "--json"]] {
+        let mut child = Command::new(env!("CARGO_BIN_EXE_waverider"))
+            .args(args)
+            .env("RUST_BACKTRACE", "1")
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader is gone before anything is written
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked") && !err.contains("Broken pipe"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
 }

@@ -678,7 +678,7 @@ fn other_loops_match_the_readme() {
         assert_eq!(t[1], "/", "{comment}");
         [t[0], t[2].trim_end_matches(',')]
     };
-    let (rigid, comment) = fly_readme_line("--plant rigid --rigid --controller lqi-rigid");
+    let (rigid, comment) = fly_readme_line("--plant rigid --controller lqi-rigid");
     let m = &rigid["tracking"];
     assert_eq!(rigid["verdict"], "converged");
     let [sv, sh] = after(comment, "settling v / h = ");

@@ -41,6 +41,7 @@ __all__ = [
     "Trim",
     "Lqr",
     "simulate",
+    "validate_run",
     "envelope",
     "ENVELOPE_COLUMNS",
     "ModelError",
@@ -171,62 +172,102 @@ class Vehicle(_native.Vehicle):
 
 
 def simulate(
-    plant: str = "flexible",
-    controller: str = "flexible",
+    plant: Optional[str] = None,
+    controller: Optional[str] = None,
     *,
-    mach: float = _MACH,
-    altitude: float = _ALTITUDE,
-    step: float = DEFAULTS["step"],
-    duration: float = DEFAULTS["duration"],
-    ordering: str = "gauss-seidel",
-    first_input: str = "state",
-    dv0: float = DEFAULTS["perturbation"][0],
-    dalpha0: float = DEFAULTS["perturbation"][1],
-    dq0: float = DEFAULTS["perturbation"][2],
-    dh0: float = DEFAULTS["perturbation"][3],
-    dtheta0: float = DEFAULTS["perturbation"][4],
+    mach: Optional[float] = None,
+    altitude: Optional[float] = None,
+    step: Optional[float] = None,
+    duration: Optional[float] = None,
+    tolerance: Optional[float] = None,
+    ordering: Optional[str] = None,
+    first_input: Optional[str] = None,
+    dv0: Optional[float] = None,
+    dalpha0: Optional[float] = None,
+    dq0: Optional[float] = None,
+    dh0: Optional[float] = None,
+    dtheta0: Optional[float] = None,
     inputs: Optional[npt.ArrayLike] = None,
-    tolerance: float = DEFAULTS["tolerance"],
+    q_v: Optional[float] = None,
+    q_alpha: Optional[float] = None,
+    q_q: Optional[float] = None,
+    q_h: Optional[float] = None,
+    q_theta: Optional[float] = None,
+    q_eta: Optional[float] = None,
+    r_phi: Optional[float] = None,
+    r_delta_e: Optional[float] = None,
+    q_int_v: Optional[float] = None,
+    q_int_h: Optional[float] = None,
+    command: Optional[Any] = None,
+    command_file: Optional[Any] = None,
+    rate_v: Optional[float] = None,
+    rate_h: Optional[float] = None,
+    grid_mach: Optional[Any] = None,
+    grid_altitude: Optional[Any] = None,
+    design_model: Optional[str] = None,
     weights: Optional[Mapping[str, float]] = None,
     params: Optional[Mapping[str, Any]] = None,
 ) -> Tuple["pandas.DataFrame", dict[str, Any]]:
     """The native sampled-data closed loop, as ``waverider simulate`` (MODEL.md (S-10.5)).
 
-    Same options and defaults as the CLI; the GIL is released while it runs.
+    Every option of ``waverider simulate``, under the flag's name in snake_case (``--rate-v`` is
+    ``rate_v``), checked by the library's one ``RunSettings.validate()``: the same ranges, the
+    same refusals (a setting that does not apply to the run, e.g. ``rate_v`` with an LQR
+    controller, is a ValueError, not ignored) and the same messages without the ``--``. An
+    argument left at None takes the CLI's default; the README's table "Run settings" lists
+    them all with their ranges. The GIL is released while it runs.
 
     Parameters
     ----------
-    plant : {"flexible", "rigid"}
-    controller : {"flexible", "rigid", "none"}
-        LQR designed on the flexible or rigid model at (mach, altitude), or open loop (the trim
-        input, or the table `inputs`).
+    plant : {"flexible", "rigid"}, default "flexible"
+    controller : {"flexible", "rigid", "lqi-rigid", "lqi-flexible", "lqi-scheduled", "none"}
+        LQR designed on the flexible or rigid model at (mach, altitude), single-point LQI on the
+        rigid or flexible model, the gain-scheduled LQI (design model ``design_model``), or open
+        loop (the trim input, or the table `inputs`). Default "flexible".
     mach, altitude : float
-        Flight condition (the plant's trim and the controller's design point).
+        Flight condition (the plant's trim and the controller's design point); Mach > 1, the
+        altitude inside the US 1976 atmosphere. Defaults 8 and 26000 m.
     step, duration : float
-        Communication step h and horizon T [s]; a last short step ends exactly at T.
+        Communication step h in (0, 0.5] s and horizon T [s] (at most 1e8 steps); a last short
+        step ends exactly at T. Defaults 0.005 and 30.
+    tolerance : float
+        Integrator tolerance relative to the per-state scale, in [1e-14, 1e-3] (default 1e-8).
     ordering : {"gauss-seidel", "jacobi"}
     first_input : {"state", "trim", "zero"}
         Jacobi only: the first interval's input (``--first-input``).
     dv0, dalpha0, dq0, dh0, dtheta0 : float
-        Initial perturbation from the plant's trim.
+        Initial perturbation from the plant's trim (default 10 m/s and 0.01 rad, 0 with a command).
     inputs : array_like, shape (N, 3), optional
         Open-loop table ``time, phi, delta_e`` (with ``controller="none"``); a DataFrame with
         those columns works too.
-    tolerance : float
-        Integrator tolerance relative to the per-state scale.
-    weights : mapping, optional
-        LQR weights (``q_v``, ..., ``r_delta_e``), as ``--q-v`` etc.
+    q_v, q_alpha, q_q, q_h, q_theta, q_eta, r_phi, r_delta_e : float
+        LQR weights (with a controller), as ``--q-v`` etc.; ``weights={...}`` is the same as a mapping.
+    q_int_v, q_int_h : float
+        LQI integrator weights (lqi-* only).
+    command : str or sequence of (time, v, h), optional
+        Targets ``"T:V:H,..."`` as ``--command`` (lqi-* only): from time T on, v = V m/s, h = H m.
+    command_file : path, optional
+        The targets as a CSV ``time,v,h`` (``--command-file``).
+    rate_v, rate_h : float
+        Command shaping: largest |dv_ref/dt| [m/s^2] and |dh_ref/dt| [m/s] (lqi-* only).
+    grid_mach, grid_altitude : str or (start, stop, step), optional
+        Design grid of lqi-scheduled (``--grid-mach 7:9:0.5``).
+    design_model : {"flexible", "rigid"}, optional
+        Design model of lqi-scheduled (``--set design_model=...``).
     params : mapping, optional
         Model parameters for plant and controller, as ``--set name=value``.
 
     Returns
     -------
     trajectory : pandas.DataFrame
-        The CLI's CSV: columns ``time, v, alpha, ..., eta3_dot, phi, delta_e``, one row per
-        communication point (the inputs of a row are applied from that time on).
+        The CLI's CSV: columns ``time, v, alpha, ..., eta3_dot, phi, delta_e`` (and ``v_ref,
+        h_ref`` for a tracking run), one row per communication point (the inputs of a row are
+        applied from that time on).
     summary : dict
         The CLI's JSON: ``verdict`` (converged, diverged, bounded), ``diverged_at``, ``reason``,
-        ``steps``, ``e_final``, ``last_step``, ...
+        ``steps``, ``e_final``, ``last_step``, ...; a tracking run adds ``verdict_reference``,
+        ``tracking`` (``v_error``, ``h_error``, ``settling_time_v``, ..., ``limit_bound``) and
+        ``warnings``.
 
     Raises
     ------
@@ -234,16 +275,32 @@ def simulate(
     """
     import pandas as pd
 
-    table = None
-    if inputs is not None:
-        if isinstance(inputs, pd.DataFrame):
-            inputs = inputs[["time", "phi", "delta_e"]].to_numpy(dtype=np.float64)
-        table = np.asarray(inputs, dtype=np.float64)
-    rows, summary = _native._simulate(plant, controller, mach, altitude, step, duration, ordering, first_input,
-                                      [dv0, dalpha0, dq0, dh0, dtheta0], table, tolerance,
-                                      None if weights is None else dict(weights),
-                                      None if params is None else dict(params))
-    return pd.DataFrame(rows, columns=list(CSV_COLUMNS)), summary
+    given = dict(locals())
+    for k in ("pd", "weights"):
+        given.pop(k)
+    if weights is not None:
+        for k, v in dict(weights).items():
+            if given.get(k) is not None:
+                raise ValueError(f"{k}: given both as a keyword and in weights")
+            given[k] = v
+    if isinstance(inputs, pd.DataFrame):
+        given["inputs"] = inputs[["time", "phi", "delta_e"]].to_numpy(dtype=np.float64)
+    elif inputs is not None:
+        given["inputs"] = np.asarray(inputs, dtype=np.float64)
+    if params is not None:
+        given["params"] = dict(params)
+    if command_file is not None:
+        given["command_file"] = str(command_file)
+    rows, summary = _native._simulate(**{k: v for k, v in given.items() if v is not None})
+    columns = list(CSV_COLUMNS) + (["v_ref", "h_ref"] if rows.shape[1] > len(CSV_COLUMNS) else [])
+    return pd.DataFrame(rows, columns=columns), summary
+
+
+def validate_run(**settings: Any) -> dict[str, Any]:
+    """Check run settings (the keywords of :func:`simulate`) with the library's one validate()
+    and return the run with the defaults filled in (``mach, altitude, plant, controller, step,
+    duration, tolerance, ordering, steps``); ValueError as :func:`simulate` raises it."""
+    return _native.validate_run(**{k: v for k, v in settings.items() if v is not None})
 
 
 def envelope(

@@ -80,21 +80,8 @@ class Vehicle:
         self, mach: float = ..., altitude: float = ..., weights: Optional[Mapping[str, float]] = None, integral: bool = False
     ) -> Lqr: ...
 
-def _simulate(
-    plant: str,
-    controller: str,
-    mach: float,
-    altitude: float,
-    step: float,
-    duration: float,
-    ordering: str,
-    first_input: str,
-    perturbation: Sequence[float],
-    inputs: Optional[npt.ArrayLike],
-    tolerance: float,
-    weights: Optional[dict[str, float]],
-    params: Optional[dict[str, Any]],
-) -> Tuple[FloatArray, dict[str, Any]]: ...
+def _simulate(**settings: Any) -> Tuple[FloatArray, dict[str, Any]]: ...
+def validate_run(**settings: Any) -> dict[str, Any]: ...
 def _step_count(duration: float, step: float) -> int: ...
 def _envelope(
     mach: Tuple[float, float, float],

@@ -652,9 +652,7 @@ impl Trajectory {
         reference: Reference,
         discard: Option<(f64, Option<String>)>,
     ) -> Result<(VerdictRule, Judgement), ScenarioError> {
-        if !(duration.is_finite() && duration > 0.0) {
-            return Err(ScenarioError::Invalid { arg: Arg::Duration, value: duration, expected: "a horizon > 0 s".into() });
-        }
+        crate::settings::check_horizon(duration)?;
         // Trajectory::new refuses an empty table: the first and last times exist.
         let (t0, t_final) = (self.times[0], self.times[self.times.len() - 1]);
         if let Some((t, _)) = discard.as_ref().filter(|(t, _)| !(*t >= t0 && *t <= t_final)) {

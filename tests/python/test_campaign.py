@@ -165,6 +165,9 @@ def test_distributions():
     ("scenario = \"climb\"", "scenario", "allowed: regulate, track"),
     ("controllers = [\"Pid\"]", "controllers", "unknown controller 'Pid'"),
     ("duration = 5.0", "duration", "must be >= 10 s"),
+    # The run settings' one validate() (issue 21): 2e11 steps, and a hold of 29 s.
+    ("duration = 1e9", "duration", "1000000000: expected a horizon > 0 s of at most 1e8 steps"),
+    ("step = 29.0", "step", "29: expected a communication step in (0, 0.5] s"),
     ("seed = -1", "seed", "an integer >= 0"),
     ("[parameters]\nm = { dist = \"normal\", mean = 2000.0, sd = 60.0 ", "", "not valid TOML"),
 ])

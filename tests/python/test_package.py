@@ -4,6 +4,7 @@ bit and against model-vectors.json, its errors, the python-control round trip, a
 `make venv` installs the package (editable) into .venv; `make test` runs this file."""
 import json
 import math
+import re
 import subprocess
 import sys
 
@@ -398,10 +399,12 @@ def test_no_trim_is_a_no_trim_error_with_the_cause():
 
 
 def test_outside_the_atmosphere(flex):
-    with pytest.raises(waverider.ModelError) as e:
+    # Bad input, checked by the run settings' validate() (issue 21): a ValueError with the CLI's
+    # message without its "--" (before, the trim's ModelError).
+    with pytest.raises(ValueError) as e:
         flex.trim(8.0, 90000.0)
-    assert isinstance(e.value, ValueError)
-    assert str(e.value) == cli_error("trim", "--altitude", "90000")
+    assert type(e.value) is ValueError and e.value.kind == "invalid"
+    assert str(e.value) == cli_error("trim", "--altitude", "90000").removeprefix("--")
     x = flex.trim().x.copy()
     x[3] = -10.0
     with pytest.raises(waverider.ModelError, match="outside the US76 atmosphere"):
@@ -414,7 +417,7 @@ def test_outside_the_atmosphere(flex):
         flex.rhs(np.r_[-1.0, x[1:]], [0.2, 0.5])
     with pytest.raises(ValueError, match="mach"):
         flex.trim(0.5, 26000.0)
-    with pytest.raises(ValueError, match="^step 0: expected a communication step > 0 s$"):
+    with pytest.raises(ValueError, match=r"^step 0: expected a communication step in \(0, 0.5\] s$"):
         waverider.simulate(step=0.0)
     with pytest.raises(ValueError, match="unknown LQR weight 'q_x'"):
         flex.lqr(weights={"q_x": 1.0})
@@ -575,10 +578,15 @@ def test_native_verdict_errors_are_the_clis():
     assert out.returncode == 2
     assert str(e.value) == out.stderr.strip().removeprefix("waverider: error: ").replace("--x-trim", "x_trim")
     for kwargs, want in [({"duration": 0.0}, "duration 0: expected a horizon > 0 s"),
-                         ({"discard_at": math.nan}, "discard_at NaN: expected a finite time in s"),
+                         ({"discard_at": math.nan},
+                          "discard_at NaN: expected a time in [0, 0.995] s (the trajectory's first and last times)"),
+                         ({"discard_at": 5.0},
+                          "discard_at 5: expected a time in [0, 0.995] s (the trajectory's first and last times)"),
+                         ({"discard_at": -1.0},
+                          "discard_at -1: expected a time in [0, 0.995] s (the trajectory's first and last times)"),
                          ({"reference": "rest"}, "reference: expected 'trim' or 'settle', got 'rest'")]:
         args = {"duration": 30.0, **kwargs}
-        with pytest.raises(ValueError, match="^" + want.replace("(", r"\(").replace(")", r"\)") + "$"):
+        with pytest.raises(ValueError, match="^" + re.escape(want) + "$"):
             waverider._native._judge(t, x, np.zeros(5), **args)
     # waverider.fmu.judge restates no check: x's columns and t's length are the native ones'.
     with pytest.raises(ValueError, match=r"^x: expected an array of shape \(N, 5\) or \(N, 11\), got shape \(200, 7\)$"):
@@ -623,12 +631,16 @@ def test_simulate_errors_by_kind():
         waverider.simulate(params=NO_TRIM, mach=8.2147, altitude=22000.0, controller="none")
     assert str(e.value).startswith("plant: initial trim failed: no trim at Mach 8.2147")
     assert e.value.kind == "start"
-    with pytest.raises(waverider.ModelError, match="outside the US76 atmosphere") as e:
+    # An altitude outside the atmosphere is bad input, refused by the run settings' validate()
+    # before the trim (issue 21; before, the start's ModelError).
+    with pytest.raises(ValueError, match=r"^altitude 90000: expected an altitude in \[0, 85999\] m") as e:
         waverider.simulate(altitude=90000.0, controller="none")
-    assert e.value.kind == "start"
-    with pytest.raises(ValueError, match="^LQR weight r_phi = 0 is not allowed") as e:
+    assert type(e.value) is ValueError and e.value.kind == "invalid"
+    # A weight is a run setting (issue 21): the CLI's message without its "--".
+    with pytest.raises(ValueError, match=r"^r_phi 0: expected a finite weight > 0$") as e:
         waverider.simulate(weights={"r_phi": 0.0})
     assert type(e.value) is ValueError
+    assert cli_error("simulate", "--r-phi", "0") == "--r-phi 0: expected a finite weight > 0"
     with pytest.raises(ValueError, match="^parameter m = -1 is not allowed") as e:
         waverider.simulate(params={"m": -1.0})
     assert type(e.value) is ValueError
@@ -810,3 +822,83 @@ def test_rhs_batch_names_the_first_failing_row(flex):
     for _ in range(5):
         with pytest.raises(waverider.ModelError, match=rf"^row {first}: "):
             flex.rhs_batch(X, U)
+
+
+def test_run_settings_are_the_clis():
+    """Issue 21: waverider.simulate, envelope and validate_run check the run settings with the
+    library's one validate(): the CLI's ranges, refusals and messages (without the --)."""
+    # Out of range: the CLI's message without its "--".
+    for kwargs, flags in [({"tolerance": 1e-300}, ["--tolerance", "1e-300"]),
+                          ({"step": 29.0}, ["--step", "29"]),
+                          ({"duration": 1e9}, ["--duration", "1e9"]),
+                          ({"altitude": 90000.0}, ["--altitude", "90000"]),
+                          ({"controller": "lqi-flexible", "rate_v": -5.0},
+                           ["--controller", "lqi-flexible", "--rate-v", "-5"])]:
+        cli_msg = cli_error("simulate", *flags)
+        for f in (waverider.simulate, waverider.validate_run):
+            with pytest.raises(ValueError) as e:
+                f(**kwargs)
+            assert str(e.value) == cli_msg.removeprefix("--").replace("rate-v", "rate_v"), (kwargs, cli_msg)
+            assert e.value.kind == "invalid"
+    # Not applicable to the run: refused, naming the setting and the value (the CLI the same).
+    for kwargs, flags, want in [
+            ({"rate_v": -5.0}, ["--rate-v", "-5"], "rate_v -5: applies to a tracking run only (controller 'lqi-rigid'"),
+            ({"q_int_v": -1.0}, ["--q-int-v", "-1"], "q_int_v -1: applies with integral action only"),
+            ({"grid_mach": "garbage"}, ["--grid-mach", "garbage"], "grid_mach garbage: applies to controller 'lqi-scheduled'"),
+            ({"command": "1:2400:26000"}, ["--command", "1:2400:26000"], "command 1:2400:26000: applies to a tracking run"),
+            ({"controller": "none", "q_v": 2.0}, ["--controller", "none", "--q-v", "2"], "q_v 2: applies with a controller only")]:
+        assert cli_error("simulate", *flags).startswith(" ".join(flags[-2:]) + ": applies")
+        with pytest.raises(ValueError, match="^" + re.escape(want)) as e:
+            waverider.simulate(**kwargs)
+        assert e.value.kind == "not_applicable"
+    assert "tolerance 1e-300: expected a number in [1e-14, 1e-3]" == cli_error("simulate", "--tolerance", "1e-300")[2:]
+    with pytest.raises(ValueError, match="unknown run setting 'rigid'"):
+        waverider.validate_run(rigid=True)
+    run = waverider.validate_run()
+    assert (run["step"], run["duration"], run["controller"], run["steps"]) == (0.005, 30.0, "flexible", 6000)
+    with pytest.raises(ValueError) as e:
+        waverider.envelope(mach=(8.0, 8.0, 1.0), altitude=(90000.0, 90000.0, 1.0))
+    assert str(e.value) == cli_error("envelope", "--mach", "8:8:1", "--altitude", "90000:90000:1").removeprefix("--")
+
+
+def test_simulate_tracks_as_the_cli(tmp_path):
+    """Issue 21, item 8: waverider.simulate has the CLI's tracking options and returns its JSON
+    (the tracking metrics) and CSV (with v_ref, h_ref), bit for bit; a command as (t, v, h)
+    tuples and as a file fly the same run."""
+    csv = tmp_path / "run.csv"
+    args = ["--controller", "lqi-flexible", "--command", "1:2422.45:26000", "--duration", "10", "--rate-v", "3"]
+    rc, want, err = cli("simulate", *args, "--csv", str(csv))
+    assert rc == 0, err
+    df, summary = waverider.simulate(controller="lqi-flexible", command="1:2422.45:26000", duration=10.0, rate_v=3.0)
+    assert summary == want
+    assert set(summary["tracking"]) >= {"v_error", "h_error", "settling_time_v", "overshoot_h", "limit_bound"}
+    cli_df = pd.read_csv(csv)
+    assert list(df.columns) == list(cli_df.columns) and list(df.columns)[-2:] == ["v_ref", "h_ref"]
+    assert np.array_equal(df.to_numpy(), cli_df.to_numpy())
+    _, again = waverider.simulate(controller="lqi-flexible", command=[(1.0, 2422.45, 26000.0)], duration=10.0,
+                                  rate_v=3.0)
+    assert again == summary
+    file = tmp_path / "command.csv"
+    file.write_text("time,v,h\n1,2422.45,26000\n")
+    _, from_file = waverider.simulate(controller="lqi-flexible", command_file=file, duration=10.0, rate_v=3.0)
+    assert from_file == summary
+    # lqi-scheduled with a grid, as --grid-mach/--grid-altitude.
+    rc, want, err = cli("simulate", "--controller", "lqi-scheduled", "--grid-mach", "7.5:8.5:0.5",
+                        "--grid-altitude", "25000:27000:1000", "--duration", "2")
+    assert rc == 0, err
+    _, got = waverider.simulate(controller="lqi-scheduled", grid_mach=(7.5, 8.5, 0.5), grid_altitude="25000:27000:1000",
+                                duration=2.0)
+    assert got == want
+
+
+def test_settings_table_is_simulates_signature():
+    """The README's one table of run settings (generated from the library's list and tested
+    against the CLI in tests/settings.rs) names exactly the keywords of waverider.simulate."""
+    import inspect
+    readme = (ROOT / "README.md").read_text()
+    table = readme.split("<!-- settings-table -->\n", 1)[1].split("<!-- /settings-table -->", 1)[0]
+    keywords = [re.split(r"(?<!\\)\|", row)[2].strip().strip("`") for row in table.splitlines()[2:]]
+    params = set(inspect.signature(waverider.simulate).parameters) - {"weights", "params"}
+    assert set(keywords) == params
+    for k in keywords:  # each is accepted by the native validate() (None: not given)
+        waverider.validate_run(**{k: None})

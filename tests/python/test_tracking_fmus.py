@@ -285,8 +285,8 @@ def test_bad_input_is_refused_with_a_log_line():
         ("LqiScheduled", "q_int_h", 0.0, "q_int_h = 0 is not allowed"),
         ("LqiScheduled", "r_phi", 0.0, "r_phi = 0 is not allowed: a finite number > 0"),
         ("LqiScheduled", "q_v", -1.0, "q_v = -1 is not allowed: a finite number >= 0"),
-        ("LqiScheduled", "mach_min", 0.5, "mach_min = 0.5 is not allowed: a Mach number >= 1"),
-        ("LqiScheduled", "altitude_max", 90000.0, "altitude_max = 90000 is not allowed: an altitude 0 .. 85999 m"),
+        ("LqiScheduled", "mach_min", 0.5, "mach_min = 0.5 is not allowed: expected a finite Mach number > 1"),
+        ("LqiScheduled", "altitude_max", 90000.0, "altitude_max = 90000 is not allowed: expected an altitude in [0, 85999] m"),
         ("LqiScheduled", "phi_min", -0.1, "phi_min = -0.1 is not allowed"),
     ]:
         with pytest.raises(FMICallException):

@@ -1084,7 +1084,7 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
                 s.command_file = Some((path.display().to_string(), rows));
             }
             "params" => {
-                let d = v.downcast::<PyDict>().map_err(|_| bad(format!("params: expected a mapping, got {v}")))?;
+                let d = v.cast::<PyDict>().map_err(|_| bad(format!("params: expected a mapping, got {v}")))?;
                 let mut p = Params::default();
                 for (pk, pv) in d.iter() {
                     let pname: String = pk.extract()?;
@@ -1130,7 +1130,7 @@ fn validate_run<'py>(py: Python<'py>, kwargs: Option<&Bound<'py, PyDict>>) -> Py
     let d = serde_json::json!({"mach": mach, "altitude": altitude,
         "plant": if plant == 0 { "rigid" } else { "flexible" }, "controller": controller,
         "step": cfg.step, "duration": cfg.duration, "tolerance": cfg.integrator.tolerance,
-        "ordering": cfg.ordering.as_str(), "steps": step_count(cfg.duration, cfg.step).0});
+        "ordering": cfg.ordering.as_str(), "steps": step_count(cfg.duration, cfg.step)});
     json_to_py(py, &d)
 }
 
