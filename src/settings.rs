@@ -37,8 +37,7 @@ use crate::model::atmosphere::ALTITUDE_MAX;
 use crate::model::{Input, Params};
 use crate::sim::command::{Segment, Shaping, parse_segments};
 use crate::sim::scenario::{
-    DESIGN_ALTITUDE, DESIGN_MACH, Drive, NOMINAL_PERTURBATION, PERTURBATION_NAMES, Scenario, ScenarioError,
-    VerdictRule,
+    DESIGN_ALTITUDE, DESIGN_MACH, Drive, NOMINAL_PERTURBATION, PERTURBATION_NAMES, Scenario, ScenarioError, VerdictRule,
 };
 use crate::sim::tracking::{LawSpec, OUTPUT_LIMITS, TrackingScenario};
 use crate::sim::{IntegratorSettings, Ordering, SimConfig};
@@ -378,7 +377,11 @@ pub fn check_tolerance(tolerance: f64) -> Result<(), ScenarioError> {
 
 /// The horizon a trajectory is judged for (`verdict --duration`): finite and > 0 s.
 pub fn check_horizon(duration: f64) -> Result<(), ScenarioError> {
-    if duration.is_finite() && duration > 0.0 { Ok(()) } else { Err(invalid(Arg::Duration, duration, "a horizon > 0 s")) }
+    if duration.is_finite() && duration > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(Arg::Duration, duration, "a horizon > 0 s"))
+    }
 }
 
 /// The start perturbation: finite numbers.
@@ -592,7 +595,11 @@ impl RunSettings {
                         _ => Applies::Simulate,
                     })
                 })?;
-                Ok(Validated::Condition { params: self.params_for(self.model.unwrap_or(Model::Flexible)), mach, altitude })
+                Ok(Validated::Condition {
+                    params: self.params_for(self.model.unwrap_or(Model::Flexible)),
+                    mach,
+                    altitude,
+                })
             }
             Purpose::Lqr => self.validate_lqr(mach, altitude),
             Purpose::Simulate => self.validate_simulate(mach, altitude),
@@ -679,7 +686,9 @@ impl RunSettings {
                 rate_h: check_rate(Arg::RateH, self.rate_h.unwrap_or(d.rate_h))?,
             };
             let profile = match (&self.command, &self.command_file) {
-                (Some(_), Some(_)) => return Err(ScenarioError::Ambiguous { given: Arg::Command, with: Arg::CommandFile }),
+                (Some(_), Some(_)) => {
+                    return Err(ScenarioError::Ambiguous { given: Arg::Command, with: Arg::CommandFile });
+                }
                 (Some(s), None) => {
                     parse_segments(s).map_err(|message| ScenarioError::Text { arg: Arg::Command, message })?
                 }
@@ -738,7 +747,13 @@ pub const SIMULATE_SETTINGS: &[SettingInfo] = &[
     SettingInfo { arg: Arg::Step, value: "H_S", range: "(0, 0.5] s", default: "0.005", applies: "all" },
     SettingInfo { arg: Arg::Duration, value: "T", range: "> 0 s, at most 1e8 steps", default: "30", applies: "all" },
     SettingInfo { arg: Arg::Tolerance, value: "TOL", range: "[1e-14, 1e-3]", default: "1e-8", applies: "all" },
-    SettingInfo { arg: Arg::Ordering, value: "gauss-seidel\\|jacobi", range: "", default: "gauss-seidel", applies: "all" },
+    SettingInfo {
+        arg: Arg::Ordering,
+        value: "gauss-seidel\\|jacobi",
+        range: "",
+        default: "gauss-seidel",
+        applies: "all",
+    },
     SettingInfo {
         arg: Arg::FirstInput,
         value: "state\\|trim\\|zero",
@@ -747,35 +762,117 @@ pub const SIMULATE_SETTINGS: &[SettingInfo] = &[
         applies: "a controller",
     },
     SettingInfo { arg: Arg::Perturbation(0), value: "V", range: "finite", default: "10 (0 tracking)", applies: "all" },
-    SettingInfo { arg: Arg::Perturbation(1), value: "V", range: "finite", default: "0.01 (0 tracking)", applies: "all" },
+    SettingInfo {
+        arg: Arg::Perturbation(1),
+        value: "V",
+        range: "finite",
+        default: "0.01 (0 tracking)",
+        applies: "all",
+    },
     SettingInfo { arg: Arg::Perturbation(2), value: "V", range: "finite", default: "0", applies: "all" },
     SettingInfo { arg: Arg::Perturbation(3), value: "V", range: "finite", default: "0", applies: "all" },
     SettingInfo { arg: Arg::Perturbation(4), value: "V", range: "finite", default: "0", applies: "all" },
-    SettingInfo { arg: Arg::Inputs, value: "FILE", range: "time,phi,delta_e rows", default: "", applies: "controller none" },
-    SettingInfo { arg: Arg::Weight(0), value: "W", range: ">= 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(1), value: "W", range: ">= 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(2), value: "W", range: ">= 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(3), value: "W", range: ">= 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(4), value: "W", range: ">= 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(5), value: "W", range: ">= 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(6), value: "W", range: "> 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
-    SettingInfo { arg: Arg::Weight(7), value: "W", range: "> 0", default: "MODEL.md (S-10.4)", applies: "a controller" },
+    SettingInfo {
+        arg: Arg::Inputs,
+        value: "FILE",
+        range: "time,phi,delta_e rows",
+        default: "",
+        applies: "controller none",
+    },
+    SettingInfo {
+        arg: Arg::Weight(0),
+        value: "W",
+        range: ">= 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(1),
+        value: "W",
+        range: ">= 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(2),
+        value: "W",
+        range: ">= 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(3),
+        value: "W",
+        range: ">= 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(4),
+        value: "W",
+        range: ">= 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(5),
+        value: "W",
+        range: ">= 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(6),
+        value: "W",
+        range: "> 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
+    SettingInfo {
+        arg: Arg::Weight(7),
+        value: "W",
+        range: "> 0",
+        default: "MODEL.md (S-10.4)",
+        applies: "a controller",
+    },
     SettingInfo { arg: Arg::QIntV, value: "W", range: "> 0", default: "1e-4", applies: "lqi-*" },
     SettingInfo { arg: Arg::QIntH, value: "W", range: "> 0", default: "1e-6", applies: "lqi-*" },
-    SettingInfo { arg: Arg::Command, value: "T:V:H,...", range: "time >= 0, v > 0, h in US 1976", default: "hold the trim", applies: "lqi-*" },
+    SettingInfo {
+        arg: Arg::Command,
+        value: "T:V:H,...",
+        range: "time >= 0, v > 0, h in US 1976",
+        default: "hold the trim",
+        applies: "lqi-*",
+    },
     SettingInfo { arg: Arg::CommandFile, value: "FILE", range: "CSV time,v,h", default: "", applies: "lqi-*" },
     SettingInfo { arg: Arg::RateV, value: "R", range: "> 0 m/s2", default: "2", applies: "lqi-*" },
     SettingInfo { arg: Arg::RateH, value: "R", range: "> 0 m/s", default: "20", applies: "lqi-*" },
-    SettingInfo { arg: Arg::GridMach, value: "A:B:STEP", range: "Mach > 1", default: "7:9:0.5", applies: "lqi-scheduled" },
-    SettingInfo { arg: Arg::GridAltitude, value: "A:B:STEP", range: "[0, 85999] m", default: "24000:30000:1000", applies: "lqi-scheduled" },
-    SettingInfo { arg: Arg::DesignModel, value: "rigid\\|flexible", range: "", default: "flexible", applies: "lqi-scheduled" },
+    SettingInfo {
+        arg: Arg::GridMach,
+        value: "A:B:STEP",
+        range: "Mach > 1",
+        default: "7:9:0.5",
+        applies: "lqi-scheduled",
+    },
+    SettingInfo {
+        arg: Arg::GridAltitude,
+        value: "A:B:STEP",
+        range: "[0, 85999] m",
+        default: "24000:30000:1000",
+        applies: "lqi-scheduled",
+    },
+    SettingInfo {
+        arg: Arg::DesignModel,
+        value: "rigid\\|flexible",
+        range: "",
+        default: "flexible",
+        applies: "lqi-scheduled",
+    },
 ];
 
 /// The README's table of [`SIMULATE_SETTINGS`] (Markdown).
 pub fn settings_table() -> String {
-    let mut t = String::from(
-        "| CLI flag | Python keyword | range | default | applies to |\n|---|---|---|---|---|\n",
-    );
+    let mut t = String::from("| CLI flag | Python keyword | range | default | applies to |\n|---|---|---|---|---|\n");
     for s in SIMULATE_SETTINGS {
         let flag = s.arg.name(Spelling::Cli);
         let flag = if s.arg == Arg::DesignModel {
@@ -801,7 +898,10 @@ mod tests {
     #[test]
     fn ranges_and_spellings() {
         assert!(check_tolerance(1e-300).is_err() && check_tolerance(1e-14).is_ok() && check_tolerance(1e-3).is_ok());
-        assert_eq!(check_tolerance(1e-2).unwrap_err().message(Spelling::Cli), "--tolerance 0.01: expected a number in [1e-14, 1e-3]");
+        assert_eq!(
+            check_tolerance(1e-2).unwrap_err().message(Spelling::Cli),
+            "--tolerance 0.01: expected a number in [1e-14, 1e-3]"
+        );
         assert_eq!(
             check_altitude(90000.0).unwrap_err().message(Spelling::Fmu),
             "h0 = 90000 is not allowed: expected an altitude in [0, 85999] m (the US 1976 atmosphere)"

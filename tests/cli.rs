@@ -421,25 +421,46 @@ fn run_settings_are_validated_once() {
         (&["simulate", "--altitude", "90000"], "--altitude 90000: expected an altitude in [0, 85999] m"),
         (&["envelope", "--mach", "8:8:1", "--altitude", "90000:90000:1"], "--altitude 90000: expected an altitude"),
         (&["envelope", "--mach", "0.5:8:0.5", "--altitude", "26000:26000:1"], "--mach 0.5: expected a finite Mach"),
-        (&["simulate", "--duration", "1", "--grid-mach", "garbage", "--rate-v", "-5", "--q-int-v", "-1", "--json"], "applies"),
+        (
+            &["simulate", "--duration", "1", "--grid-mach", "garbage", "--rate-v", "-5", "--q-int-v", "-1", "--json"],
+            "applies",
+        ),
         (&["simulate", "--grid-mach", "garbage"], "--grid-mach garbage: applies to --controller lqi-scheduled only"),
-        (&["simulate", "--grid-altitude", "1:2:1"], "--grid-altitude 1:2:1: applies to --controller lqi-scheduled only"),
-        (&["simulate", "--controller", "lqi-flexible", "--grid-mach", "7:9:1"], "applies to --controller lqi-scheduled only"),
+        (
+            &["simulate", "--grid-altitude", "1:2:1"],
+            "--grid-altitude 1:2:1: applies to --controller lqi-scheduled only",
+        ),
+        (
+            &["simulate", "--controller", "lqi-flexible", "--grid-mach", "7:9:1"],
+            "applies to --controller lqi-scheduled only",
+        ),
         (&["simulate", "--rate-v", "-5"], "--rate-v -5: applies to a tracking run only"),
         (&["simulate", "--rate-h", "10"], "--rate-h 10: applies to a tracking run only"),
         (&["simulate", "--q-int-v", "-1"], "--q-int-v -1: applies with integral action only"),
         (&["simulate", "--q-int-h", "1"], "--q-int-h 1: applies with integral action only"),
         (&["simulate", "--command", "1:2400:26000"], "--command 1:2400:26000: applies to a tracking run only"),
-        (&["simulate", "--command-file", "/nonexistent.csv"], "--command-file /nonexistent.csv: applies to a tracking run only"),
+        (
+            &["simulate", "--command-file", "/nonexistent.csv"],
+            "--command-file /nonexistent.csv: applies to a tracking run only",
+        ),
         (&["simulate", "--controller", "none", "--q-v", "2"], "--q-v 2: applies with a controller only"),
-        (&["simulate", "--set", "design_model=rigid"], "--set design_model rigid: applies to --controller lqi-scheduled only"),
-        (&["simulate", "--controller", "lqi-scheduled", "--grid-mach", "0.5:2:0.5"], "--grid-mach '0.5:2:0.5': 0.5 is not allowed"),
+        (
+            &["simulate", "--set", "design_model=rigid"],
+            "--set design_model rigid: applies to --controller lqi-scheduled only",
+        ),
+        (
+            &["simulate", "--controller", "lqi-scheduled", "--grid-mach", "0.5:2:0.5"],
+            "--grid-mach '0.5:2:0.5': 0.5 is not allowed",
+        ),
         (&["simulate", "--controller", "lqi-flexible", "--rate-v", "-5"], "--rate-v -5: expected a finite rate > 0"),
         (&["lqr", "--q-int-v", "nan"], "--q-int-v NaN: applies with integral action only"),
         (&["lqr", "--integral", "--q-int-v", "nan"], "--q-int-v NaN: expected a finite weight > 0"),
         (&["scenario", "--mach", "5"], "--mach does not apply to scenario"),
         (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.2,0.3", "--mach", "5"], "do not apply to eval"),
-        (&["envelope", "--mach", "8:8:1", "--altitude", "26000:26000:1", "--set", "design_model=rigid"], "design_model"),
+        (
+            &["envelope", "--mach", "8:8:1", "--altitude", "26000:26000:1", "--set", "design_model=rigid"],
+            "design_model",
+        ),
     ];
     for (args, want) in cases {
         let (code, out, err) = run(args);
@@ -459,7 +480,18 @@ fn discard_at_lies_in_the_trajectory() {
     let dir = std::env::temp_dir().join(format!("waverider-discard-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let csv = dir.join("loop.csv");
-    json(&["simulate", "--plant", "rigid", "--controller", "rigid", "--duration", "2", "--csv", csv.to_str().unwrap(), "--json"]);
+    json(&[
+        "simulate",
+        "--plant",
+        "rigid",
+        "--controller",
+        "rigid",
+        "--duration",
+        "2",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--json",
+    ]);
     let trim = json(&["trim", "--rigid", "--json"]);
     let x_trim: Vec<String> = trim["x"].as_array().unwrap().iter().map(|v| v.to_string()).collect();
     let x_trim = x_trim.join(",");

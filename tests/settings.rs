@@ -35,14 +35,22 @@ fn fmu_ranges_are_the_settings_ranges() {
 #[test]
 fn readme_table_is_the_settings_list() {
     let readme = std::fs::read_to_string(format!("{}/README.md", env!("CARGO_MANIFEST_DIR"))).unwrap();
-    assert!(readme.contains(&settings_table()), "README's run settings table differs from settings_table():\n{}", settings_table());
+    assert!(
+        readme.contains(&settings_table()),
+        "README's run settings table differs from settings_table():\n{}",
+        settings_table()
+    );
     // Every flag of the list is one that `waverider simulate` takes (its help lists it).
-    let help = std::process::Command::new(env!("CARGO_BIN_EXE_waverider")).args(["simulate", "--help"]).output().unwrap();
+    let help =
+        std::process::Command::new(env!("CARGO_BIN_EXE_waverider")).args(["simulate", "--help"]).output().unwrap();
     let help = String::from_utf8(help.stdout).unwrap();
     for s in SIMULATE_SETTINGS {
         let flag = s.arg.name(Spelling::Cli);
         let flag = if s.arg == Arg::DesignModel { "--set".to_string() } else { flag };
-        assert!(help.contains(&format!("{flag} ")) || help.contains(&format!("{flag}\n")), "{flag} not in simulate --help");
+        assert!(
+            help.contains(&format!("{flag} ")) || help.contains(&format!("{flag}\n")),
+            "{flag} not in simulate --help"
+        );
     }
     // And every flag simulate takes is in the list (but --csv, an output, and the global --json).
     for line in help.lines().map(str::trim).filter(|l| l.starts_with("--")) {

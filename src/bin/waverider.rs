@@ -43,8 +43,7 @@ use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 use waverider::settings::{self as settings, ControllerKind, Purpose, RunSettings, Validated};
 use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, ScenarioError, Trajectory};
 use waverider::sim::{
-    LawSpec, Ordering, Reference, Scenario, Segment, SimConfig, SimResult,
-    TrackingResult, TrackingScenario,
+    LawSpec, Ordering, Reference, Scenario, Segment, SimConfig, SimResult, TrackingResult, TrackingScenario,
 };
 
 #[derive(Parser)]

@@ -697,7 +697,11 @@ mod tests {
         let e = check_config(&cfg, false).unwrap_err();
         assert_eq!(
             e,
-            ScenarioError::Invalid { arg: Arg::Step, value: 0.0, expected: "a communication step in (0, 0.5] s".into() }
+            ScenarioError::Invalid {
+                arg: Arg::Step,
+                value: 0.0,
+                expected: "a communication step in (0, 0.5] s".into()
+            }
         );
         assert_eq!(e.message(Spelling::Cli), "--step 0: expected a communication step in (0, 0.5] s");
         assert_eq!(e.message(Spelling::Python), "step 0: expected a communication step in (0, 0.5] s");
@@ -732,10 +736,11 @@ mod tests {
         );
         let lqr = Some((Params::default(), Weights::default()));
         assert_eq!(Drive::from_options(lqr, Some(vec![])), Err(ScenarioError::InputsNeedNoController));
-        // A start outside the atmosphere (90 km) is a Start error carrying the typed TrimError.
+        // A start outside the atmosphere (90 km) is bad input, refused with the run settings'
+        // altitude range before any trim (issue 21; before, a Start error).
         let s = Scenario { altitude: 90000.0, ..Scenario::nominal(true, None) };
         match s.setup() {
-            Err(ScenarioError::Start(StartError::Trim(TrimError::Model(_)))) => {}
+            Err(ScenarioError::Invalid { arg: Arg::Altitude, value, .. }) if value == 90000.0 => {}
             other => panic!("{other:?}"),
         }
         let e = Trajectory::new(&[&[f64::INFINITY, 0.0, 0.0, 0.0, 0.0, 0.0]], &[0.0; 5]).unwrap_err();

@@ -30,12 +30,12 @@ use waverider::analysis::{self, IntegralWeights, LqrError as RsLqrError, TrimErr
 use waverider::model::{
     INPUT_NAMES, Input, ModelError as RsModelError, N_INPUTS, N_STATES, Params, STATE_NAMES, State,
 };
+use waverider::settings::{self, ControllerKind, FirstInput, Purpose, RunSettings, Validated};
 use waverider::sim::closed_loop::step_count;
 use waverider::sim::scenario::{
     DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, ScenarioError, Spelling, StartError, Trajectory,
     judgement_description, nominal_description,
 };
-use waverider::settings::{self, ControllerKind, FirstInput, Purpose, RunSettings, Validated};
 use waverider::sim::tracking::OUTPUT_LIMITS;
 use waverider::sim::{IntegratorSettings, Ordering, Reference, SimConfig, summary_json};
 
@@ -1011,14 +1011,17 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
         if v.is_none() {
             continue;
         }
-        let num = || -> PyResult<f64> { v.extract::<f64>().map_err(|_| bad(format!("{name}: expected a number, got {v}"))) };
+        let num =
+            || -> PyResult<f64> { v.extract::<f64>().map_err(|_| bad(format!("{name}: expected a number, got {v}"))) };
         let text = |v: &Bound<'py, PyAny>| -> PyResult<String> {
             // A (start, stop, step) or (t, v, h) sequence as the CLI's text, each number in its
             // shortest round-trip form (parsed back to the same f64).
             if let Ok(t) = v.extract::<String>() {
                 return Ok(t);
             }
-            let seq: Vec<f64> = v.extract().map_err(|_| bad(format!("{name}: expected A:B:STEP text or (start, stop, step), got {v}")))?;
+            let seq: Vec<f64> = v
+                .extract()
+                .map_err(|_| bad(format!("{name}: expected A:B:STEP text or (start, stop, step), got {v}")))?;
             Ok(seq.iter().map(f64::to_string).collect::<Vec<_>>().join(":"))
         };
         match name.as_str() {
@@ -1033,8 +1036,10 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
             "controller" => {
                 let allowed = "'rigid', 'flexible', 'lqi-rigid', 'lqi-flexible', 'lqi-scheduled' or 'none'";
                 let c = choice(&name, &v, allowed)?;
-                s.controller =
-                    Some(ControllerKind::parse(&c).ok_or_else(|| bad(format!("controller: expected {allowed}, got '{c}'")))?);
+                s.controller = Some(
+                    ControllerKind::parse(&c)
+                        .ok_or_else(|| bad(format!("controller: expected {allowed}, got '{c}'")))?,
+                );
             }
             "step" => s.step = Some(num()?),
             "duration" => s.duration = Some(num()?),
@@ -1077,8 +1082,8 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
             }
             "command_file" => {
                 let path: std::path::PathBuf = v.extract()?;
-                let text = std::fs::read_to_string(&path)
-                    .map_err(|e| bad(format!("command_file {}: {e}", path.display())))?;
+                let text =
+                    std::fs::read_to_string(&path).map_err(|e| bad(format!("command_file {}: {e}", path.display())))?;
                 let rows = waverider::sim::command::read_segments(&text)
                     .map_err(|e| bad(format!("command_file {} {e}", path.display())))?;
                 s.command_file = Some((path.display().to_string(), rows));
