@@ -713,14 +713,14 @@ mod tests {
         assert_eq!(check_config(&cfg, true), Err(ScenarioError::FirstInputTrimNeedsJacobi));
         // The zero first input (fmpy's SSP convention): Jacobi, a controller, not with trim.
         assert_eq!(
-            check_config(&SimConfig { first_input_zero: true, ..cfg.clone() }, false),
+            check_config(&SimConfig { first_input_zero: true, ..cfg }, false),
             Err(ScenarioError::FirstInputZeroNeedsJacobi)
         );
         cfg.first_input_trim = false;
         cfg.first_input_zero = true;
         assert_eq!(check_config(&cfg, false), Ok(()));
         assert_eq!(check_config(&cfg, true), Err(ScenarioError::FirstInputZeroNeedsJacobi));
-        let gs = SimConfig { ordering: super::super::Ordering::GaussSeidel, ..cfg.clone() };
+        let gs = SimConfig { ordering: super::super::Ordering::GaussSeidel, ..cfg };
         assert_eq!(check_config(&gs, false), Err(ScenarioError::FirstInputZeroNeedsJacobi));
         assert_eq!(
             ScenarioError::FirstInputZeroNeedsJacobi.message(Spelling::Python),
@@ -740,7 +740,7 @@ mod tests {
         // altitude range before any trim (issue 21; before, a Start error).
         let s = Scenario { altitude: 90000.0, ..Scenario::nominal(true, None) };
         match s.setup() {
-            Err(ScenarioError::Invalid { arg: Arg::Altitude, value, .. }) if value == 90000.0 => {}
+            Err(ScenarioError::Invalid { arg: Arg::Altitude, value: 90000.0, .. }) => {}
             other => panic!("{other:?}"),
         }
         let e = Trajectory::new(&[&[f64::INFINITY, 0.0, 0.0, 0.0, 0.0, 0.0]], &[0.0; 5]).unwrap_err();

@@ -205,10 +205,12 @@ def test_lqr_integral_weight_errors(flex):
         flex.lqr(weights={"q_int_v": 1e-3})
     with pytest.raises(ValueError, match="known weights: .*q_int_v, q_int_h"):
         flex.lqr(weights={"q_int_x": 1.0}, integral=True)
+    # The run settings' range and message (issue 21), the CLI's without its "--".
     msg = cli_error("lqr", "--integral", "--q-int-h", "0")
+    assert msg == "--q-int-h 0: expected a finite weight > 0"
     with pytest.raises(ValueError) as e:
         flex.lqr(weights={"q_int_h": 0.0}, integral=True)
-    assert str(e.value) == msg
+    assert str(e.value) == msg.removeprefix("--").replace("q-int-h", "q_int_h")
 
 
 def test_statespace_round_trip(flex):
@@ -421,9 +423,9 @@ def test_outside_the_atmosphere(flex):
         waverider.simulate(step=0.0)
     with pytest.raises(ValueError, match="unknown LQR weight 'q_x'"):
         flex.lqr(weights={"q_x": 1.0})
-    with pytest.raises(ValueError, match="LQR weight r_phi = 0 is not allowed"):
+    with pytest.raises(ValueError, match=r"^r_phi 0: expected a finite weight > 0$"):
         flex.lqr(weights={"r_phi": 0.0})
-    with pytest.raises(ValueError, match="LQR weight q_int_v = -1 is not allowed"):
+    with pytest.raises(ValueError, match=r"^q_int_v -1: expected a finite weight > 0$"):
         flex.lqr(weights={"q_int_v": -1.0}, integral=True)
 
 

@@ -295,8 +295,16 @@ fn weights_and_integral(w: Option<&Bound<'_, PyDict>>, integral: bool) -> PyResu
             *slot = value;
         }
     }
-    out.validate().map_err(lqr_err)?;
-    iw.validate().map_err(lqr_err)?;
+    // The ranges are the run settings' (the CLI's `lqr` messages without the `--`).
+    let w = [out.q_v, out.q_alpha, out.q_q, out.q_h, out.q_theta, out.q_eta, out.r_phi, out.r_delta_e];
+    let s = RunSettings {
+        weights: w.map(Some),
+        integral,
+        q_int_v: integral.then_some(iw.q_int_v),
+        q_int_h: integral.then_some(iw.q_int_h),
+        ..Default::default()
+    };
+    s.validate(Purpose::Lqr).map_err(scenario_err)?;
     Ok((out, iw))
 }
 
