@@ -256,10 +256,6 @@ fn params_from(modes: i64, elastic_coupling: &str, kwargs: Option<&Bound<'_, PyD
     Ok(p)
 }
 
-fn weights_from(w: Option<&Bound<'_, PyDict>>) -> PyResult<Weights> {
-    Ok(weights_and_integral(w, false)?.0)
-}
-
 /// The LQR weights of a `weights` dict, and with `integral` also the LQI integrator weights
 /// (`q_int_v`, `q_int_h`, as `waverider lqr --integral --q-int-v ... --q-int-h ...`).
 fn weights_and_integral(w: Option<&Bound<'_, PyDict>>, integral: bool) -> PyResult<(Weights, IntegralWeights)> {
