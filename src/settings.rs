@@ -423,6 +423,18 @@ pub fn fmu_message(name: &str, e: &ScenarioError) -> String {
     }
 }
 
+/// The range of a weight: an LQR state weight ([`Arg::Weight`] 0..6) finite and >= 0, an input
+/// weight (6, 7) and an integral weight ([`Arg::QIntV`], [`Arg::QIntH`]) finite and > 0 (a zero
+/// integral weight leaves an integrator undetectable in the cost). `Err` holds what is allowed.
+/// [`Weights::validate`] and [`IntegralWeights::validate`] (the FMUs' checks) use it too.
+pub fn weight_range(arg: Arg, v: f64) -> Result<(), &'static str> {
+    let (ok, allowed) = match arg {
+        Arg::Weight(i) if i < 6 => (v >= 0.0, "a finite number >= 0"),
+        _ => (v > 0.0, "a finite number > 0"),
+    };
+    if v.is_finite() && ok { Ok(()) } else { Err(allowed) }
+}
+
 /// A command shaping rate (`arg`: [`Arg::RateV`] or [`Arg::RateH`]): finite and > 0.
 pub fn check_rate(arg: Arg, v: f64) -> Result<f64, ScenarioError> {
     check_positive(arg, v, "a finite rate > 0 (m/s2 for rate_v, m/s for rate_h)")
@@ -532,7 +544,7 @@ impl RunSettings {
             r_phi: w[6].unwrap_or(d.r_phi),
             r_delta_e: w[7].unwrap_or(d.r_delta_e),
         };
-        for (i, v) in [
+        let values = [
             weights.q_v,
             weights.q_alpha,
             weights.q_q,
@@ -541,27 +553,19 @@ impl RunSettings {
             weights.q_eta,
             weights.r_phi,
             weights.r_delta_e,
-        ]
-        .into_iter()
-        .enumerate()
-        {
-            // Q >= 0, R > 0 (MODEL.md (S-10.4)).
-            let ok = v.is_finite() && if i < 6 { v >= 0.0 } else { v > 0.0 };
-            if !ok {
-                let expected = if i < 6 { "a finite weight >= 0" } else { "a finite weight > 0" };
-                return Err(invalid(Arg::Weight(i), v, expected));
-            }
+        ];
+        for (i, v) in values.into_iter().enumerate() {
+            weight_range(Arg::Weight(i), v).map_err(|expected| invalid(Arg::Weight(i), v, expected))?;
         }
         Ok(weights)
     }
 
     fn integral_weights(&self) -> Result<IntegralWeights, ScenarioError> {
         let d = IntegralWeights::default();
-        let expected = "a finite weight > 0";
-        Ok(IntegralWeights {
-            q_int_v: check_positive(Arg::QIntV, self.q_int_v.unwrap_or(d.q_int_v), expected)?,
-            q_int_h: check_positive(Arg::QIntH, self.q_int_h.unwrap_or(d.q_int_h), expected)?,
-        })
+        let (q_int_v, q_int_h) = (self.q_int_v.unwrap_or(d.q_int_v), self.q_int_h.unwrap_or(d.q_int_h));
+        weight_range(Arg::QIntV, q_int_v).map_err(|e| invalid(Arg::QIntV, q_int_v, e))?;
+        weight_range(Arg::QIntH, q_int_h).map_err(|e| invalid(Arg::QIntH, q_int_h, e))?;
+        Ok(IntegralWeights { q_int_v, q_int_h })
     }
 
     fn grid(&self, arg: Arg, given: &Option<String>, default: Vec<f64>) -> Result<Vec<f64>, ScenarioError> {

@@ -93,7 +93,7 @@ fn bad_input_is_one_clear_line() {
         (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.2,1.3"], "elevator windward shock detaches"),
         (&["eval", "--x", "2400,NaN,0.01,26100,0.025", "--u", "0.2,0.3"], "alpha = NaN is not allowed"),
         (&["simulate", "--step", "-1"], "--step -1"),
-        (&["lqr", "--r-phi", "0"], "--r-phi 0: expected a finite weight > 0"),
+        (&["lqr", "--r-phi", "0"], "--r-phi 0: expected a finite number > 0"),
         (&["lqr", "--q-alpha", "1e200"], "relative Riccati residual is NaN"),
         (&["lqr", "--r-phi", "1e-300", "--r-delta-e", "1e-300"], "R is singular"),
         (&["frobnicate"], "unrecognized subcommand"),
@@ -268,7 +268,7 @@ fn lqr_integral_prints_the_augmented_gain() {
     }
     let (code, _, err) = run(&["lqr", "--integral", "--q-int-v", "0", "--json"]);
     assert_eq!(code, 2);
-    assert!(err.contains("--q-int-v 0: expected a finite weight > 0") && err.lines().count() == 1, "{err}");
+    assert!(err.contains("--q-int-v 0: expected a finite number > 0") && err.lines().count() == 1, "{err}");
 }
 
 /// `simulate --controller lqi-* --command`: the CSV gains v_ref,h_ref after delta_e, the JSON a
@@ -454,7 +454,7 @@ fn run_settings_are_validated_once() {
         ),
         (&["simulate", "--controller", "lqi-flexible", "--rate-v", "-5"], "--rate-v -5: expected a finite rate > 0"),
         (&["lqr", "--q-int-v", "nan"], "--q-int-v NaN: applies with integral action only"),
-        (&["lqr", "--integral", "--q-int-v", "nan"], "--q-int-v NaN: expected a finite weight > 0"),
+        (&["lqr", "--integral", "--q-int-v", "nan"], "--q-int-v NaN: expected a finite number > 0"),
         (&["scenario", "--mach", "5"], "--mach does not apply to scenario"),
         (&["eval", "--x", "2400,0.03,0.01,26100,0.025", "--u", "0.2,0.3", "--mach", "5"], "do not apply to eval"),
         (

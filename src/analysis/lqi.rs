@@ -56,10 +56,9 @@ impl IntegralWeights {
     /// Both weights must be finite and > 0 (a zero weight leaves an integrator undetectable
     /// in the cost and the CARE without a stabilizing solution).
     pub fn validate(&self) -> Result<(), LqrError> {
-        for (name, v) in [("q_int_v", self.q_int_v), ("q_int_h", self.q_int_h)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number > 0" });
-            }
+        use crate::settings::{Arg, weight_range};
+        for (name, arg, value) in [("q_int_v", Arg::QIntV, self.q_int_v), ("q_int_h", Arg::QIntH, self.q_int_h)] {
+            weight_range(arg, value).map_err(|allowed| LqrError::BadWeight { name, value, allowed })?;
         }
         Ok(())
     }

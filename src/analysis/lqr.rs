@@ -53,23 +53,14 @@ impl Weights {
     }
     /// Every weight must be finite; Q ≥ 0 and R > 0.
     pub fn validate(&self) -> Result<(), LqrError> {
-        let q = [
-            ("q_v", self.q_v),
-            ("q_alpha", self.q_alpha),
-            ("q_q", self.q_q),
-            ("q_h", self.q_h),
-            ("q_theta", self.q_theta),
-            ("q_eta", self.q_eta),
-        ];
-        for (name, v) in q {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number >= 0" });
-            }
-        }
-        for (name, v) in [("r_phi", self.r_phi), ("r_delta_e", self.r_delta_e)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(LqrError::BadWeight { name, value: v, allowed: "a finite number > 0" });
-            }
+        use crate::settings::{Arg, WEIGHT_NAMES, weight_range};
+        let values = [self.q_v, self.q_alpha, self.q_q, self.q_h, self.q_theta, self.q_eta, self.r_phi, self.r_delta_e];
+        for (i, value) in values.into_iter().enumerate() {
+            weight_range(Arg::Weight(i), value).map_err(|allowed| LqrError::BadWeight {
+                name: WEIGHT_NAMES[i],
+                value,
+                allowed,
+            })?;
         }
         Ok(())
     }

@@ -61,10 +61,9 @@ impl Command {
     /// inside the atmosphere). The profile must be sorted by time with such (v, h) and finite times, at most [`MAX_SEGMENTS`] segments, and the rates finite and
     /// > 0: every reference a command outputs is one [`super::tracking::LqiController`] accepts.
     pub fn new(profile: Vec<Segment>, shaping: Shaping, v0: f64, h0: f64) -> Result<Self, String> {
-        for (name, r) in [("rate_v", shaping.rate_v), ("rate_h", shaping.rate_h)] {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(format!("command shaping {name} = {r} is not allowed: expected a finite rate > 0"));
-            }
+        use crate::settings::{Arg, Spelling, check_rate};
+        for (arg, r) in [(Arg::RateV, shaping.rate_v), (Arg::RateH, shaping.rate_h)] {
+            check_rate(arg, r).map_err(|e| format!("command shaping {}", e.message(Spelling::Fmu)))?;
         }
         super::tracking::check_reference(v0, h0)
             .map_err(|e| format!("command start (v0 = {v0} m/s, h0 = {h0} m): {e}"))?;

@@ -207,7 +207,7 @@ def test_lqr_integral_weight_errors(flex):
         flex.lqr(weights={"q_int_x": 1.0}, integral=True)
     # The run settings' range and message (issue 21), the CLI's without its "--".
     msg = cli_error("lqr", "--integral", "--q-int-h", "0")
-    assert msg == "--q-int-h 0: expected a finite weight > 0"
+    assert msg == "--q-int-h 0: expected a finite number > 0"
     with pytest.raises(ValueError) as e:
         flex.lqr(weights={"q_int_h": 0.0}, integral=True)
     assert str(e.value) == msg.removeprefix("--").replace("q-int-h", "q_int_h")
@@ -423,9 +423,9 @@ def test_outside_the_atmosphere(flex):
         waverider.simulate(step=0.0)
     with pytest.raises(ValueError, match="unknown LQR weight 'q_x'"):
         flex.lqr(weights={"q_x": 1.0})
-    with pytest.raises(ValueError, match=r"^r_phi 0: expected a finite weight > 0$"):
+    with pytest.raises(ValueError, match=r"^r_phi 0: expected a finite number > 0$"):
         flex.lqr(weights={"r_phi": 0.0})
-    with pytest.raises(ValueError, match=r"^q_int_v -1: expected a finite weight > 0$"):
+    with pytest.raises(ValueError, match=r"^q_int_v -1: expected a finite number > 0$"):
         flex.lqr(weights={"q_int_v": -1.0}, integral=True)
 
 
@@ -639,10 +639,10 @@ def test_simulate_errors_by_kind():
         waverider.simulate(altitude=90000.0, controller="none")
     assert type(e.value) is ValueError and e.value.kind == "invalid"
     # A weight is a run setting (issue 21): the CLI's message without its "--".
-    with pytest.raises(ValueError, match=r"^r_phi 0: expected a finite weight > 0$") as e:
+    with pytest.raises(ValueError, match=r"^r_phi 0: expected a finite number > 0$") as e:
         waverider.simulate(weights={"r_phi": 0.0})
     assert type(e.value) is ValueError
-    assert cli_error("simulate", "--r-phi", "0") == "--r-phi 0: expected a finite weight > 0"
+    assert cli_error("simulate", "--r-phi", "0") == "--r-phi 0: expected a finite number > 0"
     with pytest.raises(ValueError, match="^parameter m = -1 is not allowed") as e:
         waverider.simulate(params={"m": -1.0})
     assert type(e.value) is ValueError
