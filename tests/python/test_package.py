@@ -454,11 +454,11 @@ def test_docstrings_and_names():
 
 def test_examples_are_typed_and_run(tmp_path):
     """mypy --strict on every script of examples/ (the native API against the .pyi stubs) and on
-    the package's fmu, plots and campaign modules, then quickstart.py run."""
+    the package's fmu and plots modules and its campaign package, then quickstart.py run."""
     typed = sorted((ROOT / "examples").glob("*.py"))
     assert ROOT / "examples" / "quickstart.py" in typed and len(typed) >= 13, typed
     package = [ROOT / "python" / "waverider" / "fmu.py", ROOT / "python" / "waverider" / "plots.py",
-               ROOT / "python" / "waverider" / "campaign.py"]
+               ROOT / "python" / "waverider" / "campaign"]
     out = subprocess.run([sys.executable, "-m", "mypy", "--strict", "--no-incremental", *map(str, typed + package)],
                          capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr

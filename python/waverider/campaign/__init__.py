@@ -149,8 +149,9 @@ DISTRIBUTIONS = {"normal": ("mean", "sd"), "truncated_normal": ("mean", "sd", "l
                  "uniform": ("low", "high"), "fixed": ("value",)}
 VERDICTS = ["converged", "diverged", "bounded", "no trim", "error", "timeout"]
 SPEC_KEYS = ("seed", "scenario", "controllers", "duration", "step", "parameters")
-#: Today's campaign, shipped with the package (examples/campaigns/default.toml links to it).
-DEFAULT_SPEC = pathlib.Path(__file__).resolve().parent / "campaigns" / "default.toml"
+#: Today's campaign, shipped with the package (python/waverider/campaigns/default.toml;
+#: examples/campaigns/default.toml links to it).
+DEFAULT_SPEC = pathlib.Path(__file__).resolve().parent.parent / "campaigns" / "default.toml"
 RESULTS = "results.parquet"
 MANIFEST = "campaign.json"
 CSV_LIMIT = 10_000
@@ -1024,8 +1025,10 @@ def _compare(stored: Mapping[str, Any], now: Mapping[str, Any]) -> list[str]:
     return [k for k in stored if _ordered(stored[k]) != _ordered(now.get(k))]
 
 
-def main(argv: Optional[Sequence[str]] = None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> None:
+    """The command line (``prog``: the program name in the usage and error lines; default
+    argparse's, the script's file name)."""
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--spec", default=None, help="campaign specification (TOML; default examples/campaigns/default.toml)")
     ap.add_argument("--runs", type=int, default=None, help="number of samples, each flown with every controller (default 100)")
     ap.add_argument("--workers", type=int, default=None, help="LocalCluster workers (default: one per core)")
@@ -1237,7 +1240,3 @@ def _report_lost(lost: Mapping[int, tuple[list[str], str]], store: ResultStore) 
     print(f"error: {n_lost} runs of {len(lost)} samples were not run: their task failed {RESUBMITS + 1} times "
           f"(a failure of the cluster, not a result of the run; e.g. sample {first}: {lost[first][1]}); they are "
           f"missing from {store.dir}: run again with --resume", file=sys.stderr)
-
-
-if __name__ == "__main__":
-    main()
