@@ -135,6 +135,16 @@ if TYPE_CHECKING:
     import pandas
     import pyarrow
 
+from ._types import Arrays, Campaign, CampaignKey, Distribution, Row, RunConfig, Sample
+
+__all__ = ["CONTROLLERS", "KNOWN_CONTROLLERS", "SCENARIOS", "START_PARAMS", "DISTRIBUTIONS", "VERDICTS", "SPEC_KEYS",
+           "DEFAULT_SPEC", "RESULTS", "MANIFEST", "CSV_LIMIT", "RESUBMITS", "Z95", "Distribution", "Sample", "Row",
+           "Arrays", "CampaignKey", "Campaign", "RunConfig", "Reply", "SpecError", "model_parameter_names",
+           "parse_distribution", "parse_spec", "parse_controllers", "load_spec", "scenario_defaults", "resolve",
+           "check_ranges", "draw_arrays", "sample", "draw", "fly", "PARENT_ENV", "serve", "ChildStartError",
+           "run_sample", "failed_row", "columns", "ResultsError", "lock_campaign", "ResultStore", "write_atomic",
+           "export_csv", "wilson", "summary", "plots", "main"]
+
 #: Today's controllers (the default of the default spec).
 CONTROLLERS = ["LqrRigid", "LqrFlexible"]
 #: The controller FMUs the campaign can fly (whether one follows v_ref, h_ref is its own: the
@@ -158,47 +168,6 @@ CSV_LIMIT = 10_000
 #: How often the client submits a sample's task again after the task itself failed (not a run).
 RESUBMITS = 2
 Z95 = 1.959963984540054  # the 97.5 % quantile of the standard normal
-
-#: One parameter's distribution (:func:`parse_distribution`): ``"dist"`` (a key of
-#: DISTRIBUTIONS) and that distribution's keys, floats (a discrete parameter's fixed ``value``
-#: is an int).
-Distribution = dict[str, Any]
-#: One sample (:func:`sample`): ``"sample"`` (its id, an int) and each parameter's value.
-Sample = dict[str, Any]
-#: One run's result row (:func:`fly`, :func:`failed_row`): the sample, ``controller``,
-#: ``verdict``, ``diverged_at``, ``reason``, ``peak_alpha_error``, ``e_final`` (+ ``v_error``,
-#: ``h_error`` for ``track``); the columns of :func:`columns`.
-Row = dict[str, Any]
-#: The arrays of the draws, one per parameter (:func:`draw_arrays`).
-Arrays = dict[str, npt.NDArray[Any]]
-#: The keys of a campaign, in the order of its record DIR/campaign.json.
-CampaignKey = Literal["runs", "seed", "scenario", "controllers", "duration", "step", "parameters"]
-
-
-class Campaign(TypedDict):
-    """A resolved campaign (:func:`resolve`): the spec with the overrides and the defaults."""
-    runs: int
-    seed: int
-    scenario: str
-    controllers: list[str]
-    parameters: dict[str, Distribution]
-    duration: float
-    step: float
-
-
-class _RunConfigRequired(TypedDict):
-    duration: float
-    step: float
-    scenario: str
-
-
-class RunConfig(_RunConfigRequired, total=False):
-    """What a worker needs besides the sample and the controller (sent with each task)."""
-    timeout: Optional[float]  # --run-timeout, s
-    session: str  # the client's ResultStore session (trace lines)
-    fault: Optional[str]  # WAVERIDER_CAMPAIGN_FAULT (test hook)
-    trace: Optional[str]  # WAVERIDER_CAMPAIGN_TRACE (test hook)
-
 
 #: A request to a worker's child process (:func:`serve`) and its answer (status, payload).
 Reply = tuple[str, Any]
