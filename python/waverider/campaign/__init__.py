@@ -139,6 +139,7 @@ from ._types import Arrays, Campaign, CampaignKey, Distribution, Row, RunConfig,
 from .spec import (CONTROLLERS, DEFAULT_SPEC, DISTRIBUTIONS, KNOWN_CONTROLLERS, SCENARIOS, SPEC_KEYS, START_PARAMS,
                    SpecError, check_ranges, load_spec, model_parameter_names, parse_controllers, parse_distribution,
                    parse_spec, resolve, scenario_defaults)
+from .sampling import draw, draw_arrays, sample
 
 __all__ = ["CONTROLLERS", "KNOWN_CONTROLLERS", "SCENARIOS", "START_PARAMS", "DISTRIBUTIONS", "VERDICTS", "SPEC_KEYS",
            "DEFAULT_SPEC", "RESULTS", "MANIFEST", "CSV_LIMIT", "RESUBMITS", "Z95", "Distribution", "Sample", "Row",
@@ -158,44 +159,6 @@ Z95 = 1.959963984540054  # the 97.5 % quantile of the standard normal
 
 #: A request to a worker's child process (:func:`serve`) and its answer (status, payload).
 Reply = tuple[str, Any]
-
-
-# --------------------------------------------------------------------------------------------
-# Sampling
-
-
-def draw_arrays(parameters: Mapping[str, Distribution], n: int, seed: int) -> Arrays:
-    """The campaign's samples as one array per parameter (see the module docstring)."""
-    rng = np.random.default_rng(seed)
-    out: Arrays = {}
-    for name, d in parameters.items():
-        kind = d["dist"]
-        if kind == "normal":
-            out[name] = rng.normal(d["mean"], d["sd"], n)
-        elif kind == "uniform":
-            out[name] = rng.uniform(d["low"], d["high"], n)
-        elif kind == "truncated_normal":
-            from scipy.stats import truncnorm
-            u = rng.uniform(0.0, 1.0, n)
-            a, b = (d["low"] - d["mean"]) / d["sd"], (d["high"] - d["mean"]) / d["sd"]
-            out[name] = np.clip(truncnorm.ppf(u, a, b, loc=d["mean"], scale=d["sd"]), d["low"], d["high"])
-        else:
-            v = d["value"]
-            out[name] = np.full(n, v, dtype=np.int64 if isinstance(v, int) else np.float64)
-    return out
-
-
-def sample(arrays: Mapping[str, npt.NDArray[Any]], i: int) -> Sample:
-    """Sample i as a dict {"sample": i, parameter: value, ...}."""
-    return {"sample": int(i), **{k: a[i].item() for k, a in arrays.items()}}
-
-
-def draw(n: int, seed: int, parameters: Optional[Mapping[str, Distribution]] = None) -> list[Sample]:
-    """The samples of a campaign as a list of dicts (default: the default spec's parameters)."""
-    if parameters is None:
-        parameters = load_spec(DEFAULT_SPEC)["parameters"]
-    arrays = draw_arrays(parameters, n, seed)
-    return [sample(arrays, i) for i in range(n)]
 
 
 # --------------------------------------------------------------------------------------------
