@@ -100,41 +100,11 @@ with 95 % Wilson intervals, and the throughput. examples/monte_carlo.py is a thi
 usage: python -m waverider.campaign [--spec FILE] [--runs N] [--workers K | --scheduler ADDR] [--seed S]
        [--controllers A,B] [--scenario regulate|track] [--duration S] [--out DIR] [--resume] [--run-timeout S] [--quiet]
 """
-from __future__ import annotations
-
-import argparse
-import csv
-import functools
-import json
-import math
-import os
-import pathlib
-import pickle
-import select
-import struct
-import subprocess
-import sys
-import tempfile
-import threading
-import time
-import uuid
-from typing import IO, TYPE_CHECKING, Any, Iterable, Iterator, Literal, Mapping, Optional, Sequence, TypedDict, cast
-
-import numpy as np
-import numpy.typing as npt
-
-from waverider import fmu as fmu_loop
-from waverider import plots as _plots
-
-if sys.version_info >= (3, 11):
-    import tomllib
-else:  # Python < 3.11
-    import tomli as tomllib
-
-if TYPE_CHECKING:
-    import pandas
-    import pyarrow
-
+# The package's modules, bottom up; none of them imports this file, which only re-exports their
+# names (the public ones in __all__; the private ones the tests and examples/bench_campaign.py
+# reach as `campaign._name`). _types: the shared types; spec: the specification and resolve();
+# sampling: the draws; worker: one flight, the child process and the Dask task; store: the results
+# directory; report: the summary table and plot; cli: main (__main__.py runs it).
 from ._types import Arrays, Campaign, CampaignKey, Distribution, Row, RunConfig, Sample
 from .spec import (CONTROLLERS, DEFAULT_SPEC, DISTRIBUTIONS, KNOWN_CONTROLLERS, SCENARIOS, SPEC_KEYS, START_PARAMS,
                    SpecError, check_ranges, load_spec, model_parameter_names, parse_controllers, parse_distribution,
