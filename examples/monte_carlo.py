@@ -1,5 +1,5 @@
 """Monte Carlo campaign of waverider closed loops on Dask: a thin wrapper over
-`python -m waverider.campaign` (same arguments and outputs; see that module for the sampling, the
+`python -m waverider.campaign` (same arguments and outputs; see that package for the sampling, the
 verdict rule, the spec in examples/campaigns/, the results and --resume).
 
 usage: python examples/monte_carlo.py [--spec FILE] [--runs N] [--workers K | --scheduler ADDR] [--seed S]

@@ -32,8 +32,9 @@ def test_wheel_is_manylinux_2_17(tmp_path):
     with zipfile.ZipFile(whl) as z:
         names = z.namelist()
         so = next(n for n in names if re.match(r"waverider/_native\..*\.so$", n))
-        assert {"waverider/__init__.py", "waverider/fmu.py", "waverider/campaign/__init__.py",
-                "waverider/campaign/__main__.py", "waverider/plots.py",
+        campaign = [f"waverider/campaign/{m}.py" for m in ("__init__", "__main__", "_types", "spec", "sampling",
+                                                             "worker", "store", "report", "cli")]
+        assert {"waverider/__init__.py", "waverider/fmu.py", *campaign, "waverider/plots.py",
                 "waverider/_native.pyi", "waverider/py.typed", "waverider/campaigns/default.toml"} <= set(names), names
         path = tmp_path / "native.so"
         path.write_bytes(z.read(so))
