@@ -13,7 +13,7 @@ from .spec import DEFAULT_SPEC, load_spec
 
 
 def draw_arrays(parameters: Mapping[str, Distribution], n: int, seed: int) -> Arrays:
-    """The campaign's samples as one array per parameter (see the module docstring)."""
+    """The campaign's samples as one array per parameter (see the package docstring)."""
     rng = np.random.default_rng(seed)
     out: Arrays = {}
     for name, d in parameters.items():

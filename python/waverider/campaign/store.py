@@ -65,7 +65,7 @@ def lock_campaign(out: str | os.PathLike[str]) -> IO[str]:
 
 
 class ResultStore:
-    """DIR/results.parquet: an append-only Parquet dataset, one file per batch (see the module
+    """DIR/results.parquet: an append-only Parquet dataset, one file per batch (see the package
     docstring). :meth:`add` buffers rows; :meth:`flush` makes them durable and returns how many
     it wrote (only these count as done)."""
 
