@@ -12,8 +12,10 @@ references continuously, in Co-Simulation it holds them over each 5 ms step, so 
 order of (step x rate of change) is expected, not an error."""
 import ctypes
 import sys
+from typing import Any, Mapping
 
 import numpy as np
+import numpy.typing as npt
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Model
 from scipy.integrate import solve_ivp
@@ -21,12 +23,12 @@ from scipy.integrate import solve_ivp
 from waverider import fmu as fmu_loop
 
 
-def ptr(a):
+def ptr(a: npt.NDArray[np.float64]) -> Any:
     """A float64 numpy array as the double* an FMI call takes (no copy)."""
     return a.ctypes.data_as(ctypes.POINTER(ctypes.c_double))
 
 
-def me_instance(name, start_values):
+def me_instance(name: str, start_values: Mapping[str, Any]) -> tuple[Any, dict[str, int], int]:
     path = str(fmu_loop.DIST / f"{name}.fmu")
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
@@ -49,7 +51,7 @@ def me_instance(name, start_values):
     return fmu, vr, len(md.derivatives)
 
 
-def main(duration=20.0):
+def main(duration: float = 20.0) -> tuple[float, str, float]:
     sc = fmu_loop.climb_scenario()
     cs = fmu_loop.climb_loop("LqiScheduled", duration=duration)
     if cs["discard"] is not None:
@@ -64,7 +66,7 @@ def main(duration=20.0):
     p_in = [pvr["phi"], pvr["delta_e"]]
     refs = [mvr["v_ref"], mvr["h_ref"]]
 
-    def rhs(t, y):
+    def rhs(t: float, y: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         for f in (plant, ctrl, cmd):
             f.setTime(t)
         plant.setContinuousStates(ptr(np.ascontiguousarray(y[:npx])), npx)
@@ -94,7 +96,7 @@ def main(duration=20.0):
     for f in (plant, ctrl, cmd):
         f.terminate()
         f.freeInstance()
-    return err[k, j], fmu_loop.STATES[j], t_eval[k]
+    return float(err[k, j]), fmu_loop.STATES[j], float(t_eval[k])
 
 
 if __name__ == "__main__":
