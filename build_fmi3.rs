@@ -125,10 +125,12 @@ fn enumeration_of(name: &str) -> Option<(&'static str, Items)> {
 
 /// The FMUs whose outputs depend on time itself (the independent variable, not only through
 /// inputs and states): the Command's v_ref and h_ref are r(t), the rate-limited profile. FMI 2.0
-/// descriptions declare no independent variable, so the dependency cannot be written in the
-/// hand-reviewed FMI 2.0 file; the FMI 3.0 `<Output>`s of these FMUs list `time` (999) besides
-/// what the FMI 2.0 `dependencies` give (issue 22 item 5; FMI 3.0.2 §2.4.8: the knowns an
-/// output may depend on are the inputs, the continuous states and the independent variable).
+/// descriptions declare no independent variable (time is implicit, FMI 2.0.5 §2.2.7), so the
+/// hand-reviewed FMI 2.0 file says it by leaving `dependencies` out (all knowns, FMI 2.0.5
+/// §2.2.8; issue 22 follow-up); the FMI 3.0 `<Output>`s of these FMUs list `time` (999) besides
+/// what the FMI 2.0 `dependencies` give, or all inputs and states and `time` where they are left
+/// out (issue 22 item 5; FMI 3.0.2 §2.4.8: the knowns an output may depend on are the inputs,
+/// the continuous states and the independent variable).
 /// tests/python/test_fmi3.py checks every FMU's declared dependencies against the FMU.
 const TIME_DEPENDENT_OUTPUTS: &[&str] = &["Command"];
 
@@ -330,6 +332,24 @@ pub fn render(path: &Path) -> (String, Vec<Var3>) {
                 if section == "Outputs" && time_dependent {
                     list.push(TIME_VR);
                 }
+                let list: Vec<String> = list.iter().map(|v| v.to_string()).collect();
+                write!(ms, " dependencies=\"{}\"", list.join(" ")).unwrap();
+            } else if section == "Outputs" && time_dependent {
+                // No FMI 2.0 `dependencies`: all knowns (FMI 2.0.5 §2.2.8), written out for FMI 3.0
+                // as the inputs, the continuous states and time.
+                let states: HashSet<usize> = scalars
+                    .iter()
+                    .filter_map(|s| s.type_attrs.iter().find(|(k, _)| k == "derivative"))
+                    .map(|(_, v)| v.parse().expect("derivative index"))
+                    .collect();
+                let mut list: Vec<u32> = Vec::new();
+                for (i, s) in scalars.iter().enumerate() {
+                    let v = vr_of_index(i + 1);
+                    if (s.get("causality") == Some("input") || states.contains(&(i + 1))) && !list.contains(&v) {
+                        list.push(v);
+                    }
+                }
+                list.push(TIME_VR);
                 let list: Vec<String> = list.iter().map(|v| v.to_string()).collect();
                 write!(ms, " dependencies=\"{}\"", list.join(" ")).unwrap();
             }

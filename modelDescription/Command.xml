@@ -148,8 +148,18 @@
 </ModelVariables>
 <ModelStructure>
   <Outputs>
-    <Unknown index="1" dependencies=""/>
-    <Unknown index="2" dependencies=""/>
+    <!-- v_ref and h_ref are r(t): they depend on time (issue 22 item 5). FMI 2.0.5 2.2.8: "The Knowns
+         are 'inputs', 'continuous states' and 'independent variable' (usually time)"; "If present as
+         empty list, the Unknown depends on none of the Knowns", and if dependencies is not present
+         "it must be assumed that the Unknown depends on all Knowns". The Command has no inputs and no
+         states, so "all Knowns" is exactly time: dependencies is left out. Time is not declared as a
+         ScalarVariable (causality="independent"): FMI 2.0.5 2.2.7 makes it implicit when none is
+         declared ("it is implicitly present with name = time"), an implicit variable has no index to
+         list, and declaring one would add a variable to this FMU only (fmi2GetReal of it, a changed
+         variable list for hosts such as fmpy and libcosim) for the same meaning. build_fmi3.rs renders
+         the FMI 3.0 Outputs with dependencies="999" (time). -->
+    <Unknown index="1"/>
+    <Unknown index="2"/>
   </Outputs>
   <InitialUnknowns>
     <Unknown index="1"/>
