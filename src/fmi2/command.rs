@@ -24,7 +24,7 @@
 
 use super::description::{ModelInfo, VarType, str_eq};
 use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
-use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping};
+use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping, same_time};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
@@ -307,26 +307,20 @@ impl Slave for CommandSlave {
     }
 
     /// The references at t + h as the continuous profile gives them, whatever the step grid
-    /// (issue 22 item 6): a step with no segment time strictly inside (t, t + h) is one rate-limited
-    /// move toward the target in force at t (`Command::step`, exact for a straight ramp, and
-    /// bit for bit the stepping of `waverider simulate --command`); a step that straddles segment
-    /// times is cut at them (`Command::advance_to`), so the ramp starts at its segment time and
-    /// not at the next communication point. Model Exchange evaluates the same profile.
+    /// (issue 22 item 6): `Command::advance(h)`, cut at the segment times inside the step (one
+    /// tolerance, `sim::command::same_time`, for the cuts and the targets), so the ramp starts at
+    /// its segment time and not at the next communication point; with no segment time inside, bit
+    /// for bit `Command::step` as `waverider simulate --command`. Model Exchange evaluates the
+    /// same profile (`Command::advance_to`, the same method).
     fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         self.initialize()?;
         let start = self.start.as_ref().expect("initialized");
         let cmd = self.cmd.as_mut().expect("initialized");
-        if (cmd.time() - t).abs() > 1e-9 * t.abs().max(1.0) {
+        if !same_time(cmd.time(), t) {
             *cmd = start.clone();
             cmd.advance_to(t);
         }
-        let end = t + h;
-        let tol = 1e-9 * end.abs().max(1.0);
-        if start.profile().iter().any(|s| s.time > t + tol && s.time < end - tol) {
-            cmd.advance_to(end);
-        } else {
-            cmd.step(h);
-        }
+        cmd.advance(h);
         Ok(())
     }
 

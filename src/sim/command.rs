@@ -41,6 +41,14 @@ impl Default for Shaping {
     }
 }
 
+/// Are `a` and `b` one time for the command: within 1e-9 relative (1e-9 s below 1 s)? The one
+/// tolerance of the segment-time cuts ([`Command::target`], [`Command::advance`]) and of the
+/// `Command` FMU's check that a step starts where the command is, the same as the FMUs'
+/// communication-point check (`fmi2DoStep`, `fmi3DoStep`).
+pub fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
 /// The most segments a profile may have (the `Command` FMU's fixed parameter set, issue 12).
 pub const MAX_SEGMENTS: usize = 8;
 
@@ -95,10 +103,10 @@ impl Command {
         Ok(Command { profile, shaping, start: (v0, h0), t: 0.0, v_ref: v0, h_ref: h0 })
     }
 
-    /// The unshaped targets in force at time t: the last segment with time ≤ t (to 1e-9 s), or
-    /// the start values.
+    /// The unshaped targets in force at time t: the last segment with time ≤ t (to
+    /// [`same_time`]), or the start values.
     pub fn target(&self, t: f64) -> (f64, f64) {
-        self.profile.iter().rev().find(|s| s.time <= t + 1e-9).map_or(self.start, |s| (s.v, s.h))
+        self.profile.iter().rev().find(|s| s.time <= t || same_time(s.time, t)).map_or(self.start, |s| (s.v, s.h))
     }
 
     /// The final targets (of the last segment, or the start values).
@@ -133,17 +141,35 @@ impl Command {
         self.t += h;
     }
 
-    /// Advance to time `t` (no-op if `t` is not later than now) in steps that end at the segment
-    /// times in between, so the result is the exact rate-limited reference at `t` whatever the
-    /// caller's steps were: the `Command` FMU's Model Exchange outputs (a function of time) and
-    /// its first Co-Simulation step from a start time other than 0.
-    pub fn advance_to(&mut self, t: f64) {
-        if !t.is_finite() {
-            return;
+    /// Advance by `h` > 0 s with cuts at the segment times inside the step: the exact
+    /// rate-limited reference at now + h whatever the caller's steps are (issue 22 item 6). A
+    /// segment time counts as inside only if it is neither now nor now + h to [`same_time`], the
+    /// one tolerance of [`Command::target`] too, so a step that ends within it before a segment
+    /// time leaves the next step starting on that segment's target. With no segment time
+    /// inside, this is exactly [`Command::step`]`(h)` (bit for bit the stepping of
+    /// `waverider simulate --command`). The `Command` FMU's DoStep and its Model Exchange outputs
+    /// ([`Command::advance_to`]) are this one method.
+    pub fn advance(&mut self, h: f64) {
+        let end = self.t + h;
+        let mut cut = false;
+        while let Some(st) = self
+            .profile
+            .iter()
+            .map(|s| s.time)
+            .find(|&st| st > self.t && st < end && !same_time(st, self.t) && !same_time(st, end))
+        {
+            self.step(st - self.t);
+            cut = true;
         }
-        while self.t < t - 1e-12 {
-            let next = self.profile.iter().map(|s| s.time).find(|&st| st > self.t + 1e-9).unwrap_or(f64::INFINITY);
-            self.step(next.min(t) - self.t);
+        self.step(if cut { end - self.t } else { h });
+    }
+
+    /// Advance to time `t` (no-op if `t` is not later than now, or not finite): [`Command::advance`]
+    /// by t − now. The `Command` FMU's Model Exchange outputs (a function of time) and its
+    /// first Co-Simulation step from a start time other than 0.
+    pub fn advance_to(&mut self, t: f64) {
+        if t.is_finite() && t > self.t {
+            self.advance(t - self.t);
         }
     }
 
