@@ -79,6 +79,7 @@ impl<H: Copy> ModelInfo<H> {
             causality: d.causality,
             variability: d.variability,
             initial: d.initial,
+            has_start: d.start.is_some(),
         })
     }
 

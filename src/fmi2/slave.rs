@@ -49,6 +49,9 @@ pub struct VarMeta {
     pub causality: Causality,
     pub variability: Variability,
     pub initial: Initial,
+    /// The description gives a start value (the `start` attribute build.rs generated from the
+    /// XML): what FMI 3.0 lets a host get in Instantiated.
+    pub has_start: bool,
 }
 
 /// Model Exchange: continuous states and their derivatives (the plant: 11; LqiScheduled: its two
