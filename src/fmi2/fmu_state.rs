@@ -276,6 +276,15 @@ pub unsafe fn set_fmu_state(inst: &mut Instance, state: *mut c_void) -> Result<S
     inst.time = saved.time;
     inst.last_successful_time = saved.last_successful_time;
     inst.model_terminated = saved.model_terminated;
+    // An FMI 3.0 state saved in stepFailed by an earlier build (before issue 22 item 1) is
+    // restored as Step Mode at the same point: FMI 3.0 has no step-failed state (FMI 3.0.2 §4.2),
+    // and after fmi3Discard "the FMU is in the same state as before the call [...] the
+    // computation can continue" (§2.2.3); the model state in it is the step's start, which the
+    // model completed.
+    if inst.standard() == Standard::Fmi3 && inst.state == st::STEP_FAILED {
+        inst.state = st::STEP_COMPLETE;
+        inst.model_terminated = false;
+    }
     Ok(Status::Ok)
 }
 

@@ -948,7 +948,12 @@ pub unsafe extern "C" fn fmi3DoStep(
         // SAFETY: non-null out-pointers of the importer, written on every return.
         unsafe {
             *event_handling_needed = false;
-            *terminate_simulation = inst.model_terminated;
+            // Never true: a Discarded step leaves Step Mode at its start, from which a smaller
+            // step may succeed (FMI 3.0.2 §2.2.3; issue 22 item 1), and no other outcome of
+            // these models requires the importer to stop (FMI 3.0.2 §4.2.1: terminateSimulation
+            // is the FMU's request to end the simulation). `model_terminated` is FMI 2.0's
+            // (fmi2Terminated), which FMI 3.0 instances never set.
+            *terminate_simulation = false;
             *early_return = false;
             *last_successful_time = inst.last_successful_time;
         }
