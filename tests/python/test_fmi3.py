@@ -135,8 +135,11 @@ class Plant3:
         self.fmu = cls(guid=token or self.md.guid, unzipDirectory=unzipped(path),
                        modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=name)
 
+        self.categories = []
+
         def log(_env, status, category, message):
             self.lines.append((status, message.decode()))
+            self.categories.append(category.decode())
 
         self.log = log
         self.fmu.instantiate(loggingOn=logging_on, logMessage=log)
@@ -288,6 +291,37 @@ def test_state_round_trip_and_cross_standard_refused():
     with pytest.raises(FMICallException):
         p2.deSerializeFMUstate(data)
     p2.freeInstance()
+    q.fmu.freeInstance()
+    p.fmu.freeInstance()
+
+
+def _with_payload(data, **fields):
+    """Serialized FMU-state bytes with JSON payload fields replaced (frame and CRC-32 rebuilt)."""
+    import json
+    import struct
+    import zlib
+    n = struct.unpack("<I", data[8:12])[0]
+    payload = json.loads(data[12:12 + n])
+    payload.update(fields)
+    body = json.dumps(payload).encode()
+    out = bytes(data[:8]) + struct.pack("<I", len(body)) + body
+    return out + struct.pack("<I", zlib.crc32(out))
+
+
+def test_fmi3_state_saved_in_step_failed_restores_as_step_mode():
+    """Issue 22 follow-up (item 5): FMI 3.0 has no step-failed state (FMI 3.0.2 §4.2), and after
+    fmi3Discard "the FMU is in the same state as before the call [...] the computation can
+    continue" (§2.2.3). An FMU state an earlier build saved in stepFailed (state 8) with the FMI
+    2.0 flag model_terminated set is restored as Step Mode at the same point: the next fmi3DoStep
+    is answered OK with terminateSimulation = false (before: fmi3Error, Illegal call sequence)."""
+    p = Plant3("old-failed").init()
+    assert _do_step(p, 0.0, 0.005)[0] == 0
+    data = p.fmu.serializeFMUState(p.fmu.getFMUState())
+    old = _with_payload(data, state=8, model_terminated=True)
+    q = Plant3("old-failed-restored").init()
+    q.fmu.setFMUState(q.fmu.deserializeFMUState(old))
+    status, terminate, last = _do_step(q, 0.005, 0.005)
+    assert (status, terminate, last) == (0, False, 0.01), q.lines
     q.fmu.freeInstance()
     p.fmu.freeInstance()
 
@@ -586,12 +620,25 @@ def test_get_start_values_in_instantiated(name):
     p.fmu.exitInitializationMode()
     calculated = [v for v in p.md.modelVariables if v.start is None and v.causality != "independent"]
     assert calculated
-    p.fmu.reset()
-    p.lines.clear()
-    v = calculated[0]
+    # Every one of them (each refusal leaves the instance Terminated: Reset before the next).
+    for v in calculated:
+        p.fmu.reset()
+        p.lines.clear()
+        n = int(np.prod([int(d.start) for d in v.dimensions])) if v.dimensions else 1
+        with pytest.raises(FMICallException):
+            _get(p.fmu, v, n)
+        assert any(f"variable {v.name}" in m and "no start value" in m for _, m in p.lines), (v.name, p.lines)
+    p.fmu.freeInstance()
+
+
+def test_messages_name_the_fmi3_state():
+    """Issue 22 follow-up (item 9): a message naming the state uses FMI 3.0's name for an FMI 3.0
+    instance (FMI 3.0.2 §4.2: Step Mode, where FMI 2.0.5 §4.2.4 says stepComplete): setting the
+    fixed parameter v0 of the Command in Step Mode is refused "in state stepMode"."""
+    p = Plant3("state-name", path=str(fmu3_loop.DIST3 / "Command.fmu")).init()
     with pytest.raises(FMICallException):
-        _get(p.fmu, v, 1)
-    assert any(f"variable {v.name} " in m and "no start value" in m for _, m in p.lines), p.lines
+        p.fmu.setFloat64([p.vr["v0"]], [2400.0])
+    assert any("variable v0 " in m and "cannot be set in state stepMode" in m for _, m in p.lines), p.lines
     p.fmu.freeInstance()
 
 
@@ -630,6 +677,23 @@ def test_logging_off_at_instantiate_calls_no_logger():
     assert _logged(loud)[-1] == "fmi3DoStep: Illegal call sequence.", loud.lines
     quiet.fmu.freeInstance()
     loud.fmu.freeInstance()
+
+
+def test_logging_on_at_instantiate_enables_the_default_set_without_fmi_calls():
+    """FMI 3.0.2 §2.3.1: with loggingOn = fmi3True "the FMU enables a vendor defined set of
+    <LogCategories>. This set should typically contain categories for messages that explain
+    execution errors, like fmi3Discard, fmi3Error and fmi3Fatal." The set is the status categories
+    and logEvents; logFmiCalls (a line per call, six per step of a loop) only after
+    fmi3SetDebugLogging(true, ["logFmiCalls"]). Before the fix loggingOn enabled every category."""
+    p = Plant3("default-set", logging_on=True).init()
+    for k in range(3):
+        assert _do_step(p, k * 0.005, 0.005)[0] == 0
+    assert "logFmiCalls" not in p.categories, p.lines
+    assert "fmi3ExitInitializationMode: initialized" in _logged(p)
+    p.fmu.setDebugLogging(True, ["logFmiCalls"])
+    assert _do_step(p, 3 * 0.005, 0.005)[0] == 0
+    assert p.categories.count("logFmiCalls") >= 1 and "fmi3DoStep" in _logged(p), p.lines
+    p.fmu.freeInstance()
 
 
 def test_set_debug_logging_switches_only_the_named_categories():
@@ -761,9 +825,14 @@ def test_declared_output_dependencies(name, standard):
     knowns are the inputs, the continuous states and the independent variable (FMI 3.0.2 §2.4.8;
     FMI 2.0.5 §2.2.8). Sensitivities: the directional derivatives where the FMU provides them (the
     plant), central finite differences otherwise, and for time a finite difference in time
-    (fmi3SetTime). FMI 2.0 descriptions declare no independent variable, so time is checked for
-    FMI 3.0 only (the Command's v_ref and h_ref list time, 999, there: issue 22 item 5). An output
-    that is itself a state is its own known, not a dependency."""
+    (fmi2SetTime, fmi3SetTime), in both standards: FMI 2.0 descriptions declare no independent
+    variable (FMI 2.0.5 §2.2.7: "If no variable is defined as independent, it is implicitly present
+    with name = time"), so there an output depends on time only if its `dependencies` are left out
+    (FMI 2.0.5 §2.2.8: "If not present, it must be assumed that the Unknown depends on all Knowns.
+    If present as empty list, the Unknown depends on none of the Knowns"). The Command's v_ref and
+    h_ref list time (999) in FMI 3.0 (issue 22 item 5) and leave `dependencies` out in FMI 2.0
+    (they declared dependencies="" before, which this test refuses). An output that is itself a
+    state is its own known, not a dependency."""
     md, fmu, get, set_, t0 = _me_instance(name, standard)
     states = [d.variable.derivative for d in md.derivatives]
     inputs = [v for v in md.modelVariables if v.causality == "input" and v.type in ("Real", "Float64")]
@@ -815,9 +884,10 @@ def test_declared_output_dependencies(name, standard):
         return np.abs(y - y0) / d
 
     knowns = [("input", k, v) for k, v in enumerate(inputs)] + [("state", k, v) for k, v in enumerate(states)]
-    if standard == 3:
-        knowns.append(("time", 0, next(v for v in md.modelVariables if v.causality == "independent")))
-    checked = 0
+    # FMI 2.0: the implicit time, which no index can name (listed only by leaving dependencies out).
+    t_var = next((v for v in md.modelVariables if v.causality == "independent"), None)
+    assert (t_var is None) == (standard == 2), "FMI 3.0 declares time; these FMI 2.0 FMUs do not"
+    knowns.append(("time", 0, t_var if t_var is not None else type("ImplicitTime", (), {"name": "time"})()))
     for kind, k, var in knowns:
         sens = moved_by(kind, k)
         for i, u in enumerate(outputs):
@@ -828,10 +898,10 @@ def test_declared_output_dependencies(name, standard):
                 assert sens[i] <= 1e-9 * scale[i], (
                     f"{name} FMI {standard}.0: output {u.variable.name} moves with {kind} {var.name} "
                     f"(|d/d{var.name}| = {sens[i]:.3e}) but its dependencies do not list it")
-            checked += 1
-    assert checked == len(knowns) * len(outputs) - sum(u.variable in [v for _, _, v in knowns] for u in outputs)
-    if name == "Command" and standard == 3:
-        t_var = knowns[-1][2]
-        assert all(any(d is t_var for d in u.dependencies) for u in outputs)
+    if name == "Command":
+        if standard == 3:
+            assert all(any(d is t_var for d in u.dependencies) for u in outputs)
+        else:
+            assert all(u.dependencies is None for u in outputs)
         assert np.all(moved_by("time", 0) > 1.0), "v_ref and h_ref ramp at 2 m/s^2 and 20 m/s"
     fmu.freeInstance()

@@ -397,3 +397,60 @@ def test_lqi_model_exchange_against_co_simulation_figure():
     err, state, t = lqi_me_vs_cs.main(20.0)
     assert 1e-3 < err < 5e-3 and state.startswith("eta"), (err, state, t)
     assert f"{err:.1e}" == "2.9e-03", err
+
+
+@pytest.mark.parametrize("fmi3", [False, True])
+def test_command_cs_equals_me_just_before_a_segment_time(fmi3):
+    """Issue 22 follow-up (item 3): one tolerance for the segment-time cuts. A step that ends
+    5e-9 s before time_1 = 10 s (more than the 1e-9 s absolute of `Command::target` before the fix,
+    less than the 1e-9 relative = 1e-8 s of the cut in DoStep) must leave the next step, 0.3 s,
+    ramping toward segment 1 from its start, as Model Exchange (a function of time) gives: CS = ME
+    to 1e-9. Before the fix DoStep saw no segment time inside the next step (it is within 1e-8 s of
+    its start) and Command::target saw none in force at its start (5e-9 > 1e-9): the ramp started
+    one step late, v_ref 0.6 m/s behind."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model, FMU2Slave
+    from fmpy.fmi3 import FMU3Model, FMU3Slave
+    path = str((fmu3_loop.DIST3 if fmi3 else DIST) / "Command.fmu")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(path)
+    t1, delta, h = 10.0, 5e-9, 0.3
+    reals = {"time_1": t1, "v_1": 2400.0, "h_1": 26100.0}
+
+    def run(cls, ident):
+        fmu = cls(guid=md.guid, unzipDirectory=unzip, modelIdentifier=ident, instanceName="cut")
+        fmu.instantiate()
+        if fmi3:
+            fmu.enterInitializationMode(startTime=0.0)
+            fmu.setInt32([vr["segments"]], [1])
+            fmu.setFloat64([vr[k] for k in reals], list(reals.values()))
+            fmu.exitInitializationMode()
+            get = fmu.getFloat64
+        else:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            fmu.setInteger([vr["segments"]], [1])
+            fmu.setReal([vr[k] for k in reals], list(reals.values()))
+            fmu.exitInitializationMode()
+            get = fmu.getReal
+        return fmu, get
+
+    cs, get_cs = run(FMU3Slave if fmi3 else FMU2Slave, md.coSimulation.modelIdentifier)
+    cs.doStep(0.0, t1 - delta)
+    cs.doStep(t1 - delta, h)
+    y_cs = np.array(get_cs([vr["v_ref"], vr["h_ref"]]))
+    me, get_me = run(FMU3Model if fmi3 else FMU2Model, md.modelExchange.modelIdentifier)
+    if fmi3:
+        me.updateDiscreteStates()
+    else:
+        me.newDiscreteStates()
+    me.enterContinuousTimeMode()
+    me.setTime(t1 - delta + h)
+    y_me = np.array(get_me([vr["v_ref"], vr["h_ref"]]))
+    assert np.all(np.abs(y_cs - y_me) <= 1e-9 * np.abs(y_me)), (y_cs, y_me, y_cs - y_me)
+    v0 = float(next(v.start for v in md.modelVariables if v.name == "v0"))
+    assert y_cs[0] == pytest.approx(v0 + 2.0 * h, abs=1e-6)
+    for f in (cs, me):
+        f.terminate()
+        f.freeInstance()
