@@ -390,13 +390,33 @@ def test_calculated_parameters(waverider):
 def test_lqi_model_exchange_against_co_simulation_figure():
     """The figure docs/fmi.md and LqiScheduled's FMU documentation state (issue 22, "Also"): flown fully
     continuous (plant + LqiScheduled + Command in Model Exchange, RK45 at rtol 1e-9) the climb differs
-    from the 5 ms Co-Simulation loop by a few thousandths of a state's nominal over 20 s (2.87e-3,
-    eta1 at 1.25 s; `examples/lqi_me_vs_cs.py 20`): more than the tolerance by far, as expected from
-    held against continuous inputs, and bounded."""
+    from the 5 ms Co-Simulation loop by a few thousandths of a state's nominal over 20 s
+    (`examples/lqi_me_vs_cs.py 20`): more than the tolerance by far, as expected from held against
+    continuous inputs, and bounded. The figure is read where it is stated, the generated FMU's
+    `documentation/index.html` (dist/LqiScheduled.fmu, written by fmu-build) and the script's output
+    quoted in docs/fmi.md, and each must agree with the script's measured value within its printed
+    precision (issue 22 follow-up, item 7)."""
+    import re
+    import zipfile
     import lqi_me_vs_cs
     err, state, t = lqi_me_vs_cs.main(20.0)
     assert 1e-3 < err < 5e-3 and state.startswith("eta"), (err, state, t)
-    assert f"{err:.1e}" == "2.9e-03", err
+
+    def agrees(printed):
+        """|err - printed| within half a unit of the printed figure's last digit."""
+        mantissa, exp = printed.lower().split("e")
+        digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        return abs(err - float(printed)) <= 0.5 * 10.0 ** (int(exp) - digits) * (1 + 1e-9)
+
+    with zipfile.ZipFile(DIST / "LqiScheduled.fmu") as z:
+        doc = z.read("documentation/index.html").decode()
+    fmu_fig = re.findall(r"by up to ([0-9.]+e[-+]?\d+) of a state's nominal", doc)
+    assert len(fmu_fig) == 1, fmu_fig
+    docs = (ROOT / "docs" / "fmi.md").read_text()
+    docs_fig = re.findall(r"max \|dx\|/nominal = ([0-9.]+e[-+]?\d+)", docs)
+    assert len(docs_fig) == 1, docs_fig
+    for where, fig in [("LqiScheduled documentation/index.html", fmu_fig[0]), ("docs/fmi.md", docs_fig[0])]:
+        assert agrees(fig), f"{where} states {fig}, examples/lqi_me_vs_cs.py measures {err:.3e}"
 
 
 @pytest.mark.parametrize("fmi3", [False, True])
