@@ -270,6 +270,24 @@ mod tests {
         assert!(back.set_state((f64::NAN, 1.0, 1.0)).is_err());
     }
 
+    /// One tolerance (issue 22 follow-up, item 3): after a step that ends 5e-9 s before a segment
+    /// time at 10 s (within `same_time`, beyond the former 1e-9 s of `target`), the next step
+    /// ramps toward that segment from its start, as `advance_to` from t = 0 gives.
+    #[test]
+    fn a_step_ending_just_before_a_segment_time() {
+        let prof = vec![Segment { time: 10.0, v: 2400.0, h: 26100.0 }];
+        let fresh = Command::new(prof, Shaping::default(), 2392.0, 26000.0).unwrap();
+        let mut cs = fresh.clone();
+        cs.advance(10.0 - 5e-9);
+        cs.advance(0.3);
+        let mut me = fresh;
+        me.advance_to(10.3 - 5e-9);
+        let (a, b) = (cs.output(), me.output());
+        assert!((a.0 - b.0).abs() <= 1e-9 * b.0 && (a.1 - b.1).abs() <= 1e-9 * b.1, "{a:?} {b:?}");
+        assert!((a.0 - 2392.6).abs() < 1e-6 && (a.1 - 26006.0).abs() < 1e-6, "{a:?}");
+        assert!(same_time(10.0, 10.0 - 5e-9) && !same_time(10.0, 10.0 - 2e-8) && same_time(0.0, 1e-9));
+    }
+
     #[test]
     fn bad_profiles_are_refused() {
         let seg = |t, v, h| Segment { time: t, v, h };
