@@ -27,6 +27,10 @@ CONTROLLERS = ["LqrRigid", "LqrFlexible"]
 #: The controller FMUs the campaign can fly (whether one follows v_ref, h_ref is its own: the
 #: Command FMU's outputs are connected to it by name by waverider.fmu.run).
 KNOWN_CONTROLLERS = ("LqrRigid", "LqrFlexible", "LqiScheduled")
+#: The controller FMUs as ``waverider simulate --controller`` names them (the run settings).
+_RUN_CONTROLLER = {"LqrRigid": "rigid", "LqrFlexible": "flexible", "LqiScheduled": "lqi-scheduled"}
+#: A placeholder command that makes a tracking run's settings (its targets are the scenario's).
+_TRACK_COMMAND = "1:2400:26000"
 SCENARIOS = ("regulate", "track")
 #: The plant FMU's start values a spec may sample (besides the model parameters): the library's
 #: (mach0, h0 and the perturbation dv0 .. dtheta0 of ``waverider scenario --json``).
@@ -189,8 +193,17 @@ def resolve(spec: Mapping[str, Any], runs: int, seed: Optional[int] = None, cont
     if not c["duration"] >= 2 * window:
         raise SpecError("--duration" if duration is not None else "duration", f"must be >= {2 * window:g} s (the verdict compares the last two {window:g} s "
                                     f"windows), got {c['duration']!r}")
-    if not 0 < c["step"] <= c["duration"]:
-        raise SpecError("step", f"must be > 0 and <= the duration, got {c['step']!r}")
+    # The run settings of every flight, checked by the library's one validate() before any run
+    # (its ranges: the step, a horizon of at most 1e8 steps, the controller's settings).
+    import waverider
+    for name in c["controllers"]:
+        try:
+            waverider.validate_run(controller=_RUN_CONTROLLER.get(name), duration=c["duration"], step=c["step"],
+                                   command=_TRACK_COMMAND if c["scenario"] == "track" and name == "LqiScheduled" else None)
+        except ValueError as e:
+            key = str(e).split(" ", 1)[0]
+            cli_key = "--duration" if key == "duration" and duration is not None else key
+            raise SpecError(cli_key, str(e).split(" ", 1)[1] if " " in str(e) else str(e)) from None
     return Campaign(runs=c["runs"], seed=c["seed"], scenario=c["scenario"], controllers=c["controllers"],
                     parameters=c["parameters"], duration=c["duration"], step=c["step"])
 
