@@ -306,7 +306,7 @@ def validate_run(**settings: Any) -> dict[str, Any]:
     """Check run settings (the keywords of :func:`simulate`) with the library's one validate()
     and return the run with the defaults filled in (``mach, altitude, plant, controller, step,
     duration, tolerance, ordering, steps``); ValueError as :func:`simulate` raises it."""
-    return _native.validate_run(**{k: v for k, v in settings.items() if v is not None})
+    return _native.validate_run(**settings)  # None: not given (a misspelt name is refused even then)
 
 
 def envelope(

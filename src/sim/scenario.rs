@@ -438,6 +438,9 @@ pub enum ScenarioError {
     Controller(ModelError),
     /// The LQR design (a bad weight, no trim of the design model, the CARE).
     Design(LqrError),
+    /// The tracking loop's controller schedule or law, or its command, refused (`part`:
+    /// "controller" or "command"; the message of the library part that refused it).
+    Tracking { part: &'static str, message: String },
 }
 
 impl ScenarioError {
@@ -458,6 +461,7 @@ impl ScenarioError {
             ScenarioError::Start(_) => "start",
             ScenarioError::Controller(_) => "controller",
             ScenarioError::Design(_) => "design",
+            ScenarioError::Tracking { part, .. } => part,
         }
     }
 
@@ -522,6 +526,7 @@ impl ScenarioError {
             ScenarioError::Start(e) => format!("plant: {e}"),
             ScenarioError::Controller(e) => format!("controller: {e}"),
             ScenarioError::Design(e) => format!("controller: {e}"),
+            ScenarioError::Tracking { part, message } => format!("{part}: {message}"),
         }
     }
 }

@@ -36,7 +36,7 @@
 
 use super::closed_loop::{Ordering, SimConfig, SimResult, simulate_with};
 use super::command::{Command, Segment, Shaping};
-use super::scenario::{Reference, VerdictRule, nan_max, scaled_error, start_state};
+use super::scenario::{Reference, ScenarioError, StartError, VerdictRule, nan_max, scaled_error, start_state};
 use crate::analysis::lqi::{IntegralWeights, Lqi, design_lqi};
 use crate::analysis::schedule::{Schedule, default_grid, scheduling_mach};
 use crate::analysis::trim::trim_from;
@@ -714,31 +714,33 @@ impl TrackingScenario {
         ])
     }
 
-    /// Build the plant, trim it, design the controller, make the command. Errors name the part.
-    pub fn setup(&self) -> Result<TrackingSetup, String> {
-        let plant = Vehicle::new(self.plant.clone()).map_err(|e| format!("plant: {e}"))?;
+    /// Build the plant, trim it, design the controller, make the command. Errors name the part,
+    /// by kind as the regulator's [`super::Scenario::setup`] does (no trim is a `Start` error).
+    pub fn setup(&self) -> Result<TrackingSetup, ScenarioError> {
+        let part = |part: &'static str| move |message: String| ScenarioError::Tracking { part, message };
+        let plant = Vehicle::new(self.plant.clone()).map_err(ScenarioError::Plant)?;
         let (x0, t) = start_state(&plant, self.mach, self.altitude, true, &self.perturbation)
-            .map_err(|e| format!("plant: {e}"))?;
-        let trim_point = t.map_err(|e| format!("plant: {e}"))?;
-        let dv = Vehicle::new(self.design.clone()).map_err(|e| format!("controller: {e}"))?;
+            .map_err(ScenarioError::Start)?;
+        let trim_point = t.map_err(|e| ScenarioError::Start(StartError::Trim(e)))?;
+        let dv = Vehicle::new(self.design.clone()).map_err(ScenarioError::Controller)?;
         let law = match &self.law {
             LawSpec::Single => Law::Single(Box::new(
                 design_lqi(&dv, self.mach, self.altitude, &self.weights, &self.integral)
-                    .map_err(|e| format!("controller: {e}"))?,
+                    .map_err(ScenarioError::Design)?,
             )),
             LawSpec::Scheduled { machs, altitudes } => Law::Scheduled(Box::new(
                 Schedule::design(&dv, machs, altitudes, &self.weights, &self.integral, &self.limits)
-                    .map_err(|e| format!("controller: {e}"))?,
+                    .map_err(part("controller"))?,
             )),
         };
-        let controller = LqiController::new(law, self.limits).map_err(|e| format!("controller: {e}"))?;
+        let controller = LqiController::new(law, self.limits).map_err(part("controller"))?;
         let command = Command::new(self.profile.clone(), self.shaping, trim_point.x[0], trim_point.x[3])
-            .map_err(|e| format!("command: {e}"))?;
+            .map_err(part("command"))?;
         Ok(TrackingSetup { plant, trim: trim_point, controller, command, x0 })
     }
 
     /// Set up and fly; the setup returned holds the controller and command as they ended.
-    pub fn run(&self, cfg: &SimConfig) -> Result<(TrackingSetup, TrackingResult), String> {
+    pub fn run(&self, cfg: &SimConfig) -> Result<(TrackingSetup, TrackingResult), ScenarioError> {
         let mut s = self.setup()?;
         let (mut c, mut cmd) = (s.controller.clone(), s.command.clone());
         let r = simulate_tracking(&s.plant, &s.trim, &s.x0, &mut c, &mut cmd, cfg);

@@ -347,7 +347,7 @@ def test_trim_batch_equals_trim(flex):
 
 
 @pytest.mark.parametrize("mach, altitude", [(float("nan"), 26000.0), (0.5, 26000.0), (8.0, float("inf")),
-                                            (8.0, 90000.0), (8.0, -1.0)])
+                                            (8.0, 90000.0), (8.0, -1.0), (8.0, 85999.5)])
 def test_trim_batch_refuses_bad_input_as_trim_does(flex, mach, altitude):
     """Bad input is an error naming the row, with the class and the message of trim's own check
     (no "no trim" row); the first bad row is named, however many follow."""
@@ -646,6 +646,11 @@ def test_simulate_errors_by_kind():
         waverider.simulate("flexible", "none", inputs=[[0.0, -0.1, 0.0]])
     with pytest.raises(waverider.NoTrimError) as e:
         waverider.simulate(params=NO_TRIM, mach=8.2147, altitude=22000.0, controller="none")
+    assert str(e.value).startswith("plant: initial trim failed: no trim at Mach 8.2147")
+    assert e.value.kind == "start"
+    # The tracking path answers a missing trim as the regulator path does (issue 21 review).
+    with pytest.raises(waverider.NoTrimError) as e:
+        waverider.simulate(params=NO_TRIM, mach=8.2147, altitude=22000.0, controller="lqi-flexible")
     assert str(e.value).startswith("plant: initial trim failed: no trim at Mach 8.2147")
     assert e.value.kind == "start"
     # An altitude outside the atmosphere is bad input, refused by the run settings' validate()
@@ -955,3 +960,6 @@ def test_settings_table_is_simulates_signature():
     assert set(keywords) == params
     for k in keywords:  # each is accepted by the native validate() (None: not given)
         waverider.validate_run(**{k: None})
+    # ... and a name that is none of them is refused, even as None (a misspelt keyword).
+    with pytest.raises(ValueError, match=r"^unknown run setting 'tolerence'$"):
+        waverider.validate_run(tolerence=None)

@@ -30,7 +30,7 @@ use waverider::analysis::{self, IntegralWeights, LqrError as RsLqrError, TrimErr
 use waverider::model::{
     INPUT_NAMES, Input, ModelError as RsModelError, N_INPUTS, N_STATES, Params, STATE_NAMES, State,
 };
-use waverider::settings::{self, ControllerKind, FirstInput, Purpose, RunSettings, Validated};
+use waverider::settings::{self, ControllerKind, FirstInput, Purpose, RunSettings, SIMULATE_SETTINGS, Validated};
 use waverider::sim::closed_loop::step_count;
 use waverider::sim::scenario::{
     DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, ScenarioError, Spelling, StartError, Trajectory,
@@ -115,6 +115,7 @@ fn scenario_err(e: ScenarioError) -> PyErr {
         | ScenarioError::FirstInputZeroNeedsJacobi
         | ScenarioError::InputsNeedNoController
         | ScenarioError::InputRow { .. }
+        | ScenarioError::Tracking { .. }
         | ScenarioError::TrajectoryTime { .. } => value_error,
     };
     let err = class(e.message(Spelling::Python));
@@ -664,14 +665,22 @@ impl Vehicle {
         let veh = &self.inner;
         // One trim per task, handed out in order (a condition without trim fails slowly).
         let conds: Vec<(f64, f64)> = machs.iter().copied().zip(altitudes.iter().copied()).collect();
+        // Bad input is `trim`'s error, not a row: every row's condition is checked first by the
+        // run settings' check that `trim` calls, and the first refused row is named.
+        if let Some((i, e)) =
+            conds.iter().enumerate().find_map(|(i, &(m, h))| settings::check_condition(m, h).err().map(|e| (i, e)))
+        {
+            let err = scenario_err(e);
+            let msg = Python::attach(|py| err.value(py).to_string());
+            return Err(PyValueError::new_err(format!("row {i}: {msg}")));
+        }
         let results: Vec<Result<analysis::Trim, TrimError>> =
             py.detach(|| waverider::parallel::map(&conds, |&(m, h)| analysis::trim(veh, m, h)));
         let mut x = Array2::from_elem((rows, n), f64::NAN);
         let mut u = Array2::from_elem((rows, N_INPUTS), f64::NAN);
         let mut res = vec![f64::NAN; rows];
         let mut ok = vec![false; rows];
-        // Bad input is trim's error, not a row: the first row whose trim is refused for another
-        // reason than "no trim" (trim's own check of the condition, by the error's kind).
+        // A valid condition whose trim leaves the model's domain is trim's error too (ModelError).
         if let Some((i, e)) = results.iter().enumerate().find_map(|(i, r)| match r {
             Err(e @ TrimError::Model(_)) => Some((i, e)),
             _ => None,
@@ -1028,6 +1037,12 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
     };
     for (k, v) in kw.iter() {
         let name: String = k.extract()?;
+        // A name is checked even when its value is None (not given): a misspelt keyword is
+        // refused, not ignored.
+        let known = name == "params" || SIMULATE_SETTINGS.iter().any(|s| s.arg.name(Spelling::Python) == name);
+        if !known {
+            return Err(bad(format!("unknown run setting '{name}'")));
+        }
         if v.is_none() {
             continue;
         }
@@ -1178,7 +1193,7 @@ fn _simulate<'py>(
             (r, config, None, summary)
         }
         Validated::Track { scenario, config, .. } => {
-            let (_, t) = py.detach(|| scenario.run(&config)).map_err(PyValueError::new_err)?;
+            let (_, t) = py.detach(|| scenario.run(&config)).map_err(scenario_err)?;
             let summary = summary_json(&config, &t.sim, Some(&t));
             (t.sim, config, Some((t.v_ref, t.h_ref)), summary)
         }
