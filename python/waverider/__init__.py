@@ -211,6 +211,7 @@ def simulate(
     grid_mach: Optional[Any] = None,
     grid_altitude: Optional[Any] = None,
     design_model: Optional[str] = None,
+    model: Optional[str] = None,
     weights: Optional[Mapping[str, float]] = None,
     params: Optional[Mapping[str, Any]] = None,
 ) -> Tuple["pandas.DataFrame", dict[str, Any]]:
@@ -260,6 +261,10 @@ def simulate(
         Design grid of lqi-scheduled (``--grid-mach 7:9:0.5``).
     design_model : {"flexible", "rigid"}, optional
         Design model of lqi-scheduled (``--set design_model=...``).
+    model : {"rigid", "flexible"}, optional
+        The CLI's ``--rigid`` / ``--flexible``: the model of the plant and of the controller's
+        design at once; refused together with an explicit ``plant`` or ``controller``
+        (ambiguous), as the CLI refuses ``--rigid --plant rigid``.
     params : mapping, optional
         Model parameters for plant and controller, as ``--set name=value``.
 

@@ -956,10 +956,24 @@ def test_settings_table_is_simulates_signature():
     readme = (ROOT / "README.md").read_text()
     table = readme.split("<!-- settings-table -->\n", 1)[1].split("<!-- /settings-table -->", 1)[0]
     keywords = [re.split(r"(?<!\\)\|", row)[2].strip().strip("`") for row in table.splitlines()[2:]]
-    params = set(inspect.signature(waverider.simulate).parameters) - {"weights", "params"}
+    # model (--rigid/--flexible), weights and params are the global flags, not rows of the table
+    # (as tests/settings.rs leaves --rigid, --flexible and --set out of it).
+    params = set(inspect.signature(waverider.simulate).parameters) - {"weights", "params", "model"}
     assert set(keywords) == params
     for k in keywords:  # each is accepted by the native validate() (None: not given)
         waverider.validate_run(**{k: None})
     # ... and a name that is none of them is refused, even as None (a misspelt keyword).
     with pytest.raises(ValueError, match=r"^unknown run setting 'tolerence'$"):
         waverider.validate_run(tolerence=None)
+
+
+def test_simulate_model_is_the_clis_rigid():
+    """``model="rigid"`` is the CLI's ``--rigid``: plant and controller rigid at once, the same
+    summary as ``waverider simulate --rigid``; with an explicit plant it is ambiguous."""
+    df, summary = waverider.simulate(model="rigid", duration=2.0)
+    df2, summary2 = waverider.simulate("rigid", "rigid", duration=2.0)
+    assert same_bits(df.to_numpy(), df2.to_numpy()) and summary == summary2
+    cli = cli_ok("simulate", "--rigid", "--duration", "2")
+    assert {k: summary[k] for k in cli} == cli
+    with pytest.raises(ValueError, match="ambiguous|together"):
+        waverider.simulate(model="rigid", plant="rigid")

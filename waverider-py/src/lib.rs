@@ -1039,7 +1039,7 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
         let name: String = k.extract()?;
         // A name is checked even when its value is None (not given): a misspelt keyword is
         // refused, not ignored.
-        let known = name == "params" || SIMULATE_SETTINGS.iter().any(|s| s.arg.name(Spelling::Python) == name);
+        let known = matches!(name.as_str(), "params" | "model") || SIMULATE_SETTINGS.iter().any(|s| s.arg.name(Spelling::Python) == name);
         if !known {
             return Err(bad(format!("unknown run setting '{name}'")));
         }
@@ -1062,6 +1062,13 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
         match name.as_str() {
             "mach" => s.mach = Some(num()?),
             "altitude" => s.altitude = Some(num()?),
+            "model" => {
+                let m = choice(&name, &v, "'rigid' or 'flexible'")?;
+                s.model = Some(
+                    settings::Model::parse(&m)
+                        .ok_or_else(|| bad(format!("model: expected 'rigid' or 'flexible', got '{m}'")))?,
+                );
+            }
             "plant" | "design_model" => {
                 let m = choice(&name, &v, "'rigid' or 'flexible'")?;
                 let m = settings::Model::parse(&m)
