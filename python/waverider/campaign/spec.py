@@ -189,6 +189,9 @@ def resolve(spec: Mapping[str, Any], runs: int, seed: Optional[int] = None, cont
     d = scenario_defaults(c["scenario"])
     c["duration"] = float(duration if duration is not None else spec.get("duration", d["duration"]))
     c["step"] = float(spec.get("step", d["step"]))
+    # Not a range of the run settings (a shorter run is a valid run and `waverider simulate` flies
+    # it): a campaign's rows are verdicts, and the verdict rule (the library's, read from it here)
+    # compares the last two windows, so a campaign horizon must hold two.
     window = fmu_loop.rule("settle")["window"]
     if not c["duration"] >= 2 * window:
         raise SpecError("--duration" if duration is not None else "duration", f"must be >= {2 * window:g} s (the verdict compares the last two {window:g} s "
