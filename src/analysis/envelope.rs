@@ -43,7 +43,7 @@ use super::lqr::{Weights, gain};
 use super::modes::classify;
 use super::schedule::{THERMAL_CHOKING, flyability};
 use super::trim::{Trim, TrimError, damped_newton, linearize, trim, trim_from};
-use crate::model::{Input, ModelError, Params, State, Surface, Vehicle};
+use crate::model::{Input, ModelError, Params, State, Vehicle};
 use nalgebra::DVector;
 use serde::Serialize;
 
@@ -108,43 +108,40 @@ pub struct Options {
     pub weights: Weights,
 }
 
-/// The cause of a failed trim, by the error's kind (no catch-all): a model limit the trim meets
-/// (the surface whose shock detaches, a subsonic upstream flow, an expansion to vacuum, no
-/// supersonic area-rule root, a non-finite quantity), or "no convergence" for the solver's
-/// [`TrimError::NoTrim`] (a detachment named in its message is reported as such). A point
-/// outside the model's inputs (the atmosphere, an invalid Mach number, a parameter) is not a
-/// cause of "no trim" but bad input: it is returned as the error.
+/// The cause of a failed trim, by the error's kind (no catch-all, no reading of the text): a
+/// model limit the trim meets, directly ([`TrimError::Model`]) or as the `limit` that ended the
+/// solver's [`TrimError::NoTrim`] (both by [`limit_cause`]), or "no convergence" for a
+/// `NoTrim` without a limit (the solver did not converge). A point outside the model's inputs
+/// (the atmosphere, an invalid Mach number, a parameter) is not a cause of "no trim" but bad
+/// input: it is returned as the error.
 fn cause_of(e: &TrimError) -> Result<String, TrimError> {
-    use crate::model::ModelError as M;
-    Ok(match e {
-        TrimError::NoTrim { reason, .. } => SURFACES
-            .iter()
-            .map(|s| format!("{s} shock detaches"))
-            .find(|c| reason.contains(c.as_str()))
-            .unwrap_or_else(|| NO_CONVERGENCE.into()),
-        TrimError::Model(m) => match m {
-            M::DetachedShock { surface, .. } => format!("{surface} shock detaches"),
-            M::SubsonicShock { surface, .. } => format!("{surface}: subsonic upstream flow"),
-            M::ExpansionToVacuum { surface, .. } => format!("{surface} flow expands to vacuum"),
-            M::NoSupersonicRoot { surface, .. } => format!("{surface}: no supersonic area-rule solution"),
-            M::NoConvergence { .. } => NO_CONVERGENCE.into(),
-            M::NonFinite { quantity, .. } => format!("{quantity} is not finite"),
-            M::OutsideAtmosphere { .. }
-            | M::InvalidInput { .. }
-            | M::UnknownParameter { .. }
-            | M::InvalidParameter { .. } => return Err(e.clone()),
-        },
-    })
+    match e.limit() {
+        None => Ok(NO_CONVERGENCE.into()),
+        Some(m) => limit_cause(m).ok_or_else(|| e.clone()),
+    }
 }
 
-const SURFACES: [Surface; 6] = [
-    Surface::LowerForebody,
-    Surface::Cowl,
-    Surface::UpperSurface,
-    Surface::Nacelle,
-    Surface::ElevatorWindward,
-    Surface::ElevatorLeeward,
-];
+/// The cause of a model error met by the trim: the surface whose shock detaches, a subsonic
+/// upstream flow, an expansion to vacuum, no supersonic area-rule root, a non-finite quantity,
+/// or the model's own iteration not converging. None for an input-type error (outside the
+/// atmosphere, an invalid input, a parameter), which is no cause of "no trim".
+fn limit_cause(m: &ModelError) -> Option<String> {
+    use crate::model::ModelError as M;
+    Some(match m {
+        M::DetachedShock { surface, .. } => format!("{surface} shock detaches"),
+        M::SubsonicShock { surface, .. } => format!("{surface}: subsonic upstream flow"),
+        M::ExpansionToVacuum { surface, .. } => format!("{surface} flow expands to vacuum"),
+        M::NoSupersonicRoot { surface, .. } => format!("{surface}: no supersonic area-rule solution"),
+        M::NoConvergence { .. } => NO_CONVERGENCE.into(),
+        M::NonFinite { quantity, .. } => format!("{quantity} is not finite"),
+        M::OutsideAtmosphere { .. }
+        | M::InvalidInput { .. }
+        | M::UnknownParameter { .. }
+        | M::InvalidParameter { .. } => {
+            return None;
+        }
+    })
+}
 
 const NO_CONVERGENCE: &str = "no convergence";
 
@@ -362,7 +359,7 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Result<
     for j in (0..altitudes.len()).rev() {
         let h = altitudes[j];
         if let Some((cause, detail)) = &ended {
-            let blank = TrimError::NoTrim { mach, altitude: h, model, reason: String::new() };
+            let blank = TrimError::NoTrim { mach, altitude: h, model, reason: String::new(), limit: None };
             let mut p = no_trim(mach, h, &blank, cause.clone());
             p.detail = Some(format!("below the end of the trim branch: {detail}"));
             out[j] = Some(p);
@@ -387,21 +384,27 @@ fn column(veh: &Vehicle, mach: f64, altitudes: &[f64], opt: &Options) -> Result<
                             "the trim branch continued down from h = {} m ends below h = {h_end} m: {e}",
                             from.altitude
                         ),
+                        limit: e.limit().cloned().map(Box::new),
                     };
                     match trim(veh, mach, h) {
                         Ok(t) => Ok((t, "direct")),
                         Err(direct) => {
                             // The continuation stalls at the branch's end; the direct solve names
-                            // the domain limit the branch meets, if it does.
-                            let cause = [cause_of(&direct)?, cause_of(&end)?]
+                            // the domain limit the branch meets, if it does. The point's limit is
+                            // the one whose cause is taken.
+                            let (cause, limit) = [(cause_of(&direct)?, &direct), (cause_of(&end)?, &end)]
                                 .into_iter()
-                                .find(|c| c != NO_CONVERGENCE)
-                                .unwrap_or_else(|| NO_CONVERGENCE.into());
+                                .find(|(c, _)| c != NO_CONVERGENCE)
+                                .map_or_else(
+                                    || (NO_CONVERGENCE.into(), None),
+                                    |(c, e)| (c, e.limit().cloned().map(Box::new)),
+                                );
                             let e = TrimError::NoTrim {
                                 mach,
                                 altitude: h,
                                 model,
                                 reason: format!("{end}; the direct solve: {direct}"),
+                                limit,
                             };
                             ended = Some((cause.clone(), e.to_string()));
                             Err((e, cause))
@@ -616,7 +619,13 @@ mod tests {
         let env = envelope(&Params::default(), &[8.0], &alts, &opt()).unwrap();
         let mut pts = env.points.clone();
         let orig = pts[1].x.clone().unwrap();
-        let fail = TrimError::NoTrim { mach: 8.0, altitude: 26500.0, model: "flexible", reason: "blanked".into() };
+        let fail = TrimError::NoTrim {
+            mach: 8.0,
+            altitude: 26500.0,
+            model: "flexible",
+            reason: "blanked".into(),
+            limit: None,
+        };
         pts[1] = no_trim(8.0, 26500.0, &fail, NO_CONVERGENCE.into());
         explain_gaps(&veh, &[8.0], &alts, &opt(), &mut pts);
         let p = &pts[1];
@@ -651,22 +660,61 @@ mod tests {
         assert!(note.contains(&fail.to_string()), "{note}");
     }
 
-    /// Bad input is an error, not a cause; each kind of model limit is its own cause.
+    /// Bad input is an error, not a cause; each kind of model limit is its own cause, directly or
+    /// as the limit that ended the solver's NoTrim (by its structure: a detachment only in the
+    /// text of a NoTrim without a limit is the solver's "no convergence").
     #[test]
     fn cause_of_has_no_catch_all() {
-        use crate::model::ModelError;
+        use crate::model::{ModelError, Surface};
         let outside = TrimError::Model(ModelError::OutsideAtmosphere { h: 90000.0 });
         assert_eq!(cause_of(&outside), Err(outside.clone()));
         let e = envelope(&Params::default(), &[8.0], &[90000.0], &opt()).unwrap_err();
         assert!(e.contains("outside the US76 atmosphere"), "{e}");
-        let detach = TrimError::Model(ModelError::DetachedShock {
-            surface: Surface::Cowl,
+        let detached = ModelError::DetachedShock { surface: Surface::Cowl, mach: 8.0, delta: 0.5, delta_max: 0.4 };
+        let cowl = format!("{} shock detaches", Surface::Cowl);
+        assert_eq!(cause_of(&TrimError::Model(detached.clone())).unwrap(), cowl);
+        let no_trim = |reason: &str, limit: Option<Box<ModelError>>| TrimError::NoTrim {
             mach: 8.0,
-            delta: 0.5,
-            delta_max: 0.4,
-        });
-        assert_eq!(cause_of(&detach).unwrap(), format!("{} shock detaches", Surface::Cowl));
-        let solver = TrimError::NoTrim { mach: 8.0, altitude: 26000.0, model: "flexible", reason: "stalled".into() };
-        assert_eq!(cause_of(&solver).unwrap(), NO_CONVERGENCE);
+            altitude: 26000.0,
+            model: "flexible",
+            reason: reason.into(),
+            limit,
+        };
+        // The limit, not the text, gives the cause.
+        assert_eq!(cause_of(&no_trim("stalled", Some(Box::new(detached)))).unwrap(), cowl);
+        assert_eq!(cause_of(&no_trim("stalled", None)).unwrap(), NO_CONVERGENCE);
+        let text = format!("Newton stalls; {cowl} (MODEL.md S-3.3), said the text");
+        assert_eq!(cause_of(&no_trim(&text, None)).unwrap(), NO_CONVERGENCE);
+        let subsonic = ModelError::SubsonicShock { surface: Surface::Nacelle, mach: 0.9 };
+        assert_eq!(
+            cause_of(&no_trim("stalled", Some(Box::new(subsonic)))).unwrap(),
+            format!("{}: subsonic upstream flow", Surface::Nacelle)
+        );
+        // An input-type limit is no cause either.
+        let bad = no_trim("stalled", Some(Box::new(ModelError::OutsideAtmosphere { h: 90000.0 })));
+        assert_eq!(cause_of(&bad), Err(bad.clone()));
+    }
+
+    /// A real no-trim point of the default envelope (flexible Ma 8 / 22 km, below the branch's
+    /// end): the direct solve's and the altitude continuation's NoTrim carry the elevator's
+    /// detachment as their limit, and the envelope's cause is that limit's.
+    #[test]
+    fn real_no_trim_carries_its_limit() {
+        use crate::model::{ModelError, Surface};
+        let veh = Vehicle::new(Params::default()).unwrap();
+        let windward = |e: &TrimError| {
+            assert!(matches!(e, TrimError::NoTrim { .. }), "{e:?}");
+            matches!(e.limit(), Some(ModelError::DetachedShock { surface: Surface::ElevatorWindward, .. }))
+        };
+        let direct = trim(&veh, 8.0, 22000.0).unwrap_err();
+        assert!(windward(&direct), "{direct:?}");
+        let above = trim(&veh, 8.0, 22500.0).unwrap();
+        let (_, cont) = continue_to(&veh, &above, 22000.0).unwrap_err();
+        assert!(windward(&cont), "{cont:?}");
+        let cause = format!("{} shock detaches", Surface::ElevatorWindward);
+        assert_eq!(cause_of(&direct).unwrap(), cause);
+        let env = envelope(&Params::default(), &[8.0], &[22000.0, 22500.0], &opt()).unwrap();
+        assert!(env.points[1].trim, "{:?}", env.points[1]);
+        assert_eq!(env.points[0].cause.as_deref(), Some(cause.as_str()));
     }
 }

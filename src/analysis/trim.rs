@@ -38,8 +38,37 @@ pub struct Trim {
 pub enum TrimError {
     #[error(transparent)]
     Model(#[from] ModelError),
+    /// `limit`: the model's domain limit that ended the solve or the branch (a detached shock,
+    /// say); None when the solver simply did not converge (a stall without a domain error, the
+    /// iteration limit, a singular Jacobian, a turning point, a residual above [`TRIM_TOL`]).
     #[error("no trim at Mach {mach}, h = {altitude} m ({model}): {reason}")]
-    NoTrim { mach: f64, altitude: f64, model: &'static str, reason: String },
+    NoTrim { mach: f64, altitude: f64, model: &'static str, reason: String, limit: Option<Box<ModelError>> },
+}
+
+impl TrimError {
+    /// The model's error behind the failure: the error itself for [`TrimError::Model`], the
+    /// domain limit that ended the solve for [`TrimError::NoTrim`] (None: it did not converge).
+    pub fn limit(&self) -> Option<&ModelError> {
+        match self {
+            TrimError::Model(m) => Some(m),
+            TrimError::NoTrim { limit, .. } => limit.as_deref(),
+        }
+    }
+}
+
+/// Why a Newton solve ([`damped_newton`], the coupling continuation) failed: the message, and
+/// the model's domain limit that ended it (None: no domain error, the solver did not converge).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{message}")]
+pub struct SolveError {
+    pub message: String,
+    pub limit: Option<Box<ModelError>>,
+}
+
+impl SolveError {
+    fn new(message: String, limit: Option<ModelError>) -> Self {
+        SolveError { message, limit: limit.map(Box::new) }
+    }
 }
 
 /// Required scaled residual, MODEL.md (S-10.1).
@@ -102,32 +131,34 @@ fn jacobian_of(residual: &Residual<'_>, z: &DVector<f64>) -> Result<DMatrix<f64>
 }
 
 /// Damped Newton on the scaled trim residual from `z0`.
-fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), SolveError> {
     damped_newton(&|z| scaled_residual(veh, v, h, z), z0, TRIM_TOL)
 }
 
 /// The trim's damped Newton on any square `residual` from `z0`: central-difference Jacobian
 /// ([`jacobian_of`]), the step halved (up to 40 times) until max |r| falls, at most 60
 /// iterations. Converged at max |r| ≤ 1e-14, or where no step descends any more with max |r| ≤
-/// `tol`. Err says why not (a stall, the model's domain limit, a singular Jacobian). The trim
+/// `tol`. Err says why not (a stall, the model's domain limit, a singular Jacobian), with the
+/// domain limit met (the model's error at the start point, next to the iterate, or the last one
+/// the line search backed off from in a stall) as its `limit`. The trim
 /// (tol = [`TRIM_TOL`]) and the envelope's choking diagnosis use it.
 pub fn damped_newton(
     residual: &Residual<'_>,
     z0: Vec<f64>,
     tol: f64,
-) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+) -> Result<(Vec<f64>, DVector<f64>, usize), SolveError> {
     let mut z = DVector::from_vec(z0);
-    let mut r = residual(z.as_slice()).map_err(|e| format!("start point: {e}"))?;
+    let mut r = residual(z.as_slice()).map_err(|e| SolveError::new(format!("start point: {e}"), Some(e)))?;
     let mut last_err: Option<ModelError> = None;
     for it in 0..60 {
         let norm = max_abs(&r);
         if norm <= 1e-14 {
             return Ok((z.as_slice().to_vec(), r, it));
         }
-        let jac =
-            jacobian_of(residual, &z).map_err(|e| format!("the model leaves its domain next to the iterate: {e}"))?;
+        let jac = jacobian_of(residual, &z)
+            .map_err(|e| SolveError::new(format!("the model leaves its domain next to the iterate: {e}"), Some(e)))?;
         let Some(step) = jac.clone().lu().solve(&(-&r)) else {
-            return Err("singular trim Jacobian".into());
+            return Err(SolveError::new("singular trim Jacobian".into(), None));
         };
         let mut lambda = 1.0;
         let mut accepted = false;
@@ -150,10 +181,15 @@ pub fn damped_newton(
                 return Ok((z.as_slice().to_vec(), r, it));
             }
             return Err(match last_err {
-                Some(e) => format!(
-                    "Newton stalls at max |r_s| = {norm:.3e}; the trim branch meets the model's domain limit: {e}"
+                Some(e) => SolveError::new(
+                    format!(
+                        "Newton stalls at max |r_s| = {norm:.3e}; the trim branch meets the model's domain limit: {e}"
+                    ),
+                    Some(e),
                 ),
-                None => format!("Newton stalls at max |r_s| = {norm:.3e} (no descent direction)"),
+                None => {
+                    SolveError::new(format!("Newton stalls at max |r_s| = {norm:.3e} (no descent direction)"), None)
+                }
             });
         }
     }
@@ -161,7 +197,7 @@ pub fn damped_newton(
     if norm <= tol {
         Ok((z.as_slice().to_vec(), r, 60))
     } else {
-        Err(format!("Newton did not converge in 60 iterations (max |r_s| = {norm:.3e})"))
+        Err(SolveError::new(format!("Newton did not converge in 60 iterations (max |r_s| = {norm:.3e})"), None))
     }
 }
 
@@ -191,8 +227,9 @@ fn local_newton(veh: &Vehicle, v: f64, h: f64, z0: &[f64]) -> Result<(Vec<f64>, 
     if max_abs(&r) <= 1e-13 { Ok((z.as_slice().to_vec(), r, 12)) } else { Err(stall()) }
 }
 
-/// Continuation in the elastic coupling scale λ from 0 (solved by `z0`) to 1.
-fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), String> {
+/// Continuation in the elastic coupling scale λ from 0 (solved by `z0`) to 1. Err's `limit`: the
+/// last model error other than a failed Newton that stopped a step (None: a turning point).
+fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVector<f64>, usize), SolveError> {
     let mut lam = 0.0;
     let mut dl: f64 = 1.0;
     let mut z = z0;
@@ -216,13 +253,16 @@ fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>
                 }
                 dl *= 0.5;
                 if dl < 1e-4 {
-                    let cause = match last_err {
+                    let cause = match &last_err {
                         Some(e) => format!("the model's domain limit: {e}"),
                         None => "a turning point of the trim equations".into(),
                     };
-                    return Err(format!(
-                        "the flexible trim branch continuous with the rigid trim ends at {:.1}% of the elastic coupling, at {cause}",
-                        100.0 * lam
+                    return Err(SolveError::new(
+                        format!(
+                            "the flexible trim branch continuous with the rigid trim ends at {:.1}% of the elastic coupling, at {cause}",
+                            100.0 * lam
+                        ),
+                        last_err,
                     ));
                 }
             }
@@ -256,7 +296,7 @@ fn accept_trim(
     let residual_max = max_abs(r);
     if residual_max > TRIM_TOL {
         let reason = format!("best residual {residual_max:.3e} > {TRIM_TOL:e}");
-        return Err(TrimError::NoTrim { mach, altitude, model, reason });
+        return Err(TrimError::NoTrim { mach, altitude, model, reason, limit: None });
     }
     let (x, u) = build_state(v, altitude, z, n);
     Ok(Trim { mach, altitude, x, u, residual: r.as_slice().to_vec(), residual_max, iterations })
@@ -265,7 +305,8 @@ fn accept_trim(
 /// Trim at (Mach, h), MODEL.md (S-10.1). The vehicle's `modes` selects rigid (0) or flexible.
 pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> {
     let (v, n, model) = trim_condition(veh, mach, altitude)?;
-    let no_trim = |reason: String| TrimError::NoTrim { mach, altitude, model, reason };
+    let no_trim =
+        |reason: String, limit: Option<Box<ModelError>>| TrimError::NoTrim { mach, altitude, model, reason, limit };
 
     let rigid_veh;
     let rigid_ref = if n == 0 {
@@ -274,8 +315,9 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
         rigid_veh = Vehicle::new(Params { modes: 0, ..veh.params().clone() })?;
         &rigid_veh
     };
-    let (zr, rr, itr) = newton(rigid_ref, v, altitude, vec![0.02, 0.3, 0.2])
-        .map_err(|e| if n == 0 { no_trim(e) } else { no_trim(format!("no rigid trim to start from: {e}")) })?;
+    let (zr, rr, itr) = newton(rigid_ref, v, altitude, vec![0.02, 0.3, 0.2]).map_err(|e| {
+        if n == 0 { no_trim(e.message, e.limit) } else { no_trim(format!("no rigid trim to start from: {e}"), e.limit) }
+    })?;
     let (z, r, it) = if n == 0 {
         (zr, rr, itr)
     } else {
@@ -287,7 +329,7 @@ pub fn trim(veh: &Vehicle, mach: f64, altitude: f64) -> Result<Trim, TrimError> 
         for i in 0..n {
             z0.push(q[i] / (om[i] * om[i]));
         }
-        let (z, r, it) = continuation(veh, v, altitude, z0).map_err(no_trim)?;
+        let (z, r, it) = continuation(veh, v, altitude, z0).map_err(|e| no_trim(e.message, e.limit))?;
         (z, r, it + itr)
     };
     accept_trim(mach, altitude, model, v, n, &z, &r, it)
@@ -309,6 +351,8 @@ pub fn trim_from(veh: &Vehicle, mach: f64, altitude: f64, from: &Trim) -> Result
         altitude,
         model,
         reason: format!("continuation from the trim at Mach {}, h = {} m fails: {e}", from.mach, from.altitude),
+        // local_newton's NoConvergence is its own stall, not a domain limit.
+        limit: (!matches!(e, ModelError::NoConvergence { .. })).then(|| Box::new(e)),
     })?;
     accept_trim(mach, altitude, model, v, n, &z, &r, it)
 }
