@@ -719,8 +719,8 @@ impl TrackingScenario {
     pub fn setup(&self) -> Result<TrackingSetup, ScenarioError> {
         let part = |part: &'static str| move |message: String| ScenarioError::Tracking { part, message };
         let plant = Vehicle::new(self.plant.clone()).map_err(ScenarioError::Plant)?;
-        let (x0, t) = start_state(&plant, self.mach, self.altitude, true, &self.perturbation)
-            .map_err(ScenarioError::Start)?;
+        let (x0, t) =
+            start_state(&plant, self.mach, self.altitude, true, &self.perturbation).map_err(ScenarioError::Start)?;
         let trim_point = t.map_err(|e| ScenarioError::Start(StartError::Trim(e)))?;
         let dv = Vehicle::new(self.design.clone()).map_err(ScenarioError::Controller)?;
         let law = match &self.law {

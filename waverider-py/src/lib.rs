@@ -1039,7 +1039,8 @@ fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>) -> PyResu
         let name: String = k.extract()?;
         // A name is checked even when its value is None (not given): a misspelt keyword is
         // refused, not ignored.
-        let known = matches!(name.as_str(), "params" | "model") || SIMULATE_SETTINGS.iter().any(|s| s.arg.name(Spelling::Python) == name);
+        let known = matches!(name.as_str(), "params" | "model")
+            || SIMULATE_SETTINGS.iter().any(|s| s.arg.name(Spelling::Python) == name);
         if !known {
             return Err(bad(format!("unknown run setting '{name}'")));
         }
