@@ -20,7 +20,7 @@
 //!   `InitialUnknowns` → `<InitialUnknown>`, indices mapped to value references, and
 //!   `derivative` (an index in FMI 2.0) → the state's value reference.
 
-#[path = "src/fmi2/design_model.rs"]
+#[path = "src/fmi/slaves/design_model.rs"]
 mod design_model;
 use quick_xml::Reader;
 use quick_xml::events::Event;

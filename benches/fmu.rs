@@ -13,7 +13,10 @@ use fmi_sys::fmi2::*;
 use std::ffi::CString;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
-use waverider::fmi2::{self as f, controller::ControllerSlave, generated, plant::PlantSlave, slave::Slave};
+use waverider::fmi::fmi2 as f;
+use waverider::fmi::generated;
+use waverider::fmi::slave::Slave;
+use waverider::fmi::slaves::{controller::ControllerSlave, plant::PlantSlave};
 use waverider::sim::scenario::{NOMINAL_PERTURBATION, PERTURBATION_NAMES};
 use waverider::sim::{Scenario, SimConfig};
 

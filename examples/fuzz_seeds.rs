@@ -1,7 +1,8 @@
 //! Writes the seed corpora of the fuzz targets (fuzz/corpus/*): serialized FMU states of each
 //! kind, and call sequences that initialize, step, save and restore.
 //! `cargo run --release --example fuzz_seeds`
-use waverider::fmi2::{example_serialized_state, slave::Kind};
+use waverider::fmi::fmu_state::example_serialized_state;
+use waverider::fmi::slave::Kind;
 
 fn main() -> std::io::Result<()> {
     let dir = std::path::Path::new("fuzz/corpus/deserialize_state");

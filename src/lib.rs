@@ -12,12 +12,7 @@
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
 pub mod analysis;
-// The C names of the standards (fmi2DoStep, ...): #[no_mangle] exempts them from the snake-case
-// lint, which they meet without the feature `fmi-exports` (the Python module's build).
-#[allow(non_snake_case)]
-pub mod fmi2;
-#[allow(non_snake_case)]
-pub mod fmi3;
+pub mod fmi;
 pub mod model;
 pub mod parallel;
 pub mod sim;

@@ -6,7 +6,7 @@ use common::*;
 use fmi_sys::fmi2::*;
 use std::ffi::CString;
 use std::time::{Duration, Instant};
-use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqr_flexible as lf};
+use waverider::fmi::generated::{hypersonic_vehicle as hv, lqr_flexible as lf};
 
 const ID: &str = "HypersonicVehicle";
 

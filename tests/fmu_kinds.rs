@@ -8,7 +8,7 @@
 mod common;
 use common::*;
 use fmi_sys::fmi2::*;
-use waverider::fmi2::generated::{
+use waverider::fmi::generated::{
     command as cm, hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr,
 };
 

@@ -5,7 +5,7 @@ use common::*;
 use fmi_sys::fmi2::*;
 use std::ffi::CString;
 use waverider::analysis::{linearize, linearize_exact, trim};
-use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqr_rigid as lr};
+use waverider::fmi::generated::{hypersonic_vehicle as hv, lqr_rigid as lr};
 use waverider::model::{Input, Params, STATE_NAMES, State, Vehicle};
 
 const ID: &str = "HypersonicVehicle";

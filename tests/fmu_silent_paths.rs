@@ -6,7 +6,7 @@ mod common;
 use common::*;
 use fmi_sys::fmi2::*;
 use waverider::analysis::trim;
-use waverider::fmi2::generated::hypersonic_vehicle as hv;
+use waverider::fmi::generated::hypersonic_vehicle as hv;
 use waverider::model::{Params, Vehicle};
 
 const ID: &str = "HypersonicVehicle";

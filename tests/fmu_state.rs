@@ -5,7 +5,7 @@
 mod common;
 use common::*;
 use fmi_sys::fmi2::*;
-use waverider::fmi2::generated::{hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr};
+use waverider::fmi::generated::{hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr};
 
 const FMUS: [(&str, &str); 4] =
     [("HypersonicVehicle", hv::GUID), ("LqrRigid", lr::GUID), ("LqrFlexible", lf::GUID), ("LqiScheduled", lq::GUID)];

@@ -14,7 +14,7 @@ fn host_panics_still_reach_the_host_hook() {
     }));
     // Installs the library's hook (once); a NULL callback struct makes it return NULL.
     let c = unsafe {
-        waverider::fmi2::fmi2Instantiate(
+        waverider::fmi::fmi2::fmi2Instantiate(
             c"host".as_ptr(),
             fmi_sys::fmi2::fmi2Type_fmi2CoSimulation,
             c"{none}".as_ptr(),

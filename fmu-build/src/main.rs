@@ -7,7 +7,7 @@
 //! `documentation/licenses/`. Forward slashes, deflate, no symlinks.
 //!
 //! The same FMUs as FMI 3.0 go to `dist/fmi3/<Name>.fmu`: the model description build.rs renders
-//! from the same `modelDescription/<Name>.xml` (`waverider::fmi2::generated::*::FMI3_XML`),
+//! from the same `modelDescription/<Name>.xml` (`waverider::fmi::generated::*::FMI3_XML`),
 //! `binaries/x86_64-linux/<modelIdentifier>.so` (the same library, which exports both standards),
 //! the same documentation and licenses.
 //!
@@ -284,7 +284,7 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
 
 /// The FMI 3.0 model description of `id`, rendered by build.rs from `modelDescription/<id>.xml`.
 fn fmi3_xml(id: &str) -> &'static str {
-    use waverider::fmi2::generated::*;
+    use waverider::fmi::generated::*;
     match id {
         "HypersonicVehicle" => hypersonic_vehicle::FMI3_XML,
         "LqrRigid" => lqr_rigid::FMI3_XML,
@@ -498,16 +498,19 @@ fn climb_components() -> R<Vec<Component>> {
     }
     let w = &sc.weights;
     let wv = [w.q_v, w.q_alpha, w.q_q, w.q_h, w.q_theta, w.q_eta, w.r_phi, w.r_delta_e];
-    for (n, v) in waverider::fmi2::controller::WEIGHT_NAMES.into_iter().zip(wv) {
+    for (n, v) in waverider::fmi::slaves::controller::WEIGHT_NAMES.into_iter().zip(wv) {
         controller.push((n, "Real", format!("{v:?}")));
     }
     controller.push(("q_int_v", "Real", format!("{:?}", sc.integral.q_int_v)));
     controller.push(("q_int_h", "Real", format!("{:?}", sc.integral.q_int_h)));
-    for (n, v) in waverider::fmi2::controller::LIMIT_NAMES.into_iter().zip(sc.limits) {
+    for (n, v) in waverider::fmi::slaves::controller::LIMIT_NAMES.into_iter().zip(sc.limits) {
         controller.push((n, "Real", format!("{v:?}")));
     }
-    let model =
-        if sc.design.modes > 0 { waverider::fmi2::lqi::DESIGN_FLEXIBLE } else { waverider::fmi2::lqi::DESIGN_RIGID };
+    let model = if sc.design.modes > 0 {
+        waverider::fmi::slaves::lqi::DESIGN_FLEXIBLE
+    } else {
+        waverider::fmi::slaves::lqi::DESIGN_RIGID
+    };
     controller.push(("design_model", "Integer", model.to_string()));
     let refs = vec!["v_ref", "h_ref"];
     let mut ctrl_in: Vec<&str> = STATE_NAMES.to_vec();

@@ -6,7 +6,8 @@
 use fmi_sys::fmi2::*;
 use libfuzzer_sys::fuzz_target;
 use std::ffi::CString;
-use waverider::fmi2::{self as f, generated};
+use waverider::fmi::fmi2 as f;
+use waverider::fmi::generated;
 
 struct Bytes<'a>(&'a [u8]);
 
@@ -232,7 +233,7 @@ fuzz_target!(|data: &[u8]| {
 /// derivative, Event/Continuous-Time Mode and the functions that are not supported.
 fn fmi3_sequence(b: &mut Bytes, kind: usize, me: bool, token: &CString) {
     use fmi_sys::fmi3::*;
-    use waverider::fmi3 as g;
+    use waverider::fmi::fmi3 as g;
     let vars = [
         generated::hypersonic_vehicle::FMI3_VARIABLES,
         generated::lqr_rigid::FMI3_VARIABLES,
@@ -467,5 +468,5 @@ fn declared_vrs(kind: usize) -> Vec<u32> {
 fn plant_trim_vr(vr: u32) -> bool {
     generated::hypersonic_vehicle::VARIABLES
         .iter()
-        .any(|v| v.vr == vr && waverider::fmi2::plant::TRIM_NAMES.contains(&v.name))
+        .any(|v| v.vr == vr && waverider::fmi::slaves::plant::TRIM_NAMES.contains(&v.name))
 }

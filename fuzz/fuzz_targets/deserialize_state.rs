@@ -5,7 +5,8 @@
 //! behind the checksum.
 #![no_main]
 use libfuzzer_sys::fuzz_target;
-use waverider::fmi2::{check_serialized_state, slave::Kind};
+use waverider::fmi::fmu_state::check_serialized_state;
+use waverider::fmi::slave::Kind;
 
 fuzz_target!(|data: &[u8]| {
     let Some((&head, rest)) = data.split_first() else { return };

@@ -8,8 +8,9 @@
 //! mask tables; it never sees physics (that is the [`Slave`]'s) and never exports a symbol.
 
 use super::description::{Causality, Initial, Var3, VarType, Variability};
+use super::generated;
 use super::slave::{self, Failure, Slave, SlaveError};
-use super::{command, controller, generated, lqi, plant};
+use super::slaves::{command, controller, lqi, plant};
 use std::cell::RefCell;
 use std::ffi::{CString, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};

@@ -18,32 +18,17 @@
 // fmi-sys names its enum constants after the C header (fmi2Status_fmi2OK, ...).
 #![allow(non_upper_case_globals)]
 
-pub mod command;
-pub mod controller;
-pub mod core;
-pub mod description;
-pub mod design_model;
-pub mod fmu_state;
-pub mod lqi;
-pub mod plant;
-pub mod slave;
-
-#[allow(clippy::all)]
-pub mod generated {
-    include!(concat!(env!("OUT_DIR"), "/model_descriptions.rs"));
-}
-
-pub use self::core::{LOG_CATEGORIES, mask, st};
-pub use fmu_state::{check_serialized_state, example_serialized_state};
-
-use self::core::{CallResult, Instance, Logger, Standard, Status, contained, slice, slice_mut, unsupported};
+use super::core::{
+    self, CallResult, Instance, Logger, Standard, Status, contained, mask, slice, slice_mut, st, unsupported,
+};
+use super::fmu_state;
+use super::slave::SlaveError;
 use fmi_sys::fmi2::*;
-use slave::SlaveError;
 use std::ffi::{CStr, c_char};
 
 /// The core's wrapper for an FMI 2.0 function.
 fn call(c: fmi2Component, func: &str, allowed: u16, body: impl FnOnce(&mut Instance) -> CallResult) -> fmi2Status {
-    self::core::call(c, Standard::Fmi2, func, allowed, body) as fmi2Status
+    core::call(c, Standard::Fmi2, func, allowed, body) as fmi2Status
 }
 
 // Each export is pinned to its header typedef so a wrong signature cannot compile.
@@ -112,7 +97,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 return std::ptr::null_mut();
             }
         };
-        self::core::instantiate(logger, name, guid, model_exchange, logging_on != 0)
+        core::instantiate(logger, name, guid, model_exchange, logging_on != 0)
             .map_or(std::ptr::null_mut(), |i| Box::into_raw(i) as fmi2Component)
     })
     .unwrap_or(std::ptr::null_mut())
@@ -124,7 +109,7 @@ pin!(fmi2InstantiateTYPE, fmi2Instantiate);
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     // SAFETY: the caller's contract.
-    unsafe { self::core::free_instance(c) }
+    unsafe { core::free_instance(c) }
 }
 pin!(fmi2FreeInstanceTYPE, fmi2FreeInstance);
 
@@ -331,7 +316,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
             )));
         }
         // SAFETY: NULL or one fmi2Real.
-        unsafe { self::core::put(value, inst.last_successful_time, "value") }?;
+        unsafe { core::put(value, inst.last_successful_time, "value") }?;
         Ok(Status::Ok)
     })
 }
@@ -352,7 +337,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
             )));
         }
         // SAFETY: NULL or one fmi2Boolean.
-        unsafe { self::core::put(value, inst.model_terminated as fmi2Boolean, "value") }?;
+        unsafe { core::put(value, inst.model_terminated as fmi2Boolean, "value") }?;
         Ok(Status::Ok)
     })
 }
@@ -553,7 +538,7 @@ pin!(fmi2EnterEventModeTYPE, fmi2EnterEventMode);
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
     call(c, "fmi2NewDiscreteStates", mask::NEW_DISCRETE_STATES, |_| {
         // SAFETY: NULL or the importer's struct. No events: nothing to update.
-        unsafe { self::core::put(info, fmi2EventInfo::default(), "fmi2EventInfo") }?;
+        unsafe { core::put(info, fmi2EventInfo::default(), "fmi2EventInfo") }?;
         Ok(Status::Ok)
     })
 }
@@ -685,13 +670,14 @@ pub fn status_name(s: fmi2Status) -> &'static str {
 
 #[cfg(test)]
 mod tests {
-    use super::description::{Start, VarType};
-    use super::slave::Slave;
-    use super::{command, controller, generated, lqi, plant};
+    use crate::fmi::description::{Start, VarType};
+    use crate::fmi::generated;
+    use crate::fmi::slave::Slave;
+    use crate::fmi::slaves::{command, controller, lqi, plant};
 
     /// Every start value of the three model descriptions equals the Rust default it stands for
     /// (`Params::default()`, the controller defaults), so XML and code cannot drift.
-    fn check<H>(info: &super::description::ModelInfo<H>, mut slave: impl Slave) {
+    fn check<H>(info: &crate::fmi::description::ModelInfo<H>, mut slave: impl Slave) {
         let mut checked = 0;
         for v in info.variables {
             let Some(start) = v.start else { continue };
@@ -775,7 +761,7 @@ mod tests {
 
     /// FNV-1a (64 bit) of the variable table: name, value reference, type, causality,
     /// variability and initial of every variable, in order. Stable (not std's DefaultHasher).
-    fn table_hash<H>(info: &super::description::ModelInfo<H>) -> u64 {
+    fn table_hash<H>(info: &crate::fmi::description::ModelInfo<H>) -> u64 {
         let mut h: u64 = 0xcbf2_9ce4_8422_2325;
         for v in info.variables {
             let line =
@@ -830,7 +816,7 @@ mod tests {
     /// core's lookup is a binary search).
     #[test]
     fn fmi3_variables_cover_every_fmi2_scalar_once() {
-        use super::description::Var3;
+        use crate::fmi::description::Var3;
         type Index = [&'static [(u32, usize)]; 4];
         let fmus: [(&[Var3], Index); 5] = [
             (generated::hypersonic_vehicle::FMI3_VARIABLES, generated::hypersonic_vehicle::INFO.index),

@@ -19,12 +19,12 @@
 
 #![allow(non_upper_case_globals)]
 
-use crate::fmi2::core::{
+use super::core::{
     self, CallResult, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st, unsupported,
 };
-use crate::fmi2::description::VarType;
-use crate::fmi2::fmu_state;
-use crate::fmi2::slave::SlaveError;
+use super::description::VarType;
+use super::fmu_state;
+use super::slave::SlaveError;
 use fmi_sys::fmi3::*;
 use std::ffi::{CStr, c_char};
 
@@ -171,7 +171,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 ) -> fmi3Status {
     call(c, "fmi3SetDebugLogging", mask3::SET_DEBUG_LOGGING, |inst| {
         // SAFETY: n C strings.
-        inst.set_debug_logging(on, &unsafe { crate::fmi2::category_names(categories, n) }?)
+        inst.set_debug_logging(on, &unsafe { super::fmi2::category_names(categories, n) }?)
     })
 }
 pin!(fmi3SetDebugLoggingTYPE, fmi3SetDebugLogging);

@@ -7,7 +7,7 @@ use fmi_sys::fmi2::*;
 use std::ffi::{CString, c_void};
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
-use waverider::fmi2::generated::{
+use waverider::fmi::generated::{
     command as cm, hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr,
 };
 

@@ -22,8 +22,8 @@
 //! segment times and where a ramp ends; no events are declared (the host's error control handles
 //! the kinks).
 
-use super::description::{ModelInfo, VarType, str_eq};
-use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
+use crate::fmi::description::{ModelInfo, VarType, str_eq};
+use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -182,7 +182,7 @@ impl Default for CommandSlave {
 
 impl CommandSlave {
     fn info(&self) -> &'static ModelInfo<Var> {
-        &super::generated::command::INFO
+        &crate::fmi::generated::command::INFO
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {

@@ -6,9 +6,9 @@
 //! to [`phi_min`, `phi_max`] × [`delta_e_min`, `delta_e_max`], its output after the step. Before
 //! the first step the outputs are u*, whatever the inputs hold.
 
-use super::description::{ModelInfo, VarType, indices, position, str_eq};
-use super::slave::{Kind, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::{Lqr, Weights, design};
+use crate::fmi::description::{ModelInfo, VarType, indices, position, str_eq};
+use crate::fmi::slave::{Kind, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
@@ -155,7 +155,7 @@ impl ControllerSlave {
     }
 
     fn info(&self) -> &'static ModelInfo<Var> {
-        if self.flexible { &super::generated::lqr_flexible::INFO } else { &super::generated::lqr_rigid::INFO }
+        if self.flexible { &crate::fmi::generated::lqr_flexible::INFO } else { &crate::fmi::generated::lqr_rigid::INFO }
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {

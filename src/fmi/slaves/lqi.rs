@@ -39,11 +39,11 @@
 //! controller's flags; the schedule is designed again on restore (deterministic).
 
 use super::controller::{LIMIT_DEFAULTS, LIMIT_NAMES, WEIGHT_NAMES, check_limits};
-use super::description::{ModelInfo, VarType, position, str_eq};
-use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::Weights;
 use crate::analysis::lqi::IntegralWeights;
 use crate::analysis::schedule::{Schedule, grid_range};
+use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
+use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::atmosphere::us76;
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
 use crate::sim::tracking::{Law, LqiController, check_reference};
@@ -240,7 +240,7 @@ impl Default for LqiSlave {
 
 impl LqiSlave {
     fn info(&self) -> &'static ModelInfo<Var> {
-        &super::generated::lqi_scheduled::INFO
+        &crate::fmi::generated::lqi_scheduled::INFO
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {

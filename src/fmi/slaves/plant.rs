@@ -12,9 +12,9 @@
 //! are evaluated at the current state and input; outside the model's domain they are a Discard,
 //! as `der(*)` is.
 
-use super::description::{ModelInfo, VarType, position, str_eq};
-use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::Trim;
+use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
+use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::atmosphere::us76;
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
@@ -114,7 +114,7 @@ pub const fn resolve(name: &str) -> Option<Var> {
     None
 }
 
-pub static INFO: &ModelInfo<Var> = &super::generated::hypersonic_vehicle::INFO;
+pub static INFO: &ModelInfo<Var> = &crate::fmi::generated::hypersonic_vehicle::INFO;
 
 /// Settings (parameters other than the model's).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
