@@ -8,9 +8,8 @@
 //! mask tables; it never sees physics (that is the [`Slave`]'s) and never exports a symbol.
 
 use super::description::{Causality, Initial, Var3, VarType, Variability};
-use super::generated;
 use super::slave::{self, Failure, Slave, SlaveError};
-use super::slaves::{command, controller, lqi, plant};
+use super::slaves;
 use std::cell::RefCell;
 use std::ffi::{CString, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -544,42 +543,12 @@ pub fn state_name(s: u16) -> &'static str {
 
 /// A slave of `kind` at its start values.
 pub fn default_slave(kind: slave::Kind) -> Box<dyn Slave> {
-    match kind {
-        slave::Kind::Plant => Box::new(plant::PlantSlave::default()),
-        slave::Kind::LqrRigid => Box::new(controller::ControllerSlave::new(false)),
-        slave::Kind::LqrFlexible => Box::new(controller::ControllerSlave::new(true)),
-        slave::Kind::LqiScheduled => Box::new(lqi::LqiSlave::default()),
-        slave::Kind::Command => Box::new(command::CommandSlave::default()),
-    }
-}
-
-/// The FMUs this library serves, by GUID (FMI 2.0) or instantiation token (FMI 3.0, the
-/// same string).
-fn kind_of(token: &str) -> Option<slave::Kind> {
-    if token == generated::hypersonic_vehicle::GUID {
-        Some(slave::Kind::Plant)
-    } else if token == generated::lqr_rigid::GUID {
-        Some(slave::Kind::LqrRigid)
-    } else if token == generated::lqr_flexible::GUID {
-        Some(slave::Kind::LqrFlexible)
-    } else if token == generated::lqi_scheduled::GUID {
-        Some(slave::Kind::LqiScheduled)
-    } else if token == generated::command::GUID {
-        Some(slave::Kind::Command)
-    } else {
-        None
-    }
+    (slaves::by_kind(kind).new)()
 }
 
 /// The FMI 3.0 variables of an FMU kind.
 pub fn fmi3_variables(kind: slave::Kind) -> &'static [Var3] {
-    match kind {
-        slave::Kind::Plant => generated::hypersonic_vehicle::FMI3_VARIABLES,
-        slave::Kind::LqrRigid => generated::lqr_rigid::FMI3_VARIABLES,
-        slave::Kind::LqrFlexible => generated::lqr_flexible::FMI3_VARIABLES,
-        slave::Kind::LqiScheduled => generated::lqi_scheduled::FMI3_VARIABLES,
-        slave::Kind::Command => generated::command::FMI3_VARIABLES,
-    }
+    slaves::by_kind(kind).fmi3_variables
 }
 
 /// Create an instance, or log why not and give None. `name` is the importer's instance name
@@ -604,17 +573,13 @@ pub fn instantiate(
     let Some(name) = name else { return refuse("instanceName must be a non-empty string".into()) };
     let what = if logger.standard() == Standard::Fmi2 { "GUID" } else { "instantiationToken" };
     let Some(token) = token else { return refuse(format!("{what} is NULL")) };
-    let Some(kind) = kind_of(&token) else {
-        return refuse(format!(
-            "unknown {what} {token}; this library serves HypersonicVehicle {}, LqrRigid {}, LqrFlexible {}, LqiScheduled {}, Command {}",
-            generated::hypersonic_vehicle::GUID,
-            generated::lqr_rigid::GUID,
-            generated::lqr_flexible::GUID,
-            generated::lqi_scheduled::GUID,
-            generated::command::GUID
-        ));
+    let Some(entry) = slaves::by_token(&token) else {
+        let served: Vec<String> =
+            slaves::REGISTRY.iter().map(|e| format!("{} {}", e.model_identifier, e.guid)).collect();
+        return refuse(format!("unknown {what} {token}; this library serves {}", served.join(", ")));
     };
-    let mut slave = default_slave(kind);
+    let kind = entry.kind;
+    let mut slave = (entry.new)();
     slave.set_model_exchange(model_exchange);
     let inst = Box::new(Instance {
         name,
