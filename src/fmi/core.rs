@@ -11,7 +11,7 @@ use super::description::{Causality, Initial, Var3, VarType, Variability};
 use super::slave::{self, Failure, Slave, SlaveError};
 use super::slaves;
 use std::cell::RefCell;
-use std::ffi::{CString, c_void};
+use std::ffi::{CStr, CString, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 /// Which face created an instance.
@@ -448,6 +448,32 @@ pub unsafe fn put<T>(p: *mut T, v: T, what: &str) -> Result<(), SlaveError> {
     // SAFETY: non-null, one writable T (the caller's contract).
     unsafe { *p = v };
     Ok(())
+}
+
+/// A NUL-terminated importer string, or None for NULL.
+///
+/// # Safety
+/// `p` is NULL or a NUL-terminated string.
+pub unsafe fn opt_str(p: *const c_char) -> Option<&'static CStr> {
+    // SAFETY: the caller's contract; the borrow does not outlive the call that passed it.
+    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
+}
+
+/// The names of `n` log categories.
+///
+/// # Safety
+/// `categories` points to `n` C strings (each NULL or NUL-terminated).
+pub unsafe fn category_names(categories: *const *const c_char, n: usize) -> Result<Vec<String>, SlaveError> {
+    // SAFETY: n valid C-string pointers.
+    let cats = unsafe { slice(categories, n, "categories") }?;
+    cats.iter()
+        .map(|&p| {
+            // SAFETY: NUL-terminated string from the importer, or NULL.
+            unsafe { opt_str(p) }
+                .map(|s| s.to_string_lossy().into_owned())
+                .ok_or_else(|| SlaveError::error("a log category is NULL"))
+        })
+        .collect()
 }
 
 /// May this variable be set in this state? (FMI 2.0.5 §4.2.4 fmi2SetXXX footnotes; FMI 3.0.2

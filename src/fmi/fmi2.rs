@@ -19,7 +19,7 @@
 #![allow(non_upper_case_globals)]
 
 use super::core::{
-    self, CallResult, Instance, Logger, Standard, Status, contained, mask, slice, slice_mut, st, unsupported,
+    self, CallResult, Instance, Logger, Standard, Status, contained, mask, opt_str, slice, slice_mut, st, unsupported,
 };
 use super::fmu_state;
 use super::slave::SlaveError;
@@ -49,15 +49,6 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 pin!(fmi2GetVersionTYPE, fmi2GetVersion);
-
-/// A NUL-terminated importer string, or None for NULL.
-///
-/// # Safety
-/// `p` is NULL or a NUL-terminated string.
-unsafe fn opt_str(p: *const c_char) -> Option<&'static CStr> {
-    // SAFETY: the caller's contract; the borrow does not outlive the call that passed it.
-    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
-}
 
 /// # Safety
 /// FMI 2.0 `fmi2Instantiate`: C strings valid or NULL, `functions` valid or NULL.
@@ -113,23 +104,6 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
 }
 pin!(fmi2FreeInstanceTYPE, fmi2FreeInstance);
 
-/// The names of `n` log categories.
-///
-/// # Safety
-/// `categories` points to `n` C strings (each NULL or NUL-terminated).
-pub(crate) unsafe fn category_names(categories: *const *const c_char, n: usize) -> Result<Vec<String>, SlaveError> {
-    // SAFETY: n valid C-string pointers.
-    let cats = unsafe { slice(categories, n, "categories") }?;
-    cats.iter()
-        .map(|&p| {
-            // SAFETY: NUL-terminated string from the importer, or NULL.
-            unsafe { opt_str(p) }
-                .map(|s| s.to_string_lossy().into_owned())
-                .ok_or_else(|| SlaveError::error("a log category is NULL"))
-        })
-        .collect()
-}
-
 /// # Safety
 /// FMI 2.0 `fmi2SetDebugLogging`.
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
@@ -140,7 +114,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     call(c, "fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
-        inst.set_debug_logging(on != 0, &unsafe { category_names(categories, n) }?)
+        inst.set_debug_logging(on != 0, &unsafe { core::category_names(categories, n) }?)
     })
 }
 pin!(fmi2SetDebugLoggingTYPE, fmi2SetDebugLogging);

@@ -20,7 +20,8 @@
 #![allow(non_upper_case_globals)]
 
 use super::core::{
-    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st, unsupported,
+    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, opt_str, put, slice, slice_mut, st,
+    unsupported,
 };
 use super::description::VarType;
 use super::fmu_state;
@@ -47,13 +48,6 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }
 pin!(fmi3GetVersionTYPE, fmi3GetVersion);
-
-/// # Safety
-/// `p` is NULL or a NUL-terminated string.
-unsafe fn opt_str(p: *const c_char) -> Option<&'static CStr> {
-    // SAFETY: the caller's contract; the borrow does not outlive the call that passed it.
-    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
-}
 
 /// # Safety
 /// C strings valid or NULL.
@@ -171,7 +165,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 ) -> fmi3Status {
     call(c, "fmi3SetDebugLogging", mask3::SET_DEBUG_LOGGING, |inst| {
         // SAFETY: n C strings.
-        inst.set_debug_logging(on, &unsafe { super::fmi2::category_names(categories, n) }?)
+        inst.set_debug_logging(on, &unsafe { core::category_names(categories, n) }?)
     })
 }
 pin!(fmi3SetDebugLoggingTYPE, fmi3SetDebugLogging);
