@@ -71,23 +71,6 @@ impl<H: Copy> ModelInfo<H> {
         let idx = self.index[ty as usize];
         idx.binary_search_by_key(&vr, |e| e.0).ok().map(|i| &self.variables[idx[i].1])
     }
-
-    /// The attributes that decide where the variable may be set.
-    pub fn meta(&self, ty: VarType, vr: u32) -> Option<super::slave::VarMeta> {
-        self.find(ty, vr).map(|d| super::slave::VarMeta {
-            name: d.name,
-            causality: d.causality,
-            variability: d.variability,
-            initial: d.initial,
-        })
-    }
-
-    /// The code that serves the variable, or an fmi2Error naming the unknown value reference.
-    pub fn handler(&self, ty: VarType, vr: u32) -> super::slave::Result<H> {
-        self.find(ty, vr)
-            .map(|d| d.handler)
-            .ok_or_else(|| super::slave::SlaveError::error(format!("unknown {ty:?} value reference {vr}")))
-    }
 }
 
 /// `const` string equality (for the compile-time resolution of variable names).

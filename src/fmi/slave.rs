@@ -3,7 +3,7 @@
 //! (`core.rs`) does the null checks, the state machine, the per-variable legality of sets, panics
 //! and logging for both faces (`fmi2`, `fmi3`), and never touches physics.
 
-use super::description::{Causality, Initial, VarType, Variability};
+use super::description::{Causality, Initial, ModelInfo, VarType, Variability};
 
 /// Status of a failed call: Discard (the step could not be completed, state unchanged) or
 /// Error (bad call or bad value).
@@ -49,6 +49,27 @@ pub struct VarMeta {
     pub causality: Causality,
     pub variability: Variability,
     pub initial: Initial,
+}
+
+/// What a slave asks of its model description, in the slave's terms (here rather than in
+/// `description.rs`, which stays plain data and imports nothing).
+impl<H: Copy> ModelInfo<H> {
+    /// The attributes that decide where the variable may be set.
+    pub fn meta(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
+        self.find(ty, vr).map(|d| VarMeta {
+            name: d.name,
+            causality: d.causality,
+            variability: d.variability,
+            initial: d.initial,
+        })
+    }
+
+    /// The code that serves the variable, or an fmi2Error naming the unknown value reference.
+    pub fn handler(&self, ty: VarType, vr: u32) -> Result<H> {
+        self.find(ty, vr)
+            .map(|d| d.handler)
+            .ok_or_else(|| SlaveError::error(format!("unknown {ty:?} value reference {vr}")))
+    }
 }
 
 /// Model Exchange: continuous states and their derivatives (the plant: 11; LqiScheduled: its two
