@@ -1,195 +1,24 @@
-//! The FMI core both faces (`crate::fmi2`, `crate::fmi3`) are thin layers over: the instance,
-//! the state machine with one legality-mask table per standard, the variable lookup (FMI 2.0
-//! scalars; FMI 3.0 variables, arrays included, expanded to those scalars), logging with the
-//! slaves' notes, panic containment with the chained panic hook, and the operations every
-//! export is one call to. The FMU-state format is in `fmu_state.rs`.
+//! The FMI core both faces (`fmi2.rs`, `fmi3.rs`) are thin layers over: the instance, the
+//! generic wrapper every export goes through (null check, the state check against the standard's
+//! mask table in `states.rs`, panic containment from `panic.rs`, logging through `logging.rs`
+//! with the slaves' notes, status mapping), the variable lookup (FMI 2.0 scalars; FMI 3.0
+//! variables, arrays included, expanded to those scalars), and the operations every export is
+//! one call to. The FMU-state format is in `fmu_state.rs`.
 //!
 //! It knows the standards only through [`Standard`], the two logger callback types and the two
-//! mask tables; it never sees physics (that is the [`Slave`]'s) and never exports a symbol.
+//! mask tables; it finds the slaves through their registry (`slaves::REGISTRY`), never sees
+//! physics (that is the [`Slave`]'s) and never exports a symbol.
 
 use super::description::{Causality, Initial, Var3, VarType, Variability};
+use super::logging::{ALL_CATEGORIES, CAT_EVENTS, CAT_FMI_CALLS, LOG_CATEGORIES, Logger};
+use super::panic::{InFmiCall, contained, take_panic_location};
 use super::slave::{self, Failure, Slave, SlaveError};
 use super::slaves;
-use std::cell::RefCell;
+use super::states::{Standard, Status, st, state_name};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
-/// Which face created an instance.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Standard {
-    Fmi2,
-    Fmi3,
-}
-
-impl Standard {
-    pub fn name(self) -> &'static str {
-        match self {
-            Standard::Fmi2 => "FMI 2.0",
-            Standard::Fmi3 => "FMI 3.0",
-        }
-    }
-}
-
-/// The status of a call; the numbers are fmi2Status and fmi3Status alike (OK 0 … Fatal 4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u32)]
-pub enum Status {
-    Ok = 0,
-    Warning = 1,
-    Discard = 2,
-    Error = 3,
-    Fatal = 4,
-}
-
 pub type CallResult = Result<Status, SlaveError>;
-
-/// FMI states (bit set), shared by both standards: FMI 2.0 stepComplete is FMI 3.0 Step Mode;
-/// stepFailed is where FMI 2.0 goes after a Discarded step (FMI 3.0 stays in Step Mode); the
-/// error state is FMI 2.0's error and, for FMI 3.0, Terminated as an fmi3Error leaves it (FMI
-/// 3.0.2 §2.3.1: the masks allow there what Terminated allows).
-pub mod st {
-    pub const INSTANTIATED: u16 = 1 << 0;
-    pub const INITIALIZATION: u16 = 1 << 1;
-    pub const STEP_COMPLETE: u16 = 1 << 2;
-    pub const STEP_FAILED: u16 = 1 << 3;
-    pub const STEP_CANCELED: u16 = 1 << 4;
-    pub const TERMINATED: u16 = 1 << 5;
-    pub const ERROR: u16 = 1 << 6;
-    pub const FATAL: u16 = 1 << 7;
-    /// Model Exchange.
-    pub const EVENT_MODE: u16 = 1 << 8;
-    pub const CONTINUOUS_TIME_MODE: u16 = 1 << 9;
-    /// FMI 3.0 Configuration Mode (never entered: no structural parameters).
-    pub const CONFIGURATION: u16 = 1 << 10;
-    /// Interface flags in a mask (not states): the function exists only for that interface.
-    pub const ME_ONLY: u16 = 1 << 14;
-    pub const CS_ONLY: u16 = 1 << 15;
-    pub const ALL_BUT_FATAL: u16 = !(FATAL | ME_ONLY | CS_ONLY);
-    pub const ANY: u16 = !(ME_ONLY | CS_ONLY);
-}
-
-/// The FMI 2.0 legality table (FMI 2.0.5 §3.2.3 Model Exchange, §4.2.4 Co-Simulation), one
-/// mask per function. CS and ME states are disjoint, so one mask serves both interfaces.
-pub mod mask {
-    use super::st::*;
-    const ME_RUN: u16 = EVENT_MODE | CONTINUOUS_TIME_MODE;
-    pub const SET_DEBUG_LOGGING: u16 = ALL_BUT_FATAL;
-    pub const FREE_INSTANCE: u16 = ANY;
-    pub const SETUP_EXPERIMENT: u16 = INSTANTIATED;
-    pub const ENTER_INITIALIZATION_MODE: u16 = INSTANTIATED;
-    pub const EXIT_INITIALIZATION_MODE: u16 = INITIALIZATION;
-    pub const TERMINATE: u16 = STEP_COMPLETE | STEP_FAILED | ME_RUN;
-    pub const RESET: u16 = ALL_BUT_FATAL;
-    pub const GET: u16 = INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | ME_RUN;
-    pub const SET: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | ME_RUN;
-    pub const FMU_STATE: u16 = ALL_BUT_FATAL;
-    pub const DIRECTIONAL_DERIVATIVE: u16 =
-        INITIALIZATION | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR | ME_RUN;
-    pub const SET_REAL_INPUT_DERIVATIVES: u16 = CS_ONLY | INSTANTIATED | INITIALIZATION | STEP_COMPLETE;
-    pub const GET_REAL_OUTPUT_DERIVATIVES: u16 =
-        CS_ONLY | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED | ERROR;
-    pub const DO_STEP: u16 = CS_ONLY | STEP_COMPLETE;
-    pub const CANCEL_STEP: u16 = CS_ONLY;
-    pub const GET_STATUS: u16 = CS_ONLY | STEP_COMPLETE | STEP_FAILED | STEP_CANCELED | TERMINATED;
-    pub const ENTER_EVENT_MODE: u16 = ME_ONLY | ME_RUN;
-    pub const NEW_DISCRETE_STATES: u16 = ME_ONLY | EVENT_MODE;
-    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = ME_ONLY | EVENT_MODE;
-    pub const COMPLETED_INTEGRATOR_STEP: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    pub const SET_TIME: u16 = ME_ONLY | ME_RUN;
-    pub const SET_CONTINUOUS_STATES: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    pub const GET_DERIVATIVES: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_EVENT_INDICATORS: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_CONTINUOUS_STATES: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_NOMINALS: u16 = ME_ONLY | INSTANTIATED | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-}
-
-/// The FMI 3.0 legality table (FMI 3.0.2 §3.2 Model Exchange, §4.2 Co-Simulation without event
-/// mode: Initialization Mode → Step Mode), one mask per function. Step Mode is `STEP_COMPLETE`,
-/// also after a Discarded step (FMI 3.0 has no step-failed state); `STEP_FAILED` stays in the masks
-/// only for FMU states saved there by earlier builds.
-pub mod mask3 {
-    use super::st::*;
-    const ME_RUN: u16 = EVENT_MODE | CONTINUOUS_TIME_MODE;
-    const STEP: u16 = STEP_COMPLETE | STEP_FAILED;
-    pub const SET_DEBUG_LOGGING: u16 = ALL_BUT_FATAL;
-    pub const FREE_INSTANCE: u16 = ANY;
-    pub const ENTER_INITIALIZATION_MODE: u16 = INSTANTIATED;
-    pub const EXIT_INITIALIZATION_MODE: u16 = INITIALIZATION;
-    pub const ENTER_EVENT_MODE: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    pub const TERMINATE: u16 = STEP | ME_RUN;
-    pub const RESET: u16 = ALL_BUT_FATAL;
-    /// Instantiated included: start values (FMI 3.0.2 §2.3.2; see `check_has_start`).
-    pub const GET: u16 = INSTANTIATED | INITIALIZATION | STEP | TERMINATED | ERROR | ME_RUN;
-    pub const SET: u16 = INSTANTIATED | INITIALIZATION | STEP_COMPLETE | ME_RUN;
-    pub const FMU_STATE: u16 = ALL_BUT_FATAL;
-    pub const DERIVATIVES: u16 = INITIALIZATION | STEP | TERMINATED | ERROR | ME_RUN;
-    pub const CONFIGURATION_MODE: u16 = INSTANTIATED | STEP_COMPLETE;
-    pub const EXIT_CONFIGURATION_MODE: u16 = CONFIGURATION;
-    pub const UPDATE_DISCRETE_STATES: u16 = ME_ONLY | EVENT_MODE;
-    pub const ENTER_CONTINUOUS_TIME_MODE: u16 = ME_ONLY | EVENT_MODE;
-    pub const COMPLETED_INTEGRATOR_STEP: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    /// Continuous-Time Mode only: FMI 3.0.2 §3.2.1 lists fmi3SetTime among the calls of
-    /// Continuous-Time Mode, and the Event Mode of §2.3.6 does not list it.
-    pub const SET_TIME: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    /// Continuous-Time Mode only (FMI 3.0.2 §3.2.1; Event Mode does not list it, as FMI 2.0's
-    /// table does not: a re-initialized state is read with fmi3GetContinuousStates there).
-    pub const SET_CONTINUOUS_STATES: u16 = ME_ONLY | CONTINUOUS_TIME_MODE;
-    pub const GET_CONTINUOUS_STATE_DERIVATIVES: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_EVENT_INDICATORS: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_CONTINUOUS_STATES: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_NOMINALS: u16 = ME_ONLY | INITIALIZATION | ME_RUN | TERMINATED | ERROR;
-    pub const GET_NUMBER_OF: u16 = ME_ONLY | ALL_BUT_FATAL;
-    pub const ENTER_STEP_MODE: u16 = CS_ONLY | EVENT_MODE;
-    pub const GET_OUTPUT_DERIVATIVES: u16 = CS_ONLY | STEP | TERMINATED | ERROR;
-    pub const DO_STEP: u16 = CS_ONLY | STEP_COMPLETE;
-    /// Functions of capabilities the descriptions do not declare (clocks, scheduled execution,
-    /// variable dependencies): wherever called, one log line and fmi3Error.
-    pub const UNSUPPORTED: u16 = ALL_BUT_FATAL;
-}
-
-/// Declared log categories (modelDescription `LogCategories`), in bit order.
-pub const LOG_CATEGORIES: [&str; 6] =
-    ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logFmiCalls"];
-pub const CAT_EVENTS: usize = 0;
-/// Every declared category's bit.
-pub const ALL_CATEGORIES: u32 = (1 << LOG_CATEGORIES.len()) - 1;
-const CAT_FMI_CALLS: usize = 5;
-
-/// The importer's logger, as each standard passes it.
-#[derive(Clone, Copy)]
-pub enum Logger {
-    /// FMI 2.0: variadic, with the instance name and a format string.
-    Fmi2 { logger: fmi_sys::fmi2::fmi2CallbackLogger, env: *mut c_void },
-    /// FMI 3.0: a finished message.
-    Fmi3 { logger: fmi_sys::fmi3::fmi3LogMessageCallback, env: *mut c_void },
-}
-
-impl Logger {
-    pub fn standard(&self) -> Standard {
-        match self {
-            Logger::Fmi2 { .. } => Standard::Fmi2,
-            Logger::Fmi3 { .. } => Standard::Fmi3,
-        }
-    }
-
-    /// Log one line (FMI 2.0 always with "%s" as the format).
-    pub fn log(&self, name: &CString, status: Status, category: &str, msg: &str) {
-        let cat = cstring(category);
-        let m = cstring(msg);
-        match *self {
-            Logger::Fmi2 { logger: Some(logger), env } => {
-                // SAFETY: the importer's variadic callback; "%s" consumes exactly the one C string
-                // passed, and every pointer is valid for the duration of the call.
-                unsafe { logger(env, name.as_ptr(), status as u32, cat.as_ptr(), c"%s".as_ptr(), m.as_ptr()) };
-            }
-            Logger::Fmi3 { logger: Some(logger), env } => {
-                // SAFETY: the importer's callback; both strings are valid for the call.
-                unsafe { logger(env, status as u32, cat.as_ptr(), m.as_ptr()) };
-            }
-            _ => {}
-        }
-    }
-}
 
 /// One FMU instance, of either standard.
 pub struct Instance {
@@ -211,64 +40,6 @@ pub struct Instance {
 
 // The callbacks' environment pointer belongs to the importer, which may call from any thread.
 unsafe impl Send for Instance {}
-
-thread_local! {
-    /// Where the last panic on this thread happened, for the Fatal log line.
-    static PANIC_LOCATION: RefCell<Option<String>> = const { RefCell::new(None) };
-    /// Depth of FMI calls on this thread's stack: the hook is silent only inside them.
-    static IN_FMI_CALL: std::cell::Cell<u32> = const { std::cell::Cell::new(0) };
-}
-
-/// The panic hook is process-global, and this library may share its process with a host that
-/// has its own (a Rust benchmark, a fuzzer, a Python interpreter with a native module). So it
-/// is installed once, at the first instantiation of either standard, and wraps the hook that
-/// was in place: a panic inside an FMI call (which `catch_unwind` turns into Fatal and a log
-/// line) only records its location for that line and prints nothing; any other panic goes to
-/// the previous hook unchanged, so the host sees its own panics exactly as before.
-pub fn install_panic_hook() {
-    static ONCE: std::sync::Once = std::sync::Once::new();
-    ONCE.call_once(|| {
-        // The previous hook lives in a static and the new hook is a plain function, so that
-        // installing allocates nothing (std's default hook is a zero-sized box): a host that
-        // unloads the library (dlclose) is left with no heap block that only the library's
-        // statics referenced (valgrind would count it as lost).
-        let _ = PREVIOUS_HOOK.set(std::panic::take_hook());
-        std::panic::set_hook(Box::new(chained_hook));
-    });
-}
-
-type PanicHook = Box<dyn Fn(&std::panic::PanicHookInfo<'_>) + Send + Sync + 'static>;
-
-static PREVIOUS_HOOK: std::sync::OnceLock<PanicHook> = std::sync::OnceLock::new();
-
-fn chained_hook(info: &std::panic::PanicHookInfo<'_>) {
-    if IN_FMI_CALL.with(|d| d.get()) > 0 {
-        let loc = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
-        PANIC_LOCATION.with(|p| *p.borrow_mut() = loc);
-    } else if let Some(previous) = PREVIOUS_HOOK.get() {
-        previous(info);
-    }
-}
-
-/// Marks this thread as inside an FMI call while alive (also when unwinding).
-pub struct InFmiCall;
-
-impl InFmiCall {
-    pub fn enter() -> Self {
-        IN_FMI_CALL.with(|d| d.set(d.get() + 1));
-        InFmiCall
-    }
-}
-
-impl Drop for InFmiCall {
-    fn drop(&mut self) {
-        IN_FMI_CALL.with(|d| d.set(d.get().saturating_sub(1)));
-    }
-}
-
-pub fn cstring(s: &str) -> CString {
-    CString::new(s.replace('\0', " ")).expect("no NUL")
-}
 
 impl Instance {
     pub fn standard(&self) -> Standard {
@@ -320,14 +91,6 @@ impl Instance {
             }
         }
     }
-}
-
-/// Run a closure with panics contained (instantiation and free, which have no instance yet or
-/// any more): a panic gives `None`.
-pub fn contained<T>(f: impl FnOnce() -> T) -> Option<T> {
-    install_panic_hook();
-    let _guard = InFmiCall::enter();
-    catch_unwind(AssertUnwindSafe(f)).ok()
 }
 
 /// The generic wrapper of every instance function of both faces: null check, standard check,
@@ -394,7 +157,7 @@ pub fn call(
                 .map(|s| s.to_string())
                 .or_else(|| payload.downcast_ref::<String>().cloned())
                 .unwrap_or_else(|| "panic".into());
-            let loc = PANIC_LOCATION.with(|p| p.borrow_mut().take()).map(|l| format!(" at {l}")).unwrap_or_default();
+            let loc = take_panic_location().map(|l| format!(" at {l}")).unwrap_or_default();
             inst.log(Status::Fatal, "logStatusFatal", &format!("{func}: internal error (panic{loc}): {what}"));
             inst.state = st::FATAL;
             Status::Fatal
@@ -549,22 +312,6 @@ fn check_has_start(inst: &Instance, ty: VarType, vrs: &[u32]) -> Result<(), Slav
         }
     }
     Ok(())
-}
-
-pub fn state_name(s: u16) -> &'static str {
-    match s {
-        st::INSTANTIATED => "instantiated",
-        st::INITIALIZATION => "initializationMode",
-        st::STEP_COMPLETE => "stepComplete",
-        st::STEP_FAILED => "stepFailed",
-        st::STEP_CANCELED => "stepCanceled",
-        st::TERMINATED => "terminated",
-        st::ERROR => "error",
-        st::EVENT_MODE => "eventMode",
-        st::CONTINUOUS_TIME_MODE => "continuousTimeMode",
-        st::CONFIGURATION => "configurationMode",
-        _ => "fatal",
-    }
 }
 
 /// A slave of `kind` at its start values.

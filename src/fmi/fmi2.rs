@@ -18,11 +18,12 @@
 // fmi-sys names its enum constants after the C header (fmi2Status_fmi2OK, ...).
 #![allow(non_upper_case_globals)]
 
-use super::core::{
-    self, CallResult, Instance, Logger, Standard, Status, contained, mask, opt_str, slice, slice_mut, st, unsupported,
-};
+use super::core::{self, CallResult, Instance, opt_str, slice, slice_mut, unsupported};
 use super::fmu_state;
+use super::logging::Logger;
+use super::panic::contained;
 use super::slave::SlaveError;
+use super::states::{Standard, Status, mask, st};
 use fmi_sys::fmi2::*;
 use std::ffi::{CStr, c_char};
 

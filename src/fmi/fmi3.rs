@@ -19,17 +19,17 @@
 
 #![allow(non_upper_case_globals)]
 
-use super::core::{
-    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, opt_str, put, slice, slice_mut, st,
-    unsupported,
-};
+use super::core::{self, CallResult, Instance, opt_str, put, slice, slice_mut, unsupported};
 use super::description::VarType;
 use super::fmu_state;
+use super::logging::{CAT_EVENTS, Logger};
+use super::panic::contained;
 use super::slave::SlaveError;
+use super::states::{Standard, Status, mask3, st};
 use fmi_sys::fmi3::*;
 use std::ffi::{CStr, c_char};
 
-pub use core::mask3 as mask;
+pub use super::states::mask3 as mask;
 
 /// The core's wrapper for an FMI 3.0 function.
 fn call(c: fmi3Instance, func: &str, allowed: u16, body: impl FnOnce(&mut Instance) -> CallResult) -> fmi3Status {
@@ -730,7 +730,7 @@ clock_fn!(fmi3SetShiftFraction, fmi3SetShiftFractionTYPE, (_vr: *const fmi3Value
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
     call(c, "fmi3EvaluateDiscreteStates", mask3::UNSUPPORTED, |inst| {
         if inst.state == st::EVENT_MODE {
-            inst.log_debug(core::CAT_EVENTS, "fmi3EvaluateDiscreteStates: no discrete states, ignored");
+            inst.log_debug(CAT_EVENTS, "fmi3EvaluateDiscreteStates: no discrete states, ignored");
             return Ok(Status::Ok);
         }
         unsupported("fmi3EvaluateDiscreteStates (no discrete states, no clocks)")(inst)

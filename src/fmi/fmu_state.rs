@@ -8,8 +8,9 @@
 //! FMI 3.0 Model Exchange. A state is refused by an instance of the other interface or standard.
 //! Version 1 had no interface byte (0), so it is refused with that reason.
 
-use super::core::{Instance, Standard, Status, default_slave, slice, slice_mut, st};
+use super::core::{Instance, default_slave, slice, slice_mut};
 use super::slave::{self, Slave, SlaveError};
+use super::states::{Standard, Status, st};
 use std::ffi::c_void;
 
 /// A saved FMU state: the instance's FMI-level fields and a copy of its slave.

@@ -26,5 +26,8 @@ pub mod fmi2;
 pub mod fmi3;
 pub mod fmu_state;
 pub mod generated;
+pub mod logging;
+pub mod panic;
 pub mod slave;
 pub mod slaves;
+pub mod states;
