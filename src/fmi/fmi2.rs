@@ -1,16 +1,8 @@
 //! The FMI 2.0 face (Model Exchange and Co-Simulation): the 44 `fmi2*` exports, each one call
-//! into the core (`core.rs`) with its legality mask from the FMI 2.0 table ([`mask`]), in the
-//! shape of the Reference FMUs' `fmi2Functions.c`. The FMI 3.0 face is `crate::fmi3`; both are
-//! thin layers over one core, and the slaves (`plant.rs`, `controller.rs`) know neither.
-//!
-//! This module also hosts what both faces share (kept here so that existing paths such as
-//! `waverider::fmi2::generated` and `waverider::fmi2::plant` stay): the core, the FMU-state
-//! format (`fmu_state.rs`), the `Slave` trait, the slaves and the model descriptions generated
-//! by build.rs. `unsafe` lives in `crate::fmi2` and `crate::fmi3` only.
-//!
-//! One `.so` serves the three FMUs: `fmi2Instantiate` picks the slave by GUID. Instances are
-//! independent heap objects (no global mutable state), so several instances of every FMU may run
-//! in one process and on any thread.
+//! into the core (`crate::fmi::core`) with its legality mask from the FMI 2.0 table ([`mask`],
+//! in `states.rs`), in the shape of the Reference FMUs' `fmi2Functions.c`. The FMI 3.0 face is
+//! `fmi3.rs` beside this file; neither imports the other, and the slaves (`crate::fmi::slaves`)
+//! know neither. `fmi2Instantiate` picks the slave by GUID from the slaves' registry.
 //!
 //! Not implemented (they log and return fmi2Error; the model descriptions do not declare them):
 //! input/output derivatives, `fmi2CancelStep`, directional derivatives of the controllers.

@@ -1,9 +1,9 @@
 //! The FMI 3.0 face (Model Exchange and Co-Simulation): the 75 `fmi3*` functions of
-//! `fmi3Functions.h`, each one call into the core (`crate::fmi2::core`) with its legality mask
-//! from the FMI 3.0 table ([`mask3`]), as the Reference FMUs' `fmi3Functions.c` is over
-//! `model.h`. The same slaves serve both standards; the FMI 3.0 variables (arrays included) are
-//! expanded to the FMI 2.0 scalars by the core's lookup, generated from the same
-//! `modelDescription/*.xml`.
+//! `fmi3Functions.h`, each one call into the core (`crate::fmi::core`) with its legality mask
+//! from the FMI 3.0 table ([`mask3`], in `states.rs`), as the Reference FMUs' `fmi3Functions.c`
+//! is over `model.h`. The FMI 2.0 face is `fmi2.rs` beside this file; neither imports the other.
+//! The same slaves serve both standards; the FMI 3.0 variables (arrays included) are expanded to
+//! the FMI 2.0 scalars by the core's lookup, generated from the same `modelDescription/*.xml`.
 //!
 //! Co-Simulation has no event mode: Initialization Mode → Step Mode, `fmi3DoStep` never returns
 //! early and writes all four out-arguments on every return; a step the model cannot complete is

@@ -313,7 +313,7 @@ def test_eight_threads():
         assert np.array_equal(results[i], single[i % 2])
 
 
-# The FMI 3.0 Co-Simulation state table (mask3 in src/fmi2/core.rs; FMI 3.0.2 §4.2): in each state,
+# The FMI 3.0 Co-Simulation state table (mask3 in src/fmi/states.rs; FMI 3.0.2 §4.2): in each state,
 # which calls are legal. An illegal one returns fmi3Error and logs "fmi3X: Illegal call sequence.".
 CS_TABLE = {
     #                   EnterInit Exit  Term   DoStep Get    Set    EnterEvent EnterStep

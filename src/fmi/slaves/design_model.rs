@@ -1,5 +1,5 @@
 // The LqiScheduled FMU's `design_model` Integer (an Enumeration in FMI 3.0): one definition, read
-// by the slave (src/fmi2/lqi.rs) and by the build script's FMI 3.0 renderer (build_fmi3.rs,
+// by the slave (src/fmi/slaves/lqi.rs) and by the build script's FMI 3.0 renderer (build_fmi3.rs,
 // through #[path]), so that the items cannot drift from the values the slave accepts.
 
 /// The rigid design model (5 states).
