@@ -15,4 +15,5 @@ pub mod analysis;
 pub mod fmi;
 pub mod model;
 pub mod parallel;
+pub mod settings;
 pub mod sim;

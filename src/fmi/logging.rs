@@ -12,6 +12,9 @@ pub const CAT_EVENTS: usize = 0;
 /// Every declared category's bit.
 pub const ALL_CATEGORIES: u32 = (1 << LOG_CATEGORIES.len()) - 1;
 pub const CAT_FMI_CALLS: usize = 5;
+/// FMI 3.0's vendor-defined set that `loggingOn = true` at instantiation enables: every declared
+/// category but `logFmiCalls`.
+pub const FMI3_DEFAULT_CATEGORIES: u32 = ALL_CATEGORIES & !(1 << CAT_FMI_CALLS);
 
 /// The importer's logger, as each standard passes it.
 #[derive(Clone, Copy)]

@@ -50,6 +50,9 @@ pub struct VarMeta {
     pub causality: Causality,
     pub variability: Variability,
     pub initial: Initial,
+    /// The description gives a start value (the `start` attribute build.rs generated from the
+    /// XML): what FMI 3.0 lets a host get in Instantiated.
+    pub has_start: bool,
 }
 
 /// What a slave asks of its model description, in the slave's terms (here rather than in
@@ -62,6 +65,7 @@ impl<H: Copy> ModelInfo<H> {
             causality: d.causality,
             variability: d.variability,
             initial: d.initial,
+            has_start: d.start.is_some(),
         })
     }
 

@@ -134,6 +134,18 @@ pub mod mask3 {
     pub const UNSUPPORTED: u16 = ALL_BUT_FATAL;
 }
 
+/// The state's name in the instance's standard: FMI 3.0 calls Step Mode what FMI 2.0 calls
+/// stepComplete, and the state an fmi3Error leaves Terminated (FMI 3.0.2 §2.3.1: "If any function
+/// called in super state FMU State Setable returns fmi3Error, the FMU enters state Terminated";
+/// FMI 2.0.5 §2.1.3 calls it error). FMI 2.0 names as [`state_name`].
+pub fn state_name_in(standard: Standard, s: u16) -> &'static str {
+    match (standard, s) {
+        (Standard::Fmi3, st::STEP_COMPLETE | st::STEP_FAILED) => "stepMode",
+        (Standard::Fmi3, st::ERROR) => "terminated",
+        _ => state_name(s),
+    }
+}
+
 pub fn state_name(s: u16) -> &'static str {
     match s {
         st::INSTANTIATED => "instantiated",

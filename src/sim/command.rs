@@ -41,6 +41,14 @@ impl Default for Shaping {
     }
 }
 
+/// Are `a` and `b` one time for the command: within 1e-9 relative (1e-9 s below 1 s)? The one
+/// tolerance of the segment-time cuts ([`Command::target`], [`Command::advance`]) and of the
+/// `Command` FMU's check that a step starts where the command is, the same as the FMUs'
+/// communication-point check (`fmi2DoStep`, `fmi3DoStep`).
+pub fn same_time(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs()).max(1.0)
+}
+
 /// The most segments a profile may have (the `Command` FMU's fixed parameter set, issue 12).
 pub const MAX_SEGMENTS: usize = 8;
 
@@ -61,10 +69,9 @@ impl Command {
     /// inside the atmosphere). The profile must be sorted by time with such (v, h) and finite times, at most [`MAX_SEGMENTS`] segments, and the rates finite and
     /// > 0: every reference a command outputs is one [`super::tracking::LqiController`] accepts.
     pub fn new(profile: Vec<Segment>, shaping: Shaping, v0: f64, h0: f64) -> Result<Self, String> {
-        for (name, r) in [("rate_v", shaping.rate_v), ("rate_h", shaping.rate_h)] {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(format!("command shaping {name} = {r} is not allowed: expected a finite rate > 0"));
-            }
+        use crate::settings::{Arg, Spelling, check_rate};
+        for (arg, r) in [(Arg::RateV, shaping.rate_v), (Arg::RateH, shaping.rate_h)] {
+            check_rate(arg, r).map_err(|e| format!("command shaping {}", e.message(Spelling::Fmu)))?;
         }
         super::tracking::check_reference(v0, h0)
             .map_err(|e| format!("command start (v0 = {v0} m/s, h0 = {h0} m): {e}"))?;
@@ -95,10 +102,10 @@ impl Command {
         Ok(Command { profile, shaping, start: (v0, h0), t: 0.0, v_ref: v0, h_ref: h0 })
     }
 
-    /// The unshaped targets in force at time t: the last segment with time ≤ t (to 1e-9 s), or
-    /// the start values.
+    /// The unshaped targets in force at time t: the last segment with time ≤ t (to
+    /// [`same_time`]), or the start values.
     pub fn target(&self, t: f64) -> (f64, f64) {
-        self.profile.iter().rev().find(|s| s.time <= t + 1e-9).map_or(self.start, |s| (s.v, s.h))
+        self.profile.iter().rev().find(|s| s.time <= t || same_time(s.time, t)).map_or(self.start, |s| (s.v, s.h))
     }
 
     /// The final targets (of the last segment, or the start values).
@@ -133,17 +140,35 @@ impl Command {
         self.t += h;
     }
 
-    /// Advance to time `t` (no-op if `t` is not later than now) in steps that end at the segment
-    /// times in between, so the result is the exact rate-limited reference at `t` whatever the
-    /// caller's steps were: the `Command` FMU's Model Exchange outputs (a function of time) and
-    /// its first Co-Simulation step from a start time other than 0.
-    pub fn advance_to(&mut self, t: f64) {
-        if !t.is_finite() {
-            return;
+    /// Advance by `h` > 0 s with cuts at the segment times inside the step: the exact
+    /// rate-limited reference at now + h whatever the caller's steps are (issue 22 item 6). A
+    /// segment time counts as inside only if it is neither now nor now + h to [`same_time`], the
+    /// one tolerance of [`Command::target`] too, so a step that ends within it before a segment
+    /// time leaves the next step starting on that segment's target. With no segment time
+    /// inside, this is exactly [`Command::step`]`(h)` (bit for bit the stepping of
+    /// `waverider simulate --command`). The `Command` FMU's DoStep and its Model Exchange outputs
+    /// ([`Command::advance_to`]) are this one method.
+    pub fn advance(&mut self, h: f64) {
+        let end = self.t + h;
+        let mut cut = false;
+        while let Some(st) = self
+            .profile
+            .iter()
+            .map(|s| s.time)
+            .find(|&st| st > self.t && st < end && !same_time(st, self.t) && !same_time(st, end))
+        {
+            self.step(st - self.t);
+            cut = true;
         }
-        while self.t < t - 1e-12 {
-            let next = self.profile.iter().map(|s| s.time).find(|&st| st > self.t + 1e-9).unwrap_or(f64::INFINITY);
-            self.step(next.min(t) - self.t);
+        self.step(if cut { end - self.t } else { h });
+    }
+
+    /// Advance to time `t` (no-op if `t` is not later than now, or not finite): [`Command::advance`]
+    /// by t − now. The `Command` FMU's Model Exchange outputs (a function of time) and its
+    /// first Co-Simulation step from a start time other than 0.
+    pub fn advance_to(&mut self, t: f64) {
+        if t.is_finite() && t > self.t {
+            self.advance(t - self.t);
         }
     }
 
@@ -194,6 +219,43 @@ pub fn parse_segments(s: &str) -> Result<Vec<Segment>, String> {
         .collect()
 }
 
+/// The targets of a CSV text `time,v,h` (a header line starting with `time`, then one row per
+/// segment): what `simulate --command-file` and the Python `command_file` read. Errors name the
+/// line (from 1), the column and the value: `line 2: v = -1 is not allowed: expected a speed > 0`.
+/// The segments' own rules (times that do not decrease, h in the atmosphere) are [`Command::new`]'s.
+pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
+    let mut out = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || (i == 0 && line.starts_with("time")) {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != 3 {
+            return Err(format!("line {}: expected 3 values (time,v,h), got {}", i + 1, cells.len()));
+        }
+        let mut row = [0.0; 3];
+        for (j, (cell, name)) in cells.iter().zip(["time", "v", "h"]).enumerate() {
+            let v: f64 = cell.parse().map_err(|_| format!("line {}: {name} = '{cell}' is not a number", i + 1))?;
+            let refused = match j {
+                _ if !v.is_finite() => Some("expected a finite number"),
+                0 if v < 0.0 => Some("expected a time >= 0"),
+                1 if v <= 0.0 => Some("expected a speed > 0"),
+                _ => None,
+            };
+            if let Some(allowed) = refused {
+                return Err(format!("line {}: {name} = {cell} is not allowed: {allowed}", i + 1));
+            }
+            row[j] = v;
+        }
+        out.push(Segment { time: row[0], v: row[1], h: row[2] });
+    }
+    if out.is_empty() {
+        return Err("no rows".into());
+    }
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,6 +304,24 @@ mod tests {
         back.set_state(s).unwrap();
         assert_eq!(back, odd);
         assert!(back.set_state((f64::NAN, 1.0, 1.0)).is_err());
+    }
+
+    /// One tolerance (issue 22 follow-up, item 3): after a step that ends 5e-9 s before a segment
+    /// time at 10 s (within `same_time`, beyond the former 1e-9 s of `target`), the next step
+    /// ramps toward that segment from its start, as `advance_to` from t = 0 gives.
+    #[test]
+    fn a_step_ending_just_before_a_segment_time() {
+        let prof = vec![Segment { time: 10.0, v: 2400.0, h: 26100.0 }];
+        let fresh = Command::new(prof, Shaping::default(), 2392.0, 26000.0).unwrap();
+        let mut cs = fresh.clone();
+        cs.advance(10.0 - 5e-9);
+        cs.advance(0.3);
+        let mut me = fresh;
+        me.advance_to(10.3 - 5e-9);
+        let (a, b) = (cs.output(), me.output());
+        assert!((a.0 - b.0).abs() <= 1e-9 * b.0 && (a.1 - b.1).abs() <= 1e-9 * b.1, "{a:?} {b:?}");
+        assert!((a.0 - 2392.6).abs() < 1e-6 && (a.1 - 26006.0).abs() < 1e-6, "{a:?}");
+        assert!(same_time(10.0, 10.0 - 5e-9) && !same_time(10.0, 10.0 - 2e-8) && same_time(0.0, 1e-9));
     }
 
     #[test]

@@ -312,8 +312,8 @@ def test_bad_input_is_refused_with_a_log_line():
         ("LqiScheduled", "q_int_h", 0.0, "q_int_h = 0 is not allowed"),
         ("LqiScheduled", "r_phi", 0.0, "r_phi = 0 is not allowed: a finite number > 0"),
         ("LqiScheduled", "q_v", -1.0, "q_v = -1 is not allowed: a finite number >= 0"),
-        ("LqiScheduled", "mach_min", 0.5, "mach_min = 0.5 is not allowed: a Mach number >= 1"),
-        ("LqiScheduled", "altitude_max", 90000.0, "altitude_max = 90000 is not allowed: an altitude 0 .. 85999 m"),
+        ("LqiScheduled", "mach_min", 0.5, "mach_min = 0.5 is not allowed: expected a finite Mach number > 1"),
+        ("LqiScheduled", "altitude_max", 90000.0, "altitude_max = 90000 is not allowed: expected an altitude in [0, 85999] m"),
         ("LqiScheduled", "phi_min", -0.1, "phi_min = -0.1 is not allowed"),
     ]:
         with pytest.raises(FMICallException):
@@ -390,10 +390,87 @@ def test_calculated_parameters(waverider):
 def test_lqi_model_exchange_against_co_simulation_figure():
     """The figure docs/fmi.md and LqiScheduled's FMU documentation state (issue 22, "Also"): flown fully
     continuous (plant + LqiScheduled + Command in Model Exchange, RK45 at rtol 1e-9) the climb differs
-    from the 5 ms Co-Simulation loop by a few thousandths of a state's nominal over 20 s (2.87e-3,
-    eta1 at 1.25 s; `examples/lqi_me_vs_cs.py 20`): more than the tolerance by far, as expected from
-    held against continuous inputs, and bounded."""
+    from the 5 ms Co-Simulation loop by a few thousandths of a state's nominal over 20 s
+    (`examples/lqi_me_vs_cs.py 20`): more than the tolerance by far, as expected from held against
+    continuous inputs, and bounded. The figure is read where it is stated, the generated FMU's
+    `documentation/index.html` (dist/LqiScheduled.fmu, written by fmu-build) and the script's output
+    quoted in docs/fmi.md, and each must agree with the script's measured value within its printed
+    precision (issue 22 follow-up, item 7)."""
+    import re
+    import zipfile
     import lqi_me_vs_cs
     err, state, t = lqi_me_vs_cs.main(20.0)
     assert 1e-3 < err < 5e-3 and state.startswith("eta"), (err, state, t)
-    assert f"{err:.1e}" == "2.9e-03", err
+
+    def agrees(printed):
+        """|err - printed| within half a unit of the printed figure's last digit."""
+        mantissa, exp = printed.lower().split("e")
+        digits = len(mantissa.split(".")[1]) if "." in mantissa else 0
+        return abs(err - float(printed)) <= 0.5 * 10.0 ** (int(exp) - digits) * (1 + 1e-9)
+
+    with zipfile.ZipFile(DIST / "LqiScheduled.fmu") as z:
+        doc = z.read("documentation/index.html").decode()
+    fmu_fig = re.findall(r"by up to ([0-9.]+e[-+]?\d+) of a state's nominal", doc)
+    assert len(fmu_fig) == 1, fmu_fig
+    docs = (ROOT / "docs" / "fmi.md").read_text()
+    docs_fig = re.findall(r"max \|dx\|/nominal = ([0-9.]+e[-+]?\d+)", docs)
+    assert len(docs_fig) == 1, docs_fig
+    for where, fig in [("LqiScheduled documentation/index.html", fmu_fig[0]), ("docs/fmi.md", docs_fig[0])]:
+        assert agrees(fig), f"{where} states {fig}, examples/lqi_me_vs_cs.py measures {err:.3e}"
+
+
+@pytest.mark.parametrize("fmi3", [False, True])
+def test_command_cs_equals_me_just_before_a_segment_time(fmi3):
+    """Issue 22 follow-up (item 3): one tolerance for the segment-time cuts. A step that ends
+    5e-9 s before time_1 = 10 s (more than the 1e-9 s absolute of `Command::target` before the fix,
+    less than the 1e-9 relative = 1e-8 s of the cut in DoStep) must leave the next step, 0.3 s,
+    ramping toward segment 1 from its start, as Model Exchange (a function of time) gives: CS = ME
+    to 1e-9. Before the fix DoStep saw no segment time inside the next step (it is within 1e-8 s of
+    its start) and Command::target saw none in force at its start (5e-9 > 1e-9): the ramp started
+    one step late, v_ref 0.6 m/s behind."""
+    from fmpy import extract
+    from fmpy.fmi2 import FMU2Model, FMU2Slave
+    from fmpy.fmi3 import FMU3Model, FMU3Slave
+    path = str((fmu3_loop.DIST3 if fmi3 else DIST) / "Command.fmu")
+    md = read_model_description(path)
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+    unzip = extract(path)
+    t1, delta, h = 10.0, 5e-9, 0.3
+    reals = {"time_1": t1, "v_1": 2400.0, "h_1": 26100.0}
+
+    def run(cls, ident):
+        fmu = cls(guid=md.guid, unzipDirectory=unzip, modelIdentifier=ident, instanceName="cut")
+        fmu.instantiate()
+        if fmi3:
+            fmu.enterInitializationMode(startTime=0.0)
+            fmu.setInt32([vr["segments"]], [1])
+            fmu.setFloat64([vr[k] for k in reals], list(reals.values()))
+            fmu.exitInitializationMode()
+            get = fmu.getFloat64
+        else:
+            fmu.setupExperiment(startTime=0.0)
+            fmu.enterInitializationMode()
+            fmu.setInteger([vr["segments"]], [1])
+            fmu.setReal([vr[k] for k in reals], list(reals.values()))
+            fmu.exitInitializationMode()
+            get = fmu.getReal
+        return fmu, get
+
+    cs, get_cs = run(FMU3Slave if fmi3 else FMU2Slave, md.coSimulation.modelIdentifier)
+    cs.doStep(0.0, t1 - delta)
+    cs.doStep(t1 - delta, h)
+    y_cs = np.array(get_cs([vr["v_ref"], vr["h_ref"]]))
+    me, get_me = run(FMU3Model if fmi3 else FMU2Model, md.modelExchange.modelIdentifier)
+    if fmi3:
+        me.updateDiscreteStates()
+    else:
+        me.newDiscreteStates()
+    me.enterContinuousTimeMode()
+    me.setTime(t1 - delta + h)
+    y_me = np.array(get_me([vr["v_ref"], vr["h_ref"]]))
+    assert np.all(np.abs(y_cs - y_me) <= 1e-9 * np.abs(y_me)), (y_cs, y_me, y_cs - y_me)
+    v0 = float(next(v.start for v in md.modelVariables if v.name == "v0"))
+    assert y_cs[0] == pytest.approx(v0 + 2.0 * h, abs=1e-6)
+    for f in (cs, me):
+        f.terminate()
+        f.freeInstance()

@@ -24,7 +24,7 @@
 
 use crate::fmi::description::{ModelInfo, VarType, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
-use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping};
+use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping, same_time};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
@@ -144,11 +144,12 @@ fn check_value(var: Var, v: f64) -> Result<()> {
             Err(bad(&n, v, "a finite altitude in m"))
         }
         Var::Time(i) if !(v.is_finite() && v >= 0.0) => Err(bad(&name("time", i), v, "a finite time >= 0 s")),
-        Var::RateV | Var::RateH if !(v.is_finite() && v > 0.0) => Err(bad(
-            if var == Var::RateV { "rate_v" } else { "rate_h" },
-            v,
-            "a finite rate > 0 (m/s2 for rate_v, m/s for rate_h)",
-        )),
+        Var::RateV | Var::RateH => {
+            let name = if var == Var::RateV { "rate_v" } else { "rate_h" };
+            crate::settings::check_rate(crate::settings::Arg::RateV, v)
+                .map(|_| ())
+                .map_err(|e| SlaveError::error(crate::settings::fmu_message(name, &e)))
+        }
         _ => Ok(()),
     }
 }
@@ -307,26 +308,20 @@ impl Slave for CommandSlave {
     }
 
     /// The references at t + h as the continuous profile gives them, whatever the step grid
-    /// (issue 22 item 6): a step with no segment time strictly inside (t, t + h) is one rate-limited
-    /// move toward the target in force at t (`Command::step`, exact for a straight ramp, and
-    /// bit for bit the stepping of `waverider simulate --command`); a step that straddles segment
-    /// times is cut at them (`Command::advance_to`), so the ramp starts at its segment time and
-    /// not at the next communication point. Model Exchange evaluates the same profile.
+    /// (issue 22 item 6): `Command::advance(h)`, cut at the segment times inside the step (one
+    /// tolerance, `sim::command::same_time`, for the cuts and the targets), so the ramp starts at
+    /// its segment time and not at the next communication point; with no segment time inside, bit
+    /// for bit `Command::step` as `waverider simulate --command`. Model Exchange evaluates the
+    /// same profile (`Command::advance_to`, the same method).
     fn do_step(&mut self, t: f64, h: f64) -> Result<()> {
         self.initialize()?;
         let start = self.start.as_ref().expect("initialized");
         let cmd = self.cmd.as_mut().expect("initialized");
-        if (cmd.time() - t).abs() > 1e-9 * t.abs().max(1.0) {
+        if !same_time(cmd.time(), t) {
             *cmd = start.clone();
             cmd.advance_to(t);
         }
-        let end = t + h;
-        let tol = 1e-9 * end.abs().max(1.0);
-        if start.profile().iter().any(|s| s.time > t + tol && s.time < end - tol) {
-            cmd.advance_to(end);
-        } else {
-            cmd.step(h);
-        }
+        cmd.advance(h);
         Ok(())
     }
 
