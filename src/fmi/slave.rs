@@ -1,9 +1,10 @@
 //! The safe side of the FMI layer: what every waverider FMU does, as a trait over value
 //! references (the FMI 2.0 ones of `modelDescription/*.xml`). It knows neither standard: the core
 //! (`core.rs`) does the null checks, the state machine, the per-variable legality of sets, panics
-//! and logging for both faces (`fmi2`, `fmi3`), and never touches physics.
+//! and logging for both faces (`fmi2.rs`, `fmi3.rs`), and never touches physics. The slaves that
+//! implement it are in `crate::fmi::slaves`.
 
-use super::description::{Causality, Initial, VarType, Variability};
+use super::description::{Causality, Initial, ModelInfo, VarType, Variability};
 
 /// Status of a failed call: Discard (the step could not be completed, state unchanged) or
 /// Error (bad call or bad value).
@@ -52,6 +53,28 @@ pub struct VarMeta {
     /// The description gives a start value (the `start` attribute build.rs generated from the
     /// XML): what FMI 3.0 lets a host get in Instantiated.
     pub has_start: bool,
+}
+
+/// What a slave asks of its model description, in the slave's terms (here rather than in
+/// `description.rs`, which stays plain data and imports nothing).
+impl<H: Copy> ModelInfo<H> {
+    /// The attributes that decide where the variable may be set.
+    pub fn meta(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
+        self.find(ty, vr).map(|d| VarMeta {
+            name: d.name,
+            causality: d.causality,
+            variability: d.variability,
+            initial: d.initial,
+            has_start: d.start.is_some(),
+        })
+    }
+
+    /// The code that serves the variable, or an fmi2Error naming the unknown value reference.
+    pub fn handler(&self, ty: VarType, vr: u32) -> Result<H> {
+        self.find(ty, vr)
+            .map(|d| d.handler)
+            .ok_or_else(|| SlaveError::error(format!("unknown {ty:?} value reference {vr}")))
+    }
 }
 
 /// Model Exchange: continuous states and their derivatives (the plant: 11; LqiScheduled: its two

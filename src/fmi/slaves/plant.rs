@@ -12,9 +12,9 @@
 //! are evaluated at the current state and input; outside the model's domain they are a Discard,
 //! as `der(*)` is.
 
-use super::description::{ModelInfo, VarType, position, str_eq};
-use super::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::analysis::Trim;
+use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
+use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 use crate::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
@@ -113,7 +113,7 @@ pub const fn resolve(name: &str) -> Option<Var> {
     None
 }
 
-pub static INFO: &ModelInfo<Var> = &super::generated::hypersonic_vehicle::INFO;
+pub static INFO: &ModelInfo<Var> = &crate::fmi::generated::hypersonic_vehicle::INFO;
 
 /// Settings (parameters other than the model's).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]

@@ -1,9 +1,9 @@
 //! The FMI 3.0 face (Model Exchange and Co-Simulation): the 75 `fmi3*` functions of
-//! `fmi3Functions.h`, each one call into the core (`crate::fmi2::core`) with its legality mask
-//! from the FMI 3.0 table ([`mask3`]), as the Reference FMUs' `fmi3Functions.c` is over
-//! `model.h`. The same slaves serve both standards; the FMI 3.0 variables (arrays included) are
-//! expanded to the FMI 2.0 scalars by the core's lookup, generated from the same
-//! `modelDescription/*.xml`.
+//! `fmi3Functions.h`, each one call into the core (`crate::fmi::core`) with its legality mask
+//! from the FMI 3.0 table ([`mask3`], in `states.rs`), as the Reference FMUs' `fmi3Functions.c`
+//! is over `model.h`. The FMI 2.0 face is `fmi2.rs` beside this file; neither imports the other.
+//! The same slaves serve both standards; the FMI 3.0 variables (arrays included) are expanded to
+//! the FMI 2.0 scalars by the core's lookup, generated from the same `modelDescription/*.xml`.
 //!
 //! Co-Simulation has no event mode: Initialization Mode → Step Mode, `fmi3DoStep` never returns
 //! early and writes all four out-arguments on every return; a step the model cannot complete is
@@ -19,16 +19,17 @@
 
 #![allow(non_upper_case_globals)]
 
-use crate::fmi2::core::{
-    self, CallResult, Instance, Logger, Standard, Status, contained, mask3, put, slice, slice_mut, st, unsupported,
-};
-use crate::fmi2::description::VarType;
-use crate::fmi2::fmu_state;
-use crate::fmi2::slave::SlaveError;
+use super::core::{self, CallResult, Instance, opt_str, put, slice, slice_mut, unsupported};
+use super::description::VarType;
+use super::fmu_state;
+use super::logging::{CAT_EVENTS, Logger};
+use super::panic::contained;
+use super::slave::SlaveError;
+use super::states::{Standard, Status, mask3, st};
 use fmi_sys::fmi3::*;
 use std::ffi::{CStr, c_char};
 
-pub use core::mask3 as mask;
+pub use super::states::mask3 as mask;
 
 /// The core's wrapper for an FMI 3.0 function.
 fn call(c: fmi3Instance, func: &str, allowed: u16, body: impl FnOnce(&mut Instance) -> CallResult) -> fmi3Status {
@@ -47,13 +48,6 @@ pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()
 }
 pin!(fmi3GetVersionTYPE, fmi3GetVersion);
-
-/// # Safety
-/// `p` is NULL or a NUL-terminated string.
-unsafe fn opt_str(p: *const c_char) -> Option<&'static CStr> {
-    // SAFETY: the caller's contract; the borrow does not outlive the call that passed it.
-    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
-}
 
 /// # Safety
 /// C strings valid or NULL.
@@ -171,7 +165,7 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
 ) -> fmi3Status {
     call(c, "fmi3SetDebugLogging", mask3::SET_DEBUG_LOGGING, |inst| {
         // SAFETY: n C strings.
-        inst.set_debug_logging(on, &unsafe { crate::fmi2::category_names(categories, n) }?)
+        inst.set_debug_logging(on, &unsafe { core::category_names(categories, n) }?)
     })
 }
 pin!(fmi3SetDebugLoggingTYPE, fmi3SetDebugLogging);
@@ -736,7 +730,7 @@ clock_fn!(fmi3SetShiftFraction, fmi3SetShiftFractionTYPE, (_vr: *const fmi3Value
 pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
     call(c, "fmi3EvaluateDiscreteStates", mask3::UNSUPPORTED, |inst| {
         if inst.state == st::EVENT_MODE {
-            inst.log_debug(core::CAT_EVENTS, "fmi3EvaluateDiscreteStates: no discrete states, ignored");
+            inst.log_debug(CAT_EVENTS, "fmi3EvaluateDiscreteStates: no discrete states, ignored");
             return Ok(Status::Ok);
         }
         unsupported("fmi3EvaluateDiscreteStates (no discrete states, no clocks)")(inst)

@@ -1,16 +1,8 @@
 //! The FMI 2.0 face (Model Exchange and Co-Simulation): the 44 `fmi2*` exports, each one call
-//! into the core (`core.rs`) with its legality mask from the FMI 2.0 table ([`mask`]), in the
-//! shape of the Reference FMUs' `fmi2Functions.c`. The FMI 3.0 face is `crate::fmi3`; both are
-//! thin layers over one core, and the slaves (`plant.rs`, `controller.rs`) know neither.
-//!
-//! This module also hosts what both faces share (kept here so that existing paths such as
-//! `waverider::fmi2::generated` and `waverider::fmi2::plant` stay): the core, the FMU-state
-//! format (`fmu_state.rs`), the `Slave` trait, the slaves and the model descriptions generated
-//! by build.rs. `unsafe` lives in `crate::fmi2` and `crate::fmi3` only.
-//!
-//! One `.so` serves the three FMUs: `fmi2Instantiate` picks the slave by GUID. Instances are
-//! independent heap objects (no global mutable state), so several instances of every FMU may run
-//! in one process and on any thread.
+//! into the core (`crate::fmi::core`) with its legality mask from the FMI 2.0 table ([`mask`],
+//! in `states.rs`), in the shape of the Reference FMUs' `fmi2Functions.c`. The FMI 3.0 face is
+//! `fmi3.rs` beside this file; neither imports the other, and the slaves (`crate::fmi::slaves`)
+//! know neither. `fmi2Instantiate` picks the slave by GUID from the slaves' registry.
 //!
 //! Not implemented (they log and return fmi2Error; the model descriptions do not declare them):
 //! input/output derivatives, `fmi2CancelStep`, directional derivatives of the controllers.
@@ -18,32 +10,18 @@
 // fmi-sys names its enum constants after the C header (fmi2Status_fmi2OK, ...).
 #![allow(non_upper_case_globals)]
 
-pub mod command;
-pub mod controller;
-pub mod core;
-pub mod description;
-pub mod design_model;
-pub mod fmu_state;
-pub mod lqi;
-pub mod plant;
-pub mod slave;
-
-#[allow(clippy::all)]
-pub mod generated {
-    include!(concat!(env!("OUT_DIR"), "/model_descriptions.rs"));
-}
-
-pub use self::core::{LOG_CATEGORIES, mask, st};
-pub use fmu_state::{check_serialized_state, example_serialized_state};
-
-use self::core::{CallResult, Instance, Logger, Standard, Status, contained, slice, slice_mut, unsupported};
+use super::core::{self, CallResult, Instance, opt_str, slice, slice_mut, unsupported};
+use super::fmu_state;
+use super::logging::Logger;
+use super::panic::contained;
+use super::slave::SlaveError;
+use super::states::{Standard, Status, mask, st};
 use fmi_sys::fmi2::*;
-use slave::SlaveError;
 use std::ffi::{CStr, c_char};
 
 /// The core's wrapper for an FMI 2.0 function.
 fn call(c: fmi2Component, func: &str, allowed: u16, body: impl FnOnce(&mut Instance) -> CallResult) -> fmi2Status {
-    self::core::call(c, Standard::Fmi2, func, allowed, body) as fmi2Status
+    core::call(c, Standard::Fmi2, func, allowed, body) as fmi2Status
 }
 
 // Each export is pinned to its header typedef so a wrong signature cannot compile.
@@ -64,15 +42,6 @@ pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 pin!(fmi2GetVersionTYPE, fmi2GetVersion);
-
-/// A NUL-terminated importer string, or None for NULL.
-///
-/// # Safety
-/// `p` is NULL or a NUL-terminated string.
-unsafe fn opt_str(p: *const c_char) -> Option<&'static CStr> {
-    // SAFETY: the caller's contract; the borrow does not outlive the call that passed it.
-    (!p.is_null()).then(|| unsafe { CStr::from_ptr(p) })
-}
 
 /// # Safety
 /// FMI 2.0 `fmi2Instantiate`: C strings valid or NULL, `functions` valid or NULL.
@@ -112,7 +81,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 return std::ptr::null_mut();
             }
         };
-        self::core::instantiate(logger, name, guid, model_exchange, logging_on != 0)
+        core::instantiate(logger, name, guid, model_exchange, logging_on != 0)
             .map_or(std::ptr::null_mut(), |i| Box::into_raw(i) as fmi2Component)
     })
     .unwrap_or(std::ptr::null_mut())
@@ -124,26 +93,9 @@ pin!(fmi2InstantiateTYPE, fmi2Instantiate);
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     // SAFETY: the caller's contract.
-    unsafe { self::core::free_instance(c) }
+    unsafe { core::free_instance(c) }
 }
 pin!(fmi2FreeInstanceTYPE, fmi2FreeInstance);
-
-/// The names of `n` log categories.
-///
-/// # Safety
-/// `categories` points to `n` C strings (each NULL or NUL-terminated).
-pub(crate) unsafe fn category_names(categories: *const *const c_char, n: usize) -> Result<Vec<String>, SlaveError> {
-    // SAFETY: n valid C-string pointers.
-    let cats = unsafe { slice(categories, n, "categories") }?;
-    cats.iter()
-        .map(|&p| {
-            // SAFETY: NUL-terminated string from the importer, or NULL.
-            unsafe { opt_str(p) }
-                .map(|s| s.to_string_lossy().into_owned())
-                .ok_or_else(|| SlaveError::error("a log category is NULL"))
-        })
-        .collect()
-}
 
 /// # Safety
 /// FMI 2.0 `fmi2SetDebugLogging`.
@@ -155,7 +107,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     categories: *const fmi2String,
 ) -> fmi2Status {
     call(c, "fmi2SetDebugLogging", mask::SET_DEBUG_LOGGING, |inst| {
-        inst.set_debug_logging(on != 0, &unsafe { category_names(categories, n) }?)
+        inst.set_debug_logging(on != 0, &unsafe { core::category_names(categories, n) }?)
     })
 }
 pin!(fmi2SetDebugLoggingTYPE, fmi2SetDebugLogging);
@@ -331,7 +283,7 @@ pub unsafe extern "C" fn fmi2GetRealStatus(c: fmi2Component, s: fmi2StatusKind, 
             )));
         }
         // SAFETY: NULL or one fmi2Real.
-        unsafe { self::core::put(value, inst.last_successful_time, "value") }?;
+        unsafe { core::put(value, inst.last_successful_time, "value") }?;
         Ok(Status::Ok)
     })
 }
@@ -352,7 +304,7 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
             )));
         }
         // SAFETY: NULL or one fmi2Boolean.
-        unsafe { self::core::put(value, inst.model_terminated as fmi2Boolean, "value") }?;
+        unsafe { core::put(value, inst.model_terminated as fmi2Boolean, "value") }?;
         Ok(Status::Ok)
     })
 }
@@ -553,7 +505,7 @@ pin!(fmi2EnterEventModeTYPE, fmi2EnterEventMode);
 pub unsafe extern "C" fn fmi2NewDiscreteStates(c: fmi2Component, info: *mut fmi2EventInfo) -> fmi2Status {
     call(c, "fmi2NewDiscreteStates", mask::NEW_DISCRETE_STATES, |_| {
         // SAFETY: NULL or the importer's struct. No events: nothing to update.
-        unsafe { self::core::put(info, fmi2EventInfo::default(), "fmi2EventInfo") }?;
+        unsafe { core::put(info, fmi2EventInfo::default(), "fmi2EventInfo") }?;
         Ok(Status::Ok)
     })
 }
@@ -680,176 +632,5 @@ pub fn status_name(s: fmi2Status) -> &'static str {
         fmi2Status_fmi2Error => "fmi2Error",
         fmi2Status_fmi2Fatal => "fmi2Fatal",
         _ => "fmi2Pending",
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::description::{Start, VarType};
-    use super::slave::Slave;
-    use super::{command, controller, generated, lqi, plant};
-
-    /// Every start value of the three model descriptions equals the Rust default it stands for
-    /// (`Params::default()`, the controller defaults), so XML and code cannot drift.
-    fn check<H>(info: &super::description::ModelInfo<H>, mut slave: impl Slave) {
-        let mut checked = 0;
-        for v in info.variables {
-            let Some(start) = v.start else { continue };
-            let ok = match (start, v.ty) {
-                (Start::Real(s), VarType::Real) => slave.get_real(v.vr).unwrap().to_bits() == s.to_bits(),
-                (Start::Integer(s), VarType::Integer) => slave.get_integer(v.vr).unwrap() == s,
-                (Start::Boolean(s), VarType::Boolean) => slave.get_boolean(v.vr).unwrap() == s,
-                _ => false,
-            };
-            assert!(ok, "{}: start of {} differs from the Rust default", info.model_identifier, v.name);
-            checked += 1;
-        }
-        // A floor against a description whose start values are not read at all: the Command,
-        // the smallest, declares 29 (v0, h0, rate_v, rate_h, segments, 8 x (time, v, h)), under
-        // the former floor of 30 that fitted the plant and the regulators.
-        assert!(checked > 20, "{}: {checked}", info.model_identifier);
-    }
-
-    #[test]
-    fn xml_starts_equal_rust_defaults() {
-        check(&generated::hypersonic_vehicle::INFO, plant::PlantSlave::default());
-        check(&generated::lqr_rigid::INFO, controller::ControllerSlave::new(false));
-        check(&generated::lqr_flexible::INFO, controller::ControllerSlave::new(true));
-        check(&generated::lqi_scheduled::INFO, lqi::LqiSlave::default());
-        check(&generated::command::INFO, command::CommandSlave::default());
-    }
-
-    /// The LqiScheduled inputs and the Command's start values are the flexible design trim at
-    /// Ma 8 / 26 km, to the last bit (so left unconnected, each holds that trim).
-    #[test]
-    fn lqi_and_command_starts_are_the_design_trim() {
-        let v = crate::model::Vehicle::new(crate::model::Params::default()).unwrap();
-        let t = crate::analysis::trim(&v, 8.0, 26000.0).unwrap();
-        for i in 0..11 {
-            assert_eq!(t.x[i].to_bits(), lqi::INPUT_START[i].to_bits(), "{}", crate::model::STATE_NAMES[i]);
-        }
-        assert_eq!((lqi::INPUT_START[11], lqi::INPUT_START[12]), (t.x[0], t.x[3]));
-        assert_eq!((command::V0_START, command::H0_START), (t.x[0], t.x[3]));
-    }
-
-    /// The plant's input start values are the nominal flexible trim (so it starts in equilibrium).
-    #[test]
-    fn plant_input_start_is_the_nominal_trim() {
-        let v = crate::model::Vehicle::new(crate::model::Params::default()).unwrap();
-        let t = crate::analysis::trim(&v, 8.0, 26000.0).unwrap();
-        assert!((t.u[0] - plant::INPUT_START[0]).abs() < 1e-12 && (t.u[1] - plant::INPUT_START[1]).abs() < 1e-12);
-    }
-
-    /// Every variable of each description resolves (also enforced at compile time), each base
-    /// type's index is sorted (the lookup is a binary search), and the value references are
-    /// unique over all four base types together (also enforced by build.rs), each in its type's
-    /// range (Real 0..=998, Integer 1000..=1999, Boolean 2000..=2999).
-    #[test]
-    fn value_references_are_unique() {
-        for (id, index) in [
-            ("HypersonicVehicle", generated::hypersonic_vehicle::INFO.index),
-            ("LqrRigid", generated::lqr_rigid::INFO.index),
-            ("LqrFlexible", generated::lqr_flexible::INFO.index),
-            ("LqiScheduled", generated::lqi_scheduled::INFO.index),
-            ("Command", generated::command::INFO.index),
-        ] {
-            check_unique(id, index);
-        }
-        fn check_unique(id: &str, ids: [&[(u32, usize)]; 4]) {
-            let ranges = [0..=998, 1000..=1999, 2000..=2999, 3000..=3999];
-            let mut all = Vec::new();
-            for (t, idx) in ids.iter().enumerate() {
-                assert!(idx.windows(2).all(|w| w[0].0 < w[1].0), "{id}: index {t} not sorted");
-                for e in idx.iter() {
-                    assert!(ranges[t].contains(&e.0), "{id}: value reference {} of type {t} out of its range", e.0);
-                    all.push(e.0);
-                }
-            }
-            let n = all.len();
-            all.sort();
-            all.dedup();
-            assert_eq!(all.len(), n, "{id}: a value reference is used by two base types");
-            assert!(n > 0, "{id}: no variables");
-        }
-    }
-
-    /// FNV-1a (64 bit) of the variable table: name, value reference, type, causality,
-    /// variability and initial of every variable, in order. Stable (not std's DefaultHasher).
-    fn table_hash<H>(info: &super::description::ModelInfo<H>) -> u64 {
-        let mut h: u64 = 0xcbf2_9ce4_8422_2325;
-        for v in info.variables {
-            let line =
-                format!("{}|{}|{:?}|{:?}|{:?}|{:?}\n", v.name, v.vr, v.ty, v.causality, v.variability, v.initial);
-            for b in line.bytes() {
-                h ^= u64::from(b);
-                h = h.wrapping_mul(0x0100_0000_01b3);
-            }
-        }
-        h
-    }
-
-    /// The FMI 2.0 GUID identifies the interface contract: an importer that cached one FMU's
-    /// value references must not accept a changed table under the same GUID. Each GUID is
-    /// pinned here to the hash of its variable table; a change of the table fails this test
-    /// until the GUID in modelDescription/<id>.xml is renewed and the pair below updated.
-    #[test]
-    fn guid_is_pinned_to_the_variable_table() {
-        let pinned = [
-            (
-                generated::hypersonic_vehicle::INFO.guid,
-                table_hash(&generated::hypersonic_vehicle::INFO),
-                "HypersonicVehicle",
-            ),
-            (generated::lqr_rigid::INFO.guid, table_hash(&generated::lqr_rigid::INFO), "LqrRigid"),
-            (generated::lqr_flexible::INFO.guid, table_hash(&generated::lqr_flexible::INFO), "LqrFlexible"),
-            (generated::lqi_scheduled::INFO.guid, table_hash(&generated::lqi_scheduled::INFO), "LqiScheduled"),
-            (generated::command::INFO.guid, table_hash(&generated::command::INFO), "Command"),
-        ];
-        let want: [(&str, u64); 5] = [
-            ("{09a886ee-520f-4a44-b3e6-cd98af2bd7cf}", 0x07c7_e756_8e43_b577),
-            ("{53d12356-680c-4337-911e-868b2ba6069b}", 0x0137_1bc1_f9d5_1a4c),
-            ("{4f65a0f3-1080-4022-a003-7263b0196201}", 0x29ee_2598_30a6_e5a0),
-            ("{3e8b1c47-9a2d-4f6e-b5c3-7d1a0e9f2b64}", 0x4b26_3ed7_5acd_2c64),
-            ("{7d3f5a91-2c4e-4b8a-9e61-0f5c2a8d4b31}", 0xddc8_1769_420d_2fa4),
-        ];
-        for ((guid, hash, id), (g, h)) in pinned.iter().zip(want) {
-            assert_eq!(
-                (*guid, *hash),
-                (g, h),
-                "{id}: the variable table (hash {hash:#018x}) or GUID {guid} changed: renew the GUID in modelDescription/{id}.xml and pin the new pair here"
-            );
-        }
-        let mut guids: Vec<&str> = pinned.iter().map(|p| p.0).collect();
-        guids.sort();
-        guids.dedup();
-        assert_eq!(guids.len(), 5, "the five FMUs have distinct GUIDs");
-    }
-
-    /// The FMI 3.0 variables stand for every FMI 2.0 scalar exactly once (arrays for `K[i,j]`,
-    /// `x_trim[i]`, `u_trim[i]`), plus `time`; their value references are unique and sorted (the
-    /// core's lookup is a binary search).
-    #[test]
-    fn fmi3_variables_cover_every_fmi2_scalar_once() {
-        use super::description::Var3;
-        type Index = [&'static [(u32, usize)]; 4];
-        let fmus: [(&[Var3], Index); 5] = [
-            (generated::hypersonic_vehicle::FMI3_VARIABLES, generated::hypersonic_vehicle::INFO.index),
-            (generated::lqr_rigid::FMI3_VARIABLES, generated::lqr_rigid::INFO.index),
-            (generated::lqr_flexible::FMI3_VARIABLES, generated::lqr_flexible::INFO.index),
-            (generated::lqi_scheduled::FMI3_VARIABLES, generated::lqi_scheduled::INFO.index),
-            (generated::command::FMI3_VARIABLES, generated::command::INFO.index),
-        ];
-        for (vars, index) in fmus {
-            let mut covered: Vec<(usize, u32)> =
-                vars.iter().flat_map(|v| v.elements.iter().map(move |&e| (v.ty as usize, e))).collect();
-            covered.sort();
-            let mut all: Vec<(usize, u32)> = (0..4).flat_map(|t| index[t].iter().map(move |e| (t, e.0))).collect();
-            all.sort();
-            assert_eq!(covered, all);
-            assert!(vars.windows(2).all(|w| w[0].vr < w[1].vr));
-            assert_eq!(vars.iter().filter(|v| v.independent).count(), 1);
-        }
-        let k = generated::lqr_flexible::FMI3_VARIABLES.iter().find(|v| v.name == "K").unwrap();
-        assert_eq!((k.ty3, k.elements.len()), ("Float64", 22));
     }
 }
