@@ -56,7 +56,7 @@ impl IntegralWeights {
     /// Both weights must be finite and > 0 (a zero weight leaves an integrator undetectable
     /// in the cost and the CARE without a stabilizing solution).
     pub fn validate(&self) -> Result<(), LqrError> {
-        use crate::settings::{Arg, weight_range};
+        use crate::settings::ranges::{Arg, weight_range};
         for (name, arg, value) in [("q_int_v", Arg::QIntV, self.q_int_v), ("q_int_h", Arg::QIntH, self.q_int_h)] {
             weight_range(arg, value).map_err(|allowed| LqrError::BadWeight { name, value, allowed })?;
         }

@@ -53,7 +53,7 @@ impl Weights {
     }
     /// Every weight must be finite; Q ≥ 0 and R > 0.
     pub fn validate(&self) -> Result<(), LqrError> {
-        use crate::settings::{Arg, WEIGHT_NAMES, weight_range};
+        use crate::settings::ranges::{Arg, WEIGHT_NAMES, weight_range};
         let values = [self.q_v, self.q_alpha, self.q_q, self.q_h, self.q_theta, self.q_eta, self.r_phi, self.r_delta_e];
         for (i, value) in values.into_iter().enumerate() {
             weight_range(Arg::Weight(i), value).map_err(|allowed| LqrError::BadWeight {

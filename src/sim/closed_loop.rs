@@ -15,7 +15,7 @@
 //!   converged when e(T) ≤ 0.1 and max e on [T−5, T] < max e on [T−10, T−5); bounded otherwise.
 
 use super::integrator::{Dopri5, IntegratorSettings};
-use super::scenario::{Reference, VerdictRule, scaled_error};
+use super::verdict::{Reference, VerdictRule, scaled_error};
 use crate::analysis::Lqr;
 use crate::model::{Input, ModelError, State, Vehicle};
 
@@ -116,23 +116,7 @@ impl Default for SimConfig {
     }
 }
 
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Verdict {
-    Converged,
-    Diverged,
-    Bounded,
-}
-
-impl Verdict {
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Verdict::Converged => "converged",
-            Verdict::Diverged => "diverged",
-            Verdict::Bounded => "bounded",
-        }
-    }
-}
+pub use super::verdict::Verdict;
 
 /// One row per communication point; `inputs[k]` is the input applied from `times[k]` on.
 #[derive(Debug, Clone, PartialEq)]

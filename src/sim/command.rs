@@ -18,6 +18,8 @@
 //! reference moves by at most rate·h, so the result does not depend on how a horizon is cut
 //! into steps as long as the steps end at the segment times. No I/O.
 
+use crate::analysis::schedule::scheduling_mach;
+
 /// One segment of a step-and-hold profile: from `time` [s] on, the targets `v` [m/s], `h` [m].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
@@ -57,16 +59,16 @@ pub struct Command {
 
 impl Command {
     /// A command starting at t = 0 with the references (and the targets before the first
-    /// segment) at `v0`, `h0` (a reference [`super::tracking::check_reference`] accepts: v0 > 0, h0
+    /// segment) at `v0`, `h0` (a reference [`check_reference`] accepts: v0 > 0, h0
     /// inside the atmosphere). The profile must be sorted by time with such (v, h) and finite times, at most [`MAX_SEGMENTS`] segments, and the rates finite and
     /// > 0: every reference a command outputs is one [`super::tracking::LqiController`] accepts.
     pub fn new(profile: Vec<Segment>, shaping: Shaping, v0: f64, h0: f64) -> Result<Self, String> {
-        use crate::settings::{Arg, Spelling, check_rate};
+        use crate::settings::checks::check_rate;
+        use crate::settings::ranges::{Arg, Spelling};
         for (arg, r) in [(Arg::RateV, shaping.rate_v), (Arg::RateH, shaping.rate_h)] {
             check_rate(arg, r).map_err(|e| format!("command shaping {}", e.message(Spelling::Fmu)))?;
         }
-        super::tracking::check_reference(v0, h0)
-            .map_err(|e| format!("command start (v0 = {v0} m/s, h0 = {h0} m): {e}"))?;
+        check_reference(v0, h0).map_err(|e| format!("command start (v0 = {v0} m/s, h0 = {h0} m): {e}"))?;
         if profile.len() > MAX_SEGMENTS {
             return Err(format!("a command has at most {MAX_SEGMENTS} segments, got {}", profile.len()));
         }
@@ -80,7 +82,7 @@ impl Command {
                     s.h
                 ));
             }
-            super::tracking::check_reference(s.v, s.h)
+            check_reference(s.v, s.h)
                 .map_err(|e| format!("command segment {} ({}:{}:{}): {e}", i + 1, s.time, s.v, s.h))?;
             if i > 0 && s.time < profile[i - 1].time {
                 return Err(format!(
@@ -228,6 +230,23 @@ pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
         return Err("no rows".into());
     }
     Ok(out)
+}
+
+/// A reference (v_ref, h_ref) the controller accepts: v_ref finite and > 0 and h_ref inside the
+/// US 1976 atmosphere (the scheduling Mach v_ref / a(h_ref) and the law's errors need both).
+/// The one rule of [`super::tracking::LqiController::try_step`] and [`Command::new`] (every reference a command
+/// outputs is one the controller accepts). Err names the value and what is allowed.
+pub fn check_reference(v_ref: f64, h_ref: f64) -> Result<(), String> {
+    if !(v_ref.is_finite() && v_ref > 0.0) {
+        return Err(format!("reference v_ref = {v_ref} m/s is not allowed: expected a finite speed > 0"));
+    }
+    if !h_ref.is_finite() {
+        return Err(format!("reference h_ref = {h_ref} m is not allowed: expected a finite altitude"));
+    }
+    scheduling_mach(v_ref, h_ref).map_err(|e| {
+        format!("reference h_ref = {h_ref} m is not allowed: expected an altitude inside the US 1976 atmosphere ({e})")
+    })?;
+    Ok(())
 }
 
 #[cfg(test)]

@@ -7,10 +7,13 @@ pub mod closed_loop;
 pub mod command;
 pub mod integrator;
 pub mod scenario;
+pub mod start;
 pub mod tracking;
+pub mod verdict;
 
 pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate, simulate_with};
 pub use command::{Command, Segment, Shaping};
 pub use integrator::{Dopri5, IntegratorSettings};
-pub use scenario::{Drive, Reference, Scenario, VerdictRule, summary_json};
+pub use scenario::{Drive, Scenario, summary_json};
 pub use tracking::{LawSpec, LqiController, Tracking, TrackingResult, TrackingScenario};
+pub use verdict::{Reference, VerdictRule};

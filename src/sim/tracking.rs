@@ -35,8 +35,10 @@
 //! clamp are collected in [`LqiController::warnings`] for the caller to log.
 
 use super::closed_loop::{Ordering, SimConfig, SimResult, simulate_with};
+pub use super::command::check_reference;
 use super::command::{Command, Segment, Shaping};
-use super::scenario::{Reference, VerdictRule, nan_max, scaled_error, start_state};
+use super::start::start_state;
+use super::verdict::{Reference, VerdictRule, nan_max, scaled_error};
 use crate::analysis::lqi::{IntegralWeights, Lqi, design_lqi};
 use crate::analysis::schedule::{Schedule, default_grid, scheduling_mach};
 use crate::analysis::trim::trim_from;
@@ -89,23 +91,6 @@ pub struct LqiController {
     hold_integration: bool,
     clamp_warned: bool,
     warnings: Vec<String>,
-}
-
-/// A reference (v_ref, h_ref) the controller accepts: v_ref finite and > 0 and h_ref inside the
-/// US 1976 atmosphere (the scheduling Mach v_ref / a(h_ref) and the law's errors need both).
-/// The one rule of [`LqiController::try_step`] and [`Command::new`] (every reference a command
-/// outputs is one the controller accepts). Err names the value and what is allowed.
-pub fn check_reference(v_ref: f64, h_ref: f64) -> Result<(), String> {
-    if !(v_ref.is_finite() && v_ref > 0.0) {
-        return Err(format!("reference v_ref = {v_ref} m/s is not allowed: expected a finite speed > 0"));
-    }
-    if !h_ref.is_finite() {
-        return Err(format!("reference h_ref = {h_ref} m is not allowed: expected a finite altitude"));
-    }
-    scheduling_mach(v_ref, h_ref).map_err(|e| {
-        format!("reference h_ref = {h_ref} m is not allowed: expected an altitude inside the US 1976 atmosphere ({e})")
-    })?;
-    Ok(())
 }
 
 impl LqiController {
@@ -497,7 +482,7 @@ pub fn simulate_tracking(
 /// and the loop stopped early on its own threshold about the start trim (`loop_stop`: when and
 /// why): then the run is "diverged" at that stop, the reason saying which reference it is about.
 fn merge_verdict(
-    along_path: super::scenario::Judgement,
+    along_path: super::verdict::Judgement,
     loop_stop: Option<(f64, String)>,
 ) -> (super::closed_loop::Verdict, Option<f64>, Option<String>) {
     match (along_path.diverged_at, loop_stop) {
@@ -647,7 +632,7 @@ pub const HORIZON_B: f64 = 200.0;
 /// {dv0 .. dtheta0}, profile [{time, v, h}] (absolute targets), shaping {rate_v, rate_h},
 /// horizon}, steady_v, steady_h}`.
 pub fn scenario_a_description() -> serde_json::Value {
-    use super::scenario::PERTURBATION_NAMES;
+    use crate::settings::ranges::PERTURBATION_NAMES;
     let a = match TrackingScenario::step_a(StepKind::Both) {
         Ok(a) => a,
         Err(e) => return serde_json::json!({"error": e}),
@@ -680,7 +665,7 @@ impl TrackingScenario {
 
     /// Scenario (a) at Ma 8 / 26 km on the flexible plant with the single-point flexible LQI.
     pub fn step_a(kind: StepKind) -> Result<Self, String> {
-        let (m, h) = (super::scenario::DESIGN_MACH, super::scenario::DESIGN_ALTITUDE);
+        let (m, h) = (super::start::DESIGN_MACH, super::start::DESIGN_ALTITUDE);
         let v0 = m * crate::model::atmosphere::us76(h).map_err(|e| e.to_string())?.a;
         let (t, dv, dh) = STEP_A;
         let (dv, dh) = match kind {
@@ -751,7 +736,7 @@ impl TrackingScenario {
 mod tests {
     use super::*;
     use crate::sim::closed_loop::Verdict;
-    use crate::sim::scenario::Judgement;
+    use crate::sim::verdict::Judgement;
 
     /// An early stop of the loop (its threshold about the start trim) that the judgement along
     /// x_r(t) does not see as a divergence (there the run is merely cut short: "bounded") keeps

@@ -1,0 +1,249 @@
+//! `settings::checks`: the range checks of the run settings and the one refusal type,
+//! [`ScenarioError`] (why a scenario, a run's settings or a trajectory handed to the verdict
+//! cannot be flown or judged). Above `analysis` (the error kinds it carries) and
+//! `sim::closed_loop` (the configuration it checks), below the scenarios that use it; the
+//! ranges themselves are in [`crate::settings::ranges`].
+
+use super::ranges::{ALTITUDE, Applies, Arg, MACH_MIN, MAX_STEPS, STEP_MAX, Spelling, TOLERANCE, value_text};
+use crate::analysis::LqrError;
+use crate::model::ModelError;
+use crate::sim::closed_loop::{Ordering, SimConfig};
+use crate::sim::start::StartError;
+
+pub(crate) fn invalid(arg: Arg, value: f64, expected: &'static str) -> ScenarioError {
+    ScenarioError::Invalid { arg, value, expected: expected.into() }
+}
+
+/// The Mach number: finite and > [`MACH_MIN`].
+pub fn check_mach(mach: f64) -> Result<(), ScenarioError> {
+    if mach.is_finite() && mach > MACH_MIN { Ok(()) } else { Err(invalid(Arg::Mach, mach, "a finite Mach number > 1")) }
+}
+
+/// The altitude: inside [`ALTITUDE`] (the US 1976 atmosphere).
+pub fn check_altitude(altitude: f64) -> Result<(), ScenarioError> {
+    if ALTITUDE.contains(&altitude) {
+        Ok(())
+    } else {
+        Err(invalid(Arg::Altitude, altitude, "an altitude in [0, 85999] m (the US 1976 atmosphere)"))
+    }
+}
+
+/// The flight condition: [`check_mach`] and [`check_altitude`].
+pub fn check_condition(mach: f64, altitude: f64) -> Result<(), ScenarioError> {
+    check_mach(mach)?;
+    check_altitude(altitude)
+}
+
+/// The grid of an envelope: every point a flight condition ([`check_condition`]).
+pub fn check_grid(machs: &[f64], altitudes: &[f64]) -> Result<(), ScenarioError> {
+    machs.iter().try_for_each(|m| check_mach(*m))?;
+    altitudes.iter().try_for_each(|h| check_altitude(*h))
+}
+
+/// The integrator tolerance: inside [`TOLERANCE`].
+pub fn check_tolerance(tolerance: f64) -> Result<(), ScenarioError> {
+    if TOLERANCE.contains(&tolerance) {
+        Ok(())
+    } else {
+        Err(invalid(Arg::Tolerance, tolerance, "a number in [1e-14, 1e-3]"))
+    }
+}
+
+/// The horizon a trajectory is judged for (`verdict --duration`): finite and > 0 s.
+pub fn check_horizon(duration: f64) -> Result<(), ScenarioError> {
+    if duration.is_finite() && duration > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(Arg::Duration, duration, "a horizon > 0 s"))
+    }
+}
+
+/// The start perturbation: finite numbers.
+pub fn check_perturbation(p: &[f64; 5]) -> Result<(), ScenarioError> {
+    match p.iter().position(|v| !v.is_finite()) {
+        Some(i) => Err(invalid(Arg::Perturbation(i), p[i], "a finite number")),
+        None => Ok(()),
+    }
+}
+
+/// A run's configuration: the step in (0, [`STEP_MAX`]], a horizon > 0 s of at most
+/// [`MAX_STEPS`] steps, the tolerance ([`check_tolerance`]); the trim or zero first input only
+/// with Jacobi and a controller (`open_loop`: none).
+pub fn check_config(cfg: &SimConfig, open_loop: bool) -> Result<(), ScenarioError> {
+    if !(cfg.step.is_finite() && cfg.step > 0.0 && cfg.step <= STEP_MAX) {
+        return Err(invalid(Arg::Step, cfg.step, "a communication step in (0, 0.5] s"));
+    }
+    if !(cfg.duration.is_finite() && cfg.duration > 0.0) || cfg.duration / cfg.step > MAX_STEPS {
+        return Err(invalid(Arg::Duration, cfg.duration, "a horizon > 0 s of at most 1e8 steps"));
+    }
+    check_tolerance(cfg.integrator.tolerance)?;
+    if cfg.first_input_trim && (cfg.ordering != Ordering::Jacobi || open_loop) {
+        return Err(ScenarioError::FirstInputTrimNeedsJacobi);
+    }
+    if cfg.first_input_zero && (cfg.ordering != Ordering::Jacobi || open_loop || cfg.first_input_trim) {
+        return Err(ScenarioError::FirstInputZeroNeedsJacobi);
+    }
+    Ok(())
+}
+
+/// An FMU's message for a refused value of its variable `name` (the words of `e`, the FMU's
+/// variable name): `h0 = 90000 is not allowed: expected an altitude in [0, 85999] m (...)`.
+pub fn fmu_message(name: &str, e: &ScenarioError) -> String {
+    match e {
+        ScenarioError::Invalid { value, expected, .. } => {
+            format!("{name} = {} is not allowed: expected {expected}", value_text(*value))
+        }
+        e => format!("{name}: {}", e.message(Spelling::Fmu)),
+    }
+}
+
+/// A command shaping rate (`arg`: [`Arg::RateV`] or [`Arg::RateH`]): finite and > 0.
+pub fn check_rate(arg: Arg, v: f64) -> Result<f64, ScenarioError> {
+    check_positive(arg, v, "a finite rate > 0 (m/s2 for rate_v, m/s for rate_h)")
+}
+
+/// A positive finite number (shaping rates, integral weights).
+fn check_positive(arg: Arg, v: f64, expected: &'static str) -> Result<f64, ScenarioError> {
+    if v.is_finite() && v > 0.0 { Ok(v) } else { Err(invalid(arg, v, expected)) }
+}
+
+/// Why a scenario (or a trajectory handed to the verdict) cannot be flown or judged, by kind:
+/// the front ends map kinds to their errors (the CLI to its message, the Python package to
+/// `ValueError`, `NoTrimError`, `ModelError`, `LqrError`) without reading the text.
+#[derive(Debug, Clone, PartialEq)]
+pub enum ScenarioError {
+    /// `arg` = `value` is outside what is allowed, `expected`.
+    Invalid { arg: Arg, value: f64, expected: std::borrow::Cow<'static, str> },
+    /// `arg` (given as `value`) does not apply to this run ([`Applies`] says where it does).
+    NotApplicable { arg: Arg, value: String, applies: Applies },
+    /// `given` together with `with`: which one counts is not clear.
+    Ambiguous { given: Arg, with: Arg },
+    /// A setting given as text that does not parse or names a value outside its range.
+    Text { arg: Arg, message: String },
+    /// The trim x* handed to the verdict has a wrong length or a non-finite value.
+    XTrim(String),
+    /// A trajectory handed to the verdict without rows.
+    EmptyTrajectory,
+    /// The trim first input (libcosim's convention) with Gauss-Seidel or without a controller.
+    FirstInputTrimNeedsJacobi,
+    /// The zero first input (fmpy's SSP convention) with Gauss-Seidel, without a controller or
+    /// together with the trim first input.
+    FirstInputZeroNeedsJacobi,
+    /// An input table together with a controller.
+    InputsNeedNoController,
+    /// A row of the input table (`None`: the table as a whole) that is not allowed. `row` is
+    /// the 0-based index; the message counts rows from 1, as for [`ScenarioError::TrajectoryTime`].
+    InputRow { row: Option<usize>, message: String },
+    /// A row of a trajectory handed to the verdict whose time is not finite (`row` 0-based, the
+    /// message counts from 1).
+    TrajectoryTime { row: usize, value: f64 },
+    /// The plant's parameters.
+    Plant(ModelError),
+    /// The plant's start: no trim (or outside the model's domain) at the flight condition.
+    Start(StartError),
+    /// The controller's design model's parameters.
+    Controller(ModelError),
+    /// The LQR design (a bad weight, no trim of the design model, the CARE).
+    Design(LqrError),
+}
+
+impl ScenarioError {
+    /// The kind, a stable identifier for programs (the Python exceptions' `kind` attribute).
+    pub fn kind(&self) -> &'static str {
+        match self {
+            ScenarioError::Invalid { .. } | ScenarioError::Text { .. } => "invalid",
+            ScenarioError::NotApplicable { .. } => "not_applicable",
+            ScenarioError::Ambiguous { .. } => "ambiguous",
+            ScenarioError::XTrim(_) => "x_trim",
+            ScenarioError::FirstInputTrimNeedsJacobi => "first_input_trim_needs_jacobi",
+            ScenarioError::FirstInputZeroNeedsJacobi => "first_input_zero_needs_jacobi",
+            ScenarioError::InputsNeedNoController => "inputs_need_no_controller",
+            ScenarioError::InputRow { .. } => "input_row",
+            ScenarioError::EmptyTrajectory => "empty_trajectory",
+            ScenarioError::TrajectoryTime { .. } => "trajectory_time",
+            ScenarioError::Plant(_) => "plant",
+            ScenarioError::Start(_) => "start",
+            ScenarioError::Controller(_) => "controller",
+            ScenarioError::Design(_) => "design",
+        }
+    }
+
+    /// The message, with the argument names spelled for the front end.
+    pub fn message(&self, s: Spelling) -> String {
+        let cli = s == Spelling::Cli;
+        match self {
+            ScenarioError::Invalid { arg, value, expected } if s == Spelling::Fmu => {
+                format!("{} = {} is not allowed: expected {expected}", arg.name(s), value_text(*value))
+            }
+            ScenarioError::Invalid { arg, value, expected } => {
+                format!("{} {}: expected {expected}", arg.name(s), value_text(*value))
+            }
+            ScenarioError::Text { arg, message } => format!("{} {message}", arg.name(s)),
+            ScenarioError::NotApplicable { arg, value, applies } => {
+                format!("{} {value}: {}", arg.name(s), applies.text(s))
+            }
+            ScenarioError::Ambiguous { given, with } => {
+                let (g, w) = (given.name(s), with.name(s));
+                let m = if *given == Arg::Rigid { "rigid" } else { "flexible" };
+                match (given, with) {
+                    (Arg::Rigid | Arg::Flexible, Arg::Design) => {
+                        format!("{g} together with {w} is ambiguous: {g} means {w} {m}; give one of them")
+                    }
+                    (Arg::Rigid | Arg::Flexible, _) => format!(
+                        "{g} together with {w} is ambiguous: {g} means {} {m} and a controller on the {m} model; give {} and {} instead",
+                        Arg::Plant.name(s),
+                        Arg::Plant.name(s),
+                        Arg::Controller.name(s)
+                    ),
+                    _ => format!("{g} together with {w} is ambiguous: give one of them"),
+                }
+            }
+            ScenarioError::XTrim(m) => format!("{}: {m}", Arg::XTrim.name(s)),
+            ScenarioError::FirstInputTrimNeedsJacobi if cli => {
+                "--first-input trim needs --ordering jacobi and a controller".into()
+            }
+            ScenarioError::FirstInputTrimNeedsJacobi => {
+                "first_input 'trim' needs ordering 'jacobi' and a controller".into()
+            }
+            ScenarioError::FirstInputZeroNeedsJacobi if cli => {
+                "--first-input zero needs --ordering jacobi and a controller".into()
+            }
+            ScenarioError::FirstInputZeroNeedsJacobi => {
+                "first_input 'zero' needs ordering 'jacobi' and a controller".into()
+            }
+            ScenarioError::InputsNeedNoController if cli => "--inputs needs --controller none".into(),
+            ScenarioError::InputsNeedNoController => "inputs needs controller 'none'".into(),
+            ScenarioError::InputRow { row, message } => {
+                let at = if cli { "--inputs" } else { "inputs" };
+                match row {
+                    Some(i) => format!("{at} row {}: {message}", i + 1),
+                    None => format!("{at}: {message}"),
+                }
+            }
+            ScenarioError::EmptyTrajectory => format!("{}: no rows", if cli { "--csv" } else { "t" }),
+            ScenarioError::TrajectoryTime { row, value } => {
+                let at = if cli { "--csv" } else { "t" };
+                format!("{at} row {}: time = {value} is not allowed: expected a finite time in s", row + 1)
+            }
+            ScenarioError::Plant(e) => format!("plant: {e}"),
+            ScenarioError::Start(e) => format!("plant: {e}"),
+            ScenarioError::Controller(e) => format!("controller: {e}"),
+            ScenarioError::Design(e) => format!("controller: {e}"),
+        }
+    }
+}
+
+/// The CLI's spelling.
+impl std::fmt::Display for ScenarioError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message(Spelling::Cli))
+    }
+}
+
+impl std::error::Error for ScenarioError {}
+
+impl From<ScenarioError> for String {
+    fn from(e: ScenarioError) -> String {
+        e.to_string()
+    }
+}

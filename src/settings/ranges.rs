@@ -1,0 +1,182 @@
+//! `settings::ranges`, the bottom of the run settings: the named ranges, the names of the
+//! settings ([`Arg`], spelled for a face by [`Spelling`]) and where a setting applies
+//! ([`Applies`]). It depends on `model` and the verdict rule's window ([`STEP_MAX`]) only, so
+//! that `analysis`, `sim` and the FMU slaves can use it; the checks that refuse with a
+//! [`crate::settings::checks::ScenarioError`] are in [`crate::settings::checks`], the run
+//! settings' builder in [`crate::settings`] (see there for what each range is and why).
+
+use crate::model::atmosphere::ALTITUDE_MAX;
+use crate::sim::verdict::{Reference, VerdictRule};
+use std::ops::RangeInclusive;
+
+/// The Mach number must be above this (exclusive).
+pub const MACH_MIN: f64 = 1.0;
+/// The altitude range [m]: the US 1976 atmosphere's.
+pub const ALTITUDE: RangeInclusive<f64> = 0.0..=ALTITUDE_MAX;
+/// The integrator tolerance range (relative to the per-state scale), see the module doc.
+pub const TOLERANCE: RangeInclusive<f64> = 1e-14..=1e-3;
+/// The largest communication step [s]: a tenth of the verdict's window.
+pub const STEP_MAX: f64 = VerdictRule::for_reference(Reference::Trim).window / 10.0;
+/// The most communication steps of a horizon.
+pub const MAX_STEPS: f64 = 1e8;
+
+/// The names of the LQR weights, in [`Weights`]' order (`--q-v`, `q_v`, the LQR FMUs' names).
+pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
+
+/// Names of the initial perturbations, applied to the first five states (CLI flags and FMU
+/// parameters).
+pub const PERTURBATION_NAMES: [&str; 5] = ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"];
+
+/// A run setting (and the verdict's arguments), as the faces name it ([`Spelling`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Arg {
+    Mach,
+    Altitude,
+    /// `--rigid` (Python: `model="rigid"`).
+    Rigid,
+    /// `--flexible` (Python: `model="flexible"`).
+    Flexible,
+    Plant,
+    Controller,
+    /// `lqr --design`.
+    Design,
+    /// `lqr --integral`.
+    Integral,
+    /// `--set design_model=...` (Python: `design_model`).
+    DesignModel,
+    /// One of [`WEIGHT_NAMES`].
+    Weight(usize),
+    QIntV,
+    QIntH,
+    Step,
+    Duration,
+    Tolerance,
+    Ordering,
+    FirstInput,
+    /// One of [`PERTURBATION_NAMES`].
+    Perturbation(usize),
+    Inputs,
+    Command,
+    CommandFile,
+    RateV,
+    RateH,
+    GridMach,
+    GridAltitude,
+    XTrim,
+    DiscardAt,
+}
+
+/// How a face spells an [`Arg`] in its messages.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Spelling {
+    /// `--step`, `--first-input trim`.
+    Cli,
+    /// `step`, `first_input 'trim'` (the CLI's message without its `--`).
+    Python,
+    /// The FMUs' variable names (`mach0`, `h0`, `tolerance`).
+    Fmu,
+}
+
+impl Arg {
+    /// The CLI's name without its `--` (words joined by `-`).
+    fn base(self) -> &'static str {
+        match self {
+            Arg::Mach => "mach",
+            Arg::Altitude => "altitude",
+            Arg::Rigid => "rigid",
+            Arg::Flexible => "flexible",
+            Arg::Plant => "plant",
+            Arg::Controller => "controller",
+            Arg::Design => "design",
+            Arg::Integral => "integral",
+            Arg::DesignModel => "design-model",
+            Arg::Weight(i) => ["q-v", "q-alpha", "q-q", "q-h", "q-theta", "q-eta", "r-phi", "r-delta-e"][i],
+            Arg::QIntV => "q-int-v",
+            Arg::QIntH => "q-int-h",
+            Arg::Step => "step",
+            Arg::Duration => "duration",
+            Arg::Tolerance => "tolerance",
+            Arg::Ordering => "ordering",
+            Arg::FirstInput => "first-input",
+            Arg::Perturbation(i) => PERTURBATION_NAMES[i],
+            Arg::Inputs => "inputs",
+            Arg::Command => "command",
+            Arg::CommandFile => "command-file",
+            Arg::RateV => "rate-v",
+            Arg::RateH => "rate-h",
+            Arg::GridMach => "grid-mach",
+            Arg::GridAltitude => "grid-altitude",
+            Arg::XTrim => "x-trim",
+            Arg::DiscardAt => "discard-at",
+        }
+    }
+
+    pub fn name(self, s: Spelling) -> String {
+        match (s, self) {
+            (Spelling::Cli, Arg::DesignModel) => "--set design_model".into(),
+            (Spelling::Cli, a) => format!("--{}", a.base()),
+            (Spelling::Fmu, Arg::Mach) => "mach0".into(),
+            (Spelling::Fmu, Arg::Altitude) => "h0".into(),
+            (_, a) => a.base().replace('-', "_"),
+        }
+    }
+}
+
+/// Which runs a setting applies to (the refusal of one given elsewhere).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Applies {
+    /// A controller (not `none`): the LQR weights.
+    Controller,
+    /// A tracking run: an lqi-* controller.
+    Tracking,
+    /// The scheduled LQI only.
+    Scheduled,
+    /// Integral action: `lqr --integral` or an lqi-* controller.
+    Integral,
+    /// `simulate` only (Python: `waverider.simulate`).
+    Simulate,
+    /// `lqr` only.
+    Lqr,
+}
+
+impl Applies {
+    pub(crate) fn text(self, s: Spelling) -> &'static str {
+        let cli = s == Spelling::Cli;
+        match self {
+            Applies::Controller if cli => "applies with a controller only (--controller other than none)",
+            Applies::Controller => "applies with a controller only (controller other than 'none')",
+            Applies::Tracking if cli => {
+                "applies to a tracking run only (--controller lqi-rigid, lqi-flexible or lqi-scheduled)"
+            }
+            Applies::Tracking => {
+                "applies to a tracking run only (controller 'lqi-rigid', 'lqi-flexible' or 'lqi-scheduled')"
+            }
+            Applies::Scheduled if cli => "applies to --controller lqi-scheduled only",
+            Applies::Scheduled => "applies to controller 'lqi-scheduled' only",
+            Applies::Integral if cli => {
+                "applies with integral action only (lqr --integral, or simulate with an lqi-* controller)"
+            }
+            Applies::Integral => "applies with integral action only (integral=True, or an lqi-* controller)",
+            Applies::Simulate => "applies to simulate only",
+            Applies::Lqr => "applies to lqr only",
+        }
+    }
+}
+
+/// The range of a weight: an LQR state weight ([`Arg::Weight`] 0..6) finite and >= 0, an input
+/// weight (6, 7) and an integral weight ([`Arg::QIntV`], [`Arg::QIntH`]) finite and > 0 (a zero
+/// integral weight leaves an integrator undetectable in the cost). `Err` holds what is allowed.
+/// [`Weights::validate`] and [`IntegralWeights::validate`] (the FMUs' checks) use it too.
+pub fn weight_range(arg: Arg, v: f64) -> Result<(), &'static str> {
+    let (ok, allowed) = match arg {
+        Arg::Weight(i) if i < 6 => (v >= 0.0, "a finite number >= 0"),
+        _ => (v > 0.0, "a finite number > 0"),
+    };
+    if v.is_finite() && ok { Ok(()) } else { Err(allowed) }
+}
+
+/// A value as the messages show it: Rust's shortest round-trip form, in exponent notation below
+/// 1e-4 and from 1e16 on (`1e-300`, not three hundred zeros).
+pub fn value_text(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e16).contains(&v.abs()) { format!("{v:e}") } else { format!("{v}") }
+}
