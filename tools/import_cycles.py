@@ -35,7 +35,7 @@ ROOT = Path(__file__).resolve().parent.parent
 # (crate name as other crates spell it, crate root file, library crate it may name or None)
 RUST_CRATES = [
     ("waverider", ROOT / "src/lib.rs"),
-    ("bin:waverider", ROOT / "src/bin/waverider.rs"),
+    ("bin:waverider", ROOT / "src/bin/waverider/main.rs"),
     ("fmu-build", ROOT / "fmu-build/src/main.rs"),
     ("waverider-py", ROOT / "waverider-py/src/lib.rs"),
 ]

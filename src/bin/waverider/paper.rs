@@ -14,10 +14,10 @@ use waverider::model::{Params, STATE_NAMES, Vehicle};
 use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::{Ordering, Scenario, SimConfig, SimResult, Verdict};
 
-const TABLES: &str = include_str!("../../tests/data/paper-tables.json");
+const TABLES: &str = include_str!("../../../tests/data/paper-tables.json");
 // The plotting module itself (standard library, numpy and matplotlib only), not the thin
 // examples/plot_figures.py, which needs the installed package.
-const PLOT_SCRIPT: &str = include_str!("../../python/waverider/plots.py");
+const PLOT_SCRIPT: &str = include_str!("../../../python/waverider/plots.py");
 
 type R<T> = Result<T, Box<dyn std::error::Error>>;
 

@@ -13,7 +13,7 @@ use waverider::analysis::envelope::{Envelope, Options, envelope};
 use waverider::analysis::schedule::parse_range;
 use waverider::sim::tracking::OUTPUT_LIMITS;
 
-const PLOT_SCRIPT: &str = include_str!("../../examples/plot_envelope.py");
+const PLOT_SCRIPT: &str = include_str!("../../../examples/plot_envelope.py");
 
 pub(crate) fn run(c: &Common, a: &EnvelopeArgs) -> Result<(), String> {
     let machs = parse_range(c.mach_arg.as_deref().unwrap_or("6:10:0.25")).map_err(|e| format!("--mach {e}"))?;
