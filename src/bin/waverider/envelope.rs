@@ -5,7 +5,8 @@
 //! interpreter of `waverider paper`: `$WAVERIDER_PYTHON`, else `.venv/bin/python`, else
 //! `python3`).
 
-use crate::{Common, EnvelopeArgs, params};
+use crate::common::{Common, params};
+use clap::Args;
 use std::io::Write as _;
 use std::path::Path;
 use waverider::analysis::Weights;
@@ -14,6 +15,18 @@ use waverider::analysis::schedule::parse_range;
 use waverider::sim::tracking::OUTPUT_LIMITS;
 
 const PLOT_SCRIPT: &str = include_str!("../../../examples/plot_envelope.py");
+
+/// `envelope` takes the grids from the global --mach and --altitude as A:B:STEP (both ends
+/// included when (B - A)/STEP is an integer; A:A:STEP is one point).
+#[derive(Args, Clone)]
+pub(crate) struct EnvelopeArgs {
+    /// Output directory for envelope.csv, envelope.json and envelope_*.png (no files without it).
+    #[arg(long)]
+    pub(crate) out: Option<std::path::PathBuf>,
+    /// Skip the LQR design at each point (`lqr` is then false everywhere).
+    #[arg(long)]
+    pub(crate) no_lqr: bool,
+}
 
 pub(crate) fn run(c: &Common, a: &EnvelopeArgs) -> Result<(), String> {
     let machs = parse_range(c.mach_arg.as_deref().unwrap_or("6:10:0.25")).map_err(|e| format!("--mach {e}"))?;

@@ -5,7 +5,9 @@
 //! and run with matplotlib): the interpreter is `$WAVERIDER_PYTHON`, else `.venv/bin/python`
 //! if present, else `python3`.
 
-use crate::{run_loop, write_csv};
+use crate::output::{write_csv, write_csv_refs};
+use crate::scenario::tracking_scenarios;
+use crate::simulate::run_loop;
 use serde_json::{Value, json};
 use std::fmt::Write as _;
 use std::path::Path;
@@ -295,13 +297,13 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
          detachment margin [rad] | limit bound |\n|---|---|---|---|---|---|---|---|---|---|---|"
     )?;
     let opt = |v: Option<f64>| v.map_or("–".to_string(), |v| format!("{v:.3}"));
-    let listed = crate::tracking_scenarios()?;
+    let listed = tracking_scenarios()?;
     let mut commands = Vec::new();
     let mut tracking = json!({});
     for t in &listed {
         let (name, controller, horizon) = (t.name, t.controller, t.horizon);
         let (_, r) = t.scenario.run(&SimConfig { duration: horizon, ..sim_default })?;
-        crate::write_csv_refs(&out.join(format!("tracking_{name}.csv")), &r.sim, Some((&r.v_ref, &r.h_ref)))?;
+        write_csv_refs(&out.join(format!("tracking_{name}.csv")), &r.sim, Some((&r.v_ref, &r.h_ref)))?;
         let m = &r.tracking;
         writeln!(
             w,

@@ -1,0 +1,231 @@
+//! `waverider/common.rs`: the flags every command takes (the flight condition, the model, `--set`,
+//! `--json`: [`Common`], flattened into the parser), the model and controller choices, the
+//! weight flags shared by `lqr` and `simulate`, and their translation into the library's run
+//! settings ([`base_settings`], [`condition`]).
+
+use clap::{Args, ValueEnum};
+use waverider::model::{Params, Vehicle};
+use waverider::settings::{self as settings, ControllerKind, Purpose, RunSettings, Validated};
+use waverider::sim::scenario::ScenarioError;
+
+#[derive(Args, Clone)]
+pub(crate) struct Common {
+    /// Flight Mach number (default 8); `envelope`: the grid A:B:STEP (default 6:10:0.25).
+    #[arg(long = "mach", global = true, allow_hyphen_values = true, value_name = "M")]
+    pub(crate) mach_arg: Option<String>,
+    /// Geometric altitude [m] (default 26000); `envelope`: the grid A:B:STEP (default
+    /// 20000:34000:500).
+    #[arg(long = "altitude", global = true, allow_hyphen_values = true, value_name = "H")]
+    pub(crate) altitude_arg: Option<String>,
+    /// --mach as a number (every command but `envelope`).
+    #[arg(skip)]
+    pub(crate) mach: f64,
+    /// --altitude as a number.
+    #[arg(skip)]
+    pub(crate) altitude: f64,
+    /// Use the rigid (5-state) model. `simulate`: --plant rigid and the LQR on the rigid model
+    /// (--controller rigid); `lqr`: --design rigid. Refused together with --plant, --controller
+    /// or --design (ambiguous).
+    #[arg(long, global = true, conflicts_with = "flexible")]
+    pub(crate) rigid: bool,
+    /// Use the flexible (11-state) model (default); as --rigid, for the flexible model.
+    #[arg(long, global = true)]
+    pub(crate) flexible: bool,
+    /// Set a model parameter, e.g. --set x_cg=-16.5 (repeatable; MODEL.md §11 names).
+    #[arg(long = "set", global = true, value_name = "NAME=VALUE")]
+    pub(crate) set: Vec<String>,
+    /// Print one JSON object on stdout.
+    #[arg(long, global = true)]
+    pub(crate) json: bool,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum Model {
+    Rigid,
+    Flexible,
+}
+
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub(crate) enum CtrlKind {
+    /// The paper's LQR on the rigid design model.
+    Rigid,
+    /// The paper's LQR on the flexible design model.
+    Flexible,
+    /// Single-point LQI (integral action) on the rigid design model.
+    LqiRigid,
+    /// Single-point LQI on the flexible design model.
+    LqiFlexible,
+    /// Gain-scheduled LQI (flexible design model unless --set design_model=rigid).
+    LqiScheduled,
+    /// Open loop.
+    None,
+}
+
+/// The LQR weights; unset ones are [`Weights::default`] (MODEL.md (S-10.4)), the one definition.
+#[derive(Args, Clone)]
+pub(crate) struct WeightArgs {
+    /// LQR weight of v (default MODEL.md (S-10.4)).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_v: Option<f64>,
+    /// LQR weight of alpha.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_alpha: Option<f64>,
+    /// LQR weight of q.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_q: Option<f64>,
+    /// LQR weight of h.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_h: Option<f64>,
+    /// LQR weight of theta.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_theta: Option<f64>,
+    /// LQR weight of the modal states.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_eta: Option<f64>,
+    /// LQR weight of phi.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) r_phi: Option<f64>,
+    /// LQR weight of delta_e.
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) r_delta_e: Option<f64>,
+}
+
+impl WeightArgs {
+    pub(crate) fn given(&self) -> [Option<f64>; 8] {
+        [self.q_v, self.q_alpha, self.q_q, self.q_h, self.q_theta, self.q_eta, self.r_phi, self.r_delta_e]
+    }
+}
+
+/// The LQI integrator weights; unset ones are [`IntegralWeights::default`], the one definition.
+#[derive(Args, Clone)]
+pub(crate) struct IntegralWeightArgs {
+    /// Weight of int_v (LQI) [1/m^2] (default 1e-4).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_int_v: Option<f64>,
+    /// Weight of int_h (LQI) [1/(m s)^2] (default 1e-6).
+    #[arg(long, allow_hyphen_values = true)]
+    pub(crate) q_int_h: Option<f64>,
+}
+
+pub(crate) type CliResult = Result<(), String>;
+
+/// The model parameters of --set as given (`design_model` is a run setting, not a parameter).
+pub(crate) fn set_params(common: &Common) -> Result<Params, String> {
+    let mut p = Params::default();
+    for s in &common.set {
+        let (name, value) = s.split_once('=').ok_or_else(|| format!("--set {s}: expected NAME=VALUE"))?;
+        if name.trim() == DESIGN_MODEL {
+            continue;
+        }
+        p.set(name.trim(), value).map_err(|e| format!("--set {s}: {e}"))?;
+    }
+    Ok(p)
+}
+
+/// The parameters of --set with `modes` forced to 0 by --rigid: the model of `eval` and
+/// `envelope`, which take no other run setting (`--set design_model` is refused).
+pub(crate) fn params(common: &Common) -> Result<Params, String> {
+    if let Some(m) = design_model_set(common)? {
+        return Err(ScenarioError::NotApplicable {
+            arg: settings::Arg::DesignModel,
+            value: m.as_str().into(),
+            applies: settings::Applies::Scheduled,
+        }
+        .into());
+    }
+    let mut p = set_params(common)?;
+    if common.rigid {
+        p.modes = 0;
+    }
+    Ok(p)
+}
+
+/// The run settings every command shares: the flight condition (as given), --rigid/--flexible,
+/// --set (and --set design_model).
+pub(crate) fn base_settings(c: &Common) -> Result<RunSettings, String> {
+    Ok(RunSettings {
+        mach: c.mach_arg.is_some().then_some(c.mach),
+        altitude: c.altitude_arg.is_some().then_some(c.altitude),
+        model: if c.rigid {
+            Some(settings::Model::Rigid)
+        } else if c.flexible {
+            Some(settings::Model::Flexible)
+        } else {
+            None
+        },
+        params: set_params(c)?,
+        design_model: design_model_set(c)?,
+        ..Default::default()
+    })
+}
+
+/// `--set design_model=rigid|flexible`: the design model of `simulate --controller lqi-scheduled`.
+pub(crate) const DESIGN_MODEL: &str = "design_model";
+
+pub(crate) fn design_model_set(common: &Common) -> Result<Option<settings::Model>, String> {
+    let mut m = None;
+    for s in &common.set {
+        if let Some((name, value)) = s.split_once('=') {
+            if name.trim() == DESIGN_MODEL {
+                m = Some(settings::Model::parse(value.trim()).ok_or_else(|| {
+                    format!("--set {s}: design_model = '{}' is not allowed: expected rigid or flexible", value.trim())
+                })?);
+            }
+        }
+    }
+    Ok(m)
+}
+
+impl Model {
+    pub(crate) fn settings(self) -> settings::Model {
+        match self {
+            Model::Rigid => settings::Model::Rigid,
+            Model::Flexible => settings::Model::Flexible,
+        }
+    }
+}
+
+impl CtrlKind {
+    pub(crate) fn settings(self) -> ControllerKind {
+        match self {
+            CtrlKind::Rigid => ControllerKind::Rigid,
+            CtrlKind::Flexible => ControllerKind::Flexible,
+            CtrlKind::LqiRigid => ControllerKind::LqiRigid,
+            CtrlKind::LqiFlexible => ControllerKind::LqiFlexible,
+            CtrlKind::LqiScheduled => ControllerKind::LqiScheduled,
+            CtrlKind::None => ControllerKind::None,
+        }
+    }
+}
+
+/// The flight condition and model of `trim`, `linearize` and `modes`: validated run settings.
+pub(crate) fn condition(c: &Common) -> Result<(Params, f64, f64), String> {
+    match base_settings(c)?.validate(Purpose::Condition)? {
+        Validated::Condition { params, mach, altitude } => Ok((params, mach, altitude)),
+        _ => unreachable!("Purpose::Condition"),
+    }
+}
+
+/// Commands that take no run setting: --mach, --altitude, --rigid/--flexible and --set would be
+/// ignored, so they are refused.
+pub(crate) fn refuse_run_flags(c: &Common, command: &str) -> CliResult {
+    let given = [
+        ("--mach", c.mach_arg.is_some()),
+        ("--altitude", c.altitude_arg.is_some()),
+        ("--rigid", c.rigid),
+        ("--flexible", c.flexible),
+        ("--set", !c.set.is_empty()),
+    ];
+    match given.iter().find(|g| g.1) {
+        Some((flag, _)) => Err(format!("{flag} does not apply to {command}: it takes no flight condition or model")),
+        None => Ok(()),
+    }
+}
+
+pub(crate) fn vehicle(p: Params) -> Result<Vehicle, String> {
+    Vehicle::new(p).map_err(|e| e.to_string())
+}
+
+pub(crate) fn parse_list(name: &str, s: &str) -> Result<Vec<f64>, String> {
+    s.split(',').map(|v| v.trim().parse::<f64>().map_err(|_| format!("--{name}: '{v}' is not a number"))).collect()
+}

@@ -1,0 +1,48 @@
+//! `waverider linearize`: A and B about the trim, central differences or exact (dual numbers).
+
+use crate::common::{CliResult, Common};
+use crate::output::matrix_json;
+use crate::trim::{do_trim, trim_json};
+use clap::Args;
+use serde_json::{Value, json};
+use waverider::analysis::{self, linearize};
+use waverider::model::STATE_NAMES;
+
+// `linearize`'s arguments (the subcommand's help is its variant's in cli.rs).
+#[derive(Args, Clone)]
+pub(crate) struct LinearizeArgs {
+    /// Exact derivatives (dual numbers with the implicit-function step across the shock,
+    /// Prandtl-Meyer and area-rule solves) instead of (S-10.2) central differences.
+    #[arg(long)]
+    pub(crate) exact: bool,
+}
+
+pub(crate) fn run(c: &Common, a: &LinearizeArgs) -> CliResult {
+    cmd_linearize(c, a.exact)
+}
+
+pub(crate) fn cmd_linearize(c: &Common, exact: bool) -> CliResult {
+    let (veh, t) = do_trim(c)?;
+    let lin = if exact { analysis::linearize_exact } else { linearize };
+    let (a, b) = lin(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
+    let n = veh.n_states();
+    let method = if exact { "exact (forward-mode dual numbers)" } else { "central differences (S-10.2)" };
+    if c.json {
+        let mut m = trim_json(c, n, &t);
+        m.insert("method".into(), json!(if exact { "exact" } else { "central-difference" }));
+        m.insert("A".into(), matrix_json(&a));
+        m.insert("B".into(), matrix_json(&b));
+        println!("{}", Value::Object(m));
+    } else {
+        println!("linearization: {method}");
+        println!("A ({n}x{n}), rows and columns {}", STATE_NAMES[..n].join(", "));
+        for i in 0..n {
+            println!("  {}", (0..n).map(|j| format!("{:>12.5e}", a[(i, j)])).collect::<Vec<_>>().join(" "));
+        }
+        println!("B ({n}x2), columns phi, delta_e");
+        for i in 0..n {
+            println!("  {:>12.5e} {:>12.5e}", b[(i, 0)], b[(i, 1)]);
+        }
+    }
+    Ok(())
+}
