@@ -2,7 +2,6 @@
 //! `--command-file`, `verdict --csv`): rows of numbers under a header, each bad value an error
 //! naming file, line, column and value.
 
-
 /// Read a CSV of rows of `ncols` numbers under a header line starting with `header` (the first
 /// column time, non-decreasing). Each bad value is an error naming file, line, column and value.
 pub(crate) fn read_table(
