@@ -1,4 +1,4 @@
-//! The run settings' ranges (src/settings.rs) are the FMUs' (issue 21): the modelDescription
+//! The run settings' ranges (src/settings/ranges.rs) are the FMUs' (issue 21): the modelDescription
 //! min/max of the settings the FMUs share with the native runs equal the library's constants,
 //! and the README's table of run settings is the one the library generates, with every flag
 //! accepted by `waverider simulate` and every keyword by `waverider.simulate`.

@@ -1,4 +1,5 @@
-//! The closed-loop scenario and its verdict: one definition each (MODEL.md (S-10.5), §13).
+//! `sim::scenario`, the top of `sim`: the closed-loop scenario (MODEL.md (S-10.5), §13), the
+//! descriptions of the nominal loop and the trajectories judged elsewhere.
 //!
 //! Everything that flies "the nominal loop" takes it from here: the CLI (`simulate`, `paper`,
 //! `verdict`), fmu-build (the documentation's result plot), the plant FMU (its start state),
@@ -6,13 +7,14 @@
 //! per-state scale), the Python side.
 //!
 //! * The design condition Ma 8 / 26 km and the initial perturbation Δv0 = +10 m/s,
-//!   Δα0 = +0.01 rad ([`NOMINAL_PERTURBATION`]).
-//! * The start state: the trim of (Ma, h) plus the perturbation, or untrimmed level flight
-//!   ([`start_state`], shared with the plant FMU).
+//!   Δα0 = +0.01 rad ([`NOMINAL_PERTURBATION`]) and the start state ([`start_state`], shared
+//!   with the plant FMU): defined in [`super::start`], re-exported here.
 //! * The verdict rule ([`VerdictRule`]): diverged, converged or bounded, measured against a
-//!   reference state ([`Reference`]).
+//!   reference state ([`Reference`]): defined in [`super::verdict`], re-exported here.
+//! * The refusals ([`ScenarioError`]): defined in [`crate::settings::checks`].
 //!
-//! This module owns no physics and no integration: it calls `analysis` and `closed_loop`.
+//! This module owns no physics and no integration: it calls `analysis`, `closed_loop` and
+//! `tracking` (the scenarios sit on top of the loops they fly).
 
 use super::closed_loop::{Controller, SimConfig, SimResult, simulate};
 use super::integrator::SCALE;

@@ -4,6 +4,9 @@
 //! Every command takes the flight condition (`--mach`, `--altitude`), the model (`--rigid` or
 //! `--flexible`, default flexible), any parameter (`--set name=value`, MODEL.md §11 names) and
 //! `--json`. Bad input exits with status 2 and one line on stderr.
+//!
+//! `src/bin/waverider/main.rs` only dispatches: the parser is `cli.rs`, the shared flags
+//! `common.rs`, the printing `output.rs`, and each subcommand its own module beside this file.
 
 /// Every line on stdout goes through [`out`]: a reader that closed the pipe (`| head`) ends the
 /// command quietly (exit 0) instead of a panic with a backtrace. Defined before the modules so
