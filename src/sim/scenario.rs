@@ -1,4 +1,5 @@
-//! The closed-loop scenario and its verdict: one definition each (MODEL.md (S-10.5), §13).
+//! `sim::scenario`, the top of `sim`: the closed-loop scenario (MODEL.md (S-10.5), §13), the
+//! descriptions of the nominal loop and the trajectories judged elsewhere.
 //!
 //! Everything that flies "the nominal loop" takes it from here: the CLI (`simulate`, `paper`,
 //! `verdict`), fmu-build (the documentation's result plot), the plant FMU (its start state),
@@ -6,265 +7,24 @@
 //! per-state scale), the Python side.
 //!
 //! * The design condition Ma 8 / 26 km and the initial perturbation Δv0 = +10 m/s,
-//!   Δα0 = +0.01 rad ([`NOMINAL_PERTURBATION`]).
-//! * The start state: the trim of (Ma, h) plus the perturbation, or untrimmed level flight
-//!   ([`start_state`], shared with the plant FMU).
+//!   Δα0 = +0.01 rad ([`NOMINAL_PERTURBATION`]) and the start state ([`start_state`], shared
+//!   with the plant FMU): defined in [`super::start`], re-exported here.
 //! * The verdict rule ([`VerdictRule`]): diverged, converged or bounded, measured against a
-//!   reference state ([`Reference`]).
+//!   reference state ([`Reference`]): defined in [`super::verdict`], re-exported here.
+//! * The refusals ([`ScenarioError`]): defined in [`crate::settings::checks`].
 //!
-//! This module owns no physics and no integration: it calls `analysis` and `closed_loop`.
+//! This module owns no physics and no integration: it calls `analysis`, `closed_loop` and
+//! `tracking` (the scenarios sit on top of the loops they fly).
 
-use super::closed_loop::{Controller, SimConfig, SimResult, Verdict, simulate};
+use super::closed_loop::{Controller, SimConfig, SimResult, simulate};
 use super::integrator::SCALE;
-use crate::analysis::{LqrError, Trim, TrimError, Weights, design, trim};
-use crate::model::atmosphere::us76;
-use crate::model::{Input, ModelError, Params, STATE_NAMES, State, Vehicle};
+use crate::analysis::{Trim, Weights, design};
+use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
 
-/// Design flight condition of the paper's controllers: Mach number.
-pub const DESIGN_MACH: f64 = 8.0;
-/// Design flight condition of the paper's controllers: geometric altitude [m].
-pub const DESIGN_ALTITUDE: f64 = 26000.0;
-/// Names of the initial perturbations, applied to the first five states (CLI flags and FMU
-/// parameters).
-pub const PERTURBATION_NAMES: [&str; 5] = ["dv0", "dalpha0", "dq0", "dh0", "dtheta0"];
-/// The paper's initial perturbation [Δv0 m/s, Δα0 rad, Δq0 rad/s, Δh0 m, Δθ0 rad].
-pub const NOMINAL_PERTURBATION: [f64; 5] = [10.0, 0.01, 0.0, 0.0, 0.0];
-
-/// The verdict of a closed-loop run, MODEL.md (S-10.5).
-///
-/// * **Diverged**: |α − α*| > `alpha_limit` or |q| > `q_limit` at a communication point
-///   (α* the plant's trim), or a model-domain error inside a hold interval.
-/// * **Converged**: not diverged, the run reached the horizon T, and, with w = `window`, s the
-///   per-state scale [`SCALE`] (the plant FMU's state nominals) and
-///   e(t) = maxᵢ |xᵢ(t) − refᵢ| / sᵢ:
-///   - reference [`Reference::Trim`] (MODEL.md): ref = x*, e(T) ≤ `e_final` and the largest e
-///     on [T − w, T] is below the largest e on [T − 2w, T − w);
-///   - reference [`Reference::Settle`]: the motion within each window, d_late = max e on
-///     [T − w, T] with ref = x(T) and d_early = max e on [T − 2w, T − w] with ref = x(T − w),
-///     shrinks (ρ = d_late/d_early < 1), and the motion from T − w on, extrapolated
-///     geometrically, d_late/(1 − ρ), is ≤ `e_final`.
-/// * **Bounded**: neither.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct VerdictRule {
-    /// |α − α*| above this is divergence [rad].
-    pub alpha_limit: f64,
-    /// |q| above this is divergence [rad/s].
-    pub q_limit: f64,
-    /// Largest scaled error at the horizon (trim) or motion still to come (settle).
-    pub e_final: f64,
-    /// Length w of the two comparison windows [s].
-    pub window: f64,
-    /// What e is measured from.
-    pub reference: Reference,
-}
-
-/// The reference state the error e(t) is measured from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Reference {
-    /// The plant's trim x* (MODEL.md (S-10.5)): "converged" means back at the trim.
-    Trim,
-    /// The run's own motion: "converged" means settled at some equilibrium. A regulator
-    /// without integral action flying an uncertain plant settles away from the plant's trim;
-    /// this asks whether it settled at all. A run drifting at a constant rate moves as much in
-    /// the last window as in the one before (ρ = 1) and is not converged; an exponential
-    /// settling with time constant τ has ρ = e^(−w/τ).
-    Settle,
-}
-
-impl Reference {
-    pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "trim" => Some(Reference::Trim),
-            "settle" => Some(Reference::Settle),
-            _ => None,
-        }
-    }
-    pub fn as_str(self) -> &'static str {
-        match self {
-            Reference::Trim => "trim",
-            Reference::Settle => "settle",
-        }
-    }
-}
-
-impl VerdictRule {
-    /// The rule of MODEL.md (S-10.5) for a reference.
-    pub const fn for_reference(reference: Reference) -> Self {
-        VerdictRule { alpha_limit: 0.2, q_limit: 2.0, e_final: 0.1, window: 5.0, reference }
-    }
-
-    /// The divergence threshold crossed at state `x` (α* = `x_trim[1]`), as the reason text.
-    /// A non-finite value among the first `n` states has crossed it.
-    pub fn threshold_crossed(&self, x: &State, x_trim: &State, n: usize) -> Option<String> {
-        let dalpha = (x[1] - x_trim[1]).abs();
-        if let Some(i) = (0..n).find(|&i| !x[i].is_finite()) {
-            Some(format!("state {} = {} is not finite", crate::model::STATE_NAMES[i], x[i]))
-        } else if !(dalpha <= self.alpha_limit) {
-            Some(format!("threshold: |alpha - alpha*| = {dalpha:.4} rad > {} rad", self.alpha_limit))
-        } else if !(x[2].abs() <= self.q_limit) {
-            Some(format!("threshold: |q| = {:.4} rad/s > {} rad/s", x[2].abs(), self.q_limit))
-        } else {
-            None
-        }
-    }
-
-    /// Judge a run: the first communication point where a threshold is crossed, or `discard`
-    /// (the time of the hold interval in which the model left its domain, and why), whichever
-    /// comes first, is the divergence; rows after it do not count. `states` has the plant states
-    /// at `times` (its first `n` count; `x_trim` the plant's trim). The one bookkeeping that the
-    /// native loop ([`super::closed_loop::simulate`]) and `waverider verdict` (trajectories
-    /// flown elsewhere) share.
-    pub fn judge(
-        &self,
-        times: &[f64],
-        states: &[State],
-        x_trim: &State,
-        n: usize,
-        discard: Option<(f64, String)>,
-        duration: f64,
-    ) -> Judgement {
-        debug_assert_eq!(times.len(), states.len());
-        let len = times.len().min(states.len());
-        let mut diverged = states[..len]
-            .iter()
-            .enumerate()
-            .find_map(|(k, x)| self.threshold_crossed(x, x_trim, n).map(|why| (times[k], why)));
-        if let Some((t, why)) = discard {
-            if diverged.as_ref().is_none_or(|(d, _)| t < *d) {
-                diverged = Some((t, why));
-            }
-        }
-        // The rows up to and including the divergence (at least the first, if there is one).
-        let end = match &diverged {
-            Some((d, _)) => times[..len].iter().take_while(|t| **t <= *d).count().max(1).min(len),
-            None => len,
-        };
-        let (times, kept) = (&times[..end], &states[..end]);
-        let verdict = self.verdict(times, kept, x_trim, n, diverged.is_some(), duration);
-        let e_final = kept.last().map_or(f64::NAN, |x| scaled_error(x, x_trim, n));
-        let peak_alpha_error = kept.iter().map(|x| (x[1] - x_trim[1]).abs()).fold(0.0, nan_max);
-        let (diverged_at, reason) = diverged.map_or((None, None), |(t, why)| (Some(t), Some(why)));
-        Judgement { verdict, diverged_at, reason, rows: end, e_final, peak_alpha_error }
-    }
-
-    /// The verdict of a run that stopped at `times.last()` with the plant states `states` (its
-    /// first `n` count; `x_trim` the plant's trim), diverged or not, for the horizon `duration`.
-    /// Communication points are compared with the window bounds to 1e-9 s.
-    pub fn verdict(
-        &self,
-        times: &[f64],
-        states: &[State],
-        x_trim: &State,
-        n: usize,
-        diverged: bool,
-        duration: f64,
-    ) -> Verdict {
-        if diverged {
-            return Verdict::Diverged;
-        }
-        let (Some(&last_t), Some(last_x)) = (times.last(), states.last()) else {
-            return Verdict::Bounded;
-        };
-        debug_assert_eq!(times.len(), states.len());
-        if (last_t - duration).abs() > 1e-9 || times.len() != states.len() {
-            return Verdict::Bounded;
-        }
-        let (w, eps) = (self.window, 1e-9);
-        let late_start = duration - w - eps;
-        let early_start = duration - 2.0 * w - eps;
-        // max e over the points with t in [a, b) from `reference`; NaN for an empty window.
-        let peak = |a: f64, b: f64, reference: &State| {
-            let mut window = times.iter().zip(states).filter(|(t, _)| **t >= a && **t < b);
-            let first = window.next().map(|(_, x)| scaled_error(x, reference, n));
-            first.map_or(f64::NAN, |e0| window.fold(e0, |m, (_, x)| nan_max(m, scaled_error(x, reference, n))))
-        };
-        // A horizon shorter than 2w has an empty early window (NaN): never "converged".
-        let converged = match self.reference {
-            Reference::Trim => {
-                let late = peak(late_start, f64::INFINITY, x_trim);
-                let early = peak(early_start, late_start, x_trim);
-                scaled_error(last_x, x_trim, n) <= self.e_final && late < early
-            }
-            Reference::Settle => {
-                // The state at the boundary T − w: the first point of the late window.
-                let Some(k) = times.iter().position(|t| *t >= late_start) else {
-                    return Verdict::Bounded;
-                };
-                let late = peak(late_start, f64::INFINITY, last_x);
-                let early = peak(early_start, times[k] + eps, &states[k]);
-                // At rest over the last window (late = 0): settled.
-                let rho = late / early;
-                late == 0.0 || (rho < 1.0 && late / (1.0 - rho) <= self.e_final)
-            }
-        };
-        if converged { Verdict::Converged } else { Verdict::Bounded }
-    }
-}
-
-/// What [`VerdictRule::judge`] finds.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Judgement {
-    pub verdict: Verdict,
-    pub diverged_at: Option<f64>,
-    pub reason: Option<String>,
-    /// Rows judged (up to and including the divergence).
-    pub rows: usize,
-    /// e at the last judged row, from the trim.
-    pub e_final: f64,
-    /// Largest |α − α*| over the judged rows [rad].
-    pub peak_alpha_error: f64,
-}
-
-/// max that propagates NaN (a NaN error is never "small").
-pub(crate) fn nan_max(a: f64, b: f64) -> f64 {
-    if a.is_nan() || b.is_nan() { f64::NAN } else { a.max(b) }
-}
-
-/// e = maxᵢ |xᵢ − refᵢ| / sᵢ over the first `n` states (s the per-state scale); NaN if any
-/// term is.
-pub fn scaled_error(x: &State, reference: &State, n: usize) -> f64 {
-    (0..n).map(|i| (x[i] - reference[i]).abs() / SCALE[i]).fold(0.0, nan_max)
-}
-
-/// Why [`start_state`] has no start state.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum StartError {
-    /// `trim_start` and no trim at the flight condition (or outside the model's domain there).
-    #[error("initial trim failed: {0}")]
-    Trim(TrimError),
-    /// Untrimmed start outside the model's domain (the altitude outside the atmosphere).
-    #[error("{0}")]
-    Model(ModelError),
-}
-
-/// The plant's start state: the trim of (`mach`, `altitude`) plus the perturbation when
-/// `trim_start`, else untrimmed level flight v = Ma·a(h), h, α = q = θ = η = 0 plus the
-/// perturbation. The trim is attempted in both cases and returned as a `Result`, so that a
-/// caller can report it (the plant FMU's calculated parameters); with `trim_start` a failed trim
-/// is an error, without it only the start is untrimmed.
-pub fn start_state(
-    vehicle: &Vehicle,
-    mach: f64,
-    altitude: f64,
-    trim_start: bool,
-    perturbation: &[f64; 5],
-) -> Result<(State, Result<Trim, TrimError>), StartError> {
-    let t = trim(vehicle, mach, altitude);
-    let mut x = if trim_start {
-        t.as_ref().map_err(|e| StartError::Trim(e.clone()))?.x
-    } else {
-        let air = us76(altitude).map_err(StartError::Model)?;
-        let mut x = State::zeros();
-        x[0] = mach * air.a;
-        x[3] = altitude;
-        x
-    };
-    for i in 0..5 {
-        x[i] += perturbation[i];
-    }
-    Ok((x, t))
-}
+pub use super::start::{
+    DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, PERTURBATION_NAMES, StartError, start_state,
+};
+pub use super::verdict::{Judgement, Reference, Verdict, VerdictRule, scaled_error};
 
 /// What drives the plant's inputs in a [`Scenario`].
 #[derive(Debug, Clone, PartialEq)]
@@ -398,157 +158,12 @@ impl Drive {
     }
 }
 
-pub use crate::settings::{Applies, Arg, Spelling, check_config, check_perturbation};
-
-/// Why a scenario (or a trajectory handed to the verdict) cannot be flown or judged, by kind:
-/// the front ends map kinds to their errors (the CLI to its message, the Python package to
-/// `ValueError`, `NoTrimError`, `ModelError`, `LqrError`) without reading the text.
-#[derive(Debug, Clone, PartialEq)]
-pub enum ScenarioError {
-    /// `arg` = `value` is outside what is allowed, `expected`.
-    Invalid { arg: Arg, value: f64, expected: std::borrow::Cow<'static, str> },
-    /// `arg` (given as `value`) does not apply to this run ([`Applies`] says where it does).
-    NotApplicable { arg: Arg, value: String, applies: Applies },
-    /// `given` together with `with`: which one counts is not clear.
-    Ambiguous { given: Arg, with: Arg },
-    /// A setting given as text that does not parse or names a value outside its range.
-    Text { arg: Arg, message: String },
-    /// The trim x* handed to the verdict has a wrong length or a non-finite value.
-    XTrim(String),
-    /// A trajectory handed to the verdict without rows.
-    EmptyTrajectory,
-    /// The trim first input (libcosim's convention) with Gauss-Seidel or without a controller.
-    FirstInputTrimNeedsJacobi,
-    /// The zero first input (fmpy's SSP convention) with Gauss-Seidel, without a controller or
-    /// together with the trim first input.
-    FirstInputZeroNeedsJacobi,
-    /// An input table together with a controller.
-    InputsNeedNoController,
-    /// A row of the input table (`None`: the table as a whole) that is not allowed. `row` is
-    /// the 0-based index; the message counts rows from 1, as for [`ScenarioError::TrajectoryTime`].
-    InputRow { row: Option<usize>, message: String },
-    /// A row of a trajectory handed to the verdict whose time is not finite (`row` 0-based, the
-    /// message counts from 1).
-    TrajectoryTime { row: usize, value: f64 },
-    /// The plant's parameters.
-    Plant(ModelError),
-    /// The plant's start: no trim (or outside the model's domain) at the flight condition.
-    Start(StartError),
-    /// The controller's design model's parameters.
-    Controller(ModelError),
-    /// The LQR design (a bad weight, no trim of the design model, the CARE).
-    Design(LqrError),
-    /// The tracking loop's controller schedule or law, or its command, refused (`part`:
-    /// "controller" or "command"; the message of the library part that refused it).
-    Tracking { part: &'static str, message: String },
-}
-
-impl ScenarioError {
-    /// The kind, a stable identifier for programs (the Python exceptions' `kind` attribute).
-    pub fn kind(&self) -> &'static str {
-        match self {
-            ScenarioError::Invalid { .. } | ScenarioError::Text { .. } => "invalid",
-            ScenarioError::NotApplicable { .. } => "not_applicable",
-            ScenarioError::Ambiguous { .. } => "ambiguous",
-            ScenarioError::XTrim(_) => "x_trim",
-            ScenarioError::FirstInputTrimNeedsJacobi => "first_input_trim_needs_jacobi",
-            ScenarioError::FirstInputZeroNeedsJacobi => "first_input_zero_needs_jacobi",
-            ScenarioError::InputsNeedNoController => "inputs_need_no_controller",
-            ScenarioError::InputRow { .. } => "input_row",
-            ScenarioError::EmptyTrajectory => "empty_trajectory",
-            ScenarioError::TrajectoryTime { .. } => "trajectory_time",
-            ScenarioError::Plant(_) => "plant",
-            ScenarioError::Start(_) => "start",
-            ScenarioError::Controller(_) => "controller",
-            ScenarioError::Design(_) => "design",
-            ScenarioError::Tracking { part, .. } => part,
-        }
-    }
-
-    /// The message, with the argument names spelled for the front end.
-    pub fn message(&self, s: Spelling) -> String {
-        let cli = s == Spelling::Cli;
-        match self {
-            ScenarioError::Invalid { arg, value, expected } if s == Spelling::Fmu => {
-                format!("{} = {} is not allowed: expected {expected}", arg.name(s), crate::settings::value_text(*value))
-            }
-            ScenarioError::Invalid { arg, value, expected } => {
-                format!("{} {}: expected {expected}", arg.name(s), crate::settings::value_text(*value))
-            }
-            ScenarioError::Text { arg, message } => format!("{} {message}", arg.name(s)),
-            ScenarioError::NotApplicable { arg, value, applies } => {
-                format!("{} {value}: {}", arg.name(s), applies.text(s))
-            }
-            ScenarioError::Ambiguous { given, with } => {
-                let (g, w) = (given.name(s), with.name(s));
-                let m = if *given == Arg::Rigid { "rigid" } else { "flexible" };
-                match (given, with) {
-                    (Arg::Rigid | Arg::Flexible, Arg::Design) => {
-                        format!("{g} together with {w} is ambiguous: {g} means {w} {m}; give one of them")
-                    }
-                    (Arg::Rigid | Arg::Flexible, _) => format!(
-                        "{g} together with {w} is ambiguous: {g} means {} {m} and a controller on the {m} model; give {} and {} instead",
-                        Arg::Plant.name(s),
-                        Arg::Plant.name(s),
-                        Arg::Controller.name(s)
-                    ),
-                    _ => format!("{g} together with {w} is ambiguous: give one of them"),
-                }
-            }
-            ScenarioError::XTrim(m) => format!("{}: {m}", Arg::XTrim.name(s)),
-            ScenarioError::FirstInputTrimNeedsJacobi if cli => {
-                "--first-input trim needs --ordering jacobi and a controller".into()
-            }
-            ScenarioError::FirstInputTrimNeedsJacobi => {
-                "first_input 'trim' needs ordering 'jacobi' and a controller".into()
-            }
-            ScenarioError::FirstInputZeroNeedsJacobi if cli => {
-                "--first-input zero needs --ordering jacobi and a controller".into()
-            }
-            ScenarioError::FirstInputZeroNeedsJacobi => {
-                "first_input 'zero' needs ordering 'jacobi' and a controller".into()
-            }
-            ScenarioError::InputsNeedNoController if cli => "--inputs needs --controller none".into(),
-            ScenarioError::InputsNeedNoController => "inputs needs controller 'none'".into(),
-            ScenarioError::InputRow { row, message } => {
-                let at = if cli { "--inputs" } else { "inputs" };
-                match row {
-                    Some(i) => format!("{at} row {}: {message}", i + 1),
-                    None => format!("{at}: {message}"),
-                }
-            }
-            ScenarioError::EmptyTrajectory => format!("{}: no rows", if cli { "--csv" } else { "t" }),
-            ScenarioError::TrajectoryTime { row, value } => {
-                let at = if cli { "--csv" } else { "t" };
-                format!("{at} row {}: time = {value} is not allowed: expected a finite time in s", row + 1)
-            }
-            ScenarioError::Plant(e) => format!("plant: {e}"),
-            ScenarioError::Start(e) => format!("plant: {e}"),
-            ScenarioError::Controller(e) => format!("controller: {e}"),
-            ScenarioError::Design(e) => format!("controller: {e}"),
-            ScenarioError::Tracking { part, message } => format!("{part}: {message}"),
-        }
-    }
-}
-
-/// The CLI's spelling.
-impl std::fmt::Display for ScenarioError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.message(Spelling::Cli))
-    }
-}
-
-impl std::error::Error for ScenarioError {}
-
-impl From<ScenarioError> for String {
-    fn from(e: ScenarioError) -> String {
-        e.to_string()
-    }
-}
+pub use crate::settings::checks::{ScenarioError, check_config, check_perturbation};
+pub use crate::settings::ranges::{Applies, Arg, Spelling};
 
 /// The flight condition of a scenario: [`crate::settings::check_condition`].
 pub fn check_flight_condition(mach: f64, altitude: f64) -> Result<(), ScenarioError> {
-    crate::settings::check_condition(mach, altitude)
+    crate::settings::checks::check_condition(mach, altitude)
 }
 
 /// The nominal scenario and the verdict rule as data (`waverider scenario --json`, the Python
@@ -657,7 +272,7 @@ impl Trajectory {
         reference: Reference,
         discard: Option<(f64, Option<String>)>,
     ) -> Result<(VerdictRule, Judgement), ScenarioError> {
-        crate::settings::check_horizon(duration)?;
+        crate::settings::checks::check_horizon(duration)?;
         // Trajectory::new refuses an empty table: the first and last times exist.
         let (t0, t_final) = (self.times[0], self.times[self.times.len() - 1]);
         if let Some((t, _)) = discard.as_ref().filter(|(t, _)| !(*t >= t0 && *t <= t_final)) {
