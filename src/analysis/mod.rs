@@ -4,6 +4,7 @@
 pub mod envelope;
 pub mod lqi;
 pub mod lqr;
+pub mod margins;
 pub mod modes;
 pub mod schedule;
 pub mod trim;

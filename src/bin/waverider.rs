@@ -6,6 +6,7 @@
 //! `--json`. Bad input exits with status 2 and one line on stderr.
 
 mod envelope;
+mod margins;
 mod paper;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
@@ -117,6 +118,8 @@ enum Command {
     /// The trimmable envelope over Mach x altitude: per point the trim or the cause of no trim,
     /// short-period root, aeroelastic modes, thrust margin, LQR existence; CSV, JSON, PNG maps.
     Envelope(EnvelopeArgs),
+    /// Stability margins at the plant input (loop-at-a-time, disk, delay), continuous and sampled.
+    Margins(margins::MarginsArgs),
     /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
     Paper {
         /// Output directory.
@@ -495,6 +498,7 @@ fn run(cli: &Cli) -> CliResult {
         Command::Verdict(a) => cmd_verdict(c, a),
         Command::Scenario => cmd_scenario(c),
         Command::Envelope(_) => unreachable!("handled above"),
+        Command::Margins(a) => margins::run(c, a),
         Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
     }
 }

@@ -1,0 +1,534 @@
+//! Stability margins at the plant input (issue 26): loop-at-a-time gain, phase and delay
+//! margins, the balanced MIMO disk margin and the delay margin of one common delay on both
+//! inputs, for the continuous loop and for the sampled-data loop of MODEL.md (S-10.5).
+//!
+//! **The loop.** The plant (A, B) is linearized about its own trim (MODEL.md (S-10.2)); the
+//! controller is static state feedback u = K x in the paper's sign (LQR, MODEL.md (S-10.4)), or
+//! for the LQI the feedback of the plant states and of the integrators of v and h
+//! ([`super::lqi`]). A design on the rigid model acting on the flexible plant sees only the five
+//! rigid states: its gain is padded with zeros on the η columns (as the LqrRigid FMU and
+//! [`crate::analysis::Lqr::control`] do). The loop model is x' = A x + B u, u = K x, with the
+//! integrators (if any) appended to x: int' = (v, h) of x.
+//!
+//! **The sampled loop** is the one the FMUs fly (gauss-seidel ordering): the plant discretized
+//! exactly with a zero-order hold at the step h, Φ = e^{A h}, Γ = ∫₀ʰ e^{A s} ds B, the
+//! controller u_k = K x_k applied on [t_k, t_k + h), and the LQI's integrators advanced by
+//! forward Euler, int_{k+1} = int_k + h (v_k, h_k) ([`crate::sim::tracking`]). Its frequency
+//! response is taken at z = e^{jωh}, ω ∈ (0, π/h].
+//!
+//! **Definitions** (negative-feedback convention, L = −K (pI − A)⁻¹ B):
+//! * loop-at-a-time, input i broken and the other closed: L_i = −K_i (pI − A − B_j K_j)⁻¹ B_i.
+//!   Gain crossovers |L_i| = 1: the phase margin is 180° + ∠L_i (wrapped to (−180°, 180°]) at the
+//!   crossover of smallest |margin|, `gain_crossover_rad_s` that crossover; the delay margin is
+//!   the smallest (PM mod 360°)/ω over all gain crossovers. Phase crossovers (Im L_i = 0, Re L_i
+//!   < 0, and ω = π/h in the sampled loop where L is real): gain factors g = 1/|L_i|; the upper
+//!   gain margin is the smallest g > 1, the lower the largest g < 1 (in dB),
+//!   `phase_crossover_rad_s` the crossover of the smaller |dB| of the two;
+//! * disk margin (balanced, σ = 0): α_max = 1 / max_ω μ(S − I/2), S = (I + L)⁻¹, μ for two
+//!   complex scalar blocks, which for a 2 × 2 matrix equals its D-scaled upper bound
+//!   inf_d σ̄(D M D⁻¹) in closed form (the Frobenius norm of D M D⁻¹ is minimal at
+//!   d² = |m21|/|m12| and σ̄ rises with it at fixed |det M|). Gain range [(2 − α)/(2 + α),
+//!   (2 + α)/(2 − α)] (the upper one null for α ≥ 2), phase margin 2 atan(α/2);
+//! * `delay_margin_both_s`: the loop broken at both inputs, one common delay e^{−jωτ}: the
+//!   smallest τ with λ(L(jω)) e^{−jωτ} = −1 over the frequencies where an eigenvalue of L has
+//!   modulus 1. In the sampled loop the delay enters as e^{−jωτ} at z = e^{jωh}, which is exact
+//!   for whole steps (z^{−m}) and to O((ωh)²) for a fraction of a step.
+//!
+//! **Numerics.** Crossings and the disk-margin peak are found on a logarithmic grid
+//! ([`GRID_POINTS`] points over [`W_MIN`]..[`W_MAX`] rad/s, or ..π/h) and refined (bisection to
+//! 1e-13 relative in ω for crossings, golden section for the peak), so they are exact to
+//! rounding where the grid brackets them; a pair of crossings closer than one grid step (a
+//! resonance peak just touching |L| = 1) can be missed.
+//!
+//! **Unstable loops** have no margins: `stable` false and every margin `None`.
+//!
+//! No I/O.
+
+use super::lqi::{IntegralWeights, TRACKED, design_lqi};
+use super::lqr::{Weights, design};
+use super::modes::eigenvalues;
+use super::schedule::{InputLimits, Schedule, default_grid};
+use super::trim::{linearize, trim};
+use crate::model::Vehicle;
+use nalgebra::{Complex, DMatrix};
+use serde::Serialize;
+
+type C64 = Complex<f64>;
+
+/// Lowest frequency of the grid [rad/s].
+pub const W_MIN: f64 = 1e-4;
+/// Highest frequency of the continuous loop's grid [rad/s] (the sampled loop's is π/h).
+pub const W_MAX: f64 = 1e4;
+/// Points of the logarithmic frequency grid.
+pub const GRID_POINTS: usize = 6000;
+
+/// The linear loop x' = A x + B u, u = K x (paper sign), continuous (`dt` None) or discrete
+/// (x_{k+1} = A x_k + B u_k with sample time `dt`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LoopModel {
+    pub a: DMatrix<f64>,
+    pub b: DMatrix<f64>,
+    pub k: DMatrix<f64>,
+    pub dt: Option<f64>,
+}
+
+/// Margins of one input channel broken, the other closed (DESIGN.md "Margins").
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LoopMargins {
+    pub input: &'static str,
+    /// [lower, upper] in dB (None where no phase crossover bounds the gain that way).
+    pub gain_margin_db: [Option<f64>; 2],
+    pub phase_margin_deg: Option<f64>,
+    pub delay_margin_s: Option<f64>,
+    pub gain_crossover_rad_s: Option<f64>,
+    pub phase_crossover_rad_s: Option<f64>,
+}
+
+/// The balanced disk margin at the plant input.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct DiskMargin {
+    pub alpha_max: Option<f64>,
+    pub gain_margin_db: [Option<f64>; 2],
+    pub phase_margin_deg: Option<f64>,
+}
+
+/// The margins of one loop (continuous or sampled).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Margins {
+    /// The closed loop is stable (continuous: max Re λ(A + BK) < 0; sampled: the spectral
+    /// radius of Φ + ΓK < 1). Without it every margin is None.
+    pub stable: bool,
+    /// max Re λ (continuous) or max |λ| (sampled) of the closed loop.
+    pub closed_loop_max_re: Option<f64>,
+    pub closed_loop_spectral_radius: Option<f64>,
+    pub loops: Option<Vec<LoopMargins>>,
+    pub disk: Option<DiskMargin>,
+    pub delay_margin_both_s: Option<f64>,
+}
+
+/// Input names at the plant input.
+pub const INPUTS: [&str; 2] = ["phi", "delta_e"];
+
+impl LoopModel {
+    /// The loop of a plant (A_p, B_p) (n_p states) with a gain on the first `k.ncols() − n_int`
+    /// plant states (padded with zeros up to n_p) and `n_int` ∈ {0, 2} LQI integrators of v and h.
+    pub fn new(a_p: &DMatrix<f64>, b_p: &DMatrix<f64>, k: &DMatrix<f64>, n_int: usize) -> Result<Self, String> {
+        let n_p = a_p.nrows();
+        let n_d = k.ncols().checked_sub(n_int).ok_or("the gain has fewer columns than integrators")?;
+        if n_d > n_p || k.nrows() != 2 || b_p.shape() != (n_p, 2) || !(n_int == 0 || n_int == 2) {
+            return Err(format!(
+                "gain {}x{} ({n_int} integrators) does not fit the plant ({n_p} states, B {}x{})",
+                k.nrows(),
+                k.ncols(),
+                b_p.nrows(),
+                b_p.ncols()
+            ));
+        }
+        let n = n_p + n_int;
+        let mut a = DMatrix::zeros(n, n);
+        a.view_mut((0, 0), (n_p, n_p)).copy_from(a_p);
+        for (r, &i) in TRACKED.iter().enumerate().take(n_int) {
+            a[(n_p + r, i)] = 1.0;
+        }
+        let mut b = DMatrix::zeros(n, 2);
+        b.view_mut((0, 0), (n_p, 2)).copy_from(b_p);
+        let mut kk = DMatrix::zeros(2, n);
+        kk.view_mut((0, 0), (2, n_d)).copy_from(&k.view((0, 0), (2, n_d)));
+        if n_int > 0 {
+            kk.view_mut((0, n_p), (2, n_int)).copy_from(&k.view((0, n_d), (2, n_int)));
+        }
+        Ok(LoopModel { a, b, k: kk, dt: None })
+    }
+
+    /// The sampled-data loop of step h: the plant part discretized exactly with a ZOH
+    /// (e^{[[A, B], [0, 0]] h}), the integrators (the rows after the first `n_p`) by forward Euler.
+    pub fn sampled(&self, n_p: usize, h: f64) -> Result<Self, String> {
+        if !(h.is_finite() && h > 0.0) {
+            return Err(format!("step {h} is not allowed: expected a finite number > 0"));
+        }
+        let n = self.a.nrows();
+        let mut m = DMatrix::zeros(n_p + 2, n_p + 2);
+        m.view_mut((0, 0), (n_p, n_p)).copy_from(&(self.a.view((0, 0), (n_p, n_p)) * h));
+        m.view_mut((0, n_p), (n_p, 2)).copy_from(&(self.b.view((0, 0), (n_p, 2)) * h));
+        let e = m.exp();
+        let mut a = DMatrix::identity(n, n);
+        a.view_mut((0, 0), (n_p, n_p)).copy_from(&e.view((0, 0), (n_p, n_p)));
+        for r in n_p..n {
+            for c in 0..n_p {
+                a[(r, c)] = h * self.a[(r, c)];
+            }
+        }
+        let mut b = DMatrix::zeros(n, 2);
+        b.view_mut((0, 0), (n_p, 2)).copy_from(&e.view((0, n_p), (n_p, 2)));
+        Ok(LoopModel { a, b, k: self.k.clone(), dt: Some(h) })
+    }
+
+    /// The frequency variable at ω: jω or e^{jωh}.
+    fn p(&self, w: f64) -> C64 {
+        match self.dt {
+            None => C64::new(0.0, w),
+            Some(h) => C64::from_polar(1.0, w * h),
+        }
+    }
+
+    /// The top of the frequency grid.
+    fn w_top(&self) -> f64 {
+        self.dt.map_or(W_MAX, |h| std::f64::consts::PI / h)
+    }
+
+    /// −K_rows (pI − F)⁻¹ B_cols with F = A + B_closed K_closed.
+    fn response(&self, w: f64, broken: &[usize]) -> Option<DMatrix<C64>> {
+        let n = self.a.nrows();
+        let mut f = self.a.clone();
+        for j in (0..2).filter(|j| !broken.contains(j)) {
+            f += self.b.column(j) * self.k.row(j);
+        }
+        let p = self.p(w);
+        let m = DMatrix::from_fn(n, n, |r, c| if r == c { p } else { C64::new(0.0, 0.0) } - C64::new(f[(r, c)], 0.0));
+        let bb = DMatrix::from_fn(n, broken.len(), |r, c| C64::new(self.b[(r, broken[c])], 0.0));
+        let x = m.lu().solve(&bb)?;
+        let kk = DMatrix::from_fn(broken.len(), n, |r, c| C64::new(-self.k[(broken[r], c)], 0.0));
+        Some(kk * x)
+    }
+
+    /// L_i(ω), input i broken, the other closed.
+    pub fn siso(&self, i: usize, w: f64) -> C64 {
+        self.response(w, &[i]).map_or(C64::new(f64::NAN, f64::NAN), |m| m[(0, 0)])
+    }
+
+    /// L(ω), both inputs broken (2 × 2).
+    pub fn mimo(&self, w: f64) -> DMatrix<C64> {
+        self.response(w, &[0, 1]).unwrap_or_else(|| DMatrix::from_element(2, 2, C64::new(f64::NAN, f64::NAN)))
+    }
+
+    /// The logarithmic frequency grid (the sampled loop's ends exactly at π/h).
+    pub fn grid(&self) -> Vec<f64> {
+        let (l0, l1) = (W_MIN.ln(), self.w_top().ln());
+        let n = GRID_POINTS;
+        (0..n).map(|i| if i == n - 1 { self.w_top() } else { (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp() }).collect()
+    }
+
+    /// Eigenvalues of the closed loop A + B K.
+    pub fn closed_loop(&self) -> Option<Vec<(f64, f64)>> {
+        eigenvalues(&(&self.a + &self.b * &self.k))
+    }
+
+    /// All margins of the loop.
+    pub fn margins(&self) -> Margins {
+        let eig = self.closed_loop();
+        let (max_re, rho) = match &eig {
+            Some(e) => (
+                Some(e.iter().map(|z| z.0).fold(f64::NEG_INFINITY, f64::max)),
+                Some(e.iter().map(|z| z.0.hypot(z.1)).fold(0.0, f64::max)),
+            ),
+            None => (None, None),
+        };
+        let stable = match self.dt {
+            None => max_re.is_some_and(|r| r < 0.0),
+            Some(_) => rho.is_some_and(|r| r < 1.0),
+        };
+        let (max_re, rho) = if self.dt.is_none() { (max_re, None) } else { (None, rho) };
+        if !stable {
+            return Margins {
+                stable,
+                closed_loop_max_re: max_re,
+                closed_loop_spectral_radius: rho,
+                loops: None,
+                disk: None,
+                delay_margin_both_s: None,
+            };
+        }
+        let grid = self.grid();
+        let loops = (0..2).map(|i| self.loop_margins(i, &grid)).collect();
+        Margins {
+            stable,
+            closed_loop_max_re: max_re,
+            closed_loop_spectral_radius: rho,
+            loops: Some(loops),
+            disk: Some(self.disk(&grid)),
+            delay_margin_both_s: self.delay_margin_both(&grid),
+        }
+    }
+
+    fn loop_margins(&self, i: usize, grid: &[f64]) -> LoopMargins {
+        let l = |w: f64| self.siso(i, w);
+        let gain_x = roots(grid, |w| l(w).norm() - 1.0);
+        let mut phase_x: Vec<f64> = roots(grid, |w| l(w).im).into_iter().filter(|&w| l(w).re < 0.0).collect();
+        let top = *grid.last().expect("grid");
+        if self.dt.is_some() && l(top).re < 0.0 && !phase_x.iter().any(|&w| (w - top).abs() <= 1e-9 * top) {
+            phase_x.push(top);
+        }
+        // Phase margin at the crossover of smallest |PM|; delay margin over all crossovers.
+        let pm = |w: f64| {
+            let a = l(w).arg() + std::f64::consts::PI;
+            if a > std::f64::consts::PI { a - 2.0 * std::f64::consts::PI } else { a }
+        };
+        let crit = gain_x.iter().copied().min_by(|a, b| pm(*a).abs().total_cmp(&pm(*b).abs()));
+        let delay = gain_x.iter().map(|&w| pm(w).rem_euclid(2.0 * std::f64::consts::PI) / w).reduce(f64::min);
+        let db = |w: f64| -20.0 * l(w).norm().log10();
+        let upper = phase_x.iter().copied().filter(|&w| db(w) > 0.0).min_by(|a, b| db(*a).total_cmp(&db(*b)));
+        let lower = phase_x.iter().copied().filter(|&w| db(w) < 0.0).max_by(|a, b| db(*a).total_cmp(&db(*b)));
+        let phase_crit = [lower, upper].into_iter().flatten().min_by(|a, b| db(*a).abs().total_cmp(&db(*b).abs()));
+        LoopMargins {
+            input: INPUTS[i],
+            gain_margin_db: [lower.map(db), upper.map(db)],
+            phase_margin_deg: crit.map(|w| pm(w).to_degrees()),
+            delay_margin_s: delay,
+            gain_crossover_rad_s: crit,
+            phase_crossover_rad_s: phase_crit,
+        }
+    }
+
+    /// μ(S − I/2) at ω (S = (I + L)⁻¹), two complex scalar blocks.
+    pub fn disk_mu(&self, w: f64) -> f64 {
+        let l = self.mimo(w);
+        let ipl = DMatrix::<C64>::identity(2, 2) + l;
+        let Some(s) = ipl.try_inverse() else { return f64::INFINITY };
+        let m = s - DMatrix::<C64>::identity(2, 2) * C64::new(0.5, 0.0);
+        mu_2x2(&m)
+    }
+
+    fn disk(&self, grid: &[f64]) -> DiskMargin {
+        let mu: Vec<f64> = grid.iter().map(|&w| self.disk_mu(w)).collect();
+        // Refine the three highest local maxima of the grid by golden section.
+        let mut peaks: Vec<usize> = (0..grid.len())
+            .filter(|&k| (k == 0 || mu[k] >= mu[k - 1]) && (k + 1 == grid.len() || mu[k] >= mu[k + 1]))
+            .collect();
+        peaks.sort_by(|a, b| mu[*b].total_cmp(&mu[*a]));
+        let mut best = mu.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+        for &k in peaks.iter().take(3) {
+            let lo = grid[k.saturating_sub(1)].ln();
+            let hi = grid[(k + 1).min(grid.len() - 1)].ln();
+            best = best.max(golden_max(lo, hi, |x| self.disk_mu(x.exp())));
+        }
+        if !(best.is_finite() && best > 0.0) {
+            return DiskMargin { alpha_max: None, gain_margin_db: [None, None], phase_margin_deg: None };
+        }
+        disk_from_alpha(1.0 / best)
+    }
+
+    fn delay_margin_both(&self, grid: &[f64]) -> Option<f64> {
+        let eig = |w: f64| eig_2x2(&self.mimo(w));
+        let xs = roots(grid, |w| {
+            let (a, b) = eig(w);
+            (a.norm() - 1.0) * (b.norm() - 1.0)
+        });
+        xs.into_iter()
+            .map(|w| {
+                let (a, b) = eig(w);
+                let lam = if (a.norm() - 1.0).abs() <= (b.norm() - 1.0).abs() { a } else { b };
+                (lam.arg() - std::f64::consts::PI).rem_euclid(2.0 * std::f64::consts::PI) / w
+            })
+            .reduce(f64::min)
+    }
+}
+
+/// The control law whose margins are taken.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Law {
+    /// The LQR of MODEL.md (S-10.4) designed at the condition.
+    Lqr,
+    /// The LQI of [`super::lqi`] designed at the condition.
+    Lqi,
+    /// The LQI gain schedule over the default grid ([`default_grid`]), interpolated at the
+    /// condition (the LqiScheduled FMU's law with the reference at the condition).
+    LqiScheduled,
+}
+
+impl Law {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Law::Lqr => "lqr",
+            Law::Lqi => "lqi",
+            Law::LqiScheduled => "lqi-scheduled",
+        }
+    }
+}
+
+/// The margins of a design on a plant at a condition (DESIGN.md "Margins" JSON).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    pub design: &'static str,
+    pub plant: &'static str,
+    pub controller: &'static str,
+    pub mach: f64,
+    pub altitude: f64,
+    pub step: f64,
+    pub continuous: Margins,
+    pub sampled: Margins,
+    /// Why the schedule's point was clamped, if it was (lqi-scheduled).
+    pub note: Option<String>,
+    #[serde(skip)]
+    pub loops: [LoopModel; 2],
+}
+
+fn model_name(v: &Vehicle) -> &'static str {
+    if v.n_states() == 5 { "rigid" } else { "flexible" }
+}
+
+/// The margins of `law` designed on `design_model` and acting on `plant` at (Mach, altitude),
+/// continuous and sampled at `step`. The plant is linearized about its own trim; `limits` are the
+/// flyability limits of the schedule's grid points (lqi-scheduled).
+#[allow(clippy::too_many_arguments)]
+pub fn analyse(
+    design_model: &Vehicle,
+    plant: &Vehicle,
+    law: Law,
+    mach: f64,
+    altitude: f64,
+    step: f64,
+    w: &Weights,
+    iw: &IntegralWeights,
+    limits: &InputLimits,
+) -> Result<Report, String> {
+    if !(step.is_finite() && step > 0.0 && step <= 1.0) {
+        return Err(format!("--step {step} is not allowed: expected a number in (0, 1] s"));
+    }
+    if plant.n_states() < design_model.n_states() {
+        return Err("a flexible design cannot act on the rigid plant (it needs the eta states)".into());
+    }
+    let (k, n_int, note) = match law {
+        Law::Lqr => (design(design_model, mach, altitude, w).map_err(|e| e.to_string())?.k, 0, None),
+        Law::Lqi => (design_lqi(design_model, mach, altitude, w, iw).map_err(|e| e.to_string())?.k, 2, None),
+        Law::LqiScheduled => {
+            let (dm, dh) = default_grid();
+            let s = Schedule::design(design_model, &dm, &dh, w, iw, limits)?;
+            let p = s.interpolate(mach, altitude)?;
+            (p.k, 2, p.clamped)
+        }
+    };
+    let t = trim(plant, mach, altitude).map_err(|e| format!("the plant: {e}"))?;
+    let (a, b) = linearize(plant, &t.x, &t.u).map_err(|e| format!("the plant's linearization: {e}"))?;
+    let cont = LoopModel::new(&a, &b, &k, n_int)?;
+    let samp = cont.sampled(a.nrows(), step)?;
+    Ok(Report {
+        design: model_name(design_model),
+        plant: model_name(plant),
+        controller: law.as_str(),
+        mach,
+        altitude,
+        step,
+        continuous: cont.margins(),
+        sampled: samp.margins(),
+        note,
+        loops: [cont, samp],
+    })
+}
+
+/// The disk margin's gain range and phase margin from α (balanced, σ = 0).
+pub fn disk_from_alpha(alpha: f64) -> DiskMargin {
+    let lower = 20.0 * ((2.0 - alpha) / (2.0 + alpha)).log10();
+    let upper = (alpha < 2.0).then(|| 20.0 * ((2.0 + alpha) / (2.0 - alpha)).log10());
+    DiskMargin {
+        alpha_max: Some(alpha),
+        gain_margin_db: [(alpha < 2.0).then_some(lower), upper],
+        phase_margin_deg: Some((2.0 * (alpha / 2.0).atan()).to_degrees()),
+    }
+}
+
+/// μ of a 2 × 2 complex matrix for two complex scalar blocks: inf_d σ̄(diag(d, 1) M diag(1/d, 1)).
+pub fn mu_2x2(m: &DMatrix<C64>) -> f64 {
+    let (a, b, c, d) = (m[(0, 0)], m[(0, 1)], m[(1, 0)], m[(1, 1)]);
+    let f = a.norm_sqr() + d.norm_sqr() + 2.0 * b.norm() * c.norm();
+    let det = (a * d - b * c).norm();
+    ((f + (f * f - 4.0 * det * det).max(0.0).sqrt()) / 2.0).sqrt()
+}
+
+/// The two eigenvalues of a 2 × 2 complex matrix.
+fn eig_2x2(m: &DMatrix<C64>) -> (C64, C64) {
+    let tr = m[(0, 0)] + m[(1, 1)];
+    let det = m[(0, 0)] * m[(1, 1)] - m[(0, 1)] * m[(1, 0)];
+    let disc = (tr * tr - det * 4.0).sqrt();
+    ((tr + disc) / 2.0, (tr - disc) / 2.0)
+}
+
+/// The zeros of f over the grid: each sign change between neighbours refined by bisection in
+/// log ω (to 1e-13 relative). A sign change across a non-finite value is skipped.
+fn roots(grid: &[f64], f: impl Fn(f64) -> f64) -> Vec<f64> {
+    let v: Vec<f64> = grid.iter().map(|&w| f(w)).collect();
+    let mut out = vec![];
+    for k in 0..grid.len() - 1 {
+        let (fa, fb) = (v[k], v[k + 1]);
+        if !(fa.is_finite() && fb.is_finite()) {
+            continue;
+        }
+        if fa == 0.0 {
+            out.push(grid[k]);
+            continue;
+        }
+        if fa.signum() == fb.signum() || fb == 0.0 && k + 2 < grid.len() {
+            continue;
+        }
+        let (mut lo, mut hi, mut flo) = (grid[k].ln(), grid[k + 1].ln(), fa);
+        while hi - lo > 1e-13 {
+            let mid = 0.5 * (lo + hi);
+            let fm = f(mid.exp());
+            if fm == 0.0 {
+                lo = mid;
+                hi = mid;
+                break;
+            }
+            if fm.signum() == flo.signum() {
+                lo = mid;
+                flo = fm;
+            } else {
+                hi = mid;
+            }
+        }
+        out.push((0.5 * (lo + hi)).exp());
+    }
+    out
+}
+
+/// The maximum of f on [lo, hi] by golden-section search (f unimodal there), to 1e-12 in x.
+fn golden_max(mut lo: f64, mut hi: f64, f: impl Fn(f64) -> f64) -> f64 {
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let (mut x1, mut x2) = (hi - g * (hi - lo), lo + g * (hi - lo));
+    let (mut f1, mut f2) = (f(x1), f(x2));
+    while hi - lo > 1e-12 {
+        if f1 < f2 {
+            lo = x1;
+            x1 = x2;
+            f1 = f2;
+            x2 = lo + g * (hi - lo);
+            f2 = f(x2);
+        } else {
+            hi = x2;
+            x2 = x1;
+            f2 = f1;
+            x1 = hi - g * (hi - lo);
+            f1 = f(x1);
+        }
+    }
+    f1.max(f2).max(f(lo)).max(f(hi))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// μ of a 2 × 2 matrix equals its D-scaled σ̄ minimized by a fine scan over d, and is
+    /// between the spectral radius and σ̄.
+    #[test]
+    fn mu_closed_form() {
+        let m = DMatrix::from_row_slice(2, 2, &[
+            C64::new(0.3, -0.2),
+            C64::new(1.7, 0.4),
+            C64::new(-0.05, 0.1),
+            C64::new(0.6, 0.9),
+        ]);
+        let scan = (-4000..=4000)
+            .map(|i| {
+                let d = (i as f64 * 1e-3).exp();
+                let mut s = m.clone();
+                s[(0, 1)] *= d;
+                s[(1, 0)] /= d;
+                s.singular_values()[0]
+            })
+            .fold(f64::INFINITY, f64::min);
+        let mu = mu_2x2(&m);
+        assert!((mu - scan).abs() <= 1e-6 * scan, "{mu} vs {scan}");
+        let (a, b) = eig_2x2(&m);
+        assert!(mu >= a.norm().max(b.norm()) - 1e-12 && mu <= m.singular_values()[0] + 1e-12);
+    }
+}
