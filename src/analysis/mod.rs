@@ -3,6 +3,7 @@
 
 pub mod envelope;
 pub mod lqi;
+pub mod lpv;
 pub mod lqr;
 pub mod margins;
 pub mod modes;

@@ -15,6 +15,8 @@
 //! pandas and python-control conversions.
 #![allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
+mod margins;
+
 use numpy::ndarray::Array2;
 use numpy::{
     IntoPyArray, PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2, PyUntypedArrayMethods,
@@ -1253,6 +1255,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(_envelope, m)?)?;
     m.add_function(wrap_pyfunction!(_judge, m)?)?;
     m.add_function(wrap_pyfunction!(_scenario, m)?)?;
+    margins::register(m)?;
     m.add("DEFAULTS", defaults(py)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

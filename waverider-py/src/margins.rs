@@ -1,0 +1,106 @@
+//! The robustness analysis of issue 26 for Python: ``_margins`` (the JSON of ``waverider
+//! margins --json`` as text, which ``waverider.robustness.margins`` parses into the same dict)
+//! and ``_lpv`` (the arrays of ``waverider lpv``'s lpv.npz, which ``waverider.robustness.lpv``
+//! makes an xarray Dataset). Registered by one line of the module init ([`register`]).
+
+use numpy::ndarray::ArrayD;
+use numpy::{IntoPyArray, PyArray1};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use waverider::analysis::margins::{Law, analyse};
+use waverider::analysis::{IntegralWeights, Weights};
+use waverider::model::Vehicle;
+use waverider::sim::tracking::OUTPUT_LIMITS;
+
+/// The margins of ``waverider margins``: ``design``/``plant`` "rigid" or "flexible",
+/// ``controller`` "lqr", "lqi" or "lqi-scheduled". Returns the CLI's JSON text.
+#[pyfunction]
+#[pyo3(signature = (mach, altitude, design, plant, controller, step, params))]
+#[allow(clippy::too_many_arguments)]
+fn _margins(
+    py: Python<'_>,
+    mach: f64,
+    altitude: f64,
+    design: &str,
+    plant: &str,
+    controller: &str,
+    step: f64,
+    params: Option<&Bound<'_, PyDict>>,
+) -> PyResult<String> {
+    if !(mach.is_finite() && mach > 1.0) {
+        return Err(PyValueError::new_err(format!("mach: {mach} is not allowed: expected a finite number > 1")));
+    }
+    if !altitude.is_finite() {
+        return Err(PyValueError::new_err(format!("altitude: {altitude} is not allowed: expected a finite number")));
+    }
+    let law = match controller {
+        "lqr" => Law::Lqr,
+        "lqi" => Law::Lqi,
+        "lqi-scheduled" => Law::LqiScheduled,
+        _ => {
+            return Err(PyValueError::new_err(format!(
+                "controller: expected 'lqr', 'lqi' or 'lqi-scheduled', got '{controller}'"
+            )));
+        }
+    };
+    let veh = |m: &str, what: &str| -> PyResult<Vehicle> {
+        Vehicle::new(crate::model_params(m, params, what)?).map_err(|e| PyValueError::new_err(e.to_string()))
+    };
+    let (d, p) = (veh(design, "design")?, veh(plant, "plant")?);
+    let r = py
+        .detach(|| {
+            analyse(&d, &p, law, mach, altitude, step, &Weights::default(), &IntegralWeights::default(), &OUTPUT_LIMITS)
+        })
+        .map_err(|e| PyValueError::new_err(e.trim_start_matches("--").to_string()))?;
+    serde_json::to_string(&r).map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+/// The LPV model of ``waverider lpv`` over ``mach`` × ``altitude`` (``(start, stop, step)``
+/// each): a dict of the NPZ's arrays (``A`` (Nm, Nh, n, n), ``B``, ``x_trim``, ``u_trim``,
+/// ``trimmed``, ``flyable``; ``mach``, ``altitude``, ``states``, ``inputs``, ``cause``, ``model``,
+/// ``method``).
+#[pyfunction]
+#[pyo3(signature = (mach, altitude, model, exact, params))]
+fn _lpv<'py>(
+    py: Python<'py>,
+    mach: (f64, f64, f64),
+    altitude: (f64, f64, f64),
+    model: &str,
+    exact: bool,
+    params: Option<&Bound<'py, PyDict>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let machs = crate::grid("mach", mach)?;
+    let alts = crate::grid("altitude", altitude)?;
+    if let Some(m) = machs.iter().find(|m| !(**m > 1.0)) {
+        return Err(PyValueError::new_err(format!("mach: {m} is not allowed: expected Mach numbers > 1")));
+    }
+    let p = crate::model_params(model, params, "model")?;
+    let l = py
+        .detach(|| waverider::analysis::lpv::lpv(&p, &machs, &alts, exact, &OUTPUT_LIMITS))
+        .map_err(PyValueError::new_err)?;
+    let (nm, nh, n) = (machs.len(), alts.len(), l.n);
+    let arr = |shape: Vec<usize>, v: Vec<f64>| ArrayD::from_shape_vec(shape, v).expect("shape").into_pyarray(py);
+    let d = PyDict::new(py);
+    d.set_item("mach", PyArray1::from_vec(py, l.mach.clone()))?;
+    d.set_item("altitude", PyArray1::from_vec(py, l.altitude.clone()))?;
+    d.set_item("A", arr(vec![nm, nh, n, n], l.a))?;
+    d.set_item("B", arr(vec![nm, nh, n, 2], l.b))?;
+    d.set_item("x_trim", arr(vec![nm, nh, n], l.x_trim))?;
+    d.set_item("u_trim", arr(vec![nm, nh, 2], l.u_trim))?;
+    let bools = |v: Vec<bool>| ArrayD::from_shape_vec(vec![nm, nh], v).expect("shape").into_pyarray(py);
+    d.set_item("trimmed", bools(l.trimmed))?;
+    d.set_item("flyable", bools(l.flyable))?;
+    d.set_item("cause", l.cause)?;
+    d.set_item("states", waverider::model::STATE_NAMES[..n].to_vec())?;
+    d.set_item("inputs", waverider::model::INPUT_NAMES.to_vec())?;
+    d.set_item("model", l.model)?;
+    d.set_item("method", l.method)?;
+    Ok(d)
+}
+
+/// Add this module's functions to the native module.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(_margins, m)?)?;
+    m.add_function(wrap_pyfunction!(_lpv, m)?)
+}
