@@ -6,6 +6,7 @@
 //! `--json`. Bad input exits with status 2 and one line on stderr.
 
 mod envelope;
+mod lpv;
 mod margins;
 mod paper;
 
@@ -118,6 +119,8 @@ enum Command {
     /// The trimmable envelope over Mach x altitude: per point the trim or the cause of no trim,
     /// short-period root, aeroelastic modes, thrust margin, LQR existence; CSV, JSON, PNG maps.
     Envelope(EnvelopeArgs),
+    /// The LPV model of the envelope: trims and A, B over Mach x altitude (NPZ and JSON).
+    Lpv(lpv::LpvArgs),
     /// Stability margins at the plant input (loop-at-a-time, disk, delay), continuous and sampled.
     Margins(margins::MarginsArgs),
     /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
@@ -392,7 +395,7 @@ fn main() -> ExitCode {
 /// --mach and --altitude as numbers (every command but `envelope`, whose grids they are), with
 /// the design condition as the default.
 fn resolve_flight_condition(cli: &mut Cli) -> Result<(), String> {
-    if matches!(cli.command, Command::Envelope(_)) {
+    if matches!(cli.command, Command::Envelope(_) | Command::Lpv(_)) {
         return Ok(());
     }
     let number = |flag: &str, v: &Option<String>, default: f64| -> Result<f64, String> {
@@ -480,6 +483,9 @@ fn run(cli: &Cli) -> CliResult {
     if let Command::Envelope(a) = &cli.command {
         return envelope::run(c, a);
     }
+    if let Command::Lpv(a) = &cli.command {
+        return lpv::run(c, a);
+    }
     check_flight_condition(c.mach, c.altitude)?;
     let lqi_scheduled = matches!(&cli.command, Command::Simulate(a) if a.controller == CtrlKind::LqiScheduled);
     if design_model_set(c)?.is_some() && !lqi_scheduled {
@@ -497,7 +503,7 @@ fn run(cli: &Cli) -> CliResult {
         Command::Simulate(a) => cmd_simulate(c, a),
         Command::Verdict(a) => cmd_verdict(c, a),
         Command::Scenario => cmd_scenario(c),
-        Command::Envelope(_) => unreachable!("handled above"),
+        Command::Envelope(_) | Command::Lpv(_) => unreachable!("handled above"),
         Command::Margins(a) => margins::run(c, a),
         Command::Paper { out } => paper::write(c.json, out).map_err(|e| e.to_string()),
     }
