@@ -21,7 +21,7 @@
 //!   Gain crossovers |L_i| = 1: the phase margin is 180° + ∠L_i (wrapped to (−180°, 180°]) at the
 //!   crossover of smallest |margin|, `gain_crossover_rad_s` that crossover; the delay margin is
 //!   the smallest (PM mod 360°)/ω over all gain crossovers. Phase crossovers (Im L_i = 0, Re L_i
-//!   < 0, and ω = π/h in the sampled loop where L is real): gain factors g = 1/|L_i|; the upper
+//!   < 0, and at ω = 0 and, in the sampled loop, ω = π/h, where L is real): gain factors g = 1/|L_i|; the upper
 //!   gain margin is the smallest g > 1, the lower the largest g < 1 (in dB),
 //!   `phase_crossover_rad_s` the crossover of the smaller |dB| of the two;
 //! * disk margin (balanced, σ = 0): α_max = 1 / max_ω μ(S − I/2), S = (I + L)⁻¹, μ for two
@@ -257,6 +257,10 @@ impl LoopModel {
         let top = *grid.last().expect("grid");
         if self.dt.is_some() && l(top).re < 0.0 && !phase_x.iter().any(|&w| (w - top).abs() <= 1e-9 * top) {
             phase_x.push(top);
+        }
+        // ω = 0, where L is real (finite unless the loop has a pole at s = 0 / z = 1).
+        if l(0.0).re < 0.0 {
+            phase_x.insert(0, 0.0);
         }
         // Phase margin at the crossover of smallest |PM|; delay margin over all crossovers.
         let pm = |w: f64| {
