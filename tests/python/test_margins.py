@@ -247,3 +247,91 @@ def test_bad_arguments_raise_value_error(kw):
 
     with pytest.raises(ValueError):
         wr.margins(**kw)
+
+
+# --- the LPV model (waverider lpv, waverider.lpv) -------------------------------------------------
+
+LPV_GRID = (("--mach", "8:10:0.5"), ("--altitude", "24000:27000:1000"))
+
+
+@pytest.fixture(scope="module")
+def lpv_files(tmp_path_factory):
+    import subprocess
+
+    from conftest import ROOT
+
+    out = tmp_path_factory.mktemp("lpv")
+    args = [a for pair in LPV_GRID for a in pair]
+    r = subprocess.run([str(ROOT / "target" / "release" / "waverider"), "lpv", *args, "--out", str(out)],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    return out
+
+
+def test_lpv_npz_json_and_dataset_agree(lpv_files):
+    import json
+
+    import waverider as wr
+
+    z = np.load(lpv_files / "lpv.npz")
+    assert set(z.files) >= {"mach", "altitude", "A", "B", "x_trim", "u_trim", "trimmed", "states", "inputs"}
+    ds = wr.lpv(mach=(8, 10, 0.5), altitude=(24000, 27000, 1000))
+    assert ds["A"].dims == ("mach", "altitude", "state", "state_in") and ds["B"].dims[-1] == "input"
+    assert z["A"].shape == (5, 4, 11, 11) and z["B"].shape == (5, 4, 11, 2) and z["trimmed"].dtype == bool
+    assert list(z["states"]) == list(ds["state"].values) == list(wr.STATE_NAMES)
+    assert list(z["inputs"]) == ["phi", "delta_e"]
+    for name in ["A", "B", "x_trim", "u_trim", "trimmed"]:
+        np.testing.assert_array_equal(z[name], ds[name].values, err_msg=name)
+    np.testing.assert_array_equal(z["mach"], [8, 8.5, 9, 9.5, 10])
+    j = json.loads((lpv_files / "lpv.json").read_text())
+    a_json = np.array([[[[np.nan if v is None else v for v in row] for row in p] for p in m] for m in j["A"]])
+    np.testing.assert_array_equal(a_json, z["A"])
+    # Ma 9 below 25 km, Ma 9.5 below 26 km and Ma 10 below 27 km have no flexible trim (the
+    # elevator's shock detaches): marked, NaN, with the cause.
+    t = z["trimmed"]
+    assert not t[2, 0] and t[2, 1] and not t[3, 1] and t[3, 2] and not t[4, 2] and t[4, 3]
+    assert np.isnan(z["A"][~t]).all() and np.isfinite(z["A"][t]).all() and np.isnan(z["x_trim"][~t]).all()
+    assert all("shock detaches" in c for c in ds["cause"].values[~t]) and all(c == "" for c in ds["cause"].values[t])
+
+
+def test_lpv_point_equals_the_single_linearization(waverider, lpv_files):
+    """Ma 8 / 26 km of the grid against `waverider linearize` there (the direct trim; the LPV's
+    comes by continuation down the column: the same trim, hence the same central differences)."""
+    z = np.load(lpv_files / "lpv.npz")
+    lin = waverider("linearize", "--mach", "8", "--altitude", "26000")
+    np.testing.assert_allclose(z["x_trim"][0, 2], lin["x"], rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(z["A"][0, 2], lin["A"], rtol=1e-6, atol=1e-9 * np.abs(lin["A"]).max())
+    np.testing.assert_allclose(z["B"][0, 2], lin["B"], rtol=1e-6, atol=1e-9 * np.abs(lin["B"]).max())
+
+
+def test_lpv_netcdf_and_mat_round_trip(tmp_path):
+    import scipy.io
+    import xarray as xr
+
+    import waverider as wr
+
+    ds = wr.lpv(mach=(8, 10, 0.5), altitude=(24000, 27000, 1000), model="rigid", exact=True)
+    assert ds.sizes["state"] == 5 and ds.attrs["method"] == "exact"
+    ds.to_netcdf(tmp_path / "lpv.nc", engine="h5netcdf")
+    back = xr.load_dataset(tmp_path / "lpv.nc", engine="h5netcdf")
+    assert back.identical(ds)
+    wr.robustness.to_mat(ds, str(tmp_path / "lpv.mat"))
+    m = scipy.io.loadmat(tmp_path / "lpv.mat")
+    assert m["A"].shape == (5, 5, 5, 4) and m["B"].shape == (5, 2, 5, 4) and m["C"].shape == (5, 5, 5, 4)
+    for i in range(5):
+        for k in range(4):
+            np.testing.assert_array_equal(m["A"][:, :, i, k], ds["A"].values[i, k])
+            np.testing.assert_array_equal(m["B"][:, :, i, k], ds["B"].values[i, k])
+            np.testing.assert_array_equal(m["C"][:, :, i, k], np.eye(5))
+            np.testing.assert_array_equal(m["x_trim"][:, i, k], ds["x_trim"].values[i, k])
+    np.testing.assert_array_equal(m["mach"].ravel(), ds["mach"].values)
+    assert [str(s[0]) for s in m["states"].ravel()] == list(ds["state"].values)
+
+
+@pytest.mark.parametrize("kw", [{"mach": (8, 7, 0.5)}, {"mach": (0.5, 1, 0.5)}, {"model": "stiff"},
+                                {"altitude": (1, 2, 0)}])
+def test_lpv_bad_arguments_raise_value_error(kw):
+    import waverider as wr
+
+    with pytest.raises(ValueError):
+        wr.lpv(**kw)
