@@ -32,7 +32,7 @@ import numpy.typing as npt
 
 from . import _native
 from ._native import Lqr, LqrError, ModelError, NoTrimError, Trim
-from .robustness import lpv, margins  # noqa: F401  (issue 26: waverider.margins, waverider.lpv)
+from .robustness import lpv as lpv, margins as margins  # issue 26: waverider.margins, waverider.lpv
 
 if TYPE_CHECKING:
     import pandas
