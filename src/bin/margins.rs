@@ -190,3 +190,78 @@ fn plot(path: &Path, r: &Report) -> Result<(), String> {
         Err(e) => Err(fail(e.to_string())),
     }
 }
+
+/// The paper report's robustness section (`waverider paper`): the margins of the paper's rigid
+/// LQR (MODEL.md (S-10.4)) at Ma 8 / 26 km on the rigid and on the flexible plant, beside the
+/// flexible LQR on the flexible plant, continuous and sampled at 5 ms.
+pub(crate) fn paper_section(mach: f64, altitude: f64) -> Result<String, String> {
+    use std::fmt::Write as _;
+    let rigid = Vehicle::new(waverider::model::Params::rigid()).map_err(|e| e.to_string())?;
+    let flex = Vehicle::new(waverider::model::Params::default()).map_err(|e| e.to_string())?;
+    let mut s = format!(
+        "\n## Robustness (issue 26): margins at the plant input, Ma {mach} / {} km\n\n\
+         Loop-at-a-time (one input broken, the other closed): gain margins lower/upper [dB], phase \
+         margin [deg], delay margin [s]; the balanced disk margin α_max of both inputs at once; the \
+         delay margin of one delay on both inputs. The sampled loop holds the input for 5 ms (ZOH). \
+         The paper's rigid LQR, whose design model has no aeroelastic modes, does not stabilize the \
+         flexible plant: it has no margins at all.\n\n\
+         | design on plant | loop | φ: GM [dB], PM, delay | δe: GM [dB], PM, delay | disk α_max | delay, both [s] |\n\
+         |---|---|---|---|---|---|\n",
+        altitude / 1000.0
+    );
+    let cases = [("rigid LQR on the rigid plant", &rigid, &rigid), ("rigid LQR on the flexible plant", &rigid, &flex), (
+        "flexible LQR on the flexible plant",
+        &flex,
+        &flex,
+    )];
+    for (label, d, p) in cases {
+        let r = analyse(
+            d,
+            p,
+            Law::Lqr,
+            mach,
+            altitude,
+            0.005,
+            &Weights::default(),
+            &IntegralWeights::default(),
+            &OUTPUT_LIMITS,
+        )?;
+        for (kind, m) in [("continuous", &r.continuous), ("sampled, 5 ms", &r.sampled)] {
+            let _ = match (&m.loops, &m.disk) {
+                (Some(l), Some(disk)) => {
+                    let cell = |l: &waverider::analysis::margins::LoopMargins| {
+                        format!(
+                            "{} / {}, {}°, {} s",
+                            f(l.gain_margin_db[0], 2),
+                            f(l.gain_margin_db[1], 2),
+                            f(l.phase_margin_deg, 1),
+                            f(l.delay_margin_s, 4)
+                        )
+                    };
+                    writeln!(
+                        s,
+                        "| {label} | {kind} | {} | {} | {} | {} |",
+                        cell(&l[0]),
+                        cell(&l[1]),
+                        f(disk.alpha_max, 4),
+                        f(m.delay_margin_both_s, 4)
+                    )
+                }
+                _ => {
+                    let why = match (m.closed_loop_max_re, m.closed_loop_spectral_radius) {
+                        (Some(re), _) => format!("max Re = {re:+.4} 1/s"),
+                        (_, Some(rho)) => format!("spectral radius {rho:.6}"),
+                        _ => String::new(),
+                    };
+                    writeln!(s, "| {label} | {kind} | unstable ({why}): no margins | | | |")
+                }
+            };
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nReproduced by `waverider margins --design rigid`, `waverider margins --design rigid --plant flexible` \
+         and `waverider margins --design flexible` (`--json` for every field, `--plot FILE.png` for the Bode/Nyquist figure)."
+    );
+    Ok(s)
+}

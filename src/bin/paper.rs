@@ -238,6 +238,8 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
         writeln!(w, "| {label} | {:+.4} |", linear_max_re(plant, k)?)?;
     }
 
+    write!(w, "{}", crate::margins::paper_section(DESIGN_MACH, DESIGN_ALTITUDE)?)?;
+
     // Closed loops
     writeln!(
         w,

@@ -335,3 +335,29 @@ def test_lpv_bad_arguments_raise_value_error(kw):
 
     with pytest.raises(ValueError):
         wr.lpv(**kw)
+
+
+def test_paper_report_has_the_margins_section(waverider, tmp_path):
+    """`waverider paper`'s robustness section: the rigid LQR on the flexible plant is reported
+    unstable, the other rows carry the numbers of `waverider margins`."""
+    import re
+    import subprocess
+
+    from conftest import ROOT
+
+    r = subprocess.run([str(ROOT / "target" / "release" / "waverider"), "paper", "--out", str(tmp_path)],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    md = (tmp_path / "report.md").read_text()
+    body = md.split("## Robustness (issue 26)", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in body.splitlines() if line.startswith("| ") and "LQR" in line]
+    assert len(rows) == 6, rows
+    assert all("unstable" in row for row in rows if "rigid LQR on the flexible plant" in row)
+    for row, (design, kind) in zip([rows[0], rows[1], rows[4], rows[5]],
+                                   [("rigid", "continuous"), ("rigid", "sampled"), ("flexible", "continuous"),
+                                    ("flexible", "sampled")]):
+        m = waverider("margins", "--design", design)[kind]
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        assert float(cells[4]) == round(m["disk"]["alpha_max"], 4), (row, m["disk"])
+        assert float(cells[5]) == round(m["delay_margin_both_s"], 4), row
+        assert re.search(rf"{m['loops'][1]['delay_margin_s']:.4f} s", cells[3]), row
