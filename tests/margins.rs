@@ -115,7 +115,8 @@ fn cli_json_has_the_design_fields() {
     let m = &v["sampled"];
     assert_eq!(m["loops"][0]["input"], "phi");
     assert_eq!(m["loops"][1]["input"], "delta_e");
-    for key in ["gain_margin_db", "phase_margin_deg", "delay_margin_s", "gain_crossover_rad_s", "phase_crossover_rad_s"] {
+    for key in ["gain_margin_db", "phase_margin_deg", "delay_margin_s", "gain_crossover_rad_s", "phase_crossover_rad_s"]
+    {
         assert!(m["loops"][1].get(key).is_some(), "{key}");
     }
     assert!(m["disk"]["alpha_max"].as_f64().unwrap() > 0.5 && m["delay_margin_both_s"].as_f64().unwrap() > 0.0);

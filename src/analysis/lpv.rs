@@ -52,7 +52,8 @@ pub fn lpv(
 ) -> Result<Lpv, String> {
     let veh = Vehicle::new(params.clone()).map_err(|e| e.to_string())?;
     let n = veh.n_states();
-    let env = envelope(params, machs, altitudes, &Options { limits: *limits, lqr: false, weights: Weights::default() })?;
+    let env =
+        envelope(params, machs, altitudes, &Options { limits: *limits, lqr: false, weights: Weights::default() })?;
     let lin = crate::parallel::map(&env.points, |p| {
         let (xv, u) = (p.x.as_ref()?, p.u?);
         let mut x = State::zeros();

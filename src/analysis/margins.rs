@@ -205,7 +205,9 @@ impl LoopModel {
     pub fn grid(&self) -> Vec<f64> {
         let (l0, l1) = (W_MIN.ln(), self.w_top().ln());
         let n = GRID_POINTS;
-        (0..n).map(|i| if i == n - 1 { self.w_top() } else { (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp() }).collect()
+        (0..n)
+            .map(|i| if i == n - 1 { self.w_top() } else { (l0 + (l1 - l0) * i as f64 / (n - 1) as f64).exp() })
+            .collect()
     }
 
     /// Eigenvalues of the closed loop A + B K.
@@ -515,12 +517,11 @@ mod tests {
     /// between the spectral radius and σ̄.
     #[test]
     fn mu_closed_form() {
-        let m = DMatrix::from_row_slice(2, 2, &[
-            C64::new(0.3, -0.2),
-            C64::new(1.7, 0.4),
-            C64::new(-0.05, 0.1),
-            C64::new(0.6, 0.9),
-        ]);
+        let m = DMatrix::from_row_slice(
+            2,
+            2,
+            &[C64::new(0.3, -0.2), C64::new(1.7, 0.4), C64::new(-0.05, 0.1), C64::new(0.6, 0.9)],
+        );
         let scan = (-4000..=4000)
             .map(|i| {
                 let d = (i as f64 * 1e-3).exp();

@@ -2,8 +2,8 @@
 //! (MODEL.md §10). `analysis` uses `model` and nothing else of this crate.
 
 pub mod envelope;
-pub mod lqi;
 pub mod lpv;
+pub mod lqi;
 pub mod lqr;
 pub mod margins;
 pub mod modes;

@@ -98,7 +98,9 @@ pub(crate) fn run(c: &Common, a: &MarginsArgs) -> Result<(), String> {
     if let Some(n) = &r.note {
         println!("  note: {n}");
     }
-    for (name, m) in [("continuous loop", &r.continuous), (&*format!("sampled loop (ZOH, h = {} s)", r.step), &r.sampled)] {
+    for (name, m) in
+        [("continuous loop", &r.continuous), (&*format!("sampled loop (ZOH, h = {} s)", r.step), &r.sampled)]
+    {
         print_margins(name, m);
     }
     if let Some(path) = &a.plot {
@@ -169,7 +171,9 @@ fn plot(path: &Path, r: &Report) -> Result<(), String> {
     let python = std::env::var("WAVERIDER_PYTHON").ok().unwrap_or_else(|| {
         if Path::new(".venv/bin/python").exists() { ".venv/bin/python".into() } else { "python3".into() }
     });
-    let fail = |e: String| format!("--plot {}: '{python}' failed: {e} (needs matplotlib; set WAVERIDER_PYTHON)", path.display());
+    let fail = |e: String| {
+        format!("--plot {}: '{python}' failed: {e} (needs matplotlib; set WAVERIDER_PYTHON)", path.display())
+    };
     let mut child = std::process::Command::new(&python)
         .arg("-c")
         .arg(PLOT_SCRIPT)
@@ -209,11 +213,11 @@ pub(crate) fn paper_section(mach: f64, altitude: f64) -> Result<String, String> 
          |---|---|---|---|---|---|\n",
         altitude / 1000.0
     );
-    let cases = [("rigid LQR on the rigid plant", &rigid, &rigid), ("rigid LQR on the flexible plant", &rigid, &flex), (
-        "flexible LQR on the flexible plant",
-        &flex,
-        &flex,
-    )];
+    let cases = [
+        ("rigid LQR on the rigid plant", &rigid, &rigid),
+        ("rigid LQR on the flexible plant", &rigid, &flex),
+        ("flexible LQR on the flexible plant", &flex, &flex),
+    ];
     for (label, d, p) in cases {
         let r = analyse(
             d,
