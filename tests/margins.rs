@@ -135,7 +135,9 @@ fn cli_refuses_bad_input_with_status_2() {
         (vec!["margins", "--design", "stiff"], "invalid value 'stiff'"),
         (vec!["margins", "--mach", "x"], "expected a number"),
         (vec!["lpv", "--mach", "8:7:0.5"], "the end is below the start"),
-        (vec!["lpv", "--mach", "0.5:1:0.5"], "expected Mach numbers > 1"),
+        (vec!["lpv", "--mach", "0.5:1:0.5"], "expected a finite Mach number > 1"),
+        (vec!["margins", "--mach", "0.5"], "expected a finite Mach number > 1"),
+        (vec!["margins", "--altitude", "-5"], "--altitude -5"),
     ] {
         let out = waverider(&args);
         let err = String::from_utf8_lossy(&out.stderr);

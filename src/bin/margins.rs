@@ -55,7 +55,7 @@ pub(crate) struct MarginsArgs {
 }
 
 fn vehicle(c: &Common, m: MarginModel) -> Result<Vehicle, String> {
-    let mut p = params(c, None)?;
+    let mut p = params(c)?;
     if m == MarginModel::Rigid {
         p.modes = 0;
     }
@@ -66,6 +66,7 @@ pub(crate) fn run(c: &Common, a: &MarginsArgs) -> Result<(), String> {
     if c.rigid || c.flexible {
         return Err("margins takes --design and --plant, not --rigid/--flexible".into());
     }
+    waverider::settings::check_condition(c.mach, c.altitude).map_err(|e| e.to_string())?;
     let law = match (a.integral, a.controller) {
         (_, Some(MarginController::LqiScheduled)) => Law::LqiScheduled,
         (true, None) => Law::Lqi,

@@ -61,10 +61,9 @@ impl Command {
     /// inside the atmosphere). The profile must be sorted by time with such (v, h) and finite times, at most [`MAX_SEGMENTS`] segments, and the rates finite and
     /// > 0: every reference a command outputs is one [`super::tracking::LqiController`] accepts.
     pub fn new(profile: Vec<Segment>, shaping: Shaping, v0: f64, h0: f64) -> Result<Self, String> {
-        for (name, r) in [("rate_v", shaping.rate_v), ("rate_h", shaping.rate_h)] {
-            if !(r.is_finite() && r > 0.0) {
-                return Err(format!("command shaping {name} = {r} is not allowed: expected a finite rate > 0"));
-            }
+        use crate::settings::{Arg, Spelling, check_rate};
+        for (arg, r) in [(Arg::RateV, shaping.rate_v), (Arg::RateH, shaping.rate_h)] {
+            check_rate(arg, r).map_err(|e| format!("command shaping {}", e.message(Spelling::Fmu)))?;
         }
         super::tracking::check_reference(v0, h0)
             .map_err(|e| format!("command start (v0 = {v0} m/s, h0 = {h0} m): {e}"))?;
@@ -192,6 +191,43 @@ pub fn parse_segments(s: &str) -> Result<Vec<Segment>, String> {
             Ok(Segment { time: num(0, "time")?, v: num(1, "speed")?, h: num(2, "altitude")? })
         })
         .collect()
+}
+
+/// The targets of a CSV text `time,v,h` (a header line starting with `time`, then one row per
+/// segment): what `simulate --command-file` and the Python `command_file` read. Errors name the
+/// line (from 1), the column and the value: `line 2: v = -1 is not allowed: expected a speed > 0`.
+/// The segments' own rules (times that do not decrease, h in the atmosphere) are [`Command::new`]'s.
+pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
+    let mut out = vec![];
+    for (i, line) in text.lines().enumerate() {
+        let line = line.trim();
+        if line.is_empty() || (i == 0 && line.starts_with("time")) {
+            continue;
+        }
+        let cells: Vec<&str> = line.split(',').map(str::trim).collect();
+        if cells.len() != 3 {
+            return Err(format!("line {}: expected 3 values (time,v,h), got {}", i + 1, cells.len()));
+        }
+        let mut row = [0.0; 3];
+        for (j, (cell, name)) in cells.iter().zip(["time", "v", "h"]).enumerate() {
+            let v: f64 = cell.parse().map_err(|_| format!("line {}: {name} = '{cell}' is not a number", i + 1))?;
+            let refused = match j {
+                _ if !v.is_finite() => Some("expected a finite number"),
+                0 if v < 0.0 => Some("expected a time >= 0"),
+                1 if v <= 0.0 => Some("expected a speed > 0"),
+                _ => None,
+            };
+            if let Some(allowed) = refused {
+                return Err(format!("line {}: {name} = {cell} is not allowed: {allowed}", i + 1));
+            }
+            row[j] = v;
+        }
+        out.push(Segment { time: row[0], v: row[1], h: row[2] });
+    }
+    if out.is_empty() {
+        return Err("no rows".into());
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
