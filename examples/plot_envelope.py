@@ -52,13 +52,21 @@ def main(out: str) -> None:
     fig.tight_layout()
     fig.savefig(os.path.join(out, "envelope_cause.png"), dpi=110)
     plt.close(fig)
-    for name, label, value in [
+    maps: "list[tuple[str, str, Callable[[Mapping[str, Any]], Optional[float]]]]" = [
         ("phi", "phi* [-]", lambda p: p["u"][0] if p["trim"] else None),
         ("delta_e", "delta_e* [rad]", lambda p: p["u"][1] if p["trim"] else None),
         ("short_period", "short-period root [1/s]", lambda p: p["short_period"] if p["trim"] else None),
         ("thrust_margin", "thrust margin (phi at choking onset - phi*) [-]",
          lambda p: p["thrust_margin"] if p["trim"] else None),
-    ]:
+    ]
+    if any("disk_alpha_max" in p for p in env["points"]):  # `waverider envelope --margins`
+        maps += [
+            ("disk_alpha_max", "disk margin alpha_max (scheduled LQI, 5 ms)",
+             lambda p: p.get("disk_alpha_max")),
+            ("delay_margin_delta_e_s", "delta_e delay margin [s] (scheduled LQI, 5 ms)",
+             lambda p: p.get("delay_margin_delta_e_s")),
+        ]
+    for name, label, value in maps:
         m, h, z = grid(env, value)
         fig, ax = plt.subplots(figsize=(7.5, 5))
         if np.isfinite(z).sum() >= 4 and len(m) > 1 and len(h) > 1:

@@ -145,3 +145,57 @@ fn cli_refuses_bad_input_with_status_2() {
         assert!(err.contains(msg), "{args:?}: {err}");
     }
 }
+
+/// `envelope --margins`: the three columns after the others, empty where not flyable, and at
+/// Ma 8 / 26 km the sampled loop's numbers of `margins --controller lqi-scheduled` there.
+#[test]
+fn envelope_margins_columns_equal_the_margins_command() {
+    let dir = std::env::temp_dir().join(format!("waverider-envelope-margins-{}", std::process::id()));
+    let out = waverider(&[
+        "envelope",
+        "--mach",
+        "8:10:1",
+        "--altitude",
+        "24000:26000:1000",
+        "--margins",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let csv = std::fs::read_to_string(dir.join("envelope.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header[header.len() - 3..], ["disk_alpha_max", "delay_margin_phi_s", "delay_margin_delta_e_s"]);
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(str::to_string).collect()).collect();
+    let m = waverider(&["margins", "--controller", "lqi-scheduled", "--mach", "8", "--altitude", "26000", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&m.stdout).unwrap();
+    let s = &v["sampled"];
+    let mut seen = 0;
+    for r in &rows {
+        let (mach, alt, trim) = (&r[0], &r[1], &r[col("trim")]);
+        let n = r.len();
+        if trim == "false" {
+            assert!(r[n - 3..].iter().all(|c| c.is_empty()), "{r:?}");
+            continue;
+        }
+        let cell = |i: usize| r[n - 3 + i].parse::<f64>().unwrap();
+        if mach == "8" && alt == "26000" {
+            seen += 1;
+            let want = [&s["disk"]["alpha_max"], &s["loops"][0]["delay_margin_s"], &s["loops"][1]["delay_margin_s"]];
+            for (i, w) in want.iter().enumerate() {
+                let w = w.as_f64().unwrap();
+                assert!((cell(i) - w).abs() <= 1e-7 * w, "{i}: {} vs {w}", cell(i));
+            }
+        }
+    }
+    assert_eq!(seen, 1);
+    assert!(rows.iter().any(|r| r[col("trim")] == "false"), "the grid has a no-trim point (Ma 10, 24 km)");
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("envelope.json")).unwrap()).unwrap();
+    assert!(json["points"][0].get("disk_alpha_max").is_some());
+    assert!(
+        dir.join("envelope_disk_alpha_max.png").exists() && dir.join("envelope_delay_margin_delta_e_s.png").exists()
+    );
+    std::fs::remove_dir_all(&dir).ok();
+}

@@ -421,6 +421,31 @@ pub fn analyse(
     })
 }
 
+/// The sampled-loop margins (step h) of the LQI schedule of `design_model` over the default grid
+/// ([`default_grid`]) at each flight condition with a plant trim (x*, u*) (None: not computed),
+/// the gain interpolated (and clamped) at the condition as the LqiScheduled FMU's law with its
+/// reference there; the plant linearized about its trim. In parallel ([`crate::parallel::map`]).
+/// Err if the schedule has no flyable cell; a point whose linearization or interpolation fails
+/// gets None.
+pub fn schedule_margins(
+    design_model: &Vehicle,
+    plant: &Vehicle,
+    points: &[(f64, f64, Option<(crate::model::State, crate::model::Input)>)],
+    step: f64,
+    w: &Weights,
+    iw: &IntegralWeights,
+    limits: &InputLimits,
+) -> Result<Vec<Option<Margins>>, String> {
+    let (dm, dh) = default_grid();
+    let s = Schedule::design(design_model, &dm, &dh, w, iw, limits)?;
+    Ok(crate::parallel::map(points, |(m, h, t)| {
+        let (x, u) = t.as_ref()?;
+        let k = s.interpolate(*m, *h).ok()?.k;
+        let (a, b) = linearize(plant, x, u).ok()?;
+        Some(LoopModel::new(&a, &b, &k, 2).ok()?.sampled(a.nrows(), step).ok()?.margins())
+    }))
+}
+
 /// The disk margin's gain range and phase margin from α (balanced, σ = 0).
 pub fn disk_from_alpha(alpha: f64) -> DiskMargin {
     let lower = 20.0 * ((2.0 - alpha) / (2.0 + alpha)).log10();

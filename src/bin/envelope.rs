@@ -3,7 +3,10 @@
 //! JSON, and with `--out` written as `envelope.csv`, `envelope.json` and the PNG maps
 //! `envelope_*.png` (drawn by `examples/plot_envelope.py`, embedded in the binary, with the
 //! interpreter of `waverider paper`: `$WAVERIDER_PYTHON`, else `.venv/bin/python`, else
-//! `python3`).
+//! `python3`). With `--margins` the CSV and the JSON gain the columns `disk_alpha_max`,
+//! `delay_margin_phi_s`, `delay_margin_delta_e_s` (the sampled loop's, 5 ms, of the scheduled LQI
+//! at each flyable point; `analysis::margins::schedule_margins`) and the PNGs their maps; without
+//! it the outputs are as before.
 
 use crate::{Common, EnvelopeArgs, params};
 use std::io::Write as _;
@@ -25,12 +28,21 @@ pub(crate) fn run(c: &Common, a: &EnvelopeArgs) -> Result<(), String> {
     let t0 = std::time::Instant::now();
     let env = envelope(&p, &machs, &alts, &opt)?;
     let elapsed = t0.elapsed().as_secs_f64();
-    let value = serde_json::to_value(&env).map_err(|e| e.to_string())?;
+    let mut value = serde_json::to_value(&env).map_err(|e| e.to_string())?;
+    let margins = if a.margins { Some(margin_columns(&p, &env)?) } else { None };
+    if let Some(cols) = &margins {
+        for (pt, row) in value["points"].as_array_mut().expect("points").iter_mut().zip(cols) {
+            for (name, v) in MARGIN_COLUMNS.iter().zip(row) {
+                pt[*name] = serde_json::json!(v);
+            }
+        }
+    }
     if let Some(dir) = &a.out {
         std::fs::create_dir_all(dir).map_err(|e| format!("--out {}: {e}", dir.display()))?;
         std::fs::write(dir.join("envelope.json"), value.to_string())
             .map_err(|e| format!("--out {}: {e}", dir.display()))?;
-        write_csv(&dir.join("envelope.csv"), &env).map_err(|e| format!("--out {}: {e}", dir.display()))?;
+        write_csv(&dir.join("envelope.csv"), &env, margins.as_deref())
+            .map_err(|e| format!("--out {}: {e}", dir.display()))?;
         plot(dir)?;
     }
     if c.json {
@@ -69,18 +81,63 @@ fn opt(v: Option<f64>) -> String {
     v.map_or(String::new(), |v| v.to_string())
 }
 
-fn write_csv(path: &Path, env: &Envelope) -> std::io::Result<()> {
+/// The `--margins` columns (DESIGN.md "Margins"), after the others.
+const MARGIN_COLUMNS: [&str; 3] = ["disk_alpha_max", "delay_margin_phi_s", "delay_margin_delta_e_s"];
+
+/// `--margins`: the sampled loop's (5 ms) disk margin and loop-at-a-time delay margins of the
+/// scheduled LQI (designed on the envelope's model over the default grid) at each flyable point
+/// (None elsewhere, and where a margin does not exist or the loop is unstable).
+fn margin_columns(p: &waverider::model::Params, env: &Envelope) -> Result<Vec<[Option<f64>; 3]>, String> {
+    use waverider::model::{Input, State, Vehicle};
+    let veh = Vehicle::new(p.clone()).map_err(|e| e.to_string())?;
+    let points: Vec<_> = env
+        .points
+        .iter()
+        .map(|pt| {
+            let trim = pt.trim.then(|| {
+                let mut x = State::zeros();
+                let xv = pt.x.as_deref().expect("a flyable point has a trim state");
+                x.as_mut_slice()[..xv.len()].copy_from_slice(xv);
+                let u = pt.u.expect("a flyable point has a trim input");
+                (x, Input::new(u[0], u[1]))
+            });
+            (pt.mach, pt.altitude, trim)
+        })
+        .collect();
+    let m = waverider::analysis::margins::schedule_margins(
+        &veh,
+        &veh,
+        &points,
+        0.005,
+        &Weights::default(),
+        &waverider::analysis::IntegralWeights::default(),
+        &OUTPUT_LIMITS,
+    )?;
+    Ok(m.into_iter()
+        .map(|m| {
+            let Some(m) = m else { return [None; 3] };
+            let delay = |i: usize| m.loops.as_ref().and_then(|l| l[i].delay_margin_s);
+            [m.disk.as_ref().and_then(|d| d.alpha_max), delay(0), delay(1)]
+        })
+        .collect())
+}
+
+fn write_csv(path: &Path, env: &Envelope, margins: Option<&[[Option<f64>; 3]]>) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(
+    write!(
         f,
         "mach,altitude,trim,cause,alpha,phi,delta_e,eta1,eta2,eta3,short_period,ae1_frequency,ae1_damping,ae2_frequency,ae2_damping,ae3_frequency,ae3_damping,thrust_margin,thrust_margin_status,lqr,method,note"
     )?;
-    for p in &env.points {
+    if margins.is_some() {
+        write!(f, ",{}", MARGIN_COLUMNS.join(","))?;
+    }
+    writeln!(f)?;
+    for (k, p) in env.points.iter().enumerate() {
         let x = p.x.as_deref();
         let xi = |i: usize| x.and_then(|x| x.get(i).copied());
         let ae = |k: usize, f: bool| p.aeroelastic.get(k).map(|m| if f { m.frequency } else { m.damping });
         let quote = |s: &str| format!("\"{}\"", s.replace('"', "'"));
-        writeln!(
+        write!(
             f,
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             p.mach,
@@ -106,6 +163,10 @@ fn write_csv(path: &Path, env: &Envelope) -> std::io::Result<()> {
             p.method.unwrap_or(""),
             p.note.as_deref().map(quote).unwrap_or_default()
         )?;
+        if let Some(m) = margins {
+            write!(f, ",{},{},{}", opt(m[k][0]), opt(m[k][1]), opt(m[k][2]))?;
+        }
+        writeln!(f)?;
     }
     f.flush()
 }

@@ -163,6 +163,10 @@ struct EnvelopeArgs {
     /// Skip the LQR design at each point (`lqr` is then false everywhere).
     #[arg(long)]
     no_lqr: bool,
+    /// Add the sampled loop's (5 ms) margins of the scheduled LQI at each flyable point: columns
+    /// disk_alpha_max, delay_margin_phi_s, delay_margin_delta_e_s and their maps.
+    #[arg(long)]
+    margins: bool,
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
