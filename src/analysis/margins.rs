@@ -177,12 +177,25 @@ impl LoopModel {
     }
 
     /// −K_rows (pI − F)⁻¹ B_cols with F = A + B_closed K_closed.
-    fn response(&self, w: f64, broken: &[usize]) -> Option<DMatrix<C64>> {
-        let n = self.a.nrows();
+    fn loop_matrix(&self, broken: &[usize]) -> DMatrix<f64> {
         let mut f = self.a.clone();
         for j in (0..2).filter(|j| !broken.contains(j)) {
             f += self.b.column(j) * self.k.row(j);
         }
+        f
+    }
+
+    /// The loop broken at `broken` has a pole at ω = 0 (s = 0 or z = 1, to 1e-9): e.g. an LQI
+    /// integrator that the other loop alone does not close.
+    fn dc_pole(&self, broken: &[usize]) -> bool {
+        let at = if self.dt.is_some() { 1.0 } else { 0.0 };
+        eigenvalues(&self.loop_matrix(broken))
+            .is_none_or(|e| e.iter().any(|&(re, im)| (re - at).hypot(im) <= 1e-9 * at.max(1.0)))
+    }
+
+    fn response(&self, w: f64, broken: &[usize]) -> Option<DMatrix<C64>> {
+        let n = self.a.nrows();
+        let f = self.loop_matrix(broken);
         let p = self.p(w);
         let m = DMatrix::from_fn(n, n, |r, c| if r == c { p } else { C64::new(0.0, 0.0) } - C64::new(f[(r, c)], 0.0));
         let bb = DMatrix::from_fn(n, broken.len(), |r, c| C64::new(self.b[(r, broken[c])], 0.0));
@@ -261,7 +274,7 @@ impl LoopModel {
             phase_x.push(top);
         }
         // ω = 0, where L is real (finite unless the loop has a pole at s = 0 / z = 1).
-        if l(0.0).re < 0.0 {
+        if !self.dc_pole(&[i]) && l(0.0).re < 0.0 {
             phase_x.insert(0, 0.0);
         }
         // Phase margin at the crossover of smallest |PM|; delay margin over all crossovers.
