@@ -434,6 +434,9 @@ pub fn analyse(
     })
 }
 
+/// A flight condition (Mach, altitude [m]) with the plant's trim (x*, u*), if it has one.
+pub type Condition = (f64, f64, Option<(crate::model::State, crate::model::Input)>);
+
 /// The sampled-loop margins (step h) of the LQI schedule of `design_model` over the default grid
 /// ([`default_grid`]) at each flight condition with a plant trim (x*, u*) (None: not computed),
 /// the gain interpolated (and clamped) at the condition as the LqiScheduled FMU's law with its
@@ -443,7 +446,7 @@ pub fn analyse(
 pub fn schedule_margins(
     design_model: &Vehicle,
     plant: &Vehicle,
-    points: &[(f64, f64, Option<(crate::model::State, crate::model::Input)>)],
+    points: &[Condition],
     step: f64,
     w: &Weights,
     iw: &IntegralWeights,
