@@ -199,3 +199,21 @@ fn envelope_margins_columns_equal_the_margins_command() {
     );
     std::fs::remove_dir_all(&dir).ok();
 }
+
+/// With LQI integrators the loop broken at one input keeps a pole at ω = 0 (the other input closes
+/// at most one of the two integrators): no phase crossover there, so no lower gain margin from
+/// ω = 0 (before this was structural, rounding left a finite L(0) and a "-321 dB" margin).
+#[test]
+fn lqi_loops_have_no_crossover_at_zero_frequency() {
+    for (m, h) in [("6", "20500"), ("8", "26000")] {
+        let out = waverider(&["margins", "--controller", "lqi-scheduled", "--mach", m, "--altitude", h, "--json"]);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        for kind in ["continuous", "sampled"] {
+            for l in v[kind]["loops"].as_array().unwrap() {
+                assert_ne!(l["phase_crossover_rad_s"].as_f64(), Some(0.0), "{m} {h} {kind} {l}");
+                let lower = l["gain_margin_db"][0].as_f64();
+                assert!(lower.is_none_or(|g| g > -40.0), "{m} {h} {kind} {l}");
+            }
+        }
+    }
+}

@@ -70,6 +70,9 @@ pub struct LoopModel {
     pub b: DMatrix<f64>,
     pub k: DMatrix<f64>,
     pub dt: Option<f64>,
+    /// LQI integrators among the states (0 or 2): with one input broken, the other loop closes at
+    /// most one of them, so the broken loop has a pole at ω = 0.
+    pub integrators: usize,
 }
 
 /// Margins of one input channel broken, the other closed (DESIGN.md "Margins").
@@ -137,7 +140,7 @@ impl LoopModel {
         if n_int > 0 {
             kk.view_mut((0, n_p), (2, n_int)).copy_from(&k.view((0, n_d), (2, n_int)));
         }
-        Ok(LoopModel { a, b, k: kk, dt: None })
+        Ok(LoopModel { a, b, k: kk, dt: None, integrators: n_int })
     }
 
     /// The sampled-data loop of step h: the plant part discretized exactly with a ZOH
@@ -160,7 +163,7 @@ impl LoopModel {
         }
         let mut b = DMatrix::zeros(n, 2);
         b.view_mut((0, 0), (n_p, 2)).copy_from(&e.view((0, n_p), (n_p, 2)));
-        Ok(LoopModel { a, b, k: self.k.clone(), dt: Some(h) })
+        Ok(LoopModel { a, b, k: self.k.clone(), dt: Some(h), integrators: self.integrators })
     }
 
     /// The frequency variable at ω: jω or e^{jωh}.
@@ -185,12 +188,14 @@ impl LoopModel {
         f
     }
 
-    /// The loop broken at `broken` has a pole at ω = 0 (s = 0 or z = 1, to 1e-9): e.g. an LQI
-    /// integrator that the other loop alone does not close.
+    /// The loop broken at `broken` has a pole at ω = 0: an LQI integrator that the other loop
+    /// alone does not close (structural: the two integrators are fed through one input), or an
+    /// eigenvalue at s = 0 / z = 1 (to 1e-9).
     fn dc_pole(&self, broken: &[usize]) -> bool {
         let at = if self.dt.is_some() { 1.0 } else { 0.0 };
-        eigenvalues(&self.loop_matrix(broken))
-            .is_none_or(|e| e.iter().any(|&(re, im)| (re - at).hypot(im) <= 1e-9 * at.max(1.0)))
+        self.integrators > 0
+            || eigenvalues(&self.loop_matrix(broken))
+                .is_none_or(|e| e.iter().any(|&(re, im)| (re - at).hypot(im) <= 1e-9 * at.max(1.0)))
     }
 
     fn response(&self, w: f64, broken: &[usize]) -> Option<DMatrix<C64>> {
