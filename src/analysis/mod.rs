@@ -2,8 +2,10 @@
 //! (MODEL.md §10). `analysis` uses `model` and nothing else of this crate.
 
 pub mod envelope;
+pub mod lpv;
 pub mod lqi;
 pub mod lqr;
+pub mod margins;
 pub mod modes;
 pub mod schedule;
 pub mod trim;

@@ -26,6 +26,7 @@ mod convert;
 mod envelope;
 mod errors;
 mod fmu;
+mod margins;
 mod simulate;
 mod vehicle;
 
@@ -55,6 +56,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(envelope::_envelope, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::_judge, m)?)?;
     m.add_function(wrap_pyfunction!(fmu::_scenario, m)?)?;
+    margins::register(m)?;
     m.add("DEFAULTS", simulate::defaults(py)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())

@@ -44,6 +44,10 @@ pub(crate) enum Command {
     /// The trimmable envelope over Mach x altitude: per point the trim or the cause of no trim,
     /// short-period root, aeroelastic modes, thrust margin, LQR existence; CSV, JSON, PNG maps.
     Envelope(crate::envelope::EnvelopeArgs),
+    /// The LPV model of the envelope: trims and A, B over Mach x altitude (NPZ and JSON).
+    Lpv(crate::lpv::LpvArgs),
+    /// Stability margins at the plant input (loop-at-a-time, disk, delay), continuous and sampled.
+    Margins(crate::margins::MarginsArgs),
     /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
     Paper {
         /// Output directory.
@@ -55,7 +59,7 @@ pub(crate) enum Command {
 /// --mach and --altitude as numbers (every command but `envelope`, whose grids they are), with
 /// the design condition as the default.
 pub(crate) fn resolve_flight_condition(cli: &mut Cli) -> Result<(), String> {
-    if matches!(cli.command, Command::Envelope(_)) {
+    if matches!(cli.command, Command::Envelope(_) | Command::Lpv(_)) {
         return Ok(());
     }
     let number = |flag: &str, v: &Option<String>, default: f64| -> Result<f64, String> {

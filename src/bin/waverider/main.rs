@@ -25,7 +25,9 @@ mod common;
 mod envelope;
 mod eval;
 mod linearize;
+mod lpv;
 mod lqr;
+mod margins;
 mod modes;
 mod output;
 mod paper;
@@ -93,6 +95,8 @@ fn run(cli: &Cli) -> CliResult {
         Command::Scenario => scenario::run(c),
         Command::Verdict(a) => verdict::run(c, a),
         Command::Envelope(a) => envelope::run(c, a),
+        Command::Lpv(a) => lpv::run(c, a),
+        Command::Margins(a) => margins::run(c, a),
         Command::Paper { out } => {
             refuse_run_flags(c, "paper")?;
             paper::write(c.json, out).map_err(|e| e.to_string())
