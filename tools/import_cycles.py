@@ -263,7 +263,10 @@ def python_edges() -> tuple[dict[str, set[str]], dict[str, Path]]:
                     stem = ".".join(base + ([node.module] if node.module else []))
                 else:
                     stem = node.module or ""
-                targets = [stem + "." + a.name for a in node.names] + [stem]
+                # `from pkg import sub` names the submodule only (importing a package's own
+                # submodule is not an import of its __init__); `from pkg import item` names pkg.
+                subs = [stem + "." + a.name for a in node.names]
+                targets = subs + ([stem] if any(t not in modules for t in subs) else [])
             for t in targets:
                 if not t.startswith("waverider"):
                     continue
