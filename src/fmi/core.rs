@@ -1,4 +1,4 @@
-//! The FMI core both faces (`fmi2.rs`, `fmi3.rs`) are thin layers over: the instance, the
+//! The FMI core both faces (`fmi2.rs`, `fmi3/`) are thin layers over: the instance, the
 //! generic wrapper every export goes through (null check, the state check against the standard's
 //! mask table in `states.rs`, panic containment from `panic.rs`, logging through `logging.rs`
 //! with the slaves' notes, status mapping), the variable lookup (FMI 2.0 scalars; FMI 3.0

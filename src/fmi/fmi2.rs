@@ -1,7 +1,7 @@
 //! The FMI 2.0 face (Model Exchange and Co-Simulation): the 44 `fmi2*` exports, each one call
 //! into the core (`crate::fmi::core`) with its legality mask from the FMI 2.0 table ([`mask`],
 //! in `states.rs`), in the shape of the Reference FMUs' `fmi2Functions.c`. The FMI 3.0 face is
-//! `fmi3.rs` beside this file; neither imports the other, and the slaves (`crate::fmi::slaves`)
+//! `fmi3/` beside this file; neither imports the other, and the slaves (`crate::fmi::slaves`)
 //! know neither. `fmi2Instantiate` picks the slave by GUID from the slaves' registry.
 //!
 //! Not implemented (they log and return fmi2Error; the model descriptions do not declare them):

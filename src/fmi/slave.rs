@@ -1,7 +1,7 @@
 //! The safe side of the FMI layer: what every waverider FMU does, as a trait over value
 //! references (the FMI 2.0 ones of `modelDescription/*.xml`). It knows neither standard: the core
 //! (`core.rs`) does the null checks, the state machine, the per-variable legality of sets, panics
-//! and logging for both faces (`fmi2.rs`, `fmi3.rs`), and never touches physics. The slaves that
+//! and logging for both faces (`fmi2.rs`, `fmi3/`), and never touches physics. The slaves that
 //! implement it are in `crate::fmi::slaves`.
 
 use super::description::{Causality, Initial, ModelInfo, VarType, Variability};
