@@ -188,7 +188,9 @@ def test_lqr_integral_equals_cli_and_python_control(design):
     a[:n, :n], b[:n] = a0, b0
     a[n, 0] = a[n + 1, 3] = 1.0
     assert same_bits(lq.A, a) and same_bits(lq.B, b)
-    k_ref, _, e_ref = control.lqr(a, b, lq.Q, lq.R)
+    # scipy's CARE solver, as python-control uses without slycot: the 1e-8 was measured against
+    # it; slycot (now installed for the disk margins) solves this 13-state LQI to 1.0004e-8.
+    k_ref, _, e_ref = control.lqr(a, b, lq.Q, lq.R, method="scipy")
     err = np.max(np.abs(lq.K + k_ref)) / np.max(np.abs(k_ref))
     assert err <= 1e-8, err
     assert np.allclose(np.sort_complex(lq.E), np.sort_complex(e_ref), rtol=1e-6, atol=1e-9)

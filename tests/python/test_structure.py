@@ -1,0 +1,49 @@
+"""The house (issue 23): no import circle among the project's own modules, no source file over
+800 lines outside generated code and tests, and what a user sees unchanged by a move
+(tools/snapshot.py against tests/data/snapshot.json)."""
+import pathlib
+import subprocess
+import sys
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+MAX_LINES = 800
+
+
+def test_no_import_circle():
+    """tools/import_cycles.py: no two modules import each other, directly or through others."""
+    out = subprocess.run([sys.executable, str(ROOT / "tools/import_cycles.py")], capture_output=True, text=True)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_the_circle_checker_finds_a_circle(tmp_path):
+    """The checker is not vacuous: two Python modules that import each other are a circle."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import import_cycles
+
+    assert import_cycles.circles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert import_cycles.circles({"a": {"b"}, "b": set()}) == []
+    trees = import_cycles.RustCrate.expand("super::{slave::{self, Kind as K}, description::VarType}")
+    assert trees == [(["super", "slave"], "slave"), (["super", "slave", "Kind"], "K"),
+                     (["super", "description", "VarType"], "VarType")]
+
+
+def source_files():
+    for pattern in ("src/**/*.rs", "fmu-build/src/**/*.rs", "waverider-py/src/**/*.rs", "python/waverider/**/*.py",
+                    "build*.rs"):
+        yield from ROOT.glob(pattern)
+
+
+def test_no_source_file_over_800_lines():
+    long = {str(f.relative_to(ROOT)): n for f in source_files() if (n := len(f.read_text().splitlines())) > MAX_LINES}
+    assert not long, f"over {MAX_LINES} lines: {long}"
+
+
+def test_what_a_user_sees_is_unchanged():
+    """The fingerprints of tools/snapshot.py equal tests/data/snapshot.json (recorded before the
+    layout moves of issue 23; recorded anew only by a change meant to change what a user sees)."""
+    golden = ROOT / "tests/data/snapshot.json"
+    out = subprocess.run([sys.executable, str(ROOT / "tools/snapshot.py"), "check", str(golden)],
+                         capture_output=True, text=True, cwd=ROOT)
+    assert out.returncode == 0, out.stdout + out.stderr
