@@ -52,7 +52,7 @@ pub use table::{SIMULATE_SETTINGS, SettingInfo, settings_table};
 use crate::analysis::schedule::{default_grid, parse_range};
 use crate::analysis::{IntegralWeights, Weights};
 use crate::model::{Input, Params};
-use crate::sim::command::{Segment, Shaping, parse_segments};
+use crate::sim::command::{Segment, Shaping, check_profile, parse_segments};
 use crate::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, Drive, NOMINAL_PERTURBATION, Scenario};
 use crate::sim::tracking::{LawSpec, OUTPUT_LIMITS, TrackingScenario};
 use crate::sim::{IntegratorSettings, Ordering, SimConfig};
@@ -449,6 +449,9 @@ impl RunSettings {
                 (None, Some((_, rows))) => rows.clone(),
                 (None, None) => vec![],
             };
+            // The profile's rules are checked here, before any run (a campaign validates only).
+            let arg = if self.command_file.is_some() { Arg::CommandFile } else { Arg::Command };
+            check_profile(&profile).map_err(|message| ScenarioError::Text { arg, message })?;
             let scenario = TrackingScenario {
                 plant,
                 design: self.params_for(design_model),

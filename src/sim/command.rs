@@ -77,30 +77,7 @@ impl Command {
             check_rate(arg, r).map_err(|e| format!("command shaping {}", e.message(Spelling::Fmu)))?;
         }
         check_reference(v0, h0).map_err(|e| format!("command start (v0 = {v0} m/s, h0 = {h0} m): {e}"))?;
-        if profile.len() > MAX_SEGMENTS {
-            return Err(format!("a command has at most {MAX_SEGMENTS} segments, got {}", profile.len()));
-        }
-        for (i, s) in profile.iter().enumerate() {
-            if !(s.time.is_finite() && s.time >= 0.0 && s.v.is_finite() && s.v > 0.0 && s.h.is_finite()) {
-                return Err(format!(
-                    "command segment {} ({}:{}:{}) is not allowed: expected a time >= 0, v > 0 and h finite",
-                    i + 1,
-                    s.time,
-                    s.v,
-                    s.h
-                ));
-            }
-            check_reference(s.v, s.h)
-                .map_err(|e| format!("command segment {} ({}:{}:{}): {e}", i + 1, s.time, s.v, s.h))?;
-            if i > 0 && s.time < profile[i - 1].time {
-                return Err(format!(
-                    "command segment {} starts at {} s, before the previous one ({} s); times must not decrease",
-                    i + 1,
-                    s.time,
-                    profile[i - 1].time
-                ));
-            }
-        }
+        check_profile(&profile).map_err(|e| format!("command {e}"))?;
         Ok(Command { profile, shaping, start: (v0, h0), t: 0.0, v_ref: v0, h_ref: h0 })
     }
 
@@ -256,6 +233,37 @@ pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
         return Err("no rows".into());
     }
     Ok(out)
+}
+
+/// The rules of a command profile, the one definition that [`Command::new`], the run settings'
+/// `validate()` (before any run) and so the Command FMU's initialization apply: at most
+/// [`MAX_SEGMENTS`] segments, each with a finite time >= 0 and a reference [`check_reference`]
+/// accepts, times that do not decrease. The message names the segment (from 1).
+pub fn check_profile(profile: &[Segment]) -> Result<(), String> {
+    if profile.len() > MAX_SEGMENTS {
+        return Err(format!("profile: at most {MAX_SEGMENTS} segments, got {}", profile.len()));
+    }
+    for (i, s) in profile.iter().enumerate() {
+        if !(s.time.is_finite() && s.time >= 0.0 && s.v.is_finite() && s.v > 0.0 && s.h.is_finite()) {
+            return Err(format!(
+                "segment {} ({}:{}:{}) is not allowed: expected a time >= 0, v > 0 and h finite",
+                i + 1,
+                s.time,
+                s.v,
+                s.h
+            ));
+        }
+        check_reference(s.v, s.h).map_err(|e| format!("segment {} ({}:{}:{}): {e}", i + 1, s.time, s.v, s.h))?;
+        if i > 0 && s.time < profile[i - 1].time {
+            return Err(format!(
+                "segment {} starts at {} s, before the previous one ({} s); times must not decrease",
+                i + 1,
+                s.time,
+                profile[i - 1].time
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A reference (v_ref, h_ref) the controller accepts: v_ref finite and > 0 and h_ref inside the

@@ -979,3 +979,19 @@ def test_simulate_model_is_the_clis_rigid():
     assert {k: summary[k] for k in cli} == cli
     with pytest.raises(ValueError, match="ambiguous|together"):
         waverider.simulate(model="rigid", plant="rigid")
+
+
+@pytest.mark.parametrize("command, why", [
+    ("1:2400:90000", "segment 1 (1:2400:90000): reference h_ref = 90000 m is not allowed"),
+    ("1:-5:26000", "segment 1 (1:-5:26000) is not allowed: expected a time >= 0, v > 0 and h finite"),
+    ("5:2400:26000,2:2410:26000", "segment 2 starts at 2 s, before the previous one (5 s); times must not decrease"),
+])
+def test_command_profile_is_checked_before_any_run(command, why):
+    """The command's rules (sim::command::check_profile, the one definition Command::new uses)
+    are part of the run settings' validate(): validate_run (what a campaign calls before flying
+    anything) refuses a bad profile as simulate and the CLI do, naming the segment (issue 21
+    review: validate_run accepted 1:2400:90000, only the run refused it)."""
+    with pytest.raises(ValueError) as e:
+        waverider.validate_run(controller="lqi-flexible", command=command)
+    assert str(e.value).startswith(f"command {why}"), str(e.value)
+    assert cli_error("simulate", "--controller", "lqi-flexible", "--command", command).startswith(f"--command {why}")
