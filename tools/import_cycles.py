@@ -118,7 +118,15 @@ class RustCrate:
 
     def _collect(self, path: tuple[str, ...], file: Path, directory: Path, is_root: bool = False) -> None:
         self.files[path] = file
-        code = without_tests(strip_comments(file.read_text()))
+        text = file.read_text()
+        # A file the build generates and includes (`include!(concat!(env!("OUT_DIR"), "/x.rs"))`)
+        # is part of the module: its paths are the module's edges (the newest build's copy).
+        for m in re.finditer(r'include!\(concat!\(env!\("OUT_DIR"\),\s*"/([^"]+)"\)\)', text):
+            built = sorted(ROOT.glob(f"target/*/build/*/out/{m.group(1)}"), key=lambda f: f.stat().st_mtime)
+            if not built:
+                raise SystemExit(f"{file}: includes OUT_DIR/{m.group(1)}, which no build has written: build first")
+            text += "\n" + built[-1].read_text()
+        code = without_tests(strip_comments(text))
         self.code[path] = code
         # A root or mod.rs owns its directory; x.rs owns x/.
         sub = directory if (is_root or file.name == "mod.rs") else directory / file.stem
@@ -176,7 +184,6 @@ class RustCrate:
         if segs[0] == "crate":
             return segs[1:]
         if segs[0] in ("super", "self"):
-            base = list(module if self.files[module].name in ("mod.rs", "lib.rs", "main.rs") or not module else module)
             base = list(module)
             i = 0
             while i < len(segs) and segs[i] in ("super", "self"):
@@ -184,8 +191,6 @@ class RustCrate:
                     base = base[:-1]
                 i += 1
             return base + segs[i:]
-        if segs[0] in self.files.get((), Path()).name and False:
-            return None
         # A path relative to the module (a child module's name, 2018 edition).
         if tuple(module) + (segs[0],) in self.files:
             return list(module) + segs
