@@ -1,6 +1,6 @@
 //! The run settings' ranges (src/settings/ranges.rs) are the FMUs' (issue 21): the modelDescription
 //! min/max of the settings the FMUs share with the native runs equal the library's constants,
-//! and the README's table of run settings is the one the library generates, with every flag
+//! and the table of docs/cli.md of run settings is the one the library generates, with every flag
 //! accepted by `waverider simulate` and every keyword by `waverider.simulate`.
 
 use waverider::settings::{ALTITUDE, Arg, SIMULATE_SETTINGS, Spelling, TOLERANCE, settings_table};
@@ -34,10 +34,10 @@ fn fmu_ranges_are_the_settings_ranges() {
 
 #[test]
 fn readme_table_is_the_settings_list() {
-    let readme = std::fs::read_to_string(format!("{}/README.md", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let readme = std::fs::read_to_string(format!("{}/docs/cli.md", env!("CARGO_MANIFEST_DIR"))).unwrap();
     assert!(
         readme.contains(&settings_table()),
-        "README's run settings table differs from settings_table():\n{}",
+        "docs/cli.md's run settings table differs from settings_table():\n{}",
         settings_table()
     );
     // Every flag of the list is one that `waverider simulate` takes (its help lists it).

@@ -51,7 +51,7 @@ fn pin(what: &str, got: Option<f64>, printed: &str) {
 }
 
 /// The README itself, so that its figures cannot drift from the code.
-const README: &str = include_str!("../README.md");
+const README: &str = include_str!("../docs/envelope.md");
 
 /// The README's tracking table ("Flying the envelope"): the label that starts each row, in the
 /// order of [`TrackingScenario::readme`].

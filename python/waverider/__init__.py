@@ -222,7 +222,7 @@ def simulate(
     ``rate_v``), checked by the library's one ``RunSettings.validate()``: the same ranges, the
     same refusals (a setting that does not apply to the run, e.g. ``rate_v`` with an LQR
     controller, is a ValueError, not ignored) and the same messages without the ``--``. An
-    argument left at None takes the CLI's default; the README's table "Run settings" lists
+    argument left at None takes the CLI's default; the table "Run settings" of docs/cli.md lists
     them all with their ranges. The GIL is released while it runs.
 
     Parameters

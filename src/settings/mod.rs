@@ -33,7 +33,7 @@
 //!
 //! The layers: [`ranges`] (the named ranges and the settings' names, used by `analysis`, `sim`
 //! and the FMU slaves), [`checks`] (the checks and [`ScenarioError`]), this module (the run
-//! settings' builder, which builds the `sim` scenarios), [`table`] (the README's table).
+//! settings' builder, which builds the `sim` scenarios), [`table`] (the table of docs/cli.md).
 
 pub mod checks;
 pub mod ranges;

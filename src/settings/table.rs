@@ -1,9 +1,9 @@
-//! `settings::table`: the run settings of `simulate` as the README's table lists them, the one
+//! `settings::table`: the run settings of `simulate` as the table of docs/cli.md lists them, the one
 //! list the table is generated from and tested against (tests/settings.rs).
 
 use super::ranges::{Arg, Spelling};
 
-/// One run setting as the README's table lists it.
+/// One run setting as the table of docs/cli.md lists it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SettingInfo {
     pub arg: Arg,
@@ -14,8 +14,8 @@ pub struct SettingInfo {
     pub applies: &'static str,
 }
 
-/// The settings of `simulate` (CLI) and `waverider.simulate` (Python), in the README's order:
-/// the one list the README's table is generated from and tested against (tests/settings.rs).
+/// The settings of `simulate` (CLI) and `waverider.simulate` (Python), in the order of docs/cli.md's table:
+/// the one list the table of docs/cli.md is generated from and tested against (tests/settings.rs).
 pub const SIMULATE_SETTINGS: &[SettingInfo] = &[
     SettingInfo { arg: Arg::Mach, value: "M", range: "finite, > 1", default: "8", applies: "all" },
     SettingInfo { arg: Arg::Altitude, value: "H", range: "[0, 85999] m (US 1976)", default: "26000", applies: "all" },
@@ -153,7 +153,7 @@ pub const SIMULATE_SETTINGS: &[SettingInfo] = &[
     },
 ];
 
-/// The README's table of [`SIMULATE_SETTINGS`] (Markdown).
+/// The table of docs/cli.md of [`SIMULATE_SETTINGS`] (Markdown).
 pub fn settings_table() -> String {
     let mut t = String::from("| CLI flag | Python keyword | range | default | applies to |\n|---|---|---|---|---|\n");
     for s in SIMULATE_SETTINGS {

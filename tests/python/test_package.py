@@ -952,10 +952,10 @@ def test_simulate_tracks_as_the_cli(tmp_path):
 
 
 def test_settings_table_is_simulates_signature():
-    """The README's one table of run settings (generated from the library's list and tested
+    """The one table of run settings (docs/cli.md; generated from the library's list and tested
     against the CLI in tests/settings.rs) names exactly the keywords of waverider.simulate."""
     import inspect
-    readme = (ROOT / "README.md").read_text()
+    readme = (ROOT / "docs" / "cli.md").read_text()
     table = readme.split("<!-- settings-table -->\n", 1)[1].split("<!-- /settings-table -->", 1)[0]
     keywords = [re.split(r"(?<!\\)\|", row)[2].strip().strip("`") for row in table.splitlines()[2:]]
     # model (--rigid/--flexible), weights and params are the global flags, not rows of the table

@@ -60,3 +60,40 @@ def test_what_a_user_sees_is_unchanged():
     out = subprocess.run([sys.executable, str(ROOT / "tools/snapshot.py"), "check", str(golden)],
                          capture_output=True, text=True, cwd=ROOT)
     assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_readme_is_short_and_its_links_and_code_hold():
+    """The README is the entry page (at most 250 lines): every relative link in it names a file
+    of the repository, and every Python block in it runs as printed from the repository root
+    (the "Python" block's printed verdict is checked by test_package.py's
+    test_readme_example_runs; here the fmpy loop must fly its 30 s and libcosim its SSP)."""
+    import os
+    import re
+    text = (ROOT / "README.md").read_text()
+    assert len(text.splitlines()) <= 250
+    for target in re.findall(r"\]\(([^)#\s]+)\)", text):
+        if not target.startswith("http"):
+            assert (ROOT / target).exists(), target
+    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
+    assert len(blocks) == 3
+    cwd = os.getcwd()
+    os.chdir(ROOT)
+    try:
+        fmpy_scope: dict = {}
+        exec(compile(blocks[0], "README.md fmpy", "exec"), fmpy_scope)
+        assert fmpy_scope["k"] == 5999  # every step taken (a Discard raises)
+        cosim_scope: dict = {}
+        exec(compile(blocks[2], "README.md libcosim", "exec"), cosim_scope)
+        assert cosim_scope["ok"] is True
+    finally:
+        os.chdir(cwd)
+
+
+def test_docs_links_name_files():
+    """Every relative link in docs/*.md names a file of the repository (the sections moved out of
+    the README had their paths rewritten)."""
+    import re
+    for page in (ROOT / "docs").glob("*.md"):
+        for target in re.findall(r"\]\(([^)#\s]+)\)", page.read_text()):
+            if not target.startswith("http"):
+                assert (page.parent / target).resolve().exists(), f"{page.name}: {target}"

@@ -288,7 +288,7 @@ pub fn write(json_out: bool, out: &Path) -> R<()> {
         w,
         "\n## Tracking (issue 11): scenarios (a) and (b), flexible plant, LQI, h = {} ms, {}\n\n\
          The README's scenarios (`TrackingScenario::readme`, listed by `waverider scenario --json`), judged against \
-         the plant's trim at the reference (README \"Flying the envelope\").\n",
+         the plant's trim at the reference (docs/envelope.md).\n",
         sim_default.step * 1000.0,
         sim_default.ordering.as_str()
     )?;
