@@ -179,8 +179,10 @@ class RustCrate:
         walk([], tree)
         return out
 
-    def absolute(self, module: tuple[str, ...], segs: list[str]) -> list[str] | None:
-        """The path from the crate root, or None for another crate's path."""
+    def absolute(self, module: tuple[str, ...], segs: list[str], inline: int = 0) -> list[str] | None:
+        """The path from the crate root, or None for another crate's path. `inline` is the number
+        of inline modules (`mod x { ... }`) around the path inside its file: its first `inline`
+        `super`s stay in the file, the module the edges are counted for."""
         if segs[0] == "crate":
             return segs[1:]
         if segs[0] in ("super", "self"):
@@ -188,7 +190,10 @@ class RustCrate:
             i = 0
             while i < len(segs) and segs[i] in ("super", "self"):
                 if segs[i] == "super":
-                    base = base[:-1]
+                    if inline:
+                        inline -= 1
+                    else:
+                        base = base[:-1]
                 i += 1
             return base + segs[i:]
         # A path relative to the module (a child module's name, 2018 edition).
@@ -196,14 +201,32 @@ class RustCrate:
             return list(module) + segs
         return None
 
-    def _reexports(self, module: tuple[str, ...]) -> dict[str, list[str]]:
-        out: dict[str, list[str]] = {}
+    def _reexports(self, module: tuple[str, ...]) -> dict[str, list]:
+        """Name -> the path it re-exports (`pub use a::b as name`); key "*" holds the modules
+        re-exported whole (`pub use a::*`)."""
+        out: dict[str, list] = {"*": []}
         for tree in self._use_trees(self.code[module], public_only=True):
             for segs, name in self.expand(tree):
+                if segs[-1] == "*":
+                    absolute = self.absolute(module, segs[:-1])
+                    if absolute is not None:
+                        out["*"].append(absolute)
+                    continue
                 absolute = self.absolute(module, segs)
                 if absolute is not None:
                     out[name] = absolute
         return out
+
+    def defines(self, module: tuple[str, ...], name: str) -> bool:
+        """Whether the module's own code defines the item `name` (not through a `use`)."""
+        item = r"(?:fn|struct|enum|union|trait|type|const|static|mod)\s+" + re.escape(name) + r"\b"
+        return re.search(item, self.code[module]) is not None or f"macro_rules! {name}" in self.code[module]
+
+    def _offers(self, path: list[str], name: str) -> bool:
+        module = tuple(path)
+        if module not in self.code:
+            return False
+        return self.defines(module, name) or name in self.reexports.get(module, {}) or module + (name,) in self.files
 
     def resolve(self, absolute: list[str], depth: int = 0) -> tuple[str, ...] | None:
         """The file module a crate-absolute path lands in, following `pub use` re-exports."""
@@ -212,22 +235,59 @@ class RustCrate:
             k -= 1
         module = tuple(absolute[:k])
         if k < len(absolute) and depth < 8:
-            target = self.reexports.get(module, {}).get(absolute[k])
+            exports = self.reexports.get(module, {})
+            target = exports.get(absolute[k])
             if target is not None:
                 followed = self.resolve(target + absolute[k + 1 :], depth + 1)
                 if followed is not None:
                     return followed
+            elif exports.get("*") and not self.defines(module, absolute[k]):
+                # A name the module neither defines nor re-exports by name comes through a glob:
+                # from the glob module that defines or re-exports it, else from the first.
+                globs = sorted(exports["*"], key=lambda g: not self._offers(g, absolute[k]))
+                followed = self.resolve(globs[0] + absolute[k:], depth + 1)
+                if followed is not None:
+                    return followed
         return module
+
+    @staticmethod
+    def inline_spans(code: str) -> list[tuple[int, int]]:
+        """The (start, end) offsets of the inline modules' bodies (`mod x { ... }`)."""
+        spans = []
+        for m in re.finditer(rf"(?<![A-Za-z0-9_])mod\s+{IDENT}\s*\{{", code):
+            depth, j = 0, m.end() - 1
+            while j < len(code):
+                if code[j] == "{":
+                    depth += 1
+                elif code[j] == "}":
+                    depth -= 1
+                    if depth == 0:
+                        break
+                j += 1
+            spans.append((m.end(), j))
+        return spans
 
     def edges(self) -> dict[tuple[str, ...], set[tuple[str, ...]]]:
         out: dict[tuple[str, ...], set[tuple[str, ...]]] = {m: set() for m in self.files}
         for module, code in self.code.items():
-            paths = [segs for tree in self._use_trees(code, public_only=False) for segs, _ in self.expand(tree)]
-            body = re.sub(r"(?:^|[;{}\s])use\s+[^;]+;", " ", code)
+            spans = self.inline_spans(code)
+
+            def depth_at(pos: int) -> int:
+                return sum(1 for a, b in spans if a <= pos < b)
+
+            paths: list[tuple[list[str], int]] = []
+            for m in re.finditer(r"(?:^|[;{}\s])use\s+([^;]+);", code):
+                paths += [(segs, depth_at(m.start(1))) for segs, _ in self.expand(m.group(1))]
+            body = re.sub(r"(?:^|[;{}\s])use\s+[^;]+;", lambda u: " " * len(u.group(0)), code)
             for m in re.finditer(rf"(?<![A-Za-z0-9_:])((?:crate|super|self)(?:::{IDENT})+)", body):
-                paths.append(m.group(1).split("::"))
-            for segs in paths:
-                absolute = self.absolute(module, segs)
+                paths.append((m.group(1).split("::"), depth_at(m.start(1))))
+            # A path through a child module by its bare name (`child::item`, 2018 edition).
+            for m in re.finditer(rf"(?<![A-Za-z0-9_:])({IDENT}(?:::{IDENT})+)", body):
+                segs = m.group(1).split("::")
+                if segs[0] not in ("crate", "super", "self") and tuple(module) + (segs[0],) in self.files:
+                    paths.append((segs, 0))
+            for segs, inline in paths:
+                absolute = self.absolute(module, segs, inline)
                 if absolute is None:
                     continue
                 target = self.resolve(absolute)

@@ -15,19 +15,43 @@ MAX_LINES = 800
 #: generates (src/fmi/generated.rs includes them) name each slave's `resolve` and `Var`, and each
 #: slave reads its table's INFO. Any other circle fails this test, and so does this one's removal
 #: (then the list is emptied, which is the issue's done-criterion).
-KNOWN_CIRCLES = [
-    "circle (waverider): src/fmi/generated.rs <-> src/fmi/slaves/command.rs <-> src/fmi/slaves/controller.rs"
-    " <-> src/fmi/slaves/lqi.rs <-> src/fmi/slaves/plant.rs",
-]
-
-
-def test_import_circles_are_the_known_ones():
-    """tools/import_cycles.py: no two modules import each other, directly or through others, but
-    for KNOWN_CIRCLES."""
+def test_no_import_circle():
+    """tools/import_cycles.py: no two modules import each other, directly or through others (Rust
+    `use` and paths, Python `import`; the generated FMI tables included from OUT_DIR count)."""
     out = subprocess.run([sys.executable, str(ROOT / "tools/import_cycles.py")], capture_output=True, text=True)
     found = [line for line in out.stdout.splitlines() if line.startswith("circle")]
-    assert found == KNOWN_CIRCLES, out.stdout + out.stderr
-    assert out.returncode == (1 if KNOWN_CIRCLES else 0)
+    assert found == [], out.stdout + out.stderr
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_the_circle_checker_reads_rust_as_the_compiler_does(tmp_path):
+    """The Rust paths the checker follows: a child module named by its bare name in a body, a
+    `super::` inside an inline module (which stays in the file), a glob re-export (`pub use
+    x::*`) followed to the module defining the name, and a macro invoked by its path."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    import import_cycles
+
+    src = tmp_path / "src"
+    (src / "m").mkdir(parents=True)
+    (src / "lib.rs").write_text("pub mod a;\npub mod m;\npub mod g;\npub mod h;\n")
+    # a names its child-like sibling only through a body path; an inline module's super:: is a
+    (src / "a.rs").write_text(
+        "pub fn f() { crate::m::inner::g(); }\n"
+        "mod inline { use super::f; pub fn k() { f() } }\n"
+    )
+    (src / "m/mod.rs").write_text("pub mod inner;\npub use inner::*;\npub fn call() { inner::g(); }\n")
+    (src / "m/inner.rs").write_text("pub fn g() { crate::g::mac!(); }\npub fn item() {}\n")
+    (src / "g.rs").write_text("macro_rules! mac { () => {} }\npub(crate) use mac;\n")
+    (src / "h.rs").write_text("pub fn h() { crate::m::item(); }\n")
+    crate = import_cycles.RustCrate("t", src / "lib.rs")
+    edges = {k: v for k, v in crate.edges().items()}
+    assert edges[("a",)] == {("m", "inner")}  # super:: in the inline module stays in a
+    assert ("m", "inner") in edges[("m",)]  # bare child path and the glob re-export
+    assert edges[("m", "inner")] == {("g",)}  # a macro called by its path
+    assert edges[("h",)] == {("m", "inner")}  # the glob re-export followed to the definer
+    (src / "g.rs").write_text("macro_rules! mac { () => {} }\npub(crate) use mac;\nfn u() { crate::h::h() }\n")
+    crate = import_cycles.RustCrate("t", src / "lib.rs")
+    assert import_cycles.circles(crate.edges()) == [[("g",), ("h",), ("m", "inner")]]
 
 
 def test_the_circle_checker_finds_a_circle(tmp_path):

@@ -181,9 +181,12 @@ impl Default for CommandSlave {
     }
 }
 
+/// Command's description (generated from `modelDescription/Command.xml`).
+pub static INFO: ModelInfo<Var> = crate::fmi::generated::command::model_info!(resolve);
+
 impl CommandSlave {
     fn info(&self) -> &'static ModelInfo<Var> {
-        &crate::fmi::generated::command::INFO
+        &INFO
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {

@@ -86,6 +86,11 @@ const fn resolve(name: &str, n: usize, flexible: bool) -> Option<Var> {
     None
 }
 
+/// LqrRigid's description (generated from `modelDescription/LqrRigid.xml`).
+pub static INFO_RIGID: ModelInfo<Var> = crate::fmi::generated::lqr_rigid::model_info!(resolve_rigid);
+/// LqrFlexible's description (generated from `modelDescription/LqrFlexible.xml`).
+pub static INFO_FLEXIBLE: ModelInfo<Var> = crate::fmi::generated::lqr_flexible::model_info!(resolve_flexible);
+
 /// `LqrRigid.xml` names (compile-time, see build.rs).
 pub const fn resolve_rigid(name: &str) -> Option<Var> {
     resolve(name, 5, false)
@@ -154,7 +159,7 @@ impl ControllerSlave {
     }
 
     fn info(&self) -> &'static ModelInfo<Var> {
-        if self.flexible { &crate::fmi::generated::lqr_flexible::INFO } else { &crate::fmi::generated::lqr_rigid::INFO }
+        if self.flexible { &INFO_FLEXIBLE } else { &INFO_RIGID }
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {

@@ -237,9 +237,12 @@ impl Default for LqiSlave {
     }
 }
 
+/// LqiScheduled's description (generated from `modelDescription/LqiScheduled.xml`).
+pub static INFO: ModelInfo<Var> = crate::fmi::generated::lqi_scheduled::model_info!(resolve);
+
 impl LqiSlave {
     fn info(&self) -> &'static ModelInfo<Var> {
-        &crate::fmi::generated::lqi_scheduled::INFO
+        &INFO
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {

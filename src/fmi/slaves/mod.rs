@@ -119,11 +119,11 @@ mod tests {
 
     #[test]
     fn xml_starts_equal_rust_defaults() {
-        check(&generated::hypersonic_vehicle::INFO, plant::PlantSlave::default());
-        check(&generated::lqr_rigid::INFO, controller::ControllerSlave::new(false));
-        check(&generated::lqr_flexible::INFO, controller::ControllerSlave::new(true));
-        check(&generated::lqi_scheduled::INFO, lqi::LqiSlave::default());
-        check(&generated::command::INFO, command::CommandSlave::default());
+        check(&plant::INFO, plant::PlantSlave::default());
+        check(&controller::INFO_RIGID, controller::ControllerSlave::new(false));
+        check(&controller::INFO_FLEXIBLE, controller::ControllerSlave::new(true));
+        check(&lqi::INFO, lqi::LqiSlave::default());
+        check(&command::INFO, command::CommandSlave::default());
     }
 
     /// The LqiScheduled inputs and the Command's start values are the flexible design trim at
@@ -154,11 +154,11 @@ mod tests {
     #[test]
     fn value_references_are_unique() {
         for (id, index) in [
-            ("HypersonicVehicle", generated::hypersonic_vehicle::INFO.index),
-            ("LqrRigid", generated::lqr_rigid::INFO.index),
-            ("LqrFlexible", generated::lqr_flexible::INFO.index),
-            ("LqiScheduled", generated::lqi_scheduled::INFO.index),
-            ("Command", generated::command::INFO.index),
+            ("HypersonicVehicle", plant::INFO.index),
+            ("LqrRigid", controller::INFO_RIGID.index),
+            ("LqrFlexible", controller::INFO_FLEXIBLE.index),
+            ("LqiScheduled", lqi::INFO.index),
+            ("Command", command::INFO.index),
         ] {
             check_unique(id, index);
         }
@@ -203,14 +203,14 @@ mod tests {
     fn guid_is_pinned_to_the_variable_table() {
         let pinned = [
             (
-                generated::hypersonic_vehicle::INFO.guid,
-                table_hash(&generated::hypersonic_vehicle::INFO),
+                plant::INFO.guid,
+                table_hash(&plant::INFO),
                 "HypersonicVehicle",
             ),
-            (generated::lqr_rigid::INFO.guid, table_hash(&generated::lqr_rigid::INFO), "LqrRigid"),
-            (generated::lqr_flexible::INFO.guid, table_hash(&generated::lqr_flexible::INFO), "LqrFlexible"),
-            (generated::lqi_scheduled::INFO.guid, table_hash(&generated::lqi_scheduled::INFO), "LqiScheduled"),
-            (generated::command::INFO.guid, table_hash(&generated::command::INFO), "Command"),
+            (controller::INFO_RIGID.guid, table_hash(&controller::INFO_RIGID), "LqrRigid"),
+            (controller::INFO_FLEXIBLE.guid, table_hash(&controller::INFO_FLEXIBLE), "LqrFlexible"),
+            (lqi::INFO.guid, table_hash(&lqi::INFO), "LqiScheduled"),
+            (command::INFO.guid, table_hash(&command::INFO), "Command"),
         ];
         let want: [(&str, u64); 5] = [
             ("{09a886ee-520f-4a44-b3e6-cd98af2bd7cf}", 0x07c7_e756_8e43_b577),
@@ -240,11 +240,11 @@ mod tests {
         use crate::fmi::description::Var3;
         type Index = [&'static [(u32, usize)]; 4];
         let fmus: [(&[Var3], Index); 5] = [
-            (generated::hypersonic_vehicle::FMI3_VARIABLES, generated::hypersonic_vehicle::INFO.index),
-            (generated::lqr_rigid::FMI3_VARIABLES, generated::lqr_rigid::INFO.index),
-            (generated::lqr_flexible::FMI3_VARIABLES, generated::lqr_flexible::INFO.index),
-            (generated::lqi_scheduled::FMI3_VARIABLES, generated::lqi_scheduled::INFO.index),
-            (generated::command::FMI3_VARIABLES, generated::command::INFO.index),
+            (generated::hypersonic_vehicle::FMI3_VARIABLES, plant::INFO.index),
+            (generated::lqr_rigid::FMI3_VARIABLES, controller::INFO_RIGID.index),
+            (generated::lqr_flexible::FMI3_VARIABLES, controller::INFO_FLEXIBLE.index),
+            (generated::lqi_scheduled::FMI3_VARIABLES, lqi::INFO.index),
+            (generated::command::FMI3_VARIABLES, command::INFO.index),
         ];
         for (vars, index) in fmus {
             let mut covered: Vec<(usize, u32)> =

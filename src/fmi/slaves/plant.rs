@@ -113,7 +113,9 @@ pub const fn resolve(name: &str) -> Option<Var> {
     None
 }
 
-pub static INFO: &ModelInfo<Var> = &crate::fmi::generated::hypersonic_vehicle::INFO;
+/// The plant's description (generated from `modelDescription/HypersonicVehicle.xml`), each variable
+/// served by the handler [`resolve`] names.
+pub static INFO: ModelInfo<Var> = crate::fmi::generated::hypersonic_vehicle::model_info!(resolve);
 
 /// Settings (parameters other than the model's).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
