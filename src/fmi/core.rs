@@ -452,7 +452,7 @@ impl Instance {
         // change the trajectory. The log line says so (category logEvents).
         if let Some(tolerance) = tolerance
             && !self.model_exchange
-            && self.slave.kind() == slave::Kind::Plant
+            && self.slave.has_own_tolerance()
         {
             self.log_debug(
                 CAT_EVENTS,

@@ -66,13 +66,7 @@ fn face_name(standard: Standard, model_exchange: bool) -> String {
 }
 
 fn kind_byte(k: slave::Kind) -> u8 {
-    match k {
-        slave::Kind::Plant => 1,
-        slave::Kind::LqrRigid => 2,
-        slave::Kind::LqrFlexible => 3,
-        slave::Kind::LqiScheduled => 4,
-        slave::Kind::Command => 5,
-    }
+    k as u8
 }
 
 fn serialize_saved(s: &Saved) -> Vec<u8> {

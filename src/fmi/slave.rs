@@ -33,14 +33,16 @@ impl SlaveError {
 
 pub type Result<T> = std::result::Result<T, SlaveError>;
 
-/// Which of the FMUs an instance is.
+/// Which of the FMUs an instance is. The discriminant is the kind's byte in a serialized FMU
+/// state (`fmu_state`), so it never changes for an existing kind.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
 pub enum Kind {
-    Plant,
-    LqrRigid,
-    LqrFlexible,
-    LqiScheduled,
-    Command,
+    Plant = 1,
+    LqrRigid = 2,
+    LqrFlexible = 3,
+    LqiScheduled = 4,
+    Command = 5,
 }
 
 /// The attributes of a variable that decide where it may be set.
@@ -91,6 +93,11 @@ pub trait ModelExchange {
 
 pub trait Slave: Send {
     fn kind(&self) -> Kind;
+    /// Whether the slave integrates with a tolerance of its own in Co-Simulation (a parameter),
+    /// so that the host's `relativeTolerance` is not used; the core logs that once at setup.
+    fn has_own_tolerance(&self) -> bool {
+        false
+    }
     /// The variable of base type `ty` with value reference `vr`, if any.
     fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta>;
     fn get_real(&mut self, vr: u32) -> Result<f64>;

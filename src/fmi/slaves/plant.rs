@@ -256,6 +256,10 @@ impl Slave for PlantSlave {
         Kind::Plant
     }
 
+    fn has_own_tolerance(&self) -> bool {
+        true
+    }
+
     fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta> {
         INFO.meta(ty, vr)
     }
