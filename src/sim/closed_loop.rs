@@ -19,7 +19,7 @@ use super::verdict::{Reference, VerdictRule, scaled_error};
 use crate::analysis::Lqr;
 use crate::model::{Input, ModelError, State, Vehicle};
 
-pub use super::integrator::SCALE as STATE_SCALE;
+pub use super::verdict::SCALE as STATE_SCALE;
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {

@@ -60,8 +60,9 @@ impl Default for IntegratorSettings {
     }
 }
 
-/// Per-state error scale, MODEL.md (S-10.5).
-pub const SCALE: [f64; N_STATES] = [10.0, 0.01, 0.01, 10.0, 0.01, 0.1, 1.0, 0.1, 1.0, 0.1, 1.0];
+/// The per-state scale the error is weighed with (defined with the verdict, which measures
+/// with it too).
+pub use super::verdict::SCALE;
 
 /// The error-controlled integrator with its step-size memory.
 #[derive(Debug, Clone, PartialEq)]

@@ -17,7 +17,7 @@
 //! `tracking` (the scenarios sit on top of the loops they fly).
 
 use super::closed_loop::{Controller, SimConfig, SimResult, simulate};
-use super::integrator::SCALE;
+use super::verdict::SCALE;
 use crate::analysis::{Trim, Weights, design};
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
 

@@ -4,8 +4,11 @@
 //! [`super::scenario::Trajectory`]) and the FMU-loop tests judge with [`VerdictRule::judge`].
 //! It knows no loop, no scenario and no controller.
 
-use super::integrator::SCALE;
-use crate::model::State;
+use crate::model::{N_STATES, State};
+
+/// Per-state scale, MODEL.md (S-10.5): the integrator's error weights (an error bound per state
+/// relative to these), the verdict's and the scenarios' scaled errors.
+pub const SCALE: [f64; N_STATES] = [10.0, 0.01, 0.01, 10.0, 0.01, 0.1, 1.0, 0.1, 1.0, 0.1, 1.0];
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
