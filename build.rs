@@ -92,7 +92,10 @@ fn main() {
                 let start = match (&v.start, v.ty.as_str()) {
                     (None, _) => "None".to_string(),
                     (Some(s), "Real") => {
-                        format!("Some(crate::fmi::description::Start::Real({}f64))", s.parse::<f64>().expect("real start"))
+                        format!(
+                            "Some(crate::fmi::description::Start::Real({}f64))",
+                            s.parse::<f64>().expect("real start")
+                        )
                     }
                     (Some(s), "Integer") => format!(
                         "Some(crate::fmi::description::Start::Integer({}))",
@@ -142,12 +145,14 @@ fn main() {
         // `model_info!(resolve)`: the description with each variable's handler, `resolve(name)`
         // a `const fn` of the slave; a variable the slave does not serve fails the build here.
         let path_str = path.display().to_string();
-        writeln!(out, "    macro_rules! model_info {{ ($resolve:path) => {{ crate::fmi::description::ModelInfo {{").unwrap();
+        writeln!(out, "    macro_rules! model_info {{ ($resolve:path) => {{ crate::fmi::description::ModelInfo {{")
+            .unwrap();
         writeln!(out, "        guid: crate::fmi::generated::{module}::GUID,").unwrap();
         writeln!(out, "        model_identifier: crate::fmi::generated::{module}::MODEL_IDENTIFIER,").unwrap();
         writeln!(out, "        variables: &[").unwrap();
         out.push_str(&rows(&|name| {
-            let msg = format!("{path_str}: variable {name} is not served by the code (the resolve given to model_info!)");
+            let msg =
+                format!("{path_str}: variable {name} is not served by the code (the resolve given to model_info!)");
             format!("match $resolve({name:?}) {{ Some(h) => h, None => panic!({msg:?}) }}")
         }));
         writeln!(out, "        ],").unwrap();

@@ -17,7 +17,8 @@ use waverider::fmi::fmi2 as f;
 use waverider::fmi::generated;
 use waverider::fmi::slave::Slave;
 use waverider::fmi::slaves::{controller::ControllerSlave, plant::PlantSlave};
-use waverider::sim::scenario::{NOMINAL_PERTURBATION, PERTURBATION_NAMES};
+use waverider::settings::ranges::PERTURBATION_NAMES;
+use waverider::sim::start::NOMINAL_PERTURBATION;
 use waverider::sim::{Scenario, SimConfig};
 
 const H: f64 = 0.005;

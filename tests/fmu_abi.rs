@@ -8,7 +8,7 @@ use fmi_sys::fmi2::*;
 use waverider::analysis::trim;
 use waverider::fmi::generated::{hypersonic_vehicle as hv, lqr_flexible as lf, lqr_rigid as lr};
 use waverider::model::{Params, Vehicle};
-use waverider::sim::scenario::NOMINAL_PERTURBATION;
+use waverider::sim::start::NOMINAL_PERTURBATION;
 use waverider::sim::{Controller, Ordering, Scenario, SimConfig};
 
 // ---- tests -----------------------------------------------------------------------------------

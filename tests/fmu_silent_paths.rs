@@ -210,7 +210,7 @@ fn co_simulation_diagnostics_before_they_exist_discard() {
     assert!((m[0] - 8.0).abs() < 1e-3, "{m:?}");
 }
 
-/// The per-state scale has one definition (`sim::integrator::SCALE`); the model description's
+/// The per-state scale has one definition (`sim::verdict::SCALE`); the model description's
 /// state nominals, which the Python side reads as the scale, must equal it bit for bit.
 #[test]
 fn state_nominals_in_the_model_description_are_the_scale() {

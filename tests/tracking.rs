@@ -260,7 +260,7 @@ fn scenario_b_climb_and_accelerate() {
 /// plant's trim at (v_ref(t), h_ref(t)) to the interpolation's accuracy.
 #[test]
 fn tracking_verdict_is_measured_from_the_reference() {
-    use waverider::sim::scenario::scaled_error;
+    use waverider::sim::verdict::scaled_error;
     let sc = TrackingScenario::step_a(StepKind::Both).unwrap();
     let (st, r) = sc.run(&SimConfig { duration: HORIZON_A, ..SimConfig::default() }).unwrap();
     let (vf, hf) = st.command.final_target();

@@ -28,7 +28,8 @@ use waverider::analysis::lqi::IntegralWeights;
 use waverider::analysis::schedule::{Schedule, default_grid};
 use waverider::analysis::{Weights, design};
 use waverider::model::{INPUT_NAMES, Params, STATE_NAMES, Vehicle};
-use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, PERTURBATION_NAMES};
+use waverider::settings::ranges::PERTURBATION_NAMES;
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
 use waverider::sim::tracking::{OUTPUT_LIMITS, TrackingScenario};
 use waverider::sim::{Scenario, SimConfig};
 

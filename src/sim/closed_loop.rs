@@ -19,8 +19,6 @@ use super::verdict::{Reference, VerdictRule, scaled_error};
 use crate::analysis::Lqr;
 use crate::model::{Input, ModelError, State, Vehicle};
 
-pub use super::verdict::SCALE as STATE_SCALE;
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {
     GaussSeidel,
@@ -116,7 +114,7 @@ impl Default for SimConfig {
     }
 }
 
-pub use super::verdict::Verdict;
+use super::verdict::Verdict;
 
 /// One row per communication point; `inputs[k]` is the input applied from `times[k]` on.
 #[derive(Debug, Clone, PartialEq)]

@@ -62,7 +62,7 @@ impl Default for IntegratorSettings {
 
 /// The per-state scale the error is weighed with (defined with the verdict, which measures
 /// with it too).
-pub use super::verdict::SCALE;
+use super::verdict::SCALE;
 
 /// The error-controlled integrator with its step-size memory.
 #[derive(Debug, Clone, PartialEq)]

@@ -11,9 +11,9 @@ pub mod start;
 pub mod tracking;
 pub mod verdict;
 
-pub use closed_loop::{Controller, Ordering, STATE_SCALE, SimConfig, SimResult, Verdict, simulate, simulate_with};
+pub use closed_loop::{Controller, Ordering, SimConfig, SimResult, simulate, simulate_with};
 pub use command::{Command, Segment, Shaping};
 pub use integrator::{Dopri5, IntegratorSettings};
 pub use scenario::{Drive, Scenario, summary_json};
 pub use tracking::{LawSpec, LqiController, Tracking, TrackingResult, TrackingScenario};
-pub use verdict::{Reference, VerdictRule};
+pub use verdict::{Reference, SCALE as STATE_SCALE, Verdict, VerdictRule};

@@ -21,10 +21,9 @@ use super::verdict::SCALE;
 use crate::analysis::{Trim, Weights, design};
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
 
-pub use super::start::{
-    DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, PERTURBATION_NAMES, StartError, start_state,
-};
-pub use super::verdict::{Judgement, Reference, Verdict, VerdictRule, scaled_error};
+use super::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, StartError, start_state};
+use super::verdict::{Judgement, Reference, VerdictRule};
+use crate::settings::ranges::PERTURBATION_NAMES;
 
 /// What drives the plant's inputs in a [`Scenario`].
 #[derive(Debug, Clone, PartialEq)]
@@ -158,8 +157,8 @@ impl Drive {
     }
 }
 
-pub use crate::settings::checks::{ScenarioError, check_config, check_perturbation};
-pub use crate::settings::ranges::{Applies, Arg, Spelling};
+use crate::settings::checks::{ScenarioError, check_config, check_perturbation};
+use crate::settings::ranges::Arg;
 
 /// The flight condition of a scenario: [`crate::settings::check_condition`].
 pub fn check_flight_condition(mach: f64, altitude: f64) -> Result<(), ScenarioError> {
@@ -294,6 +293,8 @@ impl Trajectory {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::settings::ranges::Spelling;
+    use crate::sim::verdict::Verdict;
 
     /// Times 0..T every h, and states whose v (scale 10 m/s) follows `v(t)`.
     fn run(duration: f64, h: f64, v: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<State>) {

@@ -5,8 +5,6 @@ use crate::analysis::{Trim, TrimError, trim};
 use crate::model::atmosphere::us76;
 use crate::model::{ModelError, State, Vehicle};
 
-pub use crate::settings::ranges::PERTURBATION_NAMES;
-
 /// Design flight condition of the paper's controllers: Mach number.
 pub const DESIGN_MACH: f64 = 8.0;
 /// Design flight condition of the paper's controllers: geometric altitude [m].

@@ -35,7 +35,7 @@
 //! clamp are collected in [`LqiController::warnings`] for the caller to log.
 
 use super::closed_loop::{Ordering, SimConfig, SimResult, simulate_with};
-pub use super::command::check_reference;
+use super::command::check_reference;
 use super::command::{Command, Segment, Shaping};
 use super::start::{StartError, start_state};
 use super::verdict::{Reference, VerdictRule, nan_max, scaled_error};
@@ -485,10 +485,10 @@ pub fn simulate_tracking(
 fn merge_verdict(
     along_path: super::verdict::Judgement,
     loop_stop: Option<(f64, String)>,
-) -> (super::closed_loop::Verdict, Option<f64>, Option<String>) {
+) -> (super::verdict::Verdict, Option<f64>, Option<String>) {
     match (along_path.diverged_at, loop_stop) {
         (None, Some((t, why))) => (
-            super::closed_loop::Verdict::Diverged,
+            super::verdict::Verdict::Diverged,
             Some(t),
             Some(format!("{why} (about the start trim, where the loop stopped)")),
         ),
@@ -738,8 +738,8 @@ impl TrackingScenario {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::closed_loop::Verdict;
     use crate::sim::verdict::Judgement;
+    use crate::sim::verdict::Verdict;
 
     /// An early stop of the loop (its threshold about the start trim) that the judgement along
     /// x_r(t) does not see as a divergence (there the run is merely cut short: "bounded") keeps

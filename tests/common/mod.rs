@@ -159,7 +159,7 @@ pub fn plant_perturbed(name: &str, modes: i32, perturbation: &[f64; 5]) -> Inst 
     assert_eq!(p.enter(), OK);
     let id = "HypersonicVehicle";
     assert_eq!(p.set_integer(&[p.vr(id, "modes")], &[modes]), OK);
-    let vrs: Vec<u32> = waverider::sim::scenario::PERTURBATION_NAMES.iter().map(|n| p.vr(id, n)).collect();
+    let vrs: Vec<u32> = waverider::settings::ranges::PERTURBATION_NAMES.iter().map(|n| p.vr(id, n)).collect();
     assert_eq!(p.set_real(&vrs, perturbation), OK);
     assert_eq!(p.exit(), OK);
     p

@@ -7,7 +7,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use waverider::analysis::{LqrError as RsLqrError, TrimError};
 use waverider::model::ModelError as RsModelError;
-use waverider::sim::scenario::{ScenarioError, Spelling, StartError};
+use waverider::settings::{ScenarioError, Spelling};
+use waverider::sim::start::StartError;
 
 create_exception!(
     waverider,

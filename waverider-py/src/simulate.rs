@@ -14,7 +14,7 @@ use waverider::settings::{
     self, ControllerKind, FirstInput, Purpose, RunSettings, SIMULATE_SETTINGS, Spelling, Validated,
 };
 use waverider::sim::closed_loop::step_count;
-use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
 use waverider::sim::{IntegratorSettings, Ordering, SimConfig, summary_json};
 
 /// The run settings of keyword arguments named as `waverider simulate`'s flags in snake_case
@@ -135,7 +135,7 @@ pub(crate) fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>
             }
             n => match settings::WEIGHT_NAMES.iter().position(|w| *w == n) {
                 Some(i) => s.weights[i] = Some(num()?),
-                None => match waverider::sim::scenario::PERTURBATION_NAMES.iter().position(|w| *w == n) {
+                None => match waverider::settings::ranges::PERTURBATION_NAMES.iter().position(|w| *w == n) {
                     Some(i) => s.perturbation[i] = Some(num()?),
                     None => return Err(bad(format!("unknown run setting '{n}'"))),
                 },

@@ -16,7 +16,7 @@ use waverider::model::{
     INPUT_NAMES, Input, ModelError as RsModelError, N_INPUTS, N_STATES, Params, STATE_NAMES, State,
 };
 use waverider::settings::{self};
-use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 
 /// The rows of one block of `rhs_batch` (the unit handed to a thread): about 0.2 ms of work,
 /// against microseconds of handing out.

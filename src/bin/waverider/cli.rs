@@ -4,7 +4,7 @@
 
 use crate::common::Common;
 use clap::{Parser, Subcommand};
-use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 
 #[derive(Parser)]
 #[command(

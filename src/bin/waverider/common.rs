@@ -5,8 +5,8 @@
 
 use clap::{Args, ValueEnum};
 use waverider::model::{Params, Vehicle};
+use waverider::settings::ScenarioError;
 use waverider::settings::{self as settings, ControllerKind, Purpose, RunSettings, Validated};
-use waverider::sim::scenario::ScenarioError;
 
 #[derive(Args, Clone)]
 pub(crate) struct Common {

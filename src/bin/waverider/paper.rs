@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use waverider::analysis::{self, Weights, classify, linearize, trim};
 use waverider::model::{Params, STATE_NAMES, Vehicle};
-use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::{Ordering, Scenario, SimConfig, SimResult, Verdict};
 
 const TABLES: &str = include_str!("../../../tests/data/paper-tables.json");

@@ -5,7 +5,8 @@ use crate::common::{CliResult, Common, parse_list, refuse_run_flags};
 use crate::tables::read_table_text;
 use clap::{Args, ValueEnum};
 use waverider::model::STATE_NAMES;
-use waverider::sim::scenario::{ScenarioError, Trajectory};
+use waverider::settings::ScenarioError;
+use waverider::sim::scenario::Trajectory;
 use waverider::sim::{Reference, SimConfig};
 
 #[derive(Args, Clone)]

@@ -114,8 +114,8 @@ impl ControllerSettings {
     pub fn new(flexible: bool) -> Self {
         ControllerSettings {
             params: if flexible { Params::default() } else { Params::rigid() },
-            mach0: crate::sim::scenario::DESIGN_MACH,
-            h0: crate::sim::scenario::DESIGN_ALTITUDE,
+            mach0: crate::sim::start::DESIGN_MACH,
+            h0: crate::sim::start::DESIGN_ALTITUDE,
             weights: Weights::default(),
             limits: LIMIT_DEFAULTS,
         }
@@ -186,7 +186,7 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
 fn check_settings(c: &ControllerSettings) -> Result<()> {
     // The run settings' ranges (crate::settings), in the FMU's variable names.
     use crate::settings::{Spelling, check_altitude, check_mach};
-    let fmu = |e: crate::sim::scenario::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
+    let fmu = |e: crate::settings::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
     check_mach(c.mach0).map_err(fmu)?;
     check_altitude(c.h0).map_err(fmu)?;
     c.weights.validate().map_err(|e| SlaveError::error(e.to_string()))?;

@@ -45,7 +45,8 @@ use crate::analysis::schedule::{Schedule, grid_range};
 use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
-use crate::sim::tracking::{Law, LqiController, check_reference};
+use crate::sim::command::check_reference;
+use crate::sim::tracking::{Law, LqiController};
 
 /// The largest design grid the FMU designs (at ~1 ms per point, a few seconds).
 pub const MAX_GRID_POINTS: usize = 2500;

@@ -202,11 +202,7 @@ mod tests {
     #[test]
     fn guid_is_pinned_to_the_variable_table() {
         let pinned = [
-            (
-                plant::INFO.guid,
-                table_hash(&plant::INFO),
-                "HypersonicVehicle",
-            ),
+            (plant::INFO.guid, table_hash(&plant::INFO), "HypersonicVehicle"),
             (controller::INFO_RIGID.guid, table_hash(&controller::INFO_RIGID), "LqrRigid"),
             (controller::INFO_FLEXIBLE.guid, table_hash(&controller::INFO_FLEXIBLE), "LqrFlexible"),
             (lqi::INFO.guid, table_hash(&lqi::INFO), "LqiScheduled"),

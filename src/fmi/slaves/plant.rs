@@ -3,7 +3,7 @@
 //! At initialization it builds the vehicle from its parameters, trims at (`mach0`, `h0`) and
 //! starts at the trim plus the perturbations (`trim_start = true`), or at untrimmed level flight
 //! v = mach0·a(h0), α = θ = 0, η = 0 plus the perturbations (`trim_start = false`); the start
-//! state is [`crate::sim::scenario::start_state`], the native simulator's. With
+//! state is [`crate::sim::start::start_state`], the native simulator's. With
 //! `trim_start = false` the trim of (`mach0`, `h0`) is still computed for the calculated
 //! parameters (`v_trim` … `trim_residual`); where it does not exist they are NaN and the
 //! initialization logs why (a warning). Each `DoStep` integrates over the step with the inputs
@@ -17,7 +17,7 @@ use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
-use crate::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
+use crate::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use crate::sim::{Dopri5, IntegratorSettings};
 
 /// Diagnostic outputs, in value-reference order after the states.
@@ -37,7 +37,7 @@ pub const DER_NAMES: [&str; 11] = [
     "der(eta3_dot)",
 ];
 /// Perturbation parameters, applied to the first five states.
-pub use crate::sim::scenario::PERTURBATION_NAMES;
+use crate::settings::ranges::PERTURBATION_NAMES;
 /// Calculated trim parameters.
 pub const TRIM_NAMES: [&str; 8] =
     ["v_trim", "alpha_trim", "phi_trim", "delta_e_trim", "eta1_trim", "eta2_trim", "eta3_trim", "trim_residual"];
@@ -183,13 +183,13 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
     SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
 }
 
-/// The plant's start state from its settings: [`crate::sim::scenario::start_state`], the native
+/// The plant's start state from its settings: [`crate::sim::start::start_state`], the native
 /// simulator's.
 pub fn start_state(
     s: &PlantSettings,
     vehicle: &Vehicle,
 ) -> std::result::Result<(State, std::result::Result<Trim, String>), String> {
-    let (x, t) = crate::sim::scenario::start_state(vehicle, s.mach0, s.h0, s.trim_start, &s.perturbation)
+    let (x, t) = crate::sim::start::start_state(vehicle, s.mach0, s.h0, s.trim_start, &s.perturbation)
         .map_err(|e| e.to_string())?;
     Ok((x, t.map_err(|e| e.to_string())))
 }
@@ -203,7 +203,7 @@ fn domain(e: crate::model::ModelError) -> SlaveError {
 fn check_settings(s: &PlantSettings) -> Result<()> {
     // The run settings' ranges (crate::settings), in the FMU's variable names.
     use crate::settings::{Spelling, check_altitude, check_mach, check_perturbation, check_tolerance};
-    let fmu = |e: crate::sim::scenario::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
+    let fmu = |e: crate::settings::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
     check_mach(s.mach0).map_err(fmu)?;
     check_altitude(s.h0).map_err(fmu)?;
     check_perturbation(&s.perturbation).map_err(fmu)?;
