@@ -177,7 +177,7 @@ fn inputs_table_is_validated() {
         (
             "neg-phi",
             "time,phi,delta_e\n0,-1,0.5\n",
-            "line 2: phi = -1 is not allowed: the fuel equivalence ratio must be >= 0",
+            "line 2: phi = -1 is not allowed: expected a finite fuel equivalence ratio >= 0",
         ),
         ("inf", "time,phi,delta_e\n0,0.2,inf\n", "line 2: delta_e = inf is not allowed"),
         ("decreasing", "time,phi,delta_e\n1,0.2,0.5\n0.5,0.2,0.5\n", "line 3: time 0.5 is before the previous row's 1"),

@@ -408,7 +408,7 @@ fn anti_windup_holds_the_integrator_in_both_directions() {
     let design = Vehicle::new(Params::default()).unwrap();
     let l = design_lqi(&design, 8.0, 26000.0, &Weights::default(), &IntegralWeights::default()).unwrap();
     let n = l.n;
-    let wide = [-10.0, 10.0, -10.0, 10.0];
+    let wide = [0.0, 10.0, -10.0, 10.0]; // phi >= 0: the run settings' output limits (settings::check_limits)
     let x = l.x_trim;
     let mut seen = vec![];
     for out in 0..2 {
@@ -452,14 +452,15 @@ fn anti_windup_holds_the_integrator_in_both_directions() {
         }
     }
     assert_eq!(seen.len(), 4, "every output and direction held an integrator: {seen:?}");
-    // Both references off at once ((±30 m/s, ±600 m)): while the output is bound, the
+    // Both references off at once ((±10 m/s, ±200 m)): while the output is bound, the
     // integrator whose increment pushes it further out holds and the other integrates, step by
     // step (the integrating one may bring the output back inside, after which both integrate).
     let mut split = [0usize; 2];
     for out in 0..2 {
         for dir in [1.0, -1.0] {
             for (sv, sh) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
-                let (v_ref, h_ref) = (l.x_trim[0] + 30.0 * sv, l.x_trim[3] + 600.0 * sh);
+                // Offsets small enough that the other bound (φ >= 0) never binds (asserted below).
+                let (v_ref, h_ref) = (l.x_trim[0] + 10.0 * sv, l.x_trim[3] + 200.0 * sh);
                 let mut limits = wide;
                 let limit = l.u_trim[out] + dir * 0.001;
                 limits[2 * out + usize::from(dir > 0.0)] = limit;
@@ -469,6 +470,7 @@ fn anti_windup_holds_the_integrator_in_both_directions() {
                     let before = c.integrators();
                     let u = c.try_step(&x, v_ref, h_ref, 0.01).unwrap();
                     let bound = u[out] == limit;
+                    assert!(u[0] > wide[0], "out {out} dir {dir} refs ({sv}, {sh}): phi at its lower bound 0");
                     let held: Vec<bool> =
                         (0..2).map(|j| bound && (l.k[(out, n + j)] * inc[j]).signum() == dir).collect();
                     for j in 0..2 {

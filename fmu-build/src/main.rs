@@ -499,12 +499,12 @@ fn climb_components() -> R<Vec<Component>> {
     }
     let w = &sc.weights;
     let wv = [w.q_v, w.q_alpha, w.q_q, w.q_h, w.q_theta, w.q_eta, w.r_phi, w.r_delta_e];
-    for (n, v) in waverider::fmi::slaves::controller::WEIGHT_NAMES.into_iter().zip(wv) {
+    for (n, v) in waverider::settings::ranges::WEIGHT_NAMES.into_iter().zip(wv) {
         controller.push((n, "Real", format!("{v:?}")));
     }
     controller.push(("q_int_v", "Real", format!("{:?}", sc.integral.q_int_v)));
     controller.push(("q_int_h", "Real", format!("{:?}", sc.integral.q_int_h)));
-    for (n, v) in waverider::fmi::slaves::controller::LIMIT_NAMES.into_iter().zip(sc.limits) {
+    for (n, v) in waverider::settings::ranges::LIMIT_NAMES.into_iter().zip(sc.limits) {
         controller.push((n, "Real", format!("{v:?}")));
     }
     let model = if sc.design.modes > 0 {

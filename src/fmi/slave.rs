@@ -29,6 +29,15 @@ impl SlaveError {
     pub fn discard(message: impl Into<String>) -> Self {
         SlaveError { status: Failure::Discard, message: message.into() }
     }
+    /// An Error refusing the value of variable `name`: `name = value is not allowed: allowed`.
+    pub fn refused(name: &str, value: impl std::fmt::Display, allowed: &str) -> Self {
+        SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
+    }
+    /// An Error refusing a run setting, in the words of the run settings' check
+    /// ([`crate::settings::fmu_message`]) under the FMU's variable name `name`.
+    pub fn setting(name: &str, e: &crate::settings::ScenarioError) -> Self {
+        SlaveError::error(crate::settings::fmu_message(name, e))
+    }
 }
 
 pub type Result<T> = std::result::Result<T, SlaveError>;

@@ -86,6 +86,35 @@ pub fn check_config(cfg: &SimConfig, open_loop: bool) -> Result<(), ScenarioErro
     Ok(())
 }
 
+/// A controller's output limits [φ_min, φ_max, δe_min, δe_max] ([`super::ranges::LIMIT_NAMES`]):
+/// finite, φ_min >= 0 (φ >= 0), each pair ordered (min <= max). The regulator and LqiScheduled
+/// FMUs' parameters and the native tracking controller use it.
+pub fn check_limits(l: &[f64; 4]) -> Result<(), ScenarioError> {
+    if let Some(i) = l.iter().position(|v| !v.is_finite()) {
+        return Err(invalid(Arg::Limit(i), l[i], "a finite number"));
+    }
+    if l[0] < 0.0 {
+        return Err(invalid(Arg::Limit(0), l[0], "a finite number >= 0 (phi >= 0)"));
+    }
+    for (lo, hi) in [(0, 1), (2, 3)] {
+        if l[lo] > l[hi] {
+            let expected = format!("a number >= {} = {}", super::ranges::LIMIT_NAMES[lo], value_text(l[lo]));
+            return Err(ScenarioError::Invalid { arg: Arg::Limit(hi), value: l[hi], expected: expected.into() });
+        }
+    }
+    Ok(())
+}
+
+/// The plant integrator's step budget per communication step: at least 1.
+pub fn check_integrator_steps(n: i64) -> Result<usize, ScenarioError> {
+    if n >= 1 { Ok(n as usize) } else { Err(invalid(Arg::IntegratorSteps, n as f64, "an integer >= 1")) }
+}
+
+/// A plant input `i` (0 φ, 1 δe) in its range ([`super::ranges::input_range`]).
+pub fn check_input(i: usize, v: f64) -> Result<(), ScenarioError> {
+    super::ranges::input_range(i, v).map_err(|allowed| invalid(Arg::Input(i), v, allowed))
+}
+
 /// An FMU's message for a refused value of its variable `name` (the words of `e`, the FMU's
 /// variable name): `h0 = 90000 is not allowed: expected an altitude in [0, 85999] m (...)`.
 pub fn fmu_message(name: &str, e: &ScenarioError) -> String {

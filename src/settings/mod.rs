@@ -40,12 +40,12 @@ pub mod ranges;
 pub mod table;
 
 pub use checks::{
-    ScenarioError, check_altitude, check_condition, check_config, check_grid, check_horizon, check_mach,
-    check_perturbation, check_rate, check_tolerance, fmu_message,
+    ScenarioError, check_altitude, check_condition, check_config, check_grid, check_horizon, check_input,
+    check_integrator_steps, check_limits, check_mach, check_perturbation, check_rate, check_tolerance, fmu_message,
 };
 pub use ranges::{
-    ALTITUDE, Applies, Arg, MACH_MIN, MAX_STEPS, PERTURBATION_NAMES, STEP_MAX, Spelling, TOLERANCE, WEIGHT_NAMES,
-    value_text, weight_range,
+    ALTITUDE, Applies, Arg, LIMIT_NAMES, MACH_MIN, MAX_STEPS, PERTURBATION_NAMES, STEP_MAX, Spelling, TOLERANCE,
+    WEIGHT_NAMES, input_range, value_text, weight_range,
 };
 pub use table::{SIMULATE_SETTINGS, SettingInfo, settings_table};
 

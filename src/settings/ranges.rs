@@ -64,6 +64,13 @@ pub enum Arg {
     GridAltitude,
     XTrim,
     DiscardAt,
+    /// A plant input: 0 φ, 1 δe (the open-loop `--inputs` table's columns, the plant FMU's
+    /// inputs).
+    Input(usize),
+    /// A controller's output limit, one of [`LIMIT_NAMES`].
+    Limit(usize),
+    /// The plant integrator's step budget per communication step (the plant FMU's `max_steps`).
+    IntegratorSteps,
 }
 
 /// How a face spells an [`Arg`] in its messages.
@@ -108,6 +115,9 @@ impl Arg {
             Arg::GridAltitude => "grid-altitude",
             Arg::XTrim => "x-trim",
             Arg::DiscardAt => "discard-at",
+            Arg::Input(i) => ["phi", "delta-e"][i],
+            Arg::Limit(i) => ["phi-min", "phi-max", "delta-e-min", "delta-e-max"][i],
+            Arg::IntegratorSteps => "max-steps",
         }
     }
 
@@ -173,6 +183,22 @@ pub fn weight_range(arg: Arg, v: f64) -> Result<(), &'static str> {
         _ => (v > 0.0, "a finite number > 0"),
     };
     if v.is_finite() && ok { Ok(()) } else { Err(allowed) }
+}
+
+/// The names of a controller's output limits [φ_min, φ_max, δe_min, δe_max] (the controller
+/// FMUs' parameters).
+pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
+
+/// The range of a plant input `i` (0 φ, 1 δe): φ a finite fuel equivalence ratio >= 0, δe a
+/// finite deflection. `Err` holds what is allowed. The open-loop input table (CLI `--inputs`,
+/// [`crate::sim::scenario::Drive::check`]) and the plant FMU's inputs use it.
+pub fn input_range(i: usize, v: f64) -> Result<(), &'static str> {
+    match i {
+        0 if v.is_finite() && v >= 0.0 => Ok(()),
+        0 => Err("a finite fuel equivalence ratio >= 0"),
+        _ if v.is_finite() => Ok(()),
+        _ => Err("a finite deflection in rad"),
+    }
 }
 
 /// A value as the messages show it: Rust's shortest round-trip form, in exponent notation below

@@ -81,3 +81,40 @@ fn refusals() {
         v => panic!("{v:?}"),
     }
 }
+
+/// The inputs, the output limits and the integrator's step budget have one range each, the one
+/// the plant and controller FMUs, the `--inputs` table and the native tracking controller use.
+#[test]
+fn inputs_limits_and_step_budget() {
+    assert!(input_range(0, 0.0).is_ok() && input_range(0, 1.5).is_ok());
+    assert_eq!(input_range(0, -1e-9), Err("a finite fuel equivalence ratio >= 0"));
+    assert!(input_range(0, f64::NAN).is_err() && input_range(1, f64::INFINITY).is_err());
+    assert!(input_range(1, -0.4).is_ok());
+    assert_eq!(
+        check_input(0, -1.0).unwrap_err().message(Spelling::Fmu),
+        "phi = -1 is not allowed: expected a finite fuel equivalence ratio >= 0"
+    );
+
+    assert!(check_limits(&crate::sim::tracking::OUTPUT_LIMITS).is_ok());
+    assert_eq!(
+        check_limits(&[-0.1, 2.0, -0.5, 1.2]).unwrap_err().message(Spelling::Fmu),
+        "phi_min = -0.1 is not allowed: expected a finite number >= 0 (phi >= 0)"
+    );
+    assert_eq!(
+        check_limits(&[0.0, 2.0, 0.5, 0.2]).unwrap_err().message(Spelling::Fmu),
+        "delta_e_max = 0.2 is not allowed: expected a number >= delta_e_min = 0.5"
+    );
+    assert!(check_limits(&[0.0, f64::NAN, -0.5, 1.2]).is_err());
+    // The native controller takes the same rule: a negative phi_min was accepted there before.
+    let veh = crate::model::Vehicle::new(crate::model::Params::rigid()).unwrap();
+    let lqi = crate::analysis::design_lqi(&veh, 8.0, 26000.0, &Default::default(), &Default::default()).unwrap();
+    let law = crate::sim::tracking::Law::Single(Box::new(lqi));
+    let e = crate::sim::tracking::LqiController::new(law, [-0.1, 2.0, -0.5, 1.2]).err().unwrap();
+    assert!(e.contains("phi_min = -0.1 is not allowed"), "{e}");
+
+    assert_eq!(check_integrator_steps(1).unwrap(), 1);
+    assert_eq!(
+        check_integrator_steps(0).unwrap_err().message(Spelling::Fmu),
+        "max_steps = 0 is not allowed: expected an integer >= 1"
+    );
+}

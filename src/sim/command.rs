@@ -239,12 +239,29 @@ pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
 /// `validate()` (before any run) and so the Command FMU's initialization apply: at most
 /// [`MAX_SEGMENTS`] segments, each with a finite time >= 0 and a reference [`check_reference`]
 /// accepts, times that do not decrease. The message names the segment (from 1).
+/// The range of a command's time (a segment's start): finite and >= 0 s. `Err`: what is allowed.
+/// [`check_profile`] and the Command FMU's parameters use these three.
+pub fn time_range(t: f64) -> Result<(), &'static str> {
+    if t.is_finite() && t >= 0.0 { Ok(()) } else { Err("a finite time >= 0 s") }
+}
+
+/// The range of a commanded speed (v0, a segment's v): finite and > 0 m/s.
+pub fn speed_range(v: f64) -> Result<(), &'static str> {
+    if v.is_finite() && v > 0.0 { Ok(()) } else { Err("a finite speed > 0 m/s") }
+}
+
+/// The range of a commanded altitude (h0, a segment's h) as a number: finite, in m (inside the
+/// atmosphere: [`check_reference`]).
+pub fn altitude_range(h: f64) -> Result<(), &'static str> {
+    if h.is_finite() { Ok(()) } else { Err("a finite altitude in m") }
+}
+
 pub fn check_profile(profile: &[Segment]) -> Result<(), String> {
     if profile.len() > MAX_SEGMENTS {
         return Err(format!("profile: at most {MAX_SEGMENTS} segments, got {}", profile.len()));
     }
     for (i, s) in profile.iter().enumerate() {
-        if !(s.time.is_finite() && s.time >= 0.0 && s.v.is_finite() && s.v > 0.0 && s.h.is_finite()) {
+        if time_range(s.time).and(speed_range(s.v)).and(altitude_range(s.h)).is_err() {
             return Err(format!(
                 "segment {} ({}:{}:{}) is not allowed: expected a time >= 0, v > 0 and h finite",
                 i + 1,
@@ -271,10 +288,10 @@ pub fn check_profile(profile: &[Segment]) -> Result<(), String> {
 /// The one rule of [`super::tracking::LqiController::try_step`] and [`Command::new`] (every reference a command
 /// outputs is one the controller accepts). Err names the value and what is allowed.
 pub fn check_reference(v_ref: f64, h_ref: f64) -> Result<(), String> {
-    if !(v_ref.is_finite() && v_ref > 0.0) {
+    if speed_range(v_ref).is_err() {
         return Err(format!("reference v_ref = {v_ref} m/s is not allowed: expected a finite speed > 0"));
     }
-    if !h_ref.is_finite() {
+    if altitude_range(h_ref).is_err() {
         return Err(format!("reference h_ref = {h_ref} m is not allowed: expected a finite altitude"));
     }
     scheduling_mach(v_ref, h_ref).map_err(|e| {

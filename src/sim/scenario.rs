@@ -19,7 +19,7 @@
 use super::closed_loop::{Controller, SimConfig, SimResult, simulate};
 use super::verdict::SCALE;
 use crate::analysis::{Trim, Weights, design};
-use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
+use crate::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 
 use super::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION, StartError, start_state};
 use super::verdict::{Judgement, Reference, VerdictRule};
@@ -131,7 +131,8 @@ impl Drive {
         if controller && inputs { Err(ScenarioError::InputsNeedNoController) } else { Ok(()) }
     }
 
-    /// An input table needs rows, finite values, phi ≥ 0 and times that do not decrease.
+    /// An input table needs rows, finite times that do not decrease, and each input in its range
+    /// ([`crate::settings::input_range`]: φ ≥ 0, both finite).
     pub fn check(&self) -> Result<(), ScenarioError> {
         let Drive::Table(rows) = self else { return Ok(()) };
         if rows.is_empty() {
@@ -140,13 +141,13 @@ impl Drive {
         let mut previous: Option<f64> = None;
         for (i, (t, u)) in rows.iter().enumerate() {
             let bad = |message: String| Err(ScenarioError::InputRow { row: Some(i), message });
-            for (name, v) in [("time", *t), ("phi", u[0]), ("delta_e", u[1])] {
-                if !v.is_finite() {
-                    return bad(format!("{name} = {v} is not allowed: expected a finite number"));
-                }
+            if !t.is_finite() {
+                return bad(format!("time = {t} is not allowed: expected a finite number"));
             }
-            if u[0] < 0.0 {
-                return bad(format!("phi = {} is not allowed: the fuel equivalence ratio must be >= 0", u[0]));
+            for (k, name) in INPUT_NAMES.iter().enumerate() {
+                if let Err(allowed) = crate::settings::input_range(k, u[k]) {
+                    return bad(format!("{name} = {} is not allowed: expected {allowed}", u[k]));
+                }
             }
             if let Some(t0) = previous.filter(|t0| t < t0) {
                 return bad(format!("time {t} is before the previous row's {t0}; times must not decrease"));

@@ -95,14 +95,11 @@ pub struct LqiController {
 }
 
 impl LqiController {
-    /// A controller with zero integrators. The limits must satisfy min ≤ max; a schedule must
-    /// have a flyable cell.
+    /// A controller with zero integrators. The limits are the run settings' output limits
+    /// ([`crate::settings::check_limits`]); a schedule must have a flyable cell.
     pub fn new(law: Law, limits: [f64; 4]) -> Result<Self, String> {
-        if !(limits.iter().all(|v| v.is_finite()) && limits[0] <= limits[1] && limits[2] <= limits[3]) {
-            return Err(format!(
-                "output limits must be finite with phi_min <= phi_max and delta_e_min <= delta_e_max, got {limits:?}"
-            ));
-        }
+        crate::settings::check_limits(&limits)
+            .map_err(|e| format!("output limits: {}", e.message(crate::settings::Spelling::Fmu)))?;
         if let Law::Scheduled(s) = &law {
             s.interpolate(s.machs[0], s.altitudes[0])?;
         }

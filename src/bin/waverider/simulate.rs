@@ -97,10 +97,11 @@ pub(crate) struct SimArgs {
     pub(crate) grid_altitude: Option<String>,
 }
 
-/// The open-loop input table of `--inputs`: time,phi,delta_e with φ ≥ 0 (the plant FMU's range).
+/// The open-loop input table of `--inputs`: time,phi,delta_e, each input in the run settings'
+/// range ([`waverider::settings::input_range`], the plant FMU's).
 pub(crate) fn read_inputs(path: &std::path::Path) -> Result<Vec<(f64, Input)>, String> {
     let rows = read_table("--inputs", path, "time", &["time", "phi", "delta_e"], |j, v| {
-        (j == 1 && v < 0.0).then_some("the fuel equivalence ratio must be >= 0")
+        if j == 0 { None } else { waverider::settings::input_range(j - 1, v).err() }
     })?;
     Ok(rows.iter().map(|r| (r[0], Input::new(r[1], r[2]))).collect())
 }

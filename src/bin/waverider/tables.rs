@@ -3,7 +3,8 @@
 //! naming file, line, column and value.
 
 /// Read a CSV of rows of `ncols` numbers under a header line starting with `header` (the first
-/// column time, non-decreasing). Each bad value is an error naming file, line, column and value.
+/// column time, non-decreasing). Each bad value is an error naming file, line, column and value;
+/// `check` gives what is allowed for a value it refuses (a noun phrase: "a finite number").
 pub(crate) fn read_table(
     flag: &str,
     path: &std::path::Path,
@@ -12,7 +13,7 @@ pub(crate) fn read_table(
     check: impl Fn(usize, f64) -> Option<&'static str>,
 ) -> Result<Vec<Vec<f64>>, String> {
     let text = std::fs::read_to_string(path).map_err(|e| format!("{flag} {}: {e}", path.display()))?;
-    let finite = |j: usize, v: f64| if v.is_finite() { check(j, v) } else { Some("expected a finite number") };
+    let finite = |j: usize, v: f64| if v.is_finite() { check(j, v) } else { Some("a finite number") };
     read_table_text(flag, &path.display().to_string(), &text, header, names, None, finite)
 }
 
@@ -52,7 +53,7 @@ pub(crate) fn read_table_text(
             }
             let v: f64 = cell.parse().map_err(|_| format!("{}: {} = '{cell}' is not a number", at(), names[j]))?;
             if let Some(allowed) = check(j, v) {
-                return Err(format!("{}: {} = {cell} is not allowed: {allowed}", at(), names[j]));
+                return Err(format!("{}: {} = {cell} is not allowed: expected {allowed}", at(), names[j]));
             }
             row.push(v);
         }

@@ -96,7 +96,7 @@ pub(crate) fn cmd_verdict(c: &Common, a: &VerdictArgs) -> CliResult {
             // Only the time and the state columns are read; a non-finite state is a divergence there.
             let used: Vec<usize> = std::iter::once(0).chain(cols.iter().copied()).collect();
             let table = read_table_text("--csv", &source, &text, "time", &header, Some(&used), |j, v| {
-                (j == 0 && !v.is_finite()).then_some("expected a finite time in s")
+                (j == 0 && !v.is_finite()).then_some("a finite time in s")
             })?;
             table.iter().map(|r| used.iter().map(|&c| r[c]).collect()).collect()
         }

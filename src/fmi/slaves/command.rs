@@ -24,7 +24,9 @@
 
 use crate::fmi::description::{ModelInfo, VarType, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
-use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping, same_time};
+use crate::sim::command::{
+    Command, MAX_SEGMENTS, Segment, Shaping, altitude_range, same_time, speed_range, time_range,
+};
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
@@ -127,28 +129,23 @@ impl CommandSettings {
     }
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
-    SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
-}
-
 /// The check of one value as it is set (the cross-checks are at initialization).
 fn check_value(var: Var, v: f64) -> Result<()> {
     let name = |p: &str, i: usize| format!("{p}_{}", i + 1);
     match var {
-        Var::V0 | Var::V(_) if !(v.is_finite() && v > 0.0) => {
+        Var::V0 | Var::V(_) => speed_range(v).map_err(|allowed| {
             let n = if let Var::V(i) = var { name("v", i) } else { "v0".into() };
-            Err(bad(&n, v, "a finite speed > 0 m/s"))
-        }
-        Var::H0 | Var::H(_) if !v.is_finite() => {
+            SlaveError::refused(&n, v, allowed)
+        }),
+        Var::H0 | Var::H(_) => altitude_range(v).map_err(|allowed| {
             let n = if let Var::H(i) = var { name("h", i) } else { "h0".into() };
-            Err(bad(&n, v, "a finite altitude in m"))
-        }
-        Var::Time(i) if !(v.is_finite() && v >= 0.0) => Err(bad(&name("time", i), v, "a finite time >= 0 s")),
+            SlaveError::refused(&n, v, allowed)
+        }),
+        Var::Time(i) => time_range(v).map_err(|allowed| SlaveError::refused(&name("time", i), v, allowed)),
         Var::RateV | Var::RateH => {
-            let name = if var == Var::RateV { "rate_v" } else { "rate_h" };
-            crate::settings::check_rate(crate::settings::Arg::RateV, v)
-                .map(|_| ())
-                .map_err(|e| SlaveError::error(crate::settings::fmu_message(name, &e)))
+            use crate::settings::Arg;
+            let (name, arg) = if var == Var::RateV { ("rate_v", Arg::RateV) } else { ("rate_h", Arg::RateH) };
+            crate::settings::check_rate(arg, v).map(|_| ()).map_err(|e| SlaveError::setting(name, &e))
         }
         _ => Ok(()),
     }
@@ -272,7 +269,11 @@ impl Slave for CommandSlave {
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Integer, vr)? {
                 Var::Segments if !(0..=MAX_SEGMENTS as i32).contains(&v) => {
-                    return Err(bad("segments", v, &format!("0 .. {MAX_SEGMENTS} (the number of segments used)")));
+                    return Err(SlaveError::refused(
+                        "segments",
+                        v,
+                        &format!("0 .. {MAX_SEGMENTS} (the number of segments used)"),
+                    ));
                 }
                 Var::Segments => s.segments = v as usize,
                 other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),

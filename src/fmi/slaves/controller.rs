@@ -12,8 +12,7 @@ use crate::fmi::slave::{Kind, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 
-pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
-pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
+use crate::settings::ranges::{LIMIT_NAMES, WEIGHT_NAMES};
 /// Output limits: the one definition, [`crate::sim::tracking::OUTPUT_LIMITS`].
 pub const LIMIT_DEFAULTS: [f64; 4] = crate::sim::tracking::OUTPUT_LIMITS;
 
@@ -177,10 +176,6 @@ impl ControllerSlave {
     }
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
-    SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
-}
-
 /// Range checks of the controller's own settings (the model parameters check themselves),
 /// shared by fmi2SetReal and the FMU-state restore.
 fn check_settings(c: &ControllerSettings) -> Result<()> {
@@ -194,21 +189,9 @@ fn check_settings(c: &ControllerSettings) -> Result<()> {
 }
 
 /// The output limits [phi_min, phi_max, delta_e_min, delta_e_max] of a controller FMU (the
-/// regulators and LqiScheduled): finite, phi_min >= 0, each pair ordered.
+/// regulators and LqiScheduled): the run settings' [`crate::settings::check_limits`].
 pub(super) fn check_limits(l: &[f64; 4]) -> Result<()> {
-    if let Some(i) = l.iter().position(|v| !v.is_finite()) {
-        return Err(bad(LIMIT_NAMES[i], l[i], "a finite number"));
-    }
-    if l[0] < 0.0 {
-        return Err(bad("phi_min", l[0], "a finite number >= 0 (phi >= 0)"));
-    }
-    if l[0] > l[1] || l[2] > l[3] {
-        return Err(SlaveError::error(format!(
-            "output limits must satisfy phi_min <= phi_max and delta_e_min <= delta_e_max, got [{}, {}] and [{}, {}]",
-            l[0], l[1], l[2], l[3]
-        )));
-    }
-    Ok(())
+    crate::settings::check_limits(l).map_err(|e| SlaveError::error(e.message(crate::settings::Spelling::Fmu)))
 }
 
 impl Slave for ControllerSlave {
@@ -269,7 +252,7 @@ impl Slave for ControllerSlave {
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Real, vr)? {
                 Var::Input(i) if !v.is_finite() => {
-                    return Err(bad(STATE_NAMES[i], v, "a finite number"));
+                    return Err(SlaveError::refused(STATE_NAMES[i], v, "a finite number"));
                 }
                 Var::Input(i) => {
                     x[i] = v;
@@ -300,12 +283,13 @@ impl Slave for ControllerSlave {
         for (&vr, &v) in vrs.iter().zip(values) {
             match self.var(VarType::Integer, vr)? {
                 Var::Modes if !(1..=3).contains(&v) => {
-                    return Err(bad("modes", v, "1 .. 3 bending modes in the flexible design model"));
+                    return Err(SlaveError::refused("modes", v, "1 .. 3 bending modes in the flexible design model"));
                 }
                 Var::Modes => s.params.modes = v as u8,
                 Var::Coupling => {
-                    s.params.elastic_coupling = ElasticCoupling::from_int(v as i64)
-                        .ok_or_else(|| bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)"))?
+                    s.params.elastic_coupling = ElasticCoupling::from_int(v as i64).ok_or_else(|| {
+                        SlaveError::refused("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)")
+                    })?
                 }
                 other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }

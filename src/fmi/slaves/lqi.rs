@@ -38,13 +38,14 @@
 //! **FMU state**: the settings, the inputs, the held outputs, the integrators and the
 //! controller's flags; the schedule is designed again on restore (deterministic).
 
-use super::controller::{LIMIT_DEFAULTS, LIMIT_NAMES, WEIGHT_NAMES, check_limits};
+use super::controller::{LIMIT_DEFAULTS, check_limits};
 use crate::analysis::Weights;
 use crate::analysis::lqi::IntegralWeights;
 use crate::analysis::schedule::{Schedule, grid_range};
 use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
+use crate::settings::ranges::{LIMIT_NAMES, WEIGHT_NAMES};
 use crate::sim::command::check_reference;
 use crate::sim::tracking::{Law, LqiController};
 
@@ -178,10 +179,6 @@ impl LqiSettings {
     }
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
-    SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
-}
-
 fn weight_mut(w: &mut Weights, i: usize) -> &mut f64 {
     [&mut w.q_v, &mut w.q_alpha, &mut w.q_q, &mut w.q_h, &mut w.q_theta, &mut w.q_eta, &mut w.r_phi, &mut w.r_delta_e]
         .into_iter()
@@ -193,7 +190,7 @@ fn weight_mut(w: &mut Weights, i: usize) -> &mut f64 {
 /// limits' order at initialization, since a host may set them in any order).
 fn check_value(name: &str, v: f64, positive: bool) -> Result<()> {
     if !v.is_finite() || (positive && v <= 0.0) {
-        return Err(bad(name, v, if positive { "a finite number > 0" } else { "a finite number" }));
+        return Err(SlaveError::refused(name, v, if positive { "a finite number > 0" } else { "a finite number" }));
     }
     Ok(())
 }
@@ -435,7 +432,7 @@ impl Slave for LqiSlave {
                         3 | 4 => crate::settings::check_altitude(v),
                         _ => Ok(()),
                     };
-                    range.map_err(|e| SlaveError::error(crate::settings::fmu_message(name, &e)))?;
+                    range.map_err(|e| SlaveError::setting(name, &e))?;
                     s.grid[i] = v;
                     design_changed = true;
                 }
@@ -494,7 +491,7 @@ impl Slave for LqiSlave {
                 Var::DesignModel => match v {
                     DESIGN_RIGID => s.flexible = false,
                     DESIGN_FLEXIBLE => s.flexible = true,
-                    _ => return Err(bad("design_model", v, "1 (rigid) or 2 (flexible)")),
+                    _ => return Err(SlaveError::refused("design_model", v, "1 (rigid) or 2 (flexible)")),
                 },
                 other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
@@ -638,7 +635,7 @@ impl ModelExchange for LqiSlave {
 
     fn set_states(&mut self, x: &[f64]) -> Result<()> {
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(bad(["int_v", "int_h"][i], x[i], "a finite number"));
+            return Err(SlaveError::refused(["int_v", "int_h"][i], x[i], "a finite number"));
         }
         self.ctrl()?.set_integrators([x[0], x[1]]).map_err(SlaveError::error)?;
         Ok(())

@@ -179,10 +179,6 @@ impl Default for PlantSlave {
     }
 }
 
-fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
-    SlaveError::error(format!("{name} = {value} is not allowed: {allowed}"))
-}
-
 /// The plant's start state from its settings: [`crate::sim::start::start_state`], the native
 /// simulator's.
 pub fn start_state(
@@ -208,9 +204,8 @@ fn check_settings(s: &PlantSettings) -> Result<()> {
     check_altitude(s.h0).map_err(fmu)?;
     check_perturbation(&s.perturbation).map_err(fmu)?;
     check_tolerance(s.integrator.tolerance).map_err(fmu)?;
-    if s.integrator.max_steps < 1 {
-        return Err(bad("max_steps", s.integrator.max_steps, "an integer >= 1"));
-    }
+    let steps = i64::try_from(s.integrator.max_steps).unwrap_or(i64::MAX);
+    crate::settings::check_integrator_steps(steps).map_err(|e| SlaveError::setting("max_steps", &e))?;
     Ok(())
 }
 
@@ -340,13 +335,10 @@ impl Slave for PlantSlave {
         for (&vr, &v) in vrs.iter().zip(values) {
             let var = self.var(VarType::Real, vr)?;
             match var {
-                Var::Input(0) if !(v.is_finite() && v >= 0.0) => {
-                    return Err(bad("phi", v, "a finite fuel equivalence ratio >= 0"));
+                Var::Input(i) => {
+                    crate::settings::check_input(i, v).map_err(|e| SlaveError::setting(INPUT_NAMES[i], &e))?;
+                    u[i] = v;
                 }
-                Var::Input(i) if !v.is_finite() => {
-                    return Err(bad(INPUT_NAMES[i], v, "a finite number (rad)"));
-                }
-                Var::Input(i) => u[i] = v,
                 Var::ModelParam(i) => {
                     s.params.set_real(REAL_PARAMS[i].name, v).map_err(|e| SlaveError::error(e.to_string()))?;
                     params_changed = true;
@@ -376,11 +368,14 @@ impl Slave for PlantSlave {
             match self.var(VarType::Integer, vr)? {
                 Var::Modes => s.params.set_modes(v as i64).map_err(|e| SlaveError::error(e.to_string()))?,
                 Var::Coupling => {
-                    s.params.elastic_coupling = ElasticCoupling::from_int(v as i64)
-                        .ok_or_else(|| bad("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)"))?
+                    s.params.elastic_coupling = ElasticCoupling::from_int(v as i64).ok_or_else(|| {
+                        SlaveError::refused("elastic_coupling", v, "1 (kinematic) or 2 (seed_literal)")
+                    })?
                 }
-                Var::MaxSteps if v < 1 => return Err(bad("max_steps", v, "an integer >= 1")),
-                Var::MaxSteps => s.integrator.max_steps = v as usize,
+                Var::MaxSteps => {
+                    s.integrator.max_steps = crate::settings::check_integrator_steps(v.into())
+                        .map_err(|e| SlaveError::setting("max_steps", &e))?;
+                }
                 other => return Err(SlaveError::error(format!("{other:?} cannot be set"))),
             }
         }
@@ -590,7 +585,7 @@ impl ModelExchange for PlantSlave {
 
     fn set_states(&mut self, x: &[f64]) -> Result<()> {
         if let Some(i) = x.iter().position(|v| !v.is_finite()) {
-            return Err(bad(STATE_NAMES[i], x[i], "a finite number"));
+            return Err(SlaveError::refused(STATE_NAMES[i], x[i], "a finite number"));
         }
         let run = self.run()?;
         run.x.as_mut_slice().copy_from_slice(x);
