@@ -19,6 +19,8 @@
 //!
 //! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
 
+mod ls_ref;
+
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::fmt::Write as _;
@@ -278,7 +280,10 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
             esc(&r.description)
         );
     }
-    h.push_str("</table>\n<p>Licence: MIT OR Apache-2.0, see licenses/.</p>\n</body></html>\n");
+    h.push_str(
+        "</table>\n<p>Reference experiments, parameter sets and results (FMI-LS-REF): \
+         <a href=\"fmi-ls-ref.html\">fmi-ls-ref.html</a>.</p>\n<p>Licence: MIT OR Apache-2.0, see licenses/.</p>\n</body></html>\n",
+    );
     h
 }
 
@@ -295,7 +300,7 @@ fn fmi3_xml(id: &str) -> &'static str {
 }
 
 /// `fmi3`: the FMI 3.0 package (`out/fmi3/<id>.fmu`) instead of the FMI 2.0 one.
-fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bool) -> R<PathBuf> {
+fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bool, sh: &ls_ref::Shared) -> R<PathBuf> {
     let (xml, platform, standard, out) = if fmi3 {
         (fmi3_xml(id).to_string(), "x86_64-linux", "FMI 3.0", out.join("fmi3"))
     } else {
@@ -321,6 +326,10 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bo
     z.write_all(documentation(id, what, &rows, results, standard).as_bytes())?;
     z.start_file("documentation/licenses/LICENSE.txt", opts)?;
     z.write_all(include_bytes!("../../LICENSE"))?;
+    for (name, bytes) in ls_ref::files(id, &xml, fmi3, sh)? {
+        z.start_file(name, opts)?;
+        z.write_all(&bytes)?;
+    }
     z.finish()?;
     Ok(path)
 }
@@ -625,6 +634,7 @@ fn run() -> R<()> {
     }
     std::fs::create_dir_all(&out)?;
     let loops = loop_table()?;
+    let shared = ls_ref::shared()?;
     for (id, what) in FMUS {
         let results = match id {
             "HypersonicVehicle" => loops.clone(),
@@ -634,7 +644,7 @@ fn run() -> R<()> {
             _ => gain_table(true)?,
         };
         for fmi3 in [false, true] {
-            let p = package(id, what, &lib, &out, &results, fmi3)?;
+            let p = package(id, what, &lib, &out, &results, fmi3, &shared)?;
             println!("wrote {}", p.display());
         }
     }

@@ -203,6 +203,36 @@ pub fn example_serialized_state(kind: slave::Kind, steps: usize) -> Vec<u8> {
     })
 }
 
+/// The serialized state of a default instance of `kind` just after ExitInitializationMode with
+/// startTime 0 and no stopTime (for the plant: at its trim), as `fmi2SerializeFMUstate` /
+/// `fmi3SerializeFMUState` give it then: the FMI-LS-REF `serialized-state` file fmu-build puts in
+/// the FMUs. Mirrors [`Instance::setup_experiment`] and [`Instance::exit_initialization_mode`].
+pub fn initialized_serialized_state(
+    kind: slave::Kind,
+    standard: Standard,
+    model_exchange: bool,
+) -> Result<Vec<u8>, SlaveError> {
+    let mut slave = default_slave(kind);
+    slave.set_model_exchange(model_exchange);
+    slave.initialize()?;
+    slave.set_start_time(0.0);
+    if let Some(me) = slave.model_exchange() {
+        me.set_time(0.0);
+    }
+    Ok(serialize_saved(&Saved {
+        kind,
+        standard,
+        model_exchange,
+        state: if model_exchange { st::EVENT_MODE } else { st::STEP_COMPLETE },
+        start_time: 0.0,
+        stop_time: None,
+        time: 0.0,
+        last_successful_time: 0.0,
+        model_terminated: false,
+        slave,
+    }))
+}
+
 /// Check serialized FMU-state bytes for an FMI 2.0 instance of `kind` and interface as
 /// `fmi2DeSerializeFMUstate` does (the entry point of the deserialization fuzzer).
 pub fn check_serialized_state(kind: slave::Kind, model_exchange: bool, bytes: &[u8]) -> Result<(), SlaveError> {
