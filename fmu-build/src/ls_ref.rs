@@ -425,7 +425,9 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
                     .into(),
                 parameter_set: "profile.ssv",
                 stop: 1.0,
-                tolerance: 1e-9,
+                // v_ref ~ 2400 m/s: a host writing 12 significant digits (OMSimulator's CSV)
+                // rounds it by up to 5e-9.
+                tolerance: 1e-7,
                 input: None,
                 reference,
                 made_by: "waverider::sim::command::Command::advance over each step (the code of waverider simulate \
