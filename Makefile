@@ -1,13 +1,14 @@
 # waverider: `make demo` (the main job) and `make test` (the whole suite).
 # Both install what they need: libclang-dev (for fmi-sys' bindgen) through apt if missing,
-# and a .venv from requirements.txt.
+# and a .venv from requirements.txt; `make test` also xmllint (libxml2-utils, for the FMI-LS-REF
+# manifests' schema check).
 
 VENV    := .venv
 PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
+.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check xmllint
 
 all: demo
 
@@ -18,6 +19,14 @@ libclang:
 		echo "installing libclang-dev (needed by bindgen)"; \
 		(apt-get update -qq && apt-get install -y -qq libclang-dev) || \
 		(sudo apt-get update -qq && sudo apt-get install -y -qq libclang-dev); \
+	fi
+
+# xmllint validates the FMUs' FMI-LS-REF manifests against the schema (tests/python/test_ls_ref.py).
+xmllint:
+	@if ! command -v xmllint >/dev/null 2>&1; then \
+		echo "installing libxml2-utils (xmllint, for the FMI-LS-REF manifest check)"; \
+		(apt-get update -qq && apt-get install -y -qq libxml2-utils) || \
+		(sudo apt-get update -qq && sudo apt-get install -y -qq libxml2-utils); \
 	fi
 
 # The .venv with requirements.txt and the package `waverider` (editable: python/waverider plus
@@ -103,7 +112,7 @@ fmi-sim: $(FMI_SIM)
 $(FMI_SIM):
 	$(CARGO) install --locked fmi-sim --version 0.7.0 --root target/tools
 
-test: fmus wheel
+test: fmus wheel xmllint
 	$(CARGO) test --workspace --release
 	WAVERIDER_REQUIRE_WHEEL=1 $(PY) -m pytest -q tests/python
 

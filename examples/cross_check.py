@@ -5,58 +5,50 @@
     dist/cross-check/results/<2.0|3.0>/<cs|me>/<platform>/fmpy/<fmpy version>/waverider/<version>/<Model>/
         <Model>_out.csv, passed (when fmpy's validate_result finds no problem)
 
-The reference of the plant is the native simulator (`waverider simulate --controller none --inputs`,
-the exporting tool's own result; 1 s open loop from the trim, constant inputs phi = 0.30,
-delta_e = 0.58 rad). The controllers' input
-is that plant trajectory and their reference is the FMI 2.0 Co-Simulation FMU through fmpy (there is no
-native open-loop controller command). The importer is fmpy (simulate_fmu; ME with CVode).
+The experiments are the ones each FMU carries (FMI-LS-REF, issue 24; fmu-build/src/ls_ref.rs, the one
+definition): the plant's `cross-check` (1 s open loop from the trim, constant inputs phi = 0.30,
+delta_e = 0.58 rad; its reference the native simulator, `waverider simulate --controller none
+--inputs`) and the regulators' `smoke-test` (that plant trajectory as input; the reference the
+library's law, u* + K (x - x*) limited, in the FMU's Co-Simulation timing). Both run at the default
+parameters (the Cross-Check format has no parameter set). Start, stop, step and RelTol come from the
+experiment's keys. The importer is fmpy (simulate_fmu; ME with CVode).
 Usage: python examples/cross_check.py [--out dist/cross-check] (after `make fmus`)."""
 import argparse
 import pathlib
 import shutil
-import subprocess
 import sys
 
 import fmpy
 import numpy as np
 import numpy.typing as npt
-from fmpy import read_model_description, simulate_fmu
+from fmpy import simulate_fmu
 from fmpy.cross_check import validate_result
 from fmpy.util import read_ref_opt_file, write_csv
 
 from waverider import fmu as fmu_loop
+from waverider import ls_ref
 
-ROOT = pathlib.Path(__file__).resolve().parents[1]
 VERSION = "0.1.0"
 PLATFORM = {"2.0": "linux64", "3.0": "x86_64-linux"}
-START, STOP, STEP, RELTOL = 0.0, 1.0, 0.005, 1e-6
-# Cross-check runs use the FMU's default start values, so the plant starts at its trim (no
-# perturbation) and is driven off it by constant inputs near the trim (0.2913, 0.5738).
-INPUT = (0.30, 0.58)
+# The FMU and the name of its experiment the cross-check runs (at the default parameters).
+EXPERIMENTS = {"HypersonicVehicle": "cross-check", "LqrRigid": "smoke-test", "LqrFlexible": "smoke-test"}
 
 
 def fmu_path(name: str, version: str) -> pathlib.Path:
     return fmu_loop.DIST / f"{name}.fmu" if version == "2.0" else fmu_loop.DIST / "fmi3" / f"{name}.fmu"
 
 
-def plant_inputs() -> npt.NDArray[np.void]:
-    # Constant, off-trim inputs from the start (a step inside the run would leave the instant of
-    # the switch to each importer's input convention).
-    rows = [(START, *INPUT), (STOP, *INPUT)]
-    return np.array(rows, dtype=[("time", float), ("phi", float), ("delta_e", float)])
+def experiment(name: str) -> ls_ref.Experiment:
+    """The FMI 2.0 FMU's experiment of EXPERIMENTS (the FMI 3.0 FMU carries the same files)."""
+    (e,) = [e for e in ls_ref.experiments(fmu_path(name, "2.0")) if e.name == EXPERIMENTS[name]]
+    if e.keys["parameterSet"] != "default.ssv" or e.input is None:
+        raise SystemExit(f"{name}: experiment {e.name} needs default parameters and an input for the cross-check")
+    return e
 
 
-def native_plant(inputs: npt.NDArray[np.void], tmp: pathlib.Path) -> npt.NDArray[np.void]:
-    csv_in, csv_out = tmp / "in.csv", tmp / "native.csv"
-    # The native simulator takes a table of sample-and-hold rows (time, phi, delta_e).
-    rows = [(START, *INPUT)]
-    np.savetxt(csv_in, np.array(rows), delimiter=",", header="time,phi,delta_e", comments="")
-    subprocess.run([str(ROOT / "target" / "release" / "waverider"), "simulate", "--plant", "flexible", "--controller",
-                    "none", "--inputs", str(csv_in), "--step", repr(STEP), "--duration", repr(STOP), "--dv0", "0",
-                    "--dalpha0", "0", "--csv", str(csv_out), "--json"], check=True, capture_output=True)
-    data = np.genfromtxt(csv_out, delimiter=",", names=True)
-    return np.array(list(zip(data["time"], *[data[s] for s in fmu_loop.STATES])),
-                    dtype=[("time", float)] + [(s, float) for s in fmu_loop.STATES])
+def made_by(name: str) -> str:
+    (r,) = [r for r in ls_ref.manifest(fmu_path(name, "2.0")) if r.source == f"{EXPERIMENTS[name]}_ref.csv"]
+    return r.description
 
 
 def main() -> None:
@@ -64,16 +56,12 @@ def main() -> None:
     ap.add_argument("--out", default=str(fmu_loop.DIST / "cross-check"))
     out = pathlib.Path(ap.parse_args().out)
     shutil.rmtree(out, ignore_errors=True)
-    tmp = out / "tmp"
-    tmp.mkdir(parents=True)
-    u = plant_inputs()
-    plant_ref = native_plant(u, tmp)
-    ctrl_in = plant_ref
-    refs = {"HypersonicVehicle": (u, plant_ref)}
-    for c in ["LqrRigid", "LqrFlexible"]:
-        r = simulate_fmu(str(fmu_path(c, "2.0")), start_time=START, stop_time=STOP, output_interval=STEP,
-                         input=ctrl_in, output=fmu_loop.INPUTS)
-        refs[c] = (ctrl_in, r)
+    out.mkdir(parents=True)
+    exps = {name: experiment(name) for name in EXPERIMENTS}
+    refs: dict[str, tuple[npt.NDArray[np.void], npt.NDArray[np.void]]] = {}
+    for name, e in exps.items():
+        assert e.input is not None
+        refs[name] = (e.input, e.reference)
     problems = []
     for version in ["2.0", "3.0"]:
         for kind in ["cs", "me"]:
@@ -83,15 +71,13 @@ def main() -> None:
                 shutil.copy(fmu_path(name, version), d / f"{name}.fmu")
                 write_csv(str(d / f"{name}_in.csv"), inp)
                 write_csv(str(d / f"{name}_ref.csv"), ref)
+                e = exps[name]
                 (d / f"{name}_ref.opt").write_text(
-                    f"StartTime,{START}\nStopTime,{STOP}\nStepSize,{STEP}\nRelTol,{RELTOL}\n")
+                    f"StartTime,{e.start}\nStopTime,{e.stop}\nStepSize,{e.step}\nRelTol,{e.keys['relativeTolerance']}\n")
                 (d / "ReadMe.md").write_text(
                     f"# {name} (waverider {VERSION}, FMI {version}, {kind.upper()})\n\n"
-                    f"Written by `python examples/cross_check.py`. Reference: "
-                    + ("the native simulator `waverider simulate --controller none --inputs` (from the trim, constant inputs)."
-                       if name == "HypersonicVehicle" else
-                       "the FMI 2.0 Co-Simulation FMU in fmpy, with the plant's reference trajectory as input.")
-                    + "\n")
+                    f"Written by `python examples/cross_check.py` from the FMU's FMI-LS-REF experiment "
+                    f"`{e.name}` (extra/org.fmi-standard.fmi-ls-ref/{e.name}.csv). Reference: {made_by(name)}.\n")
                 opt = read_ref_opt_file(str(d / f"{name}_ref.opt"))
                 assert ref.dtype.names is not None  # a structured array: time, then the outputs
                 kw = dict(start_time=opt["StartTime"], stop_time=opt["StopTime"], output_interval=opt["StepSize"],
@@ -104,13 +90,12 @@ def main() -> None:
                 r = out / "results" / version / kind / PLATFORM[version] / "fmpy" / fmpy.__version__ / "waverider" / VERSION / name
                 r.mkdir(parents=True)
                 write_csv(str(r / f"{name}_out.csv"), res)
-                problem = validate_result(result=res, reference=ref, t_start=START, t_stop=STOP)
+                problem = validate_result(result=res, reference=ref, t_start=e.start, t_stop=e.stop)
                 if problem is None:
                     (r / "passed").write_text("")
                 else:
                     problems.append(f"{r}: {problem}")
                 print(f"FMI {version} {kind} {name}: {'passed' if problem is None else problem}")
-    shutil.rmtree(tmp)
     if problems:
         sys.exit("\n".join(problems))
 

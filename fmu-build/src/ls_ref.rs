@@ -126,12 +126,8 @@ fn native_open_loop(u: Input, perturbation: [f64; 5], stop: f64) -> R<Table> {
     }
     let mut columns = vec!["time".to_string()];
     columns.extend(STATE_NAMES.iter().map(|s| s.to_string()));
-    let rows = r
-        .times
-        .iter()
-        .zip(&r.states)
-        .map(|(t, x)| std::iter::once(*t).chain(x.iter().copied()).collect())
-        .collect();
+    let rows =
+        r.times.iter().zip(&r.states).map(|(t, x)| std::iter::once(*t).chain(x.iter().copied()).collect()).collect();
     Ok(Table { columns, rows })
 }
 
@@ -271,7 +267,9 @@ pub fn default_parameters(xml: &str) -> R<Vec<Param>> {
                             out.push(Param { name, ty, value: start });
                         }
                     }
-                    t @ (b"Float64" | b"Int32" | b"Boolean" | b"Enumeration") if attr(&e, "causality") == "parameter" => {
+                    t @ (b"Float64" | b"Int32" | b"Boolean" | b"Enumeration")
+                        if attr(&e, "causality") == "parameter" =>
+                    {
                         let start = attr(&e, "start");
                         if start.is_empty() {
                             continue;
@@ -308,7 +306,13 @@ fn ssv(name: &str, description: &str, params: &[Param]) -> String {
         esc(description)
     );
     for p in params {
-        let _ = writeln!(x, "    <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>", p.name, p.ty, esc(&p.value));
+        let _ = writeln!(
+            x,
+            "    <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
+            p.name,
+            p.ty,
+            esc(&p.value)
+        );
     }
     x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
     x
@@ -328,15 +332,22 @@ pub fn shared() -> R<Shared> {
 const MADE_BY_PLANT: &str = "waverider simulate --plant flexible --controller none --inputs <name>_in.csv --step 0.005 \
                              --duration <stopTime> --dv0 .. --dtheta0 (the parameter set's perturbation)";
 
+/// A parameter set besides `default.ssv`: file name, description, values.
+type ParameterSet = (&'static str, String, Vec<Param>);
+
 /// The experiments of FMU `id` and the parameter sets besides `default.ssv`.
-fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>, Vec<(&'static str, String, Vec<Param>)>)> {
+fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>, Vec<ParameterSet>)> {
     let regulator = |d: &str| format!("{d} (the recorded open-loop plant run of HypersonicVehicle's cross-check)");
     Ok(match id {
         "HypersonicVehicle" => {
             let stop = 0.5;
             let start = plant_params()
                 .into_iter()
-                .map(|(n, ty, value)| Param { name: n.to_string(), ty: if ty == "Integer" { "Integer" } else { "Real" }, value })
+                .map(|(n, ty, value)| Param {
+                    name: n.to_string(),
+                    ty: if ty == "Integer" { "Integer" } else { "Real" },
+                    value,
+                })
                 .collect();
             let smoke = Experiment {
                 name: "smoke-test",
@@ -420,9 +431,10 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
             let smoke = Experiment {
                 name: "smoke-test",
                 purpose: "smoke-test",
-                description: "the two-segment profile of profile.ssv for 1 s (v_ref +5 m/s and h_ref +10 m from 0.2 s, \
+                description:
+                    "the two-segment profile of profile.ssv for 1 s (v_ref +5 m/s and h_ref +10 m from 0.2 s, \
                               h_ref back from 0.6 s, rate-limited)"
-                    .into(),
+                        .into(),
                 parameter_set: "profile.ssv",
                 stop: 1.0,
                 // v_ref ~ 2400 m/s: a host writing 12 significant digits (OMSimulator's CSV)
@@ -468,8 +480,10 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
     let mut out: Vec<(String, Vec<u8>)> = vec![];
     let mut related: Vec<Related> = vec![];
     let mut put = |name: String, bytes: Vec<u8>| out.push((format!("{DIR}/{name}"), bytes));
-    let label = |e: &Experiment| vec![(format!("experiment:{}", e.name), format!("a file of the experiment {}.csv", e.name))];
-    let default_description = format!("{id}'s default parameters (every parameter's start value in modelDescription.xml)");
+    let label =
+        |e: &Experiment| vec![(format!("experiment:{}", e.name), format!("a file of the experiment {}.csv", e.name))];
+    let default_description =
+        format!("{id}'s default parameters (every parameter's start value in modelDescription.xml)");
     put("default.ssv".into(), ssv("default", &default_description, &defaults).into_bytes());
     related.push(Related {
         ty: "application/x-ssp-parameter-set",
@@ -506,7 +520,10 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
                 ty: "text/csv",
                 source: format!("{}_in.csv", e.name),
                 role: "testcase".into(),
-                description: format!("the input of the experiment {} (time, then the inputs; linear between rows)", e.name),
+                description: format!(
+                    "the input of the experiment {} (time, then the inputs; linear between rows)",
+                    e.name
+                ),
                 labels: label(e),
             });
         }
@@ -582,7 +599,7 @@ fn manifest(related: &[Related]) -> String {
     x
 }
 
-fn html(id: &str, exps: &[Experiment], sets: &[(&'static str, String, Vec<Param>)], fmi3: bool) -> String {
+fn html(id: &str, exps: &[Experiment], sets: &[ParameterSet], fmi3: bool) -> String {
     let mut h = format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{id}: reference files (FMI-LS-REF)</title></head><body>\n\
          <h1>{id}: reference files (FMI-LS-REF)</h1>\n<p>Everything here is in <code>{DIR}/</code> and named in its \

@@ -20,7 +20,7 @@ import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Optional, Union
+from typing import Any, Callable, Optional, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -66,8 +66,9 @@ def read_ssv(data: bytes) -> dict[str, Any]:
     for p in ET.fromstring(data).findall("ssv:Parameters/ssv:Parameter", ns):
         (v,) = list(p)
         tag, value = v.tag.split("}")[1], v.get("value", "")
-        out[p.get("name", "")] = {"Real": float, "Integer": int, "Boolean": lambda s: s == "true",
-                                  "Enumeration": str}[tag](value)
+        parse: dict[str, Callable[[str], Any]] = {"Real": float, "Integer": int, "Boolean": lambda s: s == "true",
+                                                   "Enumeration": str}
+        out[p.get("name", "")] = parse[tag](value)
     return out
 
 
@@ -139,7 +140,10 @@ def experiments(fmu: PathLike) -> list[Experiment]:
             assert rows[0] == ["key", "value"], f"{r.path}: header {rows[0]}"
             keys = {k: v for k, v in rows[1:]}
             base = posixpath.dirname(r.path)
-            at = lambda key: posixpath.join(base, keys[key])  # noqa: E731 (files beside the experiment)
+
+            def at(key: str) -> str:  # the files beside the experiment
+                return posixpath.join(base, keys[key])
+
             out.append(Experiment(
                 name=posixpath.splitext(posixpath.basename(r.path))[0], role=r.role, keys=keys,
                 parameters=read_ssv(z.read(at("parameterSet"))),
