@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
+.PHONY: all demo test docs fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
 
 all: demo
 
@@ -114,6 +114,14 @@ check-leaks: fmus
 bench: fmus
 	$(CARGO) bench --bench model --bench fmu
 	$(PY) examples/bench_fmpy_loop.py
+
+# The book (docs/, MkDocs; docs/tooling.md) with the Rust reference (cargo doc, rustdoc warnings are
+# errors) and the Python reference (mkdocstrings) into target/book/index.html, offline; any MkDocs
+# warning (a broken link or anchor, a page not in the nav) fails it too.
+docs: $(VENV)/.installed
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --lib -p waverider
+	$(PY) -m mkdocs build --strict
+	@echo "the book: target/book/index.html"
 
 clean:
 	$(CARGO) clean

@@ -97,8 +97,11 @@ existing cluster with --scheduler ADDRESS. A progress bar on stderr (tqdm: runs 
 runs/s, ETA; --quiet turns it off); at the end a table of the verdict fractions per controller
 with 95 % Wilson intervals, and the throughput. examples/monte_carlo.py is a thin wrapper.
 
-usage: python -m waverider.campaign [--spec FILE] [--runs N] [--workers K | --scheduler ADDR] [--seed S]
-       [--controllers A,B] [--scenario regulate|track] [--duration S] [--out DIR] [--resume] [--run-timeout S] [--quiet]
+Usage (a code block in the rendered reference)::
+
+    python -m waverider.campaign [--spec FILE] [--runs N] [--workers K | --scheduler ADDR] [--seed S]
+        [--controllers A,B] [--scenario regulate|track] [--duration S] [--out DIR] [--resume]
+        [--run-timeout S] [--quiet]
 """
 # The package's modules, bottom up; none of them imports this file, which only re-exports their
 # names (the public ones in __all__; the private ones the tests and examples/bench_campaign.py
