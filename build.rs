@@ -83,10 +83,14 @@ fn main() {
             s.extend(c.to_lowercase());
             s
         });
+        writeln!(out, "/// The FMU {id}: its description tables, generated from {}.", path.display()).unwrap();
         writeln!(out, "pub mod {module} {{").unwrap();
         writeln!(out, "    use crate::fmi::description::*;").unwrap();
+        writeln!(out, "    /// The FMU's GUID (FMI 2.0 guid, FMI 3.0 instantiationToken).").unwrap();
         writeln!(out, "    pub const GUID: &str = {:?};", md.guid).unwrap();
+        writeln!(out, "    /// The modelIdentifier (the binary's name in the FMU).").unwrap();
         writeln!(out, "    pub const MODEL_IDENTIFIER: &str = {id:?};").unwrap();
+        writeln!(out, "    /// Every variable of the description, in its order, with its code.").unwrap();
         writeln!(out, "    pub static VARIABLES: &[VarDesc<{var_ty}>] = &[").unwrap();
         for v in &md.vars {
             let start = match (&v.start, v.ty.as_str()) {
@@ -116,11 +120,14 @@ fn main() {
             let mut idx: Vec<(u32, usize)> =
                 md.vars.iter().enumerate().filter(|(_, v)| v.ty == ty).map(|(i, v)| (v.vr, i)).collect();
             idx.sort();
+            writeln!(out, "    /// The {ty} variables: (value reference, index in VARIABLES), sorted.").unwrap();
             writeln!(out, "    pub static {}_INDEX: &[(u32, usize)] = &{idx:?};", ty.to_uppercase()).unwrap();
         }
         let (xml3, vars3) = fmi3::render(&path);
         check_fmi3_agrees(&path, &md, &xml3, &vars3);
+        writeln!(out, "    /// The FMI 3.0 modelDescription.xml rendered from the FMI 2.0 one.").unwrap();
         writeln!(out, "    pub const FMI3_XML: &str = {xml3:?};").unwrap();
+        writeln!(out, "    /// The FMI 3.0 variables (types and array dimensions) of FMI3_XML.").unwrap();
         writeln!(out, "    pub static FMI3_VARIABLES: &[Var3] = &[").unwrap();
         for v in &vars3 {
             writeln!(
@@ -131,6 +138,7 @@ fn main() {
             .unwrap();
         }
         writeln!(out, "    ];").unwrap();
+        writeln!(out, "    /// The description as the FMI core looks variables up in it.").unwrap();
         writeln!(out, "    pub static INFO: ModelInfo<{var_ty}> = ModelInfo {{ guid: GUID, model_identifier: MODEL_IDENTIFIER, variables: VARIABLES, index: [REAL_INDEX, INTEGER_INDEX, BOOLEAN_INDEX, STRING_INDEX] }};").unwrap();
         writeln!(out, "}}").unwrap();
     }

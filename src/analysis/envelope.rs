@@ -55,13 +55,16 @@ pub const PHI_SEARCH_MAX: f64 = 10.0;
 pub struct Aeroelastic {
     /// ω_n [rad/s].
     pub frequency: f64,
+    /// Damping ratio of the mode \[1\].
     pub damping: f64,
 }
 
 /// One grid point of the envelope (DESIGN.md "Envelope" field names).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Point {
+    /// Flight Mach number of the point \[1\].
     pub mach: f64,
+    /// Geometric altitude of the point \[m\].
     pub altitude: f64,
     /// A trim exists with its input inside the controller limits.
     pub trim: bool,
@@ -71,8 +74,11 @@ pub struct Point {
     pub detail: Option<String>,
     /// The trim state (5 or 11 values) and input, also where the input is outside the limits.
     pub x: Option<Vec<f64>>,
+    /// Trim input [phi, delta_e] (phi \[1\], delta_e \[rad\]); None where no trim was found.
     pub u: Option<[f64; 2]>,
+    /// Real part of the unstable short-period eigenvalue [1/s]; None without a trim.
     pub short_period: Option<f64>,
+    /// The aeroelastic modes at the trim (empty for the rigid model or without a trim).
     pub aeroelastic: Vec<Aeroelastic>,
     /// φ at the choking onset − φ* at the trim state ([`ChokingOnset::margin`]): > 0 the margin
     /// left, ≤ 0 already choked (the onset lies below φ*), None where the onset is unknown.
@@ -80,6 +86,7 @@ pub struct Point {
     /// What `thrust_margin` is ([`ChokingOnset::status`]): "margin", "already choked", "no
     /// choking up to phi = 10" or "evaluation error: ..." (None without a trim state).
     pub thrust_margin_status: Option<String>,
+    /// Whether the LQR design (MODEL.md (S-10.4) weights) succeeded at the trim.
     pub lqr: bool,
     /// How the trim was found: "continuation" (from the point above) or "direct".
     pub method: Option<&'static str>,
@@ -90,8 +97,11 @@ pub struct Point {
 /// The envelope over a grid.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Envelope {
+    /// The grid's Mach numbers, ascending \[1\].
     pub mach: Vec<f64>,
+    /// The grid's altitudes, ascending \[m\].
     pub altitude: Vec<f64>,
+    /// The model mapped: "rigid" or "flexible".
     pub model: &'static str,
     /// Row-major: Mach index i, altitude index j at i · n_alt + j.
     pub points: Vec<Point>,
@@ -185,7 +195,7 @@ pub fn choking_onset(veh: &Vehicle, x: &State, u: &Input) -> ChokingOnset {
     choking_onset_upto(veh, x, u, PHI_SEARCH_MAX)
 }
 
-/// φ at the choking onset (bisection to 1e-6) with x and δe = u[1] held: above φ* = u[0] up to
+/// φ at the choking onset (bisection to 1e-6) with x and δe = u\[1\] held: above φ* = u\[0\] up to
 /// `phi_max` if the trim is not choked, else below φ* (down to 0, where no heat is added and
 /// the flow cannot choke).
 pub fn choking_onset_upto(veh: &Vehicle, x: &State, u: &Input, phi_max: f64) -> ChokingOnset {

@@ -18,7 +18,9 @@ use crate::model::{Input, Params, State, Vehicle};
 /// The linear models over the grid; arrays in C order over (mach, altitude, ...).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Lpv {
+    /// The grid's Mach numbers, ascending \[1\].
     pub mach: Vec<f64>,
+    /// The grid's altitudes, ascending \[m\].
     pub altitude: Vec<f64>,
     /// "rigid" (5 states) or "flexible" (11).
     pub model: &'static str,

@@ -4,7 +4,7 @@
 //! MODEL.md (S-10.4)) is augmented with the integrals of the tracking errors, in this order after
 //! the plant states (DESIGN.md "Tracking"):
 //!
-//! * `int_v` = ∫(v − v_ref) dt [m],
+//! * `int_v` = ∫(v − v_ref) dt \[m\],
 //! * `int_h` = ∫(h − h_ref) dt [m·s],
 //!
 //! so that A_aug = [[A, 0], [C, 0]], B_aug = [B; 0] with C the rows selecting v and h. The CARE
@@ -71,21 +71,28 @@ pub struct Lqi {
     pub k: DMatrix<f64>,
     /// Plant states of the design model (5 or 11).
     pub n: usize,
+    /// The trim state of the design model (11 values; the rigid model's flexible states are 0).
     pub x_trim: State,
+    /// The trim input [phi, delta_e] of the design model.
     pub u_trim: Input,
     /// Augmented A (n + 2 square) and B ((n + 2) × 2).
     pub a: DMatrix<f64>,
+    /// The augmented input matrix B_a ((n + 2) x 2).
     pub b: DMatrix<f64>,
     /// Diagonals of Q (n + 2) and R (2) used.
     pub q: DVector<f64>,
+    /// The diagonal of R used (r_phi, r_delta_e).
     pub r: DVector<f64>,
     /// Eigenvalues of A_aug + B_aug K.
     pub closed_loop: Vec<(f64, f64)>,
+    /// Riccati residual ||A'P + PA − PBR⁻¹B'P + Q|| relative to ||Q|| \[1\].
     pub relative_residual: f64,
+    /// Largest scaled trim residual of the design point \[1\].
     pub trim_residual: f64,
 }
 
 impl Lqi {
+    /// Largest real part of the closed-loop eigenvalues of the augmented design [1/s].
     pub fn max_closed_loop_re(&self) -> f64 {
         self.closed_loop.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max)
     }

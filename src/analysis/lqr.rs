@@ -17,13 +17,21 @@ pub const CARE_TOL: f64 = 1e-9;
 /// η_i and η̇_i of the flexible design.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Weights {
+    /// Weight on the speed v [1/(m/s)²].
     pub q_v: f64,
+    /// Weight on the angle of attack alpha [1/rad²].
     pub q_alpha: f64,
+    /// Weight on the pitch rate q [1/(rad/s)²].
     pub q_q: f64,
+    /// Weight on the altitude h [1/m²].
     pub q_h: f64,
+    /// Weight on the pitch angle theta [1/rad²].
     pub q_theta: f64,
+    /// Weight on each modal coordinate and its rate (flexible design only) \[1\].
     pub q_eta: f64,
+    /// Weight on the fuel equivalence ratio phi \[1\].
     pub r_phi: f64,
+    /// Weight on the elevator deflection delta_e [1/rad²].
     pub r_delta_e: f64,
 }
 
@@ -43,11 +51,13 @@ impl Default for Weights {
 }
 
 impl Weights {
+    /// The diagonal of Q for a design model of `n` states (5 rigid, 11 flexible).
     pub fn q_diag(&self, n: usize) -> DVector<f64> {
         let mut d = vec![self.q_v, self.q_alpha, self.q_q, self.q_h, self.q_theta];
         d.resize(n, self.q_eta);
         DVector::from_vec(d)
     }
+    /// The diagonal of R: [r_phi, r_delta_e].
     pub fn r_diag(&self) -> DVector<f64> {
         DVector::from_vec(vec![self.r_phi, self.r_delta_e])
     }
@@ -66,19 +76,25 @@ impl Weights {
     }
 }
 
+/// Why an LQR or LQI design failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LqrError {
     #[error(transparent)]
+    /// The design point has no trim.
     Trim(#[from] TrimError),
     #[error("LQR weight {name} = {value} is not allowed: {allowed}")]
+    /// A weight outside its allowed range.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     BadWeight { name: &'static str, value: f64, allowed: &'static str },
     #[error("CARE: {0}")]
+    /// The Riccati equation has no stabilizing solution, or the solution failed its checks.
     Care(String),
 }
 
 /// Solution of the CARE.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CareSolution {
+    /// The stabilizing solution P of the CARE (n x n, symmetric).
     pub p: DMatrix<f64>,
     /// ‖Res‖_F / (‖AᵀP‖_F + ‖PA‖_F + ‖PGP‖_F + ‖Q‖_F).
     pub relative_residual: f64,
@@ -232,15 +248,21 @@ pub fn care(a: &DMatrix<f64>, b: &DMatrix<f64>, q: &DMatrix<f64>, r: &DMatrix<f6
 pub struct Lqr {
     /// Gain, paper sign (u = u* + K (x − x*)), 2 × n.
     pub k: DMatrix<f64>,
+    /// The trim state of the design model (11 values; the rigid model's flexible states are 0).
     pub x_trim: State,
+    /// The trim input [phi, delta_e] of the design model.
     pub u_trim: Input,
+    /// The design model's A (n x n) at the trim.
     pub a: DMatrix<f64>,
+    /// The design model's B (n x 2) at the trim.
     pub b: DMatrix<f64>,
     /// Eigenvalues of A + B K.
     pub closed_loop: Vec<(f64, f64)>,
     /// The CARE solution S behind K (K = −R⁻¹BᵀS), n × n.
     pub s: DMatrix<f64>,
+    /// Riccati residual relative to ||Q|| \[1\].
     pub relative_residual: f64,
+    /// Largest scaled trim residual of the design point \[1\].
     pub trim_residual: f64,
 }
 
@@ -257,6 +279,7 @@ impl Lqr {
         }
         u
     }
+    /// Largest real part of the closed-loop eigenvalues λ(A + BK) [1/s].
     pub fn max_closed_loop_re(&self) -> f64 {
         self.closed_loop.iter().map(|e| e.0).fold(f64::NEG_INFINITY, f64::max)
     }

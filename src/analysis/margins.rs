@@ -66,9 +66,13 @@ pub const GRID_POINTS: usize = 6000;
 /// (x_{k+1} = A x_k + B u_k with sample time `dt`).
 #[derive(Debug, Clone, PartialEq)]
 pub struct LoopModel {
+    /// State matrix A (continuous) or Φ (discrete).
     pub a: DMatrix<f64>,
+    /// Input matrix B (continuous) or Γ (discrete), n x 2.
     pub b: DMatrix<f64>,
+    /// Feedback gain K (2 x n), paper sign u = K x.
     pub k: DMatrix<f64>,
+    /// Sample time \[s\] of the discrete loop; None for the continuous one.
     pub dt: Option<f64>,
     /// LQI integrators among the states (0 or 2): with one input broken, the other loop closes at
     /// most one of them, so the broken loop has a pole at ω = 0.
@@ -78,20 +82,28 @@ pub struct LoopModel {
 /// Margins of one input channel broken, the other closed (DESIGN.md "Margins").
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct LoopMargins {
+    /// The input broken: "phi" or "delta_e".
     pub input: &'static str,
     /// [lower, upper] in dB (None where no phase crossover bounds the gain that way).
     pub gain_margin_db: [Option<f64>; 2],
+    /// Phase margin \[deg\]; None without a gain crossover.
     pub phase_margin_deg: Option<f64>,
+    /// Delay margin \[s\]: the smallest delay at the crossovers that destabilizes the loop.
     pub delay_margin_s: Option<f64>,
+    /// Gain crossover frequency [rad/s] where the phase margin is taken.
     pub gain_crossover_rad_s: Option<f64>,
+    /// Phase crossover frequency [rad/s] where the gain margin is taken.
     pub phase_crossover_rad_s: Option<f64>,
 }
 
 /// The balanced disk margin at the plant input.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DiskMargin {
+    /// Largest disk size α for which the loop stays stable \[1\]; None if unbounded.
     pub alpha_max: Option<f64>,
+    /// The disk's gain margin [lower, upper] in dB.
     pub gain_margin_db: [Option<f64>; 2],
+    /// The disk's phase margin \[deg\].
     pub phase_margin_deg: Option<f64>,
 }
 
@@ -103,9 +115,13 @@ pub struct Margins {
     pub stable: bool,
     /// max Re λ (continuous) or max |λ| (sampled) of the closed loop.
     pub closed_loop_max_re: Option<f64>,
+    /// Spectral radius of the sampled closed loop Φ + ΓK \[1\]; None for the continuous loop.
     pub closed_loop_spectral_radius: Option<f64>,
+    /// The loop-at-a-time margins, one per input; None if the loop is unstable.
     pub loops: Option<Vec<LoopMargins>>,
+    /// The disk margin; None if the loop is unstable.
     pub disk: Option<DiskMargin>,
+    /// Delay margin \[s\] of one common delay on both inputs.
     pub delay_margin_both_s: Option<f64>,
 }
 
@@ -360,6 +376,7 @@ pub enum Law {
 }
 
 impl Law {
+    /// The law's name in the JSON: "lqr", "lqi" or "lqi-scheduled".
     pub fn as_str(self) -> &'static str {
         match self {
             Law::Lqr => "lqr",
@@ -372,16 +389,25 @@ impl Law {
 /// The margins of a design on a plant at a condition (DESIGN.md "Margins" JSON).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
+    /// The design model: "rigid" or "flexible".
     pub design: &'static str,
+    /// The plant model: "rigid" or "flexible".
     pub plant: &'static str,
+    /// The control law ([`Law::as_str`]).
     pub controller: &'static str,
+    /// Flight Mach number of the loop \[1\].
     pub mach: f64,
+    /// Altitude of the loop \[m\].
     pub altitude: f64,
+    /// Sample time of the sampled loop \[s\].
     pub step: f64,
+    /// The margins of the continuous loop.
     pub continuous: Margins,
+    /// The margins of the sampled loop (zero-order hold).
     pub sampled: Margins,
     /// Why the schedule's point was clamped, if it was (lqi-scheduled).
     pub note: Option<String>,
+    /// The two loop models: continuous, then sampled.
     #[serde(skip)]
     pub loops: [LoopModel; 2],
 }
@@ -439,7 +465,7 @@ pub fn analyse(
     })
 }
 
-/// A flight condition (Mach, altitude [m]) with the plant's trim (x*, u*), if it has one.
+/// A flight condition (Mach, altitude \[m\]) with the plant's trim (x*, u*), if it has one.
 pub type Condition = (f64, f64, Option<(crate::model::State, crate::model::Input)>);
 
 /// The sampled-loop margins (step h) of the LQI schedule of `design_model` over the default grid

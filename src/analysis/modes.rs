@@ -6,7 +6,9 @@ use serde::Serialize;
 /// One mode: one eigenvalue per conjugate pair (the one with Im ≥ 0).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Mode {
+    /// Real part of the eigenvalue [1/s].
     pub re: f64,
+    /// Imaginary part of the eigenvalue [rad/s].
     pub im: f64,
     /// ζ = −Re λ / |λ|.
     pub damping: f64,

@@ -70,7 +70,7 @@ pub fn default_grid() -> (Vec<f64>, Vec<f64>) {
     (grid_range(g[0], g[1], g[2]).expect("valid"), grid_range(g[3], g[4], g[5]).expect("valid"))
 }
 
-/// The default design grid as (Mach min, max, step, altitude min, max, step [m]): the one
+/// The default design grid as (Mach min, max, step, altitude min, max, step \[m\]): the one
 /// definition behind [`default_grid`] and the LqiScheduled FMU's grid start values.
 pub const DEFAULT_GRID: [f64; 6] = [7.0, 9.0, 0.5, 24000.0, 30000.0, 1000.0];
 
@@ -86,6 +86,7 @@ pub struct Unflyable {
     /// "thermal choking", "phi outside the controller limits" or "delta_e outside the
     /// controller limits" (or "model error at the trim").
     pub cause: &'static str,
+    /// Why it cannot be flown (the trim's or the design's error).
     pub detail: String,
 }
 
@@ -123,7 +124,9 @@ pub fn flyability(veh: &Vehicle, t: &Trim, limits: &InputLimits) -> Result<(), U
 /// A designed gain schedule.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Schedule {
+    /// The grid's Mach numbers, ascending \[1\].
     pub machs: Vec<f64>,
+    /// The grid's altitudes, ascending \[m\].
     pub altitudes: Vec<f64>,
     /// Designs in row-major order (mach index i, altitude index j at i · n_alt + j).
     pub points: Vec<Result<Lqi, String>>,
@@ -134,8 +137,11 @@ pub struct Schedule {
 /// The interpolated law at a scheduling point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scheduled {
+    /// The LQI gain K (2 x (n + 2)) at the grid point.
     pub k: DMatrix<f64>,
+    /// The design model's trim state at the grid point.
     pub x_trim: State,
+    /// The design model's trim input at the grid point.
     pub u_trim: Input,
     /// Why σ was clamped, if it was.
     pub clamped: Option<String>,
@@ -176,6 +182,7 @@ impl Schedule {
         self.points[i * self.altitudes.len() + j].as_ref().ok()
     }
 
+    /// The number of grid points with a design.
     pub fn flyable_count(&self) -> usize {
         self.points.iter().filter(|p| p.is_ok()).count()
     }

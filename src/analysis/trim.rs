@@ -22,26 +22,34 @@ use nalgebra::{DMatrix, DVector};
 /// A trim point.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trim {
+    /// Flight Mach number of the trim \[1\].
     pub mach: f64,
+    /// Altitude of the trim \[m\].
     pub altitude: f64,
     /// Full 11-state vector (η = η̇ = 0 for the rigid model).
     pub x: State,
+    /// Trim input [phi \[1\], delta_e \[rad\]].
     pub u: Input,
     /// Scaled residual r_s of (S-10.1).
     pub residual: Vec<f64>,
     /// max |r_s|.
     pub residual_max: f64,
+    /// Newton iterations taken.
     pub iterations: usize,
 }
 
+/// Why a trim failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TrimError {
     #[error(transparent)]
+    /// The model could not be evaluated (outside the atmosphere, a detached shock, ...).
     Model(#[from] ModelError),
     /// `limit`: the model's domain limit that ended the solve or the branch (a detached shock,
     /// say); None when the solver simply did not converge (a stall without a domain error, the
     /// iteration limit, a singular Jacobian, a turning point, a residual above [`TRIM_TOL`]).
     #[error("no trim at Mach {mach}, h = {altitude} m ({model}): {reason}")]
+    /// No trim found at the flight condition, with the reason and the domain limit met, if any.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     NoTrim { mach: f64, altitude: f64, model: &'static str, reason: String, limit: Option<Box<ModelError>> },
 }
 
@@ -61,7 +69,9 @@ impl TrimError {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct SolveError {
+    /// What failed.
     pub message: String,
+    /// The model's domain limit that stopped the solve, if any.
     pub limit: Option<Box<ModelError>>,
 }
 
@@ -136,7 +146,7 @@ fn newton(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>, DVec
 }
 
 /// The trim's damped Newton on any square `residual` from `z0`: central-difference Jacobian
-/// ([`jacobian_of`]), the step halved (up to 40 times) until max |r| falls, at most 60
+/// (`jacobian_of`), the step halved (up to 40 times) until max |r| falls, at most 60
 /// iterations. Converged at max |r| ≤ 1e-14, or where no step descends any more with max |r| ≤
 /// `tol`. Err says why not (a stall, the model's domain limit, a singular Jacobian), with the
 /// domain limit met (the model's error at the start point, next to the iterate, or the last one

@@ -18,19 +18,30 @@ use super::states::{Standard, Status, st, state_name_in};
 use std::ffi::{CStr, CString, c_char, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
+/// What an operation of the core returns: the status, or the error to log.
 pub type CallResult = Result<Status, SlaveError>;
 
 /// One FMU instance, of either standard.
 pub struct Instance {
+    /// The instance name given at instantiation.
     pub name: CString,
+    /// The host's logger callback.
     pub logger: Logger,
+    /// Whether debug logging is on (setDebugLogging).
     pub debug: bool,
+    /// The enabled log categories (bit set of the categories' indices).
     pub categories: u32,
+    /// The current state (one bit of `st`).
     pub state: u16,
+    /// The slave: the plant, a controller or the command.
     pub slave: Box<dyn Slave>,
+    /// Start time of the experiment \[s\].
     pub start_time: f64,
+    /// Stop time of the experiment \[s\], if given.
     pub stop_time: Option<f64>,
+    /// The current time \[s\].
     pub time: f64,
+    /// End time of the last successful step \[s\] (fmi2GetRealStatus(fmi2LastSuccessfulTime)).
     pub last_successful_time: f64,
     /// The model could not complete a step (fmi2Terminated answers true).
     pub model_terminated: bool,
@@ -42,6 +53,7 @@ pub struct Instance {
 unsafe impl Send for Instance {}
 
 impl Instance {
+    /// The standard the instance was created by.
     pub fn standard(&self) -> Standard {
         self.logger.standard()
     }
@@ -72,6 +84,7 @@ impl Instance {
         }
     }
 
+    /// Log one message in category `cat` if debug logging is on and the category is enabled.
     pub fn log_debug(&self, cat: usize, msg: &str) {
         if self.category_on(cat) {
             self.log(Status::Ok, LOG_CATEGORIES[cat], msg);
@@ -256,6 +269,7 @@ fn settable(state: u16, causality: Causality, variability: Variability, initial:
     }
 }
 
+/// Check that every value reference in `vrs` of type `ty` may be set in the current state.
 pub fn check_settable(inst: &Instance, ty: VarType, vrs: &[u32]) -> Result<(), SlaveError> {
     for &vr in vrs {
         let meta = inst
@@ -393,6 +407,7 @@ pub unsafe fn free_instance(c: *mut c_void) {
 
 /// The operations both faces call: one each.
 impl Instance {
+    /// setDebugLogging: turn logging on or off for the categories named (all if none).
     pub fn set_debug_logging(&mut self, on: bool, names: &[String]) -> CallResult {
         let mut bits = 0u32;
         for name in names {
@@ -465,11 +480,13 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// enterInitializationMode.
     pub fn enter_initialization_mode(&mut self) -> CallResult {
         self.state = st::INITIALIZATION;
         Ok(Status::Ok)
     }
 
+    /// exitInitializationMode: the slave's initialization (trim, design), then the run state.
     pub fn exit_initialization_mode(&mut self, func: &str) -> CallResult {
         self.slave.initialize()?;
         self.slave.set_start_time(self.start_time);
@@ -484,11 +501,13 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// Move to `state` (a call whose only effect is the state change).
     pub fn enter_state(&mut self, state: u16) -> CallResult {
         self.state = state;
         Ok(Status::Ok)
     }
 
+    /// reset: back to Instantiated with the start values.
     pub fn reset(&mut self) -> CallResult {
         self.slave.reset();
         self.start_time = 0.0;
@@ -509,6 +528,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// getInteger / getInt32.
     pub fn get_integers(&mut self, vrs: &[u32], out: &mut [i32]) -> CallResult {
         check_has_start(self, VarType::Integer, vrs)?;
         for (o, &r) in out.iter_mut().zip(vrs) {
@@ -517,6 +537,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// getBoolean.
     pub fn get_booleans(&mut self, vrs: &[u32], out: &mut [bool]) -> CallResult {
         check_has_start(self, VarType::Boolean, vrs)?;
         for (o, &r) in out.iter_mut().zip(vrs) {
@@ -533,12 +554,14 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// setInteger / setInt32.
     pub fn set_integers(&mut self, vrs: &[u32], values: &[i32]) -> CallResult {
         check_settable(self, VarType::Integer, vrs)?;
         self.slave.set_integer(vrs, values)?;
         Ok(Status::Ok)
     }
 
+    /// setBoolean.
     pub fn set_booleans(&mut self, vrs: &[u32], values: &[bool]) -> CallResult {
         check_settable(self, VarType::Boolean, vrs)?;
         self.slave.set_boolean(vrs, values)?;
@@ -642,6 +665,7 @@ impl Instance {
         Ok(())
     }
 
+    /// setTime (Model Exchange) \[s\].
     pub fn set_time(&mut self, time: f64) -> CallResult {
         if !time.is_finite() {
             return Err(SlaveError::error(format!("time must be finite but was {time}")));
@@ -653,6 +677,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// setContinuousStates (Model Exchange).
     pub fn set_continuous_states(&mut self, func: &str, x: &[f64]) -> CallResult {
         self.check_nx(x.len(), func)?;
         if let Some(me) = self.slave.model_exchange() {
@@ -661,6 +686,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// getContinuousStates (Model Exchange).
     pub fn get_continuous_states(&mut self, func: &str, x: &mut [f64]) -> CallResult {
         self.check_nx(x.len(), func)?;
         if let Some(me) = self.slave.model_exchange() {
@@ -669,6 +695,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// getDerivatives / getContinuousStateDerivatives (Model Exchange).
     pub fn get_derivatives(&mut self, func: &str, dx: &mut [f64]) -> CallResult {
         self.check_nx(dx.len(), func)?;
         if let Some(me) = self.slave.model_exchange() {
@@ -677,6 +704,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// getNominalsOfContinuousStates (Model Exchange).
     pub fn get_nominals(&mut self, func: &str, x: &mut [f64]) -> CallResult {
         self.check_nx(x.len(), func)?;
         if let Some(me) = self.slave.model_exchange() {
@@ -685,6 +713,7 @@ impl Instance {
         Ok(Status::Ok)
     }
 
+    /// getEventIndicators (Model Exchange; the FMUs have none).
     pub fn get_event_indicators(&mut self, nz: usize) -> CallResult {
         if nz != 0 {
             return Err(SlaveError::error(format!("this FMU has no event indicators, n was {nz}")));

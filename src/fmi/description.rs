@@ -1,72 +1,112 @@
 //! The interface contract as data: what build.rs generates from `modelDescription/*.xml`.
 
+/// An FMI 2.0 variable type (the index of its value-reference table).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VarType {
+    /// fmi2Real (FMI 3.0 Float64).
     Real = 0,
+    /// fmi2Integer (FMI 3.0 Int32).
     Integer = 1,
+    /// fmi2Boolean.
     Boolean = 2,
+    /// fmi2String.
     String = 3,
 }
 
+/// A variable's causality (modelDescription.xml).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Causality {
+    /// causality="parameter".
     Parameter,
+    /// causality="calculatedParameter".
     CalculatedParameter,
+    /// causality="input".
     Input,
+    /// causality="output".
     Output,
+    /// causality="local".
     Local,
+    /// causality="independent" (time).
     Independent,
 }
 
+/// A variable's variability (modelDescription.xml).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Variability {
+    /// variability="constant".
     Constant,
+    /// variability="fixed".
     Fixed,
+    /// variability="tunable".
     Tunable,
+    /// variability="discrete".
     Discrete,
+    /// variability="continuous".
     Continuous,
 }
 
+/// A variable's initial attribute (modelDescription.xml).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Initial {
+    /// initial="exact".
     Exact,
+    /// initial="approx".
     Approx,
+    /// initial="calculated".
     Calculated,
+    /// No initial attribute given.
     Unset,
 }
 
+/// A variable's start value.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Start {
+    /// A Real start value.
     Real(f64),
+    /// An Integer start value.
     Integer(i32),
+    /// A Boolean start value.
     Boolean(bool),
+    /// A String start value.
     String(&'static str),
 }
 
 /// One ScalarVariable and the code that serves it (`handler`).
 #[derive(Debug)]
 pub struct VarDesc<H: 'static> {
+    /// The variable's name.
     pub name: &'static str,
+    /// Its value reference.
     pub vr: u32,
+    /// Its type.
     pub ty: VarType,
+    /// Its causality.
     pub causality: Causality,
+    /// Its variability.
     pub variability: Variability,
+    /// Its initial attribute.
     pub initial: Initial,
+    /// Its start value, if any.
     pub start: Option<Start>,
+    /// The slave's code that serves it (the slave's `Var`).
     pub handler: H,
 }
 
 /// One FMU's model description.
 #[derive(Debug)]
 pub struct ModelInfo<H: 'static> {
+    /// The FMU's GUID (FMI 3.0 instantiationToken).
     pub guid: &'static str,
+    /// The modelIdentifier.
     pub model_identifier: &'static str,
+    /// Every variable, in the description's order.
     pub variables: &'static [VarDesc<H>],
     /// Per base type: (value reference, index into `variables`), sorted by value reference.
     pub index: [&'static [(u32, usize)]; 4],
 }
 
 impl<H: Copy> ModelInfo<H> {
+    /// The variable of type `ty` with value reference `vr`, if any.
     pub fn find(&self, ty: VarType, vr: u32) -> Option<&'static VarDesc<H>> {
         let idx = self.index[ty as usize];
         idx.binary_search_by_key(&vr, |e| e.0).ok().map(|i| &self.variables[idx[i].1])
@@ -101,7 +141,7 @@ pub const fn position(names: &[&str], name: &str) -> Option<usize> {
     None
 }
 
-/// Parses "PREFIX[i]" or "PREFIX[i,j]" (1-based) at compile time.
+/// Parses "PREFIX\[i\]" or "PREFIX\[i,j\]" (1-based) at compile time.
 pub const fn indices(name: &str, prefix: &str) -> Option<(usize, usize)> {
     let (n, p) = (name.as_bytes(), prefix.as_bytes());
     if n.len() < p.len() + 3 {
@@ -153,6 +193,7 @@ pub const fn indices(name: &str, prefix: &str) -> Option<(usize, usize)> {
 /// build.rs from the same `modelDescription/*.xml` as the FMI 2.0 tables.
 #[derive(Debug)]
 pub struct Var3 {
+    /// The variable's name.
     pub name: &'static str,
     /// FMI 3.0 value reference (unique over all types).
     pub vr: u32,

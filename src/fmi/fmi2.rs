@@ -31,12 +31,14 @@ macro_rules! pin {
     };
 }
 
+/// fmi2GetTypesPlatform: "default".
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 pin!(fmi2GetTypesPlatformTYPE, fmi2GetTypesPlatform);
 
+/// fmi2GetVersion: "2.0".
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub extern "C" fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()

@@ -234,7 +234,7 @@ unsafe fn store(slot: *mut *mut c_void, saved: Saved) -> Result<(), SlaveError> 
 }
 
 /// # Safety
-/// As [`store`].
+/// As `store`.
 pub unsafe fn get_fmu_state(inst: &mut Instance, slot: *mut *mut c_void) -> Result<Status, SlaveError> {
     // SAFETY: the caller's contract.
     unsafe { store(slot, Saved::of(inst)) }?;
@@ -290,7 +290,7 @@ pub unsafe fn set_fmu_state(inst: &mut Instance, state: *mut c_void) -> Result<S
 }
 
 /// # Safety
-/// As [`store`].
+/// As `store`.
 pub unsafe fn free_fmu_state(slot: *mut *mut c_void) -> Result<Status, SlaveError> {
     if slot.is_null() {
         return Ok(Status::Ok);
@@ -334,7 +334,7 @@ pub unsafe fn serialize(state: *mut c_void, bytes: *mut u8, size: usize) -> Resu
 }
 
 /// # Safety
-/// `bytes` has `size` readable bytes; `slot` as [`store`].
+/// `bytes` has `size` readable bytes; `slot` as `store`.
 pub unsafe fn deserialize(
     inst: &mut Instance,
     bytes: *const u8,

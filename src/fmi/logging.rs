@@ -8,9 +8,11 @@ use std::ffi::{CString, c_void};
 /// Declared log categories (modelDescription `LogCategories`), in bit order.
 pub const LOG_CATEGORIES: [&str; 6] =
     ["logEvents", "logStatusWarning", "logStatusDiscard", "logStatusError", "logStatusFatal", "logFmiCalls"];
+/// Log category index of logEvents.
 pub const CAT_EVENTS: usize = 0;
 /// Every declared category's bit.
 pub const ALL_CATEGORIES: u32 = (1 << LOG_CATEGORIES.len()) - 1;
+/// Log category index of logFmiCalls (every call, with its arguments).
 pub const CAT_FMI_CALLS: usize = 5;
 /// FMI 3.0's vendor-defined set that `loggingOn = true` at instantiation enables: every declared
 /// category but `logFmiCalls`.
@@ -20,12 +22,17 @@ pub const FMI3_DEFAULT_CATEGORIES: u32 = ALL_CATEGORIES & !(1 << CAT_FMI_CALLS);
 #[derive(Clone, Copy)]
 pub enum Logger {
     /// FMI 2.0: variadic, with the instance name and a format string.
+    /// An FMI 2.0 host's logger and its component environment.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Fmi2 { logger: fmi_sys::fmi2::fmi2CallbackLogger, env: *mut c_void },
     /// FMI 3.0: a finished message.
+    /// An FMI 3.0 host's log-message callback and its instance environment.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Fmi3 { logger: fmi_sys::fmi3::fmi3LogMessageCallback, env: *mut c_void },
 }
 
 impl Logger {
+    /// The standard of the host's callback.
     pub fn standard(&self) -> Standard {
         match self {
             Logger::Fmi2 { .. } => Standard::Fmi2,
@@ -52,6 +59,7 @@ impl Logger {
     }
 }
 
+/// `s` as a C string; interior NUL bytes are replaced so the message is never lost.
 pub fn cstring(s: &str) -> CString {
     CString::new(s.replace('\0', " ")).expect("no NUL")
 }

@@ -47,6 +47,7 @@ fn chained_hook(info: &std::panic::PanicHookInfo<'_>) {
 pub struct InFmiCall;
 
 impl InFmiCall {
+    /// Mark the current thread as inside an FMI call until the guard drops.
     pub fn enter() -> Self {
         IN_FMI_CALL.with(|d| d.set(d.get() + 1));
         InFmiCall

@@ -10,7 +10,9 @@ use super::description::{Causality, Initial, ModelInfo, VarType, Variability};
 /// Error (bad call or bad value).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Failure {
+    /// The call is discarded (fmi2Discard / fmi3Discard): the step or evaluation could not be done.
     Discard,
+    /// The call failed (fmi2Error / fmi3Error).
     Error,
 }
 
@@ -18,37 +20,51 @@ pub enum Failure {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{message}")]
 pub struct SlaveError {
+    /// Discard or error.
     pub status: Failure,
+    /// The message logged with the status.
     pub message: String,
 }
 
 impl SlaveError {
+    /// An error with this message.
     pub fn error(message: impl Into<String>) -> Self {
         SlaveError { status: Failure::Error, message: message.into() }
     }
+    /// A Discard with this message.
     pub fn discard(message: impl Into<String>) -> Self {
         SlaveError { status: Failure::Discard, message: message.into() }
     }
 }
 
+/// The result of a slave's operation.
 pub type Result<T> = std::result::Result<T, SlaveError>;
 
 /// Which of the FMUs an instance is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Kind {
+    /// HypersonicVehicle, the plant.
     Plant,
+    /// LqrRigid, the LQR on the rigid design model.
     LqrRigid,
+    /// LqrFlexible, the LQR on the flexible design model.
     LqrFlexible,
+    /// LqiScheduled, the gain-scheduled LQI.
     LqiScheduled,
+    /// Command, the reference generator.
     Command,
 }
 
 /// The attributes of a variable that decide where it may be set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct VarMeta {
+    /// The variable's name.
     pub name: &'static str,
+    /// Its causality.
     pub causality: Causality,
+    /// Its variability.
     pub variability: Variability,
+    /// Its initial attribute.
     pub initial: Initial,
     /// The description gives a start value (the `start` attribute build.rs generated from the
     /// XML): what FMI 3.0 lets a host get in Instantiated.
@@ -80,26 +96,38 @@ impl<H: Copy> ModelInfo<H> {
 /// Model Exchange: continuous states and their derivatives (the plant: 11; LqiScheduled: its two
 /// integrators; the regulators and the Command: none, the core then reports 0 states).
 pub trait ModelExchange {
+    /// The number of continuous states (0 for slaves without).
     fn n_states(&self) -> usize;
+    /// Set the time \[s\].
     fn set_time(&mut self, t: f64);
+    /// Set the continuous states.
     fn set_states(&mut self, x: &[f64]) -> Result<()>;
+    /// Get the continuous states.
     fn get_states(&mut self, x: &mut [f64]) -> Result<()>;
     /// A point outside the model's domain is a Discard (the integrator may retry smaller).
     fn get_derivatives(&mut self, dx: &mut [f64]) -> Result<()>;
+    /// The states' nominal values (their scale).
     fn nominals(&self, x: &mut [f64]);
 }
 
+/// What every FMU does, whichever standard created it: get and set by value reference, initialize, reset, FMU state to bytes and back.
 pub trait Slave: Send {
+    /// Which FMU this slave is.
     fn kind(&self) -> Kind;
     /// The variable of base type `ty` with value reference `vr`, if any.
     fn describe(&self, ty: VarType, vr: u32) -> Option<VarMeta>;
+    /// The Real variable `vr`.
     fn get_real(&mut self, vr: u32) -> Result<f64>;
+    /// The Integer variable `vr`.
     fn get_integer(&mut self, vr: u32) -> Result<i32>;
+    /// The Boolean variable `vr`.
     fn get_boolean(&mut self, vr: u32) -> Result<bool>;
     /// Set several values atomically: all are checked first, and on error nothing changes.
     /// Only variables the state machine allows reach this call.
     fn set_real(&mut self, vr: &[u32], values: &[f64]) -> Result<()>;
+    /// Set the Integer variables `vr` to `values`.
     fn set_integer(&mut self, vr: &[u32], values: &[i32]) -> Result<()>;
+    /// Set the Boolean variables `vr` to `values`.
     fn set_boolean(&mut self, vr: &[u32], values: &[bool]) -> Result<()>;
     /// Compute what initialization computes (trim, design). Idempotent until a parameter changes.
     fn initialize(&mut self) -> Result<()>;

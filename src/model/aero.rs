@@ -39,20 +39,26 @@ impl<T: Real> std::ops::Add for Load<T> {
 /// Geometry derived once per parameter set, MODEL.md §5 (nose-origin frame, x fwd, z down).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Geometry {
+    /// Nose length L_n \[m\] (S-5.1).
     pub l_n: f64,
+    /// tan τ1l, the lower forebody angle's tangent \[1\].
     pub tan_tau1l: f64,
+    /// tan τ1u, the upper surface angle's tangent \[1\].
     pub tan_tau1u: f64,
     /// Aft ramp inclination τ_a = τ2 + τ1u (S-5.4).
     pub tau_a: f64,
+    /// tan τ_a \[1\].
     pub tan_tau_a: f64,
     /// Engine exit / start of the aft ramp E (S-5.3).
     pub x_exit: f64,
+    /// z coordinate of the engine exit E \[m\].
     pub z_exit: f64,
     /// The cowl's turning angle [`cowl_turn`] with its sine, cosine and tangent.
     pub cowl: FixedTurn,
 }
 
 impl Geometry {
+    /// The geometry of a parameter set.
     pub fn new(p: &Params) -> Self {
         let l_n = p.l_n();
         let tau_a = p.tau2 + p.tau1u;
@@ -174,7 +180,9 @@ pub fn nacelle<T: Real>(
 pub struct Aftbody<T = f64> {
     /// k = P_e/P∞ − 1.
     pub k: T,
+    /// Mean pressure P̄ over the aftbody \[Pa\].
     pub p_bar: T,
+    /// Centre of pressure s̄ along the aftbody \[m\].
     pub s_bar: T,
 }
 

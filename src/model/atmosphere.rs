@@ -20,7 +20,7 @@ const LAYERS: [(f64, f64, f64); 8] = [
 /// Top of the model in geopotential metres.
 pub const H_TOP: f64 = 84852.0;
 
-/// Top of the model as a geometric altitude [m] (about 85 999 m): the inverse of (S-2.1) at
+/// Top of the model as a geometric altitude \[m\] (about 85 999 m): the inverse of (S-2.1) at
 /// [`H_TOP`], rounded down to a whole metre so that [`us76`] accepts it (tested). The run
 /// settings' altitude range ends here (`crate::settings::ALTITUDE`).
 pub const ALTITUDE_MAX: f64 = ((H_TOP * R0_US76 / (R0_US76 - H_TOP)) as u64) as f64;
@@ -50,9 +50,9 @@ fn layer_pressure<T: Real>(pb: f64, tb: f64, lb: f64, dh: T) -> T {
 /// The atmosphere at one altitude.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Air<T = f64> {
-    /// Static temperature T [K].
+    /// Static temperature T \[K\].
     pub t: T,
-    /// Static pressure P [Pa].
+    /// Static pressure P \[Pa\].
     pub p: T,
     /// Density ρ [kg/m³].
     pub rho: T,
@@ -60,7 +60,7 @@ pub struct Air<T = f64> {
     pub a: T,
 }
 
-/// The US76 atmosphere at geometric altitude `h` [m], MODEL.md (S-2.1)-(S-2.6).
+/// The US76 atmosphere at geometric altitude `h` \[m\], MODEL.md (S-2.1)-(S-2.6).
 pub fn us76<T: Real>(h_t: T) -> Result<Air<T>, ModelError> {
     let h = h_t.re();
     if !h.is_finite() || h < 0.0 {

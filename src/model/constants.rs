@@ -1,6 +1,6 @@
 //! Physical constants of MODEL.md §1 that are not parameters.
 
-/// Ratio of specific heats γ, MODEL.md (C1) [S].
+/// Ratio of specific heats γ, MODEL.md (C1) \[S\].
 pub const GAMMA: f64 = 1.4;
 /// Specific gas constant of air R in J/(kg K), MODEL.md (C2). MODEL.md quotes it as
 /// 8314.32/28.9644, which is 287.05307; its check values (and US76's tables) use 287.05287, so the

@@ -19,7 +19,7 @@ pub struct Scramjet<T = f64> {
     pub st3: Flow<T>,
     /// Nozzle exit (station e).
     pub exit: Flow<T>,
-    /// Stagnation-temperature rise ΔT_t [K] (S-7.3).
+    /// Stagnation-temperature rise ΔT_t \[K\] (S-7.3).
     pub dtt: T,
     /// Thermal choking: the Rayleigh discriminant is ≤ 0 and M3 is clamped to 1 (S-7.5).
     pub choked: bool,

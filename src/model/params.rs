@@ -16,6 +16,7 @@ pub enum ElasticCoupling {
 }
 
 impl ElasticCoupling {
+    /// The name used by the CLI, the FMUs and JSON.
     pub fn as_str(self) -> &'static str {
         match self {
             ElasticCoupling::Kinematic => "kinematic",
@@ -29,6 +30,7 @@ impl ElasticCoupling {
             ElasticCoupling::SeedLiteral => 2,
         }
     }
+    /// From the FMU's Integer parameter (0, 1, ...); None if out of range.
     pub fn from_int(v: i64) -> Option<Self> {
         match v {
             1 => Some(ElasticCoupling::Kinematic),
@@ -36,6 +38,7 @@ impl ElasticCoupling {
             _ => None,
         }
     }
+    /// From its name; None if unknown.
     pub fn parse(s: &str) -> Option<Self> {
         match s.trim() {
             "kinematic" | "1" => Some(ElasticCoupling::Kinematic),
@@ -67,6 +70,7 @@ pub enum Range {
 }
 
 impl Range {
+    /// Whether `v` is in the range (NaN never is).
     pub fn contains(self, v: f64) -> bool {
         v.is_finite()
             && match self {
@@ -77,6 +81,7 @@ impl Range {
                 Range::Closed(lo, hi) => v >= lo && v <= hi,
             }
     }
+    /// The range in words, for error messages.
     pub fn describe(self) -> String {
         match self {
             Range::Finite => "a finite number".into(),
@@ -91,11 +96,17 @@ impl Range {
 /// Description of one real parameter.
 #[derive(Debug, Clone, Copy)]
 pub struct ParamInfo {
+    /// The parameter's name (MODEL.md §11 in ASCII).
     pub name: &'static str,
+    /// Its unit.
     pub unit: &'static str,
+    /// Its default value (MODEL.md §11).
     pub default: f64,
+    /// Its allowed values.
     pub range: Range,
+    /// What it is.
     pub description: &'static str,
+    /// Where its default comes from.
     pub source: &'static str,
 }
 
@@ -105,7 +116,7 @@ macro_rules! real_params {
         #[allow(non_snake_case)]
         #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
         pub struct Params {
-            $( #[doc = concat!($doc, " [", $unit, "]; ", $src)] pub $field: f64, )*
+            $( #[doc = concat!($doc, " \\[", $unit, "\\]; source `", $src, "`")] pub $field: f64, )*
             /// Elastic coupling (S-8.5) kinematic (default) or (S-8.5a) seed_literal.
             pub elastic_coupling: ElasticCoupling,
             /// Number of bending modes kept, 0..=3 (0 = the rigid model). Default 3.

@@ -19,6 +19,7 @@ pub const GAUSS_N: usize = 48;
 /// the largest, the rounding floor, no farther than 48 nodes do (the
 /// `aftbody_quadrature_orders_agree` test); outside, 48 nodes.
 pub const GAUSS_FEW: usize = 20;
+/// The range of k = P_e/P∞ − 1 where GAUSS_FEW nodes are used \[1\].
 pub const FEW_NODES_K: std::ops::RangeInclusive<f64> = -0.6..=4.0;
 
 /// Gauss-Legendre quadrature of the aftbody load (S-8.6) with N nodes: ∫ −P_e/(1 + k s/L_a) Φ_i dξ
@@ -67,6 +68,7 @@ impl<const N: usize> AftQuadrature<N> {
 pub struct ModeShape {
     /// β_i [1/m].
     pub beta: f64,
+    /// σ_i of the mode shape \[1\].
     pub sigma: f64,
     one_minus_sigma: f64,
     /// Normalisation c = 1/√m_modal.
@@ -74,6 +76,7 @@ pub struct ModeShape {
 }
 
 impl ModeShape {
+    /// Mode `i` (0-based) of a beam of length `l_v` \[m\] and modal mass `m_modal` \[kg\].
     pub fn new(i: usize, l_v: f64, m_modal: f64) -> Self {
         let bl = BETA_L[i];
         let den = bl.sinh() - bl.sin();
@@ -150,6 +153,7 @@ pub fn gauss_legendre(n: usize) -> (Vec<f64>, Vec<f64>) {
 pub struct Modes {
     /// Number of modes kept (0..=3).
     pub n: usize,
+    /// The three mode shapes (only the first `n` are used).
     pub shapes: [ModeShape; 3],
     /// Signed slope factors so that α_f = α + Σ nose_slope_i η_i, MODEL.md (S-8.5)/(S-8.5a).
     pub nose_slope: [f64; 3],
@@ -172,6 +176,7 @@ pub struct Modes {
 }
 
 impl Modes {
+    /// The modal data of a parameter set.
     pub fn new(p: &Params) -> Self {
         let mm = p.modal_mass();
         let shapes = [0, 1, 2].map(|i| ModeShape::new(i, p.L_v, mm));

@@ -18,60 +18,95 @@ use nalgebra::SVector;
 use num_dual::Dual64;
 use serde::Serialize;
 
+/// Number of states of the flexible model.
 pub const N_STATES: usize = 11;
+/// Number of inputs.
 pub const N_INPUTS: usize = 2;
+/// A state vector [v, alpha, q, h, theta, eta1, eta1_dot, eta2, eta2_dot, eta3, eta3_dot] (SI, angles in rad).
 pub type State = SVector<f64, N_STATES>;
+/// An input vector [phi, delta_e] (phi \[1\], delta_e \[rad\]).
 pub type Input = SVector<f64, N_INPUTS>;
 
+/// The state names, in the state order.
 pub const STATE_NAMES: [&str; N_STATES] =
     ["v", "alpha", "q", "h", "theta", "eta1", "eta1_dot", "eta2", "eta2_dot", "eta3", "eta3_dot"];
+/// The input names, in the input order.
 pub const INPUT_NAMES: [&str; N_INPUTS] = ["phi", "delta_e"];
 
 /// Intermediate quantities of one evaluation, named as in `model-vectors.json`.
 #[allow(non_snake_case)]
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Intermediates {
+    /// Free-stream Mach number \[1\].
     pub M_inf: f64,
+    /// Free-stream pressure \[Pa\].
     pub P_inf: f64,
+    /// Free-stream temperature \[K\].
     pub T_inf: f64,
+    /// Forebody angle of attack α_f \[rad\].
     pub alpha_f: f64,
+    /// Effective elevator deflection δe,eff \[rad\].
     pub de_eff: f64,
+    /// Pressure behind the bow shock \[Pa\].
     pub Ps: f64,
+    /// Mach number behind the bow shock \[1\].
     pub Ms: f64,
+    /// Mach number at the inlet (station 1) \[1\].
     pub M1: f64,
+    /// Pressure at the inlet \[Pa\].
     pub P1: f64,
+    /// Temperature at the inlet \[K\].
     pub T1: f64,
+    /// Upper surface pressure \[Pa\].
     pub Pu: f64,
+    /// Nacelle pressure \[Pa\].
     pub Pn: f64,
+    /// Net pressure on the elevator (control surface) \[Pa\].
     pub Pcs_net: f64,
+    /// Mean aftbody pressure \[Pa\].
     pub Pbar_aft: f64,
+    /// Mach number at the combustor exit (station 3) \[1\].
     pub M3: f64,
+    /// Mach number at the nozzle exit \[1\].
     pub Me: f64,
+    /// Pressure at the nozzle exit \[Pa\].
     pub Pe: f64,
+    /// Temperature at the nozzle exit \[K\].
     pub Te: f64,
+    /// Whether the combustor is thermally choked.
     pub choked: bool,
+    /// Engine mass flow per unit span [kg/(s m)].
     pub mdot: f64,
+    /// Thrust per unit span [N/m].
     pub Thrust: f64,
+    /// Lift per unit span [N/m].
     pub L: f64,
+    /// Drag per unit span [N/m].
     pub D: f64,
+    /// Aerodynamic pitching moment about the CG per unit span [N m/m].
     pub M_aero: f64,
     /// Generalized forces (only the modes kept; empty for the rigid model).
     pub Q: Option<Vec<f64>>,
-    /// Flight-path angle γ = θ − α [rad].
+    /// Flight-path angle γ = θ − α \[rad\].
     pub gamma: f64,
 }
 
 /// The few outputs a co-simulation plant reports beside its state (no allocation).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Outputs {
+    /// Free-stream Mach number \[1\].
     pub mach: f64,
-    /// Flight-path angle γ = θ − α [rad].
+    /// Flight-path angle γ = θ − α \[rad\].
     pub gamma: f64,
+    /// Thrust per unit span [N/m].
     pub thrust: f64,
+    /// Lift per unit span [N/m].
     pub lift: f64,
+    /// Drag per unit span [N/m].
     pub drag: f64,
     /// Aerodynamic pitching moment about the CG [N m/m].
     pub pitching_moment: f64,
+    /// Whether the combustor is thermally choked.
     pub choked: bool,
 }
 
@@ -90,10 +125,12 @@ impl Vehicle {
         Ok(Vehicle { geom: Geometry::new(&params), modes: Modes::new(&params), params })
     }
 
+    /// The parameters.
     pub fn params(&self) -> &Params {
         &self.params
     }
 
+    /// The modal data.
     pub fn modes(&self) -> &Modes {
         &self.modes
     }
@@ -173,7 +210,7 @@ impl Vehicle {
     }
 
     /// The smallest margin to shock detachment at (x, u), MODEL.md (S-3.3): over the surfaces
-    /// whose flow turns through an oblique shock (turning angle δ > 0), min (θ_max(M) − δ) [rad]
+    /// whose flow turns through an oblique shock (turning angle δ > 0), min (θ_max(M) − δ) \[rad\]
     /// and that surface. The turning angles are the panels' own ([`aero::freestream_turns`]: the
     /// lower forebody, the upper surface, the nacelle and the two elevator faces, at M∞), and the
     /// cowl's [`aero::cowl_turn`] on the forebody flow at M_s. A negative margin cannot occur: the model reports

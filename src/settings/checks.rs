@@ -113,12 +113,20 @@ fn check_positive(arg: Arg, v: f64, expected: &'static str) -> Result<f64, Scena
 #[derive(Debug, Clone, PartialEq)]
 pub enum ScenarioError {
     /// `arg` = `value` is outside what is allowed, `expected`.
+    /// `arg` = `value` is outside what is allowed, `expected`.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Invalid { arg: Arg, value: f64, expected: std::borrow::Cow<'static, str> },
     /// `arg` (given as `value`) does not apply to this run ([`Applies`] says where it does).
+    /// `arg` (given as `value`) does not apply to this run.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     NotApplicable { arg: Arg, value: String, applies: Applies },
     /// `given` together with `with`: which one counts is not clear.
+    /// `given` together with `with`: ambiguous.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Ambiguous { given: Arg, with: Arg },
     /// A setting given as text that does not parse or names a value outside its range.
+    /// A setting given as text that does not parse.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Text { arg: Arg, message: String },
     /// The trim x* handed to the verdict has a wrong length or a non-finite value.
     XTrim(String),
@@ -133,9 +141,13 @@ pub enum ScenarioError {
     InputsNeedNoController,
     /// A row of the input table (`None`: the table as a whole) that is not allowed. `row` is
     /// the 0-based index; the message counts rows from 1, as for [`ScenarioError::TrajectoryTime`].
+    /// A row of the input table that is not allowed.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     InputRow { row: Option<usize>, message: String },
     /// A row of a trajectory handed to the verdict whose time is not finite (`row` 0-based, the
     /// message counts from 1).
+    /// A trajectory row whose time is not finite.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     TrajectoryTime { row: usize, value: f64 },
     /// The plant's parameters.
     Plant(ModelError),
@@ -147,6 +159,8 @@ pub enum ScenarioError {
     Design(LqrError),
     /// The tracking loop's controller schedule or law, or its command, refused (`part`:
     /// "controller" or "command"; the message of the library part that refused it).
+    /// The tracking loop's controller or command refused.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Tracking { part: &'static str, message: String },
 }
 

@@ -15,7 +15,7 @@
 //! model descriptions' `min`/`max` are tested equal to these constants (tests/settings.rs).
 //!
 //! * Mach: finite, > [`MACH_MIN`] (the model is supersonic throughout).
-//! * Altitude: [`ALTITUDE`], the US 1976 atmosphere's range (its own [`ALTITUDE_MAX`]).
+//! * Altitude: [`ALTITUDE`], the US 1976 atmosphere's range (its own `ALTITUDE_MAX`).
 //! * Tolerance: [`TOLERANCE`] = [1e-14, 1e-3]. Until issue 21 the CLI accepted (0, 1e-2) and the
 //!   plant FMU [1e-14, 1e-3]; the FMU's range is kept. Below 1e-14 the requested local error,
 //!   relative to the per-state scale (10 m/s for v ≈ 2400 m/s), is below the rounding of the
@@ -61,11 +61,14 @@ use checks::invalid;
 /// A model choice: `--plant`, `--design`, `--rigid`/`--flexible`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Model {
+    /// The rigid model (no bending modes).
     Rigid,
+    /// The flexible model (three bending modes).
     Flexible,
 }
 
 impl Model {
+    /// From "rigid" or "flexible".
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "rigid" => Some(Model::Rigid),
@@ -73,6 +76,7 @@ impl Model {
             _ => None,
         }
     }
+    /// "rigid" or "flexible".
     pub fn as_str(self) -> &'static str {
         match self {
             Model::Rigid => "rigid",
@@ -84,15 +88,22 @@ impl Model {
 /// `--controller`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ControllerKind {
+    /// LQR on the rigid design model.
     Rigid,
+    /// LQR on the flexible design model.
     Flexible,
+    /// Single-point LQI on the rigid design model.
     LqiRigid,
+    /// Single-point LQI on the flexible design model.
     LqiFlexible,
+    /// Gain-scheduled LQI.
     LqiScheduled,
+    /// No controller: open loop (an input table or the trim input).
     None,
 }
 
 impl ControllerKind {
+    /// Every controller, in the CLI's order.
     pub const ALL: [ControllerKind; 6] = [
         ControllerKind::Rigid,
         ControllerKind::Flexible,
@@ -101,9 +112,11 @@ impl ControllerKind {
         ControllerKind::LqiScheduled,
         ControllerKind::None,
     ];
+    /// From its CLI name (rigid, flexible, lqi-rigid, lqi-flexible, lqi-scheduled, none).
     pub fn parse(s: &str) -> Option<Self> {
         Self::ALL.into_iter().find(|c| c.as_str() == s)
     }
+    /// Its CLI name.
     pub fn as_str(self) -> &'static str {
         match self {
             ControllerKind::Rigid => "rigid",
@@ -114,6 +127,7 @@ impl ControllerKind {
             ControllerKind::None => "none",
         }
     }
+    /// Whether it is an LQI (a tracking run).
     pub fn is_lqi(self) -> bool {
         matches!(self, ControllerKind::LqiRigid | ControllerKind::LqiFlexible | ControllerKind::LqiScheduled)
     }
@@ -122,12 +136,16 @@ impl ControllerKind {
 /// `--first-input`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum FirstInput {
+    /// The controller's output for the start state.
     State,
+    /// The controller's trim input u* (libcosim's convention).
     Trim,
+    /// φ = δe = 0 (fmpy's SSP runner's convention).
     Zero,
 }
 
 impl FirstInput {
+    /// From "state", "trim" or "zero".
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "state" => Some(FirstInput::State),
@@ -152,7 +170,9 @@ pub enum Purpose {
 /// The settings of a run as given by a face; `None` (or `false`) is "not given".
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct RunSettings {
+    /// Flight Mach number \[1\] (`--mach`).
     pub mach: Option<f64>,
+    /// Altitude \[m\] (`--altitude`).
     pub altitude: Option<f64>,
     /// `--rigid` / `--flexible`: the model of every model choice of the command (simulate: the
     /// plant and the controller's design model; lqr: the design model); refused together with
@@ -161,30 +181,47 @@ pub struct RunSettings {
     /// The model parameters with the overrides (`--set`) applied; `modes` as given (a rigid
     /// choice sets it to 0).
     pub params: Params,
+    /// `--set design_model=`: the LQI's design model.
     pub design_model: Option<Model>,
+    /// `--plant`: the plant model.
     pub plant: Option<Model>,
+    /// `--controller`.
     pub controller: Option<ControllerKind>,
+    /// `lqr --design`: the design model.
     pub design: Option<Model>,
+    /// `lqr --integral`: the LQI design.
     pub integral: bool,
     /// The LQR weights in [`WEIGHT_NAMES`] order.
     pub weights: [Option<f64>; 8],
+    /// Integral weight on int_v [1/m²] (`--set q_int_v=`).
     pub q_int_v: Option<f64>,
+    /// Integral weight on int_h [1/(m s)²] (`--set q_int_h=`).
     pub q_int_h: Option<f64>,
+    /// Communication step \[s\] (`--step`).
     pub step: Option<f64>,
+    /// Horizon \[s\] (`--duration`).
     pub duration: Option<f64>,
+    /// The integrator's tolerance \[1\] (`--tolerance`).
     pub tolerance: Option<f64>,
+    /// The master's ordering (`--ordering`).
     pub ordering: Option<Ordering>,
+    /// The first interval's input of a Jacobi run (`--first-input`).
     pub first_input: Option<FirstInput>,
+    /// The start perturbation (`--dv0` [m/s], `--dalpha0` \[rad\], `--dq0` [rad/s], `--dh0` \[m\], `--dtheta0` \[rad\]).
     pub perturbation: [Option<f64>; 5],
+    /// `--inputs`: the open-loop input table (time \[s\], [phi, delta_e]).
     pub inputs: Option<Vec<(f64, Input)>>,
     /// `--command T:V:H[,...]` as given.
     pub command: Option<String>,
     /// `--command-file`: its name and its rows (time, v, h) as read.
     pub command_file: Option<(String, Vec<Segment>)>,
+    /// The command shaping's rate limit on v [m/s²] (`--rate-v`).
     pub rate_v: Option<f64>,
+    /// The command shaping's rate limit on h [m/s] (`--rate-h`).
     pub rate_h: Option<f64>,
     /// `--grid-mach A:B:STEP` as given.
     pub grid_mach: Option<String>,
+    /// `--grid-altitude A:B:STEP` as given.
     pub grid_altitude: Option<String>,
 }
 
@@ -192,12 +229,20 @@ pub struct RunSettings {
 #[derive(Debug, Clone, PartialEq)]
 pub enum Validated {
     /// A regulator (LQR) or open-loop run.
+    /// The scenario and the loop's settings.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Regulate { scenario: Scenario, config: SimConfig },
     /// A tracking run (an lqi-* controller).
+    /// The scenario, the loop's settings and the LQI controller.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Track { scenario: Box<TrackingScenario>, config: SimConfig, controller: ControllerKind },
     /// An LQR (`integral: None`) or LQI design.
+    /// The design model, the design point (Mach \[1\], altitude \[m\]) and the weights.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Lqr { design: Params, mach: f64, altitude: f64, weights: Weights, integral: Option<IntegralWeights> },
     /// A flight condition and a model.
+    /// The model, the Mach number \[1\] and the altitude \[m\].
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Condition { params: Params, mach: f64, altitude: f64 },
 }
 

@@ -11,16 +11,16 @@ use std::ops::RangeInclusive;
 
 /// The Mach number must be above this (exclusive).
 pub const MACH_MIN: f64 = 1.0;
-/// The altitude range [m]: the US 1976 atmosphere's.
+/// The altitude range \[m\]: the US 1976 atmosphere's.
 pub const ALTITUDE: RangeInclusive<f64> = 0.0..=ALTITUDE_MAX;
 /// The integrator tolerance range (relative to the per-state scale), see the module doc.
 pub const TOLERANCE: RangeInclusive<f64> = 1e-14..=1e-3;
-/// The largest communication step [s]: a tenth of the verdict's window.
+/// The largest communication step \[s\]: a tenth of the verdict's window.
 pub const STEP_MAX: f64 = VerdictRule::for_reference(Reference::Trim).window / 10.0;
 /// The most communication steps of a horizon.
 pub const MAX_STEPS: f64 = 1e8;
 
-/// The names of the LQR weights, in [`Weights`]' order (`--q-v`, `q_v`, the LQR FMUs' names).
+/// The names of the LQR weights, in `Weights`' order (`--q-v`, `q_v`, the LQR FMUs' names).
 pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
 
 /// Names of the initial perturbations, applied to the first five states (CLI flags and FMU
@@ -30,13 +30,17 @@ pub const PERTURBATION_NAMES: [&str; 5] = ["dv0", "dalpha0", "dq0", "dh0", "dthe
 /// A run setting (and the verdict's arguments), as the faces name it ([`Spelling`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Arg {
+    /// `--mach`.
     Mach,
+    /// `--altitude`.
     Altitude,
     /// `--rigid` (Python: `model="rigid"`).
     Rigid,
     /// `--flexible` (Python: `model="flexible"`).
     Flexible,
+    /// `--plant`.
     Plant,
+    /// `--controller`.
     Controller,
     /// `lqr --design`.
     Design,
@@ -46,23 +50,39 @@ pub enum Arg {
     DesignModel,
     /// One of [`WEIGHT_NAMES`].
     Weight(usize),
+    /// `--set q_int_v`.
     QIntV,
+    /// `--set q_int_h`.
     QIntH,
+    /// `--step`.
     Step,
+    /// `--duration`.
     Duration,
+    /// `--tolerance`.
     Tolerance,
+    /// `--ordering`.
     Ordering,
+    /// `--first-input`.
     FirstInput,
     /// One of [`PERTURBATION_NAMES`].
     Perturbation(usize),
+    /// `--inputs`.
     Inputs,
+    /// `--command`.
     Command,
+    /// `--command-file`.
     CommandFile,
+    /// `--rate-v`.
     RateV,
+    /// `--rate-h`.
     RateH,
+    /// `--grid-mach`.
     GridMach,
+    /// `--grid-altitude`.
     GridAltitude,
+    /// The verdict's `--x-trim`.
     XTrim,
+    /// The verdict's `--discard-at`.
     DiscardAt,
 }
 
@@ -111,6 +131,7 @@ impl Arg {
         }
     }
 
+    /// The setting's name as the face `s` spells it.
     pub fn name(self, s: Spelling) -> String {
         match (s, self) {
             (Spelling::Cli, Arg::DesignModel) => "--set design_model".into(),
@@ -166,7 +187,7 @@ impl Applies {
 /// The range of a weight: an LQR state weight ([`Arg::Weight`] 0..6) finite and >= 0, an input
 /// weight (6, 7) and an integral weight ([`Arg::QIntV`], [`Arg::QIntH`]) finite and > 0 (a zero
 /// integral weight leaves an integrator undetectable in the cost). `Err` holds what is allowed.
-/// [`Weights::validate`] and [`IntegralWeights::validate`] (the FMUs' checks) use it too.
+/// `Weights::validate` and `IntegralWeights::validate` (the FMUs' checks) use it too.
 pub fn weight_range(arg: Arg, v: f64) -> Result<(), &'static str> {
     let (ok, allowed) = match arg {
         Arg::Weight(i) if i < 6 => (v >= 0.0, "a finite number >= 0"),

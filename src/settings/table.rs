@@ -6,11 +6,15 @@ use super::ranges::{Arg, Spelling};
 /// One run setting as the table of docs/cli.md lists it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct SettingInfo {
+    /// The setting.
     pub arg: Arg,
     /// The CLI's value placeholder (`""` for a flag).
     pub value: &'static str,
+    /// Its allowed values, in words.
     pub range: &'static str,
+    /// Its default, in words.
     pub default: &'static str,
+    /// The runs it applies to.
     pub applies: &'static str,
 }
 

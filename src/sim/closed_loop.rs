@@ -21,13 +21,17 @@ use crate::model::{Input, ModelError, State, Vehicle};
 
 pub use super::integrator::SCALE as STATE_SCALE;
 
+/// The order in which a master steps the controller and the plant.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {
+    /// Controller first, then the plant with the new input (no delay).
     GaussSeidel,
+    /// Both from the previous outputs (one communication step of delay).
     Jacobi,
 }
 
 impl Ordering {
+    /// From "gauss-seidel" or "jacobi".
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "gauss-seidel" | "gauss_seidel" => Some(Ordering::GaussSeidel),
@@ -35,6 +39,7 @@ impl Ordering {
             _ => None,
         }
     }
+    /// "gauss-seidel" or "jacobi".
     pub fn as_str(self) -> &'static str {
         match self {
             Ordering::GaussSeidel => "gauss-seidel",
@@ -57,6 +62,7 @@ pub enum Controller {
 }
 
 impl Controller {
+    /// The input at time `t` \[s\] for the plant state `x`.
     pub fn output(&self, t: f64, x: &State) -> Input {
         match self {
             Controller::Lqr(l) => l.control(x),
@@ -81,11 +87,13 @@ fn interpolate(rows: &[(f64, Input)], t: f64) -> Input {
 /// Closed-loop run settings.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SimConfig {
-    /// Communication step h [s].
+    /// Communication step h \[s\].
     pub step: f64,
-    /// Horizon T [s].
+    /// Horizon T \[s\].
     pub duration: f64,
+    /// The master's ordering.
     pub ordering: Ordering,
+    /// The plant integrator's settings.
     pub integrator: IntegratorSettings,
     /// Stop at the first divergence (threshold or domain error).
     pub stop_on_divergence: bool,
@@ -121,13 +129,19 @@ pub use super::verdict::Verdict;
 /// One row per communication point; `inputs[k]` is the input applied from `times[k]` on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimResult {
+    /// The communication points \[s\].
     pub times: Vec<f64>,
+    /// The plant state at each communication point.
     pub states: Vec<State>,
+    /// The input applied from each communication point on.
     pub inputs: Vec<Input>,
     /// e(t_k) = max_i |x_i − x*_i| / s_i over the plant's states.
     pub errors: Vec<f64>,
+    /// The verdict (DESIGN.md: converged, diverged, bounded).
     pub verdict: Verdict,
+    /// The start of the hold interval the run diverged in \[s\], if it did.
     pub diverged_at: Option<f64>,
+    /// Why it diverged, if it did.
     pub reason: Option<String>,
     /// The model error that ended the run, if any.
     pub domain_error: Option<ModelError>,
@@ -140,6 +154,7 @@ pub struct SimResult {
     /// The last step's length: `step`, or shorter where the horizon is not a whole number of
     /// steps; `None` when no step completed.
     pub last_step: Option<f64>,
+    /// Right-hand-side evaluations of the plant integrator.
     pub rhs_evaluations: u64,
     /// Why the integrator runs without its modal split, if it does ([`Dopri5::fallback`]).
     pub integrator_fallback: Option<String>,

@@ -20,11 +20,14 @@
 
 use crate::analysis::schedule::scheduling_mach;
 
-/// One segment of a step-and-hold profile: from `time` [s] on, the targets `v` [m/s], `h` [m].
+/// One segment of a step-and-hold profile: from `time` \[s\] on, the targets `v` [m/s], `h` \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
+    /// From this time on \[s\] ...
     pub time: f64,
+    /// ... the speed target [m/s] ...
     pub v: f64,
+    /// ... and the altitude target \[m\].
     pub h: f64,
 }
 
@@ -97,15 +100,17 @@ impl Command {
         (self.v_ref, self.h_ref)
     }
 
-    /// The current time [s].
+    /// The current time \[s\].
     pub fn time(&self) -> f64 {
         self.t
     }
 
+    /// The target profile.
     pub fn profile(&self) -> &[Segment] {
         &self.profile
     }
 
+    /// The shaping of the references.
     pub fn shaping(&self) -> Shaping {
         self.shaping
     }

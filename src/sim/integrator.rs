@@ -66,6 +66,7 @@ pub const SCALE: [f64; N_STATES] = [10.0, 0.01, 0.01, 10.0, 0.01, 0.1, 1.0, 0.1,
 /// The error-controlled integrator with its step-size memory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Dopri5 {
+    /// Tolerance and step limit.
     pub settings: IntegratorSettings,
     /// Step size proposed for the next interval (0 = pick one).
     pub dt_next: f64,
@@ -184,6 +185,7 @@ const E6: f64 = 22.0 / 525.0;
 const E7: f64 = -1.0 / 40.0;
 
 impl Dopri5 {
+    /// An integrator with these settings.
     pub fn new(settings: IntegratorSettings) -> Self {
         Dopri5 { settings, dt_next: 0.0, evaluations: 0, step_sizes: Vec::new(), split: None, fallback: None }
     }

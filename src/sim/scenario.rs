@@ -30,6 +30,8 @@ pub use super::verdict::{Judgement, Reference, Verdict, VerdictRule, scaled_erro
 #[derive(Debug, Clone, PartialEq)]
 pub enum Drive {
     /// An LQR designed on `design` (rigid if `modes = 0`) at the scenario's flight condition.
+    /// An LQR designed on `design` (rigid if `modes = 0`) at the scenario's flight condition.
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Lqr { design: Box<Params>, weights: Weights },
     /// Open loop: an input table (time, phi, delta_e), see [`Controller::Table`].
     Table(Vec<(f64, Input)>),
@@ -40,19 +42,28 @@ pub enum Drive {
 /// A closed-loop scenario: plant, controller, flight condition and initial perturbation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
+    /// The plant's parameters.
     pub plant: Params,
+    /// What drives the plant's inputs.
     pub drive: Drive,
+    /// Flight Mach number of the start trim \[1\].
     pub mach: f64,
+    /// Altitude of the start trim \[m\].
     pub altitude: f64,
+    /// The start perturbation (dv0 [m/s], dalpha0 \[rad\], dq0 [rad/s], dh0 \[m\], dtheta0 \[rad\]).
     pub perturbation: [f64; 5],
 }
 
 /// A scenario made ready to fly: the plant, its trim, the controller and the start state.
 #[derive(Debug, Clone)]
 pub struct Setup {
+    /// The plant.
     pub plant: Vehicle,
+    /// Its trim at the scenario's condition.
     pub trim: Trim,
+    /// The controller.
     pub controller: Controller,
+    /// The start state (the trim plus the perturbation).
     pub x0: State,
 }
 
@@ -97,7 +108,7 @@ impl Scenario {
         Ok(Setup { plant, trim, controller, x0 })
     }
 
-    /// Check `cfg` ([`SimConfig::check`]; the trim first input needs Jacobi and a controller),
+    /// Check `cfg` (`SimConfig::check`; the trim first input needs Jacobi and a controller),
     /// set up and fly the scenario.
     pub fn run(&self, cfg: &SimConfig) -> Result<(Setup, SimResult), ScenarioError> {
         check_config(cfg, !matches!(self.drive, Drive::Lqr { .. }))?;
@@ -217,9 +228,11 @@ pub fn judgement_description(traj: &Trajectory, rule: &VerdictRule, j: &Judgemen
 /// A trajectory flown elsewhere (an FMU loop, a notebook), ready for [`VerdictRule::judge`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Trajectory {
+    /// The time of each row \[s\].
     pub times: Vec<f64>,
     /// The plant states; beyond the first `n` they are the trim's.
     pub states: Vec<State>,
+    /// The plant's trim, the reference of the verdict.
     pub x_trim: State,
     /// States that count: 5 (rigid) or 11.
     pub n: usize,

@@ -9,7 +9,7 @@ pub use crate::settings::ranges::PERTURBATION_NAMES;
 
 /// Design flight condition of the paper's controllers: Mach number.
 pub const DESIGN_MACH: f64 = 8.0;
-/// Design flight condition of the paper's controllers: geometric altitude [m].
+/// Design flight condition of the paper's controllers: geometric altitude \[m\].
 pub const DESIGN_ALTITUDE: f64 = 26000.0;
 /// The paper's initial perturbation [Δv0 m/s, Δα0 rad, Δq0 rad/s, Δh0 m, Δθ0 rad].
 pub const NOMINAL_PERTURBATION: [f64; 5] = [10.0, 0.01, 0.0, 0.0, 0.0];

@@ -19,7 +19,7 @@
 //!
 //! **Inputs** ([`LqiController::try_step`]): v_ref must be finite and > 0, h_ref finite, the
 //! state finite, the hold interval finite and ≥ 0; anything else is an error naming the value,
-//! and the controller's state is left as it was. [`LqiController::step`] is the same for callers
+//! and the controller's state is left as it was. `LqiController::step` is the same for callers
 //! whose inputs are valid by construction (the native loop, fed by [`Command`]; crate-internal).
 //!
 //! **Anti-windup: conditional integration.** While an output limit binds (the unlimited u_i is
@@ -51,7 +51,7 @@ use std::borrow::Cow;
 /// Zero steady-state error of scenario (a): |v − v_ref| ≤ this [m/s] once settled. A commanded
 /// change in v smaller than this counts as no change (no settling time or overshoot).
 pub const STEADY_V: f64 = 0.01;
-/// Zero steady-state error of scenario (a): |h − h_ref| ≤ this [m] once settled (and the
+/// Zero steady-state error of scenario (a): |h − h_ref| ≤ this \[m\] once settled (and the
 /// smallest change in h that counts as a command).
 pub const STEADY_H: f64 = 0.1;
 
@@ -117,6 +117,7 @@ impl LqiController {
         })
     }
 
+    /// The control law.
     pub fn law(&self) -> &Law {
         &self.law
     }
@@ -260,6 +261,7 @@ impl LqiController {
         self.limit_bound
     }
 
+    /// The warnings raised so far (integrator clamps, schedule edges).
     pub fn warnings(&self) -> &[String] {
         &self.warnings
     }
@@ -270,9 +272,9 @@ impl LqiController {
 pub struct Tracking {
     /// Final |v − v_ref| [m/s].
     pub v_error: f64,
-    /// Final |h − h_ref| [m].
+    /// Final |h − h_ref| \[m\].
     pub h_error: f64,
-    /// 2 % settling time of v [s], counted from the first command of a change in v: from then on
+    /// 2 % settling time of v \[s\], counted from the first command of a change in v: from then on
     /// until the end |v − v_f| ≤ 0.02 |Δv| (v_f the final target, Δv = v_f − v_ref at the start).
     /// None without a change in v (|Δv| < [`STEADY_V`]), or if the run ends outside the band.
     pub settling_time_v: Option<f64>,
@@ -281,16 +283,17 @@ pub struct Tracking {
     /// Largest excursion beyond the final target in the direction of the change, in % of |Δv|
     /// (0 without overshoot; None without a change).
     pub overshoot_v: Option<f64>,
+    /// The same for h [%].
     pub overshoot_h: Option<f64>,
     /// max |v − v_ref| over the run [m/s] (the shaped reference).
     pub peak_v_error: f64,
-    /// max |h − h_ref| over the run [m].
+    /// max |h − h_ref| over the run \[m\].
     pub peak_h_error: f64,
-    /// max |α − α_r(t)| [rad], α_r(t) the α of the plant's trim at the reference
+    /// max |α − α_r(t)| \[rad\], α_r(t) the α of the plant's trim at the reference
     /// ([`reference_path`]; the start trim's α if that path is missing, which
     /// [`TrackingResult::verdict_reference`] = settle says). The peaks are NaN if a state is.
     pub peak_alpha_error: f64,
-    /// Smallest margin to shock detachment over the run [rad] ([`Vehicle::detachment_margin`]).
+    /// Smallest margin to shock detachment over the run \[rad\] ([`Vehicle::detachment_margin`]).
     pub detachment_margin: f64,
     /// The surface where that margin is smallest.
     pub detachment_surface: String,
@@ -305,7 +308,9 @@ pub struct TrackingResult {
     /// The loop's result; `errors`, `verdict`, `diverged_at` and `reason` are measured from the
     /// reference path `x_ref` (see [`simulate_tracking`]).
     pub sim: SimResult,
+    /// The speed reference applied at each communication point [m/s].
     pub v_ref: Vec<f64>,
+    /// The altitude reference applied at each communication point \[m\].
     pub h_ref: Vec<f64>,
     /// x_r(t_k): the plant's trim at the reference (v_ref, h_ref) of each row (empty if a trim
     /// along the reference failed; the warning says where).
@@ -313,7 +318,9 @@ pub struct TrackingResult {
     /// What the verdict was measured from: the reference path, or (no trim along the
     /// reference) the settle rule about the start trim.
     pub verdict_reference: VerdictReference,
+    /// The tracking metrics.
     pub tracking: Tracking,
+    /// The controller's warnings.
     pub warnings: Vec<String>,
 }
 
@@ -328,6 +335,7 @@ pub enum VerdictReference {
 }
 
 impl VerdictReference {
+    /// "path" or "settle" (the JSON's `verdict_reference`).
     pub fn as_str(self) -> &'static str {
         match self {
             VerdictReference::Path => "path",
@@ -336,7 +344,7 @@ impl VerdictReference {
     }
 }
 
-/// Spacing [s] of the plant trims along the reference from which [`reference_path`]
+/// Spacing \[s\] of the plant trims along the reference from which [`reference_path`]
 /// interpolates x_r(t). The rate-limited reference is piecewise linear in time and the trim
 /// smooth in (v, h), so linear interpolation over 1 s is exact to well below the verdict's
 /// resolution (the trim's α moves by 7.2e-3 rad from Ma 7.5 / 25 km to Ma 8.5 / 27 km, about
@@ -344,7 +352,7 @@ impl VerdictReference {
 /// direct trim mid-ramp).
 pub const REFERENCE_TRIM_SPACING: f64 = 1.0;
 
-/// The plant's trim x_r(t_k) at the reference (v_ref[k], h_ref[k]) of each row, with v and h
+/// The plant's trim x_r(t_k) at the reference (v_ref\[k\], h_ref\[k\]) of each row, with v and h
 /// exactly the reference: trims by continuation ([`trim_from`]) from `start` (the trim at the
 /// first row's reference) at rows [`REFERENCE_TRIM_SPACING`] apart and at the last row, a row
 /// whose reference equals the previous trim's reusing it, linear in time in between. Err names
@@ -568,7 +576,9 @@ fn metrics(
 pub enum LawSpec {
     /// One design at the scenario's start condition.
     Single,
-    /// A schedule over the grid (Mach values, altitudes [m]).
+    /// A schedule over the grid (Mach values, altitudes \[m\]).
+    /// A schedule over the grid (Mach values \[1\], altitudes \[m\]).
+    #[allow(missing_docs)] // the fields are named in the variant's doc or message
     Scheduled { machs: Vec<f64>, altitudes: Vec<f64> },
 }
 
@@ -583,28 +593,42 @@ impl LawSpec {
 /// A tracking scenario: plant, LQI design, start condition, command.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrackingScenario {
+    /// The plant's parameters.
     pub plant: Params,
     /// The design model (flexible or rigid).
     pub design: Params,
+    /// Single-point or scheduled law.
     pub law: LawSpec,
+    /// The LQR weights.
     pub weights: Weights,
+    /// The integral weights.
     pub integral: IntegralWeights,
+    /// The output limits [phi_min, phi_max \[1\], delta_e_min, delta_e_max \[rad\]].
     pub limits: [f64; 4],
     /// Start condition: the plant starts at its trim there (plus `perturbation`).
     pub mach: f64,
+    /// Start altitude \[m\].
     pub altitude: f64,
+    /// The start perturbation (dv0 [m/s], dalpha0 \[rad\], dq0 [rad/s], dh0 \[m\], dtheta0 \[rad\]).
     pub perturbation: [f64; 5],
+    /// The target profile.
     pub profile: Vec<Segment>,
+    /// The reference shaping.
     pub shaping: Shaping,
 }
 
 /// A tracking scenario made ready to fly.
 #[derive(Debug, Clone)]
 pub struct TrackingSetup {
+    /// The plant.
     pub plant: Vehicle,
+    /// Its start trim.
     pub trim: crate::analysis::Trim,
+    /// The LQI controller.
     pub controller: LqiController,
+    /// The shaped command.
     pub command: Command,
+    /// The start state.
     pub x0: State,
 }
 
@@ -619,13 +643,14 @@ pub enum StepKind {
     Both,
 }
 
-/// Scenario (a): start time of the step [s], its size in v [m/s] and h [m].
+/// Scenario (a): start time of the step \[s\], its size in v [m/s] and h \[m\].
 pub const STEP_A: (f64, f64, f64) = (1.0, 30.0, 600.0);
-/// Scenario (a)'s horizon [s].
+/// Scenario (a)'s horizon \[s\].
 pub const HORIZON_A: f64 = 150.0;
 /// Scenario (b): from Ma 7.5 / 25 km to Ma 8.5 / 27 km (two of the paper's trim points), commanded
 /// at t = 1 s, within 200 s.
 pub const CLIMB_B: ((f64, f64), (f64, f64)) = ((7.5, 25000.0), (8.5, 27000.0));
+/// Scenario (b)'s horizon \[s\].
 pub const HORIZON_B: f64 = 200.0;
 
 /// Scenario (a) with both steps (+30 m/s and +600 m), as the campaign's `--scenario track` flies
@@ -685,7 +710,7 @@ impl TrackingScenario {
         Ok(Self::flexible(law, m0, h0, vec![Segment { time: 1.0, v: v1, h: h1 }]))
     }
 
-    /// The README's tracking scenarios by name, with their horizons [s]: (a) `a_velocity`,
+    /// The README's tracking scenarios by name, with their horizons \[s\]: (a) `a_velocity`,
     /// `a_altitude`, `a_both` ([`Self::step_a`], [`HORIZON_A`]) and (b) `b_scheduled`,
     /// `b_single_point` ([`Self::climb_b`], [`HORIZON_B`]). The one definition that
     /// tests/tracking.rs, `waverider scenario --json` (its `tracking` list) and, through that,

@@ -7,15 +7,20 @@
 use super::integrator::SCALE;
 use crate::model::State;
 
+/// The verdict on a closed-loop run (DESIGN.md).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Verdict {
+    /// Not diverged, and the error at the horizon is small and shrinking ([`VerdictRule`]).
     Converged,
+    /// |α − α*| or |q| crossed its limit, or the model left its domain.
     Diverged,
+    /// Neither converged nor diverged.
     Bounded,
 }
 
 impl Verdict {
+    /// "converged", "diverged" or "bounded".
     pub fn as_str(self) -> &'static str {
         match self {
             Verdict::Converged => "converged",
@@ -41,13 +46,13 @@ impl Verdict {
 /// * **Bounded**: neither.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct VerdictRule {
-    /// |α − α*| above this is divergence [rad].
+    /// |α − α*| above this is divergence \[rad\].
     pub alpha_limit: f64,
     /// |q| above this is divergence [rad/s].
     pub q_limit: f64,
     /// Largest scaled error at the horizon (trim) or motion still to come (settle).
     pub e_final: f64,
-    /// Length w of the two comparison windows [s].
+    /// Length w of the two comparison windows \[s\].
     pub window: f64,
     /// What e is measured from.
     pub reference: Reference,
@@ -68,6 +73,7 @@ pub enum Reference {
 }
 
 impl Reference {
+    /// From "trim" or "settle".
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "trim" => Some(Reference::Trim),
@@ -75,6 +81,7 @@ impl Reference {
             _ => None,
         }
     }
+    /// "trim" or "settle".
     pub fn as_str(self) -> &'static str {
         match self {
             Reference::Trim => "trim",
@@ -200,14 +207,17 @@ impl VerdictRule {
 /// What [`VerdictRule::judge`] finds.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Judgement {
+    /// The verdict.
     pub verdict: Verdict,
+    /// The start of the hold interval it diverged in \[s\], if it did.
     pub diverged_at: Option<f64>,
+    /// Why it diverged, if it did.
     pub reason: Option<String>,
     /// Rows judged (up to and including the divergence).
     pub rows: usize,
     /// e at the last judged row, from the trim.
     pub e_final: f64,
-    /// Largest |α − α*| over the judged rows [rad].
+    /// Largest |α − α*| over the judged rows \[rad\].
     pub peak_alpha_error: f64,
 }
 

@@ -40,6 +40,7 @@ pub use super::states::mask3 as mask;
 // The exports keep their paths (`fmi3::fmi3GetClock`, ...) as before the split.
 pub use unsupported::*;
 
+/// fmi3GetVersion: "3.0".
 #[cfg_attr(feature = "fmi-exports", unsafe(no_mangle))]
 pub extern "C" fn fmi3GetVersion() -> *const c_char {
     c"3.0".as_ptr()

@@ -26,19 +26,30 @@ use crate::fmi::description::{ModelInfo, VarType, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::sim::command::{Command, MAX_SEGMENTS, Segment, Shaping, same_time};
 
+/// A variable of Command.xml, as the slave serves it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
+    /// Output v_ref, the shaped speed reference [m/s].
     VRef,
+    /// Output h_ref, the shaped altitude reference \[m\].
     HRef,
+    /// Parameter v0, the reference before the first segment [m/s].
     V0,
+    /// Parameter h0, the reference before the first segment \[m\].
     H0,
+    /// Parameter rate_v, the shaping's rate limit on v_ref [m/s²].
     RateV,
+    /// Parameter rate_h, the shaping's rate limit on h_ref [m/s].
     RateH,
+    /// Parameter segments, the number of profile segments used.
     Segments,
     /// time_i, v_i, h_i (0-based i).
     Time(usize),
+    /// v_i, the speed target from time_i on [m/s] (0-based i).
     V(usize),
+    /// h_i, the altitude target from time_i on \[m\] (0-based i).
     H(usize),
+    /// Calculated parameter: the time the shaped references reach the last target \[s\].
     ShapedEnd,
 }
 
@@ -96,14 +107,21 @@ pub const fn resolve(name: &str) -> Option<Var> {
 /// The start values: the flexible design trim at Ma 8 / 26 km (`waverider trim --flexible`), so
 /// that left at its defaults the command holds the trim the other FMUs start at.
 pub const V0_START: f64 = 2392.4506271395016;
+/// Start value of h0: the design altitude \[m\].
 pub const H0_START: f64 = 26000.0;
 
+/// The Command FMU's parameters.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct CommandSettings {
+    /// The speed reference before the first segment [m/s].
     pub v0: f64,
+    /// The altitude reference before the first segment \[m\].
     pub h0: f64,
+    /// The rate limits of the shaping.
     pub shaping: Shaping,
+    /// The number of profile segments used (0 ..= MAX_SEGMENTS).
     pub segments: usize,
+    /// The profile's segments (time \[s\], v [m/s], h \[m\]); the first `segments` count.
     pub profile: [Segment; MAX_SEGMENTS],
 }
 
@@ -154,8 +172,10 @@ fn check_value(var: Var, v: f64) -> Result<()> {
     }
 }
 
+/// The Command FMU: the shaped references of a piecewise-constant target profile.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CommandSlave {
+    /// Its parameters.
     pub settings: CommandSettings,
     /// The command at t = 0 (set at initialization).
     start: Option<Command>,

@@ -12,27 +12,43 @@ use crate::fmi::slave::{Kind, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::params::REAL_PARAMS;
 use crate::model::{ElasticCoupling, INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 
+/// The weight parameters, in [`Weights`] order.
 pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
+/// The output-limit parameters [phi_min, phi_max \[1\], delta_e_min, delta_e_max \[rad\]].
 pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
 /// Output limits: the one definition, [`crate::sim::tracking::OUTPUT_LIMITS`].
 pub const LIMIT_DEFAULTS: [f64; 4] = crate::sim::tracking::OUTPUT_LIMITS;
 
+/// A variable of LqrRigid.xml / LqrFlexible.xml, as the slave serves it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
+    /// Input: the plant state of that index (STATE_NAMES order).
     Input(usize),
+    /// Output: the input of that index (phi, delta_e).
     Output(usize),
+    /// Parameter: the design model's parameter of that index (MODEL.md §11).
     ModelParam(usize),
+    /// Parameter modes: the design model's number of bending modes.
     Modes,
+    /// Parameter elastic_coupling of the design model.
     Coupling,
+    /// Parameter mach0: the design Mach number \[1\].
     Mach0,
+    /// Parameter h0: the design altitude \[m\].
     H0,
+    /// Parameter: the LQR weight of that index ([`WEIGHT_NAMES`]).
     Weight(usize),
+    /// Parameter: the output limit of that index ([`LIMIT_NAMES`]).
     Limit(usize),
-    /// K[i,j], 0-based.
+    /// K\[i,j\], 0-based.
     Gain(usize, usize),
+    /// Calculated parameter x_trim\[j\]: the design trim state of index j.
     XTrim(usize),
+    /// Calculated parameter u_trim\[i\]: the design trim input of index i.
     UTrim(usize),
+    /// Calculated parameter: the design's relative Riccati residual \[1\].
     RiccatiResidual,
+    /// Calculated parameter: the largest real part of the closed-loop eigenvalues [1/s].
     ClosedLoopMaxRe,
 }
 
@@ -96,16 +112,23 @@ pub const fn resolve_flexible(name: &str) -> Option<Var> {
     resolve(name, 11, true)
 }
 
+/// The controller FMU's parameters.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ControllerSettings {
+    /// The design model's parameters.
     pub params: Params,
+    /// The design Mach number \[1\].
     pub mach0: f64,
+    /// The design altitude \[m\].
     pub h0: f64,
+    /// The LQR weights.
     pub weights: Weights,
+    /// The output limits [phi_min, phi_max \[1\], delta_e_min, delta_e_max \[rad\]].
     pub limits: [f64; 4],
 }
 
 impl ControllerSettings {
+    /// The start values of LqrFlexible (`flexible`) or LqrRigid.
     pub fn new(flexible: bool) -> Self {
         ControllerSettings {
             params: if flexible { Params::default() } else { Params::rigid() },
@@ -130,18 +153,25 @@ fn weight_mut(w: &mut Weights, i: usize) -> &mut f64 {
     }
 }
 
+/// The LqrRigid / LqrFlexible FMU: u = u* + K (x − x*) about its design model's trim, limited.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerSlave {
+    /// LqrFlexible (true) or LqrRigid (false).
     pub flexible: bool,
+    /// Its parameters.
     pub settings: ControllerSettings,
+    /// The plant state last set on its inputs.
     pub x_in: State,
+    /// Its output [phi, delta_e] (u* until the first step).
     pub u_out: Input,
+    /// The design, once initialized.
     pub lqr: Option<Box<Lqr>>,
     /// Model Exchange: the outputs follow the inputs at every evaluation (no hold).
     pub model_exchange: bool,
 }
 
 impl ControllerSlave {
+    /// A controller slave with its start values.
     pub fn new(flexible: bool) -> Self {
         ControllerSlave {
             flexible,

@@ -50,23 +50,38 @@ use crate::sim::tracking::{Law, LqiController, check_reference};
 /// The largest design grid the FMU designs (at ~1 ms per point, a few seconds).
 pub const MAX_GRID_POINTS: usize = 2500;
 
+/// The design-grid parameters, in [`LqiSettings::grid`] order.
 pub const GRID_NAMES: [&str; 6] =
     ["mach_min", "mach_max", "mach_step", "altitude_min", "altitude_max", "altitude_step"];
 
+/// A variable of LqiScheduled.xml, as the slave serves it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
+    /// Input: the plant state of that index (STATE_NAMES order).
     Input(usize),
+    /// Input v_ref [m/s].
     VRef,
+    /// Input h_ref \[m\].
     HRef,
+    /// Output: the input of that index (phi, delta_e).
     Output(usize),
+    /// Continuous state: the integrator int_v (0) or int_h (1).
     Integrator(usize),
+    /// Derivative of the integrator of that index.
     IntegratorRate(usize),
+    /// Parameter: the design grid's value of that index ([`GRID_NAMES`]).
     Grid(usize),
+    /// Parameter: the LQR weight of that index.
     Weight(usize),
+    /// Parameter: the integral weight of that index (q_int_v, q_int_h).
     IntegralWeight(usize),
+    /// Parameter: the output limit of that index.
     Limit(usize),
+    /// Parameter design_model (rigid or flexible).
     DesignModel,
+    /// Calculated parameter: the grid points with a design.
     FlyablePoints,
+    /// Calculated parameter: the largest closed-loop real part over the grid [1/s].
     ClosedLoopMaxRe,
 }
 
@@ -134,13 +149,18 @@ pub const INPUT_START: [f64; 13] = [
 
 pub use super::design_model::{DESIGN_FLEXIBLE, DESIGN_RIGID};
 
+/// The LqiScheduled FMU's parameters.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct LqiSettings {
     /// [mach_min, mach_max, mach_step, altitude_min, altitude_max, altitude_step].
     pub grid: [f64; 6],
+    /// The LQR weights of every grid design.
     pub weights: Weights,
+    /// The integral weights (q_int_v, q_int_h).
     pub integral: IntegralWeights,
+    /// The output limits [phi_min, phi_max \[1\], delta_e_min, delta_e_max \[rad\]].
     pub limits: [f64; 4],
+    /// The design model: flexible (true) or rigid.
     pub flexible: bool,
 }
 
@@ -197,11 +217,14 @@ fn check_value(name: &str, v: f64, positive: bool) -> Result<()> {
     Ok(())
 }
 
+/// The LqiScheduled FMU: the gain-scheduled LQI with anti-windup.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LqiSlave {
+    /// Its parameters.
     pub settings: LqiSettings,
     /// The 11 states, v_ref, h_ref.
     pub inputs: [f64; 13],
+    /// Its output [phi, delta_e].
     pub u_out: Input,
     /// int_v, int_h at initialization (their start values, or set before it).
     int0: [f64; 2],

@@ -4,6 +4,7 @@
 
 pub mod command;
 pub mod controller;
+/// The design model the controllers' parameters describe (rigid or flexible).
 pub mod design_model;
 pub mod lqi;
 pub mod plant;
@@ -15,12 +16,15 @@ use super::slave::{Kind, Slave};
 /// One FMU this library serves: what the core needs to instantiate it and to look up its FMI 3.0
 /// variables, so that the core names no slave.
 pub struct Entry {
+    /// Which FMU.
     pub kind: Kind,
+    /// Its modelIdentifier.
     pub model_identifier: &'static str,
     /// The FMI 2.0 GUID, also the FMI 3.0 instantiation token.
     pub guid: &'static str,
     /// A slave at its start values.
     pub new: fn() -> Box<dyn Slave>,
+    /// Its FMI 3.0 variables.
     pub fmi3_variables: &'static [Var3],
 }
 

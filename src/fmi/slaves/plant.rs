@@ -48,20 +48,35 @@ pub const INPUT_START: [f64; 2] = [0.29133893595384974, 0.57379847275604];
 /// What a plant variable is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Var {
+    /// Output: the state of that index (STATE_NAMES order).
     State(usize),
+    /// Model Exchange: the derivative of the state of that index.
     Derivative(usize),
+    /// Output: the diagnostic of that index (mach, gamma, thrust, lift, drag, pitching_moment).
     Diag(usize),
+    /// Output choked: the combustor is thermally choked.
     Choked,
+    /// Input: phi (0) or delta_e (1).
     Input(usize),
+    /// Parameter: the model parameter of that index (MODEL.md §11).
     ModelParam(usize),
+    /// Parameter modes: the number of bending modes (0 rigid .. 3).
     Modes,
+    /// Parameter elastic_coupling.
     Coupling,
+    /// Parameter mach0: the start condition's Mach number \[1\].
     Mach0,
+    /// Parameter h0: the start condition's altitude \[m\].
     H0,
+    /// Parameter trim_start: start at the trim of (mach0, h0).
     TrimStart,
+    /// Parameter: the start perturbation of that index (dv0 [m/s], dalpha0 \[rad\], dq0 [rad/s], dh0 \[m\], dtheta0 \[rad\]).
     Perturbation(usize),
+    /// Parameter tolerance: the integrator's tolerance \[1\].
     Tolerance,
+    /// Parameter max_steps: the integrator's step limit per DoStep.
     MaxSteps,
+    /// Calculated parameter: the trim value of that index (alpha_trim, phi_trim, ...).
     Trim(usize),
 }
 
@@ -113,16 +128,23 @@ pub const fn resolve(name: &str) -> Option<Var> {
     None
 }
 
+/// The plant's description tables (generated from HypersonicVehicle.xml).
 pub static INFO: &ModelInfo<Var> = &crate::fmi::generated::hypersonic_vehicle::INFO;
 
 /// Settings (parameters other than the model's).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct PlantSettings {
+    /// The model parameters.
     pub params: Params,
+    /// The start condition's Mach number \[1\].
     pub mach0: f64,
+    /// The start condition's altitude \[m\].
     pub h0: f64,
+    /// Start at the trim of (mach0, h0) (else at the states' start values).
     pub trim_start: bool,
+    /// The start perturbation (dv0 [m/s], dalpha0 \[rad\], dq0 [rad/s], dh0 \[m\], dtheta0 \[rad\]).
     pub perturbation: [f64; 5],
+    /// The integrator's settings.
     pub integrator: IntegratorSettings,
 }
 
@@ -142,22 +164,31 @@ impl Default for PlantSettings {
 /// The running plant (after initialization).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Run {
+    /// The validated model.
     pub vehicle: Vehicle,
+    /// The current state.
     pub x: State,
+    /// The co-simulation integrator.
     pub integ: Dopri5,
     /// The trim of (`mach0`, `h0`), or why there is none.
     pub trim: std::result::Result<Trim, String>,
+    /// The diagnostic outputs (mach, gamma, thrust, lift, drag, pitching_moment) at the current state.
     pub diag: [f64; 6],
+    /// Whether the combustor is choked at the current state.
     pub choked: bool,
     /// Why `diag` and `choked` hold no values (the start point is outside the model's domain,
     /// or a restored state had none): reading them is then a Discard, not NaN with fmi2OK.
     pub diag_error: Option<String>,
 }
 
+/// The HypersonicVehicle FMU: the plant.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlantSlave {
+    /// Its parameters.
     pub settings: PlantSettings,
+    /// Its input [phi, delta_e].
     pub u: Input,
+    /// The running plant, once initialized.
     pub run: Option<Run>,
     /// Model Exchange: diagnostics are evaluated at the current state and input on demand.
     pub me_mode: bool,

@@ -12,8 +12,11 @@ use crate::model::real::Real;
 /// axes and, with α, its windward face's turn).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Angle<T = f64> {
+    /// The angle \[rad\].
     pub rad: T,
+    /// Its sine.
     pub sin: T,
+    /// Its cosine.
     pub cos: T,
 }
 
@@ -25,6 +28,7 @@ pub struct Angle<T = f64> {
 const SUM_BY_FORMULA: f64 = 0.25;
 
 impl<T: Real> Angle<T> {
+    /// The angle `rad` with its sine and cosine.
     #[inline]
     pub fn new(rad: T) -> Self {
         let (sin, cos) = rad.sin_cos();
@@ -40,7 +44,7 @@ impl<T: Real> Angle<T> {
 
     /// The angle `rad` that is `a.rad + b.rad` (as the caller computed it), its sine and cosine
     /// by the addition formulas, without `sin_cos`, when it is that sum bit for bit and at least
-    /// [`SUM_BY_FORMULA`] in magnitude; else its own `sin_cos`.
+    /// `SUM_BY_FORMULA` in magnitude; else its own `sin_cos`.
     #[inline]
     pub fn of_sum(rad: T, a: &Angle<T>, b: &Angle<T>) -> Self {
         if rad.re().abs() < SUM_BY_FORMULA || !rad.same(a.rad + b.rad) {
@@ -53,11 +57,13 @@ impl<T: Real> Angle<T> {
 /// A constant turning angle with its sine, cosine and tangent, computed once (the cowl's).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FixedTurn {
+    /// The turn's angle with its sine and cosine.
     pub angle: Angle<f64>,
     pub(super) tan: f64,
 }
 
 impl FixedTurn {
+    /// A fixed turn by `delta` \[rad\].
     pub fn new(delta: f64) -> Self {
         let angle = Angle::new(delta);
         Self { angle, tan: angle.sin / angle.cos }

@@ -18,7 +18,7 @@ pub fn area_function<T: Real>(mach: T) -> T {
 /// Exponentiated, the area rule is the polynomial equation h(y) = (1 + (γ−1)/2 y)⁶ − C y = 0 in
 /// y = M² (γ = 1.4: (γ+1)/(γ−1) = 6), with C = area_ratio² (1 + (γ−1)/2 M_in²)⁶/M_in²: no
 /// logarithm per iteration. h < 0 between the sonic point y = 1 and the supersonic root, > 0
-/// above it; safeguarded Halley iteration from [`area_start`] (2.15 evaluations on average, at
+/// above it; safeguarded Halley iteration from `area_start` (2.15 evaluations on average, at
 /// most 3, at A_n = 6.25 for 1 ≤ M_in ≤ 12; the `solver_iterations` test).
 pub fn supersonic_area_mach<T: Real>(
     mach_in_t: T,

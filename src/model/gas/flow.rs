@@ -6,11 +6,14 @@
 use crate::model::constants::GAMMA;
 use crate::model::real::Real;
 
-/// A uniform flow state (Mach number, static pressure [Pa], static temperature [K]).
+/// A uniform flow state (Mach number, static pressure \[Pa\], static temperature \[K\]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Flow<T = f64> {
+    /// Mach number \[1\].
     pub mach: T,
+    /// Static pressure \[Pa\].
     pub p: T,
+    /// Static temperature \[K\].
     pub t: T,
 }
 

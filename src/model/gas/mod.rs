@@ -99,18 +99,20 @@ fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> R
 /// computed on first use and reused by the other panels: its Prandtl-Meyer angle ν(M∞) with its
 /// b (the leeward elevator face expands, and the nacelle or the upper surface, by the sign of α
 /// and of α − τ1u: two `atan` calls less per right-hand side) and the weak-shock solve's
-/// [`ShockMach`] (the lower forebody, the windward face and the nacelle or the upper surface
+/// `ShockMach` (the lower forebody, the windward face and the nacelle or the upper surface
 /// shock it: four square roots and eight divisions less). The results equal [`turn`] and
 /// [`turn_flow`] on `flow` bit for bit, given the same sine and cosine of the turn (an angle from
 /// [`Angle::of_sum`] may differ from `sin_cos` by a few ulp).
 #[derive(Debug, Clone)]
 pub struct Freestream<T = f64> {
+    /// The free-stream flow.
     pub flow: Flow<T>,
     nu: std::cell::OnceCell<PmAngle<T>>,
     shock: std::cell::OnceCell<ShockMach>,
 }
 
 impl<T: Real> Freestream<T> {
+    /// The free stream of `flow`, with what its expansions and shocks share.
     pub fn new(flow: Flow<T>) -> Self {
         Self { flow, nu: std::cell::OnceCell::new(), shock: std::cell::OnceCell::new() }
     }

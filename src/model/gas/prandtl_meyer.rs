@@ -213,6 +213,7 @@ pub(super) fn inverse_pm_root(nu: f64, m_lo: f64, residual: impl Fn(f64) -> (f64
 /// Outcome of a Prandtl-Meyer expansion: a flow, or vacuum (S-4.3).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Expansion<T = f64> {
+    /// The flow after the expansion.
     Flow(Flow<T>),
     /// ν(M) + |δ| ≥ ν_max: P2 = 0, T2 = 0 and no downstream Mach number.
     Vacuum,
