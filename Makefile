@@ -111,9 +111,19 @@ test: fmus wheel
 check-leaks: fmus
 	tests/leaks/check-leaks.sh 1000
 
-bench: fmus
+# The benchmarks, then their one results file benches/results/bench.json (command, machine, date,
+# commit) and the performance chapter's tables generated from it (tools/bench_report.py).
+BENCH_UTC = $(shell date -u +%Y%m%dT%H%M%SZ)
+bench: fmus python-package
 	$(CARGO) bench --bench model --bench fmu
 	$(PY) examples/bench_fmpy_loop.py
+	$(PY) examples/bench_python.py --json-out benches/results/bench_python-$(BENCH_UTC).json
+	$(PY) examples/bench_lpv.py --json-out benches/results/bench_lpv-$(BENCH_UTC).json
+	@if $(PY) examples/bench_campaign.py --help | grep -q -- --json-out; then \
+	  $(PY) examples/bench_campaign.py --json-out benches/results/bench_campaign-$(BENCH_UTC).json; \
+	else $(PY) examples/bench_campaign.py; fi
+	$(PY) tools/bench_report.py collect
+	$(PY) tools/bench_report.py tables
 
 # The book (docs/, MkDocs; docs/tooling.md) with the Rust reference (cargo doc, rustdoc warnings are
 # errors) and the Python reference (mkdocstrings) into target/book/index.html, offline; any MkDocs

@@ -408,3 +408,17 @@ def test_tracking_section(paper, waverider):
     for fig in ["tracking_a.png", "tracking_b.png"]:
         assert (out_dir / fig).stat().st_size > 10000, fig
         assert f"]({fig})" in report
+
+
+def test_model_chapter_tables_are_the_report(paper):
+    """The book's model chapter (docs/model.md) shows the report's tables as this binary writes
+    them (tools/paper_sections.py copies them; issue 25: no hand-copied figure)."""
+    out_dir, _, _ = paper
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "paper_sections.py"), "check", "--report",
+                        str(out_dir / "report.md")], capture_output=True, text=True)
+    assert r.returncode == 0, r.stdout + r.stderr
+    changed = out_dir / "report-changed.md"
+    changed.write_text((out_dir / "report.md").read_text().replace("0.0217 / 0.02", "0.0218 / 0.02"))
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "paper_sections.py"), "check", "--report", str(changed)],
+                       capture_output=True, text=True)
+    assert r.returncode == 1, "the check does not see a changed figure"

@@ -1,0 +1,225 @@
+"""The performance chapter's figures (issue 25), generated, never typed.
+
+    python tools/bench_report.py collect [--criterion DIR ...] [--out FILE]
+    python tools/bench_report.py tables [--results FILE] [--page docs/performance.md]
+    python tools/bench_report.py check  [--results FILE] [--page docs/performance.md]
+
+`collect` (the last step of `make bench`) writes one results file, benches/results/bench.json:
+the command, the machine (CPU model, cores, OS), the date (UTC), the commit (and whether the work
+tree was clean), criterion's estimates of every benchmark under each --criterion directory
+(default target/criterion: the median and its 95 % interval, in ns, and the benchmark's own
+timestamp), and the newest file of each Python benchmark in benches/results/
+(`<name>-<UTC timestamp>.json`, as bench_python.py, bench_lpv.py and the campaign benchmark
+write them with --json-out), copied whole. A benchmark added later is picked up by its file
+name; one that has not written a file is listed as missing.
+
+`tables` renders the Markdown tables from that file into the page, between the lines
+`<!-- bench-tables:begin -->` and `<!-- bench-tables:end -->`; `check` fails when the page's
+tables differ from what the results file renders (tests/python/test_docs.py runs it).
+"""
+import argparse
+import datetime
+import json
+import os
+import pathlib
+import platform
+import re
+import subprocess
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benches" / "results" / "bench.json"
+PAGE = ROOT / "docs" / "performance.md"
+BEGIN, END = "<!-- bench-tables:begin -->", "<!-- bench-tables:end -->"
+#: What each criterion benchmark measures (the chapter's first column); an unknown id is listed
+#: under its own name.
+CRITERION_LABELS = {
+    "rhs_flexible": "rhs, flexible (off-trim point)",
+    "rhs_rigid": "rhs, rigid",
+    "rhs_tangent_flexible": "rhs and its exact directional derivative (one dual-number pass)",
+    "linearize_s10_2_flexible": "linearization, flexible, (S-10.2) stencil",
+    "linearize_exact_flexible": "linearization, flexible, exact (13 dual-number passes)",
+    "trim_rigid": "trim, rigid",
+    "trim_flexible": "trim, flexible",
+    "lqr_design_rigid": "LQR design, rigid (trim + linearization + CARE)",
+    "lqr_design_flexible": "LQR design, flexible (trim + linearization + CARE)",
+    "lqi_design_flexible": "LQI design, flexible",
+    "schedule/schedule_design_default_grid": "LQI schedule design, default grid",
+    "envelope/envelope_flexible_2911_points": "envelope map, flexible, 2911 points",
+    "envelope/envelope_flexible_2911_points_with_lqr": "envelope map, flexible, 2911 points, with the LQR at each",
+    "closed_loop/flexible_flexible_30s_h5ms": "30 s flexible closed loop, h = 5 ms, native",
+    "plant_dostep_5ms_direct": "plant DoStep 5 ms, flexible, called on the slave in Rust",
+    "plant_dostep_5ms_c_abi": "plant DoStep 5 ms, flexible, through the exported C functions",
+    "getreal_one_value_c_abi": "fmi2GetReal of one value, C ABI",
+    "getreal_one_value_direct": "fmi2GetReal of one value, direct",
+    "controller_dostep_flexible": "controller DoStep (LqrFlexible, with the SetReal of its 11 inputs)",
+    "controller_design_at_init_flexible": "controller design at initialization (LqrFlexible)",
+}
+#: The Python benchmarks whose files the chapter expects (name: the command that writes one).
+PYTHON_BENCHES = {
+    "bench_python": "python examples/bench_python.py --json-out benches/results/bench_python-<UTC>.json",
+    "bench_lpv": "python examples/bench_lpv.py --json-out benches/results/bench_lpv-<UTC>.json",
+    "bench_campaign": "python examples/bench_campaign.py --json-out benches/results/bench_campaign-<UTC>.json",
+}
+
+
+def git(*args: str) -> str:
+    r = subprocess.run(["git", *args], cwd=ROOT, capture_output=True, text=True)
+    return r.stdout.strip() if r.returncode == 0 else ""
+
+
+def machine() -> dict:
+    cpu = ""
+    try:
+        for line in pathlib.Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                cpu = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"cpu": cpu or platform.processor(), "cores": os.cpu_count(), "os": platform.platform(),
+            "load_average": list(os.getloadavg())}
+
+
+def criterion(dirs: "list[pathlib.Path]") -> dict:
+    out = {}
+    for d in dirs:
+        for est in sorted(d.glob("**/new/estimates.json")):
+            bench = est.parent.parent.relative_to(d).as_posix()  # group/function for a group
+            med = json.loads(est.read_text())["median"]
+            when = datetime.datetime.fromtimestamp(est.stat().st_mtime, datetime.timezone.utc)
+            out[bench] = {"median_ns": med["point_estimate"], "lower_ns": med["confidence_interval"]["lower_bound"],
+                          "upper_ns": med["confidence_interval"]["upper_bound"],
+                          "measured_utc": when.strftime("%Y-%m-%dT%H:%M:%SZ"), "source": str(d)}
+    return out
+
+
+def python_results(folder: pathlib.Path) -> dict:
+    newest: dict = {}
+    for f in sorted(folder.glob("*-*.json")):
+        m = re.match(r"(.+)-(\d{8}T\d{6}Z)\.json$", f.name)
+        if m and (m.group(1) not in newest or m.group(2) > newest[m.group(1)][0]):
+            newest[m.group(1)] = (m.group(2), f)
+    return {name: {"file": f.name, "results": json.loads(f.read_text())} for name, (_, f) in sorted(newest.items())}
+
+
+def collect(a: argparse.Namespace) -> None:
+    dirs = [pathlib.Path(d) for d in (a.criterion or [ROOT / "target" / "criterion"])]
+    data = {
+        "command": " ".join(["python", "tools/bench_report.py", *sys.argv[1:]]),
+        "benchmarks": "cargo bench --bench model --bench fmu; " + "; ".join(PYTHON_BENCHES.values()),
+        "collected_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+        "commit": git("rev-parse", "HEAD"),
+        "work_tree_clean": git("status", "--porcelain", "--untracked-files=no") == "",
+        "machine": machine(),
+        "criterion": criterion(dirs),
+        "python": python_results(ROOT / "benches" / "results"),
+    }
+    a.out.write_text(json.dumps(data, indent=1) + "\n")
+    print(f"wrote {a.out}: {len(data['criterion'])} criterion benchmarks, {len(data['python'])} Python benchmarks")
+
+
+def fmt_ns(ns: float) -> str:
+    for unit, scale in (("s", 1e9), ("ms", 1e6), ("µs", 1e3)):
+        if ns >= scale:
+            return f"{ns / scale:.3g} {unit}"
+    return f"{ns:.3g} ns"
+
+
+def fmt(v: object) -> str:
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    if isinstance(v, list):
+        return ", ".join(fmt(x) for x in v)
+    return str(v)
+
+
+def flatten(d: dict, prefix: str = "") -> "list[tuple[str, object]]":
+    rows = []
+    for k, v in d.items():
+        if isinstance(v, dict):
+            rows += flatten(v, f"{prefix}{k}.")
+        else:
+            rows.append((prefix + k, v))
+    return rows
+
+
+def render(data: dict) -> str:
+    """The chapter's tables, from the results file alone."""
+    m = data["machine"]
+    lines = [
+        f"Results file `benches/results/bench.json`: collected {data['collected_utc']} at commit "
+        f"`{data['commit'][:12]}`{'' if data['work_tree_clean'] else ' (work tree not clean)'} on "
+        f"{m['cpu']} ({m['cores']} cores; load average {fmt(m['load_average'])}), by `{data['command']}`.",
+        "",
+        "**Criterion** (`cargo bench --bench model --bench fmu`): the median and its 95 % interval.",
+        "",
+        "| what | benchmark | median | 95 % interval | measured (UTC) |",
+        "|---|---|---|---|---|",
+    ]
+    crit = data["criterion"]
+    order = [k for k in CRITERION_LABELS if k in crit] + sorted(k for k in crit if k not in CRITERION_LABELS)
+    for k in order:
+        c = crit[k]
+        lines.append(f"| {CRITERION_LABELS.get(k, k)} | `{k}` | {fmt_ns(c['median_ns'])} | "
+                     f"{fmt_ns(c['lower_ns'])} .. {fmt_ns(c['upper_ns'])} | {c['measured_utc']} |")
+    missing = [k for k in CRITERION_LABELS if k not in crit]
+    if missing:
+        lines += ["", "Not in this results file (rerun `make bench`): " + ", ".join(f"`{k}`" for k in missing) + "."]
+    for name, entry in data["python"].items():
+        r = entry["results"]
+        lines += ["", f"**{name}** (`{r.get('command', PYTHON_BENCHES.get(name, name))}`, file `{entry['file']}`):", "",
+                  "| figure | value |", "|---|---|"]
+        for k, v in flatten(r):
+            if k != "command":
+                lines.append(f"| `{k}` | {fmt(v)} |")
+    absent = [n for n in PYTHON_BENCHES if n not in data["python"]]
+    if absent:
+        lines += ["", "No results file yet: " + "; ".join(f"`{PYTHON_BENCHES[n]}`" for n in absent) + "."]
+    return "\n".join(lines)
+
+
+def page_tables(page: pathlib.Path) -> "tuple[str, str, str]":
+    text = page.read_text()
+    head, rest = text.split(BEGIN + "\n", 1)
+    body, tail = rest.split(END, 1)
+    return head, body, tail
+
+
+def tables(a: argparse.Namespace) -> None:
+    head, _, tail = page_tables(a.page)
+    a.page.write_text(head + BEGIN + "\n" + render(json.loads(a.results.read_text())) + "\n" + END + tail)
+    print(f"wrote the tables of {a.page} from {a.results}")
+
+
+def check(a: argparse.Namespace) -> int:
+    _, body, _ = page_tables(a.page)
+    want = render(json.loads(a.results.read_text())) + "\n"
+    if body != want:
+        print(f"{a.page}: the tables differ from {a.results}; run `python tools/bench_report.py tables`")
+        return 1
+    return 0
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    c = sub.add_parser("collect")
+    c.add_argument("--criterion", action="append", help="a criterion output directory (repeatable)")
+    c.add_argument("--out", type=pathlib.Path, default=RESULTS)
+    for name in ("tables", "check"):
+        s = sub.add_parser(name)
+        s.add_argument("--results", type=pathlib.Path, default=RESULTS)
+        s.add_argument("--page", type=pathlib.Path, default=PAGE)
+    a = ap.parse_args()
+    if a.cmd == "collect":
+        collect(a)
+        return 0
+    if a.cmd == "tables":
+        tables(a)
+        return 0
+    return check(a)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
