@@ -528,3 +528,55 @@ fn closed_pipe_ends_quietly() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+/// Issue 25: `waverider --help` and every subcommand's help (and `-h`) fit a screen, at most 40
+/// lines of at most 100 columns, end by pointing to the book, and say in the command's own help
+/// what --mach and --altitude are there (a number, or a grid for envelope and lpv).
+#[test]
+fn help_fits_a_screen_and_points_to_the_book() {
+    let commands = [
+        "",
+        "eval",
+        "trim",
+        "linearize",
+        "modes",
+        "lqr",
+        "simulate",
+        "scenario",
+        "verdict",
+        "envelope",
+        "lpv",
+        "margins",
+        "paper",
+    ];
+    for cmd in commands {
+        for flag in ["--help", "-h"] {
+            let args: Vec<&str> = if cmd.is_empty() { vec![flag] } else { vec![cmd, flag] };
+            let (code, out, err) = run(&args);
+            assert_eq!(code, 0, "waverider {cmd} {flag}: {err}");
+            let lines: Vec<&str> = out.lines().collect();
+            assert!(lines.len() <= 40, "waverider {cmd} {flag}: {} lines", lines.len());
+            for l in &lines {
+                assert!(
+                    l.chars().count() <= 100,
+                    "waverider {cmd} {flag}: a line of {} columns: {l}",
+                    l.chars().count()
+                );
+            }
+            assert!(
+                lines.last().unwrap().contains("target/book/index.html"),
+                "waverider {cmd} {flag}: no pointer to the book"
+            );
+            let condition = out.lines().find(|l| l.contains("--mach") && !l.trim_start().starts_with("--mach"));
+            let condition = condition.unwrap_or_else(|| panic!("waverider {cmd} {flag}: --mach not explained"));
+            match cmd {
+                "envelope" | "lpv" => assert!(condition.contains("--mach A:B:STEP"), "{cmd}: {condition}"),
+                "" => assert!(condition.contains("grids A:B:STEP"), "{condition}"),
+                "eval" | "scenario" | "verdict" | "paper" => {
+                    assert!(condition.contains("do not apply") || condition.contains("refused"), "{cmd}: {condition}")
+                }
+                _ => assert!(condition.contains("--mach M (default 8)"), "{cmd}: {condition}"),
+            }
+        }
+    }
+}

@@ -6,11 +6,41 @@ use crate::common::Common;
 use clap::{Parser, Subcommand};
 use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH};
 
+/// Where the documentation is (the end of every help).
+macro_rules! book {
+    () => {
+        "Documentation: the book in docs/ (make docs: target/book/index.html); commands: docs/cli.md"
+    };
+}
+/// --mach and --altitude for the commands at one flight condition.
+macro_rules! point {
+    () => {
+        "Flight condition: --mach M (default 8) and --altitude H [m] (default 26000), numbers.\n"
+    };
+}
+/// --mach and --altitude for the commands over a grid.
+macro_rules! grid {
+    () => {
+        "Grids: --mach A:B:STEP (default 6:10:0.25), --altitude A:B:STEP [m] (default 20000:34000:500);\n\
+         both ends included when (B - A)/STEP is an integer; A:A:STEP is one point.\n"
+    };
+}
+/// The hidden weight flags of `lqr` and `simulate`, named once.
+macro_rules! weights {
+    () => {
+        "LQR weights (MODEL.md S-10.4): --q-v --q-alpha --q-q --q-h --q-theta --q-eta --r-phi --r-delta-e\n\
+         LQI weights: --q-int-v --q-int-h (default 1e-4 [1/m^2], 1e-6 [1/(m s)^2])\n"
+    };
+}
 #[derive(Parser)]
 #[command(
     name = "waverider",
     version,
-    about = "Flexible air-breathing hypersonic vehicle model (Xiao, Zhang & Lu 2015 / Bolender-Doman)"
+    about = "Flexible air-breathing hypersonic vehicle model (Xiao, Zhang & Lu 2015 / Bolender-Doman)",
+    after_help = concat!(
+        "Flight condition: --mach, --altitude: numbers, or grids A:B:STEP for envelope, lpv.\n",
+        book!()
+    )
 )]
 pub(crate) struct Cli {
     #[command(flatten)]
@@ -21,34 +51,41 @@ pub(crate) struct Cli {
 
 #[derive(Subcommand)]
 pub(crate) enum Command {
-    /// Right-hand side and intermediate quantities at a state and input.
+    /// Right-hand side and intermediate quantities at a state and input
+    #[command(after_help = concat!("Flight condition: --mach and --altitude are refused (the state --x holds v and h).\n", book!()))]
     Eval(crate::eval::EvalArgs),
-    /// Trim state and inputs at the flight condition.
+    /// Trim state and inputs at the flight condition
+    #[command(after_help = concat!(point!(), book!()))]
     Trim,
-    /// A and B of the linearization about the trim: the central differences of MODEL.md (S-10.2),
-    /// or with --exact forward-mode dual numbers (the path of the plant FMU's
-    /// fmi2GetDirectionalDerivative).
+    /// A and B about the trim: (S-10.2) central differences, or --exact dual numbers
+    #[command(after_help = concat!(point!(), book!()))]
     Linearize(crate::linearize::LinearizeArgs),
-    /// Open-loop eigenvalues with damping, natural frequency and mode name.
+    /// Open-loop eigenvalues with damping, natural frequency and mode name
+    #[command(after_help = concat!(point!(), book!()))]
     Modes,
-    /// LQR gain (u = u* + K (x - x*)) and closed-loop eigenvalues.
+    /// LQR (or --integral LQI) gain, u = u* + K (x - x*), and closed-loop eigenvalues
+    #[command(after_help = concat!(point!(), weights!(), book!()))]
     Lqr(crate::lqr::LqrArgs),
-    /// Native sampled-data closed loop (MODEL.md S-10.5).
+    /// Native sampled-data closed loop (MODEL.md S-10.5)
+    #[command(after_help = concat!(point!(), weights!(), book!()))]
     Simulate(Box<crate::simulate::SimArgs>),
-    /// The nominal scenario and the verdict rule (the library's one definition), for programs that
-    /// fly the loop elsewhere: design condition, perturbation, step, horizon, thresholds, scale.
+    /// The nominal and tracking scenarios and the verdict rule, for loops flown elsewhere
+    #[command(after_help = concat!("Flight condition: --mach and --altitude do not apply (the scenarios' own).\n", book!()))]
     Scenario,
-    /// The verdict of a trajectory by the rule of MODEL.md S-10.5 (the one definition the native
-    /// loop uses): for loops flown elsewhere, e.g. through the FMUs with fmpy.
+    /// The verdict (MODEL.md S-10.5) of a trajectory flown elsewhere, e.g. with fmpy
+    #[command(after_help = concat!("Flight condition: --mach and --altitude do not apply (--x-trim gives the trim).\n", book!()))]
     Verdict(crate::verdict::VerdictArgs),
-    /// The trimmable envelope over Mach x altitude: per point the trim or the cause of no trim,
-    /// short-period root, aeroelastic modes, thrust margin, LQR existence; CSV, JSON, PNG maps.
+    /// The trimmable envelope over Mach x altitude (trim, modes, margins); CSV, JSON, PNG
+    #[command(after_help = concat!(grid!(), book!()))]
     Envelope(crate::envelope::EnvelopeArgs),
-    /// The LPV model of the envelope: trims and A, B over Mach x altitude (NPZ and JSON).
+    /// The LPV model: trims and A, B over Mach x altitude (NPZ and JSON)
+    #[command(after_help = concat!(grid!(), book!()))]
     Lpv(crate::lpv::LpvArgs),
-    /// Stability margins at the plant input (loop-at-a-time, disk, delay), continuous and sampled.
+    /// Stability margins at the plant input (loop-at-a-time, disk, delay)
+    #[command(after_help = concat!(point!(), book!()))]
     Margins(crate::margins::MarginsArgs),
-    /// The paper's Tables 1-5 and Figs. 5-9 side by side with the model's, as a Markdown report.
+    /// The paper's Tables 1-5 and Figs. 5-9 beside the model's, as a Markdown report
+    #[command(after_help = concat!("Flight condition: --mach and --altitude do not apply (the paper's points).\n", book!()))]
     Paper {
         /// Output directory.
         #[arg(long, default_value = "out")]

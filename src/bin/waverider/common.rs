@@ -10,11 +10,10 @@ use waverider::sim::scenario::ScenarioError;
 
 #[derive(Args, Clone)]
 pub(crate) struct Common {
-    /// Flight Mach number (default 8); `envelope`: the grid A:B:STEP (default 6:10:0.25).
+    /// Mach number (default 8); a grid A:B:STEP for envelope, lpv
     #[arg(long = "mach", global = true, allow_hyphen_values = true, value_name = "M")]
     pub(crate) mach_arg: Option<String>,
-    /// Geometric altitude [m] (default 26000); `envelope`: the grid A:B:STEP (default
-    /// 20000:34000:500).
+    /// Altitude [m] (default 26000); a grid for envelope, lpv
     #[arg(long = "altitude", global = true, allow_hyphen_values = true, value_name = "H")]
     pub(crate) altitude_arg: Option<String>,
     /// --mach as a number (every command but `envelope`).
@@ -23,18 +22,16 @@ pub(crate) struct Common {
     /// --altitude as a number.
     #[arg(skip)]
     pub(crate) altitude: f64,
-    /// Use the rigid (5-state) model. `simulate`: --plant rigid and the LQR on the rigid model
-    /// (--controller rigid); `lqr`: --design rigid. Refused together with --plant, --controller
-    /// or --design (ambiguous).
+    /// The rigid (5-state) model for every model choice of the command
     #[arg(long, global = true, conflicts_with = "flexible")]
     pub(crate) rigid: bool,
-    /// Use the flexible (11-state) model (default); as --rigid, for the flexible model.
+    /// The flexible (11-state) model (default)
     #[arg(long, global = true)]
     pub(crate) flexible: bool,
-    /// Set a model parameter, e.g. --set x_cg=-16.5 (repeatable; MODEL.md §11 names).
+    /// A model parameter, e.g. x_cg=-16.5 (repeatable; MODEL.md §11)
     #[arg(long = "set", global = true, value_name = "NAME=VALUE")]
     pub(crate) set: Vec<String>,
-    /// Print one JSON object on stdout.
+    /// Print one JSON object on stdout
     #[arg(long, global = true)]
     pub(crate) json: bool,
 }
@@ -47,46 +44,46 @@ pub(crate) enum Model {
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum CtrlKind {
-    /// The paper's LQR on the rigid design model.
+    // The paper's LQR on the rigid design model.
     Rigid,
-    /// The paper's LQR on the flexible design model.
+    // The paper's LQR on the flexible design model.
     Flexible,
-    /// Single-point LQI (integral action) on the rigid design model.
+    // Single-point LQI (integral action) on the rigid design model.
     LqiRigid,
-    /// Single-point LQI on the flexible design model.
+    // Single-point LQI on the flexible design model.
     LqiFlexible,
-    /// Gain-scheduled LQI (flexible design model unless --set design_model=rigid).
+    // Gain-scheduled LQI (flexible design model unless --set design_model=rigid).
     LqiScheduled,
-    /// Open loop.
+    // Open loop.
     None,
 }
 
 /// The LQR weights; unset ones are [`Weights::default`] (MODEL.md (S-10.4)), the one definition.
 #[derive(Args, Clone)]
 pub(crate) struct WeightArgs {
-    /// LQR weight of v (default MODEL.md (S-10.4)).
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of v
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_v: Option<f64>,
-    /// LQR weight of alpha.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of alpha
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_alpha: Option<f64>,
-    /// LQR weight of q.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of q
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_q: Option<f64>,
-    /// LQR weight of h.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of h
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_h: Option<f64>,
-    /// LQR weight of theta.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of theta
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_theta: Option<f64>,
-    /// LQR weight of the modal states.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of the modal states
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_eta: Option<f64>,
-    /// LQR weight of phi.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of phi
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) r_phi: Option<f64>,
-    /// LQR weight of delta_e.
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQR weight of delta_e
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) r_delta_e: Option<f64>,
 }
 
@@ -99,11 +96,11 @@ impl WeightArgs {
 /// The LQI integrator weights; unset ones are [`IntegralWeights::default`], the one definition.
 #[derive(Args, Clone)]
 pub(crate) struct IntegralWeightArgs {
-    /// Weight of int_v (LQI) [1/m^2] (default 1e-4).
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQI weight of int_v [1/m^2] (default 1e-4)
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_int_v: Option<f64>,
-    /// Weight of int_h (LQI) [1/(m s)^2] (default 1e-6).
-    #[arg(long, allow_hyphen_values = true)]
+    /// LQI weight of int_h [1/(m s)^2] (default 1e-6)
+    #[arg(long, allow_hyphen_values = true, hide = true)]
     pub(crate) q_int_h: Option<f64>,
 }
 

@@ -23,14 +23,13 @@ const PLOT_SCRIPT: &str = include_str!("../../../examples/plot_envelope.py");
 /// included when (B - A)/STEP is an integer; A:A:STEP is one point).
 #[derive(Args, Clone)]
 pub(crate) struct EnvelopeArgs {
-    /// Output directory for envelope.csv, envelope.json and envelope_*.png (no files without it).
-    #[arg(long)]
+    /// Write envelope.csv, envelope.json and envelope_*.png into DIR
+    #[arg(long, value_name = "DIR")]
     pub(crate) out: Option<std::path::PathBuf>,
-    /// Skip the LQR design at each point (`lqr` is then false everywhere).
+    /// Skip the LQR design at each point (`lqr` is then false everywhere)
     #[arg(long)]
     pub(crate) no_lqr: bool,
-    /// Add the sampled loop's (5 ms) margins of the scheduled LQI at each flyable point: columns
-    /// disk_alpha_max, delay_margin_phi_s, delay_margin_delta_e_s and their maps.
+    /// Add the scheduled LQI's sampled-loop margins at each flyable point
     #[arg(long)]
     pub(crate) margins: bool,
 }

@@ -9,10 +9,10 @@ use waverider::model::{Input, STATE_NAMES, State};
 // `eval`'s arguments (the subcommand's help is its variant's in cli.rs).
 #[derive(Args, Clone)]
 pub(crate) struct EvalArgs {
-    /// State v,alpha,q,h,theta[,eta1,eta1_dot,eta2,eta2_dot,eta3,eta3_dot] (5 values: rigid model).
+    /// State v,alpha,q,h,theta[,eta1,eta1_dot,...,eta3_dot] (5 values: rigid)
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) x: String,
-    /// Input phi,delta_e.
+    /// Input phi,delta_e
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) u: String,
 }

@@ -11,8 +11,7 @@ use waverider::model::STATE_NAMES;
 // `linearize`'s arguments (the subcommand's help is its variant's in cli.rs).
 #[derive(Args, Clone)]
 pub(crate) struct LinearizeArgs {
-    /// Exact derivatives (dual numbers with the implicit-function step across the shock,
-    /// Prandtl-Meyer and area-rule solves) instead of (S-10.2) central differences.
+    /// Exact derivatives (dual numbers) instead of (S-10.2) central differences
     #[arg(long)]
     pub(crate) exact: bool,
 }

@@ -41,11 +41,11 @@ impl WritableElement for Name {
 /// The LPV grid sub-command's arguments (the grids are the global --mach and --altitude).
 #[derive(clap::Args, Clone)]
 pub(crate) struct LpvArgs {
-    /// Exact derivatives (forward-mode dual numbers) instead of MODEL.md (S-10.2) central differences.
+    /// Exact derivatives (dual numbers) instead of (S-10.2) central differences
     #[arg(long)]
     exact: bool,
-    /// Output directory for lpv.npz and lpv.json (no files without it).
-    #[arg(long)]
+    /// Write lpv.npz and lpv.json into DIR
+    #[arg(long, value_name = "DIR")]
     out: Option<std::path::PathBuf>,
 }
 

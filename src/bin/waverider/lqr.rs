@@ -13,13 +13,12 @@ use waverider::settings::{Purpose, RunSettings, Validated};
 // `lqr`'s arguments (the subcommand's help is its variant's in cli.rs).
 #[derive(Args, Clone)]
 pub(crate) struct LqrArgs {
-    /// Design model (default flexible).
-    #[arg(long, value_enum)]
+    /// Design model: rigid|flexible (default flexible)
+    #[arg(long, value_enum, value_name = "MODEL", hide_possible_values = true)]
     pub(crate) design: Option<Model>,
     #[command(flatten)]
     pub(crate) weights: WeightArgs,
-    /// LQI: augment the design model with the integrals of v - v_ref and h - h_ref (states
-    /// int_v, int_h) and print the 2 x (n + 2) gain, u = u* + K [x - x*; int_v; int_h].
+    /// LQI: add int_v, int_h; u = u* + K [x - x*; int_v; int_h]
     #[arg(long)]
     pub(crate) integral: bool,
     #[command(flatten)]

@@ -26,7 +26,7 @@ pub(crate) enum MarginModel {
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub(crate) enum MarginController {
-    /// The LQI gain schedule over the default grid, interpolated at the condition.
+    // The LQI gain schedule over the default grid, interpolated at the condition.
     LqiScheduled,
 }
 
@@ -34,22 +34,22 @@ pub(crate) enum MarginController {
 /// condition on the plant.
 #[derive(Args, Clone)]
 pub(crate) struct MarginsArgs {
-    /// Design model of the controller.
-    #[arg(long, value_enum, default_value_t = MarginModel::Flexible)]
+    /// Design model of the controller: rigid|flexible (default flexible)
+    #[arg(long, value_enum, default_value_t = MarginModel::Flexible, value_name = "MODEL", hide_possible_values = true, hide_default_value = true)]
     design: MarginModel,
-    /// The LQI (integrals of v - v_ref and h - h_ref) instead of the LQR.
+    /// The LQI (integrals of v - v_ref and h - h_ref) instead of the LQR
     #[arg(long, conflicts_with = "controller")]
     integral: bool,
-    /// The scheduled LQI (default design grid) instead of a design at the condition.
-    #[arg(long, value_enum)]
+    /// lqi-scheduled: the scheduled LQI (default grid), not a design here
+    #[arg(long, value_enum, value_name = "CTRL", hide_possible_values = true)]
     controller: Option<MarginController>,
-    /// The plant the controller acts on (default: the design model).
-    #[arg(long, value_enum)]
+    /// The plant: rigid|flexible (default: the design model)
+    #[arg(long, value_enum, value_name = "MODEL", hide_possible_values = true)]
     plant: Option<MarginModel>,
-    /// Sample time of the sampled-data loop (zero-order hold) [s].
-    #[arg(long, default_value_t = 0.005, allow_hyphen_values = true)]
+    /// Sample time of the sampled loop (zero-order hold) [s] (default 0.005)
+    #[arg(long, default_value_t = 0.005, allow_hyphen_values = true, value_name = "H", hide_default_value = true)]
     step: f64,
-    /// Write a Bode/Nyquist figure of the loop-at-a-time loop transfers to this PNG.
+    /// Write a Bode/Nyquist figure of the loop transfers to this PNG
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
 }

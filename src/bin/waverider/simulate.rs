@@ -24,76 +24,69 @@ pub(crate) enum OrderingArg {
 
 #[derive(Args, Clone)]
 pub(crate) struct SimArgs {
-    /// Plant model (default flexible; --rigid: rigid).
-    #[arg(long, value_enum)]
+    /// Plant model: rigid|flexible (default flexible)
+    #[arg(long, value_enum, value_name = "MODEL", hide_possible_values = true)]
     pub(crate) plant: Option<Model>,
-    /// Controller: LQR designed on the rigid or flexible model, LQI, or none (open loop)
-    /// (default flexible; --rigid: rigid).
-    #[arg(long, value_enum)]
+    /// rigid|flexible (LQR), lqi-rigid|lqi-flexible|lqi-scheduled, none
+    #[arg(long, value_enum, value_name = "CTRL", hide_possible_values = true)]
     pub(crate) controller: Option<CtrlKind>,
-    /// Communication step h [s], in (0, 0.5] (default 0.005).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Communication step [s], in (0, 0.5] (default 0.005)
+    #[arg(long, allow_hyphen_values = true, value_name = "H")]
     pub(crate) step: Option<f64>,
-    /// Horizon T [s] (default 30). When T is not a whole number of steps, the last step is
-    /// shorter and ends exactly at T (the JSON's `last_step`).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Horizon [s] (default 30; a shorter last step ends at T)
+    #[arg(long, allow_hyphen_values = true, value_name = "T")]
     pub(crate) duration: Option<f64>,
-    /// Master algorithm (default gauss-seidel).
-    #[arg(long, value_enum)]
+    /// Master: gauss-seidel (default) or jacobi
+    #[arg(long, value_enum, value_name = "ORDER", hide_possible_values = true)]
     pub(crate) ordering: Option<OrderingArg>,
-    /// Jacobi: the input on the first interval is the controller's trim u* (libcosim's
-    /// convention: the plant's first step sees the controller's initialization output) or
-    /// u* + K (x(0) - x*) (MODEL.md S-10.5, default), or zero (fmpy's SSP runner: every
-    /// connector starts at 0, so the plant's first step sees phi = delta_e = 0).
-    #[arg(long, value_enum)]
+    /// Jacobi's 1st input: state (default), trim (libcosim), zero (fmpy)
+    #[arg(long, value_enum, value_name = "U0", hide_possible_values = true)]
     pub(crate) first_input: Option<FirstInput>,
-    /// Initial speed perturbation [m/s] (default 10; 0 when a command is given).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Start perturbation of v [m/s] (default 10; 0 with a command)
+    #[arg(long, allow_hyphen_values = true, value_name = "DV")]
     pub(crate) dv0: Option<f64>,
-    /// Initial angle-of-attack perturbation [rad] (default 0.01; 0 when a command is given).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Start perturbation of alpha [rad] (default 0.01; 0 with a command)
+    #[arg(long, allow_hyphen_values = true, value_name = "DA")]
     pub(crate) dalpha0: Option<f64>,
-    /// Initial pitch-rate perturbation [rad/s].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Start perturbation of q [rad/s] (default 0)
+    #[arg(long, allow_hyphen_values = true, value_name = "DQ")]
     pub(crate) dq0: Option<f64>,
-    /// Initial altitude perturbation [m].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Start perturbation of h [m] (default 0)
+    #[arg(long, allow_hyphen_values = true, value_name = "DH")]
     pub(crate) dh0: Option<f64>,
-    /// Initial pitch-angle perturbation [rad].
-    #[arg(long, allow_hyphen_values = true)]
+    /// Start perturbation of theta [rad] (default 0)
+    #[arg(long, allow_hyphen_values = true, value_name = "DT")]
     pub(crate) dtheta0: Option<f64>,
-    /// Open-loop input table (CSV with header time,phi,delta_e), with --controller none.
-    #[arg(long)]
+    /// Open-loop input table, CSV time,phi,delta_e (--controller none)
+    #[arg(long, value_name = "FILE")]
     pub(crate) inputs: Option<std::path::PathBuf>,
-    /// Integrator tolerance relative to the per-state scale of MODEL.md (S-10.5), in
-    /// [1e-14, 1e-3] (default 1e-8).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Integrator tolerance, in [1e-14, 1e-3] (default 1e-8)
+    #[arg(long, allow_hyphen_values = true, value_name = "TOL")]
     pub(crate) tolerance: Option<f64>,
-    /// Write the trajectory as CSV.
-    #[arg(long)]
+    /// Write the trajectory as CSV
+    #[arg(long, value_name = "FILE")]
     pub(crate) csv: Option<std::path::PathBuf>,
     #[command(flatten)]
     pub(crate) weights: WeightArgs,
     #[command(flatten)]
     pub(crate) integral_weights: IntegralWeightArgs,
-    /// Targets T:V:H[,T:V:H...]: from time T s on, v = V m/s and h = H m (absolute), shaped by
-    /// the rate limits (--rate-v, --rate-h); needs an lqi-* controller.
-    #[arg(long, conflicts_with = "command_file", allow_hyphen_values = true)]
+    /// Targets T:V:H[,...]: from T [s] on v = V [m/s], h = H [m] (lqi-*)
+    #[arg(long, conflicts_with = "command_file", allow_hyphen_values = true, value_name = "T:V:H")]
     pub(crate) command: Option<String>,
-    /// The targets as a CSV with header time,v,h.
-    #[arg(long)]
+    /// The targets as a CSV time,v,h
+    #[arg(long, value_name = "FILE")]
     pub(crate) command_file: Option<std::path::PathBuf>,
-    /// Command shaping: largest |dv_ref/dt| [m/s^2] (default 2; lqi-* only).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Command shaping: largest |dv_ref/dt| [m/s^2] (default 2)
+    #[arg(long, allow_hyphen_values = true, value_name = "R")]
     pub(crate) rate_v: Option<f64>,
-    /// Command shaping: largest |dh_ref/dt| [m/s] (default 20; lqi-* only).
-    #[arg(long, allow_hyphen_values = true)]
+    /// Command shaping: largest |dh_ref/dt| [m/s] (default 20)
+    #[arg(long, allow_hyphen_values = true, value_name = "R")]
     pub(crate) rate_h: Option<f64>,
-    /// Design grid of lqi-scheduled, Mach A:B:STEP (default 7:9:0.5).
-    #[arg(long, allow_hyphen_values = true)]
+    /// lqi-scheduled's Mach grid (default 7:9:0.5)
+    #[arg(long, allow_hyphen_values = true, value_name = "A:B:STEP")]
     pub(crate) grid_mach: Option<String>,
-    /// Design grid of lqi-scheduled, altitude A:B:STEP in m (default 24000:30000:1000).
-    #[arg(long, allow_hyphen_values = true)]
+    /// lqi-scheduled's altitude grid [m] (default 24000:30000:1000)
+    #[arg(long, allow_hyphen_values = true, value_name = "A:B:STEP")]
     pub(crate) grid_altitude: Option<String>,
 }
 

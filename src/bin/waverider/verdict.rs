@@ -10,31 +10,26 @@ use waverider::sim::{Reference, SimConfig};
 
 #[derive(Args, Clone)]
 pub(crate) struct VerdictArgs {
-    /// Trajectory CSV with a header: `time` and the state columns by name (simulate's CSV;
-    /// other columns are ignored); `-` reads stdin.
-    #[arg(long)]
+    /// Trajectory CSV: time and the states by name; - reads stdin
+    #[arg(long, value_name = "FILE")]
     pub(crate) csv: std::path::PathBuf,
-    /// `csv`, or `f64`: rows of time and the n states (n = the length of --x-trim) as
-    /// little-endian f64, no header (what a program hands over fastest).
-    #[arg(long, value_enum, default_value_t = TableFormat::Csv)]
+    /// csv (default) or f64 (time and the states, little-endian)
+    #[arg(long, value_enum, default_value_t = TableFormat::Csv, value_name = "FMT", hide_possible_values = true, hide_default_value = true)]
     pub(crate) format: TableFormat,
-    /// The plant's trim x*, 5 (rigid) or 11 values: the divergence threshold's α* and, with
-    /// --reference trim, the reference of e(t).
-    #[arg(long, allow_hyphen_values = true)]
+    /// The plant's trim x*, 5 (rigid) or 11 comma-separated values
+    #[arg(long, allow_hyphen_values = true, value_name = "X")]
     pub(crate) x_trim: String,
-    /// Horizon T [s]: a trajectory that ends before T without diverging is "bounded".
-    #[arg(long, default_value_t = SimConfig::default().duration, allow_hyphen_values = true)]
+    /// Horizon [s] (default 30): ending earlier undiverged is "bounded"
+    #[arg(long, default_value_t = SimConfig::default().duration, allow_hyphen_values = true, value_name = "T", hide_default_value = true)]
     pub(crate) duration: f64,
-    /// What e(t) is measured from: the plant's trim (MODEL.md) or the run's own end state
-    /// (settled at some equilibrium; a drift at a constant rate is not).
-    #[arg(long, value_enum, default_value_t = ReferenceArg::Trim)]
+    /// e(t) from: trim (default, MODEL.md) or settle (own end state)
+    #[arg(long, value_enum, default_value_t = ReferenceArg::Trim, value_name = "REF", hide_possible_values = true, hide_default_value = true)]
     pub(crate) reference: ReferenceArg,
-    /// The run stopped at a model-domain error in the hold interval from this time (the plant
-    /// FMU's fmi2Discard): diverged there unless a threshold was crossed before.
-    #[arg(long, allow_hyphen_values = true)]
+    /// The run stopped at a Discard in the hold interval from this time [s]
+    #[arg(long, allow_hyphen_values = true, value_name = "T")]
     pub(crate) discard_at: Option<f64>,
-    /// The plant's message for --discard-at.
-    #[arg(long, requires = "discard_at")]
+    /// The plant's message for --discard-at
+    #[arg(long, requires = "discard_at", value_name = "TEXT")]
     pub(crate) discard_reason: Option<String>,
 }
 
