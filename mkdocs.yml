@@ -30,7 +30,7 @@ plugins:
             show_root_heading: true
             heading_level: 2
             members_order: source
-            docstring_style: sphinx
+            docstring_style: numpy
             show_signature_annotations: true
             separate_signature: true
 validation:

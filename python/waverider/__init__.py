@@ -9,18 +9,20 @@ Carlo campaign) and ``waverider.plots``.
 Names follow the CLI and MODEL.md: states ``v, alpha, q, h, theta, eta1, eta1_dot, ..., eta3_dot``,
 inputs ``phi, delta_e``, parameters by their MODEL.md §11 names.
 
->>> import waverider
->>> veh = waverider.Vehicle()                  # flexible, 3 modes, nominal parameters
->>> t = veh.trim(8.0, 26000.0)
->>> A, B = veh.linearize(t.x, t.u)
->>> veh.modes(8.0, 26000.0)                    # a DataFrame like `waverider modes`
-
 Errors: ``ValueError`` for bad arguments (a parameter out of range, a wrong shape) with the CLI's
 message; ``ModelError`` (outside the atmosphere, a detached shock, ...), ``NoTrimError`` and
 ``LqrError``, all subclasses of ``ValueError``.
 
 The trimmable envelope is :func:`envelope` (``waverider envelope``), the tracking design with
 integral action ``Vehicle.lqr(..., integral=True)`` (``waverider lqr --integral``).
+
+Examples
+--------
+>>> import waverider
+>>> veh = waverider.Vehicle()                  # flexible, 3 modes, nominal parameters
+>>> t = veh.trim(8.0, 26000.0)
+>>> A, B = veh.linearize(t.x, t.u)
+>>> veh.modes(8.0, 26000.0)                    # a DataFrame like `waverider modes`
 """
 
 from __future__ import annotations
@@ -80,13 +82,13 @@ class Vehicle(_native.Vehicle):
     def trim_batch(self, machs: npt.ArrayLike, altitudes: npt.ArrayLike) -> "pandas.DataFrame":
         """Trims of many flight conditions, in parallel with the GIL released.
 
+        Row i is ``trim(machs[i], altitudes[i])``, with "no trim" (a valid condition without a
+        trim: where `trim` raises NoTrimError) as a row with ``ok`` False and its cause.
+
         Parameters
         ----------
         machs, altitudes : array_like
             Broadcast against each other to one dimension (a scalar with a vector is fine).
-
-        Row i is ``trim(machs[i], altitudes[i])``, with "no trim" (a valid condition without a
-        trim: where `trim` raises NoTrimError) as a row with ``ok`` False and its cause.
 
         Returns
         -------
