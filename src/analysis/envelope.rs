@@ -76,7 +76,7 @@ pub struct Point {
     pub x: Option<Vec<f64>>,
     /// Trim input [phi, delta_e] (phi \[1\], delta_e \[rad\]); None where no trim was found.
     pub u: Option<[f64; 2]>,
-    /// Real part of the unstable short-period eigenvalue [1/s]; None without a trim.
+    /// The largest real part among the short-period roots [1/s]; None without a trim.
     pub short_period: Option<f64>,
     /// The aeroelastic modes at the trim (empty for the rigid model or without a trim).
     pub aeroelastic: Vec<Aeroelastic>,

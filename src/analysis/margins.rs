@@ -99,7 +99,7 @@ pub struct LoopMargins {
 /// The balanced disk margin at the plant input.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct DiskMargin {
-    /// Largest disk size α for which the loop stays stable \[1\]; None if unbounded.
+    /// Largest disk size α for which the loop stays stable \[1\]; None where it does not exist.
     pub alpha_max: Option<f64>,
     /// The disk's gain margin [lower, upper] in dB.
     pub gain_margin_db: [Option<f64>; 2],
