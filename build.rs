@@ -80,9 +80,12 @@ fn main() {
             s.extend(c.to_lowercase());
             s
         });
+        writeln!(out, "/// The FMU {id}: its description tables, generated from {}.", path.display()).unwrap();
         writeln!(out, "pub mod {module} {{").unwrap();
         writeln!(out, "    use crate::fmi::description::*;").unwrap();
+        writeln!(out, "    /// The FMU's GUID (FMI 2.0 guid, FMI 3.0 instantiationToken).").unwrap();
         writeln!(out, "    pub const GUID: &str = {:?};", md.guid).unwrap();
+        writeln!(out, "    /// The modelIdentifier (the binary's name in the FMU).").unwrap();
         writeln!(out, "    pub const MODEL_IDENTIFIER: &str = {id:?};").unwrap();
         // One row per scalar, its handler left to the caller: `()` in the handler-free table
         // `VARIABLES` (for tests and tools), `match $resolve(name)` in the macro.
@@ -120,6 +123,7 @@ fn main() {
             }
             rows
         };
+        writeln!(out, "    /// Every variable of the description, in its order, without its code (the slaves\n    /// build theirs with `model_info!`).").unwrap();
         writeln!(out, "    pub static VARIABLES: &[VarDesc<()>] = &[").unwrap();
         out.push_str(&rows(&|_| "()".to_string()));
         writeln!(out, "    ];").unwrap();
@@ -127,11 +131,14 @@ fn main() {
             let mut idx: Vec<(u32, usize)> =
                 md.vars.iter().enumerate().filter(|(_, v)| v.ty == ty).map(|(i, v)| (v.vr, i)).collect();
             idx.sort();
+            writeln!(out, "    /// The {ty} variables: (value reference, index in VARIABLES), sorted.").unwrap();
             writeln!(out, "    pub static {}_INDEX: &[(u32, usize)] = &{idx:?};", ty.to_uppercase()).unwrap();
         }
         let (xml3, vars3) = fmi3::render(&path);
         check_fmi3_agrees(&path, &md, &xml3, &vars3);
+        writeln!(out, "    /// The FMI 3.0 modelDescription.xml rendered from the FMI 2.0 one.").unwrap();
         writeln!(out, "    pub const FMI3_XML: &str = {xml3:?};").unwrap();
+        writeln!(out, "    /// The FMI 3.0 variables (types and array dimensions) of FMI3_XML.").unwrap();
         writeln!(out, "    pub static FMI3_VARIABLES: &[Var3] = &[").unwrap();
         for v in &vars3 {
             writeln!(

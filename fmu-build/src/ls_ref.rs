@@ -30,7 +30,7 @@ use waverider::fmi::states::Standard;
 use waverider::model::{INPUT_NAMES, Input, Params, STATE_NAMES, State, Vehicle};
 use waverider::settings::{ControllerKind, Model, Purpose, RunSettings, Validated};
 use waverider::sim::command::{Command, Segment, Shaping};
-use waverider::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
 use waverider::sim::tracking::{Law, LqiController, OUTPUT_LIMITS};
 
 /// The folder of the layered standard inside the FMU.

@@ -20,11 +20,14 @@
 
 use crate::analysis::schedule::scheduling_mach;
 
-/// One segment of a step-and-hold profile: from `time` [s] on, the targets `v` [m/s], `h` [m].
+/// One segment of a step-and-hold profile: from `time` \[s\] on, the targets `v` [m/s], `h` \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Segment {
+    /// From this time on \[s\] ...
     pub time: f64,
+    /// ... the speed target [m/s] ...
     pub v: f64,
+    /// ... and the altitude target \[m\].
     pub h: f64,
 }
 
@@ -97,15 +100,17 @@ impl Command {
         (self.v_ref, self.h_ref)
     }
 
-    /// The current time [s].
+    /// The current time \[s\].
     pub fn time(&self) -> f64 {
         self.t
     }
 
+    /// The target profile.
     pub fn profile(&self) -> &[Segment] {
         &self.profile
     }
 
+    /// The shaping of the references.
     pub fn shaping(&self) -> Shaping {
         self.shaping
     }
@@ -235,10 +240,6 @@ pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
     Ok(out)
 }
 
-/// The rules of a command profile, the one definition that [`Command::new`], the run settings'
-/// `validate()` (before any run) and so the Command FMU's initialization apply: at most
-/// [`MAX_SEGMENTS`] segments, each with a finite time >= 0 and a reference [`check_reference`]
-/// accepts, times that do not decrease. The message names the segment (from 1).
 /// The range of a command's time (a segment's start): finite and >= 0 s. `Err`: what is allowed.
 /// [`check_profile`] and the Command FMU's parameters use these three.
 pub fn time_range(t: f64) -> Result<(), &'static str> {
@@ -256,6 +257,10 @@ pub fn altitude_range(h: f64) -> Result<(), &'static str> {
     if h.is_finite() { Ok(()) } else { Err("a finite altitude in m") }
 }
 
+/// The rules of a command profile, the one definition that [`Command::new`], the run settings'
+/// `validate()` (before any run) and so the Command FMU's initialization apply: at most
+/// [`MAX_SEGMENTS`] segments, each with a finite time >= 0 and a reference [`check_reference`]
+/// accepts, times that do not decrease. The message names the segment (from 1).
 pub fn check_profile(profile: &[Segment]) -> Result<(), String> {
     if profile.len() > MAX_SEGMENTS {
         return Err(format!("profile: at most {MAX_SEGMENTS} segments, got {}", profile.len()));
