@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
+.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check omsimulator
 
 all: demo
 
@@ -103,9 +103,20 @@ fmi-sim: $(FMI_SIM)
 $(FMI_SIM):
 	$(CARGO) install --locked fmi-sim --version 0.7.0 --root target/tools
 
+# OpenModelica's OMSimulator 2.1.3 (issue 24), for tests/python/test_omsimulator.py: unpacked once
+# from ../shared/tools/omsimulator (or built from its source where the prebuilt tree does not run)
+# into ~/.cache/waverider/ (outside the work tree: `make clean` keeps it, a second run costs
+# nothing). OMSIMULATOR=/path/to/bin points the tests at a user's own installation instead.
+OMS_SHARED := ../shared/tools/omsimulator
+
+omsimulator:
+	@tools/omsimulator.sh
+
+# With ../shared/tools/omsimulator present (CI) the OMSimulator tests must run, not skip.
 test: fmus wheel
+	@if [ -d $(OMS_SHARED) ]; then $(MAKE) --no-print-directory omsimulator; fi
 	$(CARGO) test --workspace --release
-	WAVERIDER_REQUIRE_WHEEL=1 $(PY) -m pytest -q tests/python
+	WAVERIDER_REQUIRE_WHEEL=1 WAVERIDER_REQUIRE_OMSIMULATOR=$$([ -d $(OMS_SHARED) ] && echo 1) $(PY) -m pytest -q tests/python
 
 # valgrind memcheck, 1000 cycles of each FMU (about 5 minutes, so not part of `make test`).
 check-leaks: fmus

@@ -19,6 +19,8 @@
 //!
 //! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
 
+mod ssd;
+
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::fmt::Write as _;
@@ -365,12 +367,32 @@ fn connectors(outputs: &[&str], inputs: &[&str]) -> String {
     x
 }
 
+/// The SSD's root element, named `id` (an identifier: [`ssd::ident`]), up to its system.
+fn ssd_head(id: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:oms=\"{}\" version=\"1.0\" name=\"{id}\" \
+         generationTool=\"waverider fmu-build\">\n  ",
+        ssd::OMS_NAMESPACE
+    )
+}
+
+/// Closes the system's connections, adds its OMSimulator annotation (a fixed-step master at the
+/// loop's step) and the DefaultExperiment over `duration` [s], and closes the SSD.
+fn ssd_tail(ssd: &mut String, id: &str, duration: f64) {
+    ssd.push_str("    </ssd:Connections>\n");
+    ssd.push_str(&ssd::system_annotations(SimConfig::default().step));
+    ssd.push_str("  </ssd:System>\n");
+    ssd.push_str(&ssd::default_experiment(id, 0.0, duration));
+    ssd.push_str("</ssd:SystemStructureDescription>\n");
+}
+
 /// SSP 1.0 archive: SystemStructure.ssd, the two FMUs under resources/ and one .ssv per component.
 fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
+    let id = ssd::ident(name)?;
     let mut ssd = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
-         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"{name}\" generationTool=\"waverider fmu-build\">\n  \
-         <ssd:System name=\"{name}\" description=\"HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with {controller}\">\n    <ssd:Elements>\n"
+        "{}<ssd:System name=\"{id}\" description=\"HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with {controller}\">\n    <ssd:Elements>\n",
+        ssd_head(&id)
     );
     for (inst, fmu, outs, ins, ssv_name) in [
         ("plant", "HypersonicVehicle", &STATE_NAMES[..], &INPUT_NAMES[..], "plant.ssv"),
@@ -396,7 +418,7 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
             "      <ssd:Connection startElement=\"controller\" startConnector=\"{n}\" endElement=\"plant\" endConnector=\"{n}\"/>"
         );
     }
-    ssd.push_str("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"30.0\"/>\n</ssd:SystemStructureDescription>\n");
+    ssd_tail(&mut ssd, &id, SimConfig::default().duration);
     let dir = out.join("ssp");
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(format!("{name}.ssp"));
@@ -536,10 +558,10 @@ const CLIMB_DESCRIPTION: &str = "Scenario (b) of issue 11: Command (Ma 7.5 / 25 
 /// dist/ssp/climb-lqi-scheduled.ssp (SSP 1.0, like write_ssp).
 fn write_climb_ssp(out: &Path) -> R<PathBuf> {
     let comps = climb_components()?;
+    let id = ssd::ident(CLIMB)?;
     let mut ssd = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
-         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"{CLIMB}\" generationTool=\"waverider fmu-build\">\n  \
-         <ssd:System name=\"{CLIMB}\" description=\"{}\">\n    <ssd:Elements>\n",
+        "{}<ssd:System name=\"{id}\" description=\"{}\">\n    <ssd:Elements>\n",
+        ssd_head(&id),
         esc(CLIMB_DESCRIPTION)
     );
     for (inst, fmu, outs, ins, _) in &comps {
@@ -557,7 +579,7 @@ fn write_climb_ssp(out: &Path) -> R<PathBuf> {
             "      <ssd:Connection startElement=\"{from}\" startConnector=\"{n}\" endElement=\"{to}\" endConnector=\"{n}\"/>"
         );
     }
-    ssd.push_str("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"200.0\"/>\n</ssd:SystemStructureDescription>\n");
+    ssd_tail(&mut ssd, &id, waverider::sim::tracking::HORIZON_B);
     let dir = out.join("ssp");
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(format!("{CLIMB}.ssp"));
