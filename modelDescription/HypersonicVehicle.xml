@@ -82,7 +82,7 @@
   <Category name="logStatusFatal" description="caught panics"/>
   <Category name="logFmiCalls" description="every fmi2 call"/>
 </LogCategories>
-<DefaultExperiment startTime="0.0" stopTime="30.0" stepSize="0.005"/>
+<DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.005"/>
 <ModelVariables>
   <ScalarVariable name="v" valueReference="0" causality="output" variability="continuous" initial="calculated" description="flight speed (state)">
     <Real unit="m/s" nominal="10.0"/>
