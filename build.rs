@@ -21,6 +21,8 @@ use std::path::Path;
 
 #[path = "build_check.rs"]
 mod check;
+#[path = "build_deps.rs"]
+mod deps;
 #[path = "build_fmi3.rs"]
 mod fmi3;
 use check::{check_fmi3_agrees, parse};
@@ -45,6 +47,7 @@ fn main() {
     println!("cargo:rerun-if-changed=modelDescription");
     println!("cargo:rerun-if-changed=build_fmi3.rs");
     println!("cargo:rerun-if-changed=build_check.rs");
+    println!("cargo:rerun-if-changed=build_deps.rs");
     println!("cargo:rerun-if-changed=src/fmi/slaves/design_model.rs");
     // fmi-sys' logger shim `callback_log` would otherwise be exported (FMI.md). GNU ld hides it
     // with --exclude-libs; zig's linker (cargo-zigbuild, the portable build) does not take that
@@ -126,7 +129,10 @@ fn main() {
             idx.sort();
             writeln!(out, "    pub static {}_INDEX: &[(u32, usize)] = &{idx:?};", ty.to_uppercase()).unwrap();
         }
-        let (xml3, vars3) = fmi3::render(&path);
+        // The description the FMU carries: the file with its InitialUnknowns' dependencies (build_deps.rs).
+        let xml2 = deps::with_initial_dependencies(&std::fs::read_to_string(&path).unwrap());
+        writeln!(out, "    pub const FMI2_XML: &str = {xml2:?};").unwrap();
+        let (xml3, vars3) = fmi3::render_text(&path, &xml2);
         check_fmi3_agrees(&path, &md, &xml3, &vars3);
         writeln!(out, "    pub const FMI3_XML: &str = {xml3:?};").unwrap();
         writeln!(out, "    pub static FMI3_VARIABLES: &[Var3] = &[").unwrap();

@@ -134,10 +134,18 @@ fn enumeration_of(name: &str) -> Option<(&'static str, Items)> {
 /// tests/python/test_fmi3.py checks every FMU's declared dependencies against the FMU.
 const TIME_DEPENDENT_OUTPUTS: &[&str] = &["Command"];
 
+/// The FMI 3.0 description of the FMI 2.0 file at `path` as it is (tests/build_checks.rs; build.rs
+/// renders the file with its InitialUnknowns' dependencies filled in, [`render_text`]).
+#[allow(dead_code)]
 pub fn render(path: &Path) -> (String, Vec<Var3>) {
+    render_text(path, &std::fs::read_to_string(path).unwrap())
+}
+
+/// [`render`] of the FMI 2.0 description `text` (read from `path`, and with build_deps.rs's
+/// InitialUnknown dependencies filled in, in build.rs).
+pub fn render_text(path: &Path, text: &str) -> (String, Vec<Var3>) {
     let time_dependent = path.file_stem().and_then(|s| s.to_str()).is_some_and(|s| TIME_DEPENDENT_OUTPUTS.contains(&s));
-    let text = std::fs::read_to_string(path).unwrap();
-    let mut reader = Reader::from_str(&text);
+    let mut reader = Reader::from_str(text);
     let mut root = Vec::new();
     let mut me = Vec::new();
     let mut cs = Vec::new();

@@ -335,8 +335,8 @@
     <Unknown index="9" dependencies=""/>
     <Unknown index="10" dependencies=""/>
     <Unknown index="11" dependencies=""/>
-    <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
-    <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="12" dependencies="1 4"/>
+    <Unknown index="13" dependencies="2 5"/>
     <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
     <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
     <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>

@@ -5,6 +5,8 @@
 #[allow(dead_code)]
 #[path = "../build_check.rs"]
 mod check;
+#[path = "../build_deps.rs"]
+mod deps;
 #[allow(dead_code)]
 #[path = "../build_fmi3.rs"]
 mod fmi3;
@@ -92,4 +94,53 @@ fn an_fmi3_description_that_disagrees_fails() {
         let m = panic_message(std::panic::AssertUnwindSafe(|| check::check_fmi3_agrees(path, md, &broken, vars3)));
         assert!(m.contains("FMI 2.0 and FMI 3.0 disagree") && m.contains(want), "{from} -> {to}: {m}");
     }
+}
+
+/// build_deps.rs on the plant's file (issue 24): a state and a calculated parameter depend on the
+/// 40 parameters only, `thrust` on both inputs and the parameters, `mach` (Outputs: v, h) on the
+/// parameters only; a dependency written by hand is kept; an InitialUnknown of no known kind fails.
+#[test]
+fn initial_dependencies_follow_the_rule() {
+    let deps_of = |xml: &str, index: usize| -> Option<String> {
+        let section = &xml[xml.find("<InitialUnknowns>").unwrap()..];
+        let tag = format!("<Unknown index=\"{index}\"");
+        let at = section.find(&tag)?;
+        let element = &section[at..at + section[at..].find("/>").unwrap()];
+        element.split("dependencies=\"").nth(1).map(|d| d.split('"').next().unwrap().to_string())
+    };
+    let xml = deps::with_initial_dependencies(&plant_text());
+    let md = check::parse_str(Path::new(PLANT), &xml);
+    let params: Vec<String> = md
+        .vars
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == "parameter")
+        .map(|(i, _)| (i + 1).to_string())
+        .collect();
+    assert_eq!(params.len(), 40);
+    let params = params.join(" ");
+    let index = |name: &str| md.vars.iter().position(|v| v.name == name).unwrap() + 1;
+    let inputs = format!("{} {}", index("phi"), index("delta_e"));
+    assert_eq!(deps_of(&xml, index("v")).unwrap(), params);
+    assert_eq!(deps_of(&xml, index("v_trim")).unwrap(), params);
+    assert_eq!(deps_of(&xml, index("mach")).unwrap(), params);
+    assert_eq!(deps_of(&xml, index("thrust")).unwrap(), format!("{inputs} {params}"));
+    assert_eq!(deps_of(&xml, index("der(q)")).unwrap(), format!("{inputs} {params}"));
+    // Kept as written.
+    let hand = mutate(
+        &plant_text(),
+        "<InitialUnknowns>\n    <Unknown index=\"1\"/>",
+        "<InitialUnknowns>\n    <Unknown index=\"1\" dependencies=\"32\"/>",
+    );
+    assert_eq!(deps_of(&deps::with_initial_dependencies(&hand), 1).unwrap(), "32");
+    // An input is no InitialUnknown.
+    let bad = mutate(
+        &plant_text(),
+        "<InitialUnknowns>\n    <Unknown index=\"1\"/>",
+        &format!("<InitialUnknowns>\n    <Unknown index=\"{}\"/>", index("phi")),
+    );
+    let msg = panic_message(move || {
+        deps::with_initial_dependencies(&bad);
+    });
+    assert!(msg.contains("is neither a state, a calculated parameter, an output nor a derivative"), "{msg}");
 }

@@ -296,17 +296,25 @@ fn fmi3_xml(id: &str) -> &'static str {
     }
 }
 
+/// The FMI 2.0 model description of `id` as the FMU carries it: `modelDescription/<id>.xml` with
+/// the InitialUnknowns' dependencies build.rs fills in (build_deps.rs).
+fn fmi2_xml(id: &str) -> &'static str {
+    use waverider::fmi::generated::*;
+    match id {
+        "HypersonicVehicle" => hypersonic_vehicle::FMI2_XML,
+        "LqrRigid" => lqr_rigid::FMI2_XML,
+        "LqiScheduled" => lqi_scheduled::FMI2_XML,
+        "Command" => command::FMI2_XML,
+        _ => lqr_flexible::FMI2_XML,
+    }
+}
+
 /// `fmi3`: the FMI 3.0 package (`out/fmi3/<id>.fmu`) instead of the FMI 2.0 one.
 fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bool) -> R<PathBuf> {
     let (xml, platform, standard, out) = if fmi3 {
         (fmi3_xml(id).to_string(), "x86_64-linux", "FMI 3.0", out.join("fmi3"))
     } else {
-        (
-            std::fs::read_to_string(Path::new("modelDescription").join(format!("{id}.xml")))?,
-            "linux64",
-            "FMI 2.0",
-            out.to_path_buf(),
-        )
+        (fmi2_xml(id).to_string(), "linux64", "FMI 2.0", out.to_path_buf())
     };
     std::fs::create_dir_all(&out)?;
     let rows = variables(&xml)?;

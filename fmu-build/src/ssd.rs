@@ -26,12 +26,9 @@ const OMS_DEFAULT_TOLERANCE: &str = "0.0001";
 pub fn ident(name: &str) -> Result<String, String> {
     let id = name.replace('-', "_");
     let mut chars = id.chars();
-    let valid = chars.next().is_some_and(|c| c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
-    if valid {
-        Ok(id)
-    } else {
-        Err(format!("SSD name '{name}' does not become an identifier ^[a-zA-Z][a-zA-Z0-9_]*$"))
-    }
+    let valid =
+        chars.next().is_some_and(|c| c.is_ascii_alphabetic()) && chars.all(|c| c.is_ascii_alphanumeric() || c == '_');
+    if valid { Ok(id) } else { Err(format!("SSD name '{name}' does not become an identifier ^[a-zA-Z][a-zA-Z0-9_]*$")) }
 }
 
 /// The system's `ssd:Annotations` (indented for a system directly under the SSD's root):

@@ -145,7 +145,8 @@ def test_stop_time_one_is_not_given(tmp_path):
 def test_ssps_load_as_shipped(tmp_path):
     """Every shipped SSP's SSD and system names are identifiers, each system carries OMSimulator's
     fixed-step master at the loop's step, the SSD still validates against the SSP 1.0 schema (fmpy's
-    reader), and OMSimulator loads it without a warning."""
+    reader), and OMSimulator loads and initializes it without a warning and without an algebraic
+    loop."""
     from fmpy.ssp.ssd import read_ssd
     ssps = sorted((DIST / "ssp").glob("*.ssp"))
     assert [p.name for p in ssps] == ["climb-lqi-scheduled.ssp", "closed-loop-lqr-flexible.ssp", "closed-loop-lqr-rigid.ssp"]
@@ -161,6 +162,10 @@ def test_ssps_load_as_shipped(tmp_path):
         rc, log, _, _ = oms(tmp_path, "--stopTime=0", str(p), result=f"{p.stem}.csv")
         assert rc == 0, log
         assert not [l for l in log if "valid ident" in l or "internal error" in l or "deprecated" in l], log
+        # No algebraic loop (issue 24): the plant's outputs at initialization depend on its
+        # parameters, not on its inputs (the InitialUnknowns' dependencies, test_dependencies.py).
+        # Without them OMSimulator reported "Alg. loop (size 13/57)" in every loop.
+        assert not [l for l in log if "Alg. loop" in l], log
 
 
 # ---- the same numbers: the SSPs against the native library -------------------------------------------
