@@ -1,7 +1,8 @@
 //! `fmu-build`: packages `dist/HypersonicVehicle.fmu`, `dist/LqrRigid.fmu` and
 //! `dist/LqrFlexible.fmu` from the one cdylib and the hand-reviewed `modelDescription/*.xml`.
 //!
-//! Each archive holds `modelDescription.xml`, `binaries/linux64/<modelIdentifier>.so` (the
+//! Each archive holds `modelDescription.xml` (the file with the InitialUnknowns' dependencies
+//! build.rs fills in, `waverider::fmi::generated::*::FMI2_XML`), `binaries/linux64/<modelIdentifier>.so` (the
 //! stripped `libwaverider.so`, renamed), `documentation/index.html` (what it is, the variable
 //! table with units, a closed-loop or design result table computed with the same library) and
 //! `documentation/licenses/`. Forward slashes, deflate, no symlinks.
@@ -12,7 +13,8 @@
 //! the same documentation and licenses.
 //!
 //! It also writes the closed loop's system files: `dist/ssp/closed-loop-lqr-{flexible,rigid}.ssp`
-//! (SSP 1.0: SystemStructure.ssd, the FMUs under resources/, parameter bindings in .ssv files) and
+//! (SSP 1.0: SystemStructure.ssd, the FMUs under resources/, parameter bindings in .ssv files;
+//! identifier names and OMSimulator's annotations, `ssd.rs`) and
 //! `dist/osp/closed-loop-lqr-flexible/OspSystemStructure.xml` with the FMUs beside it (libcosim),
 //! and the climb of scenario (b) (issue 12): `dist/ssp/climb-lqi-scheduled.ssp` and
 //! `dist/osp/climb-lqi-scheduled/` (Command -> LqiScheduled <-> HypersonicVehicle).
