@@ -82,7 +82,7 @@
   <Category name="logStatusFatal" description="caught panics"/>
   <Category name="logFmiCalls" description="every fmi2 call"/>
 </LogCategories>
-<DefaultExperiment startTime="0.0" stopTime="30.0" stepSize="0.005"/>
+<DefaultExperiment startTime="0.0" stopTime="1.0" stepSize="0.005"/>
 <ModelVariables>
   <ScalarVariable name="v" valueReference="0" causality="output" variability="continuous" initial="calculated" description="flight speed (state)">
     <Real unit="m/s" nominal="10.0"/>
@@ -335,8 +335,8 @@
     <Unknown index="9" dependencies=""/>
     <Unknown index="10" dependencies=""/>
     <Unknown index="11" dependencies=""/>
-    <Unknown index="12" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
-    <Unknown index="13" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="12" dependencies="1 4"/>
+    <Unknown index="13" dependencies="2 5"/>
     <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
     <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
     <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>

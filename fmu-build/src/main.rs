@@ -1,7 +1,8 @@
 //! `fmu-build`: packages `dist/HypersonicVehicle.fmu`, `dist/LqrRigid.fmu` and
 //! `dist/LqrFlexible.fmu` from the one cdylib and the hand-reviewed `modelDescription/*.xml`.
 //!
-//! Each archive holds `modelDescription.xml`, `binaries/linux64/<modelIdentifier>.so` (the
+//! Each archive holds `modelDescription.xml` (the file with the InitialUnknowns' dependencies
+//! build.rs fills in, `waverider::fmi::generated::*::FMI2_XML`), `binaries/linux64/<modelIdentifier>.so` (the
 //! stripped `libwaverider.so`, renamed), `documentation/index.html` (what it is, the variable
 //! table with units, a closed-loop or design result table computed with the same library) and
 //! `documentation/licenses/`. Forward slashes, deflate, no symlinks.
@@ -12,7 +13,8 @@
 //! the same documentation and licenses.
 //!
 //! It also writes the closed loop's system files: `dist/ssp/closed-loop-lqr-{flexible,rigid}.ssp`
-//! (SSP 1.0: SystemStructure.ssd, the FMUs under resources/, parameter bindings in .ssv files) and
+//! (SSP 1.0: SystemStructure.ssd, the FMUs under resources/, parameter bindings in .ssv files;
+//! identifier names and OMSimulator's annotations, `ssd.rs`) and
 //! `dist/osp/closed-loop-lqr-flexible/OspSystemStructure.xml` with the FMUs beside it (libcosim),
 //! and the climb of scenario (b) (issue 12): `dist/ssp/climb-lqi-scheduled.ssp` and
 //! `dist/osp/climb-lqi-scheduled/` (Command -> LqiScheduled <-> HypersonicVehicle).
@@ -20,6 +22,7 @@
 //! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
 
 mod ls_ref;
+mod ssd;
 
 use quick_xml::Reader;
 use quick_xml::events::Event;
@@ -300,17 +303,25 @@ fn fmi3_xml(id: &str) -> &'static str {
     }
 }
 
+/// The FMI 2.0 model description of `id` as the FMU carries it: `modelDescription/<id>.xml` with
+/// the InitialUnknowns' dependencies build.rs fills in (build_deps.rs).
+fn fmi2_xml(id: &str) -> &'static str {
+    use waverider::fmi::generated::*;
+    match id {
+        "HypersonicVehicle" => hypersonic_vehicle::FMI2_XML,
+        "LqrRigid" => lqr_rigid::FMI2_XML,
+        "LqiScheduled" => lqi_scheduled::FMI2_XML,
+        "Command" => command::FMI2_XML,
+        _ => lqr_flexible::FMI2_XML,
+    }
+}
+
 /// `fmi3`: the FMI 3.0 package (`out/fmi3/<id>.fmu`) instead of the FMI 2.0 one.
 fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bool, sh: &ls_ref::Shared) -> R<PathBuf> {
     let (xml, platform, standard, out) = if fmi3 {
         (fmi3_xml(id).to_string(), "x86_64-linux", "FMI 3.0", out.join("fmi3"))
     } else {
-        (
-            std::fs::read_to_string(Path::new("modelDescription").join(format!("{id}.xml")))?,
-            "linux64",
-            "FMI 2.0",
-            out.to_path_buf(),
-        )
+        (fmi2_xml(id).to_string(), "linux64", "FMI 2.0", out.to_path_buf())
     };
     std::fs::create_dir_all(&out)?;
     let rows = variables(&xml)?;
@@ -375,12 +386,32 @@ fn connectors(outputs: &[&str], inputs: &[&str]) -> String {
     x
 }
 
+/// The SSD's root element, named `id` (an identifier: [`ssd::ident`]), up to its system.
+fn ssd_head(id: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
+         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" xmlns:oms=\"{}\" version=\"1.0\" name=\"{id}\" \
+         generationTool=\"waverider fmu-build\">\n  ",
+        ssd::OMS_NAMESPACE
+    )
+}
+
+/// Closes the system's connections, adds its OMSimulator annotation (a fixed-step master at the
+/// loop's step) and the DefaultExperiment over `duration` [s], and closes the SSD.
+fn ssd_tail(ssd: &mut String, id: &str, duration: f64) {
+    ssd.push_str("    </ssd:Connections>\n");
+    ssd.push_str(&ssd::system_annotations(SimConfig::default().step));
+    ssd.push_str("  </ssd:System>\n");
+    ssd.push_str(&ssd::default_experiment(id, 0.0, duration));
+    ssd.push_str("</ssd:SystemStructureDescription>\n");
+}
+
 /// SSP 1.0 archive: SystemStructure.ssd, the two FMUs under resources/ and one .ssv per component.
 fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
+    let id = ssd::ident(name)?;
     let mut ssd = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
-         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"{name}\" generationTool=\"waverider fmu-build\">\n  \
-         <ssd:System name=\"{name}\" description=\"HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with {controller}\">\n    <ssd:Elements>\n"
+        "{}<ssd:System name=\"{id}\" description=\"HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with {controller}\">\n    <ssd:Elements>\n",
+        ssd_head(&id)
     );
     for (inst, fmu, outs, ins, ssv_name) in [
         ("plant", "HypersonicVehicle", &STATE_NAMES[..], &INPUT_NAMES[..], "plant.ssv"),
@@ -406,7 +437,7 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
             "      <ssd:Connection startElement=\"controller\" startConnector=\"{n}\" endElement=\"plant\" endConnector=\"{n}\"/>"
         );
     }
-    ssd.push_str("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"30.0\"/>\n</ssd:SystemStructureDescription>\n");
+    ssd_tail(&mut ssd, &id, SimConfig::default().duration);
     let dir = out.join("ssp");
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(format!("{name}.ssp"));
@@ -546,10 +577,10 @@ const CLIMB_DESCRIPTION: &str = "Scenario (b) of issue 11: Command (Ma 7.5 / 25 
 /// dist/ssp/climb-lqi-scheduled.ssp (SSP 1.0, like write_ssp).
 fn write_climb_ssp(out: &Path) -> R<PathBuf> {
     let comps = climb_components()?;
+    let id = ssd::ident(CLIMB)?;
     let mut ssd = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription xmlns:ssc=\"http://ssp-standard.org/SSP1/SystemStructureCommon\" \
-         xmlns:ssd=\"http://ssp-standard.org/SSP1/SystemStructureDescription\" version=\"1.0\" name=\"{CLIMB}\" generationTool=\"waverider fmu-build\">\n  \
-         <ssd:System name=\"{CLIMB}\" description=\"{}\">\n    <ssd:Elements>\n",
+        "{}<ssd:System name=\"{id}\" description=\"{}\">\n    <ssd:Elements>\n",
+        ssd_head(&id),
         esc(CLIMB_DESCRIPTION)
     );
     for (inst, fmu, outs, ins, _) in &comps {
@@ -567,7 +598,7 @@ fn write_climb_ssp(out: &Path) -> R<PathBuf> {
             "      <ssd:Connection startElement=\"{from}\" startConnector=\"{n}\" endElement=\"{to}\" endConnector=\"{n}\"/>"
         );
     }
-    ssd.push_str("    </ssd:Connections>\n  </ssd:System>\n  <ssd:DefaultExperiment startTime=\"0.0\" stopTime=\"200.0\"/>\n</ssd:SystemStructureDescription>\n");
+    ssd_tail(&mut ssd, &id, waverider::sim::tracking::HORIZON_B);
     let dir = out.join("ssp");
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(format!("{CLIMB}.ssp"));
