@@ -139,6 +139,7 @@ fn main() {
         }
         // The description the FMU carries: the file with its InitialUnknowns' dependencies (build_deps.rs).
         let xml2 = deps::with_initial_dependencies(&std::fs::read_to_string(&path).unwrap());
+        writeln!(out, "    /// The FMI 2.0 modelDescription.xml the FMU carries (the InitialUnknowns' dependencies filled in).").unwrap();
         writeln!(out, "    pub const FMI2_XML: &str = {xml2:?};").unwrap();
         let (xml3, vars3) = fmi3::render_text(&path, &xml2);
         check_fmi3_agrees(&path, &md, &xml3, &vars3);
