@@ -50,6 +50,7 @@ use super::modes::eigenvalues;
 use super::schedule::{InputLimits, Schedule, default_grid};
 use super::trim::{linearize, trim};
 use crate::model::Vehicle;
+use crate::model::actuators::Actuators;
 use nalgebra::{Complex, DMatrix};
 use serde::Serialize;
 
@@ -73,6 +74,12 @@ pub struct LoopModel {
     /// LQI integrators among the states (0 or 2): with one input broken, the other loop closes at
     /// most one of them, so the broken loop has a pole at ω = 0.
     pub integrators: usize,
+    /// A common transport delay τ [s] of both inputs, taken exactly as e^{−jωτ} (continuous loop
+    /// only; the sampled loop carries a delay in its states, [`super::actuated`]). The closed
+    /// loop is then stable iff it is without the delay and τ is below its
+    /// `delay_margin_both_s` (the roots move continuously with τ and first reach the imaginary
+    /// axis there); `closed_loop_max_re` is not computed (None).
+    pub delay: f64,
 }
 
 /// Margins of one input channel broken, the other closed (DESIGN.md "Margins").
@@ -140,7 +147,7 @@ impl LoopModel {
         if n_int > 0 {
             kk.view_mut((0, n_p), (2, n_int)).copy_from(&k.view((0, n_d), (2, n_int)));
         }
-        Ok(LoopModel { a, b, k: kk, dt: None, integrators: n_int })
+        Ok(LoopModel { a, b, k: kk, dt: None, integrators: n_int, delay: 0.0 })
     }
 
     /// The sampled-data loop of step h: the plant part discretized exactly with a ZOH
@@ -163,7 +170,7 @@ impl LoopModel {
         }
         let mut b = DMatrix::zeros(n, 2);
         b.view_mut((0, 0), (n_p, 2)).copy_from(&e.view((0, n_p), (n_p, 2)));
-        Ok(LoopModel { a, b, k: self.k.clone(), dt: Some(h), integrators: self.integrators })
+        Ok(LoopModel { a, b, k: self.k.clone(), dt: Some(h), integrators: self.integrators, delay: 0.0 })
     }
 
     /// The frequency variable at ω: jω or e^{jωh}.
@@ -200,10 +207,22 @@ impl LoopModel {
 
     fn response(&self, w: f64, broken: &[usize]) -> Option<DMatrix<C64>> {
         let n = self.a.nrows();
-        let f = self.loop_matrix(broken);
         let p = self.p(w);
-        let m = DMatrix::from_fn(n, n, |r, c| if r == c { p } else { C64::new(0.0, 0.0) } - C64::new(f[(r, c)], 0.0));
-        let bb = DMatrix::from_fn(n, broken.len(), |r, c| C64::new(self.b[(r, broken[c])], 0.0));
+        let (m, bb) = if self.delay > 0.0 && self.dt.is_none() {
+            // e^{−jωτ} on every input: on the closed loop's feedback and on the broken inputs.
+            let d = C64::from_polar(1.0, -w * self.delay);
+            let mut f = self.a.map(|v| C64::new(v, 0.0));
+            for j in (0..2).filter(|j| !broken.contains(j)) {
+                f += (self.b.column(j) * self.k.row(j)).map(|v| C64::new(v, 0.0) * d);
+            }
+            let m = DMatrix::from_fn(n, n, |r, c| if r == c { p } else { C64::new(0.0, 0.0) } - f[(r, c)]);
+            (m, DMatrix::from_fn(n, broken.len(), |r, c| C64::new(self.b[(r, broken[c])], 0.0) * d))
+        } else {
+            let f = self.loop_matrix(broken);
+            let m =
+                DMatrix::from_fn(n, n, |r, c| if r == c { p } else { C64::new(0.0, 0.0) } - C64::new(f[(r, c)], 0.0));
+            (m, DMatrix::from_fn(n, broken.len(), |r, c| C64::new(self.b[(r, broken[c])], 0.0)))
+        };
         let x = m.lu().solve(&bb)?;
         let kk = DMatrix::from_fn(broken.len(), n, |r, c| C64::new(-self.k[(broken[r], c)], 0.0));
         Some(kk * x)
@@ -244,10 +263,18 @@ impl LoopModel {
             None => (None, None),
         };
         let stable = match self.dt {
+            None if self.delay > 0.0 => {
+                let free = LoopModel { delay: 0.0, ..self.clone() };
+                max_re.is_some_and(|r| r < 0.0) && free.delay_margin_both(&free.grid()).is_none_or(|m| self.delay < m)
+            }
             None => max_re.is_some_and(|r| r < 0.0),
             Some(_) => rho.is_some_and(|r| r < 1.0),
         };
-        let (max_re, rho) = if self.dt.is_none() { (max_re, None) } else { (None, rho) };
+        let (max_re, rho) = match self.dt {
+            None if self.delay > 0.0 => (None, None),
+            None => (max_re, None),
+            Some(_) => (None, rho),
+        };
         if !stable {
             return Margins {
                 stable,
@@ -382,6 +409,9 @@ pub struct Report {
     pub sampled: Margins,
     /// Why the schedule's point was clamped, if it was (lqi-scheduled).
     pub note: Option<String>,
+    /// The actuators between controller and plant, if any (the JSON has the key only then).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<Actuators>,
     #[serde(skip)]
     pub loops: [LoopModel; 2],
 }
@@ -405,6 +435,24 @@ pub fn analyse(
     iw: &IntegralWeights,
     limits: &InputLimits,
 ) -> Result<Report, String> {
+    analyse_actuated(design_model, plant, law, mach, altitude, step, w, iw, limits, None)
+}
+
+/// [`analyse`] with the actuators (and their input delay) between the controller and the plant
+/// ([`super::actuated`]): the loops are broken at the controller's output, before the delay.
+#[allow(clippy::too_many_arguments)]
+pub fn analyse_actuated(
+    design_model: &Vehicle,
+    plant: &Vehicle,
+    law: Law,
+    mach: f64,
+    altitude: f64,
+    step: f64,
+    w: &Weights,
+    iw: &IntegralWeights,
+    limits: &InputLimits,
+    actuators: Option<&Actuators>,
+) -> Result<Report, String> {
     if !(step.is_finite() && step > 0.0 && step <= 1.0) {
         return Err(format!("--step {step} is not allowed: expected a number in (0, 1] s"));
     }
@@ -423,8 +471,17 @@ pub fn analyse(
     };
     let t = trim(plant, mach, altitude).map_err(|e| format!("the plant: {e}"))?;
     let (a, b) = linearize(plant, &t.x, &t.u).map_err(|e| format!("the plant's linearization: {e}"))?;
-    let cont = LoopModel::new(&a, &b, &k, n_int)?;
-    let samp = cont.sampled(a.nrows(), step)?;
+    let (cont, samp) = match actuators {
+        None => {
+            let cont = LoopModel::new(&a, &b, &k, n_int)?;
+            let samp = cont.sampled(a.nrows(), step)?;
+            (cont, samp)
+        }
+        Some(act) => (
+            super::actuated::continuous(&a, &b, &k, n_int, act)?,
+            super::actuated::sampled(&a, &b, &k, n_int, act, step)?,
+        ),
+    };
     Ok(Report {
         design: model_name(design_model),
         plant: model_name(plant),
@@ -435,6 +492,7 @@ pub fn analyse(
         continuous: cont.margins(),
         sampled: samp.margins(),
         note,
+        actuators: actuators.copied(),
         loops: [cont, samp],
     })
 }

@@ -1,6 +1,7 @@
 //! Trim, linearization, modal analysis and LQR design on the model of [`crate::model`]
 //! (MODEL.md §10). `analysis` uses `model` and nothing else of this crate.
 
+pub mod actuated;
 pub mod envelope;
 pub mod lpv;
 pub mod lqi;

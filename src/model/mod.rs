@@ -5,6 +5,7 @@
 //! depend on the state (mode shapes at the quadrature nodes, segment integrals, geometry) is
 //! precomputed once per parameter set in [`Vehicle::new`].
 
+pub mod actuators;
 pub mod aero;
 pub mod atmosphere;
 pub mod constants;

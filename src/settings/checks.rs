@@ -4,9 +4,13 @@
 //! `sim::closed_loop` (the configuration it checks), below the scenarios that use it; the
 //! ranges themselves are in [`crate::settings::ranges`].
 
-use super::ranges::{ALTITUDE, Applies, Arg, MACH_MIN, MAX_STEPS, STEP_MAX, Spelling, TOLERANCE, value_text};
+use super::ranges::{
+    ACTUATOR_ALLOWED, ACTUATOR_OPEN_BELOW, ACTUATOR_RANGES, ALTITUDE, Applies, Arg, MACH_MIN, MAX_STEPS, STEP_MAX,
+    Spelling, TOLERANCE, value_text,
+};
 use crate::analysis::LqrError;
 use crate::model::ModelError;
+use crate::model::actuators::{ACTUATOR_NAMES, Actuators};
 use crate::sim::closed_loop::{Ordering, SimConfig};
 use crate::sim::start::StartError;
 
@@ -95,6 +99,60 @@ pub fn fmu_message(name: &str, e: &ScenarioError) -> String {
         }
         e => format!("{name}: {}", e.message(Spelling::Fmu)),
     }
+}
+
+/// The actuator parameters given by name (`--actuator NAME=VALUE`, the Python `actuators`
+/// dict, in the order given; a later value of a name wins) over the defaults: each name one of
+/// [`ACTUATOR_NAMES`], each value in [`ACTUATOR_RANGES`], and `servo_limit_min` <
+/// `servo_limit_max`.
+pub fn check_actuators(given: &[(String, f64)]) -> Result<Actuators, ScenarioError> {
+    let mut a = Actuators::default();
+    for (name, v) in given {
+        let Some(i) = ACTUATOR_NAMES.iter().position(|n| n == name) else {
+            return Err(ScenarioError::Text {
+                arg: Arg::Actuators,
+                message: format!(
+                    "'{name}' is not an actuator parameter: expected one of {}",
+                    ACTUATOR_NAMES.join(", ")
+                ),
+            });
+        };
+        *a.field_mut(i).expect("index") = *v;
+    }
+    check_actuator_values(&a)?;
+    Ok(a)
+}
+
+/// Every actuator parameter in its range ([`ACTUATOR_RANGES`]) and min < max (the FMU's check
+/// at the end of initialization too).
+pub fn check_actuator_values(a: &Actuators) -> Result<(), ScenarioError> {
+    for (i, v) in a.values().into_iter().enumerate() {
+        let r = &ACTUATOR_RANGES[i];
+        if !(r.contains(&v) && !(ACTUATOR_OPEN_BELOW[i] && v == *r.start())) {
+            return Err(invalid(Arg::Actuator(i), v, ACTUATOR_ALLOWED[i]));
+        }
+    }
+    if a.servo_limit_min >= a.servo_limit_max {
+        return Err(invalid(Arg::Actuator(3), a.servo_limit_min, "a lower position limit below servo_limit_max"));
+    }
+    Ok(())
+}
+
+/// The input delay is not an ODE: refused where the model must be one (`linearize`, `modes`,
+/// the `Actuators` FMU in Model Exchange).
+pub fn check_no_delay(a: &Actuators, what: &'static str) -> Result<(), ScenarioError> {
+    if a.input_delay == 0.0 {
+        return Ok(());
+    }
+    Err(ScenarioError::Invalid {
+        arg: Arg::Actuator(6),
+        value: a.input_delay,
+        expected: format!(
+            "0 for {what}: a transport delay is not an ODE (it has no finite state); margins takes it \
+             exactly, simulate and the Actuators FMU in Co-Simulation fly it"
+        )
+        .into(),
+    })
 }
 
 /// A command shaping rate (`arg`: [`Arg::RateV`] or [`Arg::RateH`]): finite and > 0.

@@ -40,8 +40,8 @@ pub mod ranges;
 pub mod table;
 
 pub use checks::{
-    ScenarioError, check_altitude, check_condition, check_config, check_grid, check_horizon, check_mach,
-    check_perturbation, check_rate, check_tolerance, fmu_message,
+    ScenarioError, check_actuator_values, check_actuators, check_altitude, check_condition, check_config, check_grid,
+    check_horizon, check_mach, check_no_delay, check_perturbation, check_rate, check_tolerance, fmu_message,
 };
 pub use ranges::{
     ALTITUDE, Applies, Arg, MACH_MIN, MAX_STEPS, PERTURBATION_NAMES, STEP_MAX, Spelling, TOLERANCE, WEIGHT_NAMES,
@@ -51,6 +51,7 @@ pub use table::{SIMULATE_SETTINGS, SettingInfo, settings_table};
 
 use crate::analysis::schedule::{default_grid, parse_range};
 use crate::analysis::{IntegralWeights, Weights};
+use crate::model::actuators::Actuators;
 use crate::model::{Input, Params};
 use crate::sim::command::{Segment, Shaping, check_profile, parse_segments};
 use crate::sim::scenario::{DESIGN_ALTITUDE, DESIGN_MACH, Drive, NOMINAL_PERTURBATION, Scenario};
@@ -186,6 +187,9 @@ pub struct RunSettings {
     /// `--grid-mach A:B:STEP` as given.
     pub grid_mach: Option<String>,
     pub grid_altitude: Option<String>,
+    /// `--actuator NAME=VALUE` (Python: `actuators={...}`) as given, in order: the actuators
+    /// and input delay between controller and plant ([`check_actuators`]); None: none.
+    pub actuators: Option<Vec<(String, f64)>>,
 }
 
 /// A validated run.
@@ -197,8 +201,9 @@ pub enum Validated {
     Track { scenario: Box<TrackingScenario>, config: SimConfig, controller: ControllerKind },
     /// An LQR (`integral: None`) or LQI design.
     Lqr { design: Params, mach: f64, altitude: f64, weights: Weights, integral: Option<IntegralWeights> },
-    /// A flight condition and a model.
-    Condition { params: Params, mach: f64, altitude: f64 },
+    /// A flight condition and a model, with the actuators in series if asked for (their
+    /// `input_delay` is 0: a delay is not an ODE, [`check_no_delay`]).
+    Condition { params: Params, mach: f64, altitude: f64, actuators: Option<Actuators> },
 }
 
 fn text(v: f64) -> String {
@@ -249,6 +254,12 @@ impl RunSettings {
         f(Arg::RateH, self.rate_h.map(text));
         f(Arg::GridMach, self.grid_mach.clone());
         f(Arg::GridAltitude, self.grid_altitude.clone());
+        f(
+            Arg::Actuators,
+            self.actuators
+                .as_ref()
+                .map(|a| a.iter().map(|(n, v)| format!("{n}={}", text(*v))).collect::<Vec<_>>().join(",")),
+        );
         g
     }
 
@@ -334,6 +345,11 @@ impl RunSettings {
         Ok(values)
     }
 
+    /// The actuators, if given ([`check_actuators`]).
+    fn actuators(&self) -> Result<Option<Actuators>, ScenarioError> {
+        self.actuators.as_deref().map(check_actuators).transpose()
+    }
+
     /// Check every setting's range and that each given setting applies to the run, fill in the
     /// defaults and build the run.
     pub fn validate(&self, purpose: Purpose) -> Result<Validated, ScenarioError> {
@@ -344,15 +360,21 @@ impl RunSettings {
             Purpose::Condition => {
                 self.refuse_unless(|a| {
                     Some(match a {
+                        Arg::Actuators => return None,
                         Arg::Design | Arg::Integral => Applies::Lqr,
                         Arg::DesignModel => Applies::Scheduled,
                         _ => Applies::Simulate,
                     })
                 })?;
+                let actuators = self.actuators()?;
+                if let Some(a) = &actuators {
+                    check_no_delay(a, "linearize and modes")?;
+                }
                 Ok(Validated::Condition {
                     params: self.params_for(self.model.unwrap_or(Model::Flexible)),
                     mach,
                     altitude,
+                    actuators,
                 })
             }
             Purpose::Lqr => self.validate_lqr(mach, altitude),
@@ -366,6 +388,7 @@ impl RunSettings {
             Arg::QIntV | Arg::QIntH if self.integral => None,
             Arg::QIntV | Arg::QIntH => Some(Applies::Integral),
             Arg::DesignModel => Some(Applies::Scheduled),
+            Arg::Actuators => Some(Applies::Actuated),
             _ => Some(Applies::Simulate),
         })?;
         self.model_or(&[(Arg::Design, self.design.is_some())])?;
@@ -408,6 +431,7 @@ impl RunSettings {
             stop_on_divergence: true,
             first_input_trim: first == FirstInput::Trim,
             first_input_zero: first == FirstInput::Zero,
+            actuators: self.actuators()?,
         };
         check_config(&config, open_loop)?;
         let tracking = self.command.is_some() || self.command_file.is_some();

@@ -5,6 +5,7 @@
 //! [`crate::settings::checks::ScenarioError`] are in [`crate::settings::checks`], the run
 //! settings' builder in [`crate::settings`] (see there for what each range is and why).
 
+use crate::model::actuators::ACTUATOR_NAMES;
 use crate::model::atmosphere::ALTITUDE_MAX;
 use crate::sim::verdict::{Reference, VerdictRule};
 use std::ops::RangeInclusive;
@@ -19,6 +20,34 @@ pub const TOLERANCE: RangeInclusive<f64> = 1e-14..=1e-3;
 pub const STEP_MAX: f64 = VerdictRule::for_reference(Reference::Trim).window / 10.0;
 /// The most communication steps of a horizon.
 pub const MAX_STEPS: f64 = 1e8;
+
+/// The ranges of the actuator parameters, in [`ACTUATOR_NAMES`] order (the `Actuators` FMU's
+/// min/max are these): ω in (0, 1e4] rad/s and τ_v in [1e-4, 100] s (their substeps,
+/// [`crate::sim::actuators`], stay few), ζ in (0, 10], the rate limit in (0, 1e3] rad/s, the
+/// position limits in [−π/2, π/2] rad (and min < max, [`crate::settings::check_actuators`]), the
+/// delay in [0, 10] s (its delay line holds τ/h commands). The lower ends of ω, ζ and the rate
+/// limit are exclusive (`ACTUATOR_OPEN_BELOW`).
+pub const ACTUATOR_RANGES: [RangeInclusive<f64>; 7] = [
+    0.0..=1e4,
+    0.0..=10.0,
+    0.0..=1e3,
+    -std::f64::consts::FRAC_PI_2..=std::f64::consts::FRAC_PI_2,
+    -std::f64::consts::FRAC_PI_2..=std::f64::consts::FRAC_PI_2,
+    1e-4..=100.0,
+    0.0..=10.0,
+];
+/// Which of [`ACTUATOR_RANGES`] exclude their lower end.
+pub const ACTUATOR_OPEN_BELOW: [bool; 7] = [true, true, true, false, false, false, false];
+/// What each of [`ACTUATOR_RANGES`] allows, in words.
+pub const ACTUATOR_ALLOWED: [&str; 7] = [
+    "a natural frequency in (0, 1e4] rad/s",
+    "a damping ratio in (0, 10]",
+    "a rate limit in (0, 1000] rad/s",
+    "a position limit in [-pi/2, pi/2] rad",
+    "a position limit in [-pi/2, pi/2] rad",
+    "a time constant in [1e-4, 100] s",
+    "a delay in [0, 10] s (0: none)",
+];
 
 /// The names of the LQR weights, in [`Weights`]' order (`--q-v`, `q_v`, the LQR FMUs' names).
 pub const WEIGHT_NAMES: [&str; 8] = ["q_v", "q_alpha", "q_q", "q_h", "q_theta", "q_eta", "r_phi", "r_delta_e"];
@@ -64,6 +93,11 @@ pub enum Arg {
     GridAltitude,
     XTrim,
     DiscardAt,
+    /// `--actuator NAME=VALUE` as a whole (Python: `actuators`).
+    Actuators,
+    /// One of [`ACTUATOR_NAMES`] (`--actuator servo_omega`, `actuators['servo_omega']`,
+    /// the `Actuators` FMU's `servo_omega`).
+    Actuator(usize),
 }
 
 /// How a face spells an [`Arg`] in its messages.
@@ -108,12 +142,18 @@ impl Arg {
             Arg::GridAltitude => "grid-altitude",
             Arg::XTrim => "x-trim",
             Arg::DiscardAt => "discard-at",
+            Arg::Actuators => "actuator",
+            Arg::Actuator(i) => ACTUATOR_NAMES[i],
         }
     }
 
     pub fn name(self, s: Spelling) -> String {
         match (s, self) {
             (Spelling::Cli, Arg::DesignModel) => "--set design_model".into(),
+            (Spelling::Cli, Arg::Actuator(i)) => format!("--actuator {}", ACTUATOR_NAMES[i]),
+            (Spelling::Python, Arg::Actuator(i)) => format!("actuators['{}']", ACTUATOR_NAMES[i]),
+            (Spelling::Python, Arg::Actuators) => "actuators".into(),
+            (Spelling::Fmu, Arg::Actuator(i)) => ACTUATOR_NAMES[i].into(),
             (Spelling::Cli, a) => format!("--{}", a.base()),
             (Spelling::Fmu, Arg::Mach) => "mach0".into(),
             (Spelling::Fmu, Arg::Altitude) => "h0".into(),
@@ -137,6 +177,8 @@ pub enum Applies {
     Simulate,
     /// `lqr` only.
     Lqr,
+    /// `simulate`, `linearize`, `modes` and `margins` (the actuators).
+    Actuated,
 }
 
 impl Applies {
@@ -159,6 +201,7 @@ impl Applies {
             Applies::Integral => "applies with integral action only (integral=True, or an lqi-* controller)",
             Applies::Simulate => "applies to simulate only",
             Applies::Lqr => "applies to lqr only",
+            Applies::Actuated => "applies to simulate, linearize, modes and margins only",
         }
     }
 }

@@ -14,6 +14,7 @@
 //!   at a model-domain error inside a hold interval (reported at the interval start t_k);
 //!   converged when e(T) ≤ 0.1 and max e on [T−5, T] < max e on [T−10, T−5); bounded otherwise.
 
+use super::actuators::ActuatorLoop;
 use super::integrator::{Dopri5, IntegratorSettings};
 use super::verdict::{Reference, VerdictRule, scaled_error};
 use crate::analysis::Lqr;
@@ -100,6 +101,13 @@ pub struct SimConfig {
     /// controller's first step zero states; the LqiScheduled FMU refuses v_ref = 0 and holds
     /// u*, which is what the native law gives at the trim start). Not with `first_input_trim`.
     pub first_input_zero: bool,
+    /// The actuators and the input delay between the controller and the plant
+    /// ([`super::actuators`]; None: the controller drives the plant directly). The actuators
+    /// receive the command applied on each hold interval and the plant is driven by their
+    /// output, held over the interval as a co-simulation passes it on: gauss-seidel (controller,
+    /// actuators, plant stepped in that order) holds their output at the end of the interval,
+    /// jacobi their output at its start.
+    pub actuators: Option<crate::model::actuators::Actuators>,
 }
 
 impl Default for SimConfig {
@@ -112,13 +120,15 @@ impl Default for SimConfig {
             stop_on_divergence: true,
             first_input_trim: false,
             first_input_zero: false,
+            actuators: None,
         }
     }
 }
 
 pub use super::verdict::Verdict;
 
-/// One row per communication point; `inputs[k]` is the input applied from `times[k]` on.
+/// One row per communication point; `inputs[k]` is the plant's input applied from `times[k]` on
+/// (with actuators: their output).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimResult {
     pub times: Vec<f64>,
@@ -205,6 +215,7 @@ pub fn simulate_with(
     let mut discard = None;
     // Jacobi: the controller output computed at the previous point.
     let mut u_prev = first;
+    let mut actuators = cfg.actuators.map(ActuatorLoop::new);
     for k in 0..=n_steps {
         let t = if k == n_steps { cfg.duration } else { k as f64 * cfg.step };
         // The step from t (0 at the last point), see `last_step_length`.
@@ -215,6 +226,21 @@ pub fn simulate_with(
             Ordering::Jacobi => u_prev.unwrap_or(u_now),
         };
         u_prev = Some(u_now);
+        let u = match actuators.as_mut() {
+            None => u,
+            Some(a) if cfg.ordering == Ordering::GaussSeidel => {
+                a.step(t, &u, h);
+                a.output()
+            }
+            Some(a) => {
+                if !a.started() {
+                    a.start(&u);
+                }
+                let y = a.output();
+                a.step(t, &u, h);
+                y
+            }
+        };
         res.times.push(t);
         res.states.push(x);
         res.inputs.push(u);

@@ -3,6 +3,7 @@
 //! communication step, the plant integrated over each hold interval and restarted at every
 //! communication point.
 
+pub mod actuators;
 pub mod closed_loop;
 pub mod command;
 pub mod integrator;

@@ -199,6 +199,9 @@ pub fn summary_json(
            "steps": r.steps, "ordering": cfg.ordering.as_str(), "step": cfg.step, "duration": cfg.duration,
            "last_step": r.last_step, "e_final": e_final, "t_final": r.times.last(),
            "rhs_evaluations": r.rhs_evaluations, "integrator_fallback": r.integrator_fallback});
+    if let Some(a) = &cfg.actuators {
+        v["actuators"] = serde_json::json!(a);
+    }
     if let Some(t) = tracking {
         v["verdict_reference"] = serde_json::json!(t.verdict_reference);
         v["tracking"] = serde_json::json!(t.tracking);

@@ -30,7 +30,7 @@ pub(crate) enum Command {
     /// fmi2GetDirectionalDerivative).
     Linearize(crate::linearize::LinearizeArgs),
     /// Open-loop eigenvalues with damping, natural frequency and mode name.
-    Modes,
+    Modes(crate::modes::ModesArgs),
     /// LQR gain (u = u* + K (x - x*)) and closed-loop eigenvalues.
     Lqr(crate::lqr::LqrArgs),
     /// Native sampled-data closed loop (MODEL.md S-10.5).

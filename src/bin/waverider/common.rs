@@ -107,6 +107,44 @@ pub(crate) struct IntegralWeightArgs {
     pub(crate) q_int_h: Option<f64>,
 }
 
+/// `--actuator NAME=VALUE` (simulate, linearize, modes, margins).
+#[derive(Args, Clone, Default)]
+pub(crate) struct ActuatorArgs {
+    /// The actuators between controller and plant (elevator servo, fuel valve, input delay), e.g.
+    /// --actuator servo_omega=40 (repeatable; any one turns them all on, the others at their
+    /// defaults). Names: servo_omega [rad/s], servo_zeta, servo_rate_limit [rad/s],
+    /// servo_limit_min, servo_limit_max [rad], valve_tau [s], input_delay [s] (0 = none;
+    /// simulate and margins only). The linear models then have the states delta_e_act,
+    /// delta_e_act_dot, phi_act after the plant's.
+    #[arg(long = "actuator", value_name = "NAME=VALUE", allow_hyphen_values = true)]
+    pub(crate) actuator: Vec<String>,
+}
+
+impl ActuatorArgs {
+    /// The parameters as given (None: no actuators); the names and ranges are checked by the
+    /// run settings ([`settings::check_actuators`]).
+    pub(crate) fn given(&self) -> Result<Option<Vec<(String, f64)>>, String> {
+        if self.actuator.is_empty() {
+            return Ok(None);
+        }
+        self.actuator
+            .iter()
+            .map(|s| {
+                let (name, value) = s.split_once('=').ok_or_else(|| format!("--actuator {s}: expected NAME=VALUE"))?;
+                let v =
+                    value.trim().parse::<f64>().map_err(|_| format!("--actuator {s}: '{value}' is not a number"))?;
+                Ok((name.trim().to_string(), v))
+            })
+            .collect::<Result<Vec<_>, String>>()
+            .map(Some)
+    }
+
+    /// The actuators, checked ([`settings::check_actuators`]).
+    pub(crate) fn resolve(&self) -> Result<Option<waverider::model::actuators::Actuators>, String> {
+        Ok(self.given()?.as_deref().map(settings::check_actuators).transpose()?)
+    }
+}
+
 pub(crate) type CliResult = Result<(), String>;
 
 /// The model parameters of --set as given (`design_model` is a run setting, not a parameter).
@@ -198,13 +236,18 @@ impl CtrlKind {
     }
 }
 
-/// The flight condition and model of `trim`, `linearize` and `modes`: validated run settings.
-pub(crate) fn condition(c: &Common) -> Result<(Params, f64, f64), String> {
-    match base_settings(c)?.validate(Purpose::Condition)? {
-        Validated::Condition { params, mach, altitude } => Ok((params, mach, altitude)),
+/// The flight condition and model of `trim`, `linearize` and `modes`, with the actuators of
+/// `--actuator` if given: validated run settings.
+pub(crate) fn condition(c: &Common, act: &ActuatorArgs) -> Result<Condition, String> {
+    let s = RunSettings { actuators: act.given()?, ..base_settings(c)? };
+    match s.validate(Purpose::Condition)? {
+        Validated::Condition { params, mach, altitude, actuators } => Ok((params, mach, altitude, actuators)),
         _ => unreachable!("Purpose::Condition"),
     }
 }
+
+/// The model, the flight condition and the actuators.
+pub(crate) type Condition = (Params, f64, f64, Option<waverider::model::actuators::Actuators>);
 
 /// Commands that take no run setting: --mach, --altitude, --rigid/--flexible and --set would be
 /// ignored, so they are refused.

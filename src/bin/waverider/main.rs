@@ -89,7 +89,7 @@ fn run(cli: &Cli) -> CliResult {
         Command::Eval(a) => eval::run(c, a),
         Command::Trim => trim::run(c),
         Command::Linearize(a) => linearize::run(c, a),
-        Command::Modes => modes::run(c),
+        Command::Modes(a) => modes::run(c, a),
         Command::Lqr(a) => lqr::run(c, a),
         Command::Simulate(a) => simulate::run(c, a),
         Command::Scenario => scenario::run(c),

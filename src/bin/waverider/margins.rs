@@ -6,12 +6,12 @@
 //! binary, with the interpreter of `waverider paper`: `$WAVERIDER_PYTHON`, else
 //! `.venv/bin/python`, else `python3`; the frequency responses are handed over on stdin).
 
-use crate::common::{Common, params};
+use crate::common::{ActuatorArgs, Common, params};
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use waverider::analysis::margins::{Law, Margins, Report, analyse};
+use waverider::analysis::margins::{Law, Margins, Report, analyse, analyse_actuated};
 use waverider::analysis::{IntegralWeights, Weights};
 use waverider::model::Vehicle;
 use waverider::sim::tracking::OUTPUT_LIMITS;
@@ -52,6 +52,8 @@ pub(crate) struct MarginsArgs {
     /// Write a Bode/Nyquist figure of the loop-at-a-time loop transfers to this PNG.
     #[arg(long, value_name = "FILE.png")]
     plot: Option<PathBuf>,
+    #[command(flatten)]
+    actuators: ActuatorArgs,
 }
 
 fn vehicle(c: &Common, m: MarginModel) -> Result<Vehicle, String> {
@@ -74,7 +76,8 @@ pub(crate) fn run(c: &Common, a: &MarginsArgs) -> Result<(), String> {
     };
     let design = vehicle(c, a.design)?;
     let plant = vehicle(c, a.plant.unwrap_or(a.design))?;
-    let r = analyse(
+    let actuators = a.actuators.resolve()?;
+    let r = analyse_actuated(
         &design,
         &plant,
         law,
@@ -84,6 +87,7 @@ pub(crate) fn run(c: &Common, a: &MarginsArgs) -> Result<(), String> {
         &Weights::default(),
         &IntegralWeights::default(),
         &OUTPUT_LIMITS,
+        actuators.as_ref(),
     )?;
     if let Some(path) = &a.plot {
         plot(path, &r)?;

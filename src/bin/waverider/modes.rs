@@ -1,8 +1,9 @@
 //! `waverider modes`: the open-loop eigenvalues with damping, natural frequency and mode name.
 
-use crate::common::{CliResult, Common};
+use crate::common::{ActuatorArgs, CliResult, Common};
 use crate::output::model_name;
-use crate::trim::do_trim;
+use crate::trim::do_trim_with;
+use clap::Args;
 use serde_json::{Value, json};
 use waverider::analysis::{self, classify, linearize};
 
@@ -10,15 +11,27 @@ pub(crate) fn modes_json(m: &[analysis::Mode]) -> Value {
     serde_json::to_value(m).expect("modes serialize")
 }
 
-pub(crate) fn cmd_modes(c: &Common) -> CliResult {
-    let (veh, t) = do_trim(c)?;
+/// `modes`' arguments.
+#[derive(Args, Clone, Default)]
+pub(crate) struct ModesArgs {
+    #[command(flatten)]
+    pub(crate) actuators: ActuatorArgs,
+}
+
+pub(crate) fn cmd_modes(c: &Common, args: &ModesArgs) -> CliResult {
+    let (veh, t, actuators) = do_trim_with(c, &args.actuators)?;
     let (a, _) = linearize(&veh, &t.x, &t.u).map_err(|e| e.to_string())?;
-    let modes = classify(&a).ok_or("the eigenvalues of A did not converge (QR iteration)")?;
+    let modes = match &actuators {
+        Some(act) => analysis::actuated::classify_actuated(&a, act),
+        None => classify(&a),
+    }
+    .ok_or("the eigenvalues of A did not converge (QR iteration)")?;
     if c.json {
-        println!(
-            "{}",
-            json!({"model": model_name(veh.n_states()), "mach": c.mach, "altitude": c.altitude, "modes": modes_json(&modes)})
-        );
+        let mut v = json!({"model": model_name(veh.n_states()), "mach": c.mach, "altitude": c.altitude, "modes": modes_json(&modes)});
+        if let Some(act) = &actuators {
+            v["actuators"] = json!(act);
+        }
+        println!("{v}");
     } else {
         println!("{} model at Mach {}, h = {} m", model_name(veh.n_states()), c.mach, c.altitude);
         println!("  {:<18} {:>12} {:>12} {:>10} {:>10}", "mode", "re", "im", "damping", "omega_n");
@@ -29,6 +42,6 @@ pub(crate) fn cmd_modes(c: &Common) -> CliResult {
     Ok(())
 }
 
-pub(crate) fn run(c: &Common) -> CliResult {
-    cmd_modes(c)
+pub(crate) fn run(c: &Common, a: &ModesArgs) -> CliResult {
+    cmd_modes(c, a)
 }

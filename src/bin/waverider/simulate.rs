@@ -1,7 +1,7 @@
 //! `waverider simulate`: the native sampled-data closed loop (MODEL.md S-10.5): its flags, their
 //! run settings, the run and its summary; [`run_loop`] is shared with `paper`.
 
-use crate::common::{CliResult, Common, CtrlKind, IntegralWeightArgs, Model, WeightArgs, base_settings};
+use crate::common::{ActuatorArgs, CliResult, Common, CtrlKind, IntegralWeightArgs, Model, WeightArgs, base_settings};
 use crate::output::{write_csv, write_csv_refs};
 use crate::tables::read_table;
 use clap::{Args, ValueEnum};
@@ -95,6 +95,8 @@ pub(crate) struct SimArgs {
     /// Design grid of lqi-scheduled, altitude A:B:STEP in m (default 24000:30000:1000).
     #[arg(long, allow_hyphen_values = true)]
     pub(crate) grid_altitude: Option<String>,
+    #[command(flatten)]
+    pub(crate) actuators: ActuatorArgs,
 }
 
 /// The open-loop input table of `--inputs`: time,phi,delta_e with φ ≥ 0 (the plant FMU's range).
@@ -138,6 +140,7 @@ pub(crate) fn sim_settings(c: &Common, a: &SimArgs) -> Result<RunSettings, Strin
         rate_h: a.rate_h,
         grid_mach: a.grid_mach.clone(),
         grid_altitude: a.grid_altitude.clone(),
+        actuators: a.actuators.given()?,
         ..base_settings(c)?
     };
     // Validated once without the tables (placeholders of the right kind), so that a table

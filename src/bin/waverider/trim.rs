@@ -1,17 +1,26 @@
 //! `waverider trim`: the trim state and inputs at the flight condition, and the trim JSON that
 //! `linearize` and `modes` report too.
 
-use crate::common::{CliResult, Common, condition, vehicle};
+use crate::common::{ActuatorArgs, CliResult, Common, condition, vehicle};
 use crate::output::{model_name, state_slice};
 use serde_json::{Value, json};
 use waverider::analysis::{self, trim};
+use waverider::model::actuators::Actuators;
 use waverider::model::{INPUT_NAMES, STATE_NAMES, Vehicle};
 
 pub(crate) fn do_trim(c: &Common) -> Result<(Vehicle, analysis::Trim), String> {
-    let (p, mach, altitude) = condition(c)?;
+    do_trim_with(c, &ActuatorArgs::default()).map(|(v, t, _)| (v, t))
+}
+
+/// [`do_trim`] with the actuators of `--actuator` (linearize, modes).
+pub(crate) fn do_trim_with(
+    c: &Common,
+    act: &ActuatorArgs,
+) -> Result<(Vehicle, analysis::Trim, Option<Actuators>), String> {
+    let (p, mach, altitude, actuators) = condition(c, act)?;
     let veh = vehicle(p)?;
     let t = trim(&veh, mach, altitude).map_err(|e| e.to_string())?;
-    Ok((veh, t))
+    Ok((veh, t, actuators))
 }
 
 /// The JSON fields every trim-based command reports: model, flight condition, trim x and u, names.
