@@ -125,8 +125,12 @@ class Vehicle(_native.Vehicle):
         df["delta_e"] = r["u"][:, 1]
         return df
 
-    def modes(self, mach: float = _MACH, altitude: float = _ALTITUDE) -> "pandas.DataFrame":
+    def modes(self, mach: float = _MACH, altitude: float = _ALTITUDE,
+              actuators: Optional[Mapping[str, float]] = None) -> "pandas.DataFrame":
         """Open-loop modes about the trim (``waverider modes --json``), like the paper's Tables 3-5.
+
+        With ``actuators`` (``--actuator NAME=VALUE``, ``input_delay`` 0) the plant's modes are
+        followed by the actuators' (``servo``, ``fuel valve``).
 
         Returns
         -------
@@ -141,10 +145,11 @@ class Vehicle(_native.Vehicle):
         """
         import pandas as pd
 
-        rows = self._modes(mach, altitude)
+        rows = self._modes(mach, altitude, actuators)
         return pd.DataFrame(rows, columns=["mode", "re", "im", "damping", "frequency"])
 
-    def statespace(self, mach: float = _MACH, altitude: float = _ALTITUDE, exact: bool = False) -> Any:
+    def statespace(self, mach: float = _MACH, altitude: float = _ALTITUDE, exact: bool = False,
+                   actuators: Optional[Mapping[str, float]] = None) -> Any:
         """The linearization about the trim as a python-control ``StateSpace``.
 
         ``C`` is the identity (the outputs are the states) and ``D`` zero; states, inputs and
@@ -155,6 +160,8 @@ class Vehicle(_native.Vehicle):
         mach, altitude : float
         exact : bool, default False
             See :meth:`linearize`.
+        actuators : mapping, optional
+            See :meth:`linearize`: the states ``delta_e_act, delta_e_act_dot, phi_act`` follow.
 
         Returns
         -------
@@ -171,9 +178,9 @@ class Vehicle(_native.Vehicle):
         except ImportError as e:  # pragma: no cover - depends on the environment
             raise ImportError("Vehicle.statespace needs python-control: pip install control") from e
         t = self.trim(mach, altitude)
-        a, b = self.linearize(t.x, t.u, exact=exact)
+        a, b = self.linearize(t.x, t.u, exact=exact, actuators=actuators)
         n = a.shape[0]
-        names = list(self.state_names)
+        names = list(self.state_names) + (["delta_e_act", "delta_e_act_dot", "phi_act"] if actuators is not None else [])
         return control.ss(a, b, np.eye(n), np.zeros((n, 2)), states=names, inputs=list(INPUT_NAMES),
                           outputs=names, name=f"waverider Ma {mach:g} / {altitude:g} m")
 
@@ -215,6 +222,7 @@ def simulate(
     model: Optional[str] = None,
     weights: Optional[Mapping[str, float]] = None,
     params: Optional[Mapping[str, Any]] = None,
+    actuators: Optional[Mapping[str, float]] = None,
 ) -> Tuple["pandas.DataFrame", dict[str, Any]]:
     """The native sampled-data closed loop, as ``waverider simulate`` (MODEL.md (S-10.5)).
 
@@ -268,6 +276,11 @@ def simulate(
         (ambiguous), as the CLI refuses ``--rigid --plant rigid``.
     params : mapping, optional
         Model parameters for plant and controller, as ``--set name=value``.
+    actuators : mapping, optional
+        The actuators and input delay between controller and plant, as ``--actuator NAME=VALUE``
+        (``servo_omega``, ``servo_zeta``, ``servo_rate_limit``, ``servo_limit_min``,
+        ``servo_limit_max``, ``valve_tau``, ``input_delay``; the others at their defaults). The
+        trajectory's ``phi, delta_e`` are then the actuators' outputs (the plant's inputs).
 
     Returns
     -------
@@ -301,6 +314,8 @@ def simulate(
         given["inputs"] = np.asarray(inputs, dtype=np.float64)
     if params is not None:
         given["params"] = dict(params)
+    if actuators is not None:
+        given["actuators"] = dict(actuators)
     if command_file is not None:
         given["command_file"] = str(command_file)
     rows, summary = _native._simulate(**{k: v for k, v in given.items() if v is not None})

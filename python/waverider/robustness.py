@@ -33,6 +33,7 @@ def margins(
     controller: Optional[str] = None,
     step: float = 0.005,
     params: Optional[Mapping[str, Any]] = None,
+    actuators: Optional[Mapping[str, float]] = None,
 ) -> dict[str, Any]:
     """Stability margins at the plant input, as ``waverider margins --json`` (DESIGN.md "Margins").
 
@@ -58,6 +59,11 @@ def margins(
         ``--step``, the sampled loop's hold [s], in (0, 1].
     params : mapping, optional
         Model parameters, as ``--set name=value``.
+    actuators : mapping, optional
+        The actuators and input delay between controller and plant (``--actuator NAME=VALUE``;
+        names ``servo_omega``, ``servo_zeta``, ``servo_rate_limit``, ``servo_limit_min``,
+        ``servo_limit_max``, ``valve_tau``, ``input_delay``; the rest at their defaults). The
+        loops are then broken at the controller's output; the delay enters exactly (docs/margins).
 
     Returns
     -------
@@ -84,7 +90,8 @@ def margins(
         raise ValueError("integral and controller='lqi-scheduled' exclude each other (the schedule is an LQI)")
     law = controller if controller is not None else ("lqi" if integral else "lqr")
     text = _native._margins(float(mach), float(altitude), design, plant if plant is not None else design, law,
-                            float(step), dict(params) if params is not None else None)
+                            float(step), dict(params) if params is not None else None,
+                            dict(actuators) if actuators is not None else None)
     out: dict[str, Any] = json.loads(text)
     return out
 

@@ -8,7 +8,7 @@ use numpy::{IntoPyArray, PyArray1};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use waverider::analysis::margins::{Law, analyse};
+use waverider::analysis::margins::{Law, analyse_actuated};
 use waverider::analysis::{IntegralWeights, Weights};
 use waverider::model::Vehicle;
 use waverider::sim::tracking::OUTPUT_LIMITS;
@@ -16,7 +16,7 @@ use waverider::sim::tracking::OUTPUT_LIMITS;
 /// The margins of ``waverider margins``: ``design``/``plant`` "rigid" or "flexible",
 /// ``controller`` "lqr", "lqi" or "lqi-scheduled". Returns the CLI's JSON text.
 #[pyfunction]
-#[pyo3(signature = (mach, altitude, design, plant, controller, step, params))]
+#[pyo3(signature = (mach, altitude, design, plant, controller, step, params, actuators = None))]
 #[allow(clippy::too_many_arguments)]
 fn _margins(
     py: Python<'_>,
@@ -27,7 +27,9 @@ fn _margins(
     controller: &str,
     step: f64,
     params: Option<&Bound<'_, PyDict>>,
+    actuators: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<String> {
+    let actuators = crate::simulate::actuators_of(actuators, None)?;
     if !(mach.is_finite() && mach > 1.0) {
         return Err(PyValueError::new_err(format!("mach: {mach} is not allowed: expected a finite number > 1")));
     }
@@ -50,7 +52,18 @@ fn _margins(
     let (d, p) = (veh(design, "design")?, veh(plant, "plant")?);
     let r = py
         .detach(|| {
-            analyse(&d, &p, law, mach, altitude, step, &Weights::default(), &IntegralWeights::default(), &OUTPUT_LIMITS)
+            analyse_actuated(
+                &d,
+                &p,
+                law,
+                mach,
+                altitude,
+                step,
+                &Weights::default(),
+                &IntegralWeights::default(),
+                &OUTPUT_LIMITS,
+                actuators.as_ref(),
+            )
         })
         .map_err(|e| PyValueError::new_err(e.trim_start_matches("--").to_string()))?;
     serde_json::to_string(&r).map_err(|e| PyValueError::new_err(e.to_string()))

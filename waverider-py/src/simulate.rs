@@ -31,7 +31,7 @@ pub(crate) fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>
         let name: String = k.extract()?;
         // A name is checked even when its value is None (not given): a misspelt keyword is
         // refused, not ignored.
-        let known = matches!(name.as_str(), "params" | "model")
+        let known = matches!(name.as_str(), "params" | "model" | "actuators")
             || SIMULATE_SETTINGS.iter().any(|s| s.arg.name(Spelling::Python) == name);
         if !known {
             return Err(bad(format!("unknown run setting '{name}'")));
@@ -123,6 +123,7 @@ pub(crate) fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>
                     .map_err(|e| bad(format!("command_file {} {e}", path.display())))?;
                 s.command_file = Some((path.display().to_string(), rows));
             }
+            "actuators" => s.actuators = Some(actuator_list(&v)?),
             "params" => {
                 let d = v.cast::<PyDict>().map_err(|_| bad(format!("params: expected a mapping, got {v}")))?;
                 let mut p = Params::default();
@@ -143,6 +144,36 @@ pub(crate) fn run_settings<'py>(py: Python<'py>, kw: Option<&Bound<'py, PyDict>>
         }
     }
     Ok(s)
+}
+
+/// The `actuators` mapping as (name, value) pairs in its order; the names and ranges are the run
+/// settings' ([`waverider::settings::check_actuators`]).
+pub(crate) fn actuator_list(v: &Bound<'_, PyAny>) -> PyResult<Vec<(String, f64)>> {
+    let d = v.cast::<PyDict>().map_err(|_| PyValueError::new_err(format!("actuators: expected a mapping, got {v}")))?;
+    d.iter()
+        .map(|(k, x)| {
+            let name: String =
+                k.extract().map_err(|_| PyValueError::new_err(format!("actuators: expected str keys, got {k}")))?;
+            let value: f64 = x
+                .extract()
+                .map_err(|_| PyValueError::new_err(format!("actuators['{name}']: expected a number, got {x}")))?;
+            Ok((name, value))
+        })
+        .collect()
+}
+
+/// The actuators of an `actuators` mapping (None: none), checked; `no_delay` names the analysis
+/// that refuses an input delay.
+pub(crate) fn actuators_of(
+    v: Option<&Bound<'_, PyAny>>,
+    no_delay: Option<&'static str>,
+) -> PyResult<Option<waverider::model::actuators::Actuators>> {
+    let Some(v) = v.filter(|v| !v.is_none()) else { return Ok(None) };
+    let a = settings::check_actuators(&actuator_list(v)?).map_err(scenario_err)?;
+    if let Some(what) = no_delay {
+        settings::check_no_delay(&a, what).map_err(scenario_err)?;
+    }
+    Ok(Some(a))
 }
 
 /// Check run settings (keyword arguments named as `waverider simulate`'s flags in snake_case)

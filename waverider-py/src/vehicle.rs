@@ -425,31 +425,56 @@ impl Vehicle {
     ///
     /// Returns
     /// -------
+    /// actuators : dict, optional
+    ///     The actuators in series before the plant (``--actuator NAME=VALUE``: ``servo_omega``,
+    ///     ``servo_zeta``, ``servo_rate_limit``, ``servo_limit_min``, ``servo_limit_max``,
+    ///     ``valve_tau``; ``input_delay`` must be 0): the model then has the states
+    ///     ``delta_e_act, delta_e_act_dot, phi_act`` after the plant's (linearized inside the
+    ///     limits, the plant at ``x``, ``u`` with the actuators at rest at ``u``).
+    ///
+    /// Returns
+    /// -------
     /// (A, B) : tuple of numpy.ndarray, shapes (n_states, n_states) and (n_states, 2)
-    #[pyo3(signature = (x, u, exact = false))]
+    #[pyo3(signature = (x, u, exact = false, actuators = None))]
     fn linearize<'py>(
         &self,
         py: Python<'py>,
         x: &Bound<'py, PyAny>,
         u: &Bound<'py, PyAny>,
         exact: bool,
+        actuators: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Pair<'py>> {
         let (x, u, _) = self.xu(py, x, u)?;
+        let act = crate::simulate::actuators_of(actuators, Some("linearize and modes"))?;
         let lin = if exact { analysis::linearize_exact } else { analysis::linearize };
         let (a, b) = py.detach(|| lin(&self.inner, &x, &u)).map_err(model_err)?;
+        let (a, b) = match &act {
+            Some(act) => analysis::actuated::linear_model(&a, &b, act),
+            None => (a, b),
+        };
         Ok((dmatrix_to_py(py, &a), dmatrix_to_py(py, &b)))
     }
 
     /// The modes of the linearization about the trim (``waverider modes --json``), as a list of
     /// dicts ``re, im, damping, frequency, mode``; ``Vehicle.modes`` makes it a DataFrame.
-    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE),
-           text_signature = "(self, /, mach=8.0, altitude=26000.0)")]
-    fn _modes<'py>(&self, py: Python<'py>, mach: f64, altitude: f64) -> PyResult<Bound<'py, PyAny>> {
+    #[pyo3(signature = (mach = DESIGN_MACH, altitude = DESIGN_ALTITUDE, actuators = None),
+           text_signature = "(self, /, mach=8.0, altitude=26000.0, actuators=None)")]
+    fn _modes<'py>(
+        &self,
+        py: Python<'py>,
+        mach: f64,
+        altitude: f64,
+        actuators: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let act = crate::simulate::actuators_of(actuators, Some("linearize and modes"))?;
         let modes = py
             .detach(|| -> Result<Option<Vec<analysis::Mode>>, PyErrLater> {
                 let t = analysis::trim(&self.inner, mach, altitude).map_err(PyErrLater::Trim)?;
                 let (a, _) = analysis::linearize(&self.inner, &t.x, &t.u).map_err(PyErrLater::Model)?;
-                Ok(analysis::classify(&a))
+                Ok(match &act {
+                    Some(act) => analysis::actuated::classify_actuated(&a, act),
+                    None => analysis::classify(&a),
+                })
             })
             .map_err(PyErrLater::into_py)?
             .ok_or_else(|| ModelError::new_err("the eigenvalues of A did not converge (QR iteration)"))?;

@@ -41,7 +41,7 @@ pub(crate) fn cmd_linearize(c: &Common, exact: bool, act: &ActuatorArgs) -> CliR
     let n = names.len();
     let method = if exact { "exact (forward-mode dual numbers)" } else { "central differences (S-10.2)" };
     if c.json {
-        let mut m = trim_json(c, n, &t);
+        let mut m = trim_json(c, veh.n_states(), &t);
         m.insert("method".into(), json!(if exact { "exact" } else { "central-difference" }));
         if let Some(act) = &actuators {
             m.insert("state_names".into(), json!(names));

@@ -1,0 +1,195 @@
+"""The actuators and the input delay (issue 26): the linear model with the 11 + 3 states, its modes,
+margins with actuators and delay against python-control on loops assembled here, and the delay
+margin confirmed by the nonlinear loop.
+
+The references share no code with waverider's actuated loops: the servo's transfer function is
+written from its definition omega^2 / (s^2 + 2 zeta omega s + omega^2); the sampled loop with the
+actuators is assembled here from python-control's `c2d(..., "zoh")` of the plant and of the
+actuators and scipy's `expm` for the fraction of a step of the delay (the actuators stepped before
+the plant, which holds their output at the end of the interval, docs/actuators.md); its margins
+are python-control's `stability_margins` (FRD of its own frequency response, grid resolution, as in
+test_margins.py) and its stability numpy's eigenvalues.
+"""
+import subprocess
+
+import numpy as np
+import pytest
+from scipy.linalg import expm
+
+from conftest import ROOT
+
+control = pytest.importorskip("control")
+from test_margins import H, close, pade_closed_loop_max_re, reference_loop  # noqa: E402
+
+OMEGA, ZETA, TAU_V = 40.0, 0.6, 0.08
+ACT = ["--actuator", f"servo_omega={OMEGA}", "--actuator", f"servo_zeta={ZETA}", "--actuator", f"valve_tau={TAU_V}"]
+
+
+def actuator_ss():
+    a = np.array([[0, 1, 0], [-OMEGA**2, -2 * ZETA * OMEGA, 0], [0, 0, -1 / TAU_V]])
+    b = np.array([[0, 0], [0, OMEGA**2], [1 / TAU_V, 0]])
+    c = np.array([[0, 0, 1], [1, 0, 0]])  # (phi, delta_e)
+    return a, b, c
+
+
+def test_linear_model_has_the_actuator_states(waverider):
+    plain = waverider("linearize")
+    lin = waverider("linearize", *ACT)
+    a, b = np.array(lin["A"]), np.array(lin["B"])
+    assert a.shape == (14, 14) and b.shape == (14, 2)
+    assert lin["state_names"][11:] == ["delta_e_act", "delta_e_act_dot", "phi_act"]
+    a_p, b_p = np.array(plain["A"]), np.array(plain["B"])
+    aa, ba, ca = actuator_ss()
+    assert np.array_equal(a[:11, :11], a_p) and np.allclose(a[:11, 11:], b_p @ ca, rtol=1e-15, atol=0)
+    assert np.allclose(a[11:, 11:], aa, rtol=1e-15) and np.allclose(b[11:], ba, rtol=1e-15) and not b[:11].any()
+    # The servo's transfer function delta_e_cmd -> delta_e_act and the valve's, at a few frequencies.
+    sys = control.ss(a, b, np.eye(14), np.zeros((14, 2)))
+    for w in [0.3, 7.0, 40.0, 300.0]:
+        s = 1j * w
+        g = sys(s)
+        assert abs(g[11, 1] - OMEGA**2 / (s**2 + 2 * ZETA * OMEGA * s + OMEGA**2)) < 1e-12
+        assert abs(g[13, 0] - 1 / (1 + TAU_V * s)) < 1e-12
+    # The modes are the composite's eigenvalues, the actuators' named.
+    modes = waverider("modes", *ACT)["modes"]
+    names = [m["mode"] for m in modes]
+    assert names[-2:] == ["servo", "fuel valve"]
+    ev = np.linalg.eigvals(a)
+    for m in modes:
+        assert np.min(np.abs(ev - complex(m["re"], m["im"]))) < 1e-9 * max(1.0, m["frequency"]), m
+
+
+def test_delay_is_refused_by_linearize_and_modes():
+    exe = ROOT / "target" / "release" / "waverider"
+    for cmd in ["linearize", "modes"]:
+        out = subprocess.run([str(exe), cmd, "--actuator", "input_delay=0.01"], capture_output=True, text=True)
+        assert out.returncode != 0 and "--actuator input_delay 0.01: expected 0 for linearize and modes" in out.stderr
+    for bad, why in [("servo_omega=0", "natural frequency in (0, 1e4]"), ("nope=1", "'nope' is not an actuator"),
+                     ("servo_limit_min=2", "position limit in [-pi/2, pi/2]"), ("input_delay=-1", "delay in [0, 10]")]:
+        out = subprocess.run([str(exe), "simulate", "--actuator", bad], capture_output=True, text=True)
+        assert out.returncode != 0 and why in out.stderr, (bad, out.stderr)
+    out = subprocess.run([str(exe), "lqr", "--actuator", "input_delay=0"], capture_output=True, text=True)
+    assert out.returncode != 0
+
+
+def loops_with_actuators(waverider, tau):
+    """(continuous, sampled) loops (A, B, K, dt) of the flexible LQR on the flexible plant with the
+    actuators, assembled here; the sampled one with the delay tau = (m + f) h in its states."""
+    lin = waverider("linearize")
+    a_p, b_p = np.array(lin["A"]), np.array(lin["B"])
+    k = np.array(waverider("lqr", "--design", "flexible")["K"])
+    aa, ba, ca = actuator_ss()
+    n = 11
+    a = np.block([[a_p, b_p @ ca], [np.zeros((3, n)), aa]])
+    b = np.vstack([np.zeros((n, 2)), ba])
+    kk = np.hstack([k, np.zeros((2, 3))])
+    pd = control.c2d(control.ss(a_p, b_p, np.eye(n), np.zeros((n, 2))), H, "zoh")
+    ad = control.c2d(control.ss(aa, ba, np.eye(3), np.zeros((3, 2))), H, "zoh")
+    m, f = int(np.floor(tau / H + 1e-9)), tau / H - np.floor(tau / H + 1e-9)
+
+    def g(t):  # int_0^t e^{A s} ds B and e^{A t}
+        blk = np.zeros((5, 5))
+        blk[:3, :3], blk[:3, 3:] = aa * t, ba * t
+        e = expm(blk)
+        return e[:3, 3:], e[:3, :3]
+
+    g0, e_rest = g((1 - f) * H)
+    g1 = e_rest @ g(f * H)[0]
+    past = m + (1 if f > 1e-9 else 0)
+    size = n + 3 + 2 * past
+    big = np.zeros((size, size))  # the closed loop z_{k+1} = big z_k, u_k = K x_k
+    cmd = np.zeros((2, size))
+    cmd[:, :n] = k
+    lag = lambda j: cmd if j == 0 else np.eye(size)[n + 3 + 2 * (j - 1):n + 3 + 2 * j]  # noqa: E731
+    act_next = ad.A @ np.eye(size)[n:n + 3] + g0 @ lag(m) + (g1 @ lag(m + 1) if past > m else 0)
+    big[n:n + 3] = act_next
+    big[:n] = pd.A @ np.eye(size)[:n] + pd.B @ ca @ act_next
+    for j in range(past):
+        big[n + 3 + 2 * j:n + 5 + 2 * j] = lag(j)
+    # The loop broken at the command: the current command c_k = K x_k enters through B_d (the
+    # actuators' rows when m = 0, the plant's through them, the newest past command's), A_d is the rest.
+    k_full = cmd
+    bd = np.zeros((size, 2))
+    if m == 0:
+        bd[n:n + 3] = g0
+        bd[:n] = pd.B @ ca @ g0
+    if past > 0:
+        bd[n + 3:n + 5] = np.eye(2)
+    ad_open = big - bd @ k_full
+    cont = (a, b, kk, 0)
+    samp = (ad_open, bd, k_full, H)
+    return cont, samp, big
+
+
+@pytest.mark.parametrize("tau_steps", [0.0, 2.0, 2.4])
+def test_margins_with_actuators_equal_python_control(waverider, tau_steps):
+    tau = tau_steps * H
+    got = waverider("margins", *ACT, "--actuator", f"input_delay={tau}")
+    cont, samp, big = loops_with_actuators(waverider, tau)
+    assert got["actuators"]["input_delay"] == tau and got["sampled"]["stable"]
+    close(got["sampled"]["closed_loop_spectral_radius"], np.max(np.abs(np.linalg.eigvals(big))), 1e-10, "rho")
+    kinds = [("sampled", samp)] + ([("continuous", cont)] if tau == 0 else [])
+    for kind, model in kinds:
+        for i, name in enumerate(["phi", "delta_e"]):
+            g = got[kind]["loops"][i]
+            ref = reference_loop(model, i)
+            for key in ["phase_margin_deg", "gain_crossover_rad_s", "delay_margin_s", "phase_crossover_rad_s"]:
+                close(g[key], ref[key], 1e-6, f"{kind} {name} {key}")
+            for s in range(2):
+                close(g["gain_margin_db"][s], ref["gain_margin_db"][s], 1e-6, f"{kind} {name} gain margin {s}")
+    # The continuous loop's common delay margin: stable/unstable with a 10th-order Pade delay of
+    # the given delay plus 0.99 / 1.01 of the margin; and the margin is the delay-free one minus tau.
+    free = waverider("margins", *ACT)
+    dm = got["continuous"]["delay_margin_both_s"]
+    close(dm, free["continuous"]["delay_margin_both_s"] - tau, 1e-9, "continuous margin minus tau")
+    assert pade_closed_loop_max_re(cont, tau + 0.99 * dm, (0, 1)) < 0
+    assert pade_closed_loop_max_re(cont, tau + 1.01 * dm, (0, 1)) > 0
+    # The sampled margin: the loop with tau + margin (whole steps below / above) by eigenvalues.
+    ds = got["sampled"]["delay_margin_both_s"]
+    below, above = np.floor((tau + ds) / H) * H, (np.floor((tau + ds) / H) + 1) * H
+    assert np.max(np.abs(np.linalg.eigvals(loops_with_actuators(waverider, below)[2]))) < 1
+    assert np.max(np.abs(np.linalg.eigvals(loops_with_actuators(waverider, above)[2]))) > 1
+
+
+FAST = ["--actuator", "servo_omega=1000", "--actuator", "valve_tau=0.001", "--actuator", "servo_rate_limit=1000"]
+
+
+@pytest.mark.parametrize("model", ["flexible", "rigid"])
+def test_delay_margin_confirmed_by_the_nonlinear_loop(waverider, model):
+    """The sampled loop's delay_margin_both_s: with input_delay 10 % below it the regulator's
+    verdict over 60 s is converged, 10 % above it is not. Fast actuators (1000 rad/s servo, 1 ms
+    valve): with the default 50 rad/s servo the flexible loop at 0.9 x its margin still decays
+    (docs/actuators.md) but too slowly for the 60 s verdict."""
+    m = waverider("margins", "--design", model, "--plant", model, *FAST)["sampled"]["delay_margin_both_s"]
+    verdicts = {}
+    for f in [0.9, 1.1]:
+        r = waverider("simulate", "--plant", model, "--controller", model, "--duration", "60", *FAST,
+                      "--actuator", f"input_delay={f * m}")
+        verdicts[f] = r["verdict"]
+    assert verdicts[0.9] == "converged" and verdicts[1.1] != "converged", (m, verdicts)
+
+
+def test_rigid_design_on_flexible_plant_with_actuators_is_unstable(waverider):
+    m = waverider("margins", "--design", "rigid", "--plant", "flexible", *ACT)
+    for kind in ["continuous", "sampled"]:
+        assert m[kind]["stable"] is False and m[kind]["loops"] is None and m[kind]["delay_margin_both_s"] is None
+
+
+def test_python_faces_equal_the_cli(waverider):
+    import waverider as wr
+
+    act = {"servo_omega": OMEGA, "servo_zeta": ZETA, "valve_tau": TAU_V, "input_delay": 0.012}
+    assert wr.margins(actuators=act) == waverider("margins", *ACT, "--actuator", "input_delay=0.012")
+    traj, summary = wr.simulate(duration=2.0, actuators=act)
+    cli = waverider("simulate", "--duration", "2", *ACT, "--actuator", "input_delay=0.012")
+    assert summary == cli and summary["actuators"]["input_delay"] == 0.012
+    v = wr.Vehicle()
+    t = v.trim(8.0, 26000.0)
+    a, b = v.linearize(t.x, t.u, actuators={"servo_omega": OMEGA, "servo_zeta": ZETA, "valve_tau": TAU_V})
+    assert np.array_equal(a, np.array(waverider("linearize", *ACT)["A"]))
+    assert list(v.modes(actuators={"servo_omega": OMEGA})["mode"])[-2:] == ["servo", "fuel valve"]
+    with pytest.raises(ValueError, match=r"actuators\['input_delay'\] 0.01: expected 0 for linearize"):
+        v.linearize(t.x, t.u, actuators={"input_delay": 0.01})
+    with pytest.raises(ValueError, match="'servo' is not an actuator parameter"):
+        wr.simulate(actuators={"servo": 1.0})
+    with pytest.raises(ValueError, match=r"actuators\['servo_zeta'\] -1: expected a damping ratio"):
+        wr.margins(actuators={"servo_zeta": -1})
