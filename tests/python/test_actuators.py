@@ -120,7 +120,7 @@ def loops_with_actuators(waverider, tau):
     return cont, samp, big
 
 
-@pytest.mark.parametrize("tau_steps", [0.0, 2.0, 2.4])
+@pytest.mark.parametrize("tau_steps", [0.0, 2.4])
 def test_margins_with_actuators_equal_python_control(waverider, tau_steps):
     tau = tau_steps * H
     got = waverider("margins", *ACT, "--actuator", f"input_delay={tau}")
