@@ -17,9 +17,13 @@
 //!   fraction), after the plant's, the actuators' and the LQI's integrators (forward Euler, as
 //!   [`LoopModel::sampled`]).
 
+use super::lqi::IntegralWeights;
 use super::lqi::TRACKED;
-use super::margins::LoopModel;
+use super::lqr::Weights;
+use super::margins::{Law, LoopModel, Report, analyse_with};
 use super::modes::{Mode, classify};
+use super::schedule::InputLimits;
+use crate::model::Vehicle;
 use crate::model::actuators::Actuators;
 use nalgebra::DMatrix;
 
@@ -43,6 +47,30 @@ pub fn classify_actuated(a_p: &DMatrix<f64>, act: &Actuators) -> Option<Vec<Mode
     v[0].mode = "fuel valve".into();
     modes.extend(v);
     Some(modes)
+}
+
+/// The margins of [`super::margins::analyse`] with the actuators (and their input delay) between
+/// the controller and the plant: the loops are broken at the controller's output, before the delay.
+#[allow(clippy::too_many_arguments)]
+pub fn analyse_actuated(
+    design_model: &Vehicle,
+    plant: &Vehicle,
+    law: Law,
+    mach: f64,
+    altitude: f64,
+    step: f64,
+    w: &Weights,
+    iw: &IntegralWeights,
+    limits: &InputLimits,
+    actuators: Option<&Actuators>,
+) -> Result<Report, String> {
+    let Some(act) = actuators else {
+        return analyse_with(design_model, plant, law, mach, altitude, step, w, iw, limits, None, None);
+    };
+    let build = |a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, n_int: usize| {
+        Ok((continuous(a, b, k, n_int, act)?, sampled(a, b, k, n_int, act, step)?))
+    };
+    analyse_with(design_model, plant, law, mach, altitude, step, w, iw, limits, Some(act), Some(&build))
 }
 
 /// The continuous loop with the actuators and the delay (e^{−jωτ}).

@@ -435,13 +435,18 @@ pub fn analyse(
     iw: &IntegralWeights,
     limits: &InputLimits,
 ) -> Result<Report, String> {
-    analyse_actuated(design_model, plant, law, mach, altitude, step, w, iw, limits, None)
+    analyse_with(design_model, plant, law, mach, altitude, step, w, iw, limits, None, None)
 }
 
-/// [`analyse`] with the actuators (and their input delay) between the controller and the plant
-/// ([`super::actuated`]): the loops are broken at the controller's output, before the delay.
+/// Builds the (continuous, sampled) loops from the plant's (A, B), the gain and the number of
+/// integrators ([`super::actuated::analyse_actuated`] passes the loops with the actuators).
+pub type LoopBuilder<'a> =
+    &'a dyn Fn(&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, usize) -> Result<(LoopModel, LoopModel), String>;
+
+/// [`analyse`] with the loops of `build` (None: [`LoopModel::new`] and its [`LoopModel::sampled`]
+/// at `step`), reporting `actuators`.
 #[allow(clippy::too_many_arguments)]
-pub fn analyse_actuated(
+pub fn analyse_with(
     design_model: &Vehicle,
     plant: &Vehicle,
     law: Law,
@@ -452,6 +457,7 @@ pub fn analyse_actuated(
     iw: &IntegralWeights,
     limits: &InputLimits,
     actuators: Option<&Actuators>,
+    build: Option<LoopBuilder>,
 ) -> Result<Report, String> {
     if !(step.is_finite() && step > 0.0 && step <= 1.0) {
         return Err(format!("--step {step} is not allowed: expected a number in (0, 1] s"));
@@ -471,16 +477,13 @@ pub fn analyse_actuated(
     };
     let t = trim(plant, mach, altitude).map_err(|e| format!("the plant: {e}"))?;
     let (a, b) = linearize(plant, &t.x, &t.u).map_err(|e| format!("the plant's linearization: {e}"))?;
-    let (cont, samp) = match actuators {
+    let (cont, samp) = match build {
         None => {
             let cont = LoopModel::new(&a, &b, &k, n_int)?;
             let samp = cont.sampled(a.nrows(), step)?;
             (cont, samp)
         }
-        Some(act) => (
-            super::actuated::continuous(&a, &b, &k, n_int, act)?,
-            super::actuated::sampled(&a, &b, &k, n_int, act, step)?,
-        ),
+        Some(build) => build(&a, &b, &k, n_int)?,
     };
     Ok(Report {
         design: model_name(design_model),
