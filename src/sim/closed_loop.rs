@@ -20,8 +20,6 @@ use super::verdict::{Reference, VerdictRule, scaled_error};
 use crate::analysis::Lqr;
 use crate::model::{Input, ModelError, State, Vehicle};
 
-pub use super::integrator::SCALE as STATE_SCALE;
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Ordering {
     GaussSeidel,
@@ -125,7 +123,7 @@ impl Default for SimConfig {
     }
 }
 
-pub use super::verdict::Verdict;
+use super::verdict::Verdict;
 
 /// One row per communication point; `inputs[k]` is the plant's input applied from `times[k]` on
 /// (with actuators: their output).

@@ -86,6 +86,11 @@ const fn resolve(name: &str, n: usize, flexible: bool) -> Option<Var> {
     None
 }
 
+/// LqrRigid's description (generated from `modelDescription/LqrRigid.xml`).
+pub static INFO_RIGID: ModelInfo<Var> = crate::fmi::generated::lqr_rigid::model_info!(resolve_rigid);
+/// LqrFlexible's description (generated from `modelDescription/LqrFlexible.xml`).
+pub static INFO_FLEXIBLE: ModelInfo<Var> = crate::fmi::generated::lqr_flexible::model_info!(resolve_flexible);
+
 /// `LqrRigid.xml` names (compile-time, see build.rs).
 pub const fn resolve_rigid(name: &str) -> Option<Var> {
     resolve(name, 5, false)
@@ -109,8 +114,8 @@ impl ControllerSettings {
     pub fn new(flexible: bool) -> Self {
         ControllerSettings {
             params: if flexible { Params::default() } else { Params::rigid() },
-            mach0: crate::sim::scenario::DESIGN_MACH,
-            h0: crate::sim::scenario::DESIGN_ALTITUDE,
+            mach0: crate::sim::start::DESIGN_MACH,
+            h0: crate::sim::start::DESIGN_ALTITUDE,
             weights: Weights::default(),
             limits: LIMIT_DEFAULTS,
         }
@@ -154,7 +159,7 @@ impl ControllerSlave {
     }
 
     fn info(&self) -> &'static ModelInfo<Var> {
-        if self.flexible { &crate::fmi::generated::lqr_flexible::INFO } else { &crate::fmi::generated::lqr_rigid::INFO }
+        if self.flexible { &INFO_FLEXIBLE } else { &INFO_RIGID }
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
@@ -181,7 +186,7 @@ fn bad(name: &str, value: impl std::fmt::Display, allowed: &str) -> SlaveError {
 fn check_settings(c: &ControllerSettings) -> Result<()> {
     // The run settings' ranges (crate::settings), in the FMU's variable names.
     use crate::settings::{Spelling, check_altitude, check_mach};
-    let fmu = |e: crate::sim::scenario::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
+    let fmu = |e: crate::settings::ScenarioError| SlaveError::error(e.message(Spelling::Fmu));
     check_mach(c.mach0).map_err(fmu)?;
     check_altitude(c.h0).map_err(fmu)?;
     c.weights.validate().map_err(|e| SlaveError::error(e.to_string()))?;

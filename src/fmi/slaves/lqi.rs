@@ -45,7 +45,8 @@ use crate::analysis::schedule::{Schedule, grid_range};
 use crate::fmi::description::{ModelInfo, VarType, position, str_eq};
 use crate::fmi::slave::{Kind, ModelExchange, Result, Slave, SlaveError, VarMeta, decode};
 use crate::model::{Input, Params, STATE_NAMES, State, Vehicle};
-use crate::sim::tracking::{Law, LqiController, check_reference};
+use crate::sim::command::check_reference;
+use crate::sim::tracking::{Law, LqiController};
 
 /// The largest design grid the FMU designs (at ~1 ms per point, a few seconds).
 pub const MAX_GRID_POINTS: usize = 2500;
@@ -237,9 +238,12 @@ impl Default for LqiSlave {
     }
 }
 
+/// LqiScheduled's description (generated from `modelDescription/LqiScheduled.xml`).
+pub static INFO: ModelInfo<Var> = crate::fmi::generated::lqi_scheduled::model_info!(resolve);
+
 impl LqiSlave {
     fn info(&self) -> &'static ModelInfo<Var> {
-        &crate::fmi::generated::lqi_scheduled::INFO
+        &INFO
     }
 
     fn var(&self, ty: VarType, vr: u32) -> Result<Var> {
