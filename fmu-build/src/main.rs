@@ -19,6 +19,10 @@
 //!
 //! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
 
+mod actuated;
+mod parts;
+
+use parts::{connectors, controller_params, plant_params, ssv};
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::fmt::Write as _;
@@ -28,14 +32,13 @@ use waverider::analysis::lqi::IntegralWeights;
 use waverider::analysis::schedule::{Schedule, default_grid};
 use waverider::analysis::{Weights, design};
 use waverider::model::{INPUT_NAMES, Params, STATE_NAMES, Vehicle};
-use waverider::settings::ranges::PERTURBATION_NAMES;
-use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::tracking::{OUTPUT_LIMITS, TrackingScenario};
 use waverider::sim::{Scenario, SimConfig};
 
 type R<T> = Result<T, Box<dyn std::error::Error>>;
 
-const FMUS: [(&str, &str); 5] = [
+const FMUS: [(&str, &str); 6] = [
     ("HypersonicVehicle", "Flexible air-breathing hypersonic vehicle plant (11 states, inputs phi and delta_e)."),
     ("LqrRigid", "LQR controller designed on the rigid (5-state) model."),
     ("LqrFlexible", "LQR controller designed on the flexible (11-state) model."),
@@ -44,6 +47,10 @@ const FMUS: [(&str, &str); 5] = [
         "Gain-scheduled LQI tracking controller (integral action on v and h, scheduled on the reference).",
     ),
     ("Command", "Reference generator: a step-and-hold profile of up to 8 segments, rate-limited (v_ref, h_ref)."),
+    (
+        "Actuators",
+        "Actuators between controller and plant: elevator servo with position and rate limits, fuel-valve lag, input delay.",
+    ),
 ];
 
 struct Row {
@@ -243,6 +250,18 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
              inputs and outputs of LqrFlexible plus v_ref, h_ref: swapping is a drop-in change of the controller.</p>\n\
              <h2>Schedule at the defaults</h2>\n",
         );
+    } else if id == "Actuators" {
+        h.push_str(
+            "<p>The actuators of waverider::model::actuators (the code of `waverider simulate --actuator ...`, \
+             docs/actuators.md), placed between a controller and the HypersonicVehicle: inputs phi_cmd, delta_e_cmd, outputs phi, \
+             delta_e. Servo: the rate-limited second order d(delta_e_act)/dt = delta_e_act_dot, d(delta_e_act_dot)/dt = \
+             2 zeta omega (sat_R(omega/(2 zeta) (sat_P(delta_e_cmd) - delta_e_act)) - delta_e_act_dot), the output clipped to \
+             [servo_limit_min, servo_limit_max]; valve: d(phi_act)/dt = (phi_cmd - phi_act) / valve_tau; input_delay: the command held \
+             at t - input_delay drives them (an exact delay line). Co-Simulation: DoStep(t, h) holds the inputs over the step and the \
+             outputs after it are the actuators' at t + h; the actuators start at rest at the first command a step receives. Model \
+             Exchange: the same equations, refused with input_delay &gt; 0 (a delay is not an ODE); the states start at rest at the \
+             inputs of the end of initialization.</p>\n",
+        );
     } else if id == "Command" {
         h.push_str(
             "<p>The reference generator of waverider's tracking loop (waverider::sim::command, the code of `waverider simulate \
@@ -291,6 +310,7 @@ fn fmi3_xml(id: &str) -> &'static str {
         "LqrRigid" => lqr_rigid::FMI3_XML,
         "LqiScheduled" => lqi_scheduled::FMI3_XML,
         "Command" => command::FMI3_XML,
+        "Actuators" => actuators::FMI3_XML,
         _ => lqr_flexible::FMI3_XML,
     }
 }
@@ -324,46 +344,6 @@ fn package(id: &str, what: &str, lib: &Path, out: &Path, results: &str, fmi3: bo
     z.write_all(include_bytes!("../../LICENSE"))?;
     z.finish()?;
     Ok(path)
-}
-
-/// The closed loop's parameter bindings: the nominal scenario (`waverider::sim::scenario`),
-/// Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad, the flexible plant.
-fn plant_params() -> Vec<(&'static str, &'static str, String)> {
-    let mut p = vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))];
-    for (name, v) in PERTURBATION_NAMES.iter().zip(NOMINAL_PERTURBATION) {
-        if v != 0.0 {
-            p.push((name, "Real", format!("{v:?}")));
-        }
-    }
-    p.push(("modes", "Integer", Params::default().modes.to_string()));
-    p
-}
-
-fn controller_params() -> Vec<(&'static str, &'static str, String)> {
-    vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))]
-}
-
-fn ssv(name: &str, params: &[(&str, &str, String)]) -> String {
-    let mut x = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
-    );
-    for (n, ty, v) in params {
-        let _ = writeln!(x, "    <ssv:Parameter name=\"{n}\"><ssv:{ty} value=\"{v}\"/></ssv:Parameter>");
-    }
-    x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
-    x
-}
-
-fn connectors(outputs: &[&str], inputs: &[&str]) -> String {
-    let mut x = String::from("        <ssd:Connectors>\n");
-    for n in inputs {
-        let _ = writeln!(x, "          <ssd:Connector name=\"{n}\" kind=\"input\"><ssc:Real/></ssd:Connector>");
-    }
-    for n in outputs {
-        let _ = writeln!(x, "          <ssd:Connector name=\"{n}\" kind=\"output\"><ssc:Real/></ssd:Connector>");
-    }
-    x.push_str("        </ssd:Connectors>\n");
-    x
 }
 
 /// SSP 1.0 archive: SystemStructure.ssd, the two FMUs under resources/ and one .ssv per component.
@@ -631,7 +611,7 @@ fn run() -> R<()> {
             "HypersonicVehicle" => loops.clone(),
             "LqrRigid" => gain_table(false)?,
             "LqiScheduled" => schedule_table()?,
-            "Command" => String::new(),
+            "Command" | "Actuators" => String::new(),
             _ => gain_table(true)?,
         };
         for fmi3 in [false, true] {
@@ -645,5 +625,7 @@ fn run() -> R<()> {
     println!("wrote {}", write_osp(&out, "closed-loop-lqr-flexible", "LqrFlexible")?.display());
     println!("wrote {}", write_climb_ssp(&out)?.display());
     println!("wrote {}", write_climb_osp(&out)?.display());
+    println!("wrote {}", actuated::write_ssp(&out)?.display());
+    println!("wrote {}", actuated::write_osp(&out)?.display());
     Ok(())
 }

@@ -43,6 +43,7 @@ pub enum Kind {
     LqrFlexible = 3,
     LqiScheduled = 4,
     Command = 5,
+    Actuators = 6,
 }
 
 /// The attributes of a variable that decide where it may be set.

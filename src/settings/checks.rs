@@ -127,15 +127,22 @@ pub fn check_actuators(given: &[(String, f64)]) -> Result<Actuators, ScenarioErr
 /// at the end of initialization too).
 pub fn check_actuator_values(a: &Actuators) -> Result<(), ScenarioError> {
     for (i, v) in a.values().into_iter().enumerate() {
-        let r = &ACTUATOR_RANGES[i];
-        if !(r.contains(&v) && !(ACTUATOR_OPEN_BELOW[i] && v == *r.start())) {
-            return Err(invalid(Arg::Actuator(i), v, ACTUATOR_ALLOWED[i]));
-        }
+        check_actuator(i, v)?;
     }
     if a.servo_limit_min >= a.servo_limit_max {
         return Err(invalid(Arg::Actuator(3), a.servo_limit_min, "a lower position limit below servo_limit_max"));
     }
     Ok(())
+}
+
+/// The actuator parameter of index `i` in [`ACTUATOR_NAMES`] in its range ([`ACTUATOR_RANGES`]).
+pub fn check_actuator(i: usize, v: f64) -> Result<(), ScenarioError> {
+    let r = &ACTUATOR_RANGES[i];
+    if r.contains(&v) && !(ACTUATOR_OPEN_BELOW[i] && v == *r.start()) {
+        Ok(())
+    } else {
+        Err(invalid(Arg::Actuator(i), v, ACTUATOR_ALLOWED[i]))
+    }
 }
 
 /// The input delay is not an ODE: refused where the model must be one (`linearize`, `modes`,

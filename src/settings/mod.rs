@@ -40,8 +40,9 @@ pub mod ranges;
 pub mod table;
 
 pub use checks::{
-    ScenarioError, check_actuator_values, check_actuators, check_altitude, check_condition, check_config, check_grid,
-    check_horizon, check_mach, check_no_delay, check_perturbation, check_rate, check_tolerance, fmu_message,
+    ScenarioError, check_actuator, check_actuator_values, check_actuators, check_altitude, check_condition,
+    check_config, check_grid, check_horizon, check_mach, check_no_delay, check_perturbation, check_rate,
+    check_tolerance, fmu_message,
 };
 pub use ranges::{
     ALTITUDE, Applies, Arg, MACH_MIN, MAX_STEPS, PERTURBATION_NAMES, STEP_MAX, Spelling, TOLERANCE, WEIGHT_NAMES,

@@ -2,6 +2,7 @@
 //! description, knowing neither standard (the core in `crate::fmi::core` drives them through the
 //! `Slave` trait).
 
+pub mod actuators;
 pub mod command;
 pub mod controller;
 pub mod design_model;
@@ -25,7 +26,7 @@ pub struct Entry {
 }
 
 /// Every FMU of the library, in the order the refusal of an unknown GUID lists them.
-pub static REGISTRY: [Entry; 5] = [
+pub static REGISTRY: [Entry; 6] = [
     Entry {
         kind: Kind::Plant,
         model_identifier: generated::hypersonic_vehicle::MODEL_IDENTIFIER,
@@ -61,6 +62,13 @@ pub static REGISTRY: [Entry; 5] = [
         new: || Box::new(command::CommandSlave::default()),
         fmi3_variables: generated::command::FMI3_VARIABLES,
     },
+    Entry {
+        kind: Kind::Actuators,
+        model_identifier: generated::actuators::MODEL_IDENTIFIER,
+        guid: generated::actuators::GUID,
+        new: || Box::new(actuators::ActuatorsSlave::default()),
+        fmi3_variables: generated::actuators::FMI3_VARIABLES,
+    },
 ];
 
 /// The FMU of a GUID (FMI 2.0) or instantiation token (FMI 3.0, the same string).
@@ -79,7 +87,8 @@ mod registry_tests {
 
     #[test]
     fn every_kind_once_and_its_slave_is_of_that_kind() {
-        let kinds = [Kind::Plant, Kind::LqrRigid, Kind::LqrFlexible, Kind::LqiScheduled, Kind::Command];
+        let kinds =
+            [Kind::Plant, Kind::LqrRigid, Kind::LqrFlexible, Kind::LqiScheduled, Kind::Command, Kind::Actuators];
         assert_eq!(REGISTRY.len(), kinds.len());
         for k in kinds {
             assert_eq!(REGISTRY.iter().filter(|e| e.kind == k).count(), 1, "{k:?}");

@@ -1,0 +1,47 @@
+//! The parts of the SSP and OSP system files both `main.rs` and `actuated.rs` write: the plant's
+//! and the LQR controller's parameter bindings, an .ssv file, a component's connectors.
+
+use std::fmt::Write as _;
+use waverider::model::Params;
+use waverider::settings::ranges::PERTURBATION_NAMES;
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH, NOMINAL_PERTURBATION};
+
+/// The closed loop's parameter bindings: the nominal scenario (`waverider::sim::scenario`),
+/// Ma 8, 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad, the flexible plant.
+pub fn plant_params() -> Vec<(&'static str, &'static str, String)> {
+    let mut p = vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))];
+    for (name, v) in PERTURBATION_NAMES.iter().zip(NOMINAL_PERTURBATION) {
+        if v != 0.0 {
+            p.push((name, "Real", format!("{v:?}")));
+        }
+    }
+    p.push(("modes", "Integer", Params::default().modes.to_string()));
+    p
+}
+
+pub fn controller_params() -> Vec<(&'static str, &'static str, String)> {
+    vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))]
+}
+
+pub fn ssv(name: &str, params: &[(&str, &str, String)]) -> String {
+    let mut x = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
+    );
+    for (n, ty, v) in params {
+        let _ = writeln!(x, "    <ssv:Parameter name=\"{n}\"><ssv:{ty} value=\"{v}\"/></ssv:Parameter>");
+    }
+    x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
+    x
+}
+
+pub fn connectors(outputs: &[&str], inputs: &[&str]) -> String {
+    let mut x = String::from("        <ssd:Connectors>\n");
+    for n in inputs {
+        let _ = writeln!(x, "          <ssd:Connector name=\"{n}\" kind=\"input\"><ssc:Real/></ssd:Connector>");
+    }
+    for n in outputs {
+        let _ = writeln!(x, "          <ssd:Connector name=\"{n}\" kind=\"output\"><ssc:Real/></ssd:Connector>");
+    }
+    x.push_str("        </ssd:Connectors>\n");
+    x
+}

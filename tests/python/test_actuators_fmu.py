@@ -1,0 +1,96 @@
+"""The `Actuators` FMU (issue 26) through fmpy (FMI 2.0 and 3.0, Co-Simulation and Model Exchange)
+and its closed loop dist/ssp/closed-loop-lqr-flexible-actuated.ssp (and OSP) in libcosim and in
+fmpy's SSP runner. Needs `make fmus`.
+
+* Co-Simulation: a step of the commands, delayed by input_delay = 2.4 steps, against the servo's
+  and the valve's analytic step responses (omega^2 / (s^2 + 2 zeta omega s + omega^2), 1 / (1 + tau s)),
+  the rate limit raised so the servo stays linear: an independent reference.
+* Model Exchange: fmpy's CVode on the same step without the delay (ME refuses a delay).
+* The loop in libcosim equals the native loop with the same actuators and libcosim's convention
+  (`waverider simulate --ordering jacobi --first-input trim --actuator ...`), as test_cosim.py
+  does for the loop without actuators.
+"""
+import numpy as np
+import pytest
+from fmpy import simulate_fmu
+from fmpy.validation import validate_fmu
+
+from conftest import ROOT
+from test_cosim import DIST, NS, H, flex_trim, libcosim_run, native, verdict, bindings
+from waverider import fmu as fmu_loop
+
+U0 = (0.29133893595384003, 0.573798472756015)  # the design trim input, the inputs' start values
+DPHI, DDE = 0.02, 0.01
+T_STEP = 0.1
+OMEGA, ZETA, TAU_V = 50.0, 0.7, 0.05
+
+
+def analytic(t):
+    wd = OMEGA * np.sqrt(1 - ZETA**2)
+    s = np.where(t > 0, 1 - np.exp(-ZETA * OMEGA * t) * (np.cos(wd * t) + ZETA / np.sqrt(1 - ZETA**2) * np.sin(wd * t)), 0.0)
+    v = np.where(t > 0, 1 - np.exp(-np.maximum(t, 0) / TAU_V), 0.0)
+    return U0[0] + DPHI * v, U0[1] + DDE * s
+
+
+def step_input():
+    dt = np.dtype([("time", np.float64), ("phi_cmd", np.float64), ("delta_e_cmd", np.float64)])
+    return np.array([(0.0, *U0), (T_STEP, *U0), (T_STEP, U0[0] + DPHI, U0[1] + DDE), (2.0, U0[0] + DPHI, U0[1] + DDE)], dtype=dt)
+
+
+@pytest.mark.parametrize("fmi3", [False, True], ids=["fmi2", "fmi3"])
+def test_fmu_validates_and_its_cs_step_response_is_analytic(fmi3):
+    path = DIST / ("fmi3" if fmi3 else "") / "Actuators.fmu"
+    assert validate_fmu(str(path)) == []
+    tau = 2.4 * H
+    r = simulate_fmu(str(path), fmi_type="CoSimulation", stop_time=0.5, step_size=H, output_interval=H,
+                     input=step_input(), start_values={"input_delay": tau, "servo_rate_limit": 100.0},
+                     output=["phi", "delta_e", "phi_act", "delta_e_act"])
+    phi, de = analytic(r["time"] - T_STEP - tau)
+    assert np.max(np.abs(r["delta_e"] - de)) < 1e-7 * DDE * 100, np.max(np.abs(r["delta_e"] - de))
+    assert np.max(np.abs(r["phi"] - phi)) < 1e-7 * DPHI * 100, np.max(np.abs(r["phi"] - phi))
+    assert np.array_equal(r["phi"], r["phi_act"])
+
+
+def test_model_exchange_flies_the_same_equations_and_refuses_a_delay():
+    path = DIST / "Actuators.fmu"
+    r = simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.5, output_interval=H, input=step_input(),
+                     start_values={"servo_rate_limit": 100.0}, relative_tolerance=1e-10, output=["phi", "delta_e"])
+    phi, de = analytic(r["time"] - T_STEP)
+    assert np.max(np.abs(r["delta_e"] - de)) < 1e-6 * DDE * 100
+    assert np.max(np.abs(r["phi"] - phi)) < 1e-6 * DPHI * 100
+    with pytest.raises(Exception):
+        simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.1, start_values={"input_delay": 0.01})
+
+
+ACT_SSP = DIST / "ssp" / "closed-loop-lqr-flexible-actuated.ssp"
+
+
+@pytest.mark.parametrize("source", ["ssp", "osp"])
+def test_libcosim_actuated_loop_equals_the_native_loop(tmp_path, waverider, source):
+    from libcosimpy.CosimExecution import CosimExecution
+    if source == "ssp":
+        factory = lambda: CosimExecution.from_ssp_file(str(ACT_SSP), step_size=NS)  # noqa: E731
+    else:
+        factory = lambda: CosimExecution.from_osp_config_file(str(DIST / "osp" / "closed-loop-lqr-flexible-actuated"))  # noqa: E731
+    ok, end, t, x = libcosim_run(factory)
+    assert ok and end == 30_000_000_000
+    ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input",
+                 "trim", "--actuator", "input_delay=0")
+    err = np.max(np.abs(x - ref[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"libcosim ({source}) with actuators vs native: max |dx|/s = {err:.2e}")
+    assert err <= 1e-8, err
+    assert verdict(t, x, flex_trim(waverider)) == "converged"
+
+
+def test_fmpy_ssp_runner_starts_the_actuators_at_zero():
+    """fmpy's SSP runner starts every connector at 0.0 (test_cosim.py), so the Actuators receive
+    phi_cmd = delta_e_cmd = 0 on their first step and start at rest there: the rate-limited servo
+    then needs about 0.57 s to reach the trim deflection of 0.574 rad, and the plant leaves its
+    domain first (Discard). The native loop with fmpy's convention (--ordering jacobi --first-input
+    zero --actuator ...) leaves it too (at 0.235 s: a negative phi), so neither flies this start;
+    the two are not compared further (docs/actuators.md)."""
+    from fmpy.fmi1 import FMICallException
+    from fmpy.ssp.simulation import simulate_ssp
+    with pytest.raises(FMICallException) as e:
+        simulate_ssp(str(ACT_SSP), stop_time=2.0, step_size=H, parameter_set=bindings(ACT_SSP))
+    assert e.value.status == 2
