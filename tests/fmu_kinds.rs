@@ -1,6 +1,6 @@
 //! The state machine of every FMU kind through the C ABI (review of issue 12, finding 5): the
 //! FMI 2.0.5 §4.2.4 / §3.2.3 rules that `fmu_hardening` checks call by call on the plant, here
-//! for all five FMUs: a step before initialization, a fixed parameter after initialization, an
+//! for all six FMUs: a step before initialization, a fixed parameter after initialization, an
 //! input while stepping, a step at the wrong time, a Model Exchange call in Co-Simulation, a
 //! step after Terminate, Reset and a second initialization; in Model Exchange the number of
 //! continuous states (nx) and a NaN in fmi2SetContinuousStates (refused, the states unchanged).
@@ -9,16 +9,17 @@ mod common;
 use common::*;
 use fmi_sys::fmi2::*;
 use waverider::fmi::generated::{
-    command as cm, hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr,
+    actuators as ac, command as cm, hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr,
 };
 
 /// (model identifier, GUID, a fixed Real parameter, a Real input (none for the Command), nx).
-const KINDS: [(&str, &str, &str, Option<&str>, usize); 5] = [
+const KINDS: [(&str, &str, &str, Option<&str>, usize); 6] = [
     ("HypersonicVehicle", hv::GUID, "L_v", Some("phi"), 11),
     ("LqrRigid", lr::GUID, "L_v", Some("v"), 0),
     ("LqrFlexible", lf::GUID, "L_v", Some("v"), 0),
     ("LqiScheduled", lq::GUID, "mach_min", Some("v"), 2),
     ("Command", cm::GUID, "v0", None, 0),
+    ("Actuators", ac::GUID, "servo_omega", Some("phi_cmd"), 3),
 ];
 
 fn logged(p: &Inst, what: &str) -> bool {

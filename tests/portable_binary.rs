@@ -35,7 +35,7 @@ fn version(v: &str) -> Vec<u32> {
 
 #[test]
 fn glibc_floor_needed_and_exports() {
-    for (id, fmi3) in ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command"]
+    for (id, fmi3) in ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command", "Actuators"]
         .into_iter()
         .flat_map(|id| [(id, false), (id, true)])
     {

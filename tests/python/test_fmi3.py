@@ -26,7 +26,7 @@ import fmu3_loop  # noqa: E402
 from waverider import fmu as fmu_loop  # noqa: E402
 import waverider  # noqa: E402
 
-FMUS = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command"]
+FMUS = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command", "Actuators"]
 PLANT2 = str(fmu_loop.DIST / "HypersonicVehicle.fmu")
 PLANT3 = str(fmu3_loop.DIST3 / "HypersonicVehicle.fmu")
 ERROR, DISCARD = 3, 2
