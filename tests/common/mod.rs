@@ -8,7 +8,7 @@ use std::ffi::{CString, c_void};
 use std::path::PathBuf;
 use std::sync::{Mutex, OnceLock};
 use waverider::fmi::generated::{
-    command as cm, hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr,
+    actuators as ac, command as cm, hypersonic_vehicle as hv, lqi_scheduled as lq, lqr_flexible as lf, lqr_rigid as lr,
 };
 
 // ---- host logger: every FMU log line, tagged with the instance name -------------------------
@@ -105,6 +105,7 @@ impl Inst {
             "LqrRigid" => lr::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
             "LqiScheduled" => lq::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
             "Command" => cm::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
+            "Actuators" => ac::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
             _ => lf::VARIABLES.iter().map(|v| (v.name, v.vr)).collect(),
         };
         vars.iter().find(|(n, _)| *n == name).unwrap_or_else(|| panic!("{name}")).1
