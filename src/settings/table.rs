@@ -151,6 +151,13 @@ pub const SIMULATE_SETTINGS: &[SettingInfo] = &[
         default: "flexible",
         applies: "lqi-scheduled",
     },
+    SettingInfo {
+        arg: Arg::Actuators,
+        value: "NAME=VALUE",
+        range: "repeatable; names and ranges in docs/actuators.md",
+        default: "none (off)",
+        applies: "all",
+    },
 ];
 
 /// The table of docs/cli.md of [`SIMULATE_SETTINGS`] (Markdown).
