@@ -162,10 +162,16 @@ impl Slave for ActuatorsSlave {
     }
 
     fn set_integer(&mut self, vrs: &[u32], _values: &[i32]) -> Result<()> {
+        if vrs.is_empty() {
+            return Ok(());
+        }
         Err(SlaveError::error(format!("unknown Integer value reference {}", vrs.first().copied().unwrap_or(0))))
     }
 
     fn set_boolean(&mut self, vrs: &[u32], _values: &[bool]) -> Result<()> {
+        if vrs.is_empty() {
+            return Ok(());
+        }
         Err(SlaveError::error(format!("unknown Boolean value reference {}", vrs.first().copied().unwrap_or(0))))
     }
 
