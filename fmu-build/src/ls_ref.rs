@@ -448,8 +448,50 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
             let sets = vec![("profile.ssv", "a two-segment profile inside the first second".to_string(), set)];
             (vec![smoke], sets)
         }
+        "Actuators" => {
+            let (input, reference) = actuators_reference()?;
+            let smoke = Experiment {
+                name: "smoke-test",
+                purpose: "smoke-test",
+                description: "the design trim command, stepped by +0.05 (phi_cmd) and +0.1 rad (delta_e_cmd) at \
+                              0.2 s, for 1 s (the servo's rate limit binds, the valve lags)"
+                    .into(),
+                parameter_set: "default.ssv",
+                stop: 1.0,
+                tolerance: 1e-9,
+                input: Some(input),
+                reference,
+                made_by: "waverider::sim::actuators::ActuatorLoop::step over each step with the default parameters \
+                          (the native loop's actuators; fmu-build, fmu-build/src/ls_ref.rs)",
+            };
+            (vec![smoke], vec![])
+        }
         other => return Err(format!("no experiments for {other}").into()),
     })
+}
+
+/// The Actuators' smoke test: the commands (the design trim input, stepped at 0.2 s) and the
+/// Co-Simulation outputs the library's actuator loop gives on them (at rest at the first
+/// command, then after each step from t_k the output at t_k + h).
+fn actuators_reference() -> R<(Table, Table)> {
+    let trim = waverider::analysis::trim(&Vehicle::new(Params::default())?, DESIGN_MACH, DESIGN_ALTITUDE)?;
+    let p = waverider::model::actuators::Actuators::default();
+    let times: Vec<f64> = (0..=200).map(|k| k as f64 * STEP).collect();
+    let cmds: Vec<Input> = times
+        .iter()
+        .map(|&t| if t < 0.2 - 1e-12 { trim.u } else { Input::new(trim.u[0] + 0.05, trim.u[1] + 0.1) })
+        .collect();
+    let mut act = waverider::sim::actuators::ActuatorLoop::new(p);
+    let mut us = vec![p.output(&p.rest(&cmds[0]))];
+    for k in 0..times.len() - 1 {
+        act.step(times[k], &cmds[k], STEP);
+        us.push(act.output());
+    }
+    let input = Table {
+        columns: vec!["time".into(), "phi_cmd".into(), "delta_e_cmd".into()],
+        rows: times.iter().zip(&cmds).map(|(t, u)| vec![*t, u[0], u[1]]).collect(),
+    };
+    Ok((input, outputs_table(&times, &us)))
 }
 
 fn kind_of(id: &str) -> R<Kind> {
@@ -459,6 +501,7 @@ fn kind_of(id: &str) -> R<Kind> {
         "LqrFlexible" => Kind::LqrFlexible,
         "LqiScheduled" => Kind::LqiScheduled,
         "Command" => Kind::Command,
+        "Actuators" => Kind::Actuators,
         other => return Err(format!("unknown FMU {other}").into()),
     })
 }

@@ -64,6 +64,8 @@ pub enum Kind {
     LqiScheduled = 4,
     /// Command, the reference generator.
     Command = 5,
+    /// Actuators, the elevator servo, fuel valve and input delay.
+    Actuators = 6,
 }
 
 /// The attributes of a variable that decide where it may be set.

@@ -62,7 +62,7 @@ pub(crate) enum Command {
     Linearize(crate::linearize::LinearizeArgs),
     /// Open-loop eigenvalues with damping, natural frequency and mode name
     #[command(after_help = concat!(point!(), book!()))]
-    Modes,
+    Modes(crate::modes::ModesArgs),
     /// LQR (or --integral LQI) gain, u = u* + K (x - x*), and closed-loop eigenvalues
     #[command(after_help = concat!(point!(), weights!(), book!()))]
     Lqr(crate::lqr::LqrArgs),
