@@ -7,7 +7,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
+.PHONY: all demo test fmus bench bench-campaign-large clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check
 
 all: demo
 
@@ -114,6 +114,12 @@ check-leaks: fmus
 bench: fmus
 	$(CARGO) bench --bench model --bench fmu
 	$(PY) examples/bench_fmpy_loop.py
+	$(PY) examples/bench_campaign.py
+
+# The campaign's 10^5-run measurement (issue 27): 50 000 samples x 2 controllers, native engine, 2
+# workers, peak resident memory per process; most of an hour, so not part of `make bench`.
+bench-campaign-large: fmus python-package
+	$(PY) examples/bench_campaign.py --large 50000
 
 clean:
 	$(CARGO) clean

@@ -185,7 +185,8 @@ def closed_loop(controller: str, plant_modes: int = 3, step: Optional[float] = N
 
 
 def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: bool = False,
-        command: Optional[Any] = None, keep_from: Optional[float] = None) -> dict[str, Any]:
+        command: Optional[Any] = None, keep_from: Optional[float] = None,
+        reduce: Optional[Callable[[npt.NDArray[np.float64]], Any]] = None) -> dict[str, Any]:
     """The Gauss-Seidel loop on two initialized instances (see closed_loop), with the
     communication points of `waverider simulate` (the library's: ``_step_count`` steps, the last
     one ``_last_step_length``, shorter where h does not divide T, stamped T). With
@@ -203,7 +204,12 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
     keep_from on). The verdict (:func:`judge`) of the kept rows is that of all rows when keep_from
     is at most the start of the rule's early window (T - 2 w): the windows, the end state, the
     peak |alpha - alpha*| and the divergence (the last row: the run stops at the threshold) are
-    all among them. :func:`judged_rows_from` gives that time."""
+    all among them. :func:`judged_rows_from` gives that time.
+
+    `reduce` (called with the plant's trim x*, as in the result) makes the object each row goes
+    to instead of the rows, as ``push(t, x, v_ref, h_ref)`` (x the 11 states; the references NaN
+    without a command): the campaign's ``waverider._native._RunReducer``, which keeps only what
+    the verdicts read. The result then has no rows and ``reduced``, that object."""
     if keep_from is not None and not stop_at_threshold:
         raise ValueError("keep_from needs stop_at_threshold: a divergence before keep_from would be dropped")
     n = _native._step_count(duration, step)
@@ -221,6 +227,8 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
     x = np.array(plant.slave.getReal(x_vr))
     v, a, e1, e2, e3, h0 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim", "h0"])
     x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
+    reducer = reduce(x_trim) if reduce is not None else None
+    nan = float("nan")
     for k in range(n + 1):
         t = duration if k == n else k * step
         h = _native._last_step_length(duration, step, t, k + 1 == n)
@@ -228,10 +236,13 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
         ctrl.slave.setReal(c_in, list(x) + (r if tracks else []))
         ctrl.slave.doStep(t, h)  # also at the last point: its output is that row's input
         u = ctrl.slave.getReal(c_out)
-        row = np.concatenate([[t], x, u, r])
-        if keep_from is None or t >= keep_from:
+        if reducer is not None:
+            reducer.push(t, x.tolist(), r[0] if r else nan, r[1] if r else nan)
+        elif keep_from is None or t >= keep_from:
+            row = np.concatenate([[t], x, u, r])
             rows.append(row)
         else:
+            row = np.concatenate([[t], x, u, r])
             if before is not None and (peak is None or (not np.isnan(peak[2])
                                                         and not abs(before[2] - x_trim[1]) <= abs(peak[2] - x_trim[1]))):
                 peak = before  # NaN (the peak from then on), or larger than the kept peak
@@ -253,7 +264,10 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
             break
         x = np.array(plant.slave.getReal(x_vr))
     head = [p for p in (peak, before) if p is not None]
-    return {"rows": np.array(head + rows), "x_trim": x_trim, "discard": discard}
+    out = {"rows": np.array(head + rows), "x_trim": x_trim, "discard": discard}
+    if reducer is not None:
+        out["reduced"] = reducer
+    return out
 
 
 def judged_rows_from(duration: float) -> float:

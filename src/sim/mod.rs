@@ -3,11 +3,13 @@
 //! communication step, the plant integrated over each hold interval and restarted at every
 //! communication point.
 
+pub mod campaign;
 pub mod closed_loop;
 pub mod command;
 pub mod integrator;
 pub mod scenario;
 pub mod start;
+pub mod stream;
 pub mod tracking;
 pub mod verdict;
 

@@ -38,10 +38,10 @@ use super::closed_loop::{Ordering, SimConfig, SimResult, simulate_with};
 pub use super::command::check_reference;
 use super::command::{Command, Segment, Shaping};
 use super::start::{StartError, start_state};
+use super::stream::ReferencePath;
 use super::verdict::{Reference, VerdictRule, nan_max, scaled_error};
 use crate::analysis::lqi::{IntegralWeights, Lqi, design_lqi};
 use crate::analysis::schedule::{Schedule, default_grid, scheduling_mach};
-use crate::analysis::trim::trim_from;
 use crate::analysis::{Trim, Weights};
 use crate::model::{Input, Params, State, Vehicle};
 use crate::settings::checks::ScenarioError;
@@ -336,19 +336,11 @@ impl VerdictReference {
     }
 }
 
-/// Spacing [s] of the plant trims along the reference from which [`reference_path`]
-/// interpolates x_r(t). The rate-limited reference is piecewise linear in time and the trim
-/// smooth in (v, h), so linear interpolation over 1 s is exact to well below the verdict's
-/// resolution (the trim's α moves by 7.2e-3 rad from Ma 7.5 / 25 km to Ma 8.5 / 27 km, about
-/// 5e-5 rad per second of scenario (b)'s 155 s of shaping; tests/tracking.rs checks x_r against a
-/// direct trim mid-ramp).
-pub const REFERENCE_TRIM_SPACING: f64 = 1.0;
+pub use super::stream::REFERENCE_TRIM_SPACING;
 
-/// The plant's trim x_r(t_k) at the reference (v_ref[k], h_ref[k]) of each row, with v and h
-/// exactly the reference: trims by continuation ([`trim_from`]) from `start` (the trim at the
-/// first row's reference) at rows [`REFERENCE_TRIM_SPACING`] apart and at the last row, a row
-/// whose reference equals the previous trim's reusing it, linear in time in between. Err names
-/// the reference where the plant has no trim.
+/// The plant's trim x_r(t_k) at the reference (v_ref[k], h_ref[k]) of each row: the stream
+/// [`ReferencePath`] over the whole trajectory (its docs give the rule). Err names the reference
+/// where the plant has no trim.
 pub fn reference_path(
     plant: &Vehicle,
     start: &Trim,
@@ -357,40 +349,12 @@ pub fn reference_path(
     h_ref: &[f64],
 ) -> Result<Vec<State>, String> {
     let len = times.len().min(v_ref.len()).min(h_ref.len());
-    if len == 0 {
-        return Ok(vec![]);
-    }
-    let mut samples: Vec<(usize, State)> = vec![(0, start.x)];
-    let mut last = start.clone();
-    let mut last_ref = (v_ref[0], h_ref[0]);
-    for k in 1..len {
-        if !(times[k] - times[samples[samples.len() - 1].0] >= REFERENCE_TRIM_SPACING - 1e-9 || k == len - 1) {
-            continue;
-        }
-        if (v_ref[k], h_ref[k]) != last_ref {
-            let mach = scheduling_mach(v_ref[k], h_ref[k])?;
-            last = trim_from(plant, mach, h_ref[k], &last).map_err(|e| {
-                format!(
-                    "no plant trim at the reference v_ref = {:.3} m/s, h_ref = {:.1} m (t = {:.3} s): {e}",
-                    v_ref[k], h_ref[k], times[k]
-                )
-            })?;
-            last_ref = (v_ref[k], h_ref[k]);
-        }
-        samples.push((k, last.x));
-    }
     let mut path = Vec::with_capacity(len);
-    for pair in samples.windows(2) {
-        let ((ka, xa), (kb, xb)) = (pair[0], pair[1]);
-        for k in ka..kb {
-            let w = (times[k] - times[ka]) / (times[kb] - times[ka]);
-            path.push(xa * (1.0 - w) + xb * w);
-        }
+    let mut stream = ReferencePath::new(plant.clone(), start);
+    for k in 0..len {
+        stream.push(times[k], v_ref[k], h_ref[k], (), &mut |(), x| path.push(x))?;
     }
-    path.push(samples[samples.len() - 1].1);
-    for (k, x) in path.iter_mut().enumerate() {
-        (x[0], x[3]) = (v_ref[k], h_ref[k]);
-    }
+    stream.finish(&mut |(), x| path.push(x))?;
     Ok(path)
 }
 

@@ -8,10 +8,13 @@ In each, every (sample, controller) is present exactly once and the values are b
 to a fault-free campaign with the same seed. Small runs (10 s flights) keep the module short.
 (d) the client and the workers killed with SIGKILL during long runs: no run process outlives
 its worker; and a long flight's memory does not grow with its horizon.
+
+Each campaign test runs for both engines (`engine` in the spec: native and fmu), with tasks of 3
+samples (WAVERIDER_CAMPAIGN_BLOCK), so a killed worker loses a block; and the two engines'
+fault-free campaigns are the same rows.
 """
 import contextlib
 import json
-import math
 import os
 import pathlib
 import signal
@@ -115,10 +118,15 @@ def cluster(tmp_path_factory):
         c.close()
 
 
+@pytest.fixture(scope="module", params=["native", "fmu"])
+def engine(request):
+    return request.param
+
+
 @pytest.fixture(scope="module")
-def spec(tmp_path_factory):
+def spec(tmp_path_factory, engine):
     p = tmp_path_factory.mktemp("spec") / "faults.toml"
-    p.write_text(SPEC)
+    p.write_text(f'engine = "{engine}"\n' + SPEC)
     return p
 
 
@@ -130,8 +138,9 @@ DELAYS = {"WAVERIDER_CAMPAIGN_FAULT": ",".join(f"delay:{i}:LqrFlexible" for i in
 def campaign(cluster, spec, out, *extra, env=None):
     cmd = [sys.executable, "-m", "waverider.campaign", "--spec", str(spec), "--runs", str(RUNS), "--scheduler",
            cluster.address, "--out", str(out), "--quiet", *extra]
-    # Batches every 0.2 s, so that "a third landed" is seen while the rest is still running.
-    return cmd, dict(os.environ, WAVERIDER_CAMPAIGN_BATCH_SECONDS="0.2", **(env or {}))
+    # Batches every 0.2 s, so that "a third landed" is seen while the rest is still running;
+    # blocks of 3 samples per task.
+    return cmd, dict(os.environ, WAVERIDER_CAMPAIGN_BATCH_SECONDS="0.2", WAVERIDER_CAMPAIGN_BLOCK="3", **(env or {}))
 
 
 def run(cluster, spec, out, *extra, env=None):
@@ -186,8 +195,11 @@ def exactly_once(df):
     assert set(pairs) == {(i, c) for i in range(RUNS) for c in ("LqrRigid", "LqrFlexible")}
 
 
+REFERENCES = {}
+
+
 @pytest.fixture(scope="module")
-def reference(cluster, spec, tmp_path_factory):
+def reference(cluster, spec, engine, tmp_path_factory):
     """The fault-free campaign."""
     out = tmp_path_factory.mktemp("reference")
     run(cluster, spec, out)
@@ -196,6 +208,11 @@ def reference(cluster, spec, tmp_path_factory):
     # A campaign worth comparing: the rigid gain loses the plants in 10 s, the flexible one keeps
     # them (bounded: 10 s is too short to have settled), no failed run.
     assert set(df["verdict"]) == {"diverged", "bounded"}, df["verdict"].value_counts()
+    assert set(df["engine"]) == {engine}
+    # The other engine's fault-free campaign, if flown already, is the same rows.
+    for other, d in REFERENCES.items():
+        pd.testing.assert_frame_equal(df.drop(columns="engine"), d.drop(columns="engine"), check_exact=True)
+    REFERENCES[engine] = df
     return df
 
 
@@ -254,10 +271,11 @@ def test_client_killed_then_resume(cluster, spec, reference, tmp_path):
     assert f"{TOTAL} of {TOTAL} runs already landed, 0 to run" in r.stdout and "this session ran 0 on" in r.stdout
 
 
-def test_hang_crash_and_fmu_error_are_recorded(cluster, spec, reference, tmp_path):
+def test_hang_crash_and_fmu_error_are_recorded(cluster, spec, engine, reference, tmp_path):
     """A run that hangs (killed after --run-timeout), one whose process dies of a segmentation
-    fault and one the plant FMU fails with fmi2Error are rows with verdict timeout / error and
-    their message; every other run equals the fault-free campaign."""
+    fault and one the engine fails (the plant FMU's fmi2Error; natively a plant the library
+    refuses) are rows with verdict timeout / error and their message; every other run equals the
+    fault-free campaign."""
     cluster.ensure_workers(2)
     faults = {(2, "LqrFlexible"): "hang", (5, "LqrFlexible"): "crash", (7, "LqrRigid"): "error"}
     env = {"WAVERIDER_CAMPAIGN_FAULT": ",".join(f"{k}:{s}:{c}" for (s, c), k in faults.items())}
@@ -270,7 +288,8 @@ def test_hang_crash_and_fmu_error_are_recorded(cluster, spec, reference, tmp_pat
     hang, crash, err = (got.loc[k] for k in faults)
     assert hang["verdict"] == "timeout" and "no result within --run-timeout 4 s" in hang["reason"], hang
     assert crash["verdict"] == "error" and "died (signal SIGSEGV)" in crash["reason"], crash
-    assert err["verdict"] == "error" and "phi = -1 is not allowed" in err["reason"], err
+    why = "phi = -1 is not allowed" if engine == "fmu" else "ValueError: parameter m = -1 is not allowed"
+    assert err["verdict"] == "error" and why in err["reason"], err
     for row in (hang, crash, err):
         assert pd.isna(row["peak_alpha_error"]) and pd.isna(row["e_final"]) and pd.isna(row["diverged_at"])
     ref = reference.set_index(["sample", "controller"])
@@ -298,11 +317,12 @@ def flight_processes(marker):
     return found
 
 
-def test_killed_campaign_leaves_no_flight_running(spec, tmp_path):
+def test_killed_campaign_leaves_no_flight_running(spec, engine, tmp_path):
     """SIGKILL of the client and then of both workers while their run processes are busy, one
     in a run that does not end (the hang fault: as a hung native call, or a horizon too long to
-    wait for) and one flying a 400 s horizon: a few seconds later no run process of the campaign
-    is left (they are found by a marker in the workers' environment, which they inherit)."""
+    wait for) and one flying a 400 s horizon (4000 s natively, some 5 s of flight): a few seconds
+    later no run process of the campaign is left (they are found by a marker in the workers'
+    environment, which they inherit)."""
     marker = f"WAVERIDER_TEST_MARKER={uuid.uuid4().hex}"
     name, value = marker.split("=")
     (tmp_path / "cluster").mkdir()
@@ -310,7 +330,8 @@ def test_killed_campaign_leaves_no_flight_running(spec, tmp_path):
     try:
         c.ensure_workers(2)
         long_spec = tmp_path / "long.toml"
-        long_spec.write_text(spec.read_text().replace("duration = 10.0", "duration = 400.0")
+        horizon = "4000.0" if engine == "native" else "400.0"
+        long_spec.write_text(spec.read_text().replace("duration = 10.0", f"duration = {horizon}")
                              .replace('controllers = ["LqrRigid", "LqrFlexible"]', 'controllers = ["LqrFlexible"]'))
         trace = tmp_path / "trace.txt"
         cmd = [sys.executable, "-m", "waverider.campaign", "--spec", str(long_spec), "--runs", "2", "--scheduler",
@@ -346,17 +367,16 @@ def test_killed_campaign_leaves_no_flight_running(spec, tmp_path):
 
 
 def test_a_long_flight_keeps_only_what_its_verdict_needs():
-    """A 120 s regulate flight (24 000 steps) in the run process's own code (campaign.fly) keeps
-    its memory: the most Python allocates during the flight (tracemalloc, numpy included) stays
-    below 3 MB, where the rows of every step take 3.1 MB as one array alone (16 float64 each;
-    about 9 MB at the peak when every row is kept, 0.8 MB with the reduction, measured at 200 s:
-    15.4 and 0.78 MB); and the result is bit for bit that of the same flight judged on every
-    row."""
+    """A 120 s regulate flight (24 000 steps) of the FMU engine in the run process's own code
+    (campaign.fly) keeps its memory: the most Python allocates during the flight (tracemalloc,
+    numpy included) stays below 3 MB, where the rows of every step take 3.1 MB as one array alone
+    (16 float64 each; about 9 MB at the peak when every row is kept), as the rows go to the
+    library's reducer as they come (its verdict equals that of every row:
+    test_campaign_engines.py::test_the_reduction_equals_the_judgement_of_every_row)."""
     from waverider import campaign
-    from waverider import fmu as fmu_loop
 
     cache = {}
-    cfg = {"duration": 120.0, "step": 0.005, "scenario": "regulate"}
+    cfg = {"duration": 120.0, "step": 0.005, "scenario": "regulate", "engine": "fmu"}
     s = {"sample": 0, "m": 2010.0}
     campaign.fly(cache, s, "LqrFlexible", dict(cfg, duration=10.0))  # loads the FMUs
     try:
@@ -368,18 +388,9 @@ def test_a_long_flight_keeps_only_what_its_verdict_needs():
         # Flown to the horizon (the rows reduced), its peak |alpha - alpha*| near the start (the
         # 0.01 rad perturbation), far before the windows of the verdict.
         assert reduced["verdict"] in ("converged", "bounded") and reduced["peak_alpha_error"] > 0.009, reduced
-        every_row = fmu_loop.judged_rows_from
-        fmu_loop.judged_rows_from = lambda duration: -math.inf  # keeps every row
-        try:
-            full = campaign.fly(cache, s, "LqrFlexible", cfg)
-        finally:
-            fmu_loop.judged_rows_from = every_row
     finally:
         for f in cache.values():
             f.close()
-    assert reduced.keys() == full.keys()
-    for k in full:
-        assert repr(reduced[k]) == repr(full[k]), (k, reduced[k], full[k])
 
 
 def test_parent_watch_ends_an_orphaned_run_process(tmp_path):

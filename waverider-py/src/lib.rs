@@ -16,12 +16,13 @@
 //!
 //! The modules, by what they expose: [`vehicle`] (`Vehicle` with its batch forms, `Trim`,
 //! `Lqr`), [`simulate`] (`_simulate`, `validate_run`, `DEFAULTS`), [`envelope`], [`fmu`] (the
-//! helpers of `waverider.fmu`), [`errors`] (the exception classes) and [`convert`] (arrays,
+//! helpers of `waverider.fmu`), [`campaign`] (the campaign's native engine and run reducer), [`errors`] (the exception classes) and [`convert`] (arrays,
 //! JSON, keyword arguments). The registration below is the one place that names what the
 //! module `waverider._native` holds.
 
 #![allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
 
+mod campaign;
 mod convert;
 mod envelope;
 mod errors;
@@ -45,6 +46,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<vehicle::Vehicle>()?;
     m.add_class::<vehicle::Trim>()?;
     m.add_class::<vehicle::Lqr>()?;
+    m.add_class::<campaign::PyRunReducer>()?;
+    m.add_class::<campaign::NativeCampaign>()?;
     m.add("ModelError", py.get_type::<errors::ModelError>())?;
     m.add("NoTrimError", py.get_type::<errors::NoTrimError>())?;
     m.add("LqrError", py.get_type::<errors::LqrError>())?;

@@ -6,6 +6,7 @@ plant parameters, the scenario, the controllers, the horizon, the step and the s
 
     seed = 1
     scenario = "regulate"                  # or "track"
+    engine = "native"                      # or "fmu" (the same rows)
     controllers = ["LqrRigid", "LqrFlexible"]
     duration = 30.0                        # s; default: the scenario's (library)
     step = 0.005                           # s; default: the library's
@@ -18,7 +19,7 @@ plant parameters, the scenario, the controllers, the horizon, the step and the s
 Any plant parameter of MODEL.md §11 (its names: ``waverider.Vehicle().params``) and the plant
 FMU's start values ``mach0``, ``h0`` and ``dv0`` .. ``dtheta0`` can be given; the others keep the
 library's nominal values (for ``regulate`` the nominal scenario of ``waverider scenario --json``,
-for ``track`` its scenario (a)). ``--seed``, ``--controllers``, ``--scenario`` and
+for ``track`` its scenario (a)). ``--seed``, ``--controllers``, ``--scenario``, ``--engine`` and
 ``--duration`` override the spec. A bad spec (an unknown key or parameter, an impossible
 distribution, a value outside the parameter's range, which is the library's: the plant FMU's
 fmi2SetReal check and, per sample, ``waverider.Vehicle``) is refused before any run with one
@@ -29,6 +30,14 @@ spec, one vector of ``--runs`` values (a fixed value draws nothing; a truncated 
 inverse CDF of one uniform draw). Sample id i is element i of every vector: the samples are a
 function of (spec, seed, runs) alone, so a resumed campaign, which must have the same three (the
 results directory records them), flies exactly the samples of an uninterrupted one.
+
+**Engines.** ``--engine native`` (spec key ``engine``; the default) flies each run with the
+library's loop (``waverider._native._NativeCampaign``: the FMUs' set-up and Gauss-Seidel loop
+restated on the library's types, the GIL released, the controllers designed once per run
+process); ``--engine fmu`` flies the FMUs in fmpy (``waverider.fmu.run``). Both give the same
+rows bit for bit (test_campaign_engines.py), plus the column ``engine``; the native engine needs no
+FMU but the plant's (the spec's range checks). The engine is not part of the campaign's record:
+``--resume`` may continue a campaign with the other engine.
 
 **Scenarios.** ``regulate``: each controller (designed at the nominal Ma 8 / 26 km model; it does
 not know the sample) flies the sampled plant from its own trim plus dv0 / dalpha0 (default +10 m/s,
@@ -61,7 +70,7 @@ fsync'ed, renamed into place and the directory fsync'ed; a run counts as done (p
 ``--resume``) only once its batch is on disk, so a crash loses at most the runs not yet written
 and never leaves a partial row. Columns: ``sample``, ``controller``, the spec's parameters,
 ``verdict``, ``diverged_at``, ``reason``, ``peak_alpha_error``, ``e_final`` (+ ``v_error``,
-``h_error`` for ``track``); the key is (sample, controller). ``DIR/campaign.json`` records the
+``h_error`` for ``track``), ``engine``; the key is (sample, controller). ``DIR/campaign.json`` records the
 campaign (spec, seed, runs), ``DIR/monte_carlo.csv`` is the sorted export (campaigns of at most
 10 000 runs) and ``DIR/monte_carlo.png`` the plot. ``--resume`` reads what is there and runs
 only the missing (sample, controller) pairs; without it an existing campaign is refused.
@@ -76,21 +85,31 @@ result: the client submits it again up to twice, then leaves its runs missing an
 status 3, so that ``--resume`` flies them. A lost client costs the runs not yet written
 (``--resume``). A child process never outlives its worker: it asks Linux for SIGKILL when the
 worker's thread that started it ends (``PR_SET_PDEATHSIG``, also when the worker is killed in
-the middle of a run), so a killed cluster leaves no flight running. A ``regulate`` run keeps
-only the rows its verdict reads (the rule's two windows at the horizon, the last row and the
-one of the largest |alpha - alpha*|: ``waverider.fmu.run``'s ``keep_from``), so its memory does
-not grow with the horizon; a ``track`` run keeps its rows (its verdict reads x(t) - x_r(t) at
-every one).
+the middle of a run), so a killed cluster leaves no flight running. Every run, of both
+engines and both scenarios, goes to the library's reducer row by row
+(``waverider._native._RunReducer``; ``sim::campaign``), which keeps only the rows the verdicts
+read (the rule's two windows at the horizon, the last row before them and the one of the
+largest |alpha - alpha*|) and, for ``track``, evaluates the reference path x_r(t) as the rows
+come (a row waits at most the 1 s to the path's next trim): a run's memory does not grow with
+the horizon, nor a worker's with the number of runs (no trajectory is returned to Python).
+
+**Tasks.** A Dask task flies a block of samples (each with every controller), one run per
+request to the worker's child process: one sample per task at first, then as many as fly in
+about ``TASK_SECONDS`` (2 s) by the seconds per sample measured so far (at most ``MAX_BLOCK``,
+and at least 4 tasks per worker left to share out). A lost worker costs its running block;
+a failed block's samples are submitted again one by one.
 
 Test-only hooks (environment of the client; forwarded to the workers with the tasks):
 ``WAVERIDER_CAMPAIGN_FAULT="KIND:SAMPLE:CONTROLLER[,...]"`` with KIND ``hang`` (the run
 sleeps in the child process, as a hung native call would), ``crash`` (a segmentation fault in the
-child process), ``error`` (the plant FMU is given an input it rejects, a real fmi2Error),
+child process), ``error`` (the plant FMU is given an input it rejects, a real fmi2Error; natively a
+plant the library refuses, m = -1, a real ValueError),
 ``delay`` (0.5 s of sleep before the run, which then flies as usual) or ``task`` (the Dask task of
 that sample raises in the worker, a failure of the cluster, not of a run); and
 ``WAVERIDER_CAMPAIGN_TRACE=FILE``: every run started is appended to FILE as one line
 ``session sample controller``. ``WAVERIDER_CAMPAIGN_BATCH_SECONDS`` (default 2) is the longest a
-completed run waits in the client before its batch is written.
+completed run waits in the client before its batch is written; ``WAVERIDER_CAMPAIGN_BLOCK=N``
+fixes the samples per task (instead of sizing the blocks from the measured run time).
 
 Dask: a LocalCluster with one single-threaded worker per core by default (--workers N), or an
 existing cluster with --scheduler ADDRESS. A progress bar on stderr (tqdm: runs done of total,
@@ -98,26 +117,28 @@ runs/s, ETA; --quiet turns it off); at the end a table of the verdict fractions 
 with 95 % Wilson intervals, and the throughput. examples/monte_carlo.py is a thin wrapper.
 
 usage: python -m waverider.campaign [--spec FILE] [--runs N] [--workers K | --scheduler ADDR] [--seed S]
-       [--controllers A,B] [--scenario regulate|track] [--duration S] [--out DIR] [--resume] [--run-timeout S] [--quiet]
+       [--controllers A,B] [--scenario regulate|track] [--engine native|fmu] [--duration S] [--out DIR] [--resume]
+       [--run-timeout S] [--quiet]
 """
 # The package's modules, bottom up; none of them imports this file, which only re-exports their
 # names (the public ones in __all__; the private ones the tests and examples/bench_campaign.py
 # reach as `campaign._name`). _types: the shared types; spec: the specification and resolve();
 # sampling: the draws; worker: one flight, the child process and the Dask task; store: the results
 # directory; report: the summary table and plot; cli: main (__main__.py runs it).
-from ._types import Arrays, Campaign, CampaignKey, Distribution, Row, RunConfig, Sample
-from .spec import (CONTROLLERS, DEFAULT_SPEC, DISTRIBUTIONS, KNOWN_CONTROLLERS, SCENARIOS, SPEC_KEYS, START_PARAMS,
-                   SpecError, check_ranges, load_spec, model_parameter_names, parse_controllers, parse_distribution,
+from ._types import Arrays, Campaign, CampaignKey, Distribution, Engine, Row, RunConfig, Sample
+from .spec import (CONTROLLERS, DEFAULT_SPEC, DISTRIBUTIONS, ENGINES, KNOWN_CONTROLLERS, SCENARIOS, SPEC_KEYS, START_PARAMS,
+                   SpecError, check_ranges, load_spec, model_parameter_names, parse_controllers, parse_distribution, parse_engine,
                    parse_spec, resolve, scenario_defaults)
 from .sampling import draw, draw_arrays, sample
-from .worker import (PARENT_ENV, ChildStartError, Reply, failed_row, fly, run_sample, serve, _Child as _Child,
+from .worker import (PARENT_ENV, ChildStartError, Reply, failed_row, fly, run_block, run_sample, serve, _Child as _Child,
                      _fmu as _fmu, _no_trim as _no_trim, _watch_parent as _watch_parent)
 from .store import (CSV_LIMIT, MANIFEST, RESULTS, ResultStore, ResultsError, columns, export_csv, lock_campaign,
                     write_atomic)
 from .report import VERDICTS, Z95, plots, summary, wilson
-from .cli import RESUBMITS, main, _compare as _compare
+from .cli import MAX_BLOCK, RESUBMITS, TASK_SECONDS, main, _compare as _compare
 
-__all__ = ["CONTROLLERS", "KNOWN_CONTROLLERS", "SCENARIOS", "START_PARAMS", "DISTRIBUTIONS", "VERDICTS", "SPEC_KEYS",
+__all__ = ["CONTROLLERS", "KNOWN_CONTROLLERS", "ENGINES", "Engine", "parse_engine", "run_block", "TASK_SECONDS",
+           "MAX_BLOCK", "SCENARIOS", "START_PARAMS", "DISTRIBUTIONS", "VERDICTS", "SPEC_KEYS",
            "DEFAULT_SPEC", "RESULTS", "MANIFEST", "CSV_LIMIT", "RESUBMITS", "Z95", "Distribution", "Sample", "Row",
            "Arrays", "CampaignKey", "Campaign", "RunConfig", "Reply", "SpecError", "model_parameter_names",
            "parse_distribution", "parse_spec", "parse_controllers", "load_spec", "scenario_defaults", "resolve",

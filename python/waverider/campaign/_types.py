@@ -21,6 +21,8 @@ Row = dict[str, Any]
 Arrays = dict[str, npt.NDArray[Any]]
 #: The keys of a campaign, in the order of its record DIR/campaign.json.
 CampaignKey = Literal["runs", "seed", "scenario", "controllers", "duration", "step", "parameters"]
+#: How a campaign's runs are flown (:data:`ENGINES`): the library's loop or the FMUs in fmpy.
+Engine = Literal["native", "fmu"]
 
 
 class Campaign(TypedDict):
@@ -32,6 +34,7 @@ class Campaign(TypedDict):
     parameters: dict[str, Distribution]
     duration: float
     step: float
+    engine: str  # "native" or "fmu" (not part of the campaign's identity: both give the same rows)
 
 
 class _RunConfigRequired(TypedDict):
@@ -42,6 +45,7 @@ class _RunConfigRequired(TypedDict):
 
 class RunConfig(_RunConfigRequired, total=False):
     """What a worker needs besides the sample and the controller (sent with each task)."""
+    engine: str  # "native" (default) or "fmu"
     timeout: Optional[float]  # --run-timeout, s
     session: str  # the client's ResultStore session (trace lines)
     fault: Optional[str]  # WAVERIDER_CAMPAIGN_FAULT (test hook)

@@ -5,6 +5,7 @@ docstring (waverider/campaign/__init__.py)."""
 from __future__ import annotations
 
 import argparse
+import collections
 import json
 import os
 import pathlib
@@ -17,14 +18,20 @@ from waverider import fmu as fmu_loop
 from ._types import Campaign, CampaignKey, Row
 from .report import _plot_axis, plots, summary
 from .sampling import draw_arrays, sample
-from .spec import (DEFAULT_SPEC, SCENARIOS, SPEC_KEYS, SpecError, check_ranges, load_spec, parse_controllers,
-                   parse_spec, resolve)
+from .spec import (DEFAULT_SPEC, ENGINES, SCENARIOS, SPEC_KEYS, SpecError, check_ranges, load_spec,
+                   parse_controllers, parse_spec, resolve)
 from .store import (CSV_LIMIT, MANIFEST, RESULTS, ResultsError, ResultStore, _fsync_dir, columns, export_csv,
                     lock_campaign, write_atomic)
-from .worker import run_sample
+from .worker import run_block
 
 #: How often the client submits a sample's task again after the task itself failed (not a run).
 RESUBMITS = 2
+#: The seconds of flying a task aims at (its block of samples sized from the measured seconds per
+#: sample): long enough that Dask's per-task cost (a few ms) is small, short enough that a lost
+#: worker loses little and the last tasks end together.
+TASK_SECONDS = 2.0
+#: The most samples in one task.
+MAX_BLOCK = 256
 #: The keys of DIR/campaign.json, in its order.
 _MANIFEST_KEYS: tuple[CampaignKey, ...] = ("runs", "seed", "scenario", "controllers", "duration", "step", "parameters")
 
@@ -60,6 +67,8 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
     ap.add_argument("--seed", type=int, default=None, help="random seed (default: the spec's, else 1)")
     ap.add_argument("--controllers", default=None, help="comma-separated controllers (default: the spec's)")
     ap.add_argument("--scenario", default=None, choices=SCENARIOS, help="regulate or track (default: the spec's)")
+    ap.add_argument("--engine", default=None, help=f"how the runs are flown: {' or '.join(ENGINES)} (default: the "
+                    "spec's, else native)")
     ap.add_argument("--duration", type=float, default=None, help="horizon in s (default: the spec's, else the scenario's)")
     ap.add_argument("--out", default="out", help="output directory (default out)")
     ap.add_argument("--resume", action="store_true", help="continue the campaign in --out: run only the missing runs")
@@ -94,15 +103,17 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
     try:
         if from_record:  # checked like a spec file
             assert stored is not None
-            spec = parse_spec({k: stored[k] for k in SPEC_KEYS}, str(manifest_path))
+            spec = parse_spec({k: stored[k] for k in SPEC_KEYS if k in stored}, str(manifest_path))
         else:
             spec = load_spec(a.spec or DEFAULT_SPEC)
         controllers = parse_controllers(a.controllers) if a.controllers else None
         runs = a.runs if a.runs is not None else (stored["runs"] if a.resume and stored else 100)
-        camp = resolve(spec, runs, a.seed, controllers, a.scenario, a.duration)
+        camp = resolve(spec, runs, a.seed, controllers, a.scenario, a.duration, a.engine)
     except SpecError as e:
         ap.error(f"campaign spec {source}: {e}" if not str(e).startswith("--") else str(e))
-    names = ["HypersonicVehicle"] + camp["controllers"] + (["Command"] if camp["scenario"] == "track" else [])
+    # The plant FMU checks the spec's ranges (check_ranges); the fmu engine flies all of them.
+    names = ["HypersonicVehicle"] + ((camp["controllers"] + (["Command"] if camp["scenario"] == "track" else []))
+                                     if camp["engine"] == "fmu" else [])
     for name in names:
         if not (fmu_loop.DIST / f"{name}.fmu").exists():
             ap.error(f"{fmu_loop.DIST / (name + '.fmu')} is missing: run `make fmus` first")
@@ -148,7 +159,8 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
     todo = [(i, cs) for i, cs in todo if cs]
     total = camp["runs"] * len(camp["controllers"])
     session = store.session
-    cfg = {"duration": camp["duration"], "step": camp["step"], "scenario": camp["scenario"], "timeout": a.run_timeout,
+    cfg = {"duration": camp["duration"], "step": camp["step"], "scenario": camp["scenario"], "engine": camp["engine"],
+           "timeout": a.run_timeout,
            "session": session, "fault": os.environ.get("WAVERIDER_CAMPAIGN_FAULT"),
            "trace": os.environ.get("WAVERIDER_CAMPAIGN_TRACE")}
     if a.resume and landed is not None:
@@ -167,26 +179,45 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0")
         client = Client(cluster)
     workers = len(client.scheduler_info()["workers"]) if client is not None else 0
-    task = run_sample  # pickled by reference: waverider.campaign.worker.run_sample
+    task = run_block  # pickled by reference: waverider.campaign.worker.run_block
     bar = tqdm(total=total, initial=len(done), unit="run", desc=f"{workers} workers", file=sys.stderr,
                disable=a.quiet, smoothing=0.05)
     t0 = time.perf_counter()
     ran = 0
-    pending: dict[Future[list[Row]], tuple[int, list[str]]] = {}
+    # A task is a block of samples (each with its controllers still to run): one sample at first,
+    # then as many as fly in about TASK_SECONDS by the seconds per sample measured so far, and
+    # never so many that fewer than 4 tasks per worker are left to share out.
+    pending: dict[Future[tuple[list[Row], float]], list[tuple[int, list[str]]]] = {}
     tries: dict[int, int] = {}
     lost: dict[int, tuple[list[str], str]] = {}
-    it = iter(todo)
+    queue = collections.deque(todo)  # (sample, controllers) still to submit, in order; failed blocks return as singles
+    per_sample: Optional[float] = None  # measured seconds of flight per sample (of the tasks so far)
     window = max(16, 4 * workers)
+
+    fixed_block = int(os.environ.get("WAVERIDER_CAMPAIGN_BLOCK", "0") or 0)
+
+    def block_size() -> int:
+        if fixed_block > 0:
+            return fixed_block
+        if per_sample is None:
+            return 1
+        share = max(1, len(queue) // (4 * max(workers, 1)))
+        return max(1, min(MAX_BLOCK, share, int(TASK_SECONDS / max(per_sample, 1e-6))))
+
+    def submit(block: list[tuple[int, list[str]]]) -> None:
+        assert client is not None, "a cluster when there is work (todo)"
+        f = client.submit(task, [sample(arrays, i) for i, _ in block], _controllers_of(block), cfg, pure=False)
+        pending[f] = block
+
     try:
         while True:
-            while len(pending) < window:
-                nxt = next(it, None)
-                if nxt is None:
-                    break
-                i, cs = nxt
-                assert client is not None, "a cluster when there is work (todo)"
-                f = client.submit(task, sample(arrays, i), cs, cfg, pure=False)
-                pending[f] = (i, cs)
+            while len(pending) < window and queue:
+                n_block = block_size()
+                # A block's samples share their controllers (a resumed campaign may miss only some).
+                block = [queue.popleft()]
+                while len(block) < n_block and queue and queue[0][1] == block[0][1]:
+                    block.append(queue.popleft())
+                submit(block)
             if not pending:
                 break
             try:
@@ -195,25 +226,27 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
             except TimeoutError:
                 finished = ()
             for f in finished:
-                i, cs = pending.pop(f)
+                block = pending.pop(f)
                 try:
-                    rows = f.result()
+                    rows, seconds = f.result()
                 except Exception as e:
-                    # The task failed, not a run (run_sample returns a row for every failed run):
+                    # The task failed, not a run (run_block returns a row for every failed run):
                     # KilledWorker, a lost connection, a child that did not start. Never saved as
-                    # a result: resubmitted a bounded number of times, then left for --resume.
+                    # a result: each of its samples is submitted again alone, a bounded number of
+                    # times, then left for --resume.
                     why = f"{type(e).__name__}: {e}".splitlines()[0][:300]
-                    tries[i] = tries.get(i, 0) + 1
-                    left = [c for c in cs if (i, c) not in done]
-                    if tries[i] <= RESUBMITS and left:
-                        print(f"sample {i}: the task failed ({why}); submitted again ({tries[i]} of {RESUBMITS})",
-                              file=sys.stderr, flush=True)
-                        assert client is not None
-                        g = client.submit(task, sample(arrays, i), left, cfg, pure=False)
-                        pending[g] = (i, left)
-                    elif left:
-                        lost[i] = (left, why)
+                    for i, cs in block:
+                        tries[i] = tries.get(i, 0) + 1
+                        left = [c for c in cs if (i, c) not in done]
+                        if tries[i] <= RESUBMITS and left:
+                            print(f"sample {i}: the task failed ({why}); submitted again ({tries[i]} of {RESUBMITS})",
+                                  file=sys.stderr, flush=True)
+                            submit([(i, left)])
+                        elif left:
+                            lost[i] = (left, why)
                     continue
+                s_per = seconds / len(block)
+                per_sample = s_per if per_sample is None else 0.7 * per_sample + 0.3 * s_per
                 fresh = [r for r in rows if (r["sample"], r["controller"]) not in done]  # exactly once, whatever Dask does
                 done.update((r["sample"], r["controller"]) for r in fresh)
                 store.add(fresh)
@@ -253,6 +286,10 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
     if lost:
         _report_lost(lost, store)
         raise SystemExit(3)
+
+
+def _controllers_of(block: Sequence[tuple[int, list[str]]]) -> list[str]:
+    return list(block[0][1])
 
 
 def _report_lost(lost: Mapping[int, tuple[list[str], str]], store: ResultStore) -> None:

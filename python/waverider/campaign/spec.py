@@ -32,13 +32,17 @@ _RUN_CONTROLLER = {"LqrRigid": "rigid", "LqrFlexible": "flexible", "LqiScheduled
 #: A placeholder command that makes a tracking run's settings (its targets are the scenario's).
 _TRACK_COMMAND = "1:2400:26000"
 SCENARIOS = ("regulate", "track")
+#: How the runs are flown: "native", the library's loop (waverider._native._NativeCampaign, no
+#: FMU loaded for the flights), or "fmu", the FMUs in fmpy's Gauss-Seidel loop (waverider.fmu.run).
+#: Both give the same rows (tests/python/test_campaign_engines.py); the column ``engine`` says which.
+ENGINES = ("native", "fmu")
 #: The plant FMU's start values a spec may sample (besides the model parameters): the library's
 #: (mach0, h0 and the perturbation dv0 .. dtheta0 of ``waverider scenario --json``).
 START_PARAMS = tuple(fmu_loop.nominal_start_values())
 #: Distribution -> its keys.
 DISTRIBUTIONS = {"normal": ("mean", "sd"), "truncated_normal": ("mean", "sd", "low", "high"),
                  "uniform": ("low", "high"), "fixed": ("value",)}
-SPEC_KEYS = ("seed", "scenario", "controllers", "duration", "step", "parameters")
+SPEC_KEYS = ("seed", "scenario", "engine", "controllers", "duration", "step", "parameters")
 #: Today's campaign, shipped with the package (python/waverider/campaigns/default.toml;
 #: examples/campaigns/default.toml links to it).
 DEFAULT_SPEC = pathlib.Path(__file__).resolve().parent.parent / "campaigns" / "default.toml"
@@ -117,6 +121,8 @@ def parse_spec(raw: Any, source: str = "spec") -> dict[str, Any]:
         if raw["scenario"] not in SCENARIOS:
             raise SpecError("scenario", f"unknown scenario {raw['scenario']!r}; allowed: {', '.join(SCENARIOS)}")
         spec["scenario"] = raw["scenario"]
+    if "engine" in raw:
+        spec["engine"] = parse_engine(raw["engine"], "engine")
     if "controllers" in raw:
         spec["controllers"] = parse_controllers(raw["controllers"], "controllers")
     for k in ("duration", "step"):
@@ -143,6 +149,13 @@ def parse_spec(raw: Any, source: str = "spec") -> dict[str, Any]:
             raise SpecError(key, f"unknown parameter; allowed: {', '.join(known + list(discrete))}")
         spec["parameters"][name] = parse_distribution(key, d)
     return spec
+
+
+def parse_engine(v: Any, key: str = "--engine") -> str:
+    """The engine of a spec or of ``--engine``: one of :data:`ENGINES`."""
+    if v not in ENGINES:
+        raise SpecError(key, f"unknown engine {v!r}; allowed: {', '.join(ENGINES)}")
+    return str(v)
 
 
 def parse_controllers(v: Any, key: str = "--controllers") -> list[str]:
@@ -180,7 +193,7 @@ def scenario_defaults(scenario: str) -> dict[str, Any]:
 
 
 def resolve(spec: Mapping[str, Any], runs: int, seed: Optional[int] = None, controllers: Optional[list[str]] = None,
-            scenario: Optional[str] = None, duration: Optional[float] = None) -> Campaign:
+            scenario: Optional[str] = None, duration: Optional[float] = None, engine: Optional[str] = None) -> Campaign:
     """The campaign: the spec with the command line's overrides and the library's defaults."""
     c: dict[str, Any] = {"runs": int(runs), "seed": spec.get("seed", 1) if seed is None else seed,
                          "scenario": scenario or spec.get("scenario", "regulate"),
@@ -208,7 +221,8 @@ def resolve(spec: Mapping[str, Any], runs: int, seed: Optional[int] = None, cont
             cli_key = "--duration" if key == "duration" and duration is not None else key
             raise SpecError(cli_key, str(e).split(" ", 1)[1] if " " in str(e) else str(e)) from None
     return Campaign(runs=c["runs"], seed=c["seed"], scenario=c["scenario"], controllers=c["controllers"],
-                    parameters=c["parameters"], duration=c["duration"], step=c["step"])
+                    parameters=c["parameters"], duration=c["duration"], step=c["step"],
+                    engine=parse_engine(engine) if engine is not None else spec.get("engine", "native"))
 
 
 class _RangeCheck:

@@ -25,12 +25,13 @@ CSV_LIMIT = 10_000
 def columns(campaign: Campaign) -> list[str]:
     cols = ["sample", "controller", *campaign["parameters"], "verdict", "diverged_at", "reason", "peak_alpha_error",
             "e_final"]
-    return cols + (["v_error", "h_error"] if campaign["scenario"] == "track" else [])
+    return cols + (["v_error", "h_error"] if campaign["scenario"] == "track" else []) + ["engine"]
 
 
 def _schema(campaign: Campaign) -> pyarrow.Schema:
     import pyarrow as pa
-    types = {"sample": pa.int64(), "controller": pa.string(), "verdict": pa.string(), "reason": pa.string()}
+    types = {"sample": pa.int64(), "controller": pa.string(), "verdict": pa.string(), "reason": pa.string(),
+             "engine": pa.string()}
     for k, d in campaign["parameters"].items():
         types[k] = pa.int64() if isinstance(d.get("value"), int) else pa.float64()
     return pa.schema([(c, types.get(c, pa.float64())) for c in columns(campaign)])

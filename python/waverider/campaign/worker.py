@@ -1,12 +1,14 @@
 """One flight and the worker's child process (the package docstring's "Scenarios", "Verdicts" and
-"Faults"): :func:`fly` flies one (sample, controller) on cached FMU instances; :func:`serve` is the
-child process that flies them (started as ``from waverider.campaign import serve; serve()``),
-:class:`_Child` the worker's end of its pipe (length-prefixed pickles, a timeout per run) and
-:func:`run_sample` the Dask task, which never raises for a run."""
+"Faults"): :func:`fly` flies one (sample, controller) with the campaign's engine (natively, or on
+cached FMU instances) and reduces it to its row as it goes; :func:`serve` is the child process that
+flies them (started as ``from waverider.campaign import serve; serve()``), :class:`_Child` the
+worker's end of its pipe (length-prefixed pickles, a timeout per run) and :func:`run_block` the
+Dask task (a block of samples), which never raises for a run."""
 from __future__ import annotations
 
 import os
 import pickle
+import re
 import select
 import struct
 import subprocess
@@ -57,37 +59,110 @@ def _no_trim(params: Mapping[str, Any], start: Mapping[str, Any]) -> bool:
     return False
 
 
-def _reference_path(params: Mapping[str, Any], start: Mapping[str, Any],
-                    rows: npt.NDArray[np.float64]) -> npt.NDArray[np.float64] | str:
-    """x_r(t) of a track run (the library's reference path, as `waverider simulate --command`
-    judges against: the plant's trim at v_ref, h_ref of each row, columns 14 and 15), or the
-    reason why the plant has no trim along it (a str: the run then keeps the settle verdict)."""
-    import waverider
-    real, discrete = model_parameter_names()
-    veh = waverider.Vehicle(**{k: v for k, v in params.items() if k in real or k in discrete})
-    try:
-        return veh._reference_path(start["mach0"], start["h0"], rows[:, 0], rows[:, 14], rows[:, 15])
-    except waverider.NoTrimError as e:
-        return f"tracking verdict: {e}; the run keeps the settle verdict about its start trim"
+#: What a track run's row says when the plant has no trim along the reference (then the run keeps
+#: the settle verdict).
+_PATH_FAILED = "tracking verdict: {}; the run keeps the settle verdict about its start trim"
 
 
-def fly(cache: dict[str, fmu_loop.Fmu], sample: Sample, controller: str, cfg: RunConfig) -> Row:
-    """Fly one (sample, controller) on the cached FMU instances (loaded on first use, fmi2Reset
-    between runs); returns the result row. FMU errors propagate (the caller records them)."""
-    from fmpy.fmi1 import FMICallException
-    duration, step, scenario = cfg["duration"], cfg["step"], cfg["scenario"]
-    params = {k: v for k, v in sample.items() if k != "sample"}
+def _fmi_message(msg: str) -> str:
+    """An FMU's log line without the FMI function that logged it ("fmi2DoStep: ..."), so that a
+    row's reason is the library's message whichever engine flew the run."""
+    return re.sub(r"^fmi[23][A-Za-z]+: ", "", msg)
+
+
+def _blank(sample: Sample, controller: str, scenario: str, engine: str) -> Row:
     row: Row = dict(sample, controller=controller, verdict="", diverged_at=None, reason="", peak_alpha_error=None,
                     e_final=None)
     if scenario == "track":
         row.update(v_error=None, h_error=None)
+    row["engine"] = engine
+    return row
+
+
+def _judged(row: Row, out: Mapping[str, Any]) -> Row:
+    """The verdict columns of a flown run from its reduction (``waverider._native._RunReducer``'s
+    or ``_NativeCampaign.fly``'s answer): the one mapping both engines use."""
+    row["verdict"] = out["verdict"]
+    row["peak_alpha_error"] = out["peak_alpha_error"]
+    row["e_final"] = out["e_final"]  # regulate: from the plant's initial trim; track: from x_r(T)
+    if out["diverged_at"] is not None:
+        row["diverged_at"] = out["diverged_at"]
+        row["reason"] = out["reason"]
+    if out["path_error"] is not None:
+        row["reason"] = (row["reason"] + "; " if row["reason"] else "") + _PATH_FAILED.format(out["path_error"])
+    if "v_error" in row:
+        row["v_error"], row["h_error"] = out["v_error"], out["h_error"]
+    return row
+
+
+def _model_params(params: Mapping[str, Any]) -> dict[str, Any]:
+    real, discrete = model_parameter_names()
+    return {k: v for k, v in params.items() if k in real or k in discrete}
+
+
+def _apply_faults(cfg: RunConfig, sample_id: int, controller: str, error: Any) -> None:
+    """The test hooks of WAVERIDER_CAMPAIGN_FAULT (the package docstring); `error()` makes the
+    engine's own real error."""
+    for kind in _faults(cfg, sample_id, controller):
+        if kind == "hang":
+            time.sleep(1e6)
+        elif kind == "delay":
+            time.sleep(0.5)  # then flies as usual (the fault tests' way to keep a campaign running)
+        elif kind == "crash":
+            import ctypes
+            ctypes.string_at(0)  # a segmentation fault in this process
+        elif kind == "error":
+            error()
+
+
+def _native_engine(cache: dict[str, Any]) -> Any:
+    if "native" not in cache:
+        from waverider import _native
+        cache["native"] = _native._NativeCampaign()
+    return cache["native"]
+
+
+def fly(cache: dict[str, Any], sample: Sample, controller: str, cfg: RunConfig) -> Row:
+    """Fly one (sample, controller) with the campaign's engine (``cfg["engine"]``, default
+    native): natively (the controllers designed once per process) or on the cached FMU instances
+    (loaded on first use, fmi2Reset between runs); returns the result row, reduced to the verdict
+    columns as the rows are produced. Engine errors propagate (the caller records them)."""
+    engine = cfg.get("engine", "native")
+    row = _blank(sample, controller, cfg["scenario"], engine)
+    if engine == "native":
+        return _fly_native(cache, sample, controller, cfg, row)
+    if engine != "fmu":
+        raise ValueError(f"engine {engine!r}: expected native or fmu")
+    return _fly_fmu(cache, sample, controller, cfg, row)
+
+
+def _fly_native(cache: dict[str, Any], sample: Sample, controller: str, cfg: RunConfig, row: Row) -> Row:
+    eng = _native_engine(cache)
+    params = {k: v for k, v in sample.items() if k != "sample"}
+    defaults = scenario_defaults(cfg["scenario"])["start"]
+    start = {k: params.get(k, v) for k, v in defaults.items()}
+    # The "error" hook: a plant the native engine refuses (m = -1), a real ValueError of its own.
+    _apply_faults(cfg, sample["sample"], controller,
+                  lambda: eng.fly(controller, {"m": -1.0}, start, cfg["scenario"], cfg["duration"], cfg["step"]))
+    out = eng.fly(controller, _model_params(params), start, cfg["scenario"], cfg["duration"], cfg["step"])
+    if out["status"] != "ok":
+        row.update(verdict=out["status"], reason=out["message"])
+        return row
+    return _judged(row, out)
+
+
+def _fly_fmu(cache: dict[str, Any], sample: Sample, controller: str, cfg: RunConfig, row: Row) -> Row:
+    from fmpy.fmi1 import FMICallException
+    from waverider import _native
+    duration, step, scenario = cfg["duration"], cfg["step"], cfg["scenario"]
+    params = {k: v for k, v in sample.items() if k != "sample"}
     plant = _fmu(cache, "HypersonicVehicle", "plant")
     start = dict(scenario_defaults(scenario)["start"], **params)
     try:
         plant.restart(start)
     except FMICallException:
         msgs = fmu_loop.LOG.messages("plant", status=3)
-        why = msgs[-1] if msgs else "plant initialization failed"
+        why = _fmi_message(msgs[-1]) if msgs else "plant initialization failed"
         row.update(verdict="no trim" if _no_trim(params, start) else "error", reason=why)
         return row
     ctrl = _fmu(cache, controller, "controller")
@@ -101,42 +176,20 @@ def fly(cache: dict[str, fmu_loop.Fmu], sample: Sample, controller: str, cfg: Ru
         for k, s in enumerate(a["profile"], 1):
             seg.update({f"time_{k}": s["time"], f"v_{k}": s["v"], f"h_{k}": s["h"]})
         command.restart(seg)
-    for kind in _faults(cfg, sample["sample"], controller):
-        if kind == "hang":
-            time.sleep(1e6)
-        elif kind == "delay":
-            time.sleep(0.5)  # then flies as usual (the fault tests' way to keep a campaign running)
-        elif kind == "crash":
-            import ctypes
-            ctypes.string_at(0)  # a segmentation fault in this process
-        elif kind == "error":
-            plant.set("phi", -1.0)  # the plant FMU refuses it: fmi2Error with its message
-    # A regulate run keeps only what its verdict reads (fmu.run's keep_from: the rule's two
-    # windows, the end, the peak |alpha - alpha*|), so a long horizon costs no memory; a track
-    # run's verdict reads x(t) - x_r(t) at every row (the reference path is computed at the end).
-    keep = fmu_loop.judged_rows_from(duration) if command is None else None
-    r = fmu_loop.run(plant, ctrl, step, duration, stop_at_threshold=True, command=command, keep_from=keep)
-    rows = r["rows"]
-    x_r = _reference_path(params, start, rows) if command is not None else None
-    if x_r is not None and not isinstance(x_r, str):
-        # As `waverider simulate --command`: the trim rule on x(t) - x_r(t), e_final against the
-        # trim at the final command.
-        n = x_r.shape[1]
-        j = fmu_loop.judge(rows[:, 0], rows[:, 1:1 + n] - x_r, np.zeros(n), duration, "trim", r["discard"])
-    else:
-        j = fmu_loop.judge(rows[:, 0], rows[:, 1:12], r["x_trim"], duration, "settle", r["discard"])
-    row["verdict"] = j["verdict"]
-    row["peak_alpha_error"] = j["peak_alpha_error"]
-    row["e_final"] = j["e_final"]  # from the plant's initial trim
-    if j["diverged_at"] is not None:
-        row["diverged_at"] = j["diverged_at"]
-        row["reason"] = j["reason"].split(": ", 1)[-1] if r["discard"] is not None else j["reason"]
-    if isinstance(x_r, str):
-        row["reason"] = (row["reason"] + "; " if row["reason"] else "") + x_r
-    if command is not None:
-        row["v_error"] = float(abs(rows[-1, 1] - rows[-1, 14]))
-        row["h_error"] = float(abs(rows[-1, 4] - rows[-1, 15]))
-    return row
+    _apply_faults(cfg, sample["sample"], controller, lambda: plant.set("phi", -1.0))  # fmi2Error, its message
+
+    # The rows go to the library's reducer as they are produced (the verdicts' rows only; for
+    # track the reference path x_r(t) row by row), so a long horizon costs no memory.
+    def reducer(x_trim: npt.NDArray[np.float64]) -> Any:
+        if command is None:
+            return _native._RunReducer(list(x_trim), duration)
+        return _native._RunReducer(list(x_trim), duration, _model_params(params), start["mach0"], start["h0"])
+
+    r = fmu_loop.run(plant, ctrl, step, duration, stop_at_threshold=True, command=command, reduce=reducer)
+    d = r["discard"]
+    out = r["reduced"].finish(None if d is None else float(d["time"]),
+                              None if d is None else _fmi_message(d.get("message") or "fmi2Discard"))
+    return _judged(row, out)
 
 
 def _write_frame(f: IO[bytes], obj: Any) -> None:
@@ -197,7 +250,7 @@ def serve() -> None:
     out = os.fdopen(os.dup(1), "wb")
     os.dup2(2, 1)  # anything else printed goes to stderr, not into the protocol
     inp = sys.stdin.buffer
-    cache: dict[str, fmu_loop.Fmu] = {}
+    cache: dict[str, Any] = {}
     while True:
         req = _read_frame(inp)
         if req is None:
@@ -205,10 +258,13 @@ def serve() -> None:
         if req == "ping":  # the protocol's own cost (examples/bench_campaign.py)
             _write_frame(out, ("ok", None))
             continue
-        if isinstance(req, dict) and "warm" in req:  # the child's startup: load the FMUs, then answer
-            try:
+        if isinstance(req, dict) and "warm" in req:  # the child's startup: load the FMUs or design
+            try:                                        # the native engine's controllers, then answer
                 for name, instance in req["warm"]:
-                    _fmu(cache, name, instance)
+                    if name == "native":
+                        _native_engine(cache).design(instance)
+                    else:
+                        _fmu(cache, name, instance)
                 reply: Reply = ("ok", None)
             except Exception as e:
                 reply = ("error", f"{type(e).__name__}: {e}")
@@ -219,12 +275,13 @@ def serve() -> None:
         except Exception as e:  # this run's failure, recorded by the worker; fresh FMUs for the next
             msgs = [m for n in ("plant", "controller", "command") for m in fmu_loop.LOG.messages(n, status=3)]
             reply = ("error", f"{type(e).__name__}: {e}" + (f" ({msgs[-1]})" if msgs else ""))
-            for f in cache.values():
+            for k, f in cache.items():
                 try:
-                    f.close()
+                    if k != "native":
+                        f.close()
                 except Exception:
                     pass
-            cache = {}
+            cache = {k: f for k, f in cache.items() if k == "native"}  # its designs are not a run's state
         fmu_loop.LOG.lines.clear()
         _write_frame(out, reply)
 
@@ -331,37 +388,51 @@ def _child() -> _Child:
         return _CHILDREN.setdefault(threading.get_ident(), _Child())
 
 
-def _warm_list(controllers: Sequence[str], scenario: str) -> list[tuple[str, str]]:
-    """The (FMU, instance name) pairs a child loads at its start (as :func:`fly` names them)."""
+def _warm_list(controllers: Sequence[str], scenario: str, engine: str = "native") -> list[tuple[str, str]]:
+    """What a child prepares at its start (as :func:`fly` names them): the (FMU, instance name)
+    pairs it loads, or ("native", controller) for each controller the native engine designs."""
+    if engine == "native":
+        return [("native", c) for c in controllers]
     return ([("HypersonicVehicle", "plant")] + [(c, "controller") for c in controllers]
             + ([("Command", "command")] if scenario == "track" else []))
 
 
-def run_sample(sample: Sample, controllers: Sequence[str], cfg: RunConfig) -> list[Row]:
-    """The Dask task: fly one sample with each of `controllers` in this worker's child process.
-    Never raises for a run: a failed run is a row with verdict "error" or "timeout". Raises
-    :class:`ChildStartError` when the child process cannot be started (a worker's failure)."""
+def run_block(samples: Sequence[Sample], controllers: Sequence[str], cfg: RunConfig) -> tuple[list[Row], float]:
+    """The Dask task: fly a block of samples, each with every one of `controllers`, in this
+    worker's child process, one run per request (so a run that hangs or crashes costs that run
+    only); returns the rows and the seconds the block took (the client sizes its next blocks
+    from it). Never raises for a run: a failed run is a row with verdict "error" or "timeout".
+    Raises :class:`ChildStartError` when the child process cannot be started (a worker's
+    failure), and for the test hook ``task``: then the whole block is lost, never a result."""
+    t0 = time.perf_counter()
     child = _child()
-    warm = _warm_list(controllers, cfg["scenario"])
-    if any(k == "task" for c in controllers for k in _faults(cfg, sample["sample"], c)):
-        raise RuntimeError(f"test fault: the task of sample {sample['sample']} fails")  # not a run's failure
+    warm = _warm_list(controllers, cfg["scenario"], cfg.get("engine", "native"))
+    for sample in samples:
+        if any(k == "task" for c in controllers for k in _faults(cfg, sample["sample"], c)):
+            raise RuntimeError(f"test fault: the task of sample {sample['sample']} fails")  # not a run's failure
     out: list[Row] = []
-    for name in controllers:
-        trace = cfg.get("trace")
-        if trace:
-            fd = os.open(trace, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
-            try:
-                os.write(fd, f"{cfg.get('session', '-')} {sample['sample']} {name}\n".encode())
-            finally:
-                os.close(fd)
-        status, payload = child.call({"sample": sample, "controller": name, "cfg": cfg}, cfg.get("timeout"), warm)
-        out.append(payload if status == "ok" else failed_row(sample, name, cfg["scenario"], status, payload))
-    return out
+    for sample in samples:
+        for name in controllers:
+            trace = cfg.get("trace")
+            if trace:
+                fd = os.open(trace, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o644)
+                try:
+                    os.write(fd, f"{cfg.get('session', '-')} {sample['sample']} {name}\n".encode())
+                finally:
+                    os.close(fd)
+            status, payload = child.call({"sample": sample, "controller": name, "cfg": cfg}, cfg.get("timeout"), warm)
+            out.append(payload if status == "ok" else failed_row(sample, name, cfg["scenario"], status, payload,
+                                                                 cfg.get("engine", "native")))
+    return out, time.perf_counter() - t0
 
 
-def failed_row(sample: Sample, controller: str, scenario: str, verdict: str, message: str) -> Row:
-    row: Row = dict(sample, controller=controller, verdict=verdict, diverged_at=None, reason=message,
-                    peak_alpha_error=None, e_final=None)
-    if scenario == "track":
-        row.update(v_error=None, h_error=None)
+def run_sample(sample: Sample, controllers: Sequence[str], cfg: RunConfig) -> list[Row]:
+    """One sample's block (:func:`run_block`), its rows only."""
+    return run_block([sample], controllers, cfg)[0]
+
+
+def failed_row(sample: Sample, controller: str, scenario: str, verdict: str, message: str,
+               engine: str = "native") -> Row:
+    row = _blank(sample, controller, scenario, engine)
+    row.update(verdict=verdict, reason=message)
     return row

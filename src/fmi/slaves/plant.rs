@@ -447,9 +447,7 @@ impl Slave for PlantSlave {
             }
             Err(e) => {
                 run.integ = integ_before;
-                Err(SlaveError::discard(format!(
-                    "the step from t = {t} s (h = {h} s) cannot be completed, state left at t = {t} s: {e}"
-                )))
+                Err(SlaveError::discard(crate::sim::campaign::step_failure(t, h, &e)))
             }
         }
     }
