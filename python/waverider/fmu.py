@@ -185,8 +185,7 @@ def closed_loop(controller: str, plant_modes: int = 3, step: Optional[float] = N
 
 
 def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: bool = False,
-        command: Optional[Any] = None, keep_from: Optional[float] = None,
-        reduce: Optional[Callable[[npt.NDArray[np.float64]], Any]] = None) -> dict[str, Any]:
+        command: Optional[Any] = None, reduce: Optional[Callable[[npt.NDArray[np.float64]], Any]] = None) -> dict[str, Any]:
     """The Gauss-Seidel loop on two initialized instances (see closed_loop), with the
     communication points of `waverider simulate` (the library's: ``_step_count`` steps, the last
     one ``_last_step_length``, shorter where h does not divide T, stamped T). With
@@ -198,25 +197,14 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
     inputs of those names, if it has them (a regulator has not: it ignores the command), then
     the command steps; the rows gain the columns v_ref, h_ref after delta_e.
 
-    `keep_from` (s; needs stop_at_threshold) reduces the rows as the run goes, so that its memory
-    does not grow with the horizon: of the rows before t = keep_from only the last one and the
-    one of the largest |alpha - alpha*| are kept (besides, in time order, every row from
-    keep_from on). The verdict (:func:`judge`) of the kept rows is that of all rows when keep_from
-    is at most the start of the rule's early window (T - 2 w): the windows, the end state, the
-    peak |alpha - alpha*| and the divergence (the last row: the run stops at the threshold) are
-    all among them. :func:`judged_rows_from` gives that time.
-
     `reduce` (called with the plant's trim x*, as in the result) makes the object each row goes
     to instead of the rows, as ``push(t, x, v_ref, h_ref)`` (x the 11 states; the references NaN
     without a command): the campaign's ``waverider._native._RunReducer``, which keeps only what
-    the verdicts read. The result then has no rows and ``reduced``, that object."""
-    if keep_from is not None and not stop_at_threshold:
-        raise ValueError("keep_from needs stop_at_threshold: a divergence before keep_from would be dropped")
+    the verdicts read (``sim::stream``: the rule's two windows, the end, the peak |alpha - alpha*|;
+    for track the reference path row by row), so a long horizon costs no memory. The result then
+    has no rows and ``reduced``, that object."""
     n = _native._step_count(duration, step)
     rows: list[npt.NDArray[np.float64]] = []
-    # keep_from: the latest row before it, and the earlier one of the largest |alpha - alpha*|.
-    before: Optional[npt.NDArray[np.float64]] = None
-    peak: Optional[npt.NDArray[np.float64]] = None
     discard: Optional[dict[str, Any]] = None
     x_vr = [plant.vr[s] for s in STATES]
     tracks = command is not None and all(r in ctrl.vr for r in REFS)
@@ -238,15 +226,8 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
         u = ctrl.slave.getReal(c_out)
         if reducer is not None:
             reducer.push(t, x.tolist(), r[0] if r else nan, r[1] if r else nan)
-        elif keep_from is None or t >= keep_from:
-            row = np.concatenate([[t], x, u, r])
-            rows.append(row)
         else:
-            row = np.concatenate([[t], x, u, r])
-            if before is not None and (peak is None or (not np.isnan(peak[2])
-                                                        and not abs(before[2] - x_trim[1]) <= abs(peak[2] - x_trim[1]))):
-                peak = before  # NaN (the peak from then on), or larger than the kept peak
-            before = row
+            rows.append(np.concatenate([[t], x, u, r]))
         if k == n or (stop_at_threshold and _native._threshold_crossed(x, x_trim) is not None):
             break
         if command is not None:
@@ -263,19 +244,10 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
             discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
             break
         x = np.array(plant.slave.getReal(x_vr))
-    head = [p for p in (peak, before) if p is not None]
-    out = {"rows": np.array(head + rows), "x_trim": x_trim, "discard": discard}
+    out = {"rows": np.array(rows), "x_trim": x_trim, "discard": discard}
     if reducer is not None:
         out["reduced"] = reducer
     return out
-
-
-def judged_rows_from(duration: float) -> float:
-    """The earliest time whose rows the verdict rule's windows can read (T - 2 w, with the
-    rule's 1e-9 s tolerance and a margin of 1e-6 s): :func:`run`'s `keep_from` for a verdict
-    identical to that of every row."""
-    window: float = rule("trim")["window"]
-    return duration - 2.0 * window - 1e-6
 
 
 def judge(t: npt.ArrayLike, x: npt.ArrayLike, x_trim: npt.ArrayLike, duration: float = 30.0, reference: str = "trim",

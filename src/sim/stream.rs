@@ -27,7 +27,7 @@ use crate::model::{State, Vehicle};
 pub const REFERENCE_TRIM_SPACING: f64 = 1.0;
 
 /// The earliest time whose rows the rule's windows read: T − 2w, less the rule's 1e-9 s
-/// tolerance and a margin of 1e-6 s (the Python package's `waverider.fmu.judged_rows_from`).
+/// tolerance and a margin of 1e-6 s.
 pub fn judged_rows_from(rule: &VerdictRule, duration: f64) -> f64 {
     duration - 2.0 * rule.window - 1e-6
 }
@@ -197,5 +197,52 @@ impl<T> ReferencePath<T> {
     /// Rows waiting for the next trim (what memory the path costs).
     pub fn pending(&self) -> usize {
         self.pending.len()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::verdict::Reference;
+
+    /// A decaying oscillation about a trim, 40 s at 5 ms, with a kick that crosses the α
+    /// threshold at t = 7 s in the second case (rows go on after it, as a tracking run's do).
+    fn trajectory(kick: bool) -> (Vec<f64>, Vec<State>, State) {
+        let mut x_trim = State::zeros();
+        x_trim[0] = 2400.0;
+        x_trim[1] = 0.02;
+        let (mut times, mut states) = (vec![], vec![]);
+        for k in 0..=8000 {
+            let t = k as f64 * 0.005;
+            let mut x = x_trim;
+            x[0] += 10.0 * (-t / 3.0).exp() * (2.0 * t).cos();
+            x[1] += 0.01 * (-t / 2.0).exp() * (3.0 * t).sin() + if kick && t >= 7.0 { 0.3 } else { 0.0 };
+            times.push(t);
+            states.push(x);
+        }
+        (times, states, x_trim)
+    }
+
+    /// The kept rows' judgement is the judgement of every row, bit for bit, for both references,
+    /// with and without a threshold crossing before the windows; and the rows kept stay within
+    /// the windows' rows plus three.
+    #[test]
+    fn kept_rows_judge_as_every_row() {
+        for kick in [false, true] {
+            let (times, states, x_trim) = trajectory(kick);
+            for reference in [Reference::Trim, Reference::Settle] {
+                let rule = VerdictRule::for_reference(reference);
+                let mut kept = KeptRows::new(rule, x_trim, 11, 40.0);
+                for (t, x) in times.iter().zip(&states) {
+                    kept.push(*t, x);
+                }
+                let all = rule.judge(&times, &states, &x_trim, 11, None, 40.0);
+                // Everything but the count of rows judged.
+                let j = Judgement { rows: all.rows, ..kept.judge(None, 40.0) };
+                assert_eq!(j, all, "kick {kick}, {reference:?}");
+                assert!(kept.len() <= 2003, "{}", kept.len());
+                assert_eq!(all.diverged_at.is_some(), kick);
+            }
+        }
     }
 }

@@ -302,7 +302,7 @@ def test_no_trim_is_decided_by_the_librarys_error_kind():
     decided by the library's NoTrimError for the same start (not by the FMU's message text),
     with the plant FMU's message as the reason; a start that trims is not."""
     cache = {}
-    cfg = {"duration": 10.0, "step": 0.005, "scenario": "regulate"}
+    cfg = {"duration": 10.0, "step": 0.005, "scenario": "regulate", "engine": "fmu"}
     try:
         r = monte_carlo.fly(cache, {"sample": 0, "mach0": 25.0}, "LqrRigid", cfg)
         assert r["verdict"] == "no trim" and "initial trim failed: no trim at Mach 25" in r["reason"], r

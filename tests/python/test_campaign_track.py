@@ -34,16 +34,13 @@ def test_track_campaign(tmp_path, waverider):
 def test_track_verdict_is_the_clis(waverider):
     """The nominal plant's track run (LqiScheduled, scenario (a)) has the verdict and e_final of
     `waverider simulate --controller lqi-scheduled --command` (judged from x_r(t) by the CLI),
-    and the same final tracking errors."""
+    and the same final tracking errors (the native engine; the fmu engine's rows are the same,
+    test_campaign_engines.py)."""
     from waverider import campaign, fmu
     a = fmu.scenario()["track"]["a"]
     (p,) = a["profile"]
     cache = {}
-    try:
-        r = campaign.fly(cache, {"sample": 0}, "LqiScheduled", {"duration": a["horizon"], "step": 0.005, "scenario": "track"})
-    finally:
-        for f in cache.values():
-            f.close()
+    r = campaign.fly(cache, {"sample": 0}, "LqiScheduled", {"duration": a["horizon"], "step": 0.005, "scenario": "track"})
     cli = waverider("simulate", "--controller", "lqi-scheduled", "--command", f"{p['time']!r}:{p['v']!r}:{p['h']!r}",
                     "--duration", str(a["horizon"]))
     assert r["verdict"] == cli["verdict"] == "converged", (r, cli["verdict"])
