@@ -93,7 +93,8 @@ impl KeptRows {
     /// the end state is the last row kept, and the largest |α − α*| up to the divergence is
     /// among the kept rows.
     pub fn judge(&self, discard: Option<(f64, String)>, duration: f64) -> Judgement {
-        let all: Vec<(f64, State)> = self.peak.into_iter().chain(self.before).chain(self.rows.iter().copied()).collect();
+        let all: Vec<(f64, State)> =
+            self.peak.into_iter().chain(self.before).chain(self.rows.iter().copied()).collect();
         let times: Vec<f64> = all.iter().map(|r| r.0).collect();
         let states: Vec<State> = all.iter().map(|r| r.1).collect();
         self.rule.judge(&times, &states, &self.x_trim, self.n, discard, duration)

@@ -96,9 +96,10 @@ impl PyRunReducer {
         };
         let plant = Vehicle::new(plant_params(params)?).map_err(model_err)?;
         Ok(match trim(&plant, mach0, h0) {
-            Ok(start) => {
-                PyRunReducer { inner: Some(RunReducer::new(x_trim, duration, Some((plant, &start)))), start_error: None }
-            }
+            Ok(start) => PyRunReducer {
+                inner: Some(RunReducer::new(x_trim, duration, Some((plant, &start)))),
+                start_error: None,
+            },
             // No trim to start the path from: the settle verdict, with the reason.
             Err(e) => {
                 PyRunReducer { inner: Some(RunReducer::new(x_trim, duration, None)), start_error: Some(e.to_string()) }
@@ -151,8 +152,9 @@ fn designed(name: &str) -> Result<CampaignController, String> {
         "LqiScheduled" => {
             let v = nominal(true).map_err(|e| e.to_string())?;
             let (machs, alts) = default_grid();
-            let s = Schedule::design(&v, &machs, &alts, &Weights::default(), &IntegralWeights::default(), &OUTPUT_LIMITS)
-                .map_err(|e| format!("gain schedule design failed: {e}"))?;
+            let s =
+                Schedule::design(&v, &machs, &alts, &Weights::default(), &IntegralWeights::default(), &OUTPUT_LIMITS)
+                    .map_err(|e| format!("gain schedule design failed: {e}"))?;
             let mut law = LqiController::new(Law::Scheduled(Box::new(s)), OUTPUT_LIMITS)
                 .map_err(|e| format!("gain schedule: {e}"))?;
             law.set_integrators([0.0; 2])?;
@@ -203,8 +205,14 @@ impl NativeCampaign {
         for (i, k) in PERTURBATION_NAMES.iter().enumerate() {
             perturbation[i] = get(k)?;
         }
-        let flight =
-            Flight { params: plant_params(params)?, mach0: get("mach0")?, h0: get("h0")?, perturbation, duration, step };
+        let flight = Flight {
+            params: plant_params(params)?,
+            mach0: get("mach0")?,
+            h0: get("h0")?,
+            perturbation,
+            duration,
+            step,
+        };
         let ctrl = &self.designs[controller];
         let command = track.then_some(&self.command);
         let r = py.detach(|| fly(&flight, ctrl, command));
