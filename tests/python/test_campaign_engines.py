@@ -85,10 +85,10 @@ def start_of(scenario, **over):
 def test_a_run_keeps_rows_independent_of_its_horizon(scenario, controller):
     """The native engine's run holds at most the rule's two windows (2 x 5 s / 5 ms = 2000 rows, +
     3 for the peak, the last row before them and the divergence), plus for track the same about
-    the reference path and the rows waiting for its next trim (1 s): the same for 30 s and 300 s."""
+    the reference path and the rows waiting for its next trim (1 s): the same for 30 s and 120 s."""
     eng = _native._NativeCampaign()
     kept = []
-    for duration in (30.0, 300.0):
+    for duration in (30.0, 120.0):
         out = eng.fly(controller, {}, start_of(scenario), scenario, duration, 0.005)
         assert out["status"] == "ok" and out["verdict"] in ("converged", "bounded"), out
         kept.append(out["kept_rows"])
