@@ -37,12 +37,13 @@ import sys
 import tempfile
 import threading
 import time
+from typing import Any
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 TRACK_SPEC = ROOT / "examples" / "campaigns" / "track.toml"
 
 
-def machine() -> dict:
+def machine() -> dict[str, Any]:
     cpu = ""
     try:
         cpu = next(line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo") if line.startswith("model name"))
@@ -71,7 +72,7 @@ class RssSampler:
     per process (pid -> (name, peak bytes))."""
 
     def __init__(self, pid: int, period: float = 1.0) -> None:
-        import psutil
+        import psutil  # type: ignore[import-untyped]
         self.root = psutil.Process(pid)
         self.period = period
         self.peak: dict[int, tuple[str, int]] = {}
@@ -99,13 +100,13 @@ class RssSampler:
                     self.peak[p.pid] = (role, rss)
             self.stop.wait(self.period)
 
-    def close(self) -> dict:
+    def close(self) -> dict[str, Any]:
         self.stop.set()
         self.thread.join()
         return {str(pid): {"role": role, "peak_rss_mb": round(rss / 2**20, 1)} for pid, (role, rss) in self.peak.items()}
 
 
-def fly_campaign(cmd: list[str], sample_rss: bool = False) -> dict:
+def fly_campaign(cmd: list[str], sample_rss: bool = False) -> dict[str, Any]:
     load0 = os.getloadavg()
     t0 = time.perf_counter()
     p = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, cwd=ROOT)
@@ -126,7 +127,7 @@ def fly_campaign(cmd: list[str], sample_rss: bool = False) -> dict:
     return rec
 
 
-def throughput(a: argparse.Namespace) -> dict:
+def throughput(a: argparse.Namespace) -> dict[str, Any]:
     runs = {"native": a.runs_native, "fmu": a.runs_fmu}
     # Track flights are 150 s (regulate 30 s): a fifth as many runs.
     configs = [(e, s, w) for e in ("native", "fmu") for s in ("regulate", "track") for w in (1, 2)]
@@ -145,7 +146,7 @@ def throughput(a: argparse.Namespace) -> dict:
     return figures
 
 
-def large(a: argparse.Namespace) -> dict:
+def large(a: argparse.Namespace) -> dict[str, Any]:
     with tempfile.TemporaryDirectory() as d:
         cmd = [sys.executable, "-m", "waverider.campaign", "--engine", "native", "--workers", "2", "--runs",
                str(a.large), "--out", d, "--quiet"]
@@ -160,7 +161,7 @@ def large(a: argparse.Namespace) -> dict:
     return {"large": rec}
 
 
-def pieces(repeat: int) -> dict:
+def pieces(repeat: int) -> dict[str, Any]:
     from waverider import campaign
     from waverider import fmu as fmu_loop
     camp = campaign.resolve(campaign.load_spec(campaign.DEFAULT_SPEC), repeat)
@@ -178,7 +179,7 @@ def pieces(repeat: int) -> dict:
         rec("FMU load (plant + 2 controllers)", time.perf_counter() - t)
         for f in fmus:
             f.close()
-    cache: dict = {}
+    cache: dict[str, Any] = {}
     campaign.fly(cache, samples[0], "LqrFlexible", cfg)  # load once
     plant = cache["HypersonicVehicle"]
     start = campaign.scenario_defaults("regulate")["start"]
@@ -192,7 +193,9 @@ def pieces(repeat: int) -> dict:
             campaign.fly(cache, s, name, cfg)
             rec(f"fmu engine run {name} (flight + reduction)", time.perf_counter() - t)
             t = time.perf_counter()
-            campaign.fly(cache, s, name, dict(cfg, engine="native"))
+            native: campaign.RunConfig = {"duration": cfg["duration"], "step": cfg["step"],
+                                          "scenario": cfg["scenario"], "engine": "native"}
+            campaign.fly(cache, s, name, native)
             rec(f"native engine run {name}", time.perf_counter() - t)
     child = campaign._Child()
     child.call("ping", None)
