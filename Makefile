@@ -8,7 +8,7 @@ PY      := $(VENV)/bin/python
 CARGO   ?= cargo
 export WAVERIDER_PYTHON := $(abspath $(PY))
 
-.PHONY: all demo test docs fmus bench clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check xmllint omsimulator
+.PHONY: all demo test docs fmus bench bench-campaign-large clean setup libclang venv python-package wheel paper build check-leaks zigbuild portable fmi-sim cross-check xmllint omsimulator
 
 all: demo
 
@@ -139,9 +139,7 @@ bench: fmus python-package
 	$(PY) examples/bench_fmpy_loop.py
 	$(PY) examples/bench_python.py --json-out benches/results/bench_python-$(BENCH_UTC).json
 	$(PY) examples/bench_lpv.py --json-out benches/results/bench_lpv-$(BENCH_UTC).json
-	@if $(PY) examples/bench_campaign.py --help | grep -q -- --json-out; then \
-	  $(PY) examples/bench_campaign.py --json-out benches/results/bench_campaign-$(BENCH_UTC).json; \
-	else $(PY) examples/bench_campaign.py; fi
+	$(PY) examples/bench_campaign.py
 	$(PY) tools/bench_report.py collect
 	$(PY) tools/bench_report.py tables
 
@@ -152,6 +150,11 @@ docs: $(VENV)/.installed
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --lib -p waverider
 	$(PY) -m mkdocs build --strict
 	@echo "the book: target/book/index.html"
+
+# The campaign's 10^5-run measurement (issue 27): 50 000 samples x 2 controllers, native engine, 2
+# workers, peak resident memory per process; most of an hour, so not part of `make bench`.
+bench-campaign-large: fmus python-package
+	$(PY) examples/bench_campaign.py --large 50000
 
 clean:
 	$(CARGO) clean

@@ -234,9 +234,11 @@ class RustCrate:
         while k > 0 and tuple(absolute[:k]) not in self.files:
             k -= 1
         module = tuple(absolute[:k])
+        if k < len(absolute) and absolute[k] == "*":
+            return module  # `use m::*`: the module itself
         if k < len(absolute) and depth < 8:
             exports = self.reexports.get(module, {})
-            target = exports.get(absolute[k])
+            target = exports.get(absolute[k]) if absolute[k] != "*" else None
             if target is not None:
                 followed = self.resolve(target + absolute[k + 1 :], depth + 1)
                 if followed is not None:
@@ -244,10 +246,11 @@ class RustCrate:
             elif exports.get("*") and not self.defines(module, absolute[k]):
                 # A name the module neither defines nor re-exports by name comes through a glob:
                 # from the glob module that defines or re-exports it, else from the first.
-                globs = sorted(exports["*"], key=lambda g: not self._offers(g, absolute[k]))
-                followed = self.resolve(globs[0] + absolute[k:], depth + 1)
-                if followed is not None:
-                    return followed
+                offering = [g for g in exports["*"] if self._offers(g, absolute[k])]
+                if offering:
+                    followed = self.resolve(offering[0] + absolute[k:], depth + 1)
+                    if followed is not None:
+                        return followed
         return module
 
     @staticmethod

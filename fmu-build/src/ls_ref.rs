@@ -20,7 +20,7 @@
 //! say; the Command's by [`Command::advance`]. The experiments are the one definition that
 //! `examples/cross_check.py` also reads (out of the FMI 2.0 archives).
 
-use crate::{R, esc, plant_params};
+use crate::parts::{R, attr, esc, plant_params};
 use std::fmt::Write as _;
 use waverider::analysis::lqi::IntegralWeights;
 use waverider::analysis::schedule::{Schedule, default_grid};
@@ -240,7 +240,7 @@ pub fn default_parameters(xml: &str) -> R<Vec<Param>> {
     use quick_xml::Reader;
     use quick_xml::events::Event;
     let mut reader = Reader::from_str(xml);
-    let attr = |e: &quick_xml::events::BytesStart, k: &str| crate::attr(e, k);
+    let attr = |e: &quick_xml::events::BytesStart, k: &str| attr(e, k);
     let mut items: Vec<(String, String, String)> = vec![]; // (type, value, item name)
     let mut enum_type = String::new();
     let mut out = vec![];

@@ -26,7 +26,7 @@ mod ls_ref;
 mod parts;
 mod ssd;
 
-use parts::{connectors, controller_params, plant_params, ssd_head, ssd_tail, ssv};
+use parts::{R, attr, connectors, controller_params, esc, plant_params, ssd_head, ssd_tail, ssv};
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::fmt::Write as _;
@@ -40,7 +40,6 @@ use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::tracking::{OUTPUT_LIMITS, TrackingScenario};
 use waverider::sim::{Scenario, SimConfig};
 
-type R<T> = Result<T, Box<dyn std::error::Error>>;
 
 const FMUS: [(&str, &str); 6] = [
     ("HypersonicVehicle", "Flexible air-breathing hypersonic vehicle plant (11 states, inputs phi and delta_e)."),
@@ -66,14 +65,6 @@ struct Row {
     unit: String,
     start: String,
     description: String,
-}
-
-fn attr(e: &quick_xml::events::BytesStart, key: &str) -> String {
-    e.attributes()
-        .flatten()
-        .find(|a| a.key.as_ref() == key.as_bytes())
-        .map(|a| a.unescape_value().map(|v| v.into_owned()).unwrap_or_default())
-        .unwrap_or_default()
 }
 
 fn variables(xml: &str) -> R<Vec<Row>> {
@@ -126,10 +117,6 @@ fn variables(xml: &str) -> R<Vec<Row>> {
         }
     }
     Ok(rows)
-}
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
 
 /// The closed loops of MODEL.md §13 (h = 5 ms, Gauss-Seidel, 30 s), computed with this library.

@@ -1,8 +1,26 @@
 //! The parts of the SSP and OSP system files both `main.rs` and `actuated.rs` write: the plant's
 //! and the LQR controller's parameter bindings, an .ssv file, a component's connectors, the
-//! SSD's head and tail (identifier names, OMSimulator's annotations: `ssd.rs`).
+//! SSD's head and tail (identifier names, OMSimulator's annotations: `ssd.rs`), and the small
+//! helpers every writer uses (the error type, XML attribute reading and escaping).
 
 use std::fmt::Write as _;
+
+/// The result of fmu-build's steps.
+pub type R<T> = Result<T, Box<dyn std::error::Error>>;
+
+/// The value of attribute `key` of an XML element (empty if absent).
+pub fn attr(e: &quick_xml::events::BytesStart, key: &str) -> String {
+    e.attributes()
+        .flatten()
+        .find(|a| a.key.as_ref() == key.as_bytes())
+        .map(|a| a.unescape_value().map(|v| v.into_owned()).unwrap_or_default())
+        .unwrap_or_default()
+}
+
+/// `s` with the XML special characters escaped (text content).
+pub fn esc(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
 use waverider::model::Params;
 use waverider::settings::ranges::PERTURBATION_NAMES;
 use waverider::sim::SimConfig;

@@ -185,7 +185,7 @@ def closed_loop(controller: str, plant_modes: int = 3, step: Optional[float] = N
 
 
 def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: bool = False,
-        command: Optional[Any] = None, keep_from: Optional[float] = None) -> dict[str, Any]:
+        command: Optional[Any] = None, reduce: Optional[Callable[[npt.NDArray[np.float64]], Any]] = None) -> dict[str, Any]:
     """The Gauss-Seidel loop on two initialized instances (see closed_loop), with the
     communication points of `waverider simulate` (the library's: ``_step_count`` steps, the last
     one ``_last_step_length``, shorter where h does not divide T, stamped T). With
@@ -197,20 +197,14 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
     inputs of those names, if it has them (a regulator has not: it ignores the command), then
     the command steps; the rows gain the columns v_ref, h_ref after delta_e.
 
-    `keep_from` (s; needs stop_at_threshold) reduces the rows as the run goes, so that its memory
-    does not grow with the horizon: of the rows before t = keep_from only the last one and the
-    one of the largest |alpha - alpha*| are kept (besides, in time order, every row from
-    keep_from on). The verdict (:func:`judge`) of the kept rows is that of all rows when keep_from
-    is at most the start of the rule's early window (T - 2 w): the windows, the end state, the
-    peak |alpha - alpha*| and the divergence (the last row: the run stops at the threshold) are
-    all among them. :func:`judged_rows_from` gives that time."""
-    if keep_from is not None and not stop_at_threshold:
-        raise ValueError("keep_from needs stop_at_threshold: a divergence before keep_from would be dropped")
+    `reduce` (called with the plant's trim x*, as in the result) makes the object each row goes
+    to instead of the rows, as ``push(t, x, v_ref, h_ref)`` (x the 11 states; the references NaN
+    without a command): the campaign's ``waverider._native._RunReducer``, which keeps only what
+    the verdicts read (``sim::stream``: the rule's two windows, the end, the peak |alpha - alpha*|;
+    for track the reference path row by row), so a long horizon costs no memory. The result then
+    has no rows and ``reduced``, that object."""
     n = _native._step_count(duration, step)
     rows: list[npt.NDArray[np.float64]] = []
-    # keep_from: the latest row before it, and the earlier one of the largest |alpha - alpha*|.
-    before: Optional[npt.NDArray[np.float64]] = None
-    peak: Optional[npt.NDArray[np.float64]] = None
     discard: Optional[dict[str, Any]] = None
     x_vr = [plant.vr[s] for s in STATES]
     tracks = command is not None and all(r in ctrl.vr for r in REFS)
@@ -221,6 +215,8 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
     x = np.array(plant.slave.getReal(x_vr))
     v, a, e1, e2, e3, h0 = plant.get(["v_trim", "alpha_trim", "eta1_trim", "eta2_trim", "eta3_trim", "h0"])
     x_trim = np.array([v, a, 0.0, h0, a, e1, 0.0, e2, 0.0, e3, 0.0])
+    reducer = reduce(x_trim) if reduce is not None else None
+    nan = float("nan")
     for k in range(n + 1):
         t = duration if k == n else k * step
         h = _native._last_step_length(duration, step, t, k + 1 == n)
@@ -228,14 +224,10 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
         ctrl.slave.setReal(c_in, list(x) + (r if tracks else []))
         ctrl.slave.doStep(t, h)  # also at the last point: its output is that row's input
         u = ctrl.slave.getReal(c_out)
-        row = np.concatenate([[t], x, u, r])
-        if keep_from is None or t >= keep_from:
-            rows.append(row)
+        if reducer is not None:
+            reducer.push(t, x.tolist(), r[0] if r else nan, r[1] if r else nan)
         else:
-            if before is not None and (peak is None or (not np.isnan(peak[2])
-                                                        and not abs(before[2] - x_trim[1]) <= abs(peak[2] - x_trim[1]))):
-                peak = before  # NaN (the peak from then on), or larger than the kept peak
-            before = row
+            rows.append(np.concatenate([[t], x, u, r]))
         if k == n or (stop_at_threshold and _native._threshold_crossed(x, x_trim) is not None):
             break
         if command is not None:
@@ -252,16 +244,10 @@ def run(plant: Any, ctrl: Any, step: float, duration: float, stop_at_threshold: 
             discard = {"time": last, "terminated": bool(terminated), "message": msg[-1] if msg else ""}
             break
         x = np.array(plant.slave.getReal(x_vr))
-    head = [p for p in (peak, before) if p is not None]
-    return {"rows": np.array(head + rows), "x_trim": x_trim, "discard": discard}
-
-
-def judged_rows_from(duration: float) -> float:
-    """The earliest time whose rows the verdict rule's windows can read (T - 2 w, with the
-    rule's 1e-9 s tolerance and a margin of 1e-6 s): :func:`run`'s `keep_from` for a verdict
-    identical to that of every row."""
-    window: float = rule("trim")["window"]
-    return duration - 2.0 * window - 1e-6
+    out = {"rows": np.array(rows), "x_trim": x_trim, "discard": discard}
+    if reducer is not None:
+        out["reduced"] = reducer
+    return out
 
 
 def judge(t: npt.ArrayLike, x: npt.ArrayLike, x_trim: npt.ArrayLike, duration: float = 30.0, reference: str = "trim",

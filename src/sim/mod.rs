@@ -4,11 +4,13 @@
 //! communication point.
 
 pub mod actuators;
+pub mod campaign;
 pub mod closed_loop;
 pub mod command;
 pub mod integrator;
 pub mod scenario;
 pub mod start;
+pub mod stream;
 pub mod tracking;
 pub mod verdict;
 

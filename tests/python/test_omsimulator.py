@@ -6,7 +6,7 @@ OMSimulator is found by `tools/omsimulator.sh --find` (OMSIMULATOR=/path/to/bin,
 except under `make test` with ../shared/tools/omsimulator present (WAVERIDER_REQUIRE_OMSIMULATOR),
 where a missing OMSimulator is a failure.
 
-What OMSimulator does, and how each is accounted for (docs/fmus.md, "OMSimulator"):
+What OMSimulator does, and how each is accounted for (docs/cosim.md, "OMSimulator"):
 * its master (oms-ma, weakly coupled system) is Jacobi, and after initialization each output is
   handed to the connected inputs first, so the plant's first step sees the controller's
   initialization output u*: the native reference is `--ordering jacobi --first-input trim`;

@@ -43,12 +43,19 @@ def test_the_circle_checker_reads_rust_as_the_compiler_does(tmp_path):
     (src / "m/inner.rs").write_text("pub fn g() { crate::g::mac!(); }\npub fn item() {}\n")
     (src / "g.rs").write_text("macro_rules! mac { () => {} }\npub(crate) use mac;\n")
     (src / "h.rs").write_text("pub fn h() { crate::m::item(); }\n")
+    (src / "lib.rs").write_text("pub mod a;\npub mod m;\npub mod g;\npub mod h;\npub mod k;\npub mod b;\n")
+    (src / "k.rs").write_text("use crate::m::*;\n")  # a glob import names the module itself
+    (src / "b.rs").write_text("mod c;\npub fn f() { c::g() }\n")  # a bare child path only
+    (src / "b").mkdir()
+    (src / "b/c.rs").write_text("pub fn g() {}\n")
     crate = import_cycles.RustCrate("t", src / "lib.rs")
     edges = {k: v for k, v in crate.edges().items()}
     assert edges[("a",)] == {("m", "inner")}  # super:: in the inline module stays in a
-    assert ("m", "inner") in edges[("m",)]  # bare child path and the glob re-export
+    assert edges[("m",)] == {("m", "inner")}  # the glob re-export (and a bare child path)
     assert edges[("m", "inner")] == {("g",)}  # a macro called by its path
     assert edges[("h",)] == {("m", "inner")}  # the glob re-export followed to the definer
+    assert edges[("k",)] == {("m",)}
+    assert edges[("b",)] == {("b", "c")}
     (src / "g.rs").write_text("macro_rules! mac { () => {} }\npub(crate) use mac;\nfn u() { crate::h::h() }\n")
     crate = import_cycles.RustCrate("t", src / "lib.rs")
     assert import_cycles.circles(crate.edges()) == [[("g",), ("h",), ("m", "inner")]]
