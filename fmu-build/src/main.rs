@@ -40,7 +40,6 @@ use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::tracking::{OUTPUT_LIMITS, TrackingScenario};
 use waverider::sim::{Scenario, SimConfig};
 
-
 const FMUS: [(&str, &str); 6] = [
     ("HypersonicVehicle", "Flexible air-breathing hypersonic vehicle plant (11 states, inputs phi and delta_e)."),
     ("LqrRigid", "LQR controller designed on the rigid (5-state) model."),

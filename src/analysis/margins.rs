@@ -485,9 +485,8 @@ pub fn analyse_with(
     actuators: Option<&Actuators>,
     build: Option<LoopBuilder>,
 ) -> Result<Report, String> {
-    if !(step.is_finite() && step > 0.0 && step <= 1.0) {
-        return Err(format!("--step {step} is not allowed: expected a number in (0, 1] s"));
-    }
+    // The run settings' range (CLI spelling; the Python face strips the `--`).
+    crate::settings::check_margins_step(step).map_err(|e| e.message(crate::settings::Spelling::Cli))?;
     if plant.n_states() < design_model.n_states() {
         return Err("a flexible design cannot act on the rigid plant (it needs the eta states)".into());
     }

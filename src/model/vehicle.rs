@@ -371,19 +371,21 @@ fn check_inputs(x: &[f64; N_STATES], u: &[f64; N_INPUTS]) -> Result<(), ModelErr
     if !(x[0] > 0.0) {
         return Err(ModelError::InvalidInput { name: "v", value: x[0], allowed: "a flight speed > 0 m/s" });
     }
-    if !(u[0] >= 0.0 && u[0].is_finite()) {
-        return Err(ModelError::InvalidInput {
-            name: "phi",
-            value: u[0],
-            allowed: "a finite fuel equivalence ratio >= 0",
-        });
-    }
-    if !u[1].is_finite() {
-        return Err(ModelError::InvalidInput {
-            name: "delta_e",
-            value: u[1],
-            allowed: "a finite elevator angle in rad",
-        });
+    for (i, name) in INPUT_NAMES.iter().enumerate() {
+        input_range(i, u[i]).map_err(|allowed| ModelError::InvalidInput { name, value: u[i], allowed })?;
     }
     Ok(())
+}
+
+/// The range of input `i` (0 φ, 1 δe): φ a finite fuel equivalence ratio >= 0, δe a finite
+/// deflection. `Err` holds what is allowed. The one definition: the model's input check, the run
+/// settings' ([`crate::settings::input_range`]: the `--inputs` table, the plant FMU's inputs).
+pub fn input_range(i: usize, v: f64) -> Result<(), &'static str> {
+    match i {
+        0 if v.is_finite() && v >= 0.0 => Ok(()),
+        0 => Err("a finite fuel equivalence ratio >= 0"),
+        1 if v.is_finite() => Ok(()),
+        1 => Err("a finite deflection in rad"),
+        _ => unreachable!("input {i}: the plant has two inputs, phi (0) and delta_e (1)"),
+    }
 }

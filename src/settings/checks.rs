@@ -109,6 +109,15 @@ pub fn check_limits(l: &[f64; 4]) -> Result<(), ScenarioError> {
     Ok(())
 }
 
+/// The sampling step of the margins' sampled-data loop: in (0, [`super::ranges::MARGINS_STEP_MAX`]] s.
+pub fn check_margins_step(step: f64) -> Result<(), ScenarioError> {
+    if step.is_finite() && step > 0.0 && step <= super::ranges::MARGINS_STEP_MAX {
+        Ok(())
+    } else {
+        Err(invalid(Arg::Step, step, "a sampling step in (0, 1] s"))
+    }
+}
+
 /// The plant integrator's step budget per communication step: at least 1.
 pub fn check_integrator_steps(n: i64) -> Result<usize, ScenarioError> {
     if n >= 1 { Ok(n as usize) } else { Err(invalid(Arg::IntegratorSteps, n as f64, "an integer >= 1")) }

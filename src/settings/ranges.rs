@@ -18,6 +18,8 @@ pub const ALTITUDE: RangeInclusive<f64> = 0.0..=ALTITUDE_MAX;
 pub const TOLERANCE: RangeInclusive<f64> = 1e-14..=1e-3;
 /// The largest communication step \[s\]: a tenth of the verdict's window.
 pub const STEP_MAX: f64 = VerdictRule::for_reference(Reference::Trim).window / 10.0;
+/// The longest sampling step of the margins' sampled-data loop \[s\] (`margins --step`).
+pub const MARGINS_STEP_MAX: f64 = 1.0;
 /// The most communication steps of a horizon.
 pub const MAX_STEPS: f64 = 1e8;
 
@@ -253,17 +255,10 @@ pub fn weight_range(arg: Arg, v: f64) -> Result<(), &'static str> {
 /// FMUs' parameters).
 pub const LIMIT_NAMES: [&str; 4] = ["phi_min", "phi_max", "delta_e_min", "delta_e_max"];
 
-/// The range of a plant input `i` (0 φ, 1 δe): φ a finite fuel equivalence ratio >= 0, δe a
-/// finite deflection. `Err` holds what is allowed. The open-loop input table (CLI `--inputs`,
-/// [`crate::sim::scenario::Drive::check`]) and the plant FMU's inputs use it.
-pub fn input_range(i: usize, v: f64) -> Result<(), &'static str> {
-    match i {
-        0 if v.is_finite() && v >= 0.0 => Ok(()),
-        0 => Err("a finite fuel equivalence ratio >= 0"),
-        _ if v.is_finite() => Ok(()),
-        _ => Err("a finite deflection in rad"),
-    }
-}
+/// The range of a plant input `i` (0 φ, 1 δe): the model's ([`crate::model::vehicle::input_range`]).
+/// The open-loop input table (CLI `--inputs`, [`crate::sim::scenario::Drive::check`]) and the
+/// plant FMU's inputs use it.
+pub use crate::model::vehicle::input_range;
 
 /// A value as the messages show it: Rust's shortest round-trip form, in exponent notation below
 /// 1e-4 and from 1e16 on (`1e-300`, not three hundred zeros).

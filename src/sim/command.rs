@@ -221,14 +221,13 @@ pub fn read_segments(text: &str) -> Result<Vec<Segment>, String> {
         let mut row = [0.0; 3];
         for (j, (cell, name)) in cells.iter().zip(["time", "v", "h"]).enumerate() {
             let v: f64 = cell.parse().map_err(|_| format!("line {}: {name} = '{cell}' is not a number", i + 1))?;
-            let refused = match j {
-                _ if !v.is_finite() => Some("expected a finite number"),
-                0 if v < 0.0 => Some("expected a time >= 0"),
-                1 if v <= 0.0 => Some("expected a speed > 0"),
-                _ => None,
+            let range = match j {
+                0 => time_range(v),
+                1 => speed_range(v),
+                _ => altitude_range(v),
             };
-            if let Some(allowed) = refused {
-                return Err(format!("line {}: {name} = {cell} is not allowed: {allowed}", i + 1));
+            if let Err(allowed) = range {
+                return Err(format!("line {}: {name} = {cell} is not allowed: expected {allowed}", i + 1));
             }
             row[j] = v;
         }

@@ -17,8 +17,8 @@ use waverider::analysis::schedule::{Schedule, default_grid};
 use waverider::analysis::{IntegralWeights, Weights, design, trim};
 use waverider::fmi::slaves::lqi::INPUT_START;
 use waverider::model::{ElasticCoupling, N_STATES, Params, State, Vehicle};
-use waverider::sim::campaign::{CampaignController, Flight, FlightError, Outcome, RunReducer, TrackCommand, fly};
 use waverider::settings::ranges::PERTURBATION_NAMES;
+use waverider::sim::campaign::{CampaignController, Flight, FlightError, Outcome, RunReducer, TrackCommand, fly};
 use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::sim::tracking::{Law, LqiController, OUTPUT_LIMITS, StepKind, TrackingScenario};
 

@@ -31,12 +31,7 @@ fn _margins(
     actuators: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<String> {
     let actuators = crate::simulate::actuators_of(actuators, None)?;
-    if !(mach.is_finite() && mach > 1.0) {
-        return Err(PyValueError::new_err(format!("mach: {mach} is not allowed: expected a finite number > 1")));
-    }
-    if !altitude.is_finite() {
-        return Err(PyValueError::new_err(format!("altitude: {altitude} is not allowed: expected a finite number")));
-    }
+    waverider::settings::check_condition(mach, altitude).map_err(crate::errors::scenario_err)?;
     let law = match controller {
         "lqr" => Law::Lqr,
         "lqi" => Law::Lqi,
@@ -86,9 +81,7 @@ fn _lpv<'py>(
 ) -> PyResult<Bound<'py, PyDict>> {
     let machs = crate::envelope::grid("mach", mach)?;
     let alts = crate::envelope::grid("altitude", altitude)?;
-    if let Some(m) = machs.iter().find(|m| !(**m > 1.0)) {
-        return Err(PyValueError::new_err(format!("mach: {m} is not allowed: expected Mach numbers > 1")));
-    }
+    waverider::settings::check_grid(&machs, &alts).map_err(crate::errors::scenario_err)?;
     let p = crate::convert::model_params(model, params, "model")?;
     let l = py
         .detach(|| waverider::analysis::lpv::lpv(&p, &machs, &alts, exact, &OUTPUT_LIMITS))

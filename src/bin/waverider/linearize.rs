@@ -12,7 +12,7 @@ use waverider::model::actuators::ACTUATOR_STATE_NAMES;
 // `linearize`'s arguments (the subcommand's help is its variant's in cli.rs).
 #[derive(Args, Clone)]
 pub(crate) struct LinearizeArgs {
-    /// Exact derivatives (dual numbers) instead of (S-10.2) central differences
+    /// Exact derivatives (dual numbers), not (S-10.2) central differences
     #[arg(long)]
     pub(crate) exact: bool,
     #[command(flatten)]

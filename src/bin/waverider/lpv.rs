@@ -41,7 +41,7 @@ impl WritableElement for Name {
 /// The LPV grid sub-command's arguments (the grids are the global --mach and --altitude).
 #[derive(clap::Args, Clone)]
 pub(crate) struct LpvArgs {
-    /// Exact derivatives (dual numbers) instead of (S-10.2) central differences
+    /// Exact derivatives (dual numbers), not (S-10.2) central differences
     #[arg(long)]
     exact: bool,
     /// Write lpv.npz and lpv.json into DIR

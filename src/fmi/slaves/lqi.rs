@@ -206,11 +206,11 @@ fn weight_mut(w: &mut Weights, i: usize) -> &mut f64 {
         .expect("8 weights")
 }
 
-/// Checks of a value as it is set: weights and limits one by one (the grid's consistency and the
-/// limits' order at initialization, since a host may set them in any order).
-fn check_value(name: &str, v: f64, positive: bool) -> Result<()> {
-    if !v.is_finite() || (positive && v <= 0.0) {
-        return Err(SlaveError::refused(name, v, if positive { "a finite number > 0" } else { "a finite number" }));
+/// The check of a value as it is set: finite (a weight's range is checked with it, the grid's
+/// consistency and the limits' rules at initialization, since a host may set them in any order).
+fn check_value(name: &str, v: f64) -> Result<()> {
+    if !v.is_finite() {
+        return Err(SlaveError::refused(name, v, "a finite number"));
     }
     Ok(())
 }
@@ -436,19 +436,19 @@ impl Slave for LqiSlave {
             let name = self.info().find(VarType::Real, vr).map_or("?", |d| d.name);
             match var {
                 Var::Input(i) => {
-                    check_value(name, v, false)?;
+                    check_value(name, v)?;
                     inputs[i] = v;
                 }
                 Var::VRef | Var::HRef => {
-                    check_value(name, v, false)?;
+                    check_value(name, v)?;
                     inputs[if var == Var::VRef { 11 } else { 12 }] = v;
                 }
                 Var::Integrator(i) => {
-                    check_value(name, v, false)?;
+                    check_value(name, v)?;
                     integrators.get_or_insert([f64::NAN; 2])[i] = v;
                 }
                 Var::Grid(i) => {
-                    check_value(name, v, false)?;
+                    check_value(name, v)?;
                     // The run settings' ranges (crate::settings) for the grid's ends.
                     let range = match i {
                         0 | 1 => crate::settings::check_mach(v),
@@ -460,14 +460,15 @@ impl Slave for LqiSlave {
                     design_changed = true;
                 }
                 Var::Weight(i) => {
-                    // q_* >= 0 and r_* > 0, as the modelDescription and `Weights::validate`
-                    // (checked below, once all values are in) allow.
-                    check_value(name, v, false)?;
+                    // The run settings' weight range (q_* >= 0, r_* > 0), as `Weights::validate`.
+                    crate::settings::weight_range(crate::settings::Arg::Weight(i), v)
+                        .map_err(|allowed| SlaveError::refused(name, v, allowed))?;
                     *weight_mut(&mut s.weights, i) = v;
                     design_changed = true;
                 }
                 Var::IntegralWeight(i) => {
-                    check_value(name, v, false)?;
+                    let arg = if i == 0 { crate::settings::Arg::QIntV } else { crate::settings::Arg::QIntH };
+                    crate::settings::weight_range(arg, v).map_err(|allowed| SlaveError::refused(name, v, allowed))?;
                     if i == 0 {
                         s.integral.q_int_v = v
                     } else {
@@ -476,7 +477,7 @@ impl Slave for LqiSlave {
                     design_changed = true;
                 }
                 Var::Limit(i) => {
-                    check_value(name, v, false)?;
+                    check_value(name, v)?;
                     s.limits[i] = v;
                     design_changed = true;
                 }

@@ -568,7 +568,8 @@ impl Slave for PlantSlave {
             r.step_sizes.len() <= crate::sim::integrator::MAX_STEP_SIZES + 1
                 && r.step_sizes.iter().all(|h| h.is_finite() && *h > 0.0)
         });
-        if !finite || s.u[0] < 0.0 || !step_sizes_ok {
+        let inputs_ok = (0..2).all(|i| crate::settings::input_range(i, s.u[i]).is_ok());
+        if !finite || !inputs_ok || !step_sizes_ok {
             return Err(SlaveError::error("FMU state holds non-finite or out-of-range values"));
         }
         s.settings.params.validate().map_err(|e| SlaveError::error(format!("FMU state: {e}")))?;
