@@ -107,12 +107,7 @@ pub(crate) struct IntegralWeightArgs {
 /// `--actuator NAME=VALUE` (simulate, linearize, modes, margins).
 #[derive(Args, Clone, Default)]
 pub(crate) struct ActuatorArgs {
-    /// The actuators between controller and plant (elevator servo, fuel valve, input delay), e.g.
-    /// --actuator servo_omega=40 (repeatable; any one turns them all on, the others at their
-    /// defaults). Names: servo_omega [rad/s], servo_zeta, servo_rate_limit [rad/s],
-    /// servo_limit_min, servo_limit_max [rad], valve_tau [s], input_delay [s] (0 = none;
-    /// simulate and margins only). The linear models then have the states delta_e_act,
-    /// delta_e_act_dot, phi_act after the plant's.
+    /// Actuators in series, NAME=VALUE (repeatable); docs/actuators.md
     #[arg(long = "actuator", value_name = "NAME=VALUE", allow_hyphen_values = true)]
     pub(crate) actuator: Vec<String>,
 }
