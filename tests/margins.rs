@@ -127,8 +127,8 @@ fn cli_json_has_the_design_fields() {
 #[test]
 fn cli_refuses_bad_input_with_status_2() {
     for (args, msg) in [
-        (vec!["margins", "--step", "0"], "--step 0 is not allowed"),
-        (vec!["margins", "--step", "nan"], "--step NaN is not allowed"),
+        (vec!["margins", "--step", "0"], "--step 0: expected a sampling step in (0, 1] s"),
+        (vec!["margins", "--step", "nan"], "--step NaN: expected a sampling step"),
         (vec!["margins", "--integral", "--controller", "lqi-scheduled"], "cannot be used with"),
         (vec!["margins", "--design", "flexible", "--plant", "rigid"], "cannot act on the rigid plant"),
         (vec!["margins", "--rigid"], "takes --design and --plant"),
