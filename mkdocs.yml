@@ -53,7 +53,9 @@ nav:
       - Statuses, states, logging: fmi.md
       - Reference experiments (FMI-LS-REF): fmi-ls-ref.md
   - Co-simulation: cosim.md
-  - Flying the envelope: envelope.md
+  - Flying the envelope:
+      - envelope.md
+      - Actuators and input delay: actuators.md
   - The Python API:
       - python.md
       - Python reference: api/python.md

@@ -283,7 +283,7 @@ fn continuation(veh: &Vehicle, v: f64, h: f64, z0: Vec<f64>) -> Result<(Vec<f64>
 /// The flight condition of a trim: v = Ma·a(h), the number of modes and the model's name.
 fn trim_condition(veh: &Vehicle, mach: f64, altitude: f64) -> Result<(f64, usize, &'static str), TrimError> {
     // The run settings' Mach range (crate::settings::checks::check_mach), as the model's input error.
-    if crate::settings::check_mach(mach).is_err() {
+    if !(mach.is_finite() && mach > crate::settings::ranges::MACH_MIN) {
         return Err(ModelError::InvalidInput { name: "mach", value: mach, allowed: "a finite Mach number > 1" }.into());
     }
     let v = mach * us76(altitude)?.a;

@@ -149,7 +149,8 @@ def test_ssps_load_as_shipped(tmp_path):
     loop."""
     from fmpy.ssp.ssd import read_ssd
     ssps = sorted((DIST / "ssp").glob("*.ssp"))
-    assert [p.name for p in ssps] == ["climb-lqi-scheduled.ssp", "closed-loop-lqr-flexible.ssp", "closed-loop-lqr-rigid.ssp"]
+    assert [p.name for p in ssps] == ["climb-lqi-scheduled.ssp", "closed-loop-lqr-flexible-actuated.ssp",
+                                      "closed-loop-lqr-flexible.ssp", "closed-loop-lqr-rigid.ssp"]
     ident = re.compile(r"^[a-zA-Z][a-zA-Z0-9_]*$")
     for p in ssps:
         ssd = read_ssd(str(p))  # validates with the SSP 1.0 schema
