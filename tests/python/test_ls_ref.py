@@ -28,7 +28,7 @@ from waverider import ls_ref
 DIST = ROOT / "dist"
 EXE = ROOT / "target" / "release" / "waverider"
 SCHEMA = ROOT / "tests" / "data" / "fmi-ls-ref" / "fmi3LayeredStandardReferenceManifest.xsd"
-NAMES = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command"]
+NAMES = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command", "Actuators"]
 FMUS = [DIST / f"{n}.fmu" for n in NAMES] + [DIST / "fmi3" / f"{n}.fmu" for n in NAMES]
 PLATFORM = {"2.0": "linux64", "3.0": "x86_64-linux"}
 
