@@ -3,9 +3,8 @@
 //! HypersonicVehicle (controller phi, delta_e -> actuators phi_cmd, delta_e_cmd; actuators phi,
 //! delta_e -> plant), the actuators at their defaults (docs/actuators.md).
 
-use crate::parts::{connectors, controller_params, plant_params, ssd_head, ssd_tail, ssv};
+use crate::parts::{connectors, controller_params, plant_params, ssd_head, ssd_tail, write_ssp_archive};
 use std::fmt::Write as _;
-use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use waverider::model::actuators::{ACTUATOR_NAMES, Actuators};
 use waverider::model::{INPUT_NAMES, STATE_NAMES};
@@ -58,21 +57,8 @@ pub fn write_ssp(out: &Path) -> R<PathBuf> {
         );
     }
     ssd_tail(&mut ssd, &id, waverider::sim::SimConfig::default().duration);
-    let dir = out.join("ssp");
-    std::fs::create_dir_all(&dir)?;
-    let path = dir.join(format!("{NAME}.ssp"));
-    let mut z = zip::ZipWriter::new(std::fs::File::create(&path)?);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    z.start_file("SystemStructure.ssd", opts)?;
-    z.write_all(ssd.as_bytes())?;
-    for (inst, fmu, _, _, params) in &comps {
-        z.start_file(format!("resources/{fmu}.fmu"), opts)?;
-        z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
-        z.start_file(format!("resources/{inst}.ssv"), opts)?;
-        z.write_all(ssv(inst, params).as_bytes())?;
-    }
-    z.finish()?;
-    Ok(path)
+    let parts: Vec<_> = comps.iter().map(|(inst, fmu, _, _, params)| (*inst, *fmu, params.as_slice())).collect();
+    write_ssp_archive(out, NAME, &ssd, &parts)
 }
 
 /// libcosim's OspSystemStructure.xml with the FMUs beside it (as `write_osp`).

@@ -26,7 +26,7 @@ mod ls_ref;
 mod parts;
 mod ssd;
 
-use parts::{R, attr, connectors, controller_params, esc, plant_params, ssd_head, ssd_tail, ssv};
+use parts::{R, attr, connectors, controller_params, esc, plant_params, ssd_head, ssd_tail, ssv, write_ssp_archive};
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::fmt::Write as _;
@@ -547,21 +547,8 @@ fn write_climb_ssp(out: &Path) -> R<PathBuf> {
         );
     }
     ssd_tail(&mut ssd, &id, waverider::sim::tracking::HORIZON_B);
-    let dir = out.join("ssp");
-    std::fs::create_dir_all(&dir)?;
-    let path = dir.join(format!("{CLIMB}.ssp"));
-    let mut z = zip::ZipWriter::new(std::fs::File::create(&path)?);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    z.start_file("SystemStructure.ssd", opts)?;
-    z.write_all(ssd.as_bytes())?;
-    for (inst, fmu, _, _, params) in &comps {
-        z.start_file(format!("resources/{fmu}.fmu"), opts)?;
-        z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
-        z.start_file(format!("resources/{inst}.ssv"), opts)?;
-        z.write_all(ssv(inst, params).as_bytes())?;
-    }
-    z.finish()?;
-    Ok(path)
+    let parts: Vec<_> = comps.iter().map(|(inst, fmu, _, _, params)| (*inst, *fmu, params.as_slice())).collect();
+    write_ssp_archive(out, CLIMB, &ssd, &parts)
 }
 
 /// dist/osp/climb-lqi-scheduled/ (like write_osp).

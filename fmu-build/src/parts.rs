@@ -85,3 +85,29 @@ pub fn ssd_tail(ssd: &mut String, id: &str, duration: f64) {
     ssd.push_str(&crate::ssd::default_experiment(id, 0.0, duration));
     ssd.push_str("</ssd:SystemStructureDescription>\n");
 }
+
+/// The SSP archive `out/ssp/<name>.ssp`: `SystemStructure.ssd`, then per component (instance,
+/// FMU, parameter bindings) its FMU under `resources/` and its `.ssv`.
+pub fn write_ssp_archive(
+    out: &std::path::Path,
+    name: &str,
+    ssd: &str,
+    components: &[(&str, &str, &[(&str, &str, String)])],
+) -> R<std::path::PathBuf> {
+    use std::io::Write as _;
+    let dir = out.join("ssp");
+    std::fs::create_dir_all(&dir)?;
+    let path = dir.join(format!("{name}.ssp"));
+    let mut z = zip::ZipWriter::new(std::fs::File::create(&path)?);
+    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
+    z.start_file("SystemStructure.ssd", opts)?;
+    z.write_all(ssd.as_bytes())?;
+    for (inst, fmu, params) in components {
+        z.start_file(format!("resources/{fmu}.fmu"), opts)?;
+        z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
+        z.start_file(format!("resources/{inst}.ssv"), opts)?;
+        z.write_all(ssv(inst, params).as_bytes())?;
+    }
+    z.finish()?;
+    Ok(path)
+}
