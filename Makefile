@@ -53,8 +53,11 @@ wheel: $(VENV)/.installed libclang
 	  $(VENV)/bin/maturin build --zig --compatibility manylinux2014 --target x86_64-unknown-linux-gnu \
 	  --interpreter $(abspath $(PY)) --target-dir target/wheel --out dist
 
+# The library, the CLI and fmu-build. The Python module (waverider-py) is built by
+# `python-package` (its own profile, target/python) and `wheel`, not here: a release build of it
+# would be a third compilation of pyo3 and the bindings that nothing uses.
 build: setup
-	$(CARGO) build --release --workspace
+	$(CARGO) build --release --workspace --exclude waverider-py
 
 # The FMU binary is built with cargo-zigbuild against glibc 2.17 so that it loads on older
 # distributions (FMI.md); zig comes from the .venv (PyPI ziglang). bindgen (fmi-sys) is pointed

@@ -337,18 +337,12 @@ def test_lpv_bad_arguments_raise_value_error(kw):
         wr.lpv(**kw)
 
 
-def test_paper_report_has_the_margins_section(waverider, tmp_path):
+def test_paper_report_has_the_margins_section(waverider, paper):
     """`waverider paper`'s robustness section: the rigid LQR on the flexible plant is reported
     unstable, the other rows carry the numbers of `waverider margins`."""
     import re
-    import subprocess
 
-    from conftest import ROOT
-
-    r = subprocess.run([str(ROOT / "target" / "release" / "waverider"), "paper", "--out", str(tmp_path)],
-                       capture_output=True, text=True, cwd=ROOT)
-    assert r.returncode == 0, r.stderr
-    md = (tmp_path / "report.md").read_text()
+    _, md, _ = paper
     body = md.split("## Robustness (issue 26)", 1)[1].split("\n## ", 1)[0]
     rows = [line for line in body.splitlines() if line.startswith("| ") and "LQR" in line]
     assert len(rows) == 6, rows

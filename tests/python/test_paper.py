@@ -15,7 +15,6 @@ runs as the paper's figure, and all different (Pillow comes with matplotlib).
 """
 import hashlib
 import json
-import os
 import re
 import subprocess
 import sys
@@ -165,19 +164,6 @@ def assert_paper_tree(printed, value, what):
 
 
 # ---- the test -----------------------------------------------------------------------------------
-
-@pytest.fixture(scope="module")
-def paper(tmp_path_factory):
-    out_dir = tmp_path_factory.mktemp("paper")
-    env = dict(os.environ, WAVERIDER_PYTHON=sys.executable)
-    out = subprocess.run([str(ROOT / "target" / "release" / "waverider"), "paper", "--out", str(out_dir), "--json"],
-                         capture_output=True, text=True, env=env, cwd=ROOT)
-    assert out.returncode == 0, out.stderr
-    # --json prints one JSON object and nothing else on stdout (the plot script's own line is
-    # not passed through).
-    summary = json.loads(out.stdout)
-    return out_dir, (out_dir / "report.md").read_text(), summary
-
 
 @pytest.fixture(scope="module")
 def tables():
