@@ -319,3 +319,21 @@ def test_corrupt_campaign_record_is_refused(tmp_path):
     out = run("--runs", "1", "--workers", "1", "--out", str(tmp_path), "--resume", "--quiet")
     assert out.returncode == 2 and "is not a campaign record (expected the keys runs, seed" in out.stderr, out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_block_size_follows_the_measured_run_time():
+    """A task's block (issue 27): one sample until a task has reported its time, then about
+    TASK_SECONDS of flying, capped by MAX_BLOCK and by a quarter of each worker's share of what
+    is queued; WAVERIDER_CAMPAIGN_BLOCK fixes it."""
+    from waverider.campaign.cli import MAX_BLOCK, TASK_SECONDS, block_size
+    assert block_size(None, 10_000, 2) == 1
+    # 0.1 s per sample (LqrRigid + LqrFlexible): TASK_SECONDS of it.
+    assert block_size(0.1, 10_000, 2) == int(TASK_SECONDS / 0.1) == 20
+    # Fast samples: the cap.
+    assert block_size(1e-5, 10**6, 2) == MAX_BLOCK
+    # The end of a campaign: 40 queued on 2 workers leave blocks of 5 (4 tasks per worker).
+    assert block_size(0.01, 40, 2) == 5
+    assert block_size(0.01, 3, 2) == 1
+    # Slow samples (longer than TASK_SECONDS): one per task.
+    assert block_size(5.0, 10_000, 2) == 1
+    assert block_size(0.1, 10_000, 2, fixed=3) == 3

@@ -32,6 +32,22 @@ RESUBMITS = 2
 TASK_SECONDS = 2.0
 #: The most samples in one task.
 MAX_BLOCK = 256
+
+
+def block_size(per_sample: Optional[float], queued: int, workers: int, fixed: int = 0) -> int:
+    """The samples of the next task: `fixed` where WAVERIDER_CAMPAIGN_BLOCK sets it (> 0); one
+    while no task has reported its seconds per sample yet (`per_sample` None); then as many as
+    fly in about TASK_SECONDS, at most MAX_BLOCK, and never so many that fewer than 4 tasks per
+    worker are left of the `queued` samples (so the last tasks end together and a lost worker
+    loses little)."""
+    if fixed > 0:
+        return fixed
+    if per_sample is None:
+        return 1
+    share = max(1, queued // (4 * max(workers, 1)))
+    return max(1, min(MAX_BLOCK, share, int(TASK_SECONDS / max(per_sample, 1e-6))))
+
+
 #: The keys of DIR/campaign.json, in its order.
 _MANIFEST_KEYS: tuple[CampaignKey, ...] = ("runs", "seed", "scenario", "controllers", "duration", "step", "parameters")
 
@@ -196,14 +212,6 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
 
     fixed_block = int(os.environ.get("WAVERIDER_CAMPAIGN_BLOCK", "0") or 0)
 
-    def block_size() -> int:
-        if fixed_block > 0:
-            return fixed_block
-        if per_sample is None:
-            return 1
-        share = max(1, len(queue) // (4 * max(workers, 1)))
-        return max(1, min(MAX_BLOCK, share, int(TASK_SECONDS / max(per_sample, 1e-6))))
-
     def submit(block: list[tuple[int, list[str]]]) -> None:
         assert client is not None, "a cluster when there is work (todo)"
         f = client.submit(task, [sample(arrays, i) for i, _ in block], _controllers_of(block), cfg, pure=False)
@@ -212,7 +220,7 @@ def main(argv: Optional[Sequence[str]] = None, prog: Optional[str] = None) -> No
     try:
         while True:
             while len(pending) < window and queue:
-                n_block = block_size()
+                n_block = block_size(per_sample, len(queue), workers, fixed_block)
                 # A block's samples share their controllers (a resumed campaign may miss only some).
                 block = [queue.popleft()]
                 while len(block) < n_block and queue and queue[0][1] == block[0][1]:
