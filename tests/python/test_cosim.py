@@ -18,6 +18,7 @@ import re
 import subprocess
 
 import numpy as np
+from numpy.lib.recfunctions import structured_to_unstructured
 import pytest
 from fmpy import simulate_fmu
 from fmpy.fmi1 import FMICallException
@@ -25,7 +26,7 @@ from fmpy.ssp.simulation import simulate_ssp
 from fmpy.ssp.ssd import Parameter, ParameterSet, read_ssd
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT
+from conftest import ROOT, read_csv, simulate_csv
 
 from waverider import fmu as fmu_loop  # noqa: E402
 
@@ -36,10 +37,8 @@ NS = 5_000_000
 
 
 def native(tmp_path, *args):
-    csv = tmp_path / "native.csv"
-    out = subprocess.run([str(EXE), "simulate", *args, "--csv", str(csv), "--json"], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    return np.genfromtxt(csv, delimiter=",", skip_header=1)
+    """The run as a plain array: time, then the columns in the CLI's order."""
+    return structured_to_unstructured(simulate_csv(tmp_path, *args))
 
 
 def verdict(t, x, x_trim, duration=30.0):
@@ -191,7 +190,7 @@ CLIMB_STEPS = 40000  # 200 s / 5 ms
 
 
 def climb_native(tmp_path, *extra):
-    d = np.genfromtxt(_climb_csv(tmp_path, *extra), delimiter=",", names=True)
+    d = read_csv(_climb_csv(tmp_path, *extra))
     return np.column_stack([d[n] for n in ["time", *fmu_loop.STATES, "v_ref", "h_ref"]])
 
 

@@ -18,7 +18,7 @@ import numpy as np
 import pytest
 from fmpy import simulate_fmu
 
-from conftest import ROOT
+from conftest import ROOT, read_csv
 
 sys.path.insert(0, str(ROOT / "examples"))
 import fmu3_loop  # noqa: E402
@@ -40,7 +40,7 @@ def fmi_sim(tmp_path, name, interface, step, stop, *init):
         args += ["--init-values", i]
     r = subprocess.run(args, capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
-    data = np.genfromtxt(out, delimiter=",", names=True, deletechars="")
+    data = read_csv(out)
     return data
 
 

@@ -1,27 +1,24 @@
 """The packaged FMUs through fmpy, exactly as a user drives them (issue 3).
 
 Needs dist/*.fmu (`make fmus`; `make test` builds them first)."""
-import subprocess
 
 import control
 import numpy as np
+from numpy.lib.recfunctions import structured_to_unstructured
 import pytest
 from fmpy import simulate_fmu
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT
+from conftest import ROOT, simulate_csv
 
 from waverider import fmu as fmu_loop  # noqa: E402
 
 FMUS = ["HypersonicVehicle", "LqrRigid", "LqrFlexible"]
-EXE = ROOT / "target" / "release" / "waverider"
 
 
 def native(tmp_path, *args):
-    csv = tmp_path / "native.csv"
-    out = subprocess.run([str(EXE), "simulate", *args, "--csv", str(csv), "--json"], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    return np.genfromtxt(csv, delimiter=",", skip_header=1)
+    """The run as a plain array: time, then the columns in the CLI's order."""
+    return structured_to_unstructured(simulate_csv(tmp_path, *args))
 
 
 @pytest.mark.parametrize("name", FMUS)

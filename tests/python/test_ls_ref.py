@@ -4,12 +4,11 @@ files it holds, and experiments that replay from the archive alone in fmpy and O
 within their stated tolerance; the references are the library's (checked here against the CLI:
 `waverider simulate`, `waverider lqr`), and the plant's serialized state restores its trim.
 
-OMSimulator is found as OMSIMULATOR (its bin directory, or the executable), `tools/omsimulator.sh
---find` where that script exists (`make omsimulator`), or on PATH; without one the OMSimulator
-replays skip with one line, except with WAVERIDER_REQUIRE_OMSIMULATOR set (`make test` where
-../shared/tools/omsimulator exists), where that is a failure.
+OMSimulator is found as test_omsimulator.py finds it (conftest.omsimulator: OMSIMULATOR=/path/to/bin,
+else the cache `make omsimulator` fills); without one the OMSimulator replays skip with one line,
+except with WAVERIDER_REQUIRE_OMSIMULATOR set (`make test` where ../shared/tools/omsimulator exists),
+where that is a failure.
 """
-import os
 import re
 import shutil
 import subprocess
@@ -22,7 +21,7 @@ from fmpy.fmi2 import FMU2Model, FMU2Slave
 from fmpy.fmi3 import FMU3Model, FMU3Slave
 from fmpy import extract
 
-from conftest import ROOT
+from conftest import ROOT, omsimulator, read_csv, read_oms_csv
 from waverider import ls_ref
 
 DIST = ROOT / "dist"
@@ -111,6 +110,20 @@ def test_default_parameter_set_is_the_start_values(fmu):
         assert str(got).lower() == str(v.start).lower() or float(got) == float(v.start), (name, got, v.start)
 
 
+# The plant's tolerance (fmu-build/src/ls_ref.rs, PLANT_TOLERANCE): 20 times the largest replay
+# error measured, OMSimulator's 4.9e-9 (its CSV's 12 digits); fmpy's is 2.5e-9 on the smoke test and
+# 6.3e-10 on the cross-check.
+PLANT_TOLERANCE = 1e-7
+
+
+def plant_tolerance_is_the_measured_one(e, worst, host):
+    """The plant's stated tolerance is 1e-7 and not loose: the replay uses more than 1/100 of it
+    (fmpy's cross-check, 6.3e-10, is exempt: fmpy's smoke test and both OMSimulator replays bound it)."""
+    assert e.tolerance == PLANT_TOLERANCE, e.tolerance
+    if host == "OMSimulator" or e.name == "smoke-test":
+        assert worst.ratio > 0.01, (host, e.name, worst)
+
+
 @pytest.mark.parametrize("fmu,name", CASES, ids=[f"{fmu_id(f)}:{n}" for f, n in CASES])
 def test_experiment_replays_in_fmpy_from_the_archive(fmu, name):
     e = experiment(fmu, name)
@@ -118,6 +131,8 @@ def test_experiment_replays_in_fmpy_from_the_archive(fmu, name):
     assert len(e.reference) == round(e.stop / e.step) + 1
     worst = ls_ref.mismatch(ls_ref.replay_fmpy(fmu, e), e)
     assert worst.ratio <= 1.0, worst
+    if fmu.stem == "HypersonicVehicle":
+        plant_tolerance_is_the_measured_one(e, worst, "fmpy")
     # The match is not trivial: some output moves by far more than the tolerance over the run.
     span = max((e.reference[c].max() - e.reference[c].min()) / (e.nominals.get(c, 1.0) * e.tolerance)
                for c in e.outputs)
@@ -146,7 +161,7 @@ def test_plant_references_are_waverider_simulate(tmp_path):
         subprocess.run([str(EXE), "simulate", "--plant", "flexible", "--controller", "none", "--inputs",
                         str(tmp_path / "in.csv"), "--step", repr(e.step), "--duration", repr(e.stop), *pert,
                         "--csv", str(tmp_path / "out.csv"), "--json"], check=True, capture_output=True)
-        cli = np.genfromtxt(tmp_path / "out.csv", delimiter=",", names=True)
+        cli = read_csv(tmp_path / "out.csv")
         assert len(cli) == len(e.reference)
         for c in ["time", *e.outputs]:
             assert np.array_equal(cli[c], e.reference[c]), (name, c)
@@ -176,7 +191,7 @@ def test_command_reference_is_the_cli_command(tmp_path):
     segs = ",".join(f"{p[f'time_{i}']!r}:{p[f'v_{i}']!r}:{p[f'h_{i}']!r}" for i in range(1, p["segments"] + 1))
     subprocess.run([str(EXE), "simulate", "--controller", "lqi-flexible", "--command", segs, "--duration",
                     repr(e.stop), "--csv", str(tmp_path / "c.csv"), "--json"], check=True, capture_output=True)
-    cli = np.genfromtxt(tmp_path / "c.csv", delimiter=",", names=True)
+    cli = read_csv(tmp_path / "c.csv")
     for c in ["time", "v_ref", "h_ref"]:
         assert np.array_equal(cli[c], e.reference[c]), c
 
@@ -248,31 +263,6 @@ def test_serialized_state_restores_the_trim(fmu, iface, waverider, tmp_path):
 
 # OMSimulator (FMI 2.0 only: 2.1.3 has no FMI 3.0).
 
-def find_omsimulator():
-    env = os.environ.get("OMSIMULATOR")
-    if env:
-        exe = os.path.join(env, "OMSimulator") if os.path.isdir(env) else env
-        return (exe, None) if os.access(exe, os.X_OK) else (None, f"OMSIMULATOR={env}: no OMSimulator executable there")
-    script = ROOT / "tools" / "omsimulator.sh"
-    if script.exists():
-        out = subprocess.run([str(script), "--find"], capture_output=True, text=True)
-        if out.returncode == 0:
-            return os.path.join(out.stdout.strip(), "OMSimulator"), None
-    exe = shutil.which("OMSimulator")
-    if exe:
-        return exe, None
-    return None, "OMSimulator not found (OMSIMULATOR=DIR/bin, `make omsimulator`, or on PATH): replay skipped"
-
-
-def read_oms_csv(path):
-    """OMSimulator's CSV result as a structured array; of the rows of one time, the last."""
-    with open(path) as f:
-        header = [h.strip() for h in re.split(r",(?![^\[]*\])", f.readline().strip())]
-        rows = np.array([[float(x) for x in line.split(",")] for line in f if line.strip()])
-    last = np.append(rows[1:, 0] != rows[:-1, 0], True)
-    return np.array([tuple(r) for r in rows[last]], dtype=[(h, np.float64) for h in header])
-
-
 LUA_SET = {float: "oms_setReal", int: "oms_setInteger", bool: "oms_setBoolean"}
 
 OMS_CASES = [(f, n) for f, n in CASES if version(f) == "2.0"]
@@ -282,11 +272,7 @@ OMS_CASES = [(f, n) for f, n in CASES if version(f) == "2.0"]
 def test_experiment_replays_in_omsimulator(fmu, name, tmp_path):
     """The experiment through OMSimulator's Lua API from the archive's files alone: the FMU in
     Co-Simulation, its input CSV as a table component, the parameter set by oms_set*."""
-    exe, why = find_omsimulator()
-    if exe is None:
-        if os.environ.get("WAVERIDER_REQUIRE_OMSIMULATOR"):
-            pytest.fail(why)
-        pytest.skip(why)
+    exe = omsimulator()
     e = experiment(fmu, name)
     m = "replay"
     lua = ['oms_setCommandLineOption("--suppressPath=true --mode=cs")', f'oms_setTempDirectory("{tmp_path}/tmp")',
@@ -316,3 +302,5 @@ def test_experiment_replays_in_omsimulator(fmu, name, tmp_path):
     worst = ls_ref.mismatch(res, e)
     print(f'OMSimulator {fmu.stem} {name}: {worst}')
     assert worst.ratio <= 1.0, worst
+    if fmu.stem == "HypersonicVehicle":
+        plant_tolerance_is_the_measured_one(e, worst, "OMSimulator")

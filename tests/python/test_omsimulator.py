@@ -25,48 +25,25 @@ import subprocess
 import numpy as np
 import pytest
 
-from conftest import ROOT
+from conftest import ROOT, omsimulator, read_oms_csv, simulate_csv
 
 from waverider import fmu as fmu_loop  # noqa: E402
 
 DIST = ROOT / "dist"
-EXE = ROOT / "target" / "release" / "waverider"
 FMUS = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command"]
 ONE_SECOND = "--stopTime=1.000000001"  # --stopTime=1 is taken as "not given" (module docstring)
 
-
-def _find():
-    out = subprocess.run([str(ROOT / "tools" / "omsimulator.sh"), "--find"], capture_output=True, text=True)
-    return (out.stdout.strip(), None) if out.returncode == 0 else (None, out.stdout.strip() or out.stderr.strip())
-
-
-OMS_BIN, WHY = _find()
-if OMS_BIN is None:
-    if os.environ.get("WAVERIDER_REQUIRE_OMSIMULATOR"):
-        raise RuntimeError(f"make test with ../shared/tools/omsimulator present needs OMSimulator: {WHY}")
-    pytest.skip(WHY, allow_module_level=True)
-OMS = os.path.join(OMS_BIN, "OMSimulator")
+OMS = omsimulator(module_level=True)
 
 
 def oms(tmp_path, *args, result="result.csv"):
-    """Runs OMSimulator in tmp_path; returns (exit status, log lines, {signal: column}, times)."""
+    """Runs OMSimulator in tmp_path; returns (exit status, log lines, its result (conftest's
+    read_oms_csv) or None, the result's times)."""
     p = subprocess.run([OMS, f"--resultFile={result}", *args], cwd=tmp_path, capture_output=True, text=True,
                        timeout=600)
     log = (p.stdout + p.stderr).splitlines()
-    cols, t = read_result(tmp_path / result) if (tmp_path / result).exists() else ({}, np.array([]))
-    return p.returncode, log, cols, t
-
-
-def read_result(path):
-    """OMSimulator's CSV: {signal name: values at each time}, last row of each time; the times."""
-    import pandas as pd
-    with open(path) as f:
-        header = [h.strip() for h in re.split(r",(?![^\[]*\])", f.readline().strip())]
-    rows = pd.read_csv(path, header=None, skiprows=1, dtype=np.float64).to_numpy()
-    assert rows.shape[1] == len(header), (rows.shape, len(header))
-    t = rows[:, 0]
-    last = np.append(t[1:] != t[:-1], True)  # the last row of each time
-    return {h: rows[last, j] for j, h in enumerate(header)}, t[last]
+    cols = read_oms_csv(tmp_path / result) if (tmp_path / result).exists() else None
+    return p.returncode, log, cols, (np.array([]) if cols is None else cols["time"])
 
 
 def problems(log):
@@ -81,10 +58,7 @@ def states(cols, prefix=None):
 
 
 def native(tmp_path, *args):
-    csv = tmp_path / "native.csv"
-    out = subprocess.run([str(EXE), "simulate", *args, "--csv", str(csv), "--json"], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    return np.genfromtxt(csv, delimiter=",", names=True)
+    return simulate_csv(tmp_path, *args)
 
 
 def native_states(d):
@@ -103,8 +77,8 @@ def test_fmu_alone_one_second(tmp_path, name, mode):
     # Every step of the DefaultExperiment's 5 ms (CS: the communication step; ME: the largest
     # step, and CVODE's steps are the points written).
     assert len(t) >= 201, len(t)
-    for v in cols.values():
-        assert np.all(np.isfinite(v))
+    for n in cols.dtype.names:
+        assert np.all(np.isfinite(cols[n])), n
 
 
 @pytest.mark.parametrize("mode", ["me", "cs"])
@@ -162,7 +136,10 @@ def test_ssps_load_as_shipped(tmp_path):
         # Loading alone (a stop time of 0: nothing is stepped).
         rc, log, _, _ = oms(tmp_path, "--stopTime=0", str(p), result=f"{p.stem}.csv")
         assert rc == 0, log
-        assert not [l for l in log if "valid ident" in l or "internal error" in l or "deprecated" in l], log
+        # Not one line mentions an error or a warning, in any case (OMSimulator's `error:`,
+        # `warning:`, "internal error", a name that is not a valid ident, a deprecated element),
+        # and none of our FMUs logs anything while the system is instantiated and initialized.
+        assert not [l for l in log if re.search(r"error|warn", l, re.I) or "fmi2logger" in l], log
         # No algebraic loop (issue 24): the plant's outputs at initialization depend on its
         # parameters, not on its inputs (the InitialUnknowns' dependencies, test_dependencies.py).
         # Without them OMSimulator reported "Alg. loop (size 13/57)" in every loop.
@@ -232,6 +209,18 @@ def test_climb_ssp_equals_native_tracking(tmp_path):
     print(f"OMSimulator climb SSP vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
     # As the regulator loop: the CSV's digits (h up to 27000 m), measured 5e-9.
     assert err <= 1e-6, err
+    # The bound tells the conventions apart: over the first 5 s the native run with the other
+    # ordering (Gauss-Seidel: 6.2e-3 of the scale) or with the first input zero (fmpy's: 9.7)
+    # misses OMSimulator's by more than 1000 bounds. (The first input x(0) instead of u* is the same
+    # run here to 2e-12: the climb starts at its trim, where u* + K (x(0) - x*) = u*.)
+    short = fmu_loop.command_line()
+    short[short.index("--duration") + 1] = "5"
+    x = states(cols, f"{pre}.plant")
+    for wrong in (["--ordering", "gauss-seidel"], ["--ordering", "jacobi", "--first-input", "zero"]):
+        w = native_states(native(tmp_path, "--controller", "lqi-scheduled", *short, *wrong))
+        assert len(w) == 1001
+        miss = np.max(np.abs(x[:len(w)] - w) / fmu_loop.SCALE)
+        assert miss > 1e3 * 1e-6, (wrong, miss)
     assert np.max(np.abs(cols[f"{pre}.command.v_ref"] - ref["v_ref"])) <= 1e-8 * 2500
     assert np.max(np.abs(cols[f"{pre}.command.h_ref"] - ref["h_ref"])) <= 1e-8 * 27000
     end = sc["command"]
@@ -257,8 +246,9 @@ def test_lua_example(tmp_path, controller):
     env = dict(os.environ, WAVERIDER_DIST=str(DIST))
     p = subprocess.run([OMS, str(script)], cwd=tmp_path, capture_output=True, text=True, timeout=600, env=env)
     log = (p.stdout + p.stderr).splitlines()
-    cols, t = read_result(tmp_path / "omsimulator_loop.csv")
-    assert sorted(cols) == sorted(["time", *(f"loop.root.plant.{s}" for s in fmu_loop.STATES)])
+    cols = read_oms_csv(tmp_path / "omsimulator_loop.csv")
+    t = cols["time"]
+    assert sorted(cols.dtype.names) == sorted(["time", *(f"loop.root.plant.{s}" for s in fmu_loop.STATES)])
     x = states(cols, "loop.root.plant")
     ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible" if controller == "LqrFlexible" else "rigid",
                  "--ordering", "jacobi", "--first-input", "trim")

@@ -15,7 +15,7 @@ from fmpy import read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
-from conftest import ROOT
+from conftest import ROOT, simulate_csv
 
 sys.path.insert(0, str(ROOT / "examples"))
 import fmu3_loop  # noqa: E402
@@ -28,10 +28,7 @@ H = 0.005
 
 
 def native(tmp_path, *args):
-    csv = tmp_path / "native.csv"
-    out = subprocess.run([str(EXE), "simulate", *args, "--csv", str(csv), "--json"], capture_output=True, text=True)
-    assert out.returncode == 0, out.stderr
-    return np.genfromtxt(csv, delimiter=",", names=True)
+    return simulate_csv(tmp_path, *args)
 
 
 def native_rows(tmp_path, *extra):
