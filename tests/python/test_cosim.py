@@ -53,7 +53,7 @@ def flex_trim(waverider):
 
 # ---- libcosim ---------------------------------------------------------------------------------
 
-def libcosim_run(execution_factory):
+def libcosim_run(execution_factory, until_ns=30_000_000_000):
     from libcosimpy.CosimEnums import CosimVariableType
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver
@@ -64,11 +64,11 @@ def libcosim_run(execution_factory):
     ex.add_observer(obs)
     for vr in range(11):
         obs.start_time_series(plant, vr, CosimVariableType.REAL)
-    ok = ex.simulate_until(30_000_000_000)
+    ok = ex.simulate_until(until_ns)
     end = ex.status().current_time
     cols, times = [], None
     for vr in range(11):
-        t, _steps, v = obs.time_series_real_samples(plant, vr, from_step=1, sample_count=7000)
+        t, _steps, v = obs.time_series_real_samples(plant, vr, from_step=1, sample_count=until_ns // NS + 1000)
         cols.append(np.array(v))
         times = np.array(t) * 1e-9
     return ok, end, times, np.column_stack(cols)
@@ -102,6 +102,46 @@ def test_libcosim_rigid_loop_ends_in_discard():
     assert not ok
     assert end == 320_000_000
     assert abs(t[-1] - 0.320) < 1e-9
+
+
+def without_omsimulator_annotations(ssp, out):
+    """`ssp` as it was before OMSimulator's needs (issue 24): the SSD and system named as the file
+    (with dashes) and no org.openmodelica annotation; every other entry byte for byte."""
+    import zipfile
+    with zipfile.ZipFile(ssp) as z:
+        entries = {n: z.read(n) for n in z.namelist()}
+    text = entries["SystemStructure.ssd"].decode()
+    ident = ssp.stem.replace("-", "_")
+    plain = re.sub(r'\s*<ssd:Annotations>\s*<ssc:Annotation type="org.openmodelica">.*?</ssc:Annotation>\s*</ssd:Annotations>',
+                   "", text, flags=re.S)
+    plain = plain.replace(f'name="{ident}"', f'name="{ssp.stem}"')
+    plain = re.sub(r' xmlns:oms="[^"]*"', "", plain)
+    assert "oms:" not in plain and "org.openmodelica" not in plain and plain.count(f'name="{ssp.stem}"') == 2, plain
+    entries["SystemStructure.ssd"] = plain.encode()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as z:
+        for n, b in entries.items():
+            z.writestr(n, b)
+    return out
+
+
+def test_omsimulator_annotations_change_nothing(tmp_path):
+    """The shipped flexible SSP and the same SSP without OMSimulator's names and annotations give
+    fmpy and libcosim the same results, bit for bit (2 s of the loop in each: every step runs the
+    same code on the same numbers, so a difference would be in the first steps already)."""
+    from libcosimpy.CosimExecution import CosimExecution
+    ssp = DIST / "ssp" / "closed-loop-lqr-flexible.ssp"
+    plain = without_omsimulator_annotations(ssp, tmp_path / "closed-loop-lqr-flexible.ssp")
+    runs = []
+    for p in (ssp, plain):
+        r = simulate_ssp(str(p), stop_time=2.0, step_size=H, parameter_set=bindings(ssp))
+        ok, end, t, x = libcosim_run(lambda: CosimExecution.from_ssp_file(str(p), step_size=NS), 2_000_000_000)
+        assert ok and end == 2_000_000_000 and len(t) == 400
+        runs.append((np.column_stack([r[f"plant.{n}"] for n in fmu_loop.STATES]), x))
+    (fmpy_shipped, cosim_shipped), (fmpy_plain, cosim_plain) = runs
+    assert fmpy_shipped.shape == (401, 11) and np.array_equal(fmpy_shipped, fmpy_plain)
+    assert np.array_equal(cosim_shipped, cosim_plain)
+    # The runs move (1.4 m/s in v over the 2 s): equal, not trivially constant.
+    assert np.ptp(cosim_shipped[:, 0]) > 1.0 and np.ptp(fmpy_shipped[:, 0]) > 1.0
 
 
 # ---- fmpy's SSP runner --------------------------------------------------------------------------
