@@ -1,28 +1,48 @@
 //! Part of build.rs: the `dependencies` of the InitialUnknowns (issue 24), generated from the
 //! hand-reviewed FMI 2.0 file itself: its variables' causalities, its states (the `derivative`
-//! attributes) and the dependencies its `Outputs` and `Derivatives` declare. The filled FMI 2.0
-//! description is what the FMU carries (`FMI2_XML`) and what the FMI 3.0 description is rendered
-//! from, so both standards declare the same.
+//! attributes), the dependencies its `Outputs` and `Derivatives` declare, and the ones written by
+//! hand on its states' and calculated parameters' InitialUnknowns. The filled FMI 2.0 description
+//! is what the FMU carries (`FMI2_XML`) and what the FMI 3.0 description is rendered from, so both
+//! standards declare the same.
 //!
 //! FMI 2.0.5 §2.2.8: the knowns of an InitialUnknown are the inputs, the variables with
 //! initial="exact" (here: the parameters) and the independent variable; without `dependencies` it
 //! depends on all of them. Without a declared dependency on the inputs, a host that connects an
 //! output to an input (OMSimulator) sees an algebraic loop at initialization where there is none.
 //! The rule, per InitialUnknown:
-//! - a state or a calculated parameter: the parameters (at initialization the states are computed
-//!   from them, the plant's by its trim; never from the inputs);
-//! - an output or a derivative: the inputs its `Outputs`/`Derivatives` entry lists, and the
-//!   parameters in place of the states it lists (no list: all inputs and states, so all inputs);
-//!   an output whose `Outputs` entry has no list (the Command's references: they depend on time,
-//!   which FMI 2.0 cannot name) keeps none here either.
-//! Every parameter is listed, a superset where one does not change a value (the plant's
-//! `tolerance`); what is declared absent, the inputs of the states and calculated parameters, is
-//! tested against the FMUs (tests/python/test_dependencies.py).
-//! A hand-written `dependencies` on an InitialUnknown is kept as written.
+//! - a state or a calculated parameter: its hand-written list where the file has one (the plant:
+//!   the start equations, v = mach0 a(h0) + dv0, h = h0 + dh0, q = dq0, the eta_dot 0, alpha,
+//!   theta and the eta from the trim, which reads every vehicle parameter but the damping `zeta`;
+//!   each list is the finite-difference sparsity measured through the FMU, below), else every
+//!   parameter;
+//! - an output or a derivative: the inputs its `Outputs`/`Derivatives` entry lists, the inputs the
+//!   starts of the states it lists read (the Actuators start at rest at their commands) and, where
+//!   the file carries the comment [`THROUGH_STATES`], the parameters of those states' lists (the
+//!   plant: its equations read the parameters only through what the states' lists hold; its
+//!   forces read the geometry the trim reads, and `zeta` multiplies eta_dot, 0 at every start);
+//!   elsewhere every parameter (a superset where one changes nothing, such as the controllers'
+//!   weights of their outputs in Co-Simulation; the Actuators' servo_omega reads a command outside
+//!   the limits). No list on the entry: all inputs and states. An output whose
+//!   `Outputs` entry has no list (the Command's references: they depend on time, which FMI 2.0
+//!   cannot name) keeps none here either.
+//!
+//! Measured, not only read: tests/python/test_dependencies.py takes the finite-difference sparsity
+//! of every InitialUnknown in every known (each parameter and input changed in its own instance,
+//! at the default start and at a perturbed one) and of every Output and Derivative in every state
+//! and input (Model Exchange): a change above 1e-9 of the value's size per unit relative step that
+//! is not declared fails, and so does a declared dependency that moves nothing at all at either
+//! point, except the plant's `gamma` and `der(h)` on the trim's parameters. Those two are
+//! declared through alpha and theta, while theta - alpha at every start is dtheta0 - dalpha0 (the
+//! trim is level: theta* = alpha*), so the trim's parameters reach them at round-off only.
+//! A hand-written `dependencies` on an output's or a derivative's InitialUnknown is kept as written.
 
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::collections::{BTreeSet, HashMap, HashSet};
+
+/// The comment by which a description says that its outputs and derivatives read the parameters
+/// only through its states' InitialUnknowns (the plant's, in its InitialUnknowns section).
+pub const THROUGH_STATES: &str = "build_deps: the outputs read the parameters through the states";
 
 /// `text` (an FMI 2.0 description) with every InitialUnknown's `dependencies` filled in.
 pub fn with_initial_dependencies(text: &str) -> String {
@@ -69,9 +89,14 @@ pub fn with_initial_dependencies(text: &str) -> String {
     let inputs: BTreeSet<usize> = (1..=n).filter(|&i| of(i) == "input").collect();
     let parameters: BTreeSet<usize> = (1..=n).filter(|&i| of(i) == "parameter").collect();
     let entry = |sec: &str, i: usize| structure.get(sec).and_then(|v| v.iter().find(|u| u.0 == i)).map(|u| u.1.clone());
+    let written = |i: usize| entry("InitialUnknowns", i).flatten();
+    let start_of =
+        |i: usize| -> BTreeSet<usize> { written(i).map_or_else(|| parameters.clone(), |d| d.into_iter().collect()) };
+    // The file says its outputs read the parameters only through its states (the plant).
+    let composed = text.contains(THROUGH_STATES);
     let rule = |i: usize| -> Option<BTreeSet<usize>> {
         if states.contains(&i) || of(i) == "calculatedParameter" {
-            return Some(parameters.clone());
+            return Some(start_of(i));
         }
         let listed = if let Some(deps) = entry("Outputs", i) {
             deps?
@@ -80,7 +105,15 @@ pub fn with_initial_dependencies(text: &str) -> String {
         } else {
             panic!("InitialUnknown {i} is neither a state, a calculated parameter, an output nor a derivative")
         };
-        Some(listed.into_iter().filter(|k| inputs.contains(k)).chain(parameters.iter().copied()).collect())
+        let mut deps: BTreeSet<usize> = listed.iter().copied().filter(|k| inputs.contains(k)).collect();
+        for s in listed.iter().filter(|k| states.contains(k)) {
+            // What the listed states start from: all of it, or (not composed) its inputs.
+            deps.extend(start_of(*s).into_iter().filter(|k| composed || inputs.contains(k)));
+        }
+        if !composed {
+            deps.extend(parameters.iter().copied());
+        }
+        Some(deps)
     };
 
     // Rewrite the InitialUnknowns section, one `<Unknown index="i"/>` at a time.

@@ -337,37 +337,44 @@
     <Unknown index="11" dependencies=""/>
     <Unknown index="12" dependencies="1 4"/>
     <Unknown index="13" dependencies="2 5"/>
-    <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
-    <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
-    <Unknown index="16" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
-    <Unknown index="17" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
-    <Unknown index="29" dependencies="1 2 3 4 5 6 7 8 9 10 11 30 31"/>
+    <Unknown index="14" dependencies="1 2 4 6 8 10 30"/>
+    <Unknown index="15" dependencies="1 2 4 6 8 10 30 31"/>
+    <Unknown index="16" dependencies="1 2 4 6 8 10 30 31"/>
+    <Unknown index="17" dependencies="1 2 4 6 8 10 30 31"/>
+    <Unknown index="29" dependencies="1 2 4 6 8 10 30"/>
   </Outputs>
   <Derivatives>
-    <Unknown index="18"/>
-    <Unknown index="19"/>
-    <Unknown index="20"/>
-    <Unknown index="21"/>
-    <Unknown index="22"/>
-    <Unknown index="23"/>
-    <Unknown index="24"/>
-    <Unknown index="25"/>
-    <Unknown index="26"/>
-    <Unknown index="27"/>
-    <Unknown index="28"/>
+    <Unknown index="18" dependencies="1 2 4 5 6 8 10 30 31"/>
+    <Unknown index="19" dependencies="1 2 3 4 5 6 8 10 30 31"/>
+    <Unknown index="20" dependencies="1 2 4 6 8 10 30 31"/>
+    <Unknown index="21" dependencies="1 2 5"/>
+    <Unknown index="22" dependencies="3"/>
+    <Unknown index="23" dependencies="7"/>
+    <Unknown index="24" dependencies="1 2 4 6 7 8 10 30 31"/>
+    <Unknown index="25" dependencies="9"/>
+    <Unknown index="26" dependencies="1 2 4 6 8 9 10 30 31"/>
+    <Unknown index="27" dependencies="11"/>
+    <Unknown index="28" dependencies="1 2 4 6 8 10 11 30 31"/>
   </Derivatives>
   <InitialUnknowns>
-    <Unknown index="1"/>
-    <Unknown index="2"/>
-    <Unknown index="3"/>
-    <Unknown index="4"/>
-    <Unknown index="5"/>
-    <Unknown index="6"/>
-    <Unknown index="7"/>
-    <Unknown index="8"/>
-    <Unknown index="9"/>
-    <Unknown index="10"/>
-    <Unknown index="11"/>
+    <!-- The states' and calculated parameters' dependencies are written by hand from the start
+         equations: v = mach0 a(h0) + dv0, h = h0 + dh0, q = dq0, every eta_dot 0; alpha (+ dalpha0),
+         theta (+ dtheta0), the eta and the trim values from the trim of (mach0, h0), which reads every
+         vehicle parameter but the damping zeta (and trim_start chooses it). They equal the
+         finite-difference sparsity of tests/python/test_dependencies.py. build.rs (build_deps.rs)
+         fills in the outputs' and derivatives' from them, as this line allows:
+         build_deps: the outputs read the parameters through the states -->
+    <Unknown index="1" dependencies="62 63 65"/>
+    <Unknown index="2" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63 64 66"/>
+    <Unknown index="3" dependencies="67"/>
+    <Unknown index="4" dependencies="63 68"/>
+    <Unknown index="5" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63 64 69"/>
+    <Unknown index="6" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63 64"/>
+    <Unknown index="7" dependencies=""/>
+    <Unknown index="8" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63 64"/>
+    <Unknown index="9" dependencies=""/>
+    <Unknown index="10" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63 64"/>
+    <Unknown index="11" dependencies=""/>
     <Unknown index="12"/>
     <Unknown index="13"/>
     <Unknown index="14"/>
@@ -386,14 +393,14 @@
     <Unknown index="27"/>
     <Unknown index="28"/>
     <Unknown index="29"/>
-    <Unknown index="72"/>
-    <Unknown index="73"/>
-    <Unknown index="74"/>
-    <Unknown index="75"/>
-    <Unknown index="76"/>
-    <Unknown index="77"/>
-    <Unknown index="78"/>
-    <Unknown index="79"/>
+    <Unknown index="72" dependencies="62 63"/>
+    <Unknown index="73" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
+    <Unknown index="74" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
+    <Unknown index="75" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
+    <Unknown index="76" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
+    <Unknown index="77" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
+    <Unknown index="78" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
+    <Unknown index="79" dependencies="32 33 34 35 36 37 38 39 40 41 42 43 44 45 46 47 48 49 50 51 52 54 55 56 57 58 59 60 61 62 63"/>
   </InitialUnknowns>
 </ModelStructure>
 </fmiModelDescription>

@@ -96,9 +96,11 @@ fn an_fmi3_description_that_disagrees_fails() {
     }
 }
 
-/// build_deps.rs on the plant's file (issue 24): a state and a calculated parameter depend on the
-/// 40 parameters only, `thrust` on both inputs and the parameters, `mach` (Outputs: v, h) on the
-/// parameters only; a dependency written by hand is kept; an InitialUnknown of no known kind fails.
+/// build_deps.rs on the plant's file (issue 24): the states' and calculated parameters' lists are
+/// kept as written (v on mach0, h0, dv0); an output or a derivative gets the inputs it lists and
+/// its states' parameters (`mach`: v, h; `thrust`: phi and the parameters of v, alpha, h, eta;
+/// `der(theta)`: q's dq0 only); without the comment that allows it, every parameter again; an
+/// InitialUnknown of no known kind fails.
 #[test]
 fn initial_dependencies_follow_the_rule() {
     let deps_of = |xml: &str, index: usize| -> Option<String> {
@@ -110,6 +112,32 @@ fn initial_dependencies_follow_the_rule() {
     };
     let xml = deps::with_initial_dependencies(&plant_text());
     let md = check::parse_str(Path::new(PLANT), &xml);
+    let index = |name: &str| md.vars.iter().position(|v| v.name == name).unwrap() + 1;
+    let list = |names: &[&str]| -> String {
+        let mut v: Vec<usize> = names.iter().map(|n| index(n)).collect();
+        v.sort();
+        v.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
+    };
+    let union = |extra: &[&str], of: &[&str]| -> String {
+        let mut set: std::collections::BTreeSet<usize> = extra.iter().map(|n| index(n)).collect();
+        for s in of {
+            set.extend(deps_of(&xml, index(s)).unwrap().split_whitespace().map(|d| d.parse::<usize>().unwrap()));
+        }
+        set.iter().map(|i| i.to_string()).collect::<Vec<_>>().join(" ")
+    };
+    assert_eq!(deps_of(&xml, index("v")).unwrap(), list(&["mach0", "h0", "dv0"]));
+    assert_eq!(deps_of(&xml, index("v_trim")).unwrap(), list(&["mach0", "h0"]));
+    assert_eq!(deps_of(&xml, index("eta1_dot")).unwrap(), "");
+    assert_eq!(deps_of(&xml, index("mach")).unwrap(), list(&["mach0", "h0", "dv0", "dh0"]));
+    assert_eq!(deps_of(&xml, index("der(theta)")).unwrap(), list(&["dq0"]));
+    assert_eq!(deps_of(&xml, index("der(eta1)")).unwrap(), "");
+    assert_eq!(deps_of(&xml, index("thrust")).unwrap(), union(&["phi"], &["v", "alpha", "h", "eta1", "eta2", "eta3"]));
+    let thrust = deps_of(&xml, index("thrust")).unwrap();
+    assert!(
+        !thrust.split(' ').any(|d| d == index("delta_e").to_string() || d == index("zeta").to_string()),
+        "{thrust}"
+    );
+    // Without the comment deps::THROUGH_STATES: the outputs read every parameter.
     let params: Vec<String> = md
         .vars
         .iter()
@@ -118,26 +146,23 @@ fn initial_dependencies_follow_the_rule() {
         .map(|(i, _)| (i + 1).to_string())
         .collect();
     assert_eq!(params.len(), 40);
-    let params = params.join(" ");
-    let index = |name: &str| md.vars.iter().position(|v| v.name == name).unwrap() + 1;
-    let inputs = format!("{} {}", index("phi"), index("delta_e"));
-    assert_eq!(deps_of(&xml, index("v")).unwrap(), params);
-    assert_eq!(deps_of(&xml, index("v_trim")).unwrap(), params);
-    assert_eq!(deps_of(&xml, index("mach")).unwrap(), params);
-    assert_eq!(deps_of(&xml, index("thrust")).unwrap(), format!("{inputs} {params}"));
-    assert_eq!(deps_of(&xml, index("der(q)")).unwrap(), format!("{inputs} {params}"));
-    // Kept as written.
+    let open = deps::with_initial_dependencies(&mutate(&plant_text(), deps::THROUGH_STATES, "(none)"));
+    assert_eq!(deps_of(&open, 1).unwrap(), list(&["mach0", "h0", "dv0"]));
+    assert_eq!(deps_of(&open, index("mach")).unwrap(), params.join(" "));
+    assert_eq!(deps_of(&open, index("thrust")).unwrap(), format!("{} {}", index("phi"), params.join(" ")));
+    // An output's hand-written list is kept as written.
+    let mach = format!("<Unknown index=\"{}\"/>", index("mach"));
     let hand = mutate(
         &plant_text(),
-        "<InitialUnknowns>\n    <Unknown index=\"1\"/>",
-        "<InitialUnknowns>\n    <Unknown index=\"1\" dependencies=\"32\"/>",
+        &format!("    {mach}\n    <Unknown index=\"13\"/>"),
+        &format!("    <Unknown index=\"{}\" dependencies=\"32\"/>\n    <Unknown index=\"13\"/>", index("mach")),
     );
-    assert_eq!(deps_of(&deps::with_initial_dependencies(&hand), 1).unwrap(), "32");
+    assert_eq!(deps_of(&deps::with_initial_dependencies(&hand), index("mach")).unwrap(), "32");
     // An input is no InitialUnknown.
     let bad = mutate(
         &plant_text(),
-        "<InitialUnknowns>\n    <Unknown index=\"1\"/>",
-        &format!("<InitialUnknowns>\n    <Unknown index=\"{}\"/>", index("phi")),
+        &format!("    {mach}\n"),
+        &format!("    {mach}\n    <Unknown index=\"{}\"/>\n", index("phi")),
     );
     let msg = panic_message(move || {
         deps::with_initial_dependencies(&bad);

@@ -41,6 +41,12 @@ const STEP: f64 = 0.005;
 const CROSS_CHECK_INPUT: (f64, f64) = (0.30, 0.58);
 /// The importer's solver tolerance (Model Exchange), the FMI Cross-Check's `RelTol`.
 const RELATIVE_TOLERANCE: f64 = 1e-6;
+/// The tolerance of the plant's experiments, per nominal. Measured: fmpy's replay (FMI 2.0 and
+/// 3.0, Co-Simulation) differs from the reference by at most 2.5e-9 (smoke-test, eta3_dot at
+/// 0.49 s; cross-check 6.3e-10), OMSimulator's by 4.9e-9 (h, its CSV's 12 significant digits:
+/// 26000 m to 5e-8 m, of the nominal 10 m). 1e-7 leaves a margin of 20 over the larger
+/// (tests/python/test_ls_ref.py asserts both the match and the margin).
+pub const PLANT_TOLERANCE: f64 = 1e-7;
 
 /// A table with a header: `time` first, then the variables.
 #[derive(Clone)]
@@ -358,7 +364,7 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
                 ),
                 parameter_set: "regulator-start.ssv",
                 stop,
-                tolerance: 1e-6,
+                tolerance: PLANT_TOLERANCE,
                 input: Some(constant_input(sh.trim, stop)),
                 reference: native_open_loop(sh.trim, NOMINAL_PERTURBATION, stop)?,
                 made_by: MADE_BY_PLANT,
@@ -372,7 +378,7 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
                     .into(),
                 parameter_set: "default.ssv",
                 stop: 1.0,
-                tolerance: 1e-6,
+                tolerance: PLANT_TOLERANCE,
                 input: Some(constant_input(Input::new(p, d), 1.0)),
                 reference: sh.cross_check.clone(),
                 made_by: MADE_BY_PLANT,

@@ -28,7 +28,10 @@ DIST = ROOT / "dist"
 EXE = ROOT / "target" / "release" / "waverider"
 SCHEMA = ROOT / "tests" / "data" / "fmi-ls-ref" / "fmi3LayeredStandardReferenceManifest.xsd"
 NAMES = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command", "Actuators"]
-FMUS = [DIST / f"{n}.fmu" for n in NAMES] + [DIST / "fmi3" / f"{n}.fmu" for n in NAMES]
+# The container FMU (examples/make_container.py) carries its own files too: a smoke test without
+# inputs, replayed in fmpy (its runtime is fmpy's container_fmu).
+CONTAINER = DIST / "ClosedLoopLqrFlexible.fmu"
+FMUS = [DIST / f"{n}.fmu" for n in NAMES] + [DIST / "fmi3" / f"{n}.fmu" for n in NAMES] + [CONTAINER]
 PLATFORM = {"2.0": "linux64", "3.0": "x86_64-linux"}
 
 
@@ -82,7 +85,8 @@ def test_every_source_is_in_the_archive_and_every_role_is_there(fmu):
     extra = {n for n in names if n.startswith(ls_ref.DIR + "/")} - {r.path for r in rel} - {ls_ref.MANIFEST}
     assert not extra, extra
     roles = {r.role for r in rel}
-    assert {"parameter", "experiment/smoke-test", "result", "testcase" if fmu.stem != "Command" else "result",
+    inputs = fmu.stem not in ("Command", CONTAINER.stem)  # neither has an input
+    assert {"parameter", "experiment/smoke-test", "result", "testcase" if inputs else "result",
             "document"} <= roles, roles
     assert any(r.path == "documentation/fmi-ls-ref.html" and r.role == "document" for r in rel)
     assert 'href="fmi-ls-ref.html"' in index
@@ -265,7 +269,7 @@ def test_serialized_state_restores_the_trim(fmu, iface, waverider, tmp_path):
 
 LUA_SET = {float: "oms_setReal", int: "oms_setInteger", bool: "oms_setBoolean"}
 
-OMS_CASES = [(f, n) for f, n in CASES if version(f) == "2.0"]
+OMS_CASES = [(f, n) for f, n in CASES if version(f) == "2.0" and f != CONTAINER]
 
 
 @pytest.mark.parametrize("fmu,name", OMS_CASES, ids=[f"{fmu_id(f)}:{n}" for f, n in OMS_CASES])

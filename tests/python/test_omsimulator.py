@@ -232,6 +232,16 @@ def test_climb_ssp_equals_native_tracking(tmp_path):
 LUA = ROOT / "examples" / "omsimulator_loop.lua"
 
 
+def test_readme_shows_the_lua_example_as_it_is():
+    """README.md's Lua block (marked run-by this file) is lines of examples/omsimulator_loop.lua,
+    each as written there (test_lua_example runs the file)."""
+    readme = (ROOT / "README.md").read_text()
+    (block,) = re.findall(r"<!-- run-by: tests/python/test_omsimulator.py -->\n```lua\n(.*?)^```", readme, re.S | re.M)
+    lines = {l.strip() for l in LUA.read_text().splitlines()}
+    shown = [l.strip() for l in block.splitlines() if l.strip()]
+    assert len(shown) >= 6 and [l for l in shown if l not in lines] == []
+
+
 @pytest.mark.parametrize("controller", ["LqrFlexible", "LqrRigid"])
 def test_lua_example(tmp_path, controller):
     """examples/omsimulator_loop.lua builds the loop with the Lua API; swapping the controller is its

@@ -252,7 +252,23 @@ impl Slave for ControllerSlave {
                 }
                 self.u_out[i]
             }
-            Var::Gain(i, j) => self.lqr()?.k[(i, j)],
+            Var::Gain(i, j) => {
+                let modes = s.params.modes;
+                let k = &self.lqr()?.k;
+                if j >= k.ncols() {
+                    // The design model has 5 + 2 modes states: with modes < 3 the last columns of
+                    // the description's K[2, 11] do not exist (they panicked here before).
+                    return Err(SlaveError::error(format!(
+                        "K[{},{}] does not exist: the design model with modes = {} has {} states (K is 2 x {})",
+                        i + 1,
+                        j + 1,
+                        modes,
+                        k.ncols(),
+                        k.ncols()
+                    )));
+                }
+                k[(i, j)]
+            }
             Var::XTrim(j) => self.lqr()?.x_trim[j],
             Var::UTrim(i) => self.lqr()?.u_trim[i],
             Var::RiccatiResidual => self.lqr()?.relative_residual,
