@@ -146,7 +146,7 @@ bench: fmus python-package
 # The book (docs/, MkDocs; docs/tooling.md) with the Rust reference (cargo doc, rustdoc warnings are
 # errors) and the Python reference (mkdocstrings) into target/book/index.html, offline; any MkDocs
 # warning (a broken link or anchor, a page not in the nav) fails it too.
-docs: $(VENV)/.installed
+docs: $(VENV)/.installed libclang
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --no-deps --lib -p waverider
 	$(PY) -m mkdocs build --strict
 	@echo "the book: target/book/index.html"

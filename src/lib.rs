@@ -7,8 +7,9 @@
 //! linearization, modes, LQR) or [`sim`] (integrators, the sampled-data closed loop); both use
 //! `model`. The FMI layer and the CLI use all three.
 #![deny(unsafe_op_in_unsafe_fn)]
-// Every public item has a doc comment (`make docs` turns rustdoc's warnings into errors).
-#![warn(missing_docs)]
+// Every public item has a doc comment: an undocumented one fails every build of the library
+// (`cargo build`, `make test`), not only `make docs`.
+#![deny(missing_docs)]
 // Index loops mirror the equations (i over modes, j over states); negated comparisons are the
 // NaN-rejecting form of range checks (`!(x > 0.0)` is true for NaN).
 #![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord, clippy::nonminimal_bool)]
