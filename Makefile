@@ -132,15 +132,17 @@ check-leaks: fmus
 	tests/leaks/check-leaks.sh 1000
 
 # The benchmarks, then their one results file benches/results/bench.json (command, machine, date,
-# commit) and the performance chapter's tables generated from it (tools/bench_report.py).
-BENCH_UTC = $(shell date -u +%Y%m%dT%H%M%SZ)
+# commit) and the performance chapter's tables generated from it (tools/bench_report.py). BENCH_UTC
+# is fixed once per make run: every Python benchmark's file carries it, and `collect --since` takes
+# only what this run measured (criterion estimates and files older than it are listed as missing).
+BENCH_UTC := $(shell date -u +%Y%m%dT%H%M%SZ)
 bench: fmus python-package
 	$(CARGO) bench --bench model --bench fmu
-	$(PY) examples/bench_fmpy_loop.py
+	$(PY) examples/bench_fmpy_loop.py --json-out benches/results/bench_fmpy_loop-$(BENCH_UTC).json
 	$(PY) examples/bench_python.py --json-out benches/results/bench_python-$(BENCH_UTC).json
 	$(PY) examples/bench_lpv.py --json-out benches/results/bench_lpv-$(BENCH_UTC).json
-	$(PY) examples/bench_campaign.py
-	$(PY) tools/bench_report.py collect
+	$(PY) examples/bench_campaign.py --json-out benches/results/bench_campaign-$(BENCH_UTC).json
+	$(PY) tools/bench_report.py collect --since $(BENCH_UTC)
 	$(PY) tools/bench_report.py tables
 
 # The book (docs/, MkDocs; docs/tooling.md) with the Rust reference (cargo doc, rustdoc warnings are

@@ -5,10 +5,19 @@ Each FMU call is wrapped with a perf_counter pair; the share is the summed time 
 wrapped calls over the loop's wall time (the wrappers add about 0.2 us a call, included in the
 "inside" share). Medians of --repeat runs (default 5).
 
-usage: python examples/bench_fmpy_loop.py [--repeat N]
+usage: python examples/bench_fmpy_loop.py [--repeat N] [--json-out FILE]
+
+--json-out FILE writes the figures, with the command, the time (UTC) and the load average, to
+FILE, as examples/bench_python.py does (`make bench` writes benches/results/bench_fmpy_loop-<UTC>.json,
+which tools/bench_report.py collects into the performance chapter).
 """
 import argparse
+import datetime
+import json
+import os
+import pathlib
 import statistics
+import sys
 import time
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -51,6 +60,8 @@ def once() -> tuple[float, float, float]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
+    ap.add_argument("--json-out", type=pathlib.Path, default=None, metavar="FILE",
+                    help="also write the figures as JSON to FILE")
     a = ap.parse_args()
     if a.repeat < 1:
         ap.error("--repeat must be >= 1")
@@ -61,6 +72,15 @@ def main() -> None:
     print(f"fmpy Gauss-Seidel loop, flexible plant + LqrFlexible, 6000 steps of 5 ms: median {wall * 1e3:.0f} ms wall, "
           f"{inside * 1e3:.0f} ms ({100 * inside / wall:.0f} %) inside the FMUs' functions ({a.repeat} runs); "
           f"its verdict (native): {judge * 1e3:.2f} ms")
+    if a.json_out is not None:
+        figures = {"loop_wall_ms": wall * 1e3, "inside_fmus_ms": inside * 1e3, "inside_fmus_share": inside / wall,
+                   "verdict_ms": judge * 1e3, "runs": float(a.repeat), "steps": 6000.0}
+        record = {"command": " ".join(["python", *sys.argv]),
+                  "utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
+                  "load_average": os.getloadavg()[0], "figures": figures}
+        a.json_out.parent.mkdir(parents=True, exist_ok=True)
+        a.json_out.write_text(json.dumps(record, indent=1) + "\n")
+        print(f"wrote {a.json_out}")
 
 
 if __name__ == "__main__":

@@ -1,13 +1,13 @@
 //! Issue 11: integral action, command shaping, gain scheduling and the maneuvers of scenarios
 //! (a) and (b), all on the flexible plant in the native loop (sim::tracking).
 
-use waverider::analysis::schedule::{Schedule, default_grid, scheduling_mach};
-use waverider::analysis::{IntegralWeights, Weights, design_lqi};
+use waverider::analysis::schedule::{default_grid, scheduling_mach, Schedule};
+use waverider::analysis::{design_lqi, IntegralWeights, Weights};
 use waverider::model::{Params, State, Vehicle};
 use waverider::sim::tracking::LawSpec;
 use waverider::sim::tracking::{
-    HORIZON_A, HORIZON_B, Law, OUTPUT_LIMITS, STEADY_H, STEADY_V, StepKind, TrackingResult, TrackingScenario,
-    VerdictReference, simulate_tracking,
+    simulate_tracking, Law, StepKind, TrackingResult, TrackingScenario, VerdictReference, HORIZON_A, HORIZON_B,
+    OUTPUT_LIMITS, STEADY_H, STEADY_V,
 };
 use waverider::sim::{LqiController, Segment, SimConfig};
 
@@ -52,6 +52,21 @@ fn pin(what: &str, got: Option<f64>, printed: &str) {
 
 /// The README itself, so that its figures cannot drift from the code.
 const README: &str = include_str!("../docs/envelope.md");
+
+/// The body of the code block of docs/envelope.md marked `<!-- run-by: tests/tracking.rs block=ID -->`
+/// (the marker on the last non-blank line before its fence; tests/python/docblocks.py's rule, which
+/// tests/python/test_docs.py checks every marker against).
+fn doc_block(id: &str) -> &'static str {
+    let marker = format!("<!-- run-by: tests/tracking.rs block={id} -->");
+    let hits: Vec<_> = README.match_indices(&marker).collect();
+    assert_eq!(hits.len(), 1, "docs/envelope.md: {} blocks marked block={id}", hits.len());
+    let rest = README[hits[0].0 + marker.len()..].trim_start();
+    let fence = rest.lines().next().unwrap_or("");
+    assert!(fence.starts_with("```"), "docs/envelope.md block={id}: no fence after its marker");
+    let body = &rest[fence.len() + 1..];
+    let end = body.find("\n```").unwrap_or_else(|| panic!("docs/envelope.md block={id}: unclosed"));
+    &body[..end + 1]
+}
 
 /// The README's tracking table ("Flying the envelope"): the label that starts each row, in the
 /// order of [`TrackingScenario::readme`].
@@ -141,7 +156,7 @@ fn readme_commands_are_the_listed_scenarios() {
     let listed = listed_scenarios();
     let names: Vec<&str> = TrackingScenario::readme().unwrap().iter().map(|(n, _, _)| *n).collect();
     assert_eq!(listed.iter().map(|t| t["name"].as_str().unwrap()).collect::<Vec<_>>(), names);
-    let readme_cmds: Vec<&str> = README
+    let readme_cmds: Vec<&str> = doc_block("tracking-commands")
         .lines()
         .filter(|l| l.starts_with("waverider simulate") && l.contains("--rate-v") && l.contains("   # ("))
         .collect();
@@ -574,7 +589,7 @@ fn lqi_refuses_bad_references() {
 /// elevator's windward shock detaches; every point below shares that cause.
 #[test]
 fn envelope_follows_the_branch_to_its_end() {
-    use waverider::analysis::envelope::{Options, envelope};
+    use waverider::analysis::envelope::{envelope, Options};
     let mut p = Params::default();
     p.set("x_cg", "-16.109").unwrap();
     p.set("m", "2011.0").unwrap();
@@ -613,7 +628,7 @@ fn envelope_follows_the_branch_to_its_end() {
 /// shrinks as the altitude rises.
 #[test]
 fn envelope_reports_thermal_choking() {
-    use waverider::analysis::envelope::{Options, envelope};
+    use waverider::analysis::envelope::{envelope, Options};
     let opt = Options { limits: OUTPUT_LIMITS, lqr: false, weights: Weights::default() };
     let env = envelope(&Params::default(), &[5.0, 6.0], &[34000.0, 35000.0, 36000.0], &opt).unwrap();
     let p = &env.points[1];
@@ -636,7 +651,7 @@ fn envelope_reports_thermal_choking() {
 /// so the envelope's thrust margin there is 0.8606 − φ* (to half a unit of the printed digit).
 #[test]
 fn thrust_margin_matches_model_md_choking_onset() {
-    use waverider::analysis::envelope::{Options, envelope};
+    use waverider::analysis::envelope::{envelope, Options};
     let opt = Options { limits: OUTPUT_LIMITS, lqr: false, weights: Weights::default() };
     let env = envelope(&Params::rigid(), &[8.0], &[26000.0], &opt).unwrap();
     let p = &env.points[0];
@@ -657,8 +672,10 @@ fn readme_figure(marker: &str) -> &'static str {
 
 /// Fly a README command line (`waverider ARGS   # comment`) with the binary: its JSON.
 fn fly_readme_line(contains: &str) -> (serde_json::Value, &'static str) {
-    let lines: Vec<&str> =
-        README.lines().filter(|l| l.starts_with("waverider simulate") && l.contains(contains)).collect();
+    let lines: Vec<&str> = doc_block("other-loops")
+        .lines()
+        .filter(|l| l.starts_with("waverider simulate") && l.contains(contains))
+        .collect();
     assert_eq!(lines.len(), 1, "README: one command line with {contains:?}: {lines:?}");
     let (cmd, comment) = lines[0].split_once("   # ").unwrap();
     let args: Vec<&str> = cmd.split_whitespace().skip(1).collect();

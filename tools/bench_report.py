@@ -1,6 +1,6 @@
 """The performance chapter's figures (issue 25), generated, never typed.
 
-    python tools/bench_report.py collect [--criterion DIR ...] [--out FILE]
+    python tools/bench_report.py collect [--criterion DIR ...] [--since UTC] [--out FILE]
     python tools/bench_report.py tables [--results FILE] [--page docs/performance.md]
     python tools/bench_report.py check  [--results FILE] [--page docs/performance.md]
 
@@ -11,7 +11,11 @@ tree was clean), criterion's estimates of every benchmark under each --criterion
 timestamp), and the newest file of each Python benchmark in benches/results/
 (`<name>-<UTC timestamp>.json`, as bench_python.py, bench_lpv.py and the campaign benchmark
 write them with --json-out), copied whole. A benchmark added later is picked up by its file
-name; one that has not written a file is listed as missing.
+name; one that has not written a file is listed as missing. The criterion benchmarks expected are
+those the sources declare (benches/*.rs: `bench_function` ids, `group/id` inside a
+`benchmark_group`); one without an estimate is listed as missing. `--since UTC` (a timestamp
+`YYYYmmddTHHMMSSZ`; `make bench` passes the time it started) keeps only the estimates and files
+written at or after it, so a results file holds what one run measured, never an older run's figure.
 
 `tables` renders the Markdown tables from that file into the page, between the lines
 `<!-- bench-tables:begin -->` and `<!-- bench-tables:end -->`; `check` fails when the page's
@@ -43,7 +47,7 @@ CRITERION_LABELS = {
     "trim_flexible": "trim, flexible",
     "lqr_design_rigid": "LQR design, rigid (trim + linearization + CARE)",
     "lqr_design_flexible": "LQR design, flexible (trim + linearization + CARE)",
-    "lqi_design_flexible": "LQI design, flexible",
+    "schedule/lqi_design_flexible": "LQI design, flexible",
     "schedule/schedule_design_default_grid": "LQI schedule design, default grid",
     "envelope/envelope_flexible_2911_points": "envelope map, flexible, 2911 points",
     "envelope/envelope_flexible_2911_points_with_lqr": "envelope map, flexible, 2911 points, with the LQR at each",
@@ -57,10 +61,39 @@ CRITERION_LABELS = {
 }
 #: The Python benchmarks whose files the chapter expects (name: the command that writes one).
 PYTHON_BENCHES = {
+    "bench_fmpy_loop": "python examples/bench_fmpy_loop.py --json-out benches/results/bench_fmpy_loop-<UTC>.json",
     "bench_python": "python examples/bench_python.py --json-out benches/results/bench_python-<UTC>.json",
     "bench_lpv": "python examples/bench_lpv.py --json-out benches/results/bench_lpv-<UTC>.json",
     "bench_campaign": "python examples/bench_campaign.py --json-out benches/results/bench_campaign-<UTC>.json",
 }
+
+
+BENCH_SOURCES = ROOT / "benches"
+GROUP = re.compile(r"let\s+mut\s+(\w+)\s*=\s*\w+\.benchmark_group\(\s*\"([^\"]+)\"")
+FUNCTION = re.compile(r"(\w+)\.bench_function\(\s*\"([^\"]+)\"")
+
+
+def declared_benchmarks(folder: pathlib.Path = BENCH_SOURCES) -> "list[str]":
+    """The criterion ids the benchmark sources declare, in source order: `id` for
+    `c.bench_function("id", ..)`, `group/id` for a function of `let mut g = c.benchmark_group("group")`
+    (criterion's directory under target/criterion)."""
+    out = []
+    for src in sorted(folder.glob("*.rs")):
+        groups: "dict[str, str]" = {}
+        text = src.read_text()
+        events = sorted([(m.start(), "g", m) for m in GROUP.finditer(text)] +
+                        [(m.start(), "f", m) for m in FUNCTION.finditer(text)], key=lambda e: e[0])
+        for _, kind, m in events:
+            if kind == "g":
+                groups[m.group(1)] = m.group(2)
+            else:
+                group = groups.get(m.group(1))
+                out.append(f"{group}/{m.group(2)}" if group else m.group(2))
+    return out
+
+
+def stamp(when: datetime.datetime) -> str:
+    return when.strftime("%Y%m%dT%H%M%SZ")
 
 
 def git(*args: str) -> str:
@@ -81,42 +114,54 @@ def machine() -> dict:
             "load_average": list(os.getloadavg())}
 
 
-def criterion(dirs: "list[pathlib.Path]") -> dict:
+def criterion(dirs: "list[pathlib.Path]", since: str = "") -> dict:
+    """criterion's estimates under `dirs`, by id (`group/function` for a group's), written at or
+    after `since` (a `YYYYmmddTHHMMSSZ` stamp; empty: all)."""
     out = {}
     for d in dirs:
         for est in sorted(d.glob("**/new/estimates.json")):
             bench = est.parent.parent.relative_to(d).as_posix()  # group/function for a group
-            med = json.loads(est.read_text())["median"]
             when = datetime.datetime.fromtimestamp(est.stat().st_mtime, datetime.timezone.utc)
+            if stamp(when) < since:
+                continue
+            med = json.loads(est.read_text())["median"]
             out[bench] = {"median_ns": med["point_estimate"], "lower_ns": med["confidence_interval"]["lower_bound"],
                           "upper_ns": med["confidence_interval"]["upper_bound"],
                           "measured_utc": when.strftime("%Y-%m-%dT%H:%M:%SZ"), "source": str(d)}
     return out
 
 
-def python_results(folder: pathlib.Path) -> dict:
+def python_results(folder: pathlib.Path, since: str = "") -> dict:
+    """The newest `<name>-<UTC>.json` of each Python benchmark in `folder` stamped at or after `since`."""
     newest: dict = {}
     for f in sorted(folder.glob("*-*.json")):
         m = re.match(r"(.+)-(\d{8}T\d{6}Z)\.json$", f.name)
-        if m and (m.group(1) not in newest or m.group(2) > newest[m.group(1)][0]):
+        if m and m.group(2) >= since and (m.group(1) not in newest or m.group(2) > newest[m.group(1)][0]):
             newest[m.group(1)] = (m.group(2), f)
     return {name: {"file": f.name, "results": json.loads(f.read_text())} for name, (_, f) in sorted(newest.items())}
 
 
 def collect(a: argparse.Namespace) -> None:
     dirs = [pathlib.Path(d) for d in (a.criterion or [ROOT / "target" / "criterion"])]
+    if a.since and not re.fullmatch(r"\d{8}T\d{6}Z", a.since):
+        raise SystemExit(f"--since: expected a UTC stamp YYYYmmddTHHMMSSZ, got {a.since!r}")
     data = {
         "command": " ".join(["python", "tools/bench_report.py", *sys.argv[1:]]),
         "benchmarks": "cargo bench --bench model --bench fmu; " + "; ".join(PYTHON_BENCHES.values()),
+        "since_utc": a.since or None,
+        "criterion_declared": declared_benchmarks(a.sources),
         "collected_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "commit": git("rev-parse", "HEAD"),
         "work_tree_clean": git("status", "--porcelain", "--untracked-files=no") == "",
         "machine": machine(),
-        "criterion": criterion(dirs),
-        "python": python_results(ROOT / "benches" / "results"),
+        "criterion": criterion(dirs, a.since or ""),
+        "python": python_results(a.python_results, a.since or ""),
     }
     a.out.write_text(json.dumps(data, indent=1) + "\n")
-    print(f"wrote {a.out}: {len(data['criterion'])} criterion benchmarks, {len(data['python'])} Python benchmarks")
+    missing = [k for k in data["criterion_declared"] if k not in data["criterion"]]
+    absent = [n for n in PYTHON_BENCHES if n not in data["python"]]
+    print(f"wrote {a.out}: {len(data['criterion'])} criterion benchmarks, {len(data['python'])} Python benchmarks"
+          + (f"; missing: {', '.join(missing + absent)}" if missing or absent else ""))
 
 
 def fmt_ns(ns: float) -> str:
@@ -158,12 +203,13 @@ def render(data: dict) -> str:
         "|---|---|---|---|---|",
     ]
     crit = data["criterion"]
+    declared = data.get("criterion_declared", list(CRITERION_LABELS))
     order = [k for k in CRITERION_LABELS if k in crit] + sorted(k for k in crit if k not in CRITERION_LABELS)
     for k in order:
         c = crit[k]
         lines.append(f"| {CRITERION_LABELS.get(k, k)} | `{k}` | {fmt_ns(c['median_ns'])} | "
                      f"{fmt_ns(c['lower_ns'])} .. {fmt_ns(c['upper_ns'])} | {c['measured_utc']} |")
-    missing = [k for k in CRITERION_LABELS if k not in crit]
+    missing = [k for k in declared if k not in crit]
     if missing:
         lines += ["", "Not in this results file (rerun `make bench`): " + ", ".join(f"`{k}`" for k in missing) + "."]
     for name, entry in data["python"].items():
@@ -207,6 +253,10 @@ def main() -> int:
     c = sub.add_parser("collect")
     c.add_argument("--criterion", action="append", help="a criterion output directory (repeatable)")
     c.add_argument("--out", type=pathlib.Path, default=RESULTS)
+    c.add_argument("--since", default="", help="keep only what was written at or after this UTC stamp")
+    c.add_argument("--sources", type=pathlib.Path, default=BENCH_SOURCES, help="the criterion benchmarks' sources")
+    c.add_argument("--python-results", type=pathlib.Path, default=ROOT / "benches" / "results",
+                   help="the folder of the Python benchmarks' <name>-<UTC>.json files")
     for name in ("tables", "check"):
         s = sub.add_parser(name)
         s.add_argument("--results", type=pathlib.Path, default=RESULTS)

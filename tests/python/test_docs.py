@@ -5,47 +5,76 @@ passes. The markers, an HTML comment on the line before the fence (docs/tooling.
 
 * ``<!-- not-run: REASON -->``: not run (REASON says why: minutes long, a host not installed, a
   file tree, a synopsis);
-* ``<!-- run-by: tests/FILE -->``: run by that test (which must name the page it reads);
+* ``<!-- run-by: tests/FILE block=ID -->``: run by that test, which reads the block by its id
+  (``docblocks.block(PAGE, ID)``; tests/tracking.rs by the same rule): the file must name the
+  page and the id;
 * ``<!-- output-of: COMMAND -->`` (or ``previous``): the block is what COMMAND (or the block
   before it) prints, compared line by line.
 
 Unmarked ``sh`` blocks run line by line in a scratch directory whose ``dist``, ``examples``,
 ``python``, ``target`` and ``tests`` link to the repository's, with target/release first on the
 PATH (so ``waverider ...`` is the built CLI); unmarked ``python`` blocks run from the repository
-root. An unmarked block of any other language fails the test.
+root. An unmarked block of any other language fails the test. Fences are found as MkDocs finds
+them: backticks or tildes, indented (in a list) or not (tests/python/docblocks.py); anchors are
+the ids Python-Markdown's toc extension gives the headings, configured as mkdocs.yml configures it.
 """
+import json
 import os
 import pathlib
 import re
-import shlex
 import subprocess
 import sys
 
+import markdown
 import pytest
+import yaml
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+from docblocks import ROOT, blocks, run_by, without_blocks
+
 PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")), *sorted((ROOT / "docs").glob("*/*.md"))]
-FENCE = re.compile(r"^```([^\n]*)\n(.*?)^```[ \t]*$", re.S | re.M)
-MARKER = re.compile(r"<!--\s*(not-run|run-by|output-of):\s*(.*?)\s*-->\s*$")
-
-
-def blocks(page: pathlib.Path):
-    """(line, language, body, marker kind, marker value) of each fenced block of `page`."""
-    text = page.read_text()
-    out = []
-    for m in FENCE.finditer(text):
-        line = text.count("\n", 0, m.start()) + 1
-        before = text[:m.start()].rstrip("\n").rsplit("\n", 1)[-1]
-        mk = MARKER.search(before)
-        out.append((line, m.group(1).strip(), m.group(2), mk.group(1) if mk else None, mk.group(2) if mk else None))
-    return out
-
-
-ALL = [(p, *b) for p in PAGES for b in blocks(p)]
+ALL = [(p, *b[:5]) for p in PAGES for b in blocks(p)]
 
 
 def ident(item) -> str:
     return f"{item[0].relative_to(ROOT)}:{item[1]}"
+
+
+def rel(page: pathlib.Path) -> str:
+    """`page` as tests name it: its path from the repository root (its name outside the repository)."""
+    try:
+        return page.resolve().relative_to(ROOT).as_posix()
+    except ValueError:
+        return page.name
+
+
+def marker_problems(pages) -> "list[str]":
+    """What is wrong with the blocks of `pages`: an unmarked block of a language that is not run
+    here, a not-run without a reason, a run-by without a block id or naming a test that does not
+    exist or does not name the page and the block's id, an output-of without a command."""
+    bad = []
+    for page in pages:
+        for b in blocks(page):
+            where = f"{rel(page)}:{b.line}"
+            if b.kind is None and b.lang not in ("sh", "python"):
+                bad.append(f"{where}: ```{b.lang} block neither runnable (sh, python) nor marked")
+            elif b.kind == "not-run" and len(b.value) < 10:
+                bad.append(f"{where}: not-run without a reason")
+            elif b.kind == "run-by":
+                name, block_id = run_by(b.value)
+                test = ROOT / name
+                if block_id is None:
+                    bad.append(f"{where}: run-by {b.value}: no block=ID for the test to read the block by")
+                elif not test.is_file():
+                    bad.append(f"{where}: run-by {name}: no such file")
+                else:
+                    src = test.read_text()
+                    if rel(page) not in src:
+                        bad.append(f"{where}: {name} does not read {rel(page)}")
+                    if f'"{block_id}"' not in src and f"'{block_id}'" not in src:
+                        bad.append(f"{where}: {name} does not read block {block_id!r}")
+            elif b.kind == "output-of" and not b.value:
+                bad.append(f"{where}: output-of without a command")
+    return bad
 
 
 @pytest.fixture(scope="module")
@@ -88,36 +117,68 @@ def run_python(body: str, name: str) -> str:
 
 def test_every_block_is_run_or_marked():
     """Each block has a runnable language or a marker, every not-run marker gives a reason, every
-    run-by names a test that exists and reads that page, and every output-of block has a command."""
-    bad = []
-    for page, line, lang, body, kind, value in ALL:
-        where = f"{page.relative_to(ROOT)}:{line}"
-        if kind is None and lang not in ("sh", "python"):
-            bad.append(f"{where}: ```{lang} block neither runnable (sh, python) nor marked")
-        elif kind == "not-run" and len(value) < 10:
-            bad.append(f"{where}: not-run without a reason")
-        elif kind == "run-by":
-            test = ROOT / value
-            if not test.is_file():
-                bad.append(f"{where}: run-by {value}: no such file")
-            elif page.name not in test.read_text():
-                bad.append(f"{where}: {value} does not read {page.name}")
-        elif kind == "output-of" and not value:
-            bad.append(f"{where}: output-of without a command")
+    run-by names a test that exists and reads that block of that page, and every output-of block
+    has a command."""
+    bad = marker_problems(PAGES)
     assert not bad, "\n".join(bad)
 
 
-def test_the_markers_are_not_vacuous():
-    """The rule above fails an unmarked block of another language and a reasonless not-run."""
-    text = "x\n\n```text\nsomething\n```\n\n<!-- not-run: -->\n```sh\nls\n```\n"
-    page = ROOT / "target" / "tmp-docs-marker.md"
-    page.parent.mkdir(exist_ok=True)
-    page.write_text(text)
-    try:
-        got = blocks(page)
-    finally:
-        page.unlink()
-    assert [(b[1], b[3]) for b in got] == [("text", None), ("sh", "not-run")]
+NEGATIVE = """# A page
+
+1. A list item with a block indented like its text:
+
+   ```text
+   indented, unmarked
+   ```
+
+~~~text
+a tilde fence, unmarked
+~~~
+
+<!-- not-run: -->
+```sh
+ls
+```
+
+<!-- run-by: tests/python/test_docs.py -->
+```sh
+ls
+```
+
+<!-- run-by: tests/python/docblocks.py block=no-such-block-id -->
+```sh
+ls
+```
+
+<!-- not-run: a synopsis, not a command -->
+````text
+```
+a fence inside a longer fence
+```
+````
+
+```python
+print("unmarked python is run")
+```
+"""
+
+
+def test_the_marker_check_reports_what_it_must(tmp_path):
+    """Negative control: an unmarked block in a list and one in a tilde fence, a reasonless
+    not-run, a run-by without a block id and one whose test does not read that id are reported;
+    a marked block holding a shorter fence, and an unmarked python block, are not."""
+    page = tmp_path / "negative.md"
+    page.write_text(NEGATIVE)
+    got = blocks(page)
+    assert [(b.line, b.lang, b.kind) for b in got] == [
+        (5, "text", None), (9, "text", None), (14, "sh", "not-run"), (19, "sh", "run-by"),
+        (24, "sh", "run-by"), (29, "text", "not-run"), (35, "python", None)]
+    assert got[0].body == "indented, unmarked\n" and got[5].body == "```\na fence inside a longer fence\n```\n"
+    bad = marker_problems([page])
+    assert [b.split(": ", 1)[0] for b in bad] == ["negative.md:5", "negative.md:9", "negative.md:14",
+                                                  "negative.md:19", "negative.md:24", "negative.md:24"], bad
+    assert "neither runnable" in bad[0] and "neither runnable" in bad[1] and "without a reason" in bad[2]
+    assert "no block=ID" in bad[3] and "does not read negative.md" in bad[4] and "does not read block" in bad[5]
 
 
 RUNNABLE = [b for b in ALL if b[4] is None and b[2] in ("sh", "python")]
@@ -144,43 +205,80 @@ def test_output_block_is_what_its_command_prints(item, scratch):
     assert out.strip().splitlines() == body.strip().splitlines(), f"{page.name}:{line}: `{command}` prints\n{out}"
 
 
-def slug(heading: str) -> str:
-    """The anchor MkDocs (Python-Markdown's toc) gives a heading."""
-    text = re.sub(r"[`*_]", "", heading).strip().lower()
-    text = re.sub(r"[^\w\s-]", "", text)
-    return re.sub(r"[-\s]+", "-", text).strip("-")
+def markdown_of_the_book() -> markdown.Markdown:
+    """Python-Markdown as MkDocs runs it for this book: its built-in extensions (toc, tables,
+    fenced_code) and mkdocs.yml's markdown_extensions with their configuration, so that a
+    heading's anchor is the one the toc extension (its slugify, as configured) gives it in the site,
+    duplicates numbered as there (`_1`, `_2`)."""
+    cfg = yaml.safe_load((ROOT / "mkdocs.yml").read_text())
+    names, configs = ["toc", "tables", "fenced_code"], {}
+    for ext in cfg.get("markdown_extensions", []):
+        name, conf = next(iter(ext.items())) if isinstance(ext, dict) else (ext, {})
+        if name not in names:
+            names.append(name)
+        configs[name] = conf or {}
+    return markdown.Markdown(extensions=names, extension_configs=configs)
 
 
 def anchors(page: pathlib.Path) -> set:
-    text = FENCE.sub("", page.read_text())
-    return {slug(m.group(1)) for m in re.finditer(r"^#{1,6}\s+(.*?)\s*#*\s*$", text, re.M)}
+    """The ids of `page`'s headings in the built site."""
+    md = markdown_of_the_book()
+    md.convert(page.read_text())
+    ids, todo = set(), list(md.toc_tokens)
+    while todo:
+        tok = todo.pop()
+        ids.add(tok["id"])
+        todo += tok["children"]
+    return ids
 
 
-def test_internal_links_and_anchors_resolve():
-    """Every relative link of the README and the book names a file of the repository, and every
-    #anchor one of the target page's headings."""
+def link_problems(pages) -> "list[str]":
+    """Every relative link of `pages` (outside code blocks) that names no file, or whose #anchor is
+    no heading of its target page."""
     bad = []
-    for page in PAGES:
-        text = FENCE.sub("", page.read_text())
+    cache: dict = {}
+    for page in pages:
+        text = without_blocks(page.read_text())
         for target in re.findall(r"\]\(([^)\s]+)\)", text):
             if re.match(r"[a-z]+:", target):
                 continue
             path, _, anchor = target.partition("#")
-            dest = (page.parent / path).resolve() if path else page
             if path.startswith("../rust/") or path.startswith("rust/"):
                 continue  # the Rust reference, generated into the site by make docs
+            dest = (page.parent / path).resolve() if path else page.resolve()
             if not dest.exists():
-                bad.append(f"{page.relative_to(ROOT)}: {target}: no such file")
-            elif anchor and dest.suffix == ".md" and anchor not in anchors(dest):
-                bad.append(f"{page.relative_to(ROOT)}: {target}: no heading with that anchor")
+                bad.append(f"{rel(page)}: {target}: no such file")
+            elif anchor and dest.suffix == ".md":
+                if dest not in cache:
+                    cache[dest] = anchors(dest)
+                if anchor not in cache[dest]:
+                    bad.append(f"{rel(page)}: {target}: no heading with that anchor")
+    return bad
+
+
+def test_internal_links_and_anchors_resolve():
+    """Every relative link of the README and the book names a file of the repository, and every
+    #anchor one of the target page's headings, as MkDocs names them (the book's own build checks
+    its pages too; the README and docs/README.md are outside the site, so this check is theirs)."""
+    bad = link_problems(PAGES)
     assert not bad, "\n".join(bad)
 
 
-def test_the_link_check_finds_a_broken_anchor():
-    assert slug("Use in your co-simulation") == "use-in-your-co-simulation"
-    assert slug("`waverider` and FMI 3.0") == "waverider-and-fmi-30"
-    assert "the-fmus" in anchors(ROOT / "docs" / "fmus.md")
-    assert "no-such-heading" not in anchors(ROOT / "docs" / "fmus.md")
+def test_the_link_check_reports_a_broken_anchor(tmp_path):
+    """Negative control: a link to a heading that does not exist, to a file that does not exist,
+    and a duplicate heading's first id are reported; MkDocs' own ids (punctuation dropped, code
+    spans kept as text, the second of two equal headings `_1`) are found; a link inside a code
+    block is not a link."""
+    (tmp_path / "other.md").write_text("# `waverider` and FMI 3.0\n\n## Twice\n\n## Twice\n")
+    page = tmp_path / "page.md"
+    page.write_text("# Page\n\n[ok](other.md#waverider-and-fmi-30) [ok](other.md#twice_1) [ok](#page)\n"
+                    "[bad](other.md#no-such-heading) [bad](missing.md) [bad](other.md#twice_2)\n\n"
+                    "```text\n[not a link](nowhere.md)\n```\n")
+    assert anchors(tmp_path / "other.md") == {"waverider-and-fmi-30", "twice", "twice_1"}
+    bad = link_problems([page])
+    assert bad == ["page.md: other.md#no-such-heading: no heading with that anchor",
+                   "page.md: missing.md: no such file",
+                   "page.md: other.md#twice_2: no heading with that anchor"], bad
 
 
 def test_the_book_builds_without_warnings(tmp_path):
@@ -220,3 +318,68 @@ def test_performance_page_types_no_figure_outside_its_tables():
     tail = rest.split("<!-- bench-tables:end -->")[1]
     figures = re.findall(r"\d+(?:\.\d+)?\s*(?:ns|µs|us|ms)\b", head + tail)
     assert not figures, figures
+
+
+def test_every_declared_benchmark_has_its_label():
+    """The chapter's labels are keyed by the ids criterion writes (group/id inside a group): the
+    ids the benchmark sources declare, no more, no fewer."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import bench_report
+    finally:
+        sys.path.pop(0)
+    declared = bench_report.declared_benchmarks()
+    assert "schedule/lqi_design_flexible" in declared and "rhs_rigid" in declared
+    assert sorted(declared) == sorted(bench_report.CRITERION_LABELS)
+
+
+def estimate(folder: pathlib.Path, bench: str, median: float, mtime: float) -> None:
+    est = folder / bench / "new" / "estimates.json"
+    est.parent.mkdir(parents=True)
+    ci = {"lower_bound": 0.9 * median, "upper_bound": 1.1 * median}
+    est.write_text(json.dumps({"median": {"point_estimate": median, "confidence_interval": ci}}))
+    os.utime(est, (mtime, mtime))
+
+
+def test_collect_keeps_what_one_run_measured(tmp_path):
+    """`bench_report.py collect` on a synthetic criterion directory and results folder: a grouped
+    benchmark is keyed group/id, an estimate or a Python file older than --since is left out (and
+    listed as missing by the tables), the newest file of each benchmark is taken, and the tables
+    render from the file alone."""
+    crit, res, srcs = tmp_path / "criterion", tmp_path / "results", tmp_path / "benches"
+    srcs.mkdir()
+    (srcs / "a.rs").write_text('fn f(c: &mut Criterion) {\n    c.bench_function("fresh", |b| b.iter(|| 1));\n'
+                               '    let mut g = c.benchmark_group("grp");\n    g.bench_function("inner", |b| b.iter(|| 1));\n'
+                               '    c.bench_function("stale", |b| b.iter(|| 1));\n}\n')
+    new, old = 1_900_000_000.0, 1_800_000_000.0  # 2030-03-17, 2027-01-15 (UTC)
+    estimate(crit, "fresh", 1500.0, new)
+    estimate(crit, "grp/inner", 2.5e6, new)
+    estimate(crit, "stale", 10.0, old)
+    res.mkdir()
+    for name, val in [("bench_python-20300101T000000Z", 1.0), ("bench_python-20300102T000000Z", 2.0),
+                      ("bench_lpv-20200101T000000Z", 3.0)]:
+        (res / f"{name}.json").write_text(json.dumps({"command": "x", "figures": {"f": val}}))
+    out = tmp_path / "bench.json"
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--criterion", str(crit),
+                        "--since", "20290101T000000Z", "--sources", str(srcs), "--python-results", str(res),
+                        "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    data = json.loads(out.read_text())
+    assert data["criterion_declared"] == ["fresh", "grp/inner", "stale"]
+    assert sorted(data["criterion"]) == ["fresh", "grp/inner"]
+    assert data["criterion"]["grp/inner"]["median_ns"] == 2.5e6
+    assert list(data["python"]) == ["bench_python"]
+    assert data["python"]["bench_python"]["file"] == "bench_python-20300102T000000Z.json"
+    assert "missing: stale, bench_fmpy_loop, bench_lpv, bench_campaign" in r.stdout, r.stdout
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import bench_report
+    finally:
+        sys.path.pop(0)
+    text = bench_report.render(data)
+    assert "| grp/inner | `grp/inner` | 2.5 ms | 2.25 ms .. 2.75 ms |" in text
+    assert "| `figures.f` | 2 |" in text
+    assert "Not in this results file (rerun `make bench`): `stale`." in text
+    bad = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--since", "yesterday",
+                          "--out", str(out)], capture_output=True, text=True)
+    assert bad.returncode != 0 and "--since: expected a UTC stamp" in bad.stderr

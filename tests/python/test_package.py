@@ -525,10 +525,8 @@ def test_rhs_and_exact_jacobian_equal_the_model_exchange_fmu(flex):
 
 def test_readme_example_runs():
     """The ten lines of README "Python" run as printed and give the verdict they show."""
-    text = (ROOT / "README.md").read_text()
-    section = text[text.index("## Python"):]
-    code = section[section.index("```python\n") + 10:]
-    code = code[:code.index("```")]
+    from docblocks import block
+    code = block("README.md", "readme-python")
     assert len(code.strip().splitlines()) == 10
     scope = {}
     exec(compile(code, "README.md", "exec"), scope)

@@ -105,16 +105,15 @@ def test_readme_is_short_and_its_links_and_code_hold():
     for target in re.findall(r"\]\(([^)#\s]+)\)", text):
         if not target.startswith("http"):
             assert (ROOT / target).exists(), target
-    blocks = re.findall(r"```python\n(.*?)```", text, re.S)
-    assert len(blocks) == 3
+    from docblocks import block
     cwd = os.getcwd()
     os.chdir(ROOT)
     try:
         fmpy_scope: dict = {}
-        exec(compile(blocks[0], "README.md fmpy", "exec"), fmpy_scope)
+        exec(compile(block("README.md", "readme-fmpy"), "README.md fmpy", "exec"), fmpy_scope)
         assert fmpy_scope["k"] == 5999  # every step taken (a Discard raises)
         cosim_scope: dict = {}
-        exec(compile(blocks[2], "README.md libcosim", "exec"), cosim_scope)
+        exec(compile(block("README.md", "readme-libcosim"), "README.md libcosim", "exec"), cosim_scope)
         assert cosim_scope["ok"] is True
     finally:
         os.chdir(cwd)

@@ -412,7 +412,8 @@ def test_lqi_model_exchange_against_co_simulation_figure():
         doc = z.read("documentation/index.html").decode()
     fmu_fig = re.findall(r"by up to ([0-9.]+e[-+]?\d+) of a state's nominal", doc)
     assert len(fmu_fig) == 1, fmu_fig
-    docs = (ROOT / "docs" / "fmi.md").read_text()
+    from docblocks import block
+    docs = block("docs/fmi.md", "lqi-me-vs-cs")
     docs_fig = re.findall(r"max \|dx\|/nominal = ([0-9.]+e[-+]?\d+)", docs)
     assert len(docs_fig) == 1, docs_fig
     for where, fig in [("LqiScheduled documentation/index.html", fmu_fig[0]), ("docs/fmi.md", docs_fig[0])]:
