@@ -3,7 +3,7 @@
 //! `delta_e_act_dot`, `phi_act`), its modes, and the two loops of `margins`.
 //!
 //! * **Linear model**: the actuators inside their limits, A = [[A_p, B_p C_a], [0, A_a]],
-//!   B = [[0], [B_a]] ([`Actuators::augment`]); no delay (it is not an ODE).
+//!   `B = [[0], [B_a]]` ([`Actuators::augment`]); no delay (it is not an ODE).
 //! * **Continuous loop**: that model with the gain on the plant states and the delay taken
 //!   exactly as e^{−jωτ} ([`LoopModel::delay`]).
 //! * **Sampled loop**: the loop the native simulation and the three-FMU co-simulation fly

@@ -78,7 +78,7 @@ pub struct LoopModel {
     /// LQI integrators among the states (0 or 2): with one input broken, the other loop closes at
     /// most one of them, so the broken loop has a pole at ω = 0.
     pub integrators: usize,
-    /// A common transport delay τ [s] of both inputs, taken exactly as e^{−jωτ} (continuous loop
+    /// A common transport delay τ \[s\] of both inputs, taken exactly as e^{−jωτ} (continuous loop
     /// only; the sampled loop carries a delay in its states, [`super::actuated`]). The closed
     /// loop is then stable iff it is without the delay and τ is below its
     /// `delay_margin_both_s` (the roots move continuously with τ and first reach the imaginary

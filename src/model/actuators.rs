@@ -42,17 +42,17 @@ pub type ActuatorState = [f64; 3];
 pub struct Actuators {
     /// Servo natural frequency ω [rad/s].
     pub servo_omega: f64,
-    /// Servo damping ratio ζ [1].
+    /// Servo damping ratio ζ \[1\].
     pub servo_zeta: f64,
     /// Servo rate limit R [rad/s].
     pub servo_rate_limit: f64,
-    /// Servo position limits [rad]: the lower one.
+    /// Servo position limits \[rad\]: the lower one.
     pub servo_limit_min: f64,
-    /// The upper servo position limit [rad].
+    /// The upper servo position limit \[rad\].
     pub servo_limit_max: f64,
-    /// Fuel-valve time constant τ_v [s].
+    /// Fuel-valve time constant τ_v \[s\].
     pub valve_tau: f64,
-    /// Transport delay of both commands τ [s] (0: none).
+    /// Transport delay of both commands τ \[s\] (0: none).
     pub input_delay: f64,
 }
 
@@ -139,7 +139,7 @@ impl Actuators {
     }
 
     /// The plant (A_p, B_p) in series behind the actuators (inside the limits, without the delay):
-    /// states [x_p, z], A = [[A_p, B_p C], [0, A_a]], B = [[0], [B_a]].
+    /// states `[x_p, z]`, `A = [[A_p, B_p C], [0, A_a]]`, `B = [[0], [B_a]]`.
     pub fn augment(&self, a_p: &DMatrix<f64>, b_p: &DMatrix<f64>) -> (DMatrix<f64>, DMatrix<f64>) {
         let n = a_p.nrows();
         let (aa, ba, ca) = self.linear();

@@ -77,13 +77,13 @@ pub struct Flight {
     pub params: Params,
     /// The start trim's Mach number.
     pub mach0: f64,
-    /// The start trim's altitude [m].
+    /// The start trim's altitude \[m\].
     pub h0: f64,
-    /// The start perturbation (dv0 [m/s], dalpha0 [rad], dq0 [rad/s], dh0 [m], dtheta0 [rad]).
+    /// The start perturbation (dv0 \[m/s\], dalpha0 \[rad\], dq0 \[rad/s\], dh0 \[m\], dtheta0 \[rad\]).
     pub perturbation: [f64; 5],
-    /// The horizon [s].
+    /// The horizon \[s\].
     pub duration: f64,
-    /// The communication step [s].
+    /// The communication step \[s\].
     pub step: f64,
 }
 

@@ -18,7 +18,7 @@ use crate::analysis::schedule::scheduling_mach;
 use crate::analysis::trim::trim_from;
 use crate::model::{State, Vehicle};
 
-/// Spacing [s] of the plant trims along the reference from which [`ReferencePath`]
+/// Spacing \[s\] of the plant trims along the reference from which [`ReferencePath`]
 /// interpolates x_r(t). The rate-limited reference is piecewise linear in time and the trim
 /// smooth in (v, h), so linear interpolation over 1 s is exact to well below the verdict's
 /// resolution (the trim's α moves by 7.2e-3 rad from Ma 7.5 / 25 km to Ma 8.5 / 27 km, about

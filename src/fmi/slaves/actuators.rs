@@ -29,11 +29,11 @@ use crate::sim::actuators::ActuatorLoop;
 pub enum Var {
     /// The commanded fuel equivalence ratio (input).
     PhiCmd,
-    /// The commanded elevator deflection [rad] (input).
+    /// The commanded elevator deflection \[rad\] (input).
     DeltaECmd,
     /// The fuel equivalence ratio the plant gets (output).
     Phi,
-    /// The elevator deflection the plant gets [rad] (output).
+    /// The elevator deflection the plant gets \[rad\] (output).
     DeltaE,
     /// The states, in [`crate::model::actuators::ACTUATOR_STATE_NAMES`] order.
     State(usize),
