@@ -1,13 +1,13 @@
 //! Issue 11: integral action, command shaping, gain scheduling and the maneuvers of scenarios
 //! (a) and (b), all on the flexible plant in the native loop (sim::tracking).
 
-use waverider::analysis::schedule::{default_grid, scheduling_mach, Schedule};
-use waverider::analysis::{design_lqi, IntegralWeights, Weights};
+use waverider::analysis::schedule::{Schedule, default_grid, scheduling_mach};
+use waverider::analysis::{IntegralWeights, Weights, design_lqi};
 use waverider::model::{Params, State, Vehicle};
 use waverider::sim::tracking::LawSpec;
 use waverider::sim::tracking::{
-    simulate_tracking, Law, StepKind, TrackingResult, TrackingScenario, VerdictReference, HORIZON_A, HORIZON_B,
-    OUTPUT_LIMITS, STEADY_H, STEADY_V,
+    HORIZON_A, HORIZON_B, Law, OUTPUT_LIMITS, STEADY_H, STEADY_V, StepKind, TrackingResult, TrackingScenario,
+    VerdictReference, simulate_tracking,
 };
 use waverider::sim::{LqiController, Segment, SimConfig};
 
@@ -589,7 +589,7 @@ fn lqi_refuses_bad_references() {
 /// elevator's windward shock detaches; every point below shares that cause.
 #[test]
 fn envelope_follows_the_branch_to_its_end() {
-    use waverider::analysis::envelope::{envelope, Options};
+    use waverider::analysis::envelope::{Options, envelope};
     let mut p = Params::default();
     p.set("x_cg", "-16.109").unwrap();
     p.set("m", "2011.0").unwrap();
@@ -628,7 +628,7 @@ fn envelope_follows_the_branch_to_its_end() {
 /// shrinks as the altitude rises.
 #[test]
 fn envelope_reports_thermal_choking() {
-    use waverider::analysis::envelope::{envelope, Options};
+    use waverider::analysis::envelope::{Options, envelope};
     let opt = Options { limits: OUTPUT_LIMITS, lqr: false, weights: Weights::default() };
     let env = envelope(&Params::default(), &[5.0, 6.0], &[34000.0, 35000.0, 36000.0], &opt).unwrap();
     let p = &env.points[1];
@@ -651,7 +651,7 @@ fn envelope_reports_thermal_choking() {
 /// so the envelope's thrust margin there is 0.8606 − φ* (to half a unit of the printed digit).
 #[test]
 fn thrust_margin_matches_model_md_choking_onset() {
-    use waverider::analysis::envelope::{envelope, Options};
+    use waverider::analysis::envelope::{Options, envelope};
     let opt = Options { limits: OUTPUT_LIMITS, lqr: false, weights: Weights::default() };
     let env = envelope(&Params::rigid(), &[8.0], &[26000.0], &opt).unwrap();
     let p = &env.points[0];
