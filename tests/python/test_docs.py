@@ -383,3 +383,24 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     bad = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--since", "yesterday",
                           "--out", str(out)], capture_output=True, text=True)
     assert bad.returncode != 0 and "--since: expected a UTC stamp" in bad.stderr
+
+
+HISTORY = re.compile(r"\b20\d\d-\d\d-\d\d|\bthis session\b|\b\d\d:\d\d(?::\d\d)? UTC\b|\bload(?: average)? (?:of )?\d")
+GENERATED = re.compile(r"<!-- ([a-z-]+):begin -->.*?<!-- \1:end -->", re.S)
+
+
+def history_in(text: str) -> "list[str]":
+    """The dated-history phrases of `text` outside its generated tables: a date, a clock time in
+    UTC, "this session", a load average (the marks of a measurement diary)."""
+    return HISTORY.findall(GENERATED.sub("", text))
+
+
+def test_dated_history_is_only_in_the_changelog():
+    """The README and the chapters carry no dated history or measurement diary (issue 25): those
+    live in the changelog; the generated tables (between their begin/end markers) record their
+    own dates. The rule finds such phrases in a sample, and none outside the changelog."""
+    assert history_in("measured 2026-12-16 at 21:05 UTC, load 4.8, this session") == [
+        "2026-12-16", "21:05 UTC", "load 4", "this session"]
+    assert history_in("<!-- bench-tables:begin -->\ncollected 2026-12-23\n<!-- bench-tables:end -->") == []
+    bad = {rel(p): history_in(p.read_text()) for p in PAGES if p.name != "changelog.md"}
+    assert not any(bad.values()), {k: v for k, v in bad.items() if v}

@@ -524,9 +524,11 @@ def test_rhs_and_exact_jacobian_equal_the_model_exchange_fmu(flex):
 
 
 def test_readme_example_runs():
-    """The ten lines of README "Python" run as printed and give the verdict they show."""
+    """The ten lines of README "Python" run as printed and give the verdict they show; the book's
+    copy (docs/python.md) is the same block, so this one run checks both."""
     from docblocks import block
     code = block("README.md", "readme-python")
+    assert block("docs/python.md", "python-quickstart") == code
     assert len(code.strip().splitlines()) == 10
     scope = {}
     exec(compile(code, "README.md", "exec"), scope)
