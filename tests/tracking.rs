@@ -53,6 +53,21 @@ fn pin(what: &str, got: Option<f64>, printed: &str) {
 /// The README itself, so that its figures cannot drift from the code.
 const README: &str = include_str!("../docs/envelope.md");
 
+/// The body of the code block of docs/envelope.md marked `<!-- run-by: tests/tracking.rs block=ID -->`
+/// (the marker on the last non-blank line before its fence; tests/python/docblocks.py's rule, which
+/// tests/python/test_docs.py checks every marker against).
+fn doc_block(id: &str) -> &'static str {
+    let marker = format!("<!-- run-by: tests/tracking.rs block={id} -->");
+    let hits: Vec<_> = README.match_indices(&marker).collect();
+    assert_eq!(hits.len(), 1, "docs/envelope.md: {} blocks marked block={id}", hits.len());
+    let rest = README[hits[0].0 + marker.len()..].trim_start();
+    let fence = rest.lines().next().unwrap_or("");
+    assert!(fence.starts_with("```"), "docs/envelope.md block={id}: no fence after its marker");
+    let body = &rest[fence.len() + 1..];
+    let end = body.find("\n```").unwrap_or_else(|| panic!("docs/envelope.md block={id}: unclosed"));
+    &body[..end + 1]
+}
+
 /// The README's tracking table ("Flying the envelope"): the label that starts each row, in the
 /// order of [`TrackingScenario::readme`].
 const ROW_LABELS: [&str; 5] =
@@ -141,7 +156,7 @@ fn readme_commands_are_the_listed_scenarios() {
     let listed = listed_scenarios();
     let names: Vec<&str> = TrackingScenario::readme().unwrap().iter().map(|(n, _, _)| *n).collect();
     assert_eq!(listed.iter().map(|t| t["name"].as_str().unwrap()).collect::<Vec<_>>(), names);
-    let readme_cmds: Vec<&str> = README
+    let readme_cmds: Vec<&str> = doc_block("tracking-commands")
         .lines()
         .filter(|l| l.starts_with("waverider simulate") && l.contains("--rate-v") && l.contains("   # ("))
         .collect();
@@ -657,8 +672,10 @@ fn readme_figure(marker: &str) -> &'static str {
 
 /// Fly a README command line (`waverider ARGS   # comment`) with the binary: its JSON.
 fn fly_readme_line(contains: &str) -> (serde_json::Value, &'static str) {
-    let lines: Vec<&str> =
-        README.lines().filter(|l| l.starts_with("waverider simulate") && l.contains(contains)).collect();
+    let lines: Vec<&str> = doc_block("other-loops")
+        .lines()
+        .filter(|l| l.starts_with("waverider simulate") && l.contains(contains))
+        .collect();
     assert_eq!(lines.len(), 1, "README: one command line with {contains:?}: {lines:?}");
     let (cmd, comment) = lines[0].split_once("   # ").unwrap();
     let args: Vec<&str> = cmd.split_whitespace().skip(1).collect();
