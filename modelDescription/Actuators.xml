@@ -67,7 +67,7 @@
   <ScalarVariable name="delta_e" valueReference="21" causality="output" variability="continuous" initial="calculated" description="elevator deflection to the plant: delta_e_act clipped to the position limits">
     <Real unit="rad" displayUnit="deg"/>
   </ScalarVariable>
-  <ScalarVariable name="delta_e_act" valueReference="30" causality="local" variability="continuous" initial="calculated" description="servo position state (at rest at the first command received)">
+  <ScalarVariable name="delta_e_act" valueReference="30" causality="local" variability="continuous" initial="calculated" description="servo position state (at rest at the inputs of the end of initialization)">
     <Real unit="rad" displayUnit="deg"/>
   </ScalarVariable>
   <ScalarVariable name="delta_e_act_dot" valueReference="31" causality="local" variability="continuous" initial="calculated" description="servo rate state">

@@ -104,8 +104,10 @@ pub struct SimConfig {
     /// Jacobi only: on the first interval apply φ = δe = 0. This is fmpy's SSP runner's
     /// convention (`fmpy.ssp.simulation`): every connector starts at 0 and each component's
     /// first step reads its inputs from them, so the plant's first step sees zero inputs (and the
-    /// controller's first step zero states; the LqiScheduled FMU refuses v_ref = 0 and holds
-    /// u*, which is what the native law gives at the trim start). Not with `first_input_trim`.
+    /// controller's first step zero states: the native LQR samples x = 0 at t = 0, as the LQR
+    /// FMUs do there; the LqiScheduled FMU refuses v_ref = 0 and holds u*, which is what the
+    /// native law gives at the trim start). With actuators, their first command is 0 too, from
+    /// rest at the LQR's u* (the `Actuators` FMU's start values). Not with `first_input_trim`.
     pub first_input_zero: bool,
     /// The actuators and the input delay between the controller and the plant
     /// ([`super::actuators`]; None: the controller drives the plant directly). The actuators
@@ -115,6 +117,13 @@ pub struct SimConfig {
     /// jacobi their output at its start.
     pub actuators: Option<crate::model::actuators::Actuators>,
 }
+
+/// Output limits [φ_min, φ_max, δe_min, δe_max] of every controller (the FMU parameters'
+/// defaults). They never bind in MODEL.md's reference cases (there φ stays in [0.13, 0.30] and
+/// δe in [0.23, 0.85] until the rigid-LQR loop's shock detachment); δe ≥ −0.5 rad keeps a
+/// controller fed all-zero inputs (fmpy's SSP runner starts every connector at 0.0) from
+/// commanding a deflection whose leeward shock detaches at once.
+pub const OUTPUT_LIMITS: [f64; 4] = [0.0, 2.0, -0.5, 1.2];
 
 impl Default for SimConfig {
     fn default() -> Self {
@@ -179,13 +188,32 @@ pub fn simulate(
     ctrl: &Controller,
     cfg: &SimConfig,
 ) -> SimResult {
+    let zero = cfg.first_input_zero && cfg.ordering == Ordering::Jacobi;
     let first = match ctrl {
-        _ if cfg.first_input_zero && cfg.ordering == Ordering::Jacobi => Some(Input::zeros()),
+        _ if zero => Some(Input::zeros()),
         Controller::Lqr(l) if cfg.first_input_trim => Some(l.u_trim),
         _ => None,
     };
+    // A Jacobi host's actuators rest at the controller's initialization output u* (libcosim hands
+    // it over; fmpy's runner sets nothing before ExitInitializationMode, so their start values, the
+    // design trim input, stand).
+    let init = match ctrl {
+        Controller::Lqr(l) if first.is_some() => Some(l.u_trim),
+        _ => None,
+    };
     let rule = VerdictRule::for_reference(Reference::Trim);
-    simulate_with(plant, x_trim, u_trim, x0, &mut |t, x, _| ctrl.output(t, x), first, &rule, cfg)
+    // fmpy's runner (`first_input_zero`): the controller's first step reads x = 0 from the connectors.
+    let mut control = |t: f64, x: &State, _: f64| {
+        if zero && t == 0.0 {
+            // The LQR FMUs limit their output (fmpy's x = 0 makes phi < 0): their default limits.
+            let u = ctrl.output(t, &State::zeros());
+            let l = OUTPUT_LIMITS;
+            Input::new(u[0].clamp(l[0], l[1]), u[1].clamp(l[2], l[3]))
+        } else {
+            ctrl.output(t, x)
+        }
+    };
+    simulate_with(plant, x_trim, u_trim, x0, &mut control, first, init, &rule, cfg)
 }
 
 /// The sampled-data loop of [`simulate`] with any controller: `control(t_k, x(t_k), h_k)` is
@@ -193,7 +221,10 @@ pub fn simulate(
 /// that follows (0 at the last point), and returns the controller's output at t_k; a stateful
 /// controller (integral action, a command generator) advances its state by h_k in that call.
 /// Jacobi applies the output of the previous point; on the first interval it applies `first`
-/// if given (libcosim's convention, [`SimConfig::first_input_trim`]), else the output at t = 0.
+/// if given (libcosim's convention, [`SimConfig::first_input_trim`]), else the output at t = 0;
+/// with actuators `first` is then also their first command (every connector of the host starts
+/// at it). `init`: the command the actuators rest at before the start (a host's inputs to the
+/// `Actuators` FMU at the end of its initialization); None: the first command they receive.
 /// `cfg.first_input_trim` is not read here: the caller resolves it into `first`.
 #[allow(clippy::too_many_arguments)]
 pub fn simulate_with(
@@ -203,6 +234,7 @@ pub fn simulate_with(
     x0: &State,
     control: &mut dyn FnMut(f64, &State, f64) -> Input,
     first: Option<Input>,
+    init: Option<Input>,
     rule: &VerdictRule,
     cfg: &SimConfig,
 ) -> SimResult {
@@ -247,11 +279,12 @@ pub fn simulate_with(
             }
             Some(a) => {
                 if !a.started() {
-                    a.start(&u);
+                    a.start(&init.unwrap_or(u));
                 }
                 let y = a.output();
                 a.step(t, &u, h);
-                y
+                // The plant's first interval: the host's first input where it has one.
+                if k == 0 { first.unwrap_or(y) } else { y }
             }
         };
         res.times.push(t);

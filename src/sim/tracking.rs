@@ -55,12 +55,7 @@ pub const STEADY_V: f64 = 0.01;
 /// smallest change in h that counts as a command).
 pub const STEADY_H: f64 = 0.1;
 
-/// Output limits [φ_min, φ_max, δe_min, δe_max] of every controller (the FMU parameters'
-/// defaults). They never bind in MODEL.md's reference cases (there φ stays in [0.13, 0.30] and
-/// δe in [0.23, 0.85] until the rigid-LQR loop's shock detachment); δe ≥ −0.5 rad keeps a
-/// controller fed all-zero inputs (fmpy's SSP runner starts every connector at 0.0) from
-/// commanding a deflection whose leeward shock detaches at once.
-pub const OUTPUT_LIMITS: [f64; 4] = [0.0, 2.0, -0.5, 1.2];
+pub use super::closed_loop::OUTPUT_LIMITS;
 
 /// The gain source of an LQI controller.
 #[derive(Debug, Clone, PartialEq)]
@@ -412,6 +407,7 @@ pub fn simulate_tracking(
             u
         },
         first,
+        None,
         &rule,
         cfg,
     );

@@ -58,8 +58,31 @@ def test_model_exchange_flies_the_same_equations_and_refuses_a_delay():
     phi, de = analytic(r["time"] - T_STEP)
     assert np.max(np.abs(r["delta_e"] - de)) < 1e-6 * DDE * 100
     assert np.max(np.abs(r["phi"] - phi)) < 1e-6 * DPHI * 100
-    with pytest.raises(Exception):
-        simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.1, start_values={"input_delay": 0.01})
+
+
+@pytest.mark.parametrize("fmi3", [False, True], ids=["fmi2", "fmi3"])
+def test_model_exchange_refuses_a_delay_with_fmi_error_and_the_reason(fmi3):
+    """ExitInitializationMode answers fmi2Error / fmi3Error (status 3 in both) and the log line says
+    what was wrong (the value), what is allowed (0 for Model Exchange) and why (FMI.md: an error
+    names the expected value)."""
+    from fmpy.fmi1 import FMICallException
+    from test_fmi3 import Plant3
+    reason = ("input_delay = 0.01 is not allowed: expected 0 for Model Exchange: a transport delay is not an ODE "
+              "(it has no finite state); margins takes it exactly, simulate and the Actuators FMU in Co-Simulation "
+              "fly it")
+    if fmi3:
+        a = Plant3("a3", model_exchange=True, path=str(DIST / "fmi3" / "Actuators.fmu"))
+        with pytest.raises(FMICallException) as e:
+            a.init(input_delay=0.01)
+        assert e.value.status == 3 and str(e.value).startswith("fmi3ExitInitializationMode failed with status 3")
+        assert (3, f"fmi3ExitInitializationMode: {reason}") in a.lines, a.lines
+        return
+    fmu_loop.LOG.lines.clear()
+    with pytest.raises(FMICallException) as e:
+        simulate_fmu(str(DIST / "Actuators.fmu"), fmi_type="ModelExchange", stop_time=0.1,
+                     start_values={"input_delay": 0.01})
+    assert e.value.status == 3 and str(e.value).startswith("fmi2ExitInitializationMode failed with status 3")
+    assert fmu_loop.LOG.messages("Actuators", status=3) == [f"fmi2ExitInitializationMode: {reason}"]
 
 
 ACT_SSP = DIST / "ssp" / "closed-loop-lqr-flexible-actuated.ssp"
@@ -82,15 +105,25 @@ def test_libcosim_actuated_loop_equals_the_native_loop(tmp_path, waverider, sour
     assert verdict(t, x, flex_trim(waverider)) == "converged"
 
 
-def test_fmpy_ssp_runner_starts_the_actuators_at_zero():
-    """fmpy's SSP runner starts every connector at 0.0 (test_cosim.py), so the Actuators receive
-    phi_cmd = delta_e_cmd = 0 on their first step and start at rest there: the rate-limited servo
-    then needs about 0.57 s to reach the trim deflection of 0.574 rad, and the plant leaves its
-    domain first (Discard). The native loop with fmpy's convention (--ordering jacobi --first-input
-    zero --actuator ...) leaves it too (at 0.235 s: a negative phi), so neither flies this start;
-    the two are not compared further (docs/actuators.md)."""
-    from fmpy.fmi1 import FMICallException
+def test_fmpy_ssp_runner_actuated_loop_equals_the_native_loop(tmp_path):
+    """fmpy's SSP runner starts every connector at 0.0 (test_cosim.py) and sets no input before
+    ExitInitializationMode: the Actuators start at rest at their start values (the design trim
+    input), their first command and the plant's first input are 0, and the controller's first step
+    reads x = 0 (its output: its limits). `waverider simulate --ordering jacobi --first-input zero
+    --actuator ...` is that convention natively (docs/actuators.md). The two fly the same plant
+    integrator and actuator code on the same inputs: measured equal to the last bit (0.0 of the
+    scale over 30 s); bound 1e-12 of the per-state scale (the container FMU's bound is 1e-15 for
+    the same reason; any wrong start, first input or ordering differs by 1e-2 or more, asserted
+    below against libcosim's convention)."""
     from fmpy.ssp.simulation import simulate_ssp
-    with pytest.raises(FMICallException) as e:
-        simulate_ssp(str(ACT_SSP), stop_time=2.0, step_size=H, parameter_set=bindings(ACT_SSP))
-    assert e.value.status == 2
+    r = simulate_ssp(str(ACT_SSP), stop_time=30.0, step_size=H, parameter_set=bindings(ACT_SSP))
+    x = np.column_stack([r[f"plant.{n}"] for n in fmu_loop.STATES])
+    assert len(r) == 6001  # fmpy's accumulated time: one step past 30 s (test_cosim.py)
+    args = ("--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--actuator", "input_delay=0")
+    ref = native(tmp_path, *args, "--first-input", "zero")
+    # Row k of fmpy holds the state after step k: the native row k + 1.
+    err = np.max(np.abs(x[:6000] - ref[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"fmpy SSP runner with actuators vs native jacobi --first-input zero: max |dx|/s = {err:.2e}")
+    assert err <= 1e-12, err
+    other = native(tmp_path, *args, "--first-input", "trim")
+    assert np.max(np.abs(x[:6000] - other[1:, 1:12]) / fmu_loop.SCALE) > 1e-2

@@ -6,9 +6,11 @@
 //!
 //! **Co-Simulation.** DoStep(t, h) receives the inputs set before it as the command held over
 //! [t, t + h) and advances the states to t + h; the outputs are then the actuators' at t + h. The
-//! actuators start at rest at the first command a step receives (before the first step the
-//! outputs are those of rest at the current inputs), and the delay line before the first command
-//! holds it.
+//! actuators start at rest at the inputs they hold at the end of initialization (the start
+//! values, the design trim input, or what the host set before ExitInitializationMode), and the
+//! delay line holds those inputs before the first step: the actuators were at rest at that
+//! command before the start time, as the native loop's (`ActuatorLoop::start`). Before
+//! ExitInitializationMode the outputs are those of rest at the current inputs.
 //!
 //! **Model Exchange.** The same equations without the delay: `input_delay > 0` is refused at
 //! initialization (a transport delay is not an ODE). At ExitInitializationMode the states are at
@@ -197,9 +199,10 @@ impl Slave for ActuatorsSlave {
         Ok(())
     }
 
-    /// Model Exchange: the states start at rest at the inputs of the end of initialization.
+    /// Both interfaces: the states start at rest at the inputs of the end of initialization (in
+    /// Co-Simulation the delay line holds them before the first step).
     fn set_start_time(&mut self, _t0: f64) {
-        if self.model_exchange && !self.act.started() {
+        if !self.act.started() {
             self.act.start(&self.cmd);
         }
     }
@@ -322,6 +325,34 @@ mod tests {
             }
         }
         assert_eq!(n, 9);
+    }
+
+    /// Co-Simulation starts at rest at the inputs of the end of initialization, and the delay line
+    /// holds them: with a delay of two steps the first two steps' outputs are those inputs exactly
+    /// whatever the steps' commands; the states then follow the native loop started there.
+    #[test]
+    fn co_simulation_starts_at_the_initialization_inputs() {
+        let mut s = ActuatorsSlave::default();
+        let vr = |n: &str| INFO.variables.iter().find(|v| v.name == n).unwrap().vr;
+        let (pc, dc, po, de) = (vr("phi_cmd"), vr("delta_e_cmd"), vr("phi"), vr("delta_e"));
+        s.set_real(&[vr("input_delay"), pc, dc], &[0.01, 0.3, 0.6]).unwrap();
+        s.initialize().unwrap();
+        s.set_start_time(0.0);
+        let mut native = ActuatorLoop::new(s.params);
+        native.start(&Input::new(0.3, 0.6));
+        for k in 0..4 {
+            let t = k as f64 * 0.005;
+            s.set_real(&[pc, dc], &[0.0, 0.0]).unwrap();
+            s.do_step(t, 0.005).unwrap();
+            native.step(t, &Input::zeros(), 0.005);
+            let (phi, delta_e) = (s.get_real(po).unwrap(), s.get_real(de).unwrap());
+            assert_eq!([phi, delta_e], [native.output()[0], native.output()[1]], "step {k}");
+            if k < 2 {
+                assert_eq!([phi, delta_e], [0.3, 0.6], "step {k}");
+            } else {
+                assert!(phi < 0.3 && delta_e < 0.6, "step {k}: {phi} {delta_e}");
+            }
+        }
     }
 
     /// Model Exchange refuses a delay at initialization; Co-Simulation flies it.
