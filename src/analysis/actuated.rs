@@ -67,6 +67,13 @@ pub fn analyse_actuated(
     let Some(act) = actuators else {
         return analyse_with(design_model, plant, law, mach, altitude, step, w, iw, limits, None, None);
     };
+    let cli = |e: crate::settings::ScenarioError| e.message(crate::settings::Spelling::Cli);
+    crate::settings::check_margins_step(step).map_err(cli)?;
+    crate::settings::check_margins_delay(act.input_delay, step).map_err(cli)?;
+    // The plant's trim must be one the actuators hold (a failed trim is analyse_with's to report).
+    if let Ok(t) = super::trim(plant, mach, altitude) {
+        crate::settings::check_trim_in_actuators(t.u[1], act).map_err(cli)?;
+    }
     let build = |a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, n_int: usize| {
         Ok((continuous(a, b, k, n_int, act)?, sampled(a, b, k, n_int, act, step)?))
     };

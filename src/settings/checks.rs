@@ -118,6 +118,22 @@ pub fn check_margins_step(step: f64) -> Result<(), ScenarioError> {
     }
 }
 
+/// The input delay of the margins' sampled-data loop of step `step`: at most
+/// [`super::ranges::MARGINS_DELAY_STEPS_MAX`] sampling steps (its delay line is states).
+pub fn check_margins_delay(delay: f64, step: f64) -> Result<(), ScenarioError> {
+    if (delay / step - 1e-9).ceil() <= super::ranges::MARGINS_DELAY_STEPS_MAX {
+        return Ok(());
+    }
+    let expected = format!(
+        "a delay of at most {} sampling steps for margins (--step {} s: input_delay <= {} s), since each \
+         step of delay is two states of the sampled loop",
+        super::ranges::MARGINS_DELAY_STEPS_MAX,
+        value_text(step),
+        value_text(super::ranges::MARGINS_DELAY_STEPS_MAX * step)
+    );
+    Err(ScenarioError::Invalid { arg: Arg::Actuator(6), value: delay, expected: expected.into() })
+}
+
 /// The plant integrator's step budget per communication step: at least 1.
 pub fn check_integrator_steps(n: i64) -> Result<usize, ScenarioError> {
     if n >= 1 { Ok(n as usize) } else { Err(invalid(Arg::IntegratorSteps, n as f64, "an integer >= 1")) }
@@ -181,6 +197,29 @@ pub fn check_actuator(i: usize, v: f64) -> Result<(), ScenarioError> {
     } else {
         Err(invalid(Arg::Actuator(i), v, ACTUATOR_ALLOWED[i]))
     }
+}
+
+/// A trim the actuators can hold: its elevator deflection `delta_e` \[rad\] inside the servo's
+/// position limits (the same `servo_limit_min`/`servo_limit_max` the servo clips to,
+/// [`crate::model::actuators`]). Outside them the actuated loop has no equilibrium at the trim
+/// (the servo clips it) and the linear model's "inside the limits" does not hold. `Err` names the
+/// limit, the trim and what is allowed. (The fuel valve has no limits.)
+pub fn check_trim_in_actuators(delta_e: f64, a: &Actuators) -> Result<(), ScenarioError> {
+    let (lo, hi) = (a.servo_limit_min, a.servo_limit_max);
+    if (lo..=hi).contains(&delta_e) {
+        return Ok(());
+    }
+    let (i, value) = if delta_e < lo { (3, lo) } else { (4, hi) };
+    let message = format!(
+        "{}: the trim's elevator deflection delta_e = {} rad is outside the servo's position limits [{}, {}] \
+         rad, so the actuators cannot hold the trim; expected servo_limit_min <= {} <= servo_limit_max",
+        value_text(value),
+        value_text(delta_e),
+        value_text(lo),
+        value_text(hi),
+        value_text(delta_e)
+    );
+    Err(ScenarioError::Text { arg: Arg::Actuator(i), message })
 }
 
 /// The input delay is not an ODE: refused where the model must be one (`linearize`, `modes`,

@@ -42,7 +42,8 @@ pub mod table;
 pub use checks::{
     ScenarioError, check_actuator, check_actuator_values, check_actuators, check_altitude, check_condition,
     check_config, check_grid, check_horizon, check_input, check_integrator_steps, check_limits, check_mach,
-    check_margins_step, check_no_delay, check_perturbation, check_rate, check_tolerance, fmu_message,
+    check_margins_delay, check_margins_step, check_no_delay, check_perturbation, check_rate, check_tolerance,
+    check_trim_in_actuators, fmu_message,
 };
 pub use ranges::{
     ALTITUDE, Applies, Arg, LIMIT_NAMES, MACH_MIN, MAX_STEPS, PERTURBATION_NAMES, STEP_MAX, Spelling, TOLERANCE,

@@ -20,6 +20,16 @@ pub const TOLERANCE: RangeInclusive<f64> = 1e-14..=1e-3;
 pub const STEP_MAX: f64 = VerdictRule::for_reference(Reference::Trim).window / 10.0;
 /// The longest sampling step of the margins' sampled-data loop \[s\] (`margins --step`).
 pub const MARGINS_STEP_MAX: f64 = 1.0;
+/// The longest input delay of the margins' sampled-data loop, in its sampling steps (`margins
+/// --actuator input_delay=TAU --step H`: ⌈τ/h⌉ at most this). The sampled loop carries the
+/// commands still in the delay line as states, two per step (2⌈τ/h⌉ beyond the plant's,
+/// the actuators' and the integrators'), and its margins cost O(n³) per frequency: measured on
+/// this machine (`waverider margins --actuator input_delay=T --json`, flexible LQR, h = 5 ms)
+/// 0.56 s at 200 steps (τ = 1 s, 417 states), 4.1 s at 400, 47 s at 800 and 122 s at 1000 (τ =
+/// 0.1 s, h = 0.1 ms). 200 steps keep a run under a second; at the default 5 ms they are 1 s,
+/// twelve times the flexible loop's common delay margin (0.082 s), past which the loop is
+/// unstable anyway. The continuous loop takes any delay in range (e^{−jωτ}, no states).
+pub const MARGINS_DELAY_STEPS_MAX: f64 = 200.0;
 /// The most communication steps of a horizon.
 pub const MAX_STEPS: f64 = 1e8;
 

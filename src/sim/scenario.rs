@@ -112,6 +112,9 @@ impl Scenario {
     pub fn run(&self, cfg: &SimConfig) -> Result<(Setup, SimResult), ScenarioError> {
         check_config(cfg, !matches!(self.drive, Drive::Lqr { .. }))?;
         let s = self.setup()?;
+        if let Some(a) = &cfg.actuators {
+            crate::settings::checks::check_trim_in_actuators(s.trim.u[1], a)?;
+        }
         let r = simulate(&s.plant, &s.trim.x, &s.trim.u, &s.x0, &s.controller, cfg);
         Ok((s, r))
     }

@@ -710,6 +710,9 @@ impl TrackingScenario {
     /// Set up and fly; the setup returned holds the controller and command as they ended.
     pub fn run(&self, cfg: &SimConfig) -> Result<(TrackingSetup, TrackingResult), ScenarioError> {
         let mut s = self.setup()?;
+        if let Some(a) = &cfg.actuators {
+            crate::settings::checks::check_trim_in_actuators(s.trim.u[1], a)?;
+        }
         let (mut c, mut cmd) = (s.controller.clone(), s.command.clone());
         let r = simulate_tracking(&s.plant, &s.trim, &s.x0, &mut c, &mut cmd, cfg);
         (s.controller, s.command) = (c, cmd);

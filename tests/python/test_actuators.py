@@ -69,6 +69,22 @@ def test_delay_is_refused_by_linearize_and_modes():
         assert out.returncode != 0 and why in out.stderr, (bad, out.stderr)
     out = subprocess.run([str(exe), "lqr", "--actuator", "input_delay=0"], capture_output=True, text=True)
     assert out.returncode != 0
+    # A trim the servo cannot hold (delta_e* = 0.574 rad at Ma 8 / 26 km) is refused by every
+    # actuated command, naming the limit, the trim and what is allowed.
+    why = ("--actuator servo_limit_max 0.5: the trim's elevator deflection delta_e = 0.573798472756015 rad is "
+           "outside the servo's position limits [-0.5, 0.5] rad, so the actuators cannot hold the trim; expected "
+           "servo_limit_min <= 0.573798472756015 <= servo_limit_max")
+    for cmd in ["linearize", "modes", "margins", "simulate"]:
+        out = subprocess.run([str(exe), cmd, "--actuator", "servo_limit_max=0.5"], capture_output=True, text=True)
+        assert out.returncode != 0 and why in out.stderr, (cmd, out.stderr)
+    out = subprocess.run([str(exe), "simulate", "--actuator", "servo_limit_min=0.6", "--actuator", "servo_limit_max=0.9"],
+                         capture_output=True, text=True)
+    assert out.returncode != 0 and "--actuator servo_limit_min 0.6: the trim's elevator deflection" in out.stderr
+    # The sampled loop's delay line is states: at most 200 sampling steps (settings::ranges).
+    out = subprocess.run([str(exe), "margins", "--step", "0.001", "--actuator", "input_delay=0.2005"],
+                         capture_output=True, text=True)
+    assert out.returncode != 0 and ("--actuator input_delay 0.2005: expected a delay of at most 200 sampling steps "
+                                    "for margins (--step 0.001 s: input_delay <= 0.2 s)") in out.stderr, out.stderr
 
 
 def loops_with_actuators(waverider, tau):
@@ -193,3 +209,9 @@ def test_python_faces_equal_the_cli(waverider):
         wr.simulate(actuators={"servo": 1.0})
     with pytest.raises(ValueError, match=r"actuators\['servo_zeta'\] -1: expected a damping ratio"):
         wr.margins(actuators={"servo_zeta": -1})
+    with pytest.raises(ValueError, match=r"actuators\['input_delay'\] 1.5: expected a delay of at most 200 sampling"):
+        wr.margins(actuators={"input_delay": 1.5})
+    for call in [lambda: v.linearize(t.x, t.u, actuators={"servo_limit_max": 0.5}),
+                 lambda: v.modes(actuators={"servo_limit_max": 0.5}), lambda: wr.simulate(actuators={"servo_limit_max": 0.5})]:
+        with pytest.raises(ValueError, match=r"actuators\['servo_limit_max'\] 0.5: the trim's elevator deflection"):
+            call()

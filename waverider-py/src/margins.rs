@@ -32,6 +32,10 @@ fn _margins(
 ) -> PyResult<String> {
     let actuators = crate::simulate::actuators_of(actuators, None)?;
     waverider::settings::check_condition(mach, altitude).map_err(crate::errors::scenario_err)?;
+    if let Some(a) = &actuators {
+        waverider::settings::check_margins_step(step).map_err(crate::errors::scenario_err)?;
+        waverider::settings::check_margins_delay(a.input_delay, step).map_err(crate::errors::scenario_err)?;
+    }
     let law = match controller {
         "lqr" => Law::Lqr,
         "lqi" => Law::Lqi,

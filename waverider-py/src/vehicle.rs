@@ -446,6 +446,9 @@ impl Vehicle {
     ) -> PyResult<Pair<'py>> {
         let (x, u, _) = self.xu(py, x, u)?;
         let act = crate::simulate::actuators_of(actuators, Some("linearize and modes"))?;
+        if let Some(a) = &act {
+            waverider::settings::check_trim_in_actuators(u[1], a).map_err(scenario_err)?;
+        }
         let lin = if exact { analysis::linearize_exact } else { analysis::linearize };
         let (a, b) = py.detach(|| lin(&self.inner, &x, &u)).map_err(model_err)?;
         let (a, b) = match &act {
@@ -467,17 +470,23 @@ impl Vehicle {
         actuators: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let act = crate::simulate::actuators_of(actuators, Some("linearize and modes"))?;
-        let modes = py
-            .detach(|| -> Result<Option<Vec<analysis::Mode>>, PyErrLater> {
+        let (delta_e, modes) = py
+            .detach(|| -> Result<(f64, Option<Vec<analysis::Mode>>), PyErrLater> {
                 let t = analysis::trim(&self.inner, mach, altitude).map_err(PyErrLater::Trim)?;
                 let (a, _) = analysis::linearize(&self.inner, &t.x, &t.u).map_err(PyErrLater::Model)?;
-                Ok(match &act {
-                    Some(act) => analysis::actuated::classify_actuated(&a, act),
-                    None => analysis::classify(&a),
-                })
+                Ok((
+                    t.u[1],
+                    match &act {
+                        Some(act) => analysis::actuated::classify_actuated(&a, act),
+                        None => analysis::classify(&a),
+                    },
+                ))
             })
-            .map_err(PyErrLater::into_py)?
-            .ok_or_else(|| ModelError::new_err("the eigenvalues of A did not converge (QR iteration)"))?;
+            .map_err(PyErrLater::into_py)?;
+        if let Some(a) = &act {
+            waverider::settings::check_trim_in_actuators(delta_e, a).map_err(scenario_err)?;
+        }
+        let modes = modes.ok_or_else(|| ModelError::new_err("the eigenvalues of A did not converge (QR iteration)"))?;
         let v = serde_json::to_value(&modes).map_err(|e| PyValueError::new_err(e.to_string()))?;
         json_to_py(py, &v)
     }

@@ -78,6 +78,10 @@ pub(crate) fn run(c: &Common, a: &MarginsArgs) -> Result<(), String> {
     let design = vehicle(c, a.design)?;
     let plant = vehicle(c, a.plant.unwrap_or(a.design))?;
     let actuators = a.actuators.resolve()?;
+    if let Some(act) = &actuators {
+        waverider::settings::check_margins_step(a.step).map_err(|e| e.to_string())?;
+        waverider::settings::check_margins_delay(act.input_delay, a.step).map_err(|e| e.to_string())?;
+    }
     let r = analyse_actuated(
         &design,
         &plant,

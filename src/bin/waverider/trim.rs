@@ -20,6 +20,9 @@ pub(crate) fn do_trim_with(
     let (p, mach, altitude, actuators) = condition(c, act)?;
     let veh = vehicle(p)?;
     let t = trim(&veh, mach, altitude).map_err(|e| e.to_string())?;
+    if let Some(a) = &actuators {
+        waverider::settings::check_trim_in_actuators(t.u[1], a)?;
+    }
     Ok((veh, t, actuators))
 }
 
