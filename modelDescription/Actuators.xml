@@ -86,7 +86,7 @@
     <Real unit="1/s" derivative="7"/>
   </ScalarVariable>
   <ScalarVariable name="servo_omega" valueReference="100" causality="parameter" variability="fixed" initial="exact" description="servo natural frequency (range (0, 1e4])">
-    <Real unit="1/s" min="0.0" max="10000.0" start="50.0"/>
+    <Real unit="rad/s" min="0.0" max="10000.0" start="50.0"/>
   </ScalarVariable>
   <ScalarVariable name="servo_zeta" valueReference="101" causality="parameter" variability="fixed" initial="exact" description="servo damping ratio (range (0, 10])">
     <Real min="0.0" max="10.0" start="0.7"/>

@@ -136,6 +136,9 @@ def loops_with_actuators(waverider, tau):
     return cont, samp, big
 
 
+DELAYED_RTOL = 1e-6
+
+
 @pytest.mark.parametrize("tau_steps", [0.0, 2.4])
 def test_margins_with_actuators_equal_python_control(waverider, tau_steps):
     tau = tau_steps * H
@@ -143,15 +146,16 @@ def test_margins_with_actuators_equal_python_control(waverider, tau_steps):
     cont, samp, big = loops_with_actuators(waverider, tau)
     assert got["actuators"]["input_delay"] == tau and got["sampled"]["stable"]
     close(got["sampled"]["closed_loop_spectral_radius"], np.max(np.abs(np.linalg.eigvals(big))), 1e-10, "rho")
-    kinds = [("sampled", samp)] + ([("continuous", cont)] if tau == 0 else [])
-    for kind, model in kinds:
+    # The continuous loop with the delay: python-control's FRD of the loop's frequency response
+    # with e^{-jw tau} on both inputs (grid resolution: DELAYED_RTOL).
+    for kind, model, rtol in [("sampled", samp, 1e-6), ("continuous", cont, 1e-6 if tau == 0 else DELAYED_RTOL)]:
         for i, name in enumerate(["phi", "delta_e"]):
             g = got[kind]["loops"][i]
-            ref = reference_loop(model, i)
+            ref = reference_loop(model, i, delay=tau if kind == "continuous" else 0.0)
             for key in ["phase_margin_deg", "gain_crossover_rad_s", "delay_margin_s", "phase_crossover_rad_s"]:
-                close(g[key], ref[key], 1e-6, f"{kind} {name} {key}")
+                close(g[key], ref[key], rtol, f"{kind} {name} {key}")
             for s in range(2):
-                close(g["gain_margin_db"][s], ref["gain_margin_db"][s], 1e-6, f"{kind} {name} gain margin {s}")
+                close(g["gain_margin_db"][s], ref["gain_margin_db"][s], rtol, f"{kind} {name} gain margin {s}")
     # The continuous loop's common delay margin: stable/unstable with a 10th-order Pade delay of
     # the given delay plus 0.99 / 1.01 of the margin; and the margin is the delay-free one minus tau.
     free = waverider("margins", *ACT)
@@ -166,22 +170,32 @@ def test_margins_with_actuators_equal_python_control(waverider, tau_steps):
     assert np.max(np.abs(np.linalg.eigvals(loops_with_actuators(waverider, above)[2]))) > 1
 
 
-FAST = ["--actuator", "servo_omega=1000", "--actuator", "valve_tau=0.001", "--actuator", "servo_rate_limit=1000"]
+# The default actuators (50 rad/s servo, 50 ms valve, 1 rad/s rate limit), any one named.
+DEFAULT_ACT = ["--actuator", "input_delay=0"]
+# The horizon per design: the flexible loop with the default servo at 0.9 x its margin has its
+# slowest root at a spectral radius 0.99970 per 5 ms step (waverider margins --actuator
+# input_delay=0.0514: closed_loop_spectral_radius), a time constant h / (1 - rho) = 17 s, so 60 s
+# leave e_final 1.46 ("bounded") and 180 s 0.0014; the rigid loop's decays within 60 s.
+HORIZON = {"flexible": "180", "rigid": "60"}
 
 
 @pytest.mark.parametrize("model", ["flexible", "rigid"])
 def test_delay_margin_confirmed_by_the_nonlinear_loop(waverider, model):
-    """The sampled loop's delay_margin_both_s: with input_delay 10 % below it the regulator's
-    verdict over 60 s is converged, 10 % above it is not. Fast actuators (1000 rad/s servo, 1 ms
-    valve): with the default 50 rad/s servo the flexible loop at 0.9 x its margin still decays
-    (docs/actuators.md) but too slowly for the 60 s verdict."""
-    m = waverider("margins", "--design", model, "--plant", model, *FAST)["sampled"]["delay_margin_both_s"]
+    """The sampled loop's delay_margin_both_s with the default actuators: with input_delay 10 %
+    below it the regulator's verdict is converged, 10 % above it is not (flexible: bounded with a
+    growing error, e_final 31.7 at 60 s and 38.7 at 180 s; rigid: diverged). The flexible horizon is
+    180 s (HORIZON: the slowest root at 0.9 x has a 17 s time constant; docs/actuators.md)."""
+    sampled = waverider("margins", "--design", model, "--plant", model, *DEFAULT_ACT)["sampled"]
+    m = sampled["delay_margin_both_s"]
     verdicts = {}
     for f in [0.9, 1.1]:
-        r = waverider("simulate", "--plant", model, "--controller", model, "--duration", "60", *FAST,
+        r = waverider("simulate", "--plant", model, "--controller", model, "--duration", HORIZON[model],
                       "--actuator", f"input_delay={f * m}")
         verdicts[f] = r["verdict"]
     assert verdicts[0.9] == "converged" and verdicts[1.1] != "converged", (m, verdicts)
+    if model == "flexible":
+        slow = waverider("margins", "--actuator", f"input_delay={0.9 * m}")["sampled"]["closed_loop_spectral_radius"]
+        assert 0.9995 < slow < 0.9999, slow  # the reason for the 180 s horizon
 
 
 def test_rigid_design_on_flexible_plant_with_actuators_is_unstable(waverider):

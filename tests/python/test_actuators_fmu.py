@@ -51,7 +51,33 @@ def test_fmu_validates_and_its_cs_step_response_is_analytic(fmi3):
     assert np.array_equal(r["phi"], r["phi_act"])
 
 
-def test_model_exchange_flies_the_same_equations_and_refuses_a_delay():
+UNITS = {"servo_omega": "rad/s", "servo_zeta": None, "servo_rate_limit": "rad/s", "servo_limit_min": "rad",
+         "servo_limit_max": "rad", "valve_tau": "s", "input_delay": "s"}  # DESIGN.md "Actuators and delay"
+
+
+def test_parameter_attributes_are_the_library_ranges():
+    """The Actuators' min/max/start in modelDescription.xml (FMI 2.0 and 3.0, as fmpy reads them) are
+    the library's ACTUATOR_RANGES and defaults (waverider.DEFAULTS, from settings::ranges), and their
+    units DESIGN.md's (servo_omega in rad/s). FMI's min is inclusive: where the library excludes the
+    lower end (servo_omega, servo_zeta, servo_rate_limit > 0) the FMU refuses min itself when set."""
+    import waverider
+    from fmpy import read_model_description
+    ranges, defaults = waverider.DEFAULTS["actuator_ranges"], waverider.DEFAULTS["actuators"]
+    assert list(ranges) == list(UNITS)
+    for path in [DIST / "Actuators.fmu", DIST / "fmi3" / "Actuators.fmu"]:
+        md = read_model_description(str(path))
+        v = {x.name: x for x in md.modelVariables}
+        for name, (lo, hi, open_below) in ranges.items():
+            x = v[name]
+            assert (float(x.min), float(x.max), float(x.start)) == (lo, hi, defaults[name]), (path, name)
+            assert x.unit == UNITS[name] and x.causality == "parameter", (path, name, x.unit)
+            assert open_below == (name in ("servo_omega", "servo_zeta", "servo_rate_limit"))
+    from fmpy.fmi1 import FMICallException
+    with pytest.raises(FMICallException):
+        simulate_fmu(str(DIST / "Actuators.fmu"), stop_time=0.01, start_values={"servo_omega": 0.0})
+
+
+def test_model_exchange_flies_the_same_equations():
     path = DIST / "Actuators.fmu"
     r = simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.5, output_interval=H, input=step_input(),
                      start_values={"servo_rate_limit": 100.0}, relative_tolerance=1e-10, output=["phi", "delta_e"])

@@ -69,13 +69,32 @@ def mimo(model):
     return control.ss(a, b, -k, np.zeros((2, 2)), dt)
 
 
-def reference_loop(model, i):
+def delayed_loop_response(model, i, tau, w):
+    """L_i(jw) of the continuous loop with one delay e^{-jw tau} on both inputs, loop i broken and
+    the other closed through its delay: -K_i (jw I - A - B_j e^{-jw tau} K_j)^{-1} B_i e^{-jw tau},
+    evaluated here by numpy's linear solves (a frequency response: a delay has no state space)."""
+    a, b, k, _ = model
+    j = 1 - i
+    d = np.exp(-1j * w * tau)[:, None, None]
+    m = 1j * w[:, None, None] * np.eye(a.shape[0]) - a - d * (b[:, [j]] @ k[[j]])
+    x = np.linalg.solve(m, np.broadcast_to(b[:, [i]], (len(w), a.shape[0], 1)))
+    return (-(k[[i]] @ x)[:, 0, 0]) * d[:, 0, 0]
+
+
+def reference_loop(model, i, delay=0.0):
     """Lower/upper gain margins [dB], PM [deg] at the crossover of smallest |PM|, that crossover,
     the delay margin (min over crossovers of (PM mod 360)/w) and the phase crossover of the
-    smaller |dB|, from python-control's crossings."""
+    smaller |dB|, from python-control's crossings. With `delay` (continuous loops): python-control's
+    FRD method on a 20000-point grid over waverider's 1e-4 .. 1e4 rad/s of
+    `delayed_loop_response` (grid resolution)."""
     sys = siso(model, i)
     dt = model[3]
-    if dt:
+    if delay > 0:
+        w = np.logspace(-4, 4, 20000)
+        gm, pm, _, wpc, wgc, _ = control.stability_margins(
+            control.frd(delayed_loop_response(model, i, delay, w), w), returnall=True)
+        gm, pm, wpc, wgc = map(np.atleast_1d, (gm, pm, wpc, wgc))
+    elif dt:
         # The sampled loop: python-control's polynomial method fails on these 11- to 13-state
         # discrete transfer functions (it falls back, and its crossings are wrong), so its FRD
         # method on a dense grid of its own frequency response below pi/h (grid resolution), plus
@@ -335,29 +354,3 @@ def test_lpv_bad_arguments_raise_value_error(kw):
 
     with pytest.raises(ValueError):
         wr.lpv(**kw)
-
-
-def test_paper_report_has_the_margins_section(waverider, tmp_path):
-    """`waverider paper`'s robustness section: the rigid LQR on the flexible plant is reported
-    unstable, the other rows carry the numbers of `waverider margins`."""
-    import re
-    import subprocess
-
-    from conftest import ROOT
-
-    r = subprocess.run([str(ROOT / "target" / "release" / "waverider"), "paper", "--out", str(tmp_path)],
-                       capture_output=True, text=True, cwd=ROOT)
-    assert r.returncode == 0, r.stderr
-    md = (tmp_path / "report.md").read_text()
-    body = md.split("## Robustness (issue 26)", 1)[1].split("\n## ", 1)[0]
-    rows = [line for line in body.splitlines() if line.startswith("| ") and "LQR" in line]
-    assert len(rows) == 6, rows
-    assert all("unstable" in row for row in rows if "rigid LQR on the flexible plant" in row)
-    for row, (design, kind) in zip([rows[0], rows[1], rows[4], rows[5]],
-                                   [("rigid", "continuous"), ("rigid", "sampled"), ("flexible", "continuous"),
-                                    ("flexible", "sampled")]):
-        m = waverider("margins", "--design", design)[kind]
-        cells = [c.strip() for c in row.strip("|").split("|")]
-        assert float(cells[4]) == round(m["disk"]["alpha_max"], 4), (row, m["disk"])
-        assert float(cells[5]) == round(m["delay_margin_both_s"], 4), row
-        assert re.search(rf"{m['loops'][1]['delay_margin_s']:.4f} s", cells[3]), row

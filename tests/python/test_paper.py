@@ -422,3 +422,22 @@ def test_model_chapter_tables_are_the_report(paper):
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "paper_sections.py"), "check", "--report", str(changed)],
                        capture_output=True, text=True)
     assert r.returncode == 1, "the check does not see a changed figure"
+
+
+def test_robustness_section(paper, waverider):
+    """`waverider paper`'s robustness section (issue 26; the report of the module fixture): the
+    rigid LQR on the flexible plant is reported unstable, the other rows carry the numbers of
+    `waverider margins`."""
+    md = paper[1]
+    body = md.split("## Robustness (issue 26)", 1)[1].split("\n## ", 1)[0]
+    rows = [line for line in body.splitlines() if line.startswith("| ") and "LQR" in line]
+    assert len(rows) == 6, rows
+    assert all("unstable" in row for row in rows if "rigid LQR on the flexible plant" in row)
+    for row, (design, kind) in zip([rows[0], rows[1], rows[4], rows[5]],
+                                   [("rigid", "continuous"), ("rigid", "sampled"), ("flexible", "continuous"),
+                                    ("flexible", "sampled")]):
+        m = waverider("margins", "--design", design)[kind]
+        cells = [c.strip() for c in row.strip("|").split("|")]
+        assert float(cells[4]) == round(m["disk"]["alpha_max"], 4), (row, m["disk"])
+        assert float(cells[5]) == round(m["delay_margin_both_s"], 4), row
+        assert re.search(rf"{m['loops'][1]['delay_margin_s']:.4f} s", cells[3]), row

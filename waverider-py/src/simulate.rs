@@ -259,5 +259,17 @@ pub(crate) fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     d.set_item("state_names", STATE_NAMES.to_vec())?;
     d.set_item("input_names", INPUT_NAMES.to_vec())?;
     d.set_item("state_scale", waverider::sim::STATE_SCALE.to_vec())?;
+    // The actuators' defaults and ranges (settings::ranges; the Actuators FMU's min/max are these):
+    // name -> (low, high, low end excluded).
+    use waverider::model::actuators::{ACTUATOR_NAMES, Actuators};
+    use waverider::settings::ranges::{ACTUATOR_OPEN_BELOW, ACTUATOR_RANGES};
+    let (act, ranges) = (PyDict::new(py), PyDict::new(py));
+    for (i, name) in ACTUATOR_NAMES.iter().enumerate() {
+        act.set_item(name, Actuators::default().values()[i])?;
+        let r = &ACTUATOR_RANGES[i];
+        ranges.set_item(name, (*r.start(), *r.end(), ACTUATOR_OPEN_BELOW[i]))?;
+    }
+    d.set_item("actuators", act)?;
+    d.set_item("actuator_ranges", ranges)?;
     Ok(d)
 }
