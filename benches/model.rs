@@ -1,7 +1,8 @@
 //! Criterion benchmarks (issue 2 targets): rhs rigid and flexible (and its exact tangent), the
 //! two linearizations, trim rigid and flexible, LQR
 //! design, the LQI design and the default gain schedule (issue 11), the 30 s flexible closed loop
-//! at h = 5 ms. `make bench` or `cargo bench --bench model`.
+//! at h = 5 ms, and one campaign run from a Mach 7.8 start (issue 27). `make bench` or `cargo
+//! bench --bench model`.
 
 use criterion::{Criterion, black_box, criterion_group, criterion_main};
 use std::time::Duration;
@@ -99,6 +100,27 @@ fn benches(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(8));
     g.bench_function("flexible_flexible_30s_h5ms", |b| {
         b.iter(|| simulate(&s.plant, &s.trim.x, &s.trim.u, black_box(&s.x0), &s.controller, &cfg))
+    });
+    // Issue 27: one campaign run as the native engine flies it (sim::campaign::fly: the plant's
+    // trim, the integrator's set-up and the 30 s loop with LqrFlexible designed at Ma 8, 26 km)
+    // from a Mach 7.8 start, the default spec's lower end, where the flight leaves the plant's
+    // start trim and the integrator takes about 13 right-hand sides per 5 ms interval (7.3 at
+    // the design point).
+    let lqr = match &s.controller {
+        waverider::sim::Controller::Lqr(l) => l.clone(),
+        _ => unreachable!("the nominal scenario has an LQR"),
+    };
+    let campaign_ctrl = waverider::sim::campaign::CampaignController::Lqr(lqr);
+    let flight = waverider::sim::campaign::Flight {
+        params: Params::default(),
+        mach0: 7.8,
+        h0: 26000.0,
+        perturbation: waverider::sim::start::NOMINAL_PERTURBATION,
+        duration: 30.0,
+        step: 0.005,
+    };
+    g.bench_function("campaign_fly_flexible_30s_mach7_8", |b| {
+        b.iter(|| waverider::sim::campaign::fly(black_box(&flight), &campaign_ctrl, None).unwrap())
     });
     g.finish();
 }

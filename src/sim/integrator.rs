@@ -149,9 +149,22 @@ impl ModalSplit {
     }
 }
 
-#[inline]
+/// e v, summed as nalgebra's `e * v` sums it (its `gemv`: y = e₀ v₀, then y += e_j v_j column
+/// by column), so bit for bit the same, but inlined into the step: the matrix-vector products
+/// were 6 % of a campaign flight as calls into nalgebra (issue 27).
+#[inline(always)]
 fn apply(e: &M6, v: &State) -> State {
-    e * v
+    let (m, v) = (&e.data.0, &v.data.0[0]);
+    let mut y = [0.0; N_STATES];
+    for i in 0..N_STATES {
+        y[i] = m[0][i] * v[0];
+    }
+    for j in 1..N_STATES {
+        for i in 0..N_STATES {
+            y[i] += m[j][i] * v[j];
+        }
+    }
+    State::from(y)
 }
 
 const C2: f64 = 1.0 / 5.0;
@@ -393,7 +406,7 @@ impl Dopri5 {
         let base = x_ref + d_eq;
         let forcing = |w: &State| -> Result<(State, Outputs), ModelError> {
             let (f, out) = veh.outputs(&(w + base), u)?;
-            Ok((f - c - l * (w + d_eq), out))
+            Ok((f - c - apply(&l, &(w + d_eq)), out))
         };
         // Level k: dt = h / 2^k. The first interval starts at dt <= 5 ms, later ones where the
         // last one ended.
@@ -495,9 +508,12 @@ fn lawson_step(
     inv_scale: &[f64],
     evals: &mut u64,
 ) -> Result<(State, State, Outputs, f64), ModelError> {
-    let stage = |s: usize, yy: State| -> Result<(State, State, Outputs), ModelError> {
-        let (f, out) = forcing(&apply(&fwd[s], &yy))?;
-        Ok((apply(&inv[s], &f), f, out))
+    // Stage s at Y: X = e^{L c_s dt} Y, N(X) and K = e^{−L c_s dt} N(X), and X (the last
+    // stage's X is the new state: not computed twice).
+    let stage = |s: usize, yy: State| -> Result<(State, State, Outputs, State), ModelError> {
+        let x = apply(&fwd[s], &yy);
+        let (f, out) = forcing(&x)?;
+        Ok((apply(&inv[s], &f), f, out, x))
     };
     let k2 = stage(0, y + k1 * (dt * A21))?.0;
     let k3 = stage(1, y + (k1 * A31 + k2 * A32) * dt)?.0;
@@ -505,10 +521,9 @@ fn lawson_step(
     let k5 = stage(3, y + (k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * dt)?.0;
     let k6 = stage(4, y + (k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * dt)?.0;
     let y_new = y + (k1 * B1 + k3 * B3 + k4 * B4 + k5 * B5 + k6 * B6) * dt;
-    let (k7, n7, out) = stage(4, y_new)?;
+    let (k7, n7, out, x_new) = stage(4, y_new)?;
     *evals += 6;
     let e = apply(&fwd[4], &((k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * dt));
-    let x_new = apply(&fwd[4], &y_new);
     let mut err: f64 = 0.0;
     for (i, s) in inv_scale.iter().enumerate() {
         err = err.max((e[i] * s).abs());

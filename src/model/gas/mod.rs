@@ -96,33 +96,42 @@ fn non_vacuum<T: Real>(up: Flow<T>, f: Flow<T>, delta: T, surface: Surface) -> R
 }
 
 /// The free stream that several panels turn (MODEL.md §6), with what depends on M∞ alone
-/// computed on first use and reused by the other panels: its Prandtl-Meyer angle ν(M∞) with its
+/// computed once and reused by the panels: its Prandtl-Meyer angle ν(M∞) with its
 /// b (the leeward elevator face expands, and the nacelle or the upper surface, by the sign of α
 /// and of α − τ1u: two `atan` calls less per right-hand side) and the weak-shock solve's
 /// `ShockMach` (the lower forebody, the windward face and the nacelle or the upper surface
 /// shock it: four square roots and eight divisions less). The results equal [`turn`] and
 /// [`turn_flow`] on `flow` bit for bit, given the same sine and cosine of the turn (an angle from
 /// [`Angle::of_sum`] may differ from `sin_cos` by a few ulp).
+///
+/// Both are computed up front rather than on first use: the vehicle always needs both (the
+/// elevator's two faces turn the free stream by ±(α + δ_e,eff), one through a shock, the other
+/// through an expansion, unless that sum is exactly 0), and the lazy cells' initialisation calls
+/// were 2 % of a campaign flight (issue 27). Both are plain arithmetic that cannot fail, so
+/// computing one that is not used changes nothing.
 #[derive(Debug, Clone)]
 pub struct Freestream<T = f64> {
     /// The free-stream flow.
     pub flow: Flow<T>,
-    nu: std::cell::OnceCell<PmAngle<T>>,
-    shock: std::cell::OnceCell<ShockMach>,
+    nu: PmAngle<T>,
+    shock: ShockMach,
 }
 
 impl<T: Real> Freestream<T> {
     /// The free stream of `flow`, with what its expansions and shocks share.
+    #[inline]
     pub fn new(flow: Flow<T>) -> Self {
-        Self { flow, nu: std::cell::OnceCell::new(), shock: std::cell::OnceCell::new() }
+        Self { flow, nu: pm_angle(flow.mach), shock: ShockMach::new(flow.mach.re()) }
     }
 
+    #[inline]
     fn nu(&self) -> PmAngle<T> {
-        *self.nu.get_or_init(|| pm_angle(self.flow.mach))
+        self.nu
     }
 
+    #[inline]
     fn shock(&self) -> ShockMach {
-        *self.shock.get_or_init(|| ShockMach::new(self.flow.mach.re()))
+        self.shock
     }
 
     /// [`turn`] of the free stream.
