@@ -108,7 +108,8 @@ def main(dist: str | Path) -> None:
 LS_REF = "extra/org.fmi-standard.fmi-ls-ref"
 SMOKE_STOP = 1.0
 # The container replays the native loop to 5.4e-20 of the scale (tests/python/test_cosim.py); 1e-7
-# of the nominal (1: the container declares none) lets a host print 12 digits (v ~ 2400 m/s: 5e-9).
+# of the nominal (1: the container declares none) lets a host print 12 digits (h ~ 26000 m: 5e-8,
+# OMSimulator's CSV: test_ls_ref.py).
 SMOKE_TOLERANCE = 1e-7
 
 

@@ -29,7 +29,7 @@ EXE = ROOT / "target" / "release" / "waverider"
 SCHEMA = ROOT / "tests" / "data" / "fmi-ls-ref" / "fmi3LayeredStandardReferenceManifest.xsd"
 NAMES = ["HypersonicVehicle", "LqrRigid", "LqrFlexible", "LqiScheduled", "Command", "Actuators"]
 # The container FMU (examples/make_container.py) carries its own files too: a smoke test without
-# inputs, replayed in fmpy (its runtime is fmpy's container_fmu).
+# inputs, replayed in fmpy and OMSimulator (its runtime is fmpy's container_fmu, an FMI 2.0 CS binary).
 CONTAINER = DIST / "ClosedLoopLqrFlexible.fmu"
 FMUS = [DIST / f"{n}.fmu" for n in NAMES] + [DIST / "fmi3" / f"{n}.fmu" for n in NAMES] + [CONTAINER]
 PLATFORM = {"2.0": "linux64", "3.0": "x86_64-linux"}
@@ -269,7 +269,7 @@ def test_serialized_state_restores_the_trim(fmu, iface, waverider, tmp_path):
 
 LUA_SET = {float: "oms_setReal", int: "oms_setInteger", bool: "oms_setBoolean"}
 
-OMS_CASES = [(f, n) for f, n in CASES if version(f) == "2.0" and f != CONTAINER]
+OMS_CASES = [(f, n) for f, n in CASES if version(f) == "2.0"]
 
 
 @pytest.mark.parametrize("fmu,name", OMS_CASES, ids=[f"{fmu_id(f)}:{n}" for f, n in OMS_CASES])
@@ -301,7 +301,9 @@ def test_experiment_replays_in_omsimulator(fmu, name, tmp_path):
     log = p.stdout + p.stderr
     assert p.returncode == 0 and "error:" not in log and "warning:" not in log, log
     res = read_oms_csv(tmp_path / "out.csv")
-    res = res[[n for n in res.dtype.names if n == "time" or n.startswith(f"{m}.root.fmu.")]]
+    # The container declares its independent variable `time` as a variable too: OMSimulator writes it
+    # as a signal (replay.root.fmu.time), which is not an output to compare.
+    res = res[[n for n in res.dtype.names if n == "time" or (n.startswith(f"{m}.root.fmu.") and n != f"{m}.root.fmu.time")]]
     res.dtype.names = [n.removeprefix(f"{m}.root.fmu.") for n in res.dtype.names]
     worst = ls_ref.mismatch(res, e)
     print(f'OMSimulator {fmu.stem} {name}: {worst}')
