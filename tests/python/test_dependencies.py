@@ -24,6 +24,7 @@ test_fmi3.py::test_declared_output_dependencies checks every FMU's Outputs in Mo
 """
 import ctypes
 import functools
+import re
 
 import numpy as np
 import pytest
@@ -233,7 +234,8 @@ def test_declared_initial_dependencies(name, standard):
     controllers Model Exchange, where their outputs see their inputs). The plant at its default and
     its perturbed start, exactly; the others at their inputs at the plant's trim, no dependency
     missing. Each FMU's parameters in FMI 2.0, its inputs in both (the FMI 3.0 description is
-    rendered from the FMI 2.0 one, tests/build_checks.rs)."""
+    rendered from the FMI 2.0 one, and test_fmi3_dependencies_are_the_fmi2_ones checks that its
+    lists are the FMI 2.0 ones by name, so the FMI 2.0 measurement covers them)."""
     md, _ = description(name, standard)
     decl = declared(initial_unknowns(md))
     # The controllers in Model Exchange, where their outputs see their inputs; the Actuators in
@@ -247,6 +249,45 @@ def test_declared_initial_dependencies(name, standard):
     # Not trivially empty: some declared known moves some unknown clearly (the FMI 3.0 Command has
     # no input, its only knowns there).
     assert (standard == 3 and name == "Command") or any(r > CLEAR for point in measured for m in point.values() for r in m.values()), name
+
+
+def listed(md, section):
+    """{variable: the names its `dependencies` list} of one ModelStructure section, an FMI 2.0 array
+    element under its array's name (K[1,2] as K, as FMI 3.0 declares it) with the union of its
+    elements' lists; no list is written out as what FMI 2.0.5 §2.2.8 says it means, every known:
+    the inputs and states (Outputs, Derivatives), also the parameters (InitialUnknowns)."""
+    def base(name):
+        return re.sub(r"\[[0-9,]*\]$", "", name)
+
+    states = {base(d.variable.derivative.name) for d in md.derivatives}
+    knowns = {base(v.name) for v in md.modelVariables if v.causality == "input"} | states
+    if section == "initialUnknowns":
+        knowns |= {base(v.name) for v in md.modelVariables if v.causality == "parameter"}
+    out = {}
+    for u in getattr(md, section):
+        deps = knowns if u.dependencies is None else {base(d.name) for d in u.dependencies}
+        out.setdefault(base(u.variable.name), set()).update(deps)
+    return out
+
+
+@pytest.mark.parametrize("name", FMUS)
+def test_fmi3_dependencies_are_the_fmi2_ones(name):
+    """The FMI 3.0 description's Outputs, ContinuousStateDerivatives and InitialUnknowns list, by
+    name, what the FMI 2.0 one lists (build_fmi3.rs renders the one from the other), so the FMI 2.0
+    measurements of this file cover the FMI 3.0 FMUs' parameters. The one difference is the
+    Command's outputs, which list time in FMI 3.0 (FMI 2.0 cannot name it: test_fmi3.py)."""
+    md2, md3 = description(name, 2)[0], description(name, 3)[0]
+    for section in ["outputs", "derivatives", "initialUnknowns"]:
+        fmi2, fmi3 = listed(md2, section), listed(md3, section)
+        if name == "Command" and section == "outputs":
+            fmi2 = {k: d | {"time"} for k, d in fmi2.items()}
+        assert fmi3 == fmi2, (name, section, {k: (fmi2.get(k), fmi3.get(k)) for k in fmi2.keys() | fmi3.keys()
+                                              if fmi2.get(k) != fmi3.get(k)})
+    # Not vacuous: the FMI 3.0 lists are specific (not every known), as measured in FMI 2.0 above.
+    if name == PLANT:
+        fmi3 = listed(md3, "initialUnknowns")
+        assert fmi3["v"] == {"mach0", "h0", "dv0"} and "delta_e" in fmi3["lift"] - fmi3["thrust"]
+        assert listed(md3, "outputs")["thrust"] == {"v", "alpha", "h", "eta1", "eta2", "eta3", "phi"}
 
 
 @functools.cache
