@@ -20,18 +20,18 @@
 //!   the file carries the comment [`THROUGH_STATES`], the parameters of those states' lists (the
 //!   plant: its equations read the parameters only through what the states' lists hold; its
 //!   forces read the geometry the trim reads, and `zeta` multiplies eta_dot, 0 at every start);
-//!   elsewhere every parameter (a superset where one changes nothing, such as the controllers'
-//!   weights of their outputs in Co-Simulation; the Actuators' servo_omega reads a command outside
-//!   the limits). No list on the entry: all inputs and states. An output whose
+//!   elsewhere every parameter (the Command's shaped_end, the LQI's flyable_points and
+//!   closed_loop_max_re; the other FMUs' outputs and derivatives carry hand-written lists, kept
+//!   as written). No list on the entry: all inputs and states. An output whose
 //!   `Outputs` entry has no list (the Command's references: they depend on time, which FMI 2.0
 //!   cannot name) keeps none here either.
 //!
 //! Measured, not only read: tests/python/test_dependencies.py takes the finite-difference sparsity
 //! of every InitialUnknown in every known (each parameter and input changed in its own instance,
 //! at the default start and at a perturbed one) and of every Output and Derivative in every state
-//! and input (Model Exchange): a change above 1e-9 of the value's size per unit relative step that
-//! is not declared fails, and so does a declared dependency that moves nothing at all at either
-//! point, except the plant's `gamma` and `der(h)` on the trim's parameters. Those two are
+//! and input (Model Exchange): a change that is not declared fails, and so does a declared
+//! dependency that moves nothing at all at any of its points, except the plant's `gamma` and
+//! `der(h)` on the trim's parameters (and the exceptions the test names). Those two are
 //! declared through alpha and theta, while theta - alpha at every start is dtheta0 - dalpha0 (the
 //! trim is level: theta* = alpha*), so the trim's parameters reach them at round-off only.
 //! A hand-written `dependencies` on an output's or a derivative's InitialUnknown is kept as written.

@@ -121,14 +121,14 @@
     <!-- The states start at rest at the commands (Actuators::rest): delta_e_act at delta_e_cmd
          within the servo's limits, delta_e_act_dot at 0, phi_act at phi_cmd. Written by hand;
          build.rs (build_deps.rs) adds these inputs to the outputs and derivatives that read them. -->
-    <Unknown index="3"/>
-    <Unknown index="4"/>
+    <Unknown index="3" dependencies="1"/>
+    <Unknown index="4" dependencies="2 14 15"/>
     <Unknown index="5" dependencies="2 14 15"/>
     <Unknown index="6" dependencies=""/>
     <Unknown index="7" dependencies="1"/>
-    <Unknown index="8"/>
-    <Unknown index="9"/>
-    <Unknown index="10"/>
+    <Unknown index="8" dependencies=""/>
+    <Unknown index="9" dependencies=""/>
+    <Unknown index="10" dependencies=""/>
   </InitialUnknowns>
 </ModelStructure>
 </fmiModelDescription>

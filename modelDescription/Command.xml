@@ -162,8 +162,11 @@
     <Unknown index="2"/>
   </Outputs>
   <InitialUnknowns>
-    <Unknown index="1"/>
-    <Unknown index="2"/>
+    <!-- Written by hand (tests/python/test_dependencies.py measures them): at the start v_ref = v0 and
+         h_ref = h0; shaped_end (when the profile ends) is left without a list, so it reads every
+         parameter. -->
+    <Unknown index="1" dependencies="3"/>
+    <Unknown index="2" dependencies="4"/>
     <Unknown index="31"/>
   </InitialUnknowns>
 </ModelStructure>

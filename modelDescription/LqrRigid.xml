@@ -301,27 +301,32 @@
     <Unknown index="13" dependencies="1 2 3 4 5"/>
   </Outputs>
   <InitialUnknowns>
-    <Unknown index="12"/>
-    <Unknown index="13"/>
-    <Unknown index="56"/>
-    <Unknown index="57"/>
-    <Unknown index="58"/>
-    <Unknown index="59"/>
-    <Unknown index="60"/>
-    <Unknown index="61"/>
-    <Unknown index="62"/>
-    <Unknown index="63"/>
-    <Unknown index="64"/>
-    <Unknown index="65"/>
-    <Unknown index="66"/>
-    <Unknown index="67"/>
-    <Unknown index="68"/>
-    <Unknown index="69"/>
-    <Unknown index="70"/>
-    <Unknown index="71"/>
-    <Unknown index="72"/>
-    <Unknown index="73"/>
-    <Unknown index="74"/>
+    <!-- Written by hand (tests/python/test_dependencies.py measures them): the outputs u = sat(u* + K (x
+         - x*)) read the inputs, the design's parameters and their own output limits; K and the design's
+         figures the design's parameters (every parameter but the limits and the flexible structure's
+         elastic_coupling, m_modal, omega1..3, zeta, which the rigid design does not read); x_trim and
+         u_trim the trim's (the design's but the weights q_*, r_*). -->
+    <Unknown index="12" dependencies="1 2 3 4 5 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51 52 53"/>
+    <Unknown index="13" dependencies="1 2 3 4 5 14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51 54 55"/>
+    <Unknown index="56" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="57" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="58" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="59" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="60" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="61" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="62" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="63" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="64" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="65" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="66" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="67" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="68" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="69" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="70" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="71" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="72" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44"/>
+    <Unknown index="73" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
+    <Unknown index="74" dependencies="14 15 16 17 18 19 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 39 40 43 44 45 46 47 48 49 50 51"/>
   </InitialUnknowns>
 </ModelStructure>
 </fmiModelDescription>

@@ -12,13 +12,16 @@ the FMUs do, measured independently of them:
   changed by central differences, at two points.
 
 A known that moves an unknown by more than 1e-12 of the unknown's size (max(|y|, 1)) and is not
-declared fails: round-off stays below 1e-15. For the plant, whose declarations are exact
-(build_deps.rs: its states' lists are written from the start equations and its outputs' derived
-through them), a declared known that moves nothing at all, at the default start nor at a
-perturbed one, fails too, except `gamma` and `der(h)` on the trim's parameters: they read alpha
-and theta, whose difference at every start is dtheta0 - dalpha0 (the trim is level), so the
-trim's parameters reach them at round-off only. The other FMUs declare every parameter for their
-InitialUnknowns (a superset, build_deps.rs): for them only the missing direction is asserted.
+declared fails: round-off stays below 1e-15. A declared known that moves nothing at all, at any
+of the FMU's points (POINTS), fails too. The plant's lists are written from its start equations
+(build_deps.rs derives its outputs' through them); the exception is `gamma` and `der(h)` on the
+trim's parameters: they read alpha and theta, whose difference at every start is dtheta0 - dalpha0
+(the trim is level), so the trim's parameters reach them at round-off only. The controllers', the
+Command's and the Actuators' lists are written by hand in modelDescription/ (the outputs on the
+output limits, which the points with a limit active show); the LQI's outputs may list its grid
+maxima and output limits unmoved (LQI_SILENT), and an array element what moves another element (allowed_silent).
+What is left without a list (the Command's shaped_end, the LQI's flyable_points and
+closed_loop_max_re) reads every parameter and is checked in the missing direction only.
 test_declared_dependencies_can_fail shows both directions catch a wrong declaration.
 test_fmi3.py::test_declared_output_dependencies checks every FMU's Outputs in Model Exchange.
 """
@@ -78,10 +81,11 @@ def start_of(var):
     return int(var.start)
 
 
-def changed(var, md):
-    """Another value of `var`: a Real moved by 1e-6 of its size (m_modal, 0 = "equal to m", to 1.01 m),
-    an Integer to its neighbour inside [min, max], a Boolean flipped."""
-    s = start_of(var)
+def changed(var, md, base):
+    """Another value of `var` than its value at the point (`base`, else its start): a Real moved by
+    1e-6 of its size (m_modal, 0 = "equal to m", to 1.01 m), an Integer to its neighbour inside
+    [min, max], a Boolean flipped."""
+    s = base.get(var.name, start_of(var))
     if var.type in REAL:
         if var.name == "m_modal" and s == 0.0:
             return 1.01 * start_of(next(v for v in md.modelVariables if v.name == "m"))
@@ -121,25 +125,59 @@ def plant_trim():
     return x
 
 
-def base_point(name, standard, perturbed):
-    """{variable: value} set in Initialization Mode: the plant's (perturbed) start; the others'
-    state inputs at the plant's trim (perturbed: 1 % and 1e-3 off it)."""
-    md, _ = description(name, standard)
-    if name == PLANT:
-        return {v.name: PERTURBED[v.name] for v in md.modelVariables if perturbed and v.name in PERTURBED}
-    trim = plant_trim()
-    return {v.name: trim[v.name] * (1.01 if perturbed else 1.0) + (1e-3 if perturbed else 0.0)
-            for v in md.modelVariables if v.causality == "input" and v.name in trim}
+# The points at which the InitialUnknowns are measured, per FMU: the plant at its default and its
+# perturbed start; the regulators at their inputs at the plant's trim and 1 % and 1e-3 off it, then
+# off it both ways with output limits 1e-4 either side of its outputs at the trim, so that each output sits
+# at a limit (its upper one at one point, its lower at the other), where the limits move it;
+# the Actuators at their default commands and with delta_e_cmd 0.1 rad beyond each servo limit.
+# The LQI is measured on a 3 x 3 grid around Ma 8 / 26 km (LQI_GRID; its default has 5 x 7 points):
+# every instance designs its whole schedule, and the smaller grid makes the measurement 4 times cheaper.
+LQI_GRID = {"mach_min": 7.5, "mach_max": 8.5, "mach_step": 0.5, "altitude_min": 25000.0, "altitude_max": 27000.0,
+            "altitude_step": 1000.0}
+POINTS = {PLANT: 2, "LqrRigid": 4, "LqrFlexible": 4, "LqiScheduled": 2, "Command": 1, "Actuators": 3}
 
 
 @functools.cache
-def initial_sparsity(name, standard, interface, perturbed, only_inputs=False):
+def narrow_limits(name):
+    """Output limits 1e-4 either side of the regulator's outputs at the plant's trim (Model Exchange:
+    u* + K (x - x*), not u* where its design's trim is not the plant's, as LqrRigid's)."""
+    md, _ = description(name, 2)
+    by_name = {v.name: v for v in md.modelVariables}
+    fmu = instance(name, 2, "me", 999)
+    fmu.setupExperiment(startTime=0.0)
+    for n, v in base_point(name, 2, 0).items():
+        set_value(fmu, 2, by_name[n], v)
+    fmu.enterInitializationMode()
+    fmu.exitInitializationMode()
+    phi, delta_e = fmu.getReal([by_name["phi"].valueReference, by_name["delta_e"].valueReference])
+    fmu.freeInstance()
+    return {"phi_min": phi - 1e-4, "phi_max": phi + 1e-4, "delta_e_min": delta_e - 1e-4, "delta_e_max": delta_e + 1e-4}
+
+
+def base_point(name, standard, point):
+    """{variable: value} set in Initialization Mode at the measurement point `point` (POINTS)."""
+    md, _ = description(name, standard)
+    if name == PLANT:
+        return {v.name: PERTURBED[v.name] for v in md.modelVariables if point and v.name in PERTURBED}
+    if name == "Actuators":
+        limit = {v.name: start_of(v) for v in md.modelVariables if v.name.startswith("servo_limit_")}
+        return [{}, {"delta_e_cmd": limit["servo_limit_max"] + 0.1}, {"delta_e_cmd": limit["servo_limit_min"] - 0.1}][point]
+    trim = plant_trim()
+    sign = [0.0, 1.0, 1.0, -1.0][point]
+    inputs = {v.name: trim[v.name] * (1.0 + 0.01 * sign) + 1e-3 * sign
+              for v in md.modelVariables if v.causality == "input" and v.name in trim}
+    grid = LQI_GRID if name == "LqiScheduled" else {}
+    return {**inputs, **grid, **(narrow_limits(name) if point >= 2 else {})}
+
+
+@functools.cache
+def initial_sparsity(name, standard, interface, point):
     """{unknown: {known: |change| / max(|y|, 1)}} after ExitInitializationMode, each known (or
     each input) changed alone in a fresh instance."""
     md, _ = description(name, standard)
     by_name = {v.name: v for v in md.modelVariables}
     unknowns = initial_unknowns(md)
-    base = base_point(name, standard, perturbed)
+    base = base_point(name, standard, point)
 
     def initialized(values, k):
         fmu = instance(name, standard, interface, k)
@@ -162,9 +200,9 @@ def initial_sparsity(name, standard, interface, perturbed, only_inputs=False):
     assert np.all(np.isfinite(y0)), name
     scale = np.maximum(np.abs(y0), 1.0)
     out = {u.variable.name: {} for u in unknowns}
-    for k, var in enumerate(v for v in knowns_of(md) if v.causality == "input" or not only_inputs):
+    for k, var in enumerate(knowns_of(md)):
         try:
-            rel = np.abs(initialized({**base, var.name: changed(var, md)}, k + 1) - y0) / scale
+            rel = np.abs(initialized({**base, var.name: changed(var, md, base)}, k + 1) - y0) / scale
         except FMICallException as e:
             # A value that no longer exists (LqrFlexible's K[1,10] with modes = 2: a clear error,
             # never a fatal one) moved with the known.
@@ -208,6 +246,36 @@ def plant_round_off(decl):
     return {"gamma": common, "der(h)": common}
 
 
+# The scheduled LQI's outputs may list these unmoved: its grid maxima (the grid runs from the
+# minimum by the step up to the maximum, so a change of 1e-6 of a maximum adds no grid point; a
+# larger one, a smaller grid, changes the gains) and its output limits (it initializes only with
+# limits that hold the grid's trims, so no point saturates it: the limits' point is the regulators').
+LQI_SILENT = {"mach_max", "altitude_max", "phi_min", "phi_max", "delta_e_min", "delta_e_max"}
+
+
+def allowed_silent(name, decl, measured):
+    """{unknown: the declared knowns that may move it at no measured point}: the plant's round-off
+    pair; the LQI's outputs on its grid maxima; an array element (K[1,2], x_trim[3]) on what moves
+    another element of its array (FMI 3.0 declares the array with one list, the union)."""
+    out = plant_round_off(decl) if name == PLANT else {}
+    if name == "LqiScheduled":
+        out.update({"phi": LQI_SILENT, "delta_e": LQI_SILENT})
+    # Left without a list (every parameter), checked in the missing direction only: the Command's
+    # shaped_end (0 at the default profile, without a segment), the LQI's closed_loop_max_re (the
+    # maximum over the flyable grid points, which its grid and output limits choose).
+    for u in {"Command": ["shaped_end"], "LqiScheduled": ["closed_loop_max_re"]}.get(name, []):
+        out[u] = decl[u]
+    arrays = {}
+    for u in decl:
+        if u.endswith("]"):
+            arrays.setdefault(u.split("[")[0], []).append(u)
+    for elements in arrays.values():
+        moving = {k for u in elements for m in measured for k, r in m.get(u, {}).items() if r > 0.0}
+        for u in elements:
+            out[u] = out.get(u, set()) | moving
+    return out
+
+
 def test_plant_declares_the_dependencies_of_its_start_equations():
     """The hand-written lists (modelDescription/HypersonicVehicle.xml) say what the start equations
     read, in names, and build_deps.rs composes the outputs' from them (independent facts here)."""
@@ -227,28 +295,25 @@ def test_plant_declares_the_dependencies_of_its_start_equations():
     assert not [u for u, d in decl.items() if d is None or d & {"tolerance", "max_steps", "zeta"}]
 
 
-@pytest.mark.parametrize("standard", [2, 3])
-@pytest.mark.parametrize("name", FMUS)
+@pytest.mark.parametrize("name,standard", [(n, 2) for n in FMUS] + [(PLANT, 3)])
 def test_declared_initial_dependencies(name, standard):
     """The InitialUnknowns against their finite-difference sparsity (Co-Simulation; for the
-    controllers Model Exchange, where their outputs see their inputs). The plant at its default and
-    its perturbed start, exactly; the others at their inputs at the plant's trim, no dependency
-    missing. Each FMU's parameters in FMI 2.0, its inputs in both (the FMI 3.0 description is
-    rendered from the FMI 2.0 one, and test_fmi3_dependencies_are_the_fmi2_ones checks that its
-    lists are the FMI 2.0 ones by name, so the FMI 2.0 measurement covers them)."""
+    controllers Model Exchange, where their outputs see their inputs), at the POINTS of each FMU:
+    no dependency missing, and none declared that moves nothing at any point (allowed_silent
+    names the exceptions). Every FMU in FMI 2.0, the plant in FMI 3.0 too: the other FMI 3.0
+    descriptions are rendered from the FMI 2.0 ones, and test_fmi3_dependencies_are_the_fmi2_ones
+    checks that their lists are the FMI 2.0 ones by name, so the FMI 2.0 measurement covers them
+    (test_fmi3.py::test_declared_output_dependencies measures their Outputs in FMI 3.0)."""
     md, _ = description(name, standard)
     decl = declared(initial_unknowns(md))
     # The controllers in Model Exchange, where their outputs see their inputs; the Actuators in
     # Co-Simulation, the only interface with an input_delay.
     interface = "me" if name.startswith(("Lqr", "Lqi")) else "cs"
-    points = [False, True] if name == PLANT else [False]
-    measured = [initial_sparsity(name, standard, interface, p, standard == 3 and name != PLANT) for p in points]
-    exact = name == PLANT
-    found = problems(decl, measured, exact, plant_round_off(decl) if exact else None)
+    measured = [initial_sparsity(name, standard, interface, p) for p in range(POINTS[name])]
+    found = problems(decl, measured, True, allowed_silent(name, decl, measured))
     assert not found, f"{name} FMI {standard}.0:\n" + "\n".join(found)
-    # Not trivially empty: some declared known moves some unknown clearly (the FMI 3.0 Command has
-    # no input, its only knowns there).
-    assert (standard == 3 and name == "Command") or any(r > CLEAR for point in measured for m in point.values() for r in m.values()), name
+    # Not trivially empty: some declared known moves some unknown clearly.
+    assert any(r > CLEAR for point in measured for m in point.values() for r in m.values()), name
 
 
 def listed(md, section):
@@ -354,7 +419,7 @@ def test_declared_dependencies_can_fail():
     by the comparison the tests above use on the same measurements."""
     md, _ = description(PLANT, 2)
     decl = declared(initial_unknowns(md))
-    measured = [initial_sparsity(PLANT, 2, "cs", p) for p in (False, True)]
+    measured = [initial_sparsity(PLANT, 2, "cs", p) for p in (0, 1)]
     allowed = plant_round_off(decl)
     assert problems(decl, measured, True, allowed) == []
     wrong = {**decl, "thrust": decl["thrust"] - {"phi"}}
@@ -365,6 +430,15 @@ def test_declared_dependencies_can_fail():
     # The earlier rule (every parameter for every InitialUnknown) is refused as over-declared.
     every = {v.name for v in md.modelVariables if v.causality == "parameter"}
     assert any(p.startswith("extra: v lists") for p in problems({**decl, "v": every}, measured, True, allowed))
+    # The Actuators: delta_e without the servo limit its saturated point shows, phi on servo_omega.
+    md_a, _ = description("Actuators", 2)
+    decl_a = declared(initial_unknowns(md_a))
+    act = [initial_sparsity("Actuators", 2, "cs", p) for p in range(POINTS["Actuators"])]
+    assert problems(decl_a, act, True) == []
+    assert [p.split(" (")[0] for p in problems({**decl_a, "delta_e": decl_a["delta_e"] - {"servo_limit_max"}}, act, True)] == [
+        "missing: delta_e moves with servo_limit_max"]
+    assert problems({**decl_a, "phi": decl_a["phi"] | {"servo_omega"}}, act, True) == [
+        "extra: phi lists servo_omega, which moves it at no point"]
     # Outputs: lift said to depend on q, der(alpha) said not to.
     outputs = declared([u for u in md.outputs if u.variable.type in REAL] + list(md.derivatives))
     me = [plant_output_sparsity(2, p) for p in (0, 1)]
