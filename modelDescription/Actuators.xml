@@ -119,8 +119,9 @@
   </Derivatives>
   <InitialUnknowns>
     <!-- The states start at rest at the commands (Actuators::rest): delta_e_act at delta_e_cmd
-         within the servo's limits, delta_e_act_dot at 0, phi_act at phi_cmd. Written by hand;
-         build.rs (build_deps.rs) adds these inputs to the outputs and derivatives that read them. -->
+         within the servo's limits, delta_e_act_dot at 0, phi_act at phi_cmd; so phi starts at
+         phi_cmd, delta_e at delta_e_cmd within the limits, and the derivatives at 0. Written by
+         hand (tests/python/test_dependencies.py measures them). -->
     <Unknown index="3" dependencies="1"/>
     <Unknown index="4" dependencies="2 14 15"/>
     <Unknown index="5" dependencies="2 14 15"/>

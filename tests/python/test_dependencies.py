@@ -172,8 +172,8 @@ def base_point(name, standard, point):
 
 @functools.cache
 def initial_sparsity(name, standard, interface, point):
-    """{unknown: {known: |change| / max(|y|, 1)}} after ExitInitializationMode, each known (or
-    each input) changed alone in a fresh instance."""
+    """{unknown: {known: |change| / max(|y|, 1)}} after ExitInitializationMode, each known
+    changed alone in a fresh instance, at the measurement point `point` (base_point)."""
     md, _ = description(name, standard)
     by_name = {v.name: v for v in md.modelVariables}
     unknowns = initial_unknowns(md)
