@@ -157,9 +157,10 @@ docs: $(VENV)/.installed libclang
 	@echo "the book: target/book/index.html"
 
 # The campaign's 10^5-run measurement (issue 27): 50 000 samples x 2 controllers, native engine, 2
-# workers, peak resident memory per process; most of an hour, so not part of `make bench`.
+# workers, peak resident memory per process; most of an hour, so not part of `make bench`. Its file
+# bench_campaign_large-<UTC>.json is in its own table of the next `make bench`'s results.
 bench-campaign-large: fmus python-package
-	$(PY) examples/bench_campaign.py --large 50000
+	$(PY) examples/bench_campaign.py --large 50000 --json-out benches/results/bench_campaign_large-$(BENCH_UTC).json
 
 clean:
 	$(CARGO) clean

@@ -19,7 +19,8 @@ an hour); ``make bench-campaign-large`` runs it.
 verdict, child round trip, result write), medians of --repeat.
 
 Every mode writes its figures, with the command, the time (UTC), the git commit, the machine and
-the load averages, to ``--json-out`` (default benches/results/bench_campaign-<UTC>.json).
+the load averages, to ``--json-out`` (default benches/results/bench_campaign-<UTC>.json;
+with ``--large``, bench_campaign_large-<UTC>.json).
 
 usage: python examples/bench_campaign.py [--runs-native N] [--runs-fmu N] [--only ENGINE:SCENARIO:WORKERS,...]
        [--large N] [--pieces [--repeat N]] [--json-out FILE]
@@ -234,7 +235,10 @@ def main() -> None:
     ap.add_argument("--json-out", default=None, metavar="FILE")
     a = ap.parse_args()
     now = datetime.datetime.now(datetime.timezone.utc)
-    path = pathlib.Path(a.json_out or ROOT / "benches" / "results" / f"bench_campaign-{now:%Y%m%dT%H%M%SZ}.json")
+    # --large's file has a name of its own: `bench_report.py collect` must not take it for the
+    # regular throughput benchmark's (it reports it in a table of its own).
+    name = "bench_campaign_large" if a.large else "bench_campaign"
+    path = pathlib.Path(a.json_out or ROOT / "benches" / "results" / f"{name}-{now:%Y%m%dT%H%M%SZ}.json")
     load0 = os.getloadavg()
     figures = large(a) if a.large else pieces(a.repeat) if a.pieces else throughput(a)
     record = {"command": " ".join(["python", "examples/bench_campaign.py", *sys.argv[1:]]),

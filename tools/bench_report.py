@@ -16,6 +16,8 @@ those the sources declare (benches/*.rs: `bench_function` ids, `group/id` inside
 `benchmark_group`); one without an estimate is listed as missing. `--since UTC` (a timestamp
 `YYYYmmddTHHMMSSZ`; `make bench` passes the time it started) keeps only the estimates and files
 written at or after it, so a results file holds what one run measured, never an older run's figure.
+`collect` writes the file and exits with status 1 when anything expected is missing. A file
+without `since_utc` and `criterion_declared` (an older format) is refused by `tables` and `check`.
 
 `tables` renders the Markdown tables from that file into the page, between the lines
 `<!-- bench-tables:begin -->` and `<!-- bench-tables:end -->`; `check` fails when the page's
@@ -52,6 +54,7 @@ CRITERION_LABELS = {
     "envelope/envelope_flexible_2911_points": "envelope map, flexible, 2911 points",
     "envelope/envelope_flexible_2911_points_with_lqr": "envelope map, flexible, 2911 points, with the LQR at each",
     "closed_loop/flexible_flexible_30s_h5ms": "30 s flexible closed loop, h = 5 ms, native",
+    "closed_loop/campaign_fly_flexible_30s_mach7_8": "one campaign run as the native engine flies it (trim, set-up, 30 s loop; Mach 7.8 start)",
     "plant_dostep_5ms_direct": "plant DoStep 5 ms, flexible, called on the slave in Rust",
     "plant_dostep_5ms_c_abi": "plant DoStep 5 ms, flexible, through the exported C functions",
     "getreal_one_value_c_abi": "fmi2GetReal of one value, C ABI",
@@ -66,6 +69,14 @@ PYTHON_BENCHES = {
     "bench_lpv": "python examples/bench_lpv.py --json-out benches/results/bench_lpv-<UTC>.json",
     "bench_campaign": "python examples/bench_campaign.py --json-out benches/results/bench_campaign-<UTC>.json",
 }
+#: The benchmarks outside `make bench` (most of an hour): their newest file is taken whatever its
+#: date (its table says when and at which commit it was measured), in a table of its own.
+SEPARATE_BENCHES = {
+    "bench_campaign_large": "make bench-campaign-large (python examples/bench_campaign.py --large 50000 "
+                            "--json-out benches/results/bench_campaign_large-<UTC>.json)",
+}
+#: The keys a results file must have (`collect` writes them); an older file without them is refused.
+REQUIRED = ("command", "since_utc", "criterion_declared", "collected_utc", "commit", "machine", "criterion", "python")
 
 
 BENCH_SOURCES = ROOT / "benches"
@@ -132,16 +143,18 @@ def criterion(dirs: "list[pathlib.Path]", since: str = "") -> dict:
 
 
 def python_results(folder: pathlib.Path, since: str = "") -> dict:
-    """The newest `<name>-<UTC>.json` of each Python benchmark in `folder` stamped at or after `since`."""
+    """The newest `<name>-<UTC>.json` of each Python benchmark in `folder` stamped at or after `since`
+    (a benchmark of SEPARATE_BENCHES: its newest file, whatever its stamp)."""
     newest: dict = {}
     for f in sorted(folder.glob("*-*.json")):
         m = re.match(r"(.+)-(\d{8}T\d{6}Z)\.json$", f.name)
-        if m and m.group(2) >= since and (m.group(1) not in newest or m.group(2) > newest[m.group(1)][0]):
+        fresh = m and (m.group(2) >= since or m.group(1) in SEPARATE_BENCHES)
+        if fresh and (m.group(1) not in newest or m.group(2) > newest[m.group(1)][0]):
             newest[m.group(1)] = (m.group(2), f)
     return {name: {"file": f.name, "results": json.loads(f.read_text())} for name, (_, f) in sorted(newest.items())}
 
 
-def collect(a: argparse.Namespace) -> None:
+def collect(a: argparse.Namespace) -> int:
     dirs = [pathlib.Path(d) for d in (a.criterion or [ROOT / "target" / "criterion"])]
     if a.since and not re.fullmatch(r"\d{8}T\d{6}Z", a.since):
         raise SystemExit(f"--since: expected a UTC stamp YYYYmmddTHHMMSSZ, got {a.since!r}")
@@ -162,6 +175,21 @@ def collect(a: argparse.Namespace) -> None:
     absent = [n for n in PYTHON_BENCHES if n not in data["python"]]
     print(f"wrote {a.out}: {len(data['criterion'])} criterion benchmarks, {len(data['python'])} Python benchmarks"
           + (f"; missing: {', '.join(missing + absent)}" if missing or absent else ""))
+    if missing or absent:
+        print(f"{a.out} is incomplete: rerun `make bench` (every benchmark of one run)", file=sys.stderr)
+        return 1
+    return 0
+
+
+def load(path: pathlib.Path) -> dict:
+    """The results file at `path`; one without the keys `collect` writes (since_utc,
+    criterion_declared, ...) is refused: it predates them, and `make bench` writes a new one."""
+    data = json.loads(path.read_text())
+    absent = [k for k in REQUIRED if k not in data]
+    if absent:
+        raise SystemExit(f"{path}: not a results file of `bench_report.py collect` (no {', '.join(absent)}); "
+                         f"run `make bench` to write one")
+    return data
 
 
 def fmt_ns(ns: float) -> str:
@@ -203,7 +231,7 @@ def render(data: dict) -> str:
         "|---|---|---|---|---|",
     ]
     crit = data["criterion"]
-    declared = data.get("criterion_declared", list(CRITERION_LABELS))
+    declared = data["criterion_declared"]
     order = [k for k in CRITERION_LABELS if k in crit] + sorted(k for k in crit if k not in CRITERION_LABELS)
     for k in order:
         c = crit[k]
@@ -212,8 +240,12 @@ def render(data: dict) -> str:
     missing = [k for k in declared if k not in crit]
     if missing:
         lines += ["", "Not in this results file (rerun `make bench`): " + ", ".join(f"`{k}`" for k in missing) + "."]
-    for name, entry in data["python"].items():
+    regular = {n: e for n, e in data["python"].items() if n not in SEPARATE_BENCHES}
+    separate = {n: e for n, e in data["python"].items() if n in SEPARATE_BENCHES}
+    for name, entry in list(regular.items()) + list(separate.items()):
         r = entry["results"]
+        if name in SEPARATE_BENCHES:
+            lines += ["", f"Not part of `make bench`, measured {r.get('utc', '?')} at commit `{str(r.get('commit', '?'))[:12]}`:"]
         lines += ["", f"**{name}** (`{r.get('command', PYTHON_BENCHES.get(name, name))}`, file `{entry['file']}`):", "",
                   "| figure | value |", "|---|---|"]
         for k, v in flatten(r):
@@ -234,13 +266,13 @@ def page_tables(page: pathlib.Path) -> "tuple[str, str, str]":
 
 def tables(a: argparse.Namespace) -> None:
     head, _, tail = page_tables(a.page)
-    a.page.write_text(head + BEGIN + "\n" + render(json.loads(a.results.read_text())) + "\n" + END + tail)
+    a.page.write_text(head + BEGIN + "\n" + render(load(a.results)) + "\n" + END + tail)
     print(f"wrote the tables of {a.page} from {a.results}")
 
 
 def check(a: argparse.Namespace) -> int:
     _, body, _ = page_tables(a.page)
-    want = render(json.loads(a.results.read_text())) + "\n"
+    want = render(load(a.results)) + "\n"
     if body != want:
         print(f"{a.page}: the tables differ from {a.results}; run `python tools/bench_report.py tables`")
         return 1
@@ -263,8 +295,7 @@ def main() -> int:
         s.add_argument("--page", type=pathlib.Path, default=PAGE)
     a = ap.parse_args()
     if a.cmd == "collect":
-        collect(a)
-        return 0
+        return collect(a)
     if a.cmd == "tables":
         tables(a)
         return 0

@@ -357,18 +357,19 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     estimate(crit, "stale", 10.0, old)
     res.mkdir()
     for name, val in [("bench_python-20300101T000000Z", 1.0), ("bench_python-20300102T000000Z", 2.0),
-                      ("bench_lpv-20200101T000000Z", 3.0)]:
+                      ("bench_lpv-20200101T000000Z", 3.0), ("bench_campaign_large-20200101T000000Z", 4.0)]:
         (res / f"{name}.json").write_text(json.dumps({"command": "x", "figures": {"f": val}}))
     out = tmp_path / "bench.json"
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--criterion", str(crit),
                         "--since", "20290101T000000Z", "--sources", str(srcs), "--python-results", str(res),
                         "--out", str(out)], capture_output=True, text=True)
-    assert r.returncode == 0, r.stderr
+    assert r.returncode == 1 and "incomplete: rerun `make bench`" in r.stderr, r.stderr
     data = json.loads(out.read_text())
     assert data["criterion_declared"] == ["fresh", "grp/inner", "stale"]
     assert sorted(data["criterion"]) == ["fresh", "grp/inner"]
     assert data["criterion"]["grp/inner"]["median_ns"] == 2.5e6
-    assert list(data["python"]) == ["bench_python"]
+    # the large campaign (not part of `make bench`) is taken whatever its date, under its own name
+    assert list(data["python"]) == ["bench_campaign_large", "bench_python"]
     assert data["python"]["bench_python"]["file"] == "bench_python-20300102T000000Z.json"
     assert "missing: stale, bench_fmpy_loop, bench_lpv, bench_campaign" in r.stdout, r.stdout
     sys.path.insert(0, str(ROOT / "tools"))
@@ -380,6 +381,14 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     assert "| grp/inner | `grp/inner` | 2.5 ms | 2.25 ms .. 2.75 ms |" in text
     assert "| `figures.f` | 2 |" in text
     assert "Not in this results file (rerun `make bench`): `stale`." in text
+    assert "Not part of `make bench`, measured ?" in text and text.index("**bench_python**") < text.index("**bench_campaign_large**")
+    older = dict(data)
+    del older["since_utc"], older["criterion_declared"]
+    (tmp_path / "older.json").write_text(json.dumps(older))
+    refused = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "check", "--results",
+                              str(tmp_path / "older.json")], capture_output=True, text=True)
+    assert refused.returncode != 0 and "no since_utc, criterion_declared" in refused.stderr, refused.stderr
+    assert "run `make bench`" in refused.stderr
     bad = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--since", "yesterday",
                           "--out", str(out)], capture_output=True, text=True)
     assert bad.returncode != 0 and "--since: expected a UTC stamp" in bad.stderr

@@ -25,6 +25,7 @@ import subprocess
 import numpy as np
 import pytest
 
+import docblocks
 from conftest import ROOT, omsimulator, read_oms_csv, simulate_csv
 
 from waverider import fmu as fmu_loop  # noqa: E402
@@ -233,10 +234,9 @@ LUA = ROOT / "examples" / "omsimulator_loop.lua"
 
 
 def test_readme_shows_the_lua_example_as_it_is():
-    """README.md's Lua block (marked run-by this file) is lines of examples/omsimulator_loop.lua,
+    """README.md's Lua block (marked run-by this file, block=lua-loop) is lines of examples/omsimulator_loop.lua,
     each as written there (test_lua_example runs the file)."""
-    readme = (ROOT / "README.md").read_text()
-    (block,) = re.findall(r"<!-- run-by: tests/python/test_omsimulator.py -->\n```lua\n(.*?)^```", readme, re.S | re.M)
+    block = docblocks.block("README.md", "lua-loop")
     lines = {l.strip() for l in LUA.read_text().splitlines()}
     shown = [l.strip() for l in block.splitlines() if l.strip()]
     assert len(shown) >= 6 and [l for l in shown if l not in lines] == []
