@@ -534,22 +534,21 @@ fn closed_pipe_ends_quietly() {
 /// what --mach and --altitude are there (a number, or a grid for envelope and lpv).
 #[test]
 fn help_fits_a_screen_and_points_to_the_book() {
-    let commands = [
-        "",
-        "eval",
-        "trim",
-        "linearize",
-        "modes",
-        "lqr",
-        "simulate",
-        "scenario",
-        "verdict",
-        "envelope",
-        "lpv",
-        "margins",
-        "paper",
-    ];
-    for cmd in commands {
+    // The subcommands as clap lists them in `waverider --help` (the binary's parser is not a
+    // library this test can link; src/bin/waverider/cli.rs's unit test walks
+    // clap::Command::get_subcommands and checks each one's --mach/--altitude help line).
+    let (_, top, _) = run(&["--help"]);
+    let listed: Vec<String> = top
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .filter(|n| n != "help")
+        .collect();
+    assert_eq!(listed.len(), 12, "the subcommands of waverider --help: {listed:?}");
+    let commands: Vec<&str> = std::iter::once("").chain(listed.iter().map(String::as_str)).collect();
+    for cmd in commands.iter().copied() {
         for flag in ["--help", "-h"] {
             let args: Vec<&str> = if cmd.is_empty() { vec![flag] } else { vec![cmd, flag] };
             let (code, out, err) = run(&args);
@@ -570,12 +569,20 @@ fn help_fits_a_screen_and_points_to_the_book() {
             let condition = out.lines().find(|l| l.contains("--mach") && !l.trim_start().starts_with("--mach"));
             let condition = condition.unwrap_or_else(|| panic!("waverider {cmd} {flag}: --mach not explained"));
             match cmd {
-                "envelope" | "lpv" => assert!(condition.contains("--mach A:B:STEP"), "{cmd}: {condition}"),
+                "envelope" | "lpv" => {
+                    assert!(condition.contains("--mach A:B:STEP"), "{cmd}: {condition}");
+                    let own = out.lines().find(|l| l.trim_start().starts_with("--mach")).unwrap();
+                    assert!(own.contains("Mach grid A:B:STEP (default 6:10:0.25)"), "{cmd}: {own}");
+                }
                 "" => assert!(condition.contains("grids A:B:STEP"), "{condition}"),
                 "eval" | "scenario" | "verdict" | "paper" => {
                     assert!(condition.contains("do not apply") || condition.contains("refused"), "{cmd}: {condition}")
                 }
-                _ => assert!(condition.contains("--mach M (default 8)"), "{cmd}: {condition}"),
+                _ => {
+                    assert!(condition.contains("--mach M (default 8)"), "{cmd}: {condition}");
+                    let own = out.lines().find(|l| l.trim_start().starts_with("--mach")).unwrap();
+                    assert!(own.contains("Mach number (default 8)") && !own.contains("grid"), "{cmd}: {own}");
+                }
             }
         }
     }

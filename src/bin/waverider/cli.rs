@@ -3,13 +3,14 @@
 //! `scenario`, whose tracking scenarios parse `simulate` command lines with this parser).
 
 use crate::common::Common;
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 
 /// Where the documentation is (the end of every help).
 macro_rules! book {
     () => {
-        "Documentation: the book in docs/ (make docs: target/book/index.html); commands: docs/cli.md"
+        "Specification: docs/spec/MODEL.md. Commands: docs/cli.md.\n\
+         Documentation: the book in docs/ (make docs: target/book/index.html)"
     };
 }
 /// --mach and --altitude for the commands at one flight condition.
@@ -110,4 +111,85 @@ pub(crate) fn resolve_flight_condition(cli: &mut Cli) -> Result<(), String> {
     cli.common.mach = number("mach <M>", &cli.common.mach_arg, DESIGN_MACH)?;
     cli.common.altitude = number("altitude <H>", &cli.common.altitude_arg, DESIGN_ALTITUDE)?;
     Ok(())
+}
+
+/// The help line of --mach and of --altitude in the subcommand `name`'s own help: the flags are
+/// global (one definition in [`Common`], read by [`resolve_flight_condition`]), but what they take
+/// differs: a number, a grid (envelope, lpv), or nothing.
+fn condition_help(name: &str) -> (&'static str, &'static str) {
+    match name {
+        "envelope" | "lpv" => {
+            ("Mach grid A:B:STEP (default 6:10:0.25)", "Altitude grid A:B:STEP [m] (default 20000:34000:500)")
+        }
+        "eval" => ("Refused here: the state --x holds v and h", "Refused here: the state --x holds v and h"),
+        "scenario" | "verdict" | "paper" => ("Does not apply to this command", "Does not apply to this command"),
+        _ => ("Mach number (default 8)", "Altitude [m] (default 26000)"),
+    }
+}
+
+/// The parser with each subcommand's own help line for --mach and --altitude ([`condition_help`]):
+/// each subcommand gets its own copy of the two global flags (same id, so clap does not propagate
+/// the top-level one into it, and its value still reaches [`Common`]) with that help.
+pub(crate) fn command() -> clap::Command {
+    let mut cmd = Cli::command();
+    let flag = |id: &str| cmd.get_arguments().find(|a| a.get_id() == id).cloned().expect("a flag of Common");
+    let (mach_flag, altitude_flag) = (flag("mach_arg"), flag("altitude_arg"));
+    let names: Vec<String> = cmd.get_subcommands().map(|s| s.get_name().to_string()).collect();
+    for name in names {
+        let (mach, altitude) = condition_help(&name);
+        let (m, a) =
+            (mach_flag.clone().help(mach).display_order(0), altitude_flag.clone().help(altitude).display_order(0));
+        cmd = cmd.mut_subcommand(name, |s| s.arg(m).arg(a));
+    }
+    cmd
+}
+
+/// `args` (the program name first) parsed by [`command`].
+pub(crate) fn try_parse_from<I, T>(args: I) -> Result<Cli, clap::Error>
+where
+    I: IntoIterator<Item = T>,
+    T: Into<std::ffi::OsString> + Clone,
+{
+    let mut matches = command().try_get_matches_from(args)?;
+    Cli::from_arg_matches_mut(&mut matches)
+}
+
+#[cfg(test)]
+mod tests {
+    /// Every subcommand clap knows (not a hand list) has --mach and --altitude with its own help
+    /// line, and it says what the subcommand's own after-help says: a grid for envelope and lpv, a
+    /// number elsewhere, refused or not applying where the command takes neither.
+    #[test]
+    fn each_subcommand_explains_its_flight_condition() {
+        let cmd = super::command();
+        let mut seen = 0;
+        for sub in cmd.get_subcommands() {
+            let name = sub.get_name();
+            let line = |id: &str| {
+                let a = sub.get_arguments().find(|a| a.get_id() == id).unwrap_or_else(|| panic!("{name}: no {id}"));
+                a.get_help().map(|h| h.to_string()).unwrap_or_default()
+            };
+            let (mach, altitude) = (line("mach_arg"), line("altitude_arg"));
+            let after = sub.get_after_help().map(|h| h.to_string()).unwrap_or_default();
+            match name {
+                "envelope" | "lpv" => {
+                    assert!(
+                        mach.contains("grid A:B:STEP (default 6:10:0.25)") && after.contains("6:10:0.25"),
+                        "{name}"
+                    );
+                    assert!(altitude.contains("20000:34000:500") && after.contains("20000:34000:500"), "{name}");
+                }
+                "eval" => assert!(mach.starts_with("Refused") && after.contains("refused"), "{name}: {mach}"),
+                "scenario" | "verdict" | "paper" => {
+                    assert!(mach.starts_with("Does not apply") && after.contains("do not apply"), "{name}: {mach}")
+                }
+                _ => {
+                    assert!(mach == "Mach number (default 8)" && after.contains("--mach M (default 8)"), "{name}");
+                    assert!(altitude.contains("(default 26000)") && after.contains("(default 26000)"), "{name}");
+                }
+            }
+            seen += 1;
+        }
+        assert_eq!(seen, 12, "the subcommands clap lists");
+    }
 }

@@ -39,13 +39,12 @@ mod verdict;
 
 pub(crate) use output::out;
 
-use clap::Parser;
 use cli::{Cli, Command, resolve_flight_condition};
 use common::{CliResult, refuse_run_flags};
 use std::process::ExitCode;
 
 fn main() -> ExitCode {
-    let cli = match Cli::try_parse() {
+    let cli = match cli::try_parse_from(std::env::args_os()) {
         Ok(c) => c,
         Err(e) => {
             use clap::error::ErrorKind;

@@ -1,10 +1,9 @@
 //! `waverider scenario`: the nominal scenario and the verdict rule as data, with the README's
 //! tracking scenarios as `simulate` flies them ([`tracking_scenarios`], shared with `paper`).
 
-use crate::cli::{Cli, Command, resolve_flight_condition};
+use crate::cli::{Command, resolve_flight_condition};
 use crate::common::{CliResult, Common, refuse_run_flags};
 use crate::simulate::sim_settings;
-use clap::Parser;
 use serde_json::{Value, json};
 use waverider::settings::{Purpose, Validated};
 use waverider::sim::{LawSpec, TrackingScenario};
@@ -88,7 +87,7 @@ pub(crate) fn tracking_scenarios() -> Result<Vec<ListedScenario>, String> {
 
 /// The scenario and horizon that `waverider ARGS` (a `simulate` with an lqi-* controller) flies.
 pub(crate) fn rebuild(args: &[String]) -> Result<(TrackingScenario, f64), String> {
-    let mut cli = Cli::try_parse_from(std::iter::once("waverider".to_string()).chain(args.iter().cloned()))
+    let mut cli = crate::cli::try_parse_from(std::iter::once("waverider".to_string()).chain(args.iter().cloned()))
         .map_err(|e| e.to_string().lines().next().unwrap_or("invalid arguments").to_string())?;
     resolve_flight_condition(&mut cli)?;
     let Command::Simulate(a) = &cli.command else {
