@@ -27,6 +27,7 @@ plugins:
           paths: [python]
           options:
             show_source: false
+            allow_inspection: false
             show_root_heading: true
             heading_level: 2
             members_order: source
@@ -47,7 +48,9 @@ nav:
   - Getting started:
       - index.md
       - The command line: cli.md
-  - The model: model.md
+  - The model:
+      - model.md
+      - The specification (MODEL.md): spec/MODEL.md
   - The FMUs:
       - fmus.md
       - Statuses, states, logging: fmi.md
@@ -59,7 +62,7 @@ nav:
   - The Python API:
       - python.md
       - Python reference: api/python.md
-      - Rust reference: api/rust.md
+  - The Rust API: api/rust.md
   - Campaigns: campaigns.md
   - Performance: performance.md
   - Verification:

@@ -55,7 +55,10 @@ const README: &str = include_str!("../docs/envelope.md");
 
 /// The body of the code block of docs/envelope.md marked `<!-- run-by: tests/tracking.rs block=ID -->`
 /// (the marker on the last non-blank line before its fence; tests/python/docblocks.py's rule, which
-/// tests/python/test_docs.py checks every marker against).
+/// tests/python/test_docs.py checks every marker against). Rust cannot call the Python helper, so
+/// this is a second reading of the same rule, kept on purpose and kept to what envelope.md's
+/// blocks use (a backtick fence at the start of its line); test_docs.py's check that every
+/// run-by block=ID exists by docblocks' rule guards it.
 fn doc_block(id: &str) -> &'static str {
     let marker = format!("<!-- run-by: tests/tracking.rs block={id} -->");
     let hits: Vec<_> = README.match_indices(&marker).collect();

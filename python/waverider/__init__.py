@@ -58,19 +58,21 @@ __all__ = [
 
 __version__: str = _native.__version__
 
-#: The library's defaults (design condition, perturbation, weights, integrator tolerance, ...).
 DEFAULTS: Mapping[str, Any] = _native.DEFAULTS
+"""The library's defaults (design condition, perturbation, weights, integrator tolerance, ...)."""
 STATE_NAMES: Tuple[str, ...] = tuple(DEFAULTS["state_names"])
+"""The plant's 11 states in order (``v, alpha, q, h, theta, eta1, eta1_dot, ..., eta3_dot``)."""
 INPUT_NAMES: Tuple[str, ...] = tuple(DEFAULTS["input_names"])
-#: The columns of ``waverider simulate --csv`` and of the DataFrame of :func:`simulate`.
+"""The inputs in order, ``("phi", "delta_e")``."""
 CSV_COLUMNS: Tuple[str, ...] = ("time",) + STATE_NAMES + INPUT_NAMES
+"""The columns of ``waverider simulate --csv`` and of the DataFrame of :func:`simulate`."""
 
-#: The columns of ``waverider envelope --out DIR``'s envelope.csv and of the DataFrame of :func:`envelope`.
 ENVELOPE_COLUMNS: Tuple[str, ...] = (
     "mach", "altitude", "trim", "cause", "alpha", "phi", "delta_e", "eta1", "eta2", "eta3", "short_period",
     "ae1_frequency", "ae1_damping", "ae2_frequency", "ae2_damping", "ae3_frequency", "ae3_damping",
     "thrust_margin", "thrust_margin_status", "lqr", "method", "note",
 )
+"""The columns of ``waverider envelope --out DIR``'s envelope.csv and of the DataFrame of :func:`envelope`."""
 
 _MACH: float = DEFAULTS["mach"]
 _ALTITUDE: float = DEFAULTS["altitude"]

@@ -1,6 +1,8 @@
 """Robustness analysis (issue 26): stability margins at the plant input and the LPV model of the
 envelope, the Python faces of ``waverider margins`` and ``waverider lpv``.
 
+Examples
+--------
 >>> import waverider
 >>> m = waverider.margins(design="flexible")           # the dict of `waverider margins --json`
 >>> m["sampled"]["disk"]["alpha_max"]

@@ -47,6 +47,22 @@ def rel(page: pathlib.Path) -> str:
         return page.name
 
 
+#: A not-run "reason" that only says the block is not checked: not a reason why it cannot run.
+NO_REASON = re.compile(r"not (?:compared|checked|tested|verified)|as printed|no test|output of the command", re.I)
+
+
+def reads_block(src: str, page: str, block_id: str) -> bool:
+    """Whether the test source `src` reads block `block_id` of `page` the way the block is then run
+    or compared: a Python test calls ``block("PAGE", "ID")`` (docblocks.block), the Rust one
+    ``doc_block("ID")`` over an ``include_str!`` of the page; naming the id anywhere else is not
+    enough."""
+    q = r"[\"']"
+    if re.search(rf"block\(\s*{q}{re.escape(page)}{q}\s*,\s*{q}{re.escape(block_id)}{q}\s*\)", src):
+        return True
+    return (re.search(rf'include_str!\("\.\./{re.escape(page)}"\)', src) is not None
+            and re.search(rf'doc_block\("{re.escape(block_id)}"\)', src) is not None)
+
+
 def marker_problems(pages) -> "list[str]":
     """What is wrong with the blocks of `pages`: an unmarked block of a language that is not run
     here, a not-run without a reason, a run-by without a block id or naming a test that does not
@@ -59,6 +75,9 @@ def marker_problems(pages) -> "list[str]":
                 bad.append(f"{where}: ```{b.lang} block neither runnable (sh, python) nor marked")
             elif b.kind == "not-run" and len(b.value) < 10:
                 bad.append(f"{where}: not-run without a reason")
+            elif b.kind == "not-run" and NO_REASON.search(b.value):
+                bad.append(f"{where}: not-run: {b.value!r} says that the block is not checked, not why it "
+                           "cannot run (a host not installable here, minutes long, a file tree, placeholders)")
             elif b.kind == "run-by":
                 name, block_id = run_by(b.value)
                 test = ROOT / name
@@ -70,7 +89,7 @@ def marker_problems(pages) -> "list[str]":
                     src = test.read_text()
                     if rel(page) not in src:
                         bad.append(f"{where}: {name} does not read {rel(page)}")
-                    if f'"{block_id}"' not in src and f"'{block_id}'" not in src:
+                    if not reads_block(src, rel(page), block_id):
                         bad.append(f"{where}: {name} does not read block {block_id!r}")
             elif b.kind == "output-of" and not b.value:
                 bad.append(f"{where}: output-of without a command")
@@ -150,6 +169,11 @@ ls
 ls
 ```
 
+<!-- not-run: the output as printed here; not compared by a test -->
+```text
+x
+```
+
 <!-- not-run: a synopsis, not a command -->
 ````text
 ```
@@ -172,13 +196,19 @@ def test_the_marker_check_reports_what_it_must(tmp_path):
     got = blocks(page)
     assert [(b.line, b.lang, b.kind) for b in got] == [
         (5, "text", None), (9, "text", None), (14, "sh", "not-run"), (19, "sh", "run-by"),
-        (24, "sh", "run-by"), (29, "text", "not-run"), (35, "python", None)]
-    assert got[0].body == "indented, unmarked\n" and got[5].body == "```\na fence inside a longer fence\n```\n"
+        (24, "sh", "run-by"), (29, "text", "not-run"), (34, "text", "not-run"), (40, "python", None)]
+    assert got[0].body == "indented, unmarked\n" and got[6].body == "```\na fence inside a longer fence\n```\n"
     bad = marker_problems([page])
     assert [b.split(": ", 1)[0] for b in bad] == ["negative.md:5", "negative.md:9", "negative.md:14",
-                                                  "negative.md:19", "negative.md:24", "negative.md:24"], bad
+                                                  "negative.md:19", "negative.md:24", "negative.md:24",
+                                                  "negative.md:29"], bad
     assert "neither runnable" in bad[0] and "neither runnable" in bad[1] and "without a reason" in bad[2]
     assert "no block=ID" in bad[3] and "does not read negative.md" in bad[4] and "does not read block" in bad[5]
+    assert "not why it cannot run" in bad[6]
+    # a test that names the page and the id but does not read the block by them is not enough
+    assert not reads_block('PAGE = "README.md"  # block lua-loop', "README.md", "lua-loop")
+    assert reads_block('docblocks.block("README.md", "lua-loop")', "README.md", "lua-loop")
+    assert reads_block('const R: &str = include_str!("../docs/envelope.md");\n doc_block("x")', "docs/envelope.md", "x")
 
 
 RUNNABLE = [b for b in ALL if b[4] is None and b[2] in ("sh", "python")]
@@ -290,7 +320,34 @@ def test_the_book_builds_without_warnings(tmp_path):
     assert "WARNING" not in r.stderr, r.stderr
     for page in ["index.html", "fmus.html", "api/python.html", "api/rust.html", "performance.html"]:
         assert (tmp_path / "site" / page).is_file(), page
-    assert "Vehicle" in (tmp_path / "site" / "api" / "python.html").read_text()
+    ids = set(re.findall(r'id="([^"]+)"', (tmp_path / "site" / "api" / "python.html").read_text()))
+    import waverider
+    shown = {i.rsplit(".", 1)[-1] for i in ids if i.startswith("waverider.")}
+    assert [n for n in waverider.__all__ if n not in shown] == [], "waverider.__all__ not in the reference"
+    vehicle = {"trim", "linearize", "lqr", "rhs", "rhs_batch", "outputs", "intermediates", "modes", "statespace"}
+    assert {f"waverider._native.Vehicle.{m}" for m in vehicle - {"modes", "statespace"}} <= ids
+    assert {"waverider.Vehicle.modes", "waverider.Vehicle.statespace", "waverider._native.Trim.x",
+            "waverider._native.Lqr.K", "waverider.robustness.margins", "waverider.robustness.lpv",
+            "waverider.ls_ref", "waverider.fmu", "waverider.campaign"} <= ids
+
+
+def test_the_native_stubs_carry_the_runtime_docstrings():
+    """python/waverider/_native.pyi's docstrings (what the Python reference shows) are the native
+    module's own `__doc__`, item by item (tools/pyi_docs.py copies them); an item of the stub with a
+    differing or missing docstring fails, and so does a changed stub."""
+    sys.path.insert(0, str(ROOT / "tools"))
+    try:
+        import pyi_docs
+    finally:
+        sys.path.pop(0)
+    from waverider import _native
+    text = pyi_docs.STUB.read_text()
+    assert pyi_docs.mismatches(text, _native) == []
+    assert pyi_docs.rewrite(text, _native) == text
+    names = [n for n, _ in pyi_docs.stub_items(__import__("ast").parse(text))]
+    assert {"Vehicle.trim", "Vehicle.rhs_batch", "Trim.x", "Lqr.K", "ModelError", "validate_run"} <= set(names)
+    changed = text.replace('"""Flight Mach number."""', '"""Flight Mach number (stale)."""')
+    assert changed != text and pyi_docs.mismatches(changed, _native) == ["Trim.mach: the stub's docstring differs from the runtime __doc__"]
 
 
 def test_performance_tables_equal_their_results_file(tmp_path):

@@ -119,11 +119,3 @@ def test_readme_is_short_and_its_links_and_code_hold():
         os.chdir(cwd)
 
 
-def test_docs_links_name_files():
-    """Every relative link in docs/*.md names a file of the repository (the sections moved out of
-    the README had their paths rewritten)."""
-    import re
-    for page in (ROOT / "docs").glob("*.md"):
-        for target in re.findall(r"\]\(([^)#\s]+)\)", page.read_text()):
-            if not target.startswith("http"):
-                assert (page.parent / target).resolve().exists(), f"{page.name}: {target}"
