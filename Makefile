@@ -128,6 +128,7 @@ omsimulator:
 test: fmus wheel xmllint
 	@if [ -d $(OMS_SHARED) ]; then $(MAKE) --no-print-directory omsimulator; fi
 	$(CARGO) test --workspace --release
+	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --release --no-deps --lib -p waverider
 	WAVERIDER_REQUIRE_WHEEL=1 WAVERIDER_REQUIRE_OMSIMULATOR=$$([ -d $(OMS_SHARED) ] && echo 1) $(PY) -m pytest -q tests/python
 
 # valgrind memcheck, 1000 cycles of each FMU (about 5 minutes, so not part of `make test`).
