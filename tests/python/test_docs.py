@@ -367,14 +367,33 @@ def test_performance_tables_equal_their_results_file(tmp_path):
     assert r.returncode == 1, r.stdout
 
 
-def test_performance_page_types_no_figure_outside_its_tables():
-    """Outside the generated tables the performance chapter states no measured figure (a number
-    with a time unit)."""
-    text = (ROOT / "docs" / "performance.md").read_text()
-    head, rest = text.split("<!-- bench-tables:begin -->")
-    tail = rest.split("<!-- bench-tables:end -->")[1]
-    figures = re.findall(r"\d+(?:\.\d+)?\s*(?:ns|µs|us|ms)\b", head + tail)
-    assert not figures, figures
+#: The pages whose prose (outside code blocks and generated tables) types no measured figure,
+#: with the settings they may name: a time with its unit (a step size is a setting, not a figure),
+#: or a number right after "measured".
+FIGURE_FREE = {"docs/performance.md": set(), "docs/model.md": {"5 ms"}, "docs/actuators.md": {"5 ms", "0.005 s"}}
+FIGURE = re.compile(r"\d+(?:\.\d+)?\s*(?:ns|µs|us|ms)\b|\d+\.\d+\s*s\b|\bmeasured:?\s+[-−]?\d")
+
+
+def typed_figures(text: str, allowed: "set[str]") -> "list[str]":
+    """The measured figures typed in the prose of `text` (its code blocks and generated tables left out)."""
+    prose = GENERATED.sub("", without_blocks(text))
+    return [f for f in FIGURE.findall(prose) if f not in allowed]
+
+
+@pytest.mark.parametrize("page", sorted(FIGURE_FREE))
+def test_pages_type_no_figure_outside_their_tables(page):
+    """Outside the generated tables and the compared blocks, the performance chapter, the model
+    chapter and the actuators chapter state no measured figure (issue 25): a figure comes from a
+    results file, `waverider paper`, or a block whose output a test compares."""
+    assert typed_figures((ROOT / page).read_text(), FIGURE_FREE[page]) == []
+
+
+def test_the_figure_check_finds_a_typed_figure():
+    """Negative control: a typed timing and a "measured" number are found; the same inside a code
+    block or a generated table, and an allowed setting, are not."""
+    text = ("takes 25 ms of the 0.0571 s (measured: 4.1 s at 400)\n\n```text\n3 ms\n```\n"
+            "<!-- bench-tables:begin -->\n7 ms\n<!-- bench-tables:end -->\nat the 5 ms step\n")
+    assert typed_figures(text, {"5 ms"}) == ["25 ms", "0.0571 s", "measured: 4"]
 
 
 def test_every_declared_benchmark_has_its_label():
