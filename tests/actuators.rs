@@ -7,7 +7,7 @@ use waverider::analysis::actuated::linear_model;
 use waverider::analysis::{linearize_exact, trim};
 use waverider::model::actuators::Actuators;
 use waverider::model::{Params, State, Vehicle};
-use waverider::sim::{Scenario, SimConfig};
+use waverider::sim::{Ordering, Scenario, SimConfig, simulate};
 
 /// ẋ of the composite at (x, z) with the command `cmd`.
 fn composite(veh: &Vehicle, act: &Actuators, xz: &[f64], cmd: &[f64; 2]) -> Vec<f64> {
@@ -57,16 +57,26 @@ fn linear_model_equals_central_differences_of_the_composite() {
 }
 
 /// With `actuators: Some` at (nearly) ideal values and no delay, the loop stays within the
-/// actuators' small lag of the loop without them; without, the result is the default loop's.
+/// actuators' small lag of the loop without them; with `actuators: None` (after an actuated run),
+/// the scenario's result is bit for bit the closed-loop API's own `simulate()` called with the
+/// default settings, which never name the actuators.
 #[test]
 fn ideal_actuators_approach_the_loop_without_them() {
     let s = Scenario::nominal(true, Some(true));
+    let setup = s.setup().unwrap();
     let cfg = SimConfig { duration: 5.0, ..SimConfig::default() };
-    let (_, plain) = s.run(&cfg).unwrap();
     let fast = Actuators { servo_omega: 5000.0, servo_rate_limit: 1000.0, valve_tau: 1e-4, ..Actuators::default() };
     let (_, act) = s.run(&SimConfig { actuators: Some(fast), ..cfg }).unwrap();
-    let (_, again) = s.run(&cfg).unwrap();
-    assert_eq!(plain, again);
+    let (_, plain) = s.run(&SimConfig { actuators: None, ..cfg }).unwrap();
+    for ordering in [Ordering::GaussSeidel, Ordering::Jacobi] {
+        let base = SimConfig { duration: 5.0, ordering, ..SimConfig::default() };
+        let direct = simulate(&setup.plant, &setup.trim.x, &setup.trim.u, &setup.x0, &setup.controller, &base);
+        let (_, off) = s.run(&SimConfig { actuators: None, ..base }).unwrap();
+        assert_eq!(off, direct, "{ordering:?}: the loop with the actuators off is not the default loop");
+        if ordering == Ordering::GaussSeidel {
+            assert_eq!(plain, direct);
+        }
+    }
     assert_eq!(act.verdict, plain.verdict);
     let e = plain.states.iter().zip(&act.states).map(|(a, b)| ((a[1] - b[1]) / 0.01).abs()).fold(0.0, f64::max);
     assert!(e > 0.0 && e < 0.05, "alpha differs by {e} of its scale");

@@ -49,6 +49,7 @@ CLI_RUNS: dict[str, list[str]] = {
     "lqr_integral": ["lqr", "--integral", "--json"],
     "simulate": ["simulate", "--json"],
     "simulate_jacobi": ["simulate", "--ordering", "jacobi", "--first-input", "trim", "--duration", "5", "--json"],
+    "simulate_jacobi_zero": ["simulate", "--ordering", "jacobi", "--first-input", "zero", "--duration", "5", "--json"],
     "scenario": ["scenario", "--json"],
     "envelope": ["envelope", "--mach", "7:9:1", "--altitude", "24000:28000:2000", "--json"],
     "refused_mach": ["trim", "--mach", "0.5"],

@@ -173,6 +173,14 @@ def test_fmpy_ssp_flexible_loop(tmp_path, waverider):
     # fmpy ran one step past 30 s: the horizon is the last state's time.
     assert abs(t[-1] - (30.0 + H)) < 1e-9, t[-1]
     assert verdict(t, states, x_trim, duration=t[-1]) == "converged"
+    # `waverider simulate --ordering jacobi --first-input zero` is this convention natively (the
+    # LQR's first sample at x = 0, limited to its output limits): equal to the last bit (measured
+    # 0.0), bound 1e-12 of the scale. Row k of fmpy holds the state after step k: native row k + 1.
+    ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi",
+                 "--first-input", "zero")
+    err = np.max(np.abs(states[:6000] - ref[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"fmpy SSP runner vs native jacobi --first-input zero: max |dx|/s = {err:.2e}")
+    assert err <= 1e-12, err
     # Without the parameter_set, fmpy ignores the SSD's bindings: no perturbation, the plant
     # stays at its trim for the first step (a difference to the standard, asserted here).
     r0 = simulate_ssp(str(ssp), stop_time=0.01, step_size=H)
