@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.linalg import expm
 
-from conftest import ROOT
+from conftest import ROOT, read_csv
 
 control = pytest.importorskip("control")
 from test_margins import H, close, pade_closed_loop_max_re, reference_loop  # noqa: E402
@@ -180,19 +180,35 @@ HORIZON = {"flexible": "180", "rigid": "60"}
 
 
 @pytest.mark.parametrize("model", ["flexible", "rigid"])
-def test_delay_margin_confirmed_by_the_nonlinear_loop(waverider, model):
+def test_delay_margin_confirmed_by_the_nonlinear_loop(waverider, model, tmp_path):
     """The sampled loop's delay_margin_both_s with the default actuators: with input_delay 10 %
-    below it the regulator's verdict is converged, 10 % above it is not (flexible: bounded with a
-    growing error, e_final 31.7 at 60 s and 38.7 at 180 s; rigid: diverged). The flexible horizon is
-    180 s (HORIZON: the slowest root at 0.9 x has a 17 s time constant; docs/actuators.md)."""
+    below it the regulator's verdict is converged, 10 % above it is not, and its error grows
+    (flexible: bounded, e_final 31.7 at 60 s and 38.7 at 180 s; rigid: diverged), so a slowly
+    converging loop cannot pass as unstable. The flexible horizon is 180 s (HORIZON: the slowest
+    root at 0.9 x has a 17 s time constant; docs/actuators.md)."""
+    from waverider import fmu as fmu_loop
+
     sampled = waverider("margins", "--design", model, "--plant", model, *DEFAULT_ACT)["sampled"]
     m = sampled["delay_margin_both_s"]
     verdicts = {}
+    csv = tmp_path / "above.csv"
     for f in [0.9, 1.1]:
         r = waverider("simulate", "--plant", model, "--controller", model, "--duration", HORIZON[model],
-                      "--actuator", f"input_delay={f * m}")
+                      "--actuator", f"input_delay={f * m}", *(["--csv", str(csv)] if f > 1 else []))
         verdicts[f] = r["verdict"]
     assert verdicts[0.9] == "converged" and verdicts[1.1] != "converged", (m, verdicts)
+    if model == "rigid":
+        assert verdicts[1.1] == "diverged", verdicts
+    else:
+        # The library's error e(t) of the run above the margin, at 60 s and at its end: it grows.
+        rows = read_csv(csv)
+        t = rows["time"]
+        x = np.column_stack([rows[n] for n in fmu_loop.STATES])
+        x_trim = np.array(waverider("trim", "--flexible")["x"])
+        k = int(np.searchsorted(t, 60.0, side="right"))
+        e60 = fmu_loop.judge(t[:k], x[:k], x_trim, 60.0)["e_final"]
+        e_end = fmu_loop.judge(t, x, x_trim, float(HORIZON[model]))["e_final"]
+        assert 1.0 < e60 < e_end, (e60, e_end)
     if model == "flexible":
         slow = waverider("margins", "--actuator", f"input_delay={0.9 * m}")["sampled"]["closed_loop_spectral_radius"]
         assert 0.9995 < slow < 0.9999, slow  # the reason for the 180 s horizon

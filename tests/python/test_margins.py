@@ -136,13 +136,39 @@ def close(a, b, rtol, what):
 CASES = [("rigid", "rigid", False), ("flexible", "flexible", False), ("flexible", "flexible", True)]
 
 
+# README.md's figure: `waverider margins --design flexible --plot FILE` (the flexible case below
+# writes it once more; test_readme_margins_figure_is_a_fresh_plot compares them).
+FIGURE_CASE = ("flexible", "flexible", False)
+
+
 @pytest.fixture(scope="module")
-def cases(waverider):
+def cases(waverider, tmp_path_factory):
     out = {}
+    plot = tmp_path_factory.mktemp("margins") / "margins-flexible-lqr.png"
     for design, plant, integral in CASES:
-        m = waverider("margins", "--design", design, "--plant", plant, *(["--integral"] if integral else []))
+        extra = ["--plot", str(plot)] if (design, plant, integral) == FIGURE_CASE else []
+        m = waverider("margins", "--design", design, "--plant", plant, *(["--integral"] if integral else []), *extra)
         out[(design, plant, integral)] = (m, loop_models(waverider, design, plant, integral))
+    out["plot"] = plot
     return out
+
+
+def test_readme_margins_figure_is_a_fresh_plot(cases):
+    """docs/figures/margins-flexible-lqr.png (README.md's figure) is what `waverider margins
+    --design flexible --plot` writes today: byte for byte (measured so), or else pixel for pixel
+    (a PNG encoder may change its metadata or compression, not the image)."""
+    from conftest import ROOT
+
+    committed = ROOT / "docs" / "figures" / "margins-flexible-lqr.png"
+    fresh = cases["plot"].read_bytes()
+    if fresh == committed.read_bytes():
+        return
+    import matplotlib.image as mpimg
+
+    a, b = mpimg.imread(committed), mpimg.imread(cases["plot"])
+    assert a.shape == b.shape and np.array_equal(a, b), (
+        "docs/figures/margins-flexible-lqr.png is not the current plot: regenerate it with "
+        "`waverider margins --design flexible --plot docs/figures/margins-flexible-lqr.png`")
 
 
 @pytest.mark.parametrize("case", CASES, ids=lambda c: "-".join(map(str, c)))
