@@ -1,7 +1,8 @@
 """Times the LPV model of the default grid (issue 26 target: <= 2 s on 2 cores): `waverider lpv`
 (the CLI, whole process, writing lpv.npz and lpv.json) and `waverider.lpv()` (the Python call,
 an xarray Dataset), flexible and rigid, each the median and best of --repeat rounds (default 7).
-The default grid is the envelope's, Ma 6:10:0.25 x 20000:34000:500 m (493 points).
+The default grid is the envelope's (waverider.DEFAULTS["grid"]: Ma 6:10:0.25 x 20000:34000:500 m,
+493 points); the results file's "grid" is read from the lpv.json the CLI wrote.
 
 usage: python examples/bench_lpv.py [--repeat N] [--json-out FILE]
 
@@ -45,7 +46,6 @@ def main(argv: "list[str] | None" = None) -> None:
         "time_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%M:%SZ"),
         "cores": os.cpu_count(),
         "load_average": list(os.getloadavg()),
-        "grid": "mach 6:10:0.25 x altitude 20000:34000:500 (493 points)",
     }
     with tempfile.TemporaryDirectory() as tmp:
         for model in ["flexible", "rigid"]:
@@ -55,6 +55,16 @@ def main(argv: "list[str] | None" = None) -> None:
             for name, t in [(f"cli_{model}_s", cli), (f"python_{model}_s", py)]:
                 out[name] = {"median": statistics.median(t), "best": min(t)}
                 print(f"{name:<20} median {statistics.median(t):.3f} s, best {min(t):.3f} s")
+        # The grid that was run, as the CLI wrote it (the Python call flew the same: asserted).
+        grid = json.loads((pathlib.Path(tmp) / "lpv.json").read_text())
+        ds = waverider.lpv(model="rigid")
+        assert list(ds["mach"].values) == grid["mach"] and list(ds["altitude"].values) == grid["altitude"]
+
+        def text(v: "list[float]") -> str:
+            return f"{v[0]:g}:{v[-1]:g}:{v[1] - v[0]:g}" if len(v) > 1 else f"{v[0]:g}:{v[0]:g}:1"
+
+        m, h = grid["mach"], grid["altitude"]
+        out["grid"] = f"mach {text(m)} x altitude {text(h)} ({len(m) * len(h)} points)"
     if a.json_out is not None:
         a.json_out.parent.mkdir(parents=True, exist_ok=True)
         a.json_out.write_text(json.dumps(out, indent=1) + "\n")

@@ -165,7 +165,10 @@ fn envelope_margins_columns_equal_the_margins_command() {
     let csv = std::fs::read_to_string(dir.join("envelope.csv")).unwrap();
     let mut lines = csv.lines();
     let header: Vec<&str> = lines.next().unwrap().split(',').collect();
-    assert_eq!(header[header.len() - 3..], ["disk_alpha_max", "delay_margin_phi_s", "delay_margin_delta_e_s"]);
+    assert_eq!(
+        header[header.len() - 4..],
+        ["disk_alpha_max", "delay_margin_phi_s", "delay_margin_delta_e_s", "delay_margin_both_s"]
+    );
     let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
     let rows: Vec<Vec<String>> = lines.map(|l| l.split(',').map(str::to_string).collect()).collect();
     let m = waverider(&["margins", "--controller", "lqi-scheduled", "--mach", "8", "--altitude", "26000", "--json"]);
@@ -176,13 +179,18 @@ fn envelope_margins_columns_equal_the_margins_command() {
         let (mach, alt, trim) = (&r[0], &r[1], &r[col("trim")]);
         let n = r.len();
         if trim == "false" {
-            assert!(r[n - 3..].iter().all(|c| c.is_empty()), "{r:?}");
+            assert!(r[n - 4..].iter().all(|c| c.is_empty()), "{r:?}");
             continue;
         }
-        let cell = |i: usize| r[n - 3 + i].parse::<f64>().unwrap();
+        let cell = |i: usize| r[n - 4 + i].parse::<f64>().unwrap();
         if mach == "8" && alt == "26000" {
             seen += 1;
-            let want = [&s["disk"]["alpha_max"], &s["loops"][0]["delay_margin_s"], &s["loops"][1]["delay_margin_s"]];
+            let want = [
+                &s["disk"]["alpha_max"],
+                &s["loops"][0]["delay_margin_s"],
+                &s["loops"][1]["delay_margin_s"],
+                &s["delay_margin_both_s"],
+            ];
             for (i, w) in want.iter().enumerate() {
                 let w = w.as_f64().unwrap();
                 assert!((cell(i) - w).abs() <= 1e-7 * w, "{i}: {} vs {w}", cell(i));

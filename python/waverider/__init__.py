@@ -34,6 +34,7 @@ import numpy.typing as npt
 
 from . import _native
 from ._native import Lqr, LqrError, ModelError, NoTrimError, Trim
+from .robustness import _GRID_ALTITUDE, _GRID_MACH  # the envelope's default grid (DEFAULTS["grid"])
 from .robustness import lpv as lpv, margins as margins  # issue 26: waverider.margins, waverider.lpv
 
 if TYPE_CHECKING:
@@ -333,8 +334,8 @@ def validate_run(**settings: Any) -> dict[str, Any]:
 
 
 def envelope(
-    mach: Tuple[float, float, float] = (6.0, 10.0, 0.25),
-    altitude: Tuple[float, float, float] = (20000.0, 34000.0, 500.0),
+    mach: Tuple[float, float, float] = _GRID_MACH,
+    altitude: Tuple[float, float, float] = _GRID_ALTITUDE,
     model: str = "flexible",
     params: Optional[Mapping[str, Any]] = None,
     lqr: bool = True,

@@ -24,14 +24,27 @@ __all__ = ["margins", "lpv", "to_mat"]
 _MODELS = ("rigid", "flexible")
 
 
+def _grid(r: Any) -> Tuple[float, float, float]:
+    return (float(r[0]), float(r[1]), float(r[2]))
+
+
+# The library's defaults (waverider.DEFAULTS): the design condition, the margins' sampling step
+# (analysis::margins::DEFAULT_STEP) and the envelope's grid (analysis::envelope::ENVELOPE_GRID),
+# which waverider.envelope uses too.
+_D = _native.DEFAULTS
+_STEP: float = _D["margins_step"]
+_GRID_MACH: Tuple[float, float, float] = _grid(_D["grid"]["mach"])
+_GRID_ALTITUDE: Tuple[float, float, float] = _grid(_D["grid"]["altitude"])
+
+
 def margins(
-    mach: float = 8.0,
-    altitude: float = 26000.0,
+    mach: float = _D["mach"],
+    altitude: float = _D["altitude"],
     design: str = "flexible",
     plant: Optional[str] = None,
     integral: bool = False,
     controller: Optional[str] = None,
-    step: float = 0.005,
+    step: float = _STEP,
     params: Optional[Mapping[str, Any]] = None,
     actuators: Optional[Mapping[str, float]] = None,
 ) -> dict[str, Any]:
@@ -63,7 +76,8 @@ def margins(
         The actuators and input delay between controller and plant (``--actuator NAME=VALUE``;
         names ``servo_omega``, ``servo_zeta``, ``servo_rate_limit``, ``servo_limit_min``,
         ``servo_limit_max``, ``valve_tau``, ``input_delay``; the rest at their defaults). The
-        loops are then broken at the controller's output; the delay enters exactly (docs/margins).
+        loops are then broken at the controller's output; the delay enters exactly (the book's
+        actuators chapter, docs/actuators.md, "Where they apply").
 
     Returns
     -------
@@ -97,8 +111,8 @@ def margins(
 
 
 def lpv(
-    mach: Tuple[float, float, float] = (6.0, 10.0, 0.25),
-    altitude: Tuple[float, float, float] = (20000.0, 34000.0, 500.0),
+    mach: Tuple[float, float, float] = _GRID_MACH,
+    altitude: Tuple[float, float, float] = _GRID_ALTITUDE,
     model: str = "flexible",
     exact: bool = False,
     params: Optional[Mapping[str, Any]] = None,
@@ -126,7 +140,8 @@ def lpv(
     xarray.Dataset
         Dims ``mach``, ``altitude``, ``state``, ``state_in``, ``input`` (coordinates: the grid
         values and the state/input names); variables ``A`` (mach, altitude, state, state_in),
-        ``B`` (mach, altitude, state, input), ``x_trim`` (mach, altitude, state), ``u_trim``
+        ``B`` (mach, altitude, state, input), ``C`` = I (state, state_in) and ``D`` = 0 (state,
+        input), the same at every point, ``x_trim`` (mach, altitude, state), ``u_trim``
         (mach, altitude, input), ``trimmed`` and ``flyable`` (mach, altitude; bool: a trim exists /
         and its input lies within the controller limits), ``cause`` (mach, altitude; "" where
         trimmed). ``attrs``: ``model``, ``method``. ``ds.to_netcdf(path)`` writes NetCDF (needs
@@ -145,6 +160,8 @@ def lpv(
         {
             "A": (grid + ("state", "state_in"), d["A"]),
             "B": (grid + ("state", "input"), d["B"]),
+            "C": (("state", "state_in"), d["C"]),
+            "D": (("state", "input"), d["D"]),
             "x_trim": (grid + ("state",), d["x_trim"]),
             "u_trim": (grid + ("input",), d["u_trim"]),
             "trimmed": (grid, d["trimmed"]),
@@ -175,8 +192,8 @@ def to_mat(ds: "xarray.Dataset", path: str) -> None:
     a = np.transpose(ds["A"].values, (2, 3, 0, 1))
     b = np.transpose(ds["B"].values, (2, 3, 0, 1))
     n, nm, nh = a.shape[0], a.shape[2], a.shape[3]
-    c = np.broadcast_to(np.eye(n)[:, :, None, None], (n, n, nm, nh)).copy()
-    d = np.zeros((n, b.shape[1], nm, nh))
+    c = np.broadcast_to(ds["C"].values[:, :, None, None], (n, n, nm, nh)).copy()
+    d = np.broadcast_to(ds["D"].values[:, :, None, None], (n, b.shape[1], nm, nh)).copy()
     scipy.io.savemat(path, {
         "A": a, "B": b, "C": c, "D": d,
         "x_trim": np.transpose(ds["x_trim"].values, (2, 0, 1)),

@@ -20,7 +20,7 @@
 use super::lqi::IntegralWeights;
 use super::lqi::TRACKED;
 use super::lqr::Weights;
-use super::margins::{Law, LoopModel, Report, analyse_with};
+use super::margins::{Law, LoopModel, MarginsError, Report, analyse_with};
 use super::modes::{Mode, classify};
 use super::schedule::InputLimits;
 use crate::model::Vehicle;
@@ -63,16 +63,16 @@ pub fn analyse_actuated(
     iw: &IntegralWeights,
     limits: &InputLimits,
     actuators: Option<&Actuators>,
-) -> Result<Report, String> {
+) -> Result<Report, MarginsError> {
+    // The run settings, each checked once here (the faces spell the error: MarginsError::message).
+    crate::settings::check_margins_step(step)?;
     let Some(act) = actuators else {
         return analyse_with(design_model, plant, law, mach, altitude, step, w, iw, limits, None, None);
     };
-    let cli = |e: crate::settings::ScenarioError| e.message(crate::settings::Spelling::Cli);
-    crate::settings::check_margins_step(step).map_err(cli)?;
-    crate::settings::check_margins_delay(act.input_delay, step).map_err(cli)?;
+    crate::settings::check_margins_delay(act.input_delay, step)?;
     // The plant's trim must be one the actuators hold (a failed trim is analyse_with's to report).
     if let Ok(t) = super::trim(plant, mach, altitude) {
-        crate::settings::check_trim_in_actuators(t.u[1], act).map_err(cli)?;
+        crate::settings::check_trim_in_actuators(t.u[1], act)?;
     }
     let build = |a: &DMatrix<f64>, b: &DMatrix<f64>, k: &DMatrix<f64>, n_int: usize| {
         Ok((continuous(a, b, k, n_int, act)?, sampled(a, b, k, n_int, act, step)?))

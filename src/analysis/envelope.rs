@@ -50,6 +50,18 @@ use serde::Serialize;
 /// Upper end of the fuel-ratio search for the choking onset.
 pub const PHI_SEARCH_MAX: f64 = 10.0;
 
+/// The default grid of the envelope and the LPV model as (Mach min, max, step, altitude min, max,
+/// step \[m\]): Ma 6–10 in steps of 0.25 × 20–34 km in steps of 500 m (493 points). The one
+/// definition behind `waverider envelope`/`lpv` without `--mach`/`--altitude`, their help, and
+/// Python's `waverider.envelope`/`lpv` defaults (`waverider.DEFAULTS["grid"]`).
+pub const ENVELOPE_GRID: [f64; 6] = [6.0, 10.0, 0.25, 20000.0, 34000.0, 500.0];
+
+/// The default grid's Mach (`axis` 0) or altitude (1) range as the CLI writes it, `A:B:STEP`.
+pub fn envelope_grid_text(axis: usize) -> String {
+    let g = &ENVELOPE_GRID[3 * axis..3 * axis + 3];
+    format!("{}:{}:{}", g[0], g[1], g[2])
+}
+
 /// One aeroelastic mode.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Aeroelastic {

@@ -44,6 +44,19 @@ pub struct Lpv {
     pub cause: Vec<Option<String>>,
 }
 
+impl Lpv {
+    /// The output matrix C = I (n × n, row-major): the outputs y = C x + D u are the states, the
+    /// same at every grid point (written once, not per point).
+    pub fn c(&self) -> Vec<f64> {
+        (0..self.n * self.n).map(|k| if k / self.n == k % self.n { 1.0 } else { 0.0 }).collect()
+    }
+
+    /// The feedthrough D = 0 (n × 2), the same at every grid point.
+    pub fn d(&self) -> Vec<f64> {
+        vec![0.0; self.n * 2]
+    }
+}
+
 /// The LPV model of the vehicle (rigid if `modes = 0`) over `machs` × `altitudes`.
 pub fn lpv(
     params: &Params,

@@ -56,6 +56,11 @@ use serde::Serialize;
 
 type C64 = Complex<f64>;
 
+/// The default sampling step of the sampled-data loop \[s\] (`margins --step`, Python's
+/// `margins(step=...)`, `envelope --margins`, the paper's section): 5 ms, the step the FMUs'
+/// closed loops are flown at (the run settings' default communication step).
+pub const DEFAULT_STEP: f64 = 0.005;
+
 /// Lowest frequency of the grid [rad/s].
 pub const W_MIN: f64 = 1e-4;
 /// Highest frequency of the continuous loop's grid [rad/s] (the sampled loop's is π/h).
@@ -413,6 +418,65 @@ impl Law {
     }
 }
 
+/// Why the margins were not computed: a run setting out of its range (the face spells it,
+/// [`MarginsError::message`]) or the analysis' own failure (no trim, no design, ...).
+#[derive(Debug, Clone, PartialEq)]
+pub enum MarginsError {
+    /// A setting the run settings refuse (`settings::check_margins_step`, `check_margins_delay`,
+    /// `check_trim_in_actuators`).
+    Settings(crate::settings::ScenarioError),
+    /// The analysis failed, in words.
+    Failed(String),
+}
+
+impl MarginsError {
+    /// The message in a face's spelling (the settings' names as that face writes them).
+    pub fn message(&self, s: crate::settings::Spelling) -> String {
+        match self {
+            MarginsError::Settings(e) => e.message(s),
+            MarginsError::Failed(m) => m.clone(),
+        }
+    }
+}
+
+impl From<String> for MarginsError {
+    fn from(m: String) -> Self {
+        MarginsError::Failed(m)
+    }
+}
+
+impl From<&str> for MarginsError {
+    fn from(m: &str) -> Self {
+        MarginsError::Failed(m.into())
+    }
+}
+
+impl From<crate::settings::ScenarioError> for MarginsError {
+    fn from(e: crate::settings::ScenarioError) -> Self {
+        MarginsError::Settings(e)
+    }
+}
+
+/// The CLI's spelling (a front end that reports errors as strings).
+impl From<MarginsError> for String {
+    fn from(e: MarginsError) -> Self {
+        e.message(crate::settings::Spelling::Cli)
+    }
+}
+
+/// The LQI gain schedule of `design_model` over the default grid ([`default_grid`]): the one
+/// design behind [`Law::LqiScheduled`] in [`analyse`] and [`schedule_margins`] (and the
+/// LqiScheduled FMU's, which designs the same grid from its start values).
+pub fn default_schedule(
+    design_model: &Vehicle,
+    w: &Weights,
+    iw: &IntegralWeights,
+    limits: &InputLimits,
+) -> Result<Schedule, String> {
+    let (dm, dh) = default_grid();
+    Schedule::design(design_model, &dm, &dh, w, iw, limits)
+}
+
 /// The margins of a design on a plant at a condition (DESIGN.md "Margins" JSON).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Report {
@@ -447,8 +511,9 @@ fn model_name(v: &Vehicle) -> &'static str {
 }
 
 /// The margins of `law` designed on `design_model` and acting on `plant` at (Mach, altitude),
-/// continuous and sampled at `step`. The plant is linearized about its own trim; `limits` are the
-/// flyability limits of the schedule's grid points (lqi-scheduled).
+/// continuous and sampled at `step` (checked: `settings::check_margins_step`). The plant is
+/// linearized about its own trim; `limits` are the flyability limits of the schedule's grid
+/// points (lqi-scheduled).
 #[allow(clippy::too_many_arguments)]
 pub fn analyse(
     design_model: &Vehicle,
@@ -460,7 +525,8 @@ pub fn analyse(
     w: &Weights,
     iw: &IntegralWeights,
     limits: &InputLimits,
-) -> Result<Report, String> {
+) -> Result<Report, MarginsError> {
+    crate::settings::check_margins_step(step)?;
     analyse_with(design_model, plant, law, mach, altitude, step, w, iw, limits, None, None)
 }
 
@@ -470,9 +536,10 @@ pub type LoopBuilder<'a> =
     &'a dyn Fn(&DMatrix<f64>, &DMatrix<f64>, &DMatrix<f64>, usize) -> Result<(LoopModel, LoopModel), String>;
 
 /// [`analyse`] with the loops of `build` (None: [`LoopModel::new`] and its [`LoopModel::sampled`]
-/// at `step`), reporting `actuators`.
+/// at `step`), reporting `actuators`. The settings are the caller's to check ([`analyse`],
+/// [`super::actuated::analyse_actuated`]: each check runs once).
 #[allow(clippy::too_many_arguments)]
-pub fn analyse_with(
+pub(crate) fn analyse_with(
     design_model: &Vehicle,
     plant: &Vehicle,
     law: Law,
@@ -484,9 +551,7 @@ pub fn analyse_with(
     limits: &InputLimits,
     actuators: Option<&Actuators>,
     build: Option<LoopBuilder>,
-) -> Result<Report, String> {
-    // The run settings' range (CLI spelling; the Python face strips the `--`).
-    crate::settings::check_margins_step(step).map_err(|e| e.message(crate::settings::Spelling::Cli))?;
+) -> Result<Report, MarginsError> {
     if plant.n_states() < design_model.n_states() {
         return Err("a flexible design cannot act on the rigid plant (it needs the eta states)".into());
     }
@@ -494,9 +559,7 @@ pub fn analyse_with(
         Law::Lqr => (design(design_model, mach, altitude, w).map_err(|e| e.to_string())?.k, 0, None),
         Law::Lqi => (design_lqi(design_model, mach, altitude, w, iw).map_err(|e| e.to_string())?.k, 2, None),
         Law::LqiScheduled => {
-            let (dm, dh) = default_grid();
-            let s = Schedule::design(design_model, &dm, &dh, w, iw, limits)?;
-            let p = s.interpolate(mach, altitude)?;
+            let p = default_schedule(design_model, w, iw, limits)?.interpolate(mach, altitude)?;
             (p.k, 2, p.clamped)
         }
     };
@@ -543,8 +606,7 @@ pub fn schedule_margins(
     iw: &IntegralWeights,
     limits: &InputLimits,
 ) -> Result<Vec<Option<Margins>>, String> {
-    let (dm, dh) = default_grid();
-    let s = Schedule::design(design_model, &dm, &dh, w, iw, limits)?;
+    let s = default_schedule(design_model, w, iw, limits)?;
     Ok(crate::parallel::map(points, |(m, h, t)| {
         let (x, u) = t.as_ref()?;
         let k = s.interpolate(*m, *h).ok()?.k;

@@ -319,18 +319,24 @@ def test_lpv_npz_json_and_dataset_agree(lpv_files):
     import waverider as wr
 
     z = np.load(lpv_files / "lpv.npz")
-    assert set(z.files) >= {"mach", "altitude", "A", "B", "x_trim", "u_trim", "trimmed", "states", "inputs"}
+    assert set(z.files) >= {"mach", "altitude", "A", "B", "C", "D", "x_trim", "u_trim", "trimmed", "states", "inputs"}
     ds = wr.lpv(mach=(8, 10, 0.5), altitude=(24000, 27000, 1000))
+    # y = C x + D u with C = I, D = 0 (the states), once for the grid, in all three.
+    np.testing.assert_array_equal(z["C"], np.eye(11))
+    np.testing.assert_array_equal(z["D"], np.zeros((11, 2)))
     assert ds["A"].dims == ("mach", "altitude", "state", "state_in") and ds["B"].dims[-1] == "input"
     assert z["A"].shape == (5, 4, 11, 11) and z["B"].shape == (5, 4, 11, 2) and z["trimmed"].dtype == bool
     assert list(z["states"]) == list(ds["state"].values) == list(wr.STATE_NAMES)
     assert list(z["inputs"]) == ["phi", "delta_e"]
-    for name in ["A", "B", "x_trim", "u_trim", "trimmed"]:
+    for name in ["A", "B", "C", "D", "x_trim", "u_trim", "trimmed"]:
         np.testing.assert_array_equal(z[name], ds[name].values, err_msg=name)
+    assert ds["C"].dims == ("state", "state_in") and ds["D"].dims == ("state", "input")
     np.testing.assert_array_equal(z["mach"], [8, 8.5, 9, 9.5, 10])
     j = json.loads((lpv_files / "lpv.json").read_text())
     a_json = np.array([[[[np.nan if v is None else v for v in row] for row in p] for p in m] for m in j["A"]])
     np.testing.assert_array_equal(a_json, z["A"])
+    np.testing.assert_array_equal(np.array(j["C"]), z["C"])
+    np.testing.assert_array_equal(np.array(j["D"]), z["D"])
     # Ma 9 below 25 km, Ma 9.5 below 26 km and Ma 10 below 27 km have no flexible trim (the
     # elevator's shock detaches): marked, NaN, with the cause.
     t = z["trimmed"]
@@ -347,6 +353,28 @@ def test_lpv_point_equals_the_single_linearization(waverider, lpv_files):
     np.testing.assert_allclose(z["x_trim"][0, 2], lin["x"], rtol=1e-9, atol=1e-12)
     np.testing.assert_allclose(z["A"][0, 2], lin["A"], rtol=1e-6, atol=1e-9 * np.abs(lin["A"]).max())
     np.testing.assert_allclose(z["B"][0, 2], lin["B"], rtol=1e-6, atol=1e-9 * np.abs(lin["B"]).max())
+
+
+def test_lpv_exact_equals_central_differences(lpv_files):
+    """`exact=True` (the dual-number Jacobian) against the grid's MODEL.md (S-10.2) central
+    differences at every trimmed point: the same trims, and A, B within 1e-6 of each row's scale
+    (max |[A B]| of the row), the stencil's truncation and round-off error (tests/analysis.rs
+    bounds the stencil against Richardson extrapolation by the same 1e-6 and the exact Jacobian by
+    1e-9)."""
+    import waverider as wr
+
+    z = np.load(lpv_files / "lpv.npz")
+    ds = wr.lpv(mach=(8, 10, 0.5), altitude=(24000, 27000, 1000), exact=True)
+    assert ds.attrs["method"] == "exact"
+    t = z["trimmed"]
+    np.testing.assert_array_equal(ds["trimmed"].values, t)
+    np.testing.assert_array_equal(ds["x_trim"].values[t], z["x_trim"][t])
+    ab_cd = np.concatenate([z["A"][t], z["B"][t]], axis=2)
+    ab_ex = np.concatenate([ds["A"].values[t], ds["B"].values[t]], axis=2)
+    scale = np.abs(ab_ex).max(axis=2, keepdims=True)
+    err = np.max(np.abs(ab_ex - ab_cd) / scale)
+    print(f"lpv exact vs central differences: {err:.2e} of the row scale")
+    assert 0 < err <= 1e-6, err
 
 
 def test_lpv_netcdf_and_mat_round_trip(tmp_path):

@@ -9,7 +9,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use waverider::analysis::actuated::analyse_actuated;
-use waverider::analysis::margins::Law;
+use waverider::analysis::margins::{Law, MarginsError};
 use waverider::analysis::{IntegralWeights, Weights};
 use waverider::model::Vehicle;
 use waverider::sim::tracking::OUTPUT_LIMITS;
@@ -32,10 +32,6 @@ fn _margins(
 ) -> PyResult<String> {
     let actuators = crate::simulate::actuators_of(actuators, None)?;
     waverider::settings::check_condition(mach, altitude).map_err(crate::errors::scenario_err)?;
-    if let Some(a) = &actuators {
-        waverider::settings::check_margins_step(step).map_err(crate::errors::scenario_err)?;
-        waverider::settings::check_margins_delay(a.input_delay, step).map_err(crate::errors::scenario_err)?;
-    }
     let law = match controller {
         "lqr" => Law::Lqr,
         "lqi" => Law::Lqi,
@@ -65,7 +61,11 @@ fn _margins(
                 actuators.as_ref(),
             )
         })
-        .map_err(|e| PyValueError::new_err(e.trim_start_matches("--").to_string()))?;
+        .map_err(|e| match e {
+            // The step, the delay, the trim in the servo's limits (checked once, by analyse_actuated).
+            MarginsError::Settings(e) => crate::errors::scenario_err(e),
+            MarginsError::Failed(m) => PyValueError::new_err(m),
+        })?;
     serde_json::to_string(&r).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
@@ -92,11 +92,14 @@ fn _lpv<'py>(
         .map_err(PyValueError::new_err)?;
     let (nm, nh, n) = (machs.len(), alts.len(), l.n);
     let arr = |shape: Vec<usize>, v: Vec<f64>| ArrayD::from_shape_vec(shape, v).expect("shape").into_pyarray(py);
+    let (c_matrix, d_matrix) = (l.c(), l.d());
     let d = PyDict::new(py);
     d.set_item("mach", PyArray1::from_vec(py, l.mach.clone()))?;
     d.set_item("altitude", PyArray1::from_vec(py, l.altitude.clone()))?;
     d.set_item("A", arr(vec![nm, nh, n, n], l.a))?;
     d.set_item("B", arr(vec![nm, nh, n, 2], l.b))?;
+    d.set_item("C", arr(vec![n, n], c_matrix))?;
+    d.set_item("D", arr(vec![n, 2], d_matrix))?;
     d.set_item("x_trim", arr(vec![nm, nh, n], l.x_trim))?;
     d.set_item("u_trim", arr(vec![nm, nh, 2], l.u_trim))?;
     let bools = |v: Vec<bool>| ArrayD::from_shape_vec(vec![nm, nh], v).expect("shape").into_pyarray(py);

@@ -271,5 +271,13 @@ pub(crate) fn defaults<'py>(py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
     }
     d.set_item("actuators", act)?;
     d.set_item("actuator_ranges", ranges)?;
+    // The envelope's and the LPV model's default grid, (start, stop, step) per axis, and the
+    // margins' default sampling step (analysis::envelope::ENVELOPE_GRID, analysis::margins::DEFAULT_STEP).
+    let g = waverider::analysis::envelope::ENVELOPE_GRID;
+    let grid = PyDict::new(py);
+    grid.set_item("mach", (g[0], g[1], g[2]))?;
+    grid.set_item("altitude", (g[3], g[4], g[5]))?;
+    d.set_item("grid", grid)?;
+    d.set_item("margins_step", waverider::analysis::margins::DEFAULT_STEP)?;
     Ok(d)
 }

@@ -18,12 +18,16 @@ macro_rules! point {
         "Flight condition: --mach M (default 8) and --altitude H [m] (default 26000), numbers.\n"
     };
 }
-/// --mach and --altitude for the commands over a grid.
-macro_rules! grid {
-    () => {
-        "Grids: --mach A:B:STEP (default 6:10:0.25), --altitude A:B:STEP [m] (default 20000:34000:500);\n\
-         both ends included when (B - A)/STEP is an integer; A:A:STEP is one point.\n"
-    };
+/// --mach and --altitude for the commands over a grid (the defaults: `analysis::envelope::ENVELOPE_GRID`).
+fn grid_help() -> String {
+    use waverider::analysis::envelope::envelope_grid_text as grid;
+    format!(
+        "Grids: --mach A:B:STEP (default {}), --altitude A:B:STEP [m] (default {});\n\
+         both ends included when (B - A)/STEP is an integer; A:A:STEP is one point.\n{}",
+        grid(0),
+        grid(1),
+        book!()
+    )
 }
 /// The hidden weight flags of `lqr` and `simulate`, named once.
 macro_rules! weights {
@@ -76,10 +80,10 @@ pub(crate) enum Command {
     #[command(after_help = concat!("Flight condition: --mach and --altitude do not apply (--x-trim gives the trim).\n", book!()))]
     Verdict(crate::verdict::VerdictArgs),
     /// The trimmable envelope over Mach x altitude (trim, modes, margins); CSV, JSON, PNG
-    #[command(after_help = concat!(grid!(), book!()))]
+    #[command(after_help = grid_help())]
     Envelope(crate::envelope::EnvelopeArgs),
     /// The LPV model: trims and A, B over Mach x altitude (NPZ and JSON)
-    #[command(after_help = concat!(grid!(), book!()))]
+    #[command(after_help = grid_help())]
     Lpv(crate::lpv::LpvArgs),
     /// Stability margins at the plant input (loop-at-a-time, disk, delay)
     #[command(after_help = concat!(point!(), book!()))]

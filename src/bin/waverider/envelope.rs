@@ -4,16 +4,16 @@
 //! `envelope_*.png` (drawn by `examples/plot_envelope.py`, embedded in the binary, with the
 //! interpreter of `waverider paper`: `$WAVERIDER_PYTHON`, else `.venv/bin/python`, else
 //! `python3`). With `--margins` the CSV and the JSON gain the columns `disk_alpha_max`,
-//! `delay_margin_phi_s`, `delay_margin_delta_e_s` (the sampled loop's, 5 ms, of the scheduled LQI
-//! at each flyable point; `analysis::margins::schedule_margins`) and the PNGs their maps; without
-//! it the outputs are as before.
+//! `delay_margin_phi_s`, `delay_margin_delta_e_s`, `delay_margin_both_s` (the sampled loop's, 5 ms,
+//! of the scheduled LQI at each flyable point; `analysis::margins::schedule_margins`) and the PNGs
+//! their maps; without it the outputs are as before.
 
 use crate::common::{Common, params};
 use clap::Args;
 use std::io::Write as _;
 use std::path::Path;
 use waverider::analysis::Weights;
-use waverider::analysis::envelope::{Envelope, Options, envelope};
+use waverider::analysis::envelope::{Envelope, Options, envelope, envelope_grid_text};
 use waverider::analysis::schedule::parse_range;
 use waverider::sim::tracking::OUTPUT_LIMITS;
 
@@ -35,9 +35,9 @@ pub(crate) struct EnvelopeArgs {
 }
 
 pub(crate) fn run(c: &Common, a: &EnvelopeArgs) -> Result<(), String> {
-    let machs = parse_range(c.mach_arg.as_deref().unwrap_or("6:10:0.25")).map_err(|e| format!("--mach {e}"))?;
-    let alts =
-        parse_range(c.altitude_arg.as_deref().unwrap_or("20000:34000:500")).map_err(|e| format!("--altitude {e}"))?;
+    let grid = |arg: &Option<String>, axis| arg.clone().unwrap_or_else(|| envelope_grid_text(axis));
+    let machs = parse_range(&grid(&c.mach_arg, 0)).map_err(|e| format!("--mach {e}"))?;
+    let alts = parse_range(&grid(&c.altitude_arg, 1)).map_err(|e| format!("--altitude {e}"))?;
     waverider::settings::check_grid(&machs, &alts)?;
     let p = params(c)?;
     let opt = Options { limits: OUTPUT_LIMITS, lqr: !a.no_lqr, weights: Weights::default() };
@@ -98,12 +98,15 @@ fn opt(v: Option<f64>) -> String {
 }
 
 /// The `--margins` columns (DESIGN.md "Margins"), after the others.
-const MARGIN_COLUMNS: [&str; 3] = ["disk_alpha_max", "delay_margin_phi_s", "delay_margin_delta_e_s"];
+const MARGIN_COLUMNS: [&str; 4] =
+    ["disk_alpha_max", "delay_margin_phi_s", "delay_margin_delta_e_s", "delay_margin_both_s"];
 
-/// `--margins`: the sampled loop's (5 ms) disk margin and loop-at-a-time delay margins of the
-/// scheduled LQI (designed on the envelope's model over the default grid) at each flyable point
-/// (None elsewhere, and where a margin does not exist or the loop is unstable).
-fn margin_columns(p: &waverider::model::Params, env: &Envelope) -> Result<Vec<[Option<f64>; 3]>, String> {
+/// `--margins`: the sampled loop's (5 ms) disk margin, loop-at-a-time delay margins and common
+/// delay margin of both inputs of the scheduled LQI (designed on the envelope's model over the
+/// default grid) at each flyable point, i.e. with `trim` true (a trim inside the controller limits,
+/// not choked: `analysis::schedule::flyability`); None elsewhere, and where a margin does not
+/// exist or the loop is unstable.
+fn margin_columns(p: &waverider::model::Params, env: &Envelope) -> Result<Vec<[Option<f64>; 4]>, String> {
     use waverider::model::{Input, State, Vehicle};
     let veh = Vehicle::new(p.clone()).map_err(|e| e.to_string())?;
     let points: Vec<_> = env
@@ -124,21 +127,21 @@ fn margin_columns(p: &waverider::model::Params, env: &Envelope) -> Result<Vec<[O
         &veh,
         &veh,
         &points,
-        0.005,
+        waverider::analysis::margins::DEFAULT_STEP,
         &Weights::default(),
         &waverider::analysis::IntegralWeights::default(),
         &OUTPUT_LIMITS,
     )?;
     Ok(m.into_iter()
         .map(|m| {
-            let Some(m) = m else { return [None; 3] };
+            let Some(m) = m else { return [None; 4] };
             let delay = |i: usize| m.loops.as_ref().and_then(|l| l[i].delay_margin_s);
-            [m.disk.as_ref().and_then(|d| d.alpha_max), delay(0), delay(1)]
+            [m.disk.as_ref().and_then(|d| d.alpha_max), delay(0), delay(1), m.delay_margin_both_s]
         })
         .collect())
 }
 
-fn write_csv(path: &Path, env: &Envelope, margins: Option<&[[Option<f64>; 3]]>) -> std::io::Result<()> {
+fn write_csv(path: &Path, env: &Envelope, margins: Option<&[[Option<f64>; 4]]>) -> std::io::Result<()> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path)?);
     write!(
         f,
@@ -180,7 +183,7 @@ fn write_csv(path: &Path, env: &Envelope, margins: Option<&[[Option<f64>; 3]]>) 
             p.note.as_deref().map(quote).unwrap_or_default()
         )?;
         if let Some(m) = margins {
-            write!(f, ",{},{},{}", opt(m[k][0]), opt(m[k][1]), opt(m[k][2]))?;
+            write!(f, ",{},{},{},{}", opt(m[k][0]), opt(m[k][1]), opt(m[k][2]), opt(m[k][3]))?;
         }
         writeln!(f)?;
     }

@@ -11,6 +11,7 @@ use ndarray::{ArrayD, IxDyn};
 use ndarray_npy::{NpzWriter, WritableElement, WriteDataError};
 use serde_json::{Value, json};
 use std::path::Path;
+use waverider::analysis::envelope::envelope_grid_text;
 use waverider::analysis::lpv::{Lpv, lpv};
 use waverider::analysis::schedule::parse_range;
 use waverider::model::{INPUT_NAMES, STATE_NAMES};
@@ -50,9 +51,9 @@ pub(crate) struct LpvArgs {
 }
 
 pub(crate) fn run(c: &Common, a: &LpvArgs) -> Result<(), String> {
-    let machs = parse_range(c.mach_arg.as_deref().unwrap_or("6:10:0.25")).map_err(|e| format!("--mach {e}"))?;
-    let alts =
-        parse_range(c.altitude_arg.as_deref().unwrap_or("20000:34000:500")).map_err(|e| format!("--altitude {e}"))?;
+    let grid = |arg: &Option<String>, axis| arg.clone().unwrap_or_else(|| envelope_grid_text(axis));
+    let machs = parse_range(&grid(&c.mach_arg, 0)).map_err(|e| format!("--mach {e}"))?;
+    let alts = parse_range(&grid(&c.altitude_arg, 1)).map_err(|e| format!("--altitude {e}"))?;
     waverider::settings::check_grid(&machs, &alts)?;
     let p = crate::common::params(c)?;
     let t0 = std::time::Instant::now();
@@ -102,6 +103,9 @@ fn write_npz(path: &Path, l: &Lpv) -> Result<(), String> {
     w.add_array("altitude", &ndarray::arr1(&l.altitude)).map_err(e)?;
     w.add_array("A", &shaped(l, &[n, n], &l.a)).map_err(e)?;
     w.add_array("B", &shaped(l, &[n, 2], &l.b)).map_err(e)?;
+    let fixed = |cols: usize, v: Vec<f64>| ndarray::Array2::from_shape_vec((n, cols), v).expect("shape");
+    w.add_array("C", &fixed(n, l.c())).map_err(e)?;
+    w.add_array("D", &fixed(2, l.d())).map_err(e)?;
     w.add_array("x_trim", &shaped(l, &[n], &l.x_trim)).map_err(e)?;
     w.add_array("u_trim", &shaped(l, &[2], &l.u_trim)).map_err(e)?;
     let bools = |v: &[bool]| ndarray::Array2::from_shape_vec((nm, nh), v.to_vec()).expect("shape");
@@ -129,6 +133,7 @@ fn to_json(l: &Lpv) -> Value {
         "model": l.model, "method": l.method, "mach": l.mach, "altitude": l.altitude,
         "states": &STATE_NAMES[..n], "inputs": INPUT_NAMES,
         "A": nest(&l.a, &[nm, nh, n, n]), "B": nest(&l.b, &[nm, nh, n, 2]),
+        "C": nest(&l.c(), &[n, n]), "D": nest(&l.d(), &[n, 2]),
         "x_trim": nest(&l.x_trim, &[nm, nh, n]), "u_trim": nest(&l.u_trim, &[nm, nh, 2]),
         "trimmed": grid2(l.trimmed.iter().map(|t| json!(t)).collect()),
         "flyable": grid2(l.flyable.iter().map(|t| json!(t)).collect()),

@@ -12,7 +12,7 @@ use serde_json::{Value, json};
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use waverider::analysis::actuated::analyse_actuated;
-use waverider::analysis::margins::{Law, Margins, Report, analyse};
+use waverider::analysis::margins::{DEFAULT_STEP, Law, Margins, Report, analyse};
 use waverider::analysis::{IntegralWeights, Weights};
 use waverider::model::Vehicle;
 use waverider::sim::tracking::OUTPUT_LIMITS;
@@ -48,7 +48,7 @@ pub(crate) struct MarginsArgs {
     #[arg(long, value_enum, value_name = "MODEL", hide_possible_values = true)]
     plant: Option<MarginModel>,
     /// Sample time of the sampled loop (zero-order hold) [s] (default 0.005)
-    #[arg(long, default_value_t = 0.005, allow_hyphen_values = true, value_name = "H", hide_default_value = true)]
+    #[arg(long, default_value_t = DEFAULT_STEP, allow_hyphen_values = true, value_name = "H", hide_default_value = true)]
     step: f64,
     /// Write a Bode/Nyquist figure of the loop transfers to this PNG
     #[arg(long, value_name = "FILE.png")]
@@ -78,10 +78,7 @@ pub(crate) fn run(c: &Common, a: &MarginsArgs) -> Result<(), String> {
     let design = vehicle(c, a.design)?;
     let plant = vehicle(c, a.plant.unwrap_or(a.design))?;
     let actuators = a.actuators.resolve()?;
-    if let Some(act) = &actuators {
-        waverider::settings::check_margins_step(a.step).map_err(|e| e.to_string())?;
-        waverider::settings::check_margins_delay(act.input_delay, a.step).map_err(|e| e.to_string())?;
-    }
+    // The step, the delay and the trim in the servo's limits are checked by analyse_actuated.
     let r = analyse_actuated(
         &design,
         &plant,
@@ -235,7 +232,7 @@ pub(crate) fn paper_section(mach: f64, altitude: f64) -> Result<String, String> 
             Law::Lqr,
             mach,
             altitude,
-            0.005,
+            DEFAULT_STEP,
             &Weights::default(),
             &IntegralWeights::default(),
             &OUTPUT_LIMITS,
