@@ -5,10 +5,13 @@ fmpy's SSP runner. Needs `make fmus`.
 * Co-Simulation: a step of the commands, delayed by input_delay = 2.4 steps, against the servo's
   and the valve's analytic step responses (omega^2 / (s^2 + 2 zeta omega s + omega^2), 1 / (1 + tau s)),
   the rate limit raised so the servo stays linear: an independent reference.
-* Model Exchange: fmpy's CVode on the same step without the delay (ME refuses a delay).
+* Model Exchange: fmpy's CVode on the same step without the delay (ME refuses a delay), FMI 2.0
+  and 3.0.
 * The loop in libcosim equals the native loop with the same actuators and libcosim's convention
   (`waverider simulate --ordering jacobi --first-input trim --actuator ...`), as test_cosim.py
-  does for the loop without actuators.
+  does for the loop without actuators; fmpy's SSP runner (without and with a 12 ms input delay)
+  equals `--first-input zero`; the three FMI 3.0 FMUs in a Jacobi loop on fmpy's FMU3Slave (12 ms
+  delay) equal `--first-input trim`.
 """
 import numpy as np
 import pytest
@@ -77,8 +80,9 @@ def test_parameter_attributes_are_the_library_ranges():
         simulate_fmu(str(DIST / "Actuators.fmu"), stop_time=0.01, start_values={"servo_omega": 0.0})
 
 
-def test_model_exchange_flies_the_same_equations():
-    path = DIST / "Actuators.fmu"
+@pytest.mark.parametrize("fmi3", [False, True], ids=["fmi2", "fmi3"])
+def test_model_exchange_flies_the_same_equations(fmi3):
+    path = DIST / ("fmi3" if fmi3 else "") / "Actuators.fmu"
     r = simulate_fmu(str(path), fmi_type="ModelExchange", stop_time=0.5, output_interval=H, input=step_input(),
                      start_values={"servo_rate_limit": 100.0}, relative_tolerance=1e-10, output=["phi", "delta_e"])
     phi, de = analytic(r["time"] - T_STEP)
@@ -131,25 +135,77 @@ def test_libcosim_actuated_loop_equals_the_native_loop(tmp_path, waverider, sour
     assert verdict(t, x, flex_trim(waverider)) == "converged"
 
 
-def test_fmpy_ssp_runner_actuated_loop_equals_the_native_loop(tmp_path):
+# Bounds of fmpy's SSP runner against the native loop, per input delay: without a delay the two fly
+# the same plant integrator and actuator code on the same inputs (measured 0.0 of the scale, the
+# last bit); with 12 ms (2.4 steps: the delay line's fractional part) measured 2.0e-10.
+SSP_DELAY_BOUND = {0.0: 1e-12, 0.012: 1e-8}
+
+
+@pytest.mark.parametrize("delay", sorted(SSP_DELAY_BOUND))
+def test_fmpy_ssp_runner_actuated_loop_equals_the_native_loop(tmp_path, delay):
     """fmpy's SSP runner starts every connector at 0.0 (test_cosim.py) and sets no input before
     ExitInitializationMode: the Actuators start at rest at their start values (the design trim
     input), their first command and the plant's first input are 0, and the controller's first step
     reads x = 0 (its output: its limits). `waverider simulate --ordering jacobi --first-input zero
-    --actuator ...` is that convention natively (docs/actuators.md). The two fly the same plant
-    integrator and actuator code on the same inputs: measured equal to the last bit (0.0 of the
-    scale over 30 s); bound 1e-12 of the per-state scale (the container FMU's bound is 1e-15 for
-    the same reason; any wrong start, first input or ordering differs by 1e-2 or more, asserted
-    below against libcosim's convention)."""
+    --actuator ...` is that convention natively (docs/actuators.md), also with an input delay
+    (actuators.input_delay bound in the parameter set). 10 s (the loop settles within them; the
+    bound per delay: SSP_DELAY_BOUND; the container FMU's bound is 1e-15 for the same reason as the
+    first; any wrong start, first input or ordering differs by 1e-2 or more, asserted below
+    against libcosim's convention)."""
     from fmpy.ssp.simulation import simulate_ssp
-    r = simulate_ssp(str(ACT_SSP), stop_time=30.0, step_size=H, parameter_set=bindings(ACT_SSP))
+    params = bindings(ACT_SSP)
+    bound = [p for p in params.parameters if p.name == "actuators.input_delay"]
+    if bound:
+        bound[0].value = str(delay)
+    else:
+        from fmpy.ssp.ssd import Parameter
+        params.parameters.append(Parameter(name="actuators.input_delay", type="Real", value=str(delay)))
+    r = simulate_ssp(str(ACT_SSP), stop_time=10.0, step_size=H, parameter_set=params)
     x = np.column_stack([r[f"plant.{n}"] for n in fmu_loop.STATES])
-    assert len(r) == 6001  # fmpy's accumulated time: one step past 30 s (test_cosim.py)
-    args = ("--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--actuator", "input_delay=0")
+    assert len(r) >= 2000  # fmpy's accumulated time: 2000 steps, or one past 10 s (test_cosim.py)
+    args = ("--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--duration", "10",
+            "--actuator", f"input_delay={delay}")
     ref = native(tmp_path, *args, "--first-input", "zero")
     # Row k of fmpy holds the state after step k: the native row k + 1.
-    err = np.max(np.abs(x[:6000] - ref[1:, 1:12]) / fmu_loop.SCALE)
-    print(f"fmpy SSP runner with actuators vs native jacobi --first-input zero: max |dx|/s = {err:.2e}")
-    assert err <= 1e-12, err
+    err = np.max(np.abs(x[:2000] - ref[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"fmpy SSP runner with actuators (input_delay {delay}) vs native jacobi --first-input zero: "
+          f"max |dx|/s = {err:.2e}")
+    assert err <= SSP_DELAY_BOUND[delay], err
     other = native(tmp_path, *args, "--first-input", "trim")
-    assert np.max(np.abs(x[:6000] - other[1:, 1:12]) / fmu_loop.SCALE) > 1e-2
+    assert np.max(np.abs(x[:2000] - other[1:, 1:12]) / fmu_loop.SCALE) > 1e-2
+
+
+def test_fmi3_actuated_loop_equals_the_native_loop(tmp_path):
+    """The three FMI 3.0 FMUs (plant, LqrFlexible, Actuators with input_delay = 12 ms) in a Jacobi
+    loop written here on fmpy's FMU3Slave, libcosim's convention (each instance reads the others'
+    outputs of the current point, then all step; the controller's output before its first step is
+    u*, the Actuators rest at their start values, the design trim input): `waverider simulate
+    --ordering jacobi --first-input trim --actuator input_delay=0.012`, 2 s. The same code on the
+    same inputs on both sides: measured equal to the last bit, bound 1e-12 of the per-state scale."""
+    from test_fmi3 import Plant3
+    delay, duration = 0.012, 2.0
+    plant = Plant3("plant", path=str(DIST / "fmi3" / "HypersonicVehicle.fmu")).init(**fmu_loop.nominal_start_values())
+    ctrl = Plant3("controller", path=str(DIST / "fmi3" / "LqrFlexible.fmu")).init()
+    act = Plant3("actuators", path=str(DIST / "fmi3" / "Actuators.fmu")).init(input_delay=delay)
+    get = lambda f, names: list(f.fmu.getFloat64([f.vr[n] for n in names]))  # noqa: E731
+    put = lambda f, names, v: f.fmu.setFloat64([f.vr[n] for n in names], v)  # noqa: E731
+    rows = []
+    n = int(round(duration / H))
+    for k in range(n):
+        x, u, y = get(plant, fmu_loop.STATES), get(ctrl, ["phi", "delta_e"]), get(act, ["phi", "delta_e"])
+        put(ctrl, fmu_loop.STATES, x)
+        put(act, ["phi_cmd", "delta_e_cmd"], u)
+        put(plant, ["phi", "delta_e"], y)
+        for f in (ctrl, act, plant):
+            f.fmu.doStep(currentCommunicationPoint=k * H, communicationStepSize=H)
+        rows.append(get(plant, fmu_loop.STATES))
+    for f in (ctrl, act, plant):
+        f.fmu.terminate()
+        f.fmu.freeInstance()
+    ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input",
+                 "trim", "--duration", str(duration), "--actuator", f"input_delay={delay}")
+    err = np.max(np.abs(np.array(rows) - ref[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"FMI 3.0 loop with actuators (input_delay {delay}) vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
+    assert err <= 1e-12, err
+    # Not trivially equal: the loop moves (the perturbation) by far more than the bound.
+    assert np.max(np.abs(ref[-1, 1:12] - ref[0, 1:12]) / fmu_loop.SCALE) > 1e-2
