@@ -370,7 +370,26 @@ def test_performance_tables_equal_their_results_file(tmp_path):
 #: The pages whose prose (outside code blocks and generated tables) types no measured figure,
 #: with the settings they may name: a time with its unit (a step size is a setting, not a figure),
 #: or a number right after "measured".
-FIGURE_FREE = {"docs/performance.md": set(), "docs/model.md": {"5 ms"}, "docs/actuators.md": {"5 ms", "0.005 s"}}
+#: Every chapter but the changelog, with the times it may type: settings (the 5 ms step, an
+#: experiment's segment times, a poll period), targets the issues set, and values a named test
+#: asserts (0.320 s: the rigid loop's Discard, test_omsimulator/test_cosim; fmi.md's retried step,
+#: test_fmi3::test_discard_mid_run_retry_with_a_smaller_step, test_tracking_fmus' Command grids).
+FIGURE_FREE = {
+    "docs/performance.md": set(),
+    "docs/model.md": {"5 ms"},
+    "docs/actuators.md": {"5 ms", "0.005 s"},
+    "docs/campaigns.md": {"0.2 s"},
+    "docs/cli.md": {"10 ms"},
+    "docs/cosim.md": {"5 ms", "0.320 s"},
+    "docs/envelope.md": {"5 ms", "50 ms", "0.32 s"},
+    "docs/fmi-ls-ref.md": {"0.2 s", "0.5 s", "0.6 s"},
+    "docs/fmi.md": {"5 ms", "0.85 s", "0.05 s", "0.01 s", "0.25 s", "0.3 s", "1.2 s"},
+    "docs/fmus.md": {"5 ms"},
+    "docs/python.md": {"5 ms", "2 µs", "60 ms", "0.3 ms"},
+    "docs/verification.md": {"5 ms", "10 ms"},
+    "docs/index.md": set(), "docs/layout.md": set(), "docs/tooling.md": set(), "docs/README.md": set(),
+    "README.md": {"5 ms"},
+}
 FIGURE = re.compile(r"\d+(?:\.\d+)?\s*(?:ns|µs|us|ms)\b|\d+\.\d+\s*s\b|\bmeasured:?\s+[-−]?\d")
 
 
@@ -382,10 +401,16 @@ def typed_figures(text: str, allowed: "set[str]") -> "list[str]":
 
 @pytest.mark.parametrize("page", sorted(FIGURE_FREE))
 def test_pages_type_no_figure_outside_their_tables(page):
-    """Outside the generated tables and the compared blocks, the performance chapter, the model
-    chapter and the actuators chapter state no measured figure (issue 25): a figure comes from a
-    results file, `waverider paper`, or a block whose output a test compares."""
+    """Outside the generated tables and the compared blocks, no chapter but the changelog states a
+    measured figure (issue 25): a figure comes from a results file, `waverider paper`, or a block
+    whose output a test compares. Every page of the book is listed (the test below)."""
     assert typed_figures((ROOT / page).read_text(), FIGURE_FREE[page]) == []
+
+
+def test_every_page_is_checked_for_typed_figures():
+    """No page escapes the figure check: every docs/*.md but the changelog is in FIGURE_FREE."""
+    pages = {f"docs/{p.name}" for p in (ROOT / "docs").glob("*.md")} - {"docs/changelog.md"}
+    assert pages <= set(FIGURE_FREE), sorted(pages - set(FIGURE_FREE))
 
 
 def test_the_figure_check_finds_a_typed_figure():
