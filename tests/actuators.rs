@@ -57,9 +57,11 @@ fn linear_model_equals_central_differences_of_the_composite() {
 }
 
 /// With `actuators: Some` at (nearly) ideal values and no delay, the loop stays within the
-/// actuators' small lag of the loop without them; with `actuators: None` (after an actuated run),
-/// the scenario's result is bit for bit the closed-loop API's own `simulate()` called with the
-/// default settings, which never name the actuators.
+/// actuators' small lag of the loop without them. With `actuators: None` after an actuated run,
+/// the scenario's result is bit for bit a fresh `simulate()` at the default settings: the
+/// actuated run leaves no state behind. (That the loop without actuators is the loop of before
+/// the actuators existed is the snapshot's job: tools/snapshot.py's simulate fingerprints, with
+/// `simulate_jacobi_zero` for the one output issue 26 changed on purpose.)
 #[test]
 fn ideal_actuators_approach_the_loop_without_them() {
     let s = Scenario::nominal(true, Some(true));

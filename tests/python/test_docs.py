@@ -390,7 +390,7 @@ FIGURE_FREE = {
     "docs/index.md": set(), "docs/layout.md": set(), "docs/tooling.md": set(), "docs/README.md": set(),
     "README.md": {"5 ms"},
 }
-FIGURE = re.compile(r"\d+(?:\.\d+)?\s*(?:ns|µs|us|ms)\b|\d+\.\d+\s*s\b|\bmeasured:?\s+[-−]?\d")
+FIGURE = re.compile(r"\d+(?:\.\d+)?\s*(?:ns|µs|us|ms)\b|\d+\.\d+\s*s\b|\b(?i:measured):?\s+[-−]?\d")
 
 
 def typed_figures(text: str, allowed: "set[str]") -> "list[str]":
