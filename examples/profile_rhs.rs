@@ -163,11 +163,15 @@ fn evaluations_with(
     let per_rhs = t0.elapsed().as_secs_f64() / n as f64;
     std::hint::black_box(s);
     let l = waverider::sim::tracking::OUTPUT_LIMITS;
+    let mut relinearized = 0;
     for _ in 0..6000 {
         let u = ctrl.control(&x);
         let u = Input::new(u[0].clamp(l[0], l[1]), u[1].clamp(l[2], l[3]));
+        let before = integ.split_reference();
         integ.integrate(&plant, &mut x, &u, 0.005).unwrap();
+        relinearized += usize::from(integ.split_reference() != before);
     }
+    println!("  {relinearized} re-linearizations of the modal split");
     if reference.is_some() || tol != 1e-8 {
         println!("  x(30 s) = {:?}", x.as_slice());
     }

@@ -169,3 +169,67 @@ fn variable_communication_steps_restore_bit_for_bit() {
         }
     }
 }
+
+/// The plant's modal split follows the flight (sim::integrator::RELINEARIZE_DEVIATION), so the
+/// point it is linearized at is part of the run: a state saved after the flight has moved away
+/// from the start trim carries it, and a second instance restored from the bytes continues bit
+/// for bit. Negative control: the same bytes without the saved reference (its old form, the
+/// checksum recomputed) restore a split at the start trim, and the continuation differs.
+#[test]
+fn a_followed_modal_split_restores_bit_for_bit() {
+    let id = "HypersonicVehicle";
+    let i = Inst::new(id, hv::GUID, "state-follow");
+    assert_eq!(i.setup(None), OK);
+    assert_eq!(i.enter(), OK);
+    // Open loop at the trim inputs from 0.01 rad above the trim: the flight path bends down and
+    // h moves by more than its 10 m scale
+    // within the 0.5 s before the save (the open loop diverges at about 0.8 s).
+    assert_eq!(i.set_real(&[i.vr(id, "dalpha0")], &[0.01]), OK);
+    assert_eq!(i.exit(), OK);
+    let xs = state_vrs(&i, id);
+    let steps = |inst: &Inst, k0: usize, n: usize| {
+        let mut bits = Vec::new();
+        for k in k0..k0 + n {
+            assert_eq!(inst.do_step(k as f64 * 0.005, 0.005), OK, "step {k}");
+            bits.extend(inst.get_real(&xs).1.iter().map(|x| x.to_bits()));
+        }
+        bits
+    };
+    let (_, start) = i.get_real(&xs);
+    steps(&i, 0, 100);
+    let (_, now) = i.get_real(&xs);
+    assert!((now[3] - start[3]).abs() > 10.0, "h moved {} m only", now[3] - start[3]);
+    let mut s: fmi2FMUstate = std::ptr::null_mut();
+    unsafe { assert_eq!(i.b.fmi2GetFMUstate(i.c, &mut s), OK) };
+    let bytes = serialize(&i, s);
+    let first = steps(&i, 100, 40);
+
+    let payload = std::str::from_utf8(&bytes[12..bytes.len() - 4]).unwrap();
+    let mut json: serde_json::Value = serde_json::from_str(payload).unwrap();
+    let saved = json["slave"]["run"]["split_reference"].take();
+    let saved_h = saved[0][3].as_f64().expect("a saved split reference");
+    assert!((saved_h - start[3]).abs() > 10.0, "the split still at the start: h {saved_h}");
+
+    let fresh = |name: &str, bytes: &[u8]| {
+        let j = Inst::new(id, hv::GUID, name);
+        assert_eq!(j.setup(None), OK);
+        assert_eq!(j.enter(), OK);
+        assert_eq!(j.exit(), OK);
+        let mut e: fmi2FMUstate = std::ptr::null_mut();
+        assert_eq!(deserialize(&j, bytes, &mut e), OK, "{:?}", j.log());
+        unsafe { assert_eq!(j.b.fmi2SetFMUstate(j.c, e), OK) };
+        j
+    };
+    let j = fresh("state-follow-2", &bytes);
+    assert_eq!(steps(&j, 100, 40), first, "restored in another instance");
+
+    let stripped = serde_json::to_vec(&json).unwrap();
+    let mut old_form = bytes[..12].to_vec();
+    old_form[8..12].copy_from_slice(&(stripped.len() as u32).to_le_bytes());
+    old_form.extend_from_slice(&stripped);
+    let crc = crc32fast::hash(&old_form);
+    old_form.extend_from_slice(&crc.to_le_bytes());
+    let k = fresh("state-follow-3", &old_form);
+    assert_ne!(steps(&k, 100, 40), first, "the saved reference made no difference");
+    unsafe { assert_eq!(i.b.fmi2FreeFMUstate(i.c, &mut s), OK) };
+}

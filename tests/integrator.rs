@@ -233,7 +233,7 @@ fn single_intervals_match_dop853() {
 /// - `simulate` over 30 s against the reference trajectory, at every communication point.
 ///
 /// Stated in src/sim/integrator.rs and README "Integrator accuracy" (against plain Dormand-Prince
-/// at 1e-14): modal split at the default 1e-8, 6.1e-10 of the scale per step and 2.0e-9 over
+/// at 1e-14): modal split at the default 1e-8, 3.9e-10 of the scale per step and 8.3e-10 over
 /// 30 s; the plain method at 1e-9 (what runs after the split is dropped, and the former default),
 /// 8.3e-10 and 2.2e-8. Asserted: each figure within 1.5x of the stated one (the reference's own
 /// error is some 1e-12), far inside the requirements (1e-8 per step, 1e-7 over 30 s).
@@ -245,7 +245,7 @@ fn closed_loop_30s_matches_dop853() {
     let split = IntegratorSettings::default();
     let plain = IntegratorSettings { tolerance: 1e-9, modal_split: false, ..Default::default() };
     // (settings, stated per-step figure, stated 30 s figure)
-    let cases = [(split, 6.1e-10, 2.0e-9), (plain, 8.3e-10, 2.2e-8)];
+    let cases = [(split, 3.9e-10, 8.3e-10), (plain, 8.3e-10, 2.2e-8)];
     let mut steppers: Vec<Dopri5> =
         cases.iter().map(|c| Dopri5::new(c.0).with_modal_split(&plant, &t.x, &t.u).unwrap()).collect();
     let mut per_step = [0.0f64; 2];
@@ -274,5 +274,51 @@ fn closed_loop_30s_matches_dop853() {
         );
         assert!(worst_step <= 1.5 * stated_step, "{settings:?}: per step {worst_step:e} vs stated {stated_step:e}");
         assert!(worst_30s <= 1.5 * stated_30s, "{settings:?}: 30 s {worst_30s:e} vs stated {stated_30s:e}");
+    }
+}
+
+/// The campaign's off-design flights (`sim::campaign`): the plant trimmed at Ma 7.8 or 8.2 and
+/// 26 km, started from that trim + [10 m/s, 0.01 rad], regulated by the LQR designed at Ma 8, which
+/// flies it some 60 m/s to its own design point. The modal split starts at the plant's trim and
+/// follows the flight (`RELINEARIZE_DEVIATION`), so here it is linearized again several times.
+/// Against DOP853 along the same zero-order-hold loop over 30 s: within 1.5x of the stated
+/// figure (as `closed_loop_30s_matches_dop853`; with the split held at the start trim the Ma 7.8
+/// flight was within 1.5e-8), and at most 7.5 right-hand sides per interval
+/// (one step per interval; with the reference held at the start trim these flights took about
+/// 13, `cargo run --release --example profile_rhs -- options`).
+#[test]
+fn off_design_flights_follow_the_flight_and_match_dop853() {
+    let plant = Vehicle::new(Params::default()).unwrap();
+    let lqr = waverider::analysis::design(&plant, 8.0, 26000.0, &waverider::analysis::Weights::default()).unwrap();
+    let (h, n) = (0.005, 6000);
+    // (start Mach number, stated 30 s figure)
+    for (mach0, stated) in [(7.8, 7.3e-9), (8.2, 2.5e-9)] {
+        let t = trim(&plant, mach0, 26000.0).unwrap();
+        let mut x0 = t.x;
+        x0[0] += 10.0;
+        x0[1] += 0.01;
+        let mut reference = vec![x0];
+        for k in 0..n {
+            let x = reference[k];
+            reference.push(dop853(&plant, &x, &lqr.control(&x), h, REF_TOL));
+        }
+        let mut integ = Dopri5::new(IntegratorSettings::default()).with_modal_split(&plant, &t.x, &t.u).unwrap();
+        let mut x = x0;
+        let (mut worst, mut moves) = (0.0f64, 0);
+        for k in 0..n {
+            let before = integ.split_reference();
+            let u = lqr.control(&x);
+            integ.integrate(&plant, &mut x, &u, h).unwrap();
+            moves += usize::from(integ.split_reference() != before);
+            worst = worst.max(scaled_diff(&x, &reference[k + 1]));
+        }
+        let per_interval = integ.evaluations as f64 / n as f64;
+        eprintln!("Ma {mach0}: 30 s {worst:.2e} (stated {stated:.1e}), {per_interval:.2} rhs per interval, {moves} re-linearizations");
+        assert!(worst <= 1.5 * stated, "Ma {mach0}: 30 s {worst:e} vs stated {stated:e}");
+        assert!(per_interval <= 7.5, "Ma {mach0}: {per_interval} right-hand sides per interval");
+        assert!(moves >= 3, "Ma {mach0}: the split moved {moves} times");
+        // The split's last reference is near the design point the LQR flew the plant to.
+        let (x_ref, _) = integ.split_reference().unwrap();
+        assert!((x_ref[0] - lqr.x_trim[0]).abs() < 15.0, "Ma {mach0}: split at v = {}", x_ref[0]);
     }
 }

@@ -1,30 +1,43 @@
 //! Dormand-Prince 5(4) with error control, restarted at every communication point; for the
-//! flexible model in Lawson's integrating-factor form about the trim linearization.
+//! flexible model in Lawson's integrating-factor form about a linearization that follows the
+//! flight.
 //!
 //! **Method.** With the input held over an interval, ẋ = f(x, u) = c(u) + L (x − x_ref) + R(x),
-//! where L is the exact Jacobian at the reference (the plant's trim), c(u) its affine part and R
-//! the remainder, second order in the deviation. The affine and linear parts are integrated
-//! exactly (the matrix exponentials e^{±L c_i dt} of the stage offsets), and Runge-Kutta only
-//! sees R, which is small and varies on the rigid body's time scale. The aeroelastic
-//! oscillators (up to 97.8 rad/s, ω h = 0.49 at 5 ms) then no longer set the step size:
-//! 8.4 instead of 13.5 right-hand sides per 5 ms interval at the same tolerance, with a smaller
-//! error. Step sizes are h/2^k (halved on rejection, doubled when the estimate allows and the
-//! step lands on the coarser grid), so the exponentials of each level are computed once per
-//! run. A factor built on the structural oscillators alone was measured first (that code was not
-//! kept) and was worse
+//! where L is the exact Jacobian at the reference, c(u) its affine part and R the remainder,
+//! second order in the deviation. The affine and linear parts are integrated exactly (the
+//! matrix exponentials e^{±L c_i dt} of the stage offsets), and Runge-Kutta only sees R, which is
+//! small and varies on the rigid body's time scale. The aeroelastic oscillators (up to
+//! 97.8 rad/s, ω h = 0.49 at 5 ms) then no longer set the step size: 8.4 instead of 13.5
+//! right-hand sides per 5 ms interval at the same tolerance, with a smaller error. Step sizes are
+//! h/2^k (halved on rejection, doubled when the estimate allows and the step lands on the coarser
+//! grid), so the exponentials of each level are computed once per reference. A factor built on
+//! the structural oscillators alone was measured first (that code was not kept) and was worse
 //! than plain Dormand-Prince: the aerodynamic stiffness moves the first mode from 22.2 to
 //! 17.6 rad/s, and the pulled-back forcing then oscillates at the sum frequency. The rigid
 //! model (and `modal_split: false`) runs plain Dormand-Prince.
+//!
+//! **The reference follows the flight.** The split starts at the plant's trim (the caller's
+//! reference point). At each communication point where v, α or h has moved more than one
+//! per-state scale unit from the reference ([`RELINEARIZE_DEVIATION`]), it is linearized again at
+//! the current state and input (the affine part then carries f there, which need not vanish).
+//! Held at the start trim, R grows with the distance flown, and a flight that a controller
+//! designed elsewhere brings to its own design point (the campaigns' off-design starts) or a
+//! commanded climb took two steps per interval instead of one. The decision is a function of the
+//! state at the communication point, so it is the same in every engine that calls this
+//! integrator (the native loops, the plant FMU), and the FMU state carries the current reference
+//! ([`Dopri5::split_reference`]).
 //!
 //! **Tolerance.** The error of each step is measured against the per-state scale s of MODEL.md
 //! (S-10.5) (s = (10 m/s, 0.01 rad, 0.01 rad/s, 10 m, 0.01 rad, 0.1, 1/s, ...)): a step is
 //! accepted when max_i |err_i| / (tol · s_i) ≤ 1. The default tolerance 1e-8 was chosen by
 //! measurement against a plain Dormand-Prince reference at tolerance 1e-14 (`cargo run --release
 //! --example accuracy`, README "Integrator accuracy"). A 5 ms step along the flexible closed loop
-//! is then within 6.1e-10 of s, and the whole 30 s loop within 2.0e-9 of s, at 7.3 right-hand
-//! sides per step. Both bounds (1e-8 per step, issue 6; 1e-7 over 30 s) hold with more than 10x
-//! margin, and both errors are smaller than those of the former default (plain, 1e-9: 8.3e-10
-//! and 2.2e-8 at 13.5 per step). 1e-9 costs 15 % more.
+//! is then within 3.9e-10 of s, and the whole 30 s loop within 8.3e-10 of s, at 7.1 right-hand
+//! sides per step; the campaigns' off-design flights (Ma 7.8 and 8.2 starts, the Ma 8 LQR) within
+//! 7.3e-9 and 2.5e-9 over 30 s (`tests/integrator.rs` asserts all four against DOP853). The
+//! bounds (1e-8 per step, issue 6; 1e-7 over 30 s) hold with more than 10x margin, and the
+//! errors are smaller than those of the former default (plain, 1e-9: 8.3e-10 and 2.2e-8 at 13.5
+//! per step). 1e-9 costs 15 % more.
 //!
 //! A stage that leaves the model's domain (a detached shock, say) is not an answer: the step is
 //! retried with a quarter of the size; only when the step size has shrunk below 1e-9 of the
@@ -86,6 +99,22 @@ pub struct Dopri5 {
     fallback: Option<String>,
 }
 
+/// How far, in units of the per-state scale ([`SCALE`]: 10 m/s, 0.01 rad, 10 m), the flight may
+/// move from the modal split's reference in v, α or h before the split is linearized again at
+/// the communication point. Measured (`cargo run --release --example profile_rhs -- evals`): with
+/// the reference fixed at the start trim, a flight from Ma 7.8 or 8.2 that the Ma 8 LQR brings to
+/// its design point takes about 13 right-hand sides per 5 ms interval instead of 7.3 (the
+/// remainder's error at one 5 ms step then just exceeds the tolerance, and every interval takes
+/// two), and the tracking scenario's climb about 12. Following the flight at one scale unit
+/// brings both to 7.0 to 7.3 at some ten re-linearizations (about 0.1 ms each) per 30 s flight;
+/// two units still left some starts at 9 to 10. The states that set the aerodynamics (v, α, h)
+/// decide; q, θ and the modes only move the point within them.
+pub const RELINEARIZE_DEVIATION: f64 = 1.0;
+
+/// The states whose distance from the split's reference decides ([`RELINEARIZE_DEVIATION`]):
+/// v, α, h.
+const RELINEARIZE_STATES: [usize; 3] = [0, 1, 3];
+
 /// Distinct communication steps served with the modal split.
 pub const MAX_STEP_SIZES: usize = 8;
 
@@ -130,6 +159,39 @@ struct ModalSplit {
 }
 
 impl ModalSplit {
+    /// The split linearized at (`x_ref`, `u_ref`): L and B by exact derivatives
+    /// ([`Vehicle::rhs_tangent`]), f there, and L⁻¹. Fails where the point is outside the model's
+    /// domain or its linearization is not finite.
+    fn at(veh: &Vehicle, x_ref: &State, u_ref: &Input) -> Result<ModalSplit, ModelError> {
+        let mut l = M6::zeros();
+        let mut b = SMatrix::<f64, N_STATES, 2>::zeros();
+        let mut f_ref = State::zeros();
+        for j in 0..veh.n_states() + 2 {
+            let (mut dx, mut du) = (State::zeros(), Input::zeros());
+            if j < veh.n_states() {
+                dx[j] = 1.0;
+            } else {
+                du[j - veh.n_states()] = 1.0;
+            }
+            let (f, col) = veh.rhs_tangent(x_ref, u_ref, &dx, &du)?;
+            f_ref = f;
+            if j < veh.n_states() {
+                l.set_column(j, &col);
+            } else {
+                b.set_column(j - veh.n_states(), &col);
+            }
+        }
+        if let Some(v) = l.iter().chain(b.iter()).chain(f_ref.iter()).find(|v| !v.is_finite()) {
+            return Err(ModelError::NonFinite {
+                quantity: "the linearization of the modal split",
+                value: *v,
+                detail: format!("the reference point x = {:?}, u = {:?}", x_ref.as_slice(), u_ref.as_slice()),
+            });
+        }
+        let l_inv = l.try_inverse().filter(|m| m.iter().all(|v| v.is_finite()));
+        Ok(ModalSplit { l, x_ref: *x_ref, f_ref, u_ref: *u_ref, b, l_inv, cache: Vec::new() })
+    }
+
     /// The cache slot of step size `dt`, computing its exponentials on first use.
     fn level(&mut self, dt: f64) -> usize {
         // A step size within 1e-12 of a cached one uses its exponentials: hosts whose
@@ -276,38 +338,45 @@ impl Dopri5 {
     /// the trim makes the forcing smallest. Fails where the reference is outside the model's
     /// domain or its linearization is not finite ([`Dopri5::for_plant`] falls back).
     pub fn with_modal_split(mut self, veh: &Vehicle, x_ref: &State, u_ref: &Input) -> Result<Self, ModelError> {
-        let n = veh.params().modes as usize;
-        if n == 0 || !self.settings.modal_split {
+        if veh.params().modes == 0 || !self.settings.modal_split {
             return Ok(self);
         }
-        let mut l = M6::zeros();
-        let mut b = SMatrix::<f64, N_STATES, 2>::zeros();
-        let mut f_ref = State::zeros();
-        for j in 0..veh.n_states() + 2 {
-            let (mut dx, mut du) = (State::zeros(), Input::zeros());
-            if j < veh.n_states() {
-                dx[j] = 1.0;
-            } else {
-                du[j - veh.n_states()] = 1.0;
-            }
-            let (f, col) = veh.rhs_tangent(x_ref, u_ref, &dx, &du)?;
-            f_ref = f;
-            if j < veh.n_states() {
-                l.set_column(j, &col);
-            } else {
-                b.set_column(j - veh.n_states(), &col);
-            }
-        }
-        if let Some(v) = l.iter().chain(b.iter()).chain(f_ref.iter()).find(|v| !v.is_finite()) {
-            return Err(ModelError::NonFinite {
-                quantity: "the linearization of the modal split",
-                value: *v,
-                detail: format!("the reference point x = {:?}, u = {:?}", x_ref.as_slice(), u_ref.as_slice()),
+        self.split = Some(Box::new(ModalSplit::at(veh, x_ref, u_ref)?));
+        Ok(self)
+    }
+
+    /// The point the modal split is linearized at now, if the split is in use: the reference it
+    /// was set up with, or the point of its last re-linearization ([`RELINEARIZE_DEVIATION`]).
+    /// The FMU state carries it, so that a restored run takes the same path.
+    pub fn split_reference(&self) -> Option<(State, Input)> {
+        self.split.as_ref().map(|sp| (sp.x_ref, sp.u_ref))
+    }
+
+    /// Put the modal split back at (`x_ref`, `u_ref`), a point [`Dopri5::split_reference`] gave
+    /// (restoring a saved run); its exponentials are computed again on first use, to the same
+    /// bits. Fails where the split is not in use or cannot be set up there.
+    pub fn restore_split_reference(&mut self, veh: &Vehicle, x_ref: &State, u_ref: &Input) -> Result<(), ModelError> {
+        if self.split.is_none() {
+            return Err(ModelError::NoConvergence {
+                equation: "plant integration (Dormand-Prince 5(4))",
+                what: "no modal split to restore",
+                detail: "the saved run had a modal split reference but this integrator has no split".into(),
             });
         }
-        let l_inv = l.try_inverse().filter(|m| m.iter().all(|v| v.is_finite()));
-        self.split = Some(Box::new(ModalSplit { l, x_ref: *x_ref, f_ref, u_ref: *u_ref, b, l_inv, cache: Vec::new() }));
-        Ok(self)
+        self.split = Some(Box::new(ModalSplit::at(veh, x_ref, u_ref)?));
+        Ok(())
+    }
+
+    /// At a communication point: linearize the split again at (`x`, `u`) when the flight has
+    /// moved more than [`RELINEARIZE_DEVIATION`] from its reference. Where the new point cannot
+    /// be linearized, the old split stays (it is still exact in its linear part, only less
+    /// effective), and the next interval tries again.
+    fn follow(&mut self, veh: &Vehicle, x: &State, u: &Input) {
+        let Some(sp) = self.split.as_ref() else { return };
+        let moved = RELINEARIZE_STATES.iter().any(|&i| (x[i] - sp.x_ref[i]).abs() > RELINEARIZE_DEVIATION * SCALE[i]);
+        if moved && let Ok(next) = ModalSplit::at(veh, x, u) {
+            self.split = Some(Box::new(next));
+        }
     }
 
     /// Integrate ẋ = f(x, u) with u held over [0, h]. On error `x` is unchanged. Returns the
@@ -324,6 +393,7 @@ impl Dopri5 {
             self.split = None;
         }
         if self.split.is_some() {
+            self.follow(veh, x, u);
             return self.integrate_split(veh, x, u, h);
         }
         let n = veh.n_states();
@@ -413,7 +483,10 @@ impl Dopri5 {
         let start_dt = if self.dt_next > 0.0 { self.dt_next } else { 0.005 };
         let mut k = (h / start_dt).log2().ceil().clamp(0.0, 30.0) as u32;
         let mut y = *x - base;
-        let (mut k1, _) = forcing(&y)?;
+        // The first stage at x itself (not at y + base, which can differ in the last bit): a
+        // domain error at the interval's start is then that of (x, u), as the plain method
+        // reports it.
+        let mut k1 = veh.outputs(x, u)?.0 - c - apply(&l, &(y + d_eq));
         let mut evals = 1u64;
         let mut steps = 0usize;
         // Position in units of h/2^K_MAX: exact, so the interval ends exactly at h.

@@ -87,7 +87,7 @@ def test_libcosim_flexible_loop(tmp_path, waverider, source):
     ref = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input", "trim")
     err = np.max(np.abs(x - ref[1:, 1:12]) / fmu_loop.SCALE)
     print(f"libcosim ({source}) vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
-    # Both are error-controlled solutions within 2.0e-9 of s of the exact one over 30 s (README
+    # Both are error-controlled solutions within 8.3e-10 of s of the exact one over 30 s (README
     # "Integrator accuracy"); libcosim's communication times are integer nanoseconds, so a step
     # size can differ by an ulp and the integrator's h/2^k step decisions then differ on a few
     # intervals. A wrong connection, ordering or first input would differ by 1e-3 or more.
@@ -293,7 +293,7 @@ def test_libcosim_climb(tmp_path, source):
     err = np.max(np.abs(x[:, :11] - ref[1:, 1:12]) / fmu_loop.SCALE)
     print(f"libcosim climb ({source}) vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
     # As for the regulator loop above (same bound): both are error-controlled solutions of the same
-    # sampled-data loop, within 2.0e-9 of s of the exact one (README "Integrator accuracy"), and
+    # sampled-data loop, within 8.3e-10 of s of the exact one (README "Integrator accuracy"), and
     # libcosim's integer-nanosecond times can move the integrator's step decisions by an ulp
     # (measured over the 200 s climb: 1.5e-9). A wrong connection, ordering, first input or
     # reference differs by 1e-3 of the scale or more (a first input computed at the wrong

@@ -41,7 +41,7 @@ def test_plant_alone_with_input_table_equals_native(tmp_path):
     got = np.column_stack([res[n] for n in fmu_loop.STATES])
     # fmpy interpolates the table at its own (accumulated) communication times: ~1e-16 apart, so
     # the integrator's h/2^k step decisions may differ on a few intervals; both solutions are
-    # within the integrator's accuracy (6.1e-10 of s per step, README "Integrator accuracy").
+    # within the integrator's accuracy (3.9e-10 of s per step, README "Integrator accuracy").
     err = np.max(np.abs(got - ref[:, 1:12]) / fmu_loop.SCALE)
     print(f"plant alone, fmpy input table vs native: max |dx|/s = {err:.2e}")
     assert err <= 1e-8, err

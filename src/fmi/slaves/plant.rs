@@ -553,6 +553,10 @@ impl Slave for PlantSlave {
             diag: r.diag_error.is_none().then_some(r.diag),
             diag_error: r.diag_error.clone(),
             choked: r.choked,
+            split_reference: r
+                .integ
+                .split_reference()
+                .map(|(x, u)| (x.as_slice().try_into().expect("11 states"), [u[0], u[1]])),
         });
         serde_json::to_value(PlantSnapshot { settings: self.settings.clone(), u: [self.u[0], self.u[1]], run })
             .expect("plant snapshot serializes")
@@ -560,10 +564,12 @@ impl Slave for PlantSlave {
 
     fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
         let s: PlantSnapshot = decode(snap, "HypersonicVehicle")?;
-        let finite =
-            s.u.iter()
-                .chain(s.run.iter().flat_map(|r| r.x.iter().chain(r.diag.iter().flatten())))
-                .all(|v| v.is_finite());
+        let finite = s.u.iter()
+            .chain(s.run.iter().flat_map(|r| {
+                let split = r.split_reference.iter().flat_map(|(x, u)| x.iter().chain(u.iter()));
+                r.x.iter().chain(r.diag.iter().flatten()).chain(split)
+            }))
+            .all(|v| v.is_finite());
         let step_sizes_ok = s.run.as_ref().is_none_or(|r| {
             r.step_sizes.len() <= crate::sim::integrator::MAX_STEP_SIZES + 1
                 && r.step_sizes.iter().all(|h| h.is_finite() && *h > 0.0)
@@ -588,6 +594,12 @@ impl Slave for PlantSlave {
             run.integ.dt_next = r.dt_next;
             run.integ.evaluations = r.evaluations;
             run.integ.step_sizes = r.step_sizes.clone();
+            if let Some((x_ref, u_ref)) = &r.split_reference {
+                let (x_ref, u_ref) = (State::from_column_slice(x_ref), Input::new(u_ref[0], u_ref[1]));
+                run.integ
+                    .restore_split_reference(&run.vehicle, &x_ref, &u_ref)
+                    .map_err(|e| SlaveError::error(format!("FMU state: the integrator's modal split: {e}")))?;
+            }
             run.diag = r.diag.unwrap_or([f64::NAN; 6]);
             run.choked = r.choked;
             run.diag_error = match (&r.diag, r.diag_error) {
@@ -653,6 +665,11 @@ struct RunSnapshot {
     #[serde(default)]
     diag_error: Option<String>,
     choked: bool,
+    /// Where the integrator's modal split is linearized now (it follows the flight:
+    /// `sim::integrator::RELINEARIZE_DEVIATION`); absent in states saved before it did, and
+    /// where the split is not in use.
+    #[serde(default)]
+    split_reference: Option<([f64; 11], [f64; 2])>,
 }
 
 #[derive(serde::Serialize, serde::Deserialize)]
