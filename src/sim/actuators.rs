@@ -85,14 +85,17 @@ impl ActuatorLoop {
         if !(h > 0.0) {
             return;
         }
-        let mut cuts: Vec<f64> = vec![t];
-        cuts.extend(self.history.iter().map(|e| e.0 + tau).filter(|&b| b > t + eps && b < t + h - eps));
-        cuts.push(t + h);
+        // The cuts as offsets from t: a piece's length is then the same whatever rounding the
+        // host's times carry ((t + h) − t need not be h), so an interval without a cut is
+        // integrated alike at t = 0.035 and at t = 0.035000000000000003.
+        let mut cuts: Vec<f64> = vec![0.0];
+        cuts.extend(self.history.iter().map(|e| e.0 + tau - t).filter(|&b| b > eps && b < h - eps));
+        cuts.push(h);
         let p = self.params;
         let fastest = p.servo_omega.max(2.0 * p.servo_zeta * p.servo_omega).max(1.0 / p.valve_tau);
         for w in cuts.windows(2) {
             let (s0, s1) = (w[0], w[1]);
-            let u = self.delayed(0.5 * (s0 + s1));
+            let u = self.delayed(t + 0.5 * (s0 + s1));
             let n = ((s1 - s0) * fastest / SUBSTEP).ceil().max(1.0) as usize;
             let dt = (s1 - s0) / n as f64;
             for _ in 0..n {
@@ -144,5 +147,25 @@ mod tests {
             }
             assert!(worst < 1e-7, "tau {tau}: {worst}");
         }
+    }
+
+    /// Without a cut inside the interval the step does not depend on the rounding of the
+    /// host's time: at t = 0.03 and at the accumulated 0.030000000000000002 (fmpy's runner sums
+    /// its steps, and reaches that after six) the states come out the same to the bit. With the cuts taken as absolute times,
+    /// (t + h) − t differed from h there, and the substeps with it (found by the fmpy runner's
+    /// actuated loop against the native one).
+    #[test]
+    fn an_interval_does_not_depend_on_the_times_rounding() {
+        let h = 0.005;
+        let (t, t_acc): (f64, f64) = (0.03, (0..6).map(|_| h).sum());
+        assert_eq!(t_acc, f64::from_bits(t.to_bits() + 1));
+        assert_ne!((t + h) - t, (t_acc + h) - t_acc, "the two times no longer show the rounding");
+        let run = |t: f64| {
+            let mut a = ActuatorLoop::new(Actuators::default());
+            a.step(t - h, &Input::new(0.3, 0.5), h);
+            a.step(t, &Input::new(0.31, 0.52), h);
+            a.z
+        };
+        assert_eq!(run(t), run(t_acc));
     }
 }

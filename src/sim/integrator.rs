@@ -394,7 +394,11 @@ impl Dopri5 {
         }
         if self.split.is_some() {
             self.follow(veh, x, u);
-            return self.integrate_split(veh, x, u, h);
+            // The exponentials are those of the first h seen that this one equals to 1e-12
+            // ([`same_step`]): a host whose times carry rounding gets the same factors at every
+            // step, also after the split has been linearized again and its cache emptied.
+            let h_exp = self.step_sizes.iter().copied().find(|s| same_step(*s, h)).unwrap_or(h);
+            return self.integrate_split(veh, x, u, h, h_exp);
         }
         let n = veh.n_states();
         let inv_scale = self.inv_scale(n);
@@ -457,8 +461,16 @@ impl Dopri5 {
 
     /// [`Dopri5::integrate`] with the modal integrating factor: step sizes h/2^k (halved on a
     /// rejection or a domain error, doubled when the error estimate allows it and the step lands
-    /// on the coarser grid), so that the exponentials are reused.
-    fn integrate_split(&mut self, veh: &Vehicle, x: &mut State, u: &Input, h: f64) -> Result<Outputs, ModelError> {
+    /// on the coarser grid), so that the exponentials are reused; those of level k are the ones
+    /// of `h_exp`/2^k (`h_exp` equals h to 1e-12).
+    fn integrate_split(
+        &mut self,
+        veh: &Vehicle,
+        x: &mut State,
+        u: &Input,
+        h: f64,
+        h_exp: f64,
+    ) -> Result<Outputs, ModelError> {
         let n = veh.n_states();
         let inv_scale = self.inv_scale(n);
         let sp = self.split.as_ref().expect("split");
@@ -509,7 +521,7 @@ impl Dopri5 {
                     detail: format!("t = {t} within a {h} s interval"),
                 }));
             }
-            let slot = self.split.as_mut().expect("split").level(dt);
+            let slot = self.split.as_mut().expect("split").level(h_exp * 0.5f64.powi(k as i32));
             let (_, fwd, inv) = &self.split.as_ref().expect("split").cache[slot];
             match lawson_step(&forcing, fwd, inv, &y, &k1, dt, &inv_scale[..n], &mut evals) {
                 Ok((y_new, k7, out, err)) if err <= 1.0 => {
