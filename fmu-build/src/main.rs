@@ -214,7 +214,7 @@ fn documentation(id: &str, what: &str, rows: &[Row], results: &str, standard: &s
             "<p>At initialization the plant trims at (mach0, h0) and starts there plus the perturbations dv0 .. dtheta0 \
              (trim_start = true). Each DoStep integrates the 11-state equations with the inputs held (Dormand-Prince 5(4), \
              error-controlled against the per-state scale, tolerance parameter; with modes, in Lawson's integrating-factor \
-             form about the trim linearization, so the bending modes do not limit the step). GetDirectionalDerivative \
+             form about a linearization that starts at the trim and follows the flight, so the bending modes do not limit the step). GetDirectionalDerivative \
              (and, in FMI 3.0, GetAdjointDerivative) gives exact derivatives (forward-mode dual numbers). A step the model cannot complete (a detached \
              shock, a non-finite result) returns Discard with the state unchanged and a log line naming the cause; \
              fmi2GetRealStatus(fmi2LastSuccessfulTime) and fmi2GetBooleanStatus(fmi2Terminated) (FMI 2.0: stepFailed, \

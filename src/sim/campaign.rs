@@ -14,7 +14,7 @@
 //!   row (t_k, x(t_k), v_ref, h_ref) goes to the [`RunReducer`], the loop ends at the horizon or
 //!   at the rule's divergence threshold about the plant's trim, then the command advances
 //!   ([`Command::advance`], the `Command` FMU's DoStep) and the plant integrates over h_k (the
-//!   plant FMU's DoStep: [`Dopri5::for_plant`] at the plant's trim); a step the model cannot
+//!   plant FMU's DoStep: [`Dopri5::for_plant`] from the plant's trim); a step the model cannot
 //!   complete ends the run with the plant FMU's Discard message ([`step_failure`]).
 //! * [`RunReducer`] keeps only the rows the verdicts read ([`KeptRows`]), and for `track` the
 //!   reference path row by row ([`ReferencePath`]): its memory does not grow with the horizon.

@@ -442,8 +442,9 @@ impl Slave for PlantSlave {
             ));
         }
         // The integrator factors out the aeroelastic modes linearized at the trim (or at the start
-        // point and input without one); where that fails, plain Dormand-Prince at a tenth of the
-        // tolerance, logged.
+        // point and input without one), and linearizes again as the flight moves away
+        // (`sim::integrator::RELINEARIZE_DEVIATION`); where the first setup fails, plain
+        // Dormand-Prince at a tenth of the tolerance, logged.
         let (x_ref, u_ref) = trim.as_ref().map_or((x, self.u), |t| (t.x, t.u));
         let integ = Dopri5::for_plant(s.integrator, &vehicle, &x_ref, &u_ref);
         if let Some(why) = integ.fallback() {
