@@ -5,7 +5,10 @@ Default: runs/s of whole campaigns (``python -m waverider.campaign`` as a user s
 figure "this session ran N on W workers in T s", which starts once the cluster is up and includes
 each worker's run-process start), for each engine (native, fmu), each scenario (regulate: the
 default spec with LqrFlexible alone, the issue's target; track: examples/campaigns/track.toml with
-LqiScheduled alone, its 150 s horizon) and 1 and 2 workers. Each campaign starts and ends with the
+LqiScheduled alone, its 150 s horizon) and 1 and 2 workers. Each configuration flies a campaign of
+n and one of 3n runs: besides each one's runs/s, the rate once running (2n runs over the
+difference of their times) and the fixed cost of a campaign (run-process starts, the first and
+last tasks), so that a campaign's time is about fixed_s + N / marginal_runs_per_s. Each campaign starts and ends with the
 load average (``os.getloadavg``), written with the figures: on a machine shared with other jobs
 the figures say more about the machine than about the campaign.
 
@@ -129,6 +132,12 @@ def fly_campaign(cmd: list[str], sample_rss: bool = False) -> dict[str, Any]:
 
 
 def throughput(a: argparse.Namespace) -> dict[str, Any]:
+    """Per configuration two campaigns, of n and of 3n runs: the whole-campaign runs/s of each,
+    and from their difference the rate a campaign settles at once it runs (2n runs over the
+    difference of their times: `marginal_runs_per_s`) and what a campaign costs besides
+    (`fixed_s`: each worker's run-process start, the first one-sample tasks, the last tasks
+    ending apart, the last write). A campaign of N runs then takes about fixed_s + N /
+    marginal_runs_per_s."""
     runs = {"native": a.runs_native, "fmu": a.runs_fmu}
     # Track flights are 150 s (regulate 30 s): a fifth as many runs.
     configs = [(e, s, w) for e in ("native", "fmu") for s in ("regulate", "track") for w in (1, 2)]
@@ -138,12 +147,26 @@ def throughput(a: argparse.Namespace) -> dict[str, Any]:
     figures = {}
     for engine, scenario, workers in configs:
         n = max(2, runs[engine] // (5 if scenario == "track" else 1)) * workers
-        with tempfile.TemporaryDirectory() as d:
-            rec = fly_campaign(campaign_cmd(engine, scenario, workers, n, d))
+        recs = []
+        for size in (n, 3 * n):
+            with tempfile.TemporaryDirectory() as d:
+                recs.append(fly_campaign(campaign_cmd(engine, scenario, workers, size, d)))
+        short, rec = recs
+        extra = rec["seconds"] - short["seconds"]
+        if not extra > 0:
+            raise SystemExit(f"{engine}/{scenario}/{workers}: the campaign of {rec['runs']} runs took {rec['seconds']} s, "
+                             f"not longer than the one of {short['runs']} ({short['seconds']} s): rerun on a quiet machine")
+        marginal = (rec["runs"] - short["runs"]) / extra
+        rec["short"] = {k: short[k] for k in ("runs", "seconds", "runs_per_s", "load_average_before",
+                                               "load_average_after")}
+        rec["marginal_runs_per_s"] = round(marginal, 2)
+        rec["fixed_s"] = round(short["seconds"] - short["runs"] / marginal, 2)
         key = f"{engine}/{scenario}/{workers}"
         figures[key] = rec
-        print(f"{key:22s} {rec['runs']:5d} runs in {rec['seconds']:7.1f} s: {rec['runs_per_s']:7.2f} runs/s "
-              f"(load {rec['load_average_before'][0]:.1f} -> {rec['load_average_after'][0]:.1f})", flush=True)
+        print(f"{key:22s} {short['runs']:5d} runs in {short['seconds']:7.1f} s, {rec['runs']:5d} in "
+              f"{rec['seconds']:7.1f} s: {rec['runs_per_s']:7.2f} runs/s whole, {marginal:7.2f} once running, "
+              f"{rec['fixed_s']:5.1f} s fixed (load {short['load_average_before'][0]:.1f} -> "
+              f"{rec['load_average_after'][0]:.1f})", flush=True)
     return figures
 
 
