@@ -77,6 +77,14 @@ def test_delay_is_refused_by_linearize_and_modes():
     for cmd in ["linearize", "modes", "margins", "simulate"]:
         out = subprocess.run([str(exe), cmd, "--actuator", "servo_limit_max=0.5"], capture_output=True, text=True)
         assert out.returncode != 0 and why in out.stderr, (cmd, out.stderr)
+    # The Python faces say the same in their own spelling of the setting (actuators['...']).
+    import waverider
+    from waverider.robustness import margins
+    py_why = "actuators['servo_limit_max'] 0.5: " + why.split(": ", 1)[1]
+    for face in (margins, waverider.simulate):
+        with pytest.raises(ValueError) as e:
+            face(actuators={"servo_limit_max": 0.5})
+        assert str(e.value) == py_why, (face.__name__, str(e.value))
     out = subprocess.run([str(exe), "simulate", "--actuator", "servo_limit_min=0.6", "--actuator", "servo_limit_max=0.9"],
                          capture_output=True, text=True)
     assert out.returncode != 0 and "--actuator servo_limit_min 0.6: the trim's elevator deflection" in out.stderr
