@@ -209,3 +209,10 @@ def test_fmi3_actuated_loop_equals_the_native_loop(tmp_path):
     assert err <= 1e-12, err
     # Not trivially equal: the loop moves (the perturbation) by far more than the bound.
     assert np.max(np.abs(ref[-1, 1:12] - ref[0, 1:12]) / fmu_loop.SCALE) > 1e-2
+    # And the convention matters: fmpy's runner's (every connector starts at 0: --first-input
+    # zero) misses this loop by far more than the bound.
+    other = native(tmp_path, "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--first-input",
+                   "zero", "--duration", str(duration), "--actuator", f"input_delay={delay}")
+    miss = np.max(np.abs(np.array(rows) - other[1:, 1:12]) / fmu_loop.SCALE)
+    print(f"  against --first-input zero: {miss:.2e}")
+    assert miss > 1e-3, miss
