@@ -1,4 +1,4 @@
-//! Integrator accuracy against a tight-tolerance reference (README "Integrator accuracy").
+//! Integrator accuracy against a tight-tolerance reference (docs/model.md "Integrator accuracy").
 //! `cargo run --release --example accuracy`
 use std::time::Instant;
 use waverider::sim::scenario::Setup;
@@ -60,7 +60,7 @@ pub fn per_step(tol: f64) -> (f64, f64) {
     use waverider::sim::Dopri5;
     let Setup { plant, trim: t, controller, x0: mut x } = Scenario::nominal(true, Some(true)).setup().unwrap();
     let Controller::Lqr(lqr) = controller else { unreachable!("an LQR scenario") };
-    // The plant FMU's integrator: the modal integrating factor about the trim.
+    // The plant FMU's integrator: the modal integrating factor from the trim, following the flight.
     let mut integ = Dopri5::new(IntegratorSettings { tolerance: tol, ..Default::default() })
         .with_modal_split(&plant, &t.x, &t.u)
         .unwrap();

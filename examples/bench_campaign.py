@@ -151,22 +151,29 @@ def throughput(a: argparse.Namespace) -> dict[str, Any]:
         for size in (n, 3 * n):
             with tempfile.TemporaryDirectory() as d:
                 recs.append(fly_campaign(campaign_cmd(engine, scenario, workers, size, d)))
-        short, rec = recs
-        extra = rec["seconds"] - short["seconds"]
-        if not extra > 0:
-            raise SystemExit(f"{engine}/{scenario}/{workers}: the campaign of {rec['runs']} runs took {rec['seconds']} s, "
-                             f"not longer than the one of {short['runs']} ({short['seconds']} s): rerun on a quiet machine")
-        marginal = (rec["runs"] - short["runs"]) / extra
-        rec["short"] = {k: short[k] for k in ("runs", "seconds", "runs_per_s", "load_average_before",
-                                               "load_average_after")}
-        rec["marginal_runs_per_s"] = round(marginal, 2)
-        rec["fixed_s"] = round(short["seconds"] - short["runs"] / marginal, 2)
+        # The n-run campaign's figures keep the keys of the files before (runs, seconds, runs_per_s:
+        # comparable with them); the 3n-run one is `long`.
+        rec, long = recs
         key = f"{engine}/{scenario}/{workers}"
+        extra = long["seconds"] - rec["seconds"]
+        if not extra > 0:
+            raise SystemExit(f"{key}: the campaign of {long['runs']} runs took {long['seconds']} s, not longer than "
+                             f"the one of {rec['runs']} ({rec['seconds']} s): rerun on a quiet machine")
+        marginal = (long["runs"] - rec["runs"]) / extra
+        fixed = rec["seconds"] - rec["runs"] / marginal
+        if fixed < 0:
+            raise SystemExit(f"{key}: a negative fixed cost ({fixed:.2f} s: {rec['runs']} runs in {rec['seconds']} s, "
+                             f"{long['runs']} in {long['seconds']} s): the two campaigns ran at different speeds; "
+                             "rerun on a quiet machine")
+        rec["long"] = {k: long[k] for k in ("runs", "seconds", "runs_per_s", "process_wall_s", "load_average_before",
+                                             "load_average_after")}
+        rec["marginal_runs_per_s"] = round(marginal, 2)
+        rec["fixed_s"] = round(fixed, 2)
         figures[key] = rec
-        print(f"{key:22s} {short['runs']:5d} runs in {short['seconds']:7.1f} s, {rec['runs']:5d} in "
-              f"{rec['seconds']:7.1f} s: {rec['runs_per_s']:7.2f} runs/s whole, {marginal:7.2f} once running, "
-              f"{rec['fixed_s']:5.1f} s fixed (load {short['load_average_before'][0]:.1f} -> "
-              f"{rec['load_average_after'][0]:.1f})", flush=True)
+        print(f"{key:22s} {rec['runs']:5d} runs in {rec['seconds']:7.1f} s ({rec['runs_per_s']:.2f} runs/s), "
+              f"{long['runs']:5d} in {long['seconds']:7.1f} s ({long['runs_per_s']:.2f} runs/s): "
+              f"{marginal:7.2f} runs/s once running, {fixed:5.1f} s fixed (load "
+              f"{rec['load_average_before'][0]:.1f} -> {long['load_average_after'][0]:.1f})", flush=True)
     return figures
 
 

@@ -8,9 +8,11 @@
 //! ten flights; prints the time per flight and a checksum of the verdicts (bit-sensitive), for
 //! `perf record` and before/after comparisons.
 //! `... -- evals`: right-hand sides per 5 ms interval of that loop (nominal plant) from starts at
-//! Ma 7.8 .. 8.2, and the time of one right-hand side.
-//! `... -- options`: the same counts with the numerically changing options (the modal split's
-//! reference at the design condition, looser tolerances; docs/performance.md).
+//! Ma 7.8 .. 8.2, and the time of one right-hand side, with the modal split following the flight
+//! (the default) and held at the start trim.
+//! `... -- options`: the same counts, the split held, with the options that were weighed against
+//! following the flight (the split held at the design condition, looser tolerances;
+//! docs/performance.md).
 use std::hint::black_box;
 use std::time::Instant;
 use waverider::analysis::{Weights, design};
@@ -70,9 +72,12 @@ fn evals() {
     {
         let v = Vehicle::new(Params::default()).unwrap();
         let lqr = design(&v, 8.0, 26000.0, &Weights::default()).unwrap();
-        for mach0 in [7.8, 7.9, 8.0, 8.1, 8.2] {
-            let (e, t) = evaluations(mach0, &lqr);
-            println!("mach0 {mach0}: {e:.2} right-hand sides per 5 ms interval, {:.0} ns a right-hand side", t * 1e9);
+        for follow in [true, false] {
+            println!("the modal split {}:", if follow { "following the flight (the default)" } else { "held at the start trim" });
+            for mach0 in [7.8, 7.9, 8.0, 8.1, 8.2] {
+                let (e, t) = evaluations_with(mach0, &lqr, None, 1e-8, follow).unwrap();
+                println!("mach0 {mach0}: {e:.2} right-hand sides per 5 ms interval, {:.0} ns a right-hand side", t * 1e9);
+            }
         }
     }
 }
@@ -83,7 +88,7 @@ fn options() {
         let lqr = design(&v, 8.0, 26000.0, &Weights::default()).unwrap();
         for mach0 in [7.8, 8.2] {
             for (r, tol) in [(None, 1e-8), (Some(8.0), 1e-8), (None, 2e-8), (None, 5e-8)] {
-                let (e, _) = evaluations_with(mach0, &lqr, r, tol).unwrap();
+                let (e, _) = evaluations_with(mach0, &lqr, r, tol, false).unwrap();
                 println!("mach0 {mach0}, reference {r:?}, tolerance {tol:e}: {e:.2} right-hand sides per interval");
             }
         }
@@ -126,18 +131,16 @@ fn campaign(rounds: usize) {
 }
 
 /// The right-hand sides per 5 ms interval of the nominal loop from `mach0` (the campaign's loop
-/// without the verdict), and the time of one right-hand side at the start state.
-fn evaluations(mach0: f64, ctrl: &waverider::analysis::Lqr) -> (f64, f64) {
-    evaluations_with(mach0, ctrl, None, 1e-8).unwrap()
-}
-
-/// [`evaluations`] with the modal split's reference at `reference` (mach, or None: the plant's
-/// start trim) and the tolerance `tol`; also the final state.
+/// without the verdict) and the time of one right-hand side at the start state, with the modal
+/// split's reference at `reference` (mach, or None: the plant's start trim), the tolerance `tol`
+/// and the split following the flight or not; prints the re-linearizations and (off the default)
+/// the final state.
 fn evaluations_with(
     mach0: f64,
     ctrl: &waverider::analysis::Lqr,
     reference: Option<f64>,
     tol: f64,
+    follow: bool,
 ) -> Option<(f64, f64)> {
     use waverider::model::Input;
     use waverider::sim::integrator::{Dopri5, IntegratorSettings};
@@ -145,7 +148,7 @@ fn evaluations_with(
     let (mut x, trim) =
         waverider::sim::start::start_state(&plant, mach0, 26000.0, true, &[10.0, 0.01, 0.0, 0.0, 0.0]).unwrap();
     let trim = trim.unwrap();
-    let settings = IntegratorSettings { tolerance: tol, ..IntegratorSettings::default() };
+    let settings = IntegratorSettings { tolerance: tol, follow, ..IntegratorSettings::default() };
     let mut integ = match reference {
         None => Dopri5::for_plant(settings, &plant, &trim.x, &trim.u),
         Some(m) => {
@@ -172,7 +175,7 @@ fn evaluations_with(
         relinearized += usize::from(integ.split_reference() != before);
     }
     println!("  {relinearized} re-linearizations of the modal split");
-    if reference.is_some() || tol != 1e-8 {
+    if reference.is_some() || tol != 1e-8 || !follow {
         println!("  x(30 s) = {:?}", x.as_slice());
     }
     Some((integ.evaluations as f64 / 6000.0, per_rhs))

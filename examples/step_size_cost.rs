@@ -1,4 +1,4 @@
-//! What a new communication step size costs the plant integrator (README "Integrator accuracy",
+//! What a new communication step size costs the plant integrator (docs/model.md "Integrator accuracy",
 //! variable communication steps): one 5 ms interval near the trim with the exponentials of its
 //! h/2^k levels cached, against the same interval with a step size never seen before (its
 //! exponentials computed first). `cargo run --release --example step_size_cost`

@@ -146,7 +146,7 @@ fn fmu_closed_loop_equals_native() {
             let (_, x) = p.get_real(&xs);
             let want = &reference.states[k];
             for i in 0..11 {
-                // README "Integrator accuracy": identical inputs agree to 1e-15 of the scale.
+                // docs/model.md "Integrator accuracy": identical inputs agree to 1e-15 of the scale.
                 assert!(
                     (x[i] - want[i]).abs() <= 1e-15 * waverider::sim::STATE_SCALE[i],
                     "{tag} t={t} x[{i}]: {} vs {}",

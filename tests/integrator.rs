@@ -3,7 +3,7 @@
 //! of the `ode_solvers` crate (its own tableau, error norm and step control) at a tolerance of
 //! 1e-13, applied to `Vehicle::rhs` alone. Checked on single intervals of awkward lengths and
 //! along the whole 30 s flexible closed loop, at the accuracy that src/sim/integrator.rs and the
-//! README ("Integrator accuracy") state. The remaining tests compare the split with the plain
+//! docs/model.md ("Integrator accuracy") state. The remaining tests compare the split with the plain
 //! method of the same file (consistency, evaluation counts, the fallback), not with an
 //! independent one.
 
@@ -232,11 +232,12 @@ fn single_intervals_match_dop853() {
 ///   step-size memory from step to step) against the reference step;
 /// - `simulate` over 30 s against the reference trajectory, at every communication point.
 ///
-/// Stated in src/sim/integrator.rs and README "Integrator accuracy" (against plain Dormand-Prince
+/// Stated in src/sim/integrator.rs and docs/model.md "Integrator accuracy" (against plain Dormand-Prince
 /// at 1e-14): modal split at the default 1e-8, 3.9e-10 of the scale per step and 8.3e-10 over
 /// 30 s; the plain method at 1e-9 (what runs after the split is dropped, and the former default),
-/// 8.3e-10 and 2.2e-8. Asserted: each figure within 1.5x of the stated one (the reference's own
-/// error is some 1e-12), far inside the requirements (1e-8 per step, 1e-7 over 30 s).
+/// 8.3e-10 and 2.2e-8. Asserted: each figure within a factor 1.5 of the stated one, either way
+/// (the reference's own error is some 1e-12), far inside the requirements (1e-8 per step, 1e-7
+/// over 30 s).
 #[test]
 fn closed_loop_30s_matches_dop853() {
     let Setup { plant, trim: t, controller, x0 } = Scenario::nominal(true, Some(true)).setup().unwrap();
@@ -272,8 +273,10 @@ fn closed_loop_30s_matches_dop853() {
              30 s {worst_30s:.2e} (stated {stated_30s:.1e})",
             settings.modal_split, settings.tolerance
         );
-        assert!(worst_step <= 1.5 * stated_step, "{settings:?}: per step {worst_step:e} vs stated {stated_step:e}");
-        assert!(worst_30s <= 1.5 * stated_30s, "{settings:?}: 30 s {worst_30s:e} vs stated {stated_30s:e}");
+        // Both ways: a stated figure that no longer describes the method fails too.
+        let near = |got: f64, stated: f64| got <= 1.5 * stated && got >= stated / 1.5;
+        assert!(near(worst_step, stated_step), "{settings:?}: per step {worst_step:e} vs stated {stated_step:e}");
+        assert!(near(worst_30s, stated_30s), "{settings:?}: 30 s {worst_30s:e} vs stated {stated_30s:e}");
     }
 }
 
@@ -281,28 +284,33 @@ fn closed_loop_30s_matches_dop853() {
 /// 26 km, started from that trim + [10 m/s, 0.01 rad], regulated by the LQR designed at Ma 8, which
 /// flies it some 60 m/s to its own design point. The modal split starts at the plant's trim and
 /// follows the flight (`RELINEARIZE_DEVIATION`), so here it is linearized again several times.
-/// Against DOP853 along the same zero-order-hold loop over 30 s: within 1.5x of the stated
-/// figure (as `closed_loop_30s_matches_dop853`; with the split held at the start trim the Ma 7.8
-/// flight was within 1.5e-8), and at most 7.5 right-hand sides per interval
-/// (one step per interval; with the reference held at the start trim these flights took about
-/// 13, `cargo run --release --example profile_rhs -- options`).
+/// Against DOP853 along the same zero-order-hold loop over 30 s: within a factor 1.5 of the
+/// stated error either way (as `closed_loop_30s_matches_dop853`), the right-hand sides per
+/// interval within 0.05 of the stated count. Held at the start trim (`follow: false`, the method
+/// before), the same flights take the stated count there, and the Ma 7.8 one has the larger error
+/// stated: following is what makes the difference.
 #[test]
 fn off_design_flights_follow_the_flight_and_match_dop853() {
     let plant = Vehicle::new(Params::default()).unwrap();
     let lqr = waverider::analysis::design(&plant, 8.0, 26000.0, &waverider::analysis::Weights::default()).unwrap();
     let (h, n) = (0.005, 6000);
-    // (start Mach number, stated 30 s figure)
-    for (mach0, stated) in [(7.8, 7.3e-9), (8.2, 2.5e-9)] {
+    // (start Mach number, follow, stated 30 s error, stated right-hand sides per interval)
+    let cases =
+        [(7.8, true, 7.3e-9, 7.29), (8.2, true, 2.5e-9, 7.18), (7.8, false, 1.5e-8, 12.96), (8.2, false, 0.0, 12.94)];
+    for (mach0, follow, stated, stated_rhs) in cases {
         let t = trim(&plant, mach0, 26000.0).unwrap();
         let mut x0 = t.x;
         x0[0] += 10.0;
         x0[1] += 0.01;
         let mut reference = vec![x0];
-        for k in 0..n {
-            let x = reference[k];
-            reference.push(dop853(&plant, &x, &lqr.control(&x), h, REF_TOL));
+        if stated > 0.0 {
+            for k in 0..n {
+                let x = reference[k];
+                reference.push(dop853(&plant, &x, &lqr.control(&x), h, REF_TOL));
+            }
         }
-        let mut integ = Dopri5::new(IntegratorSettings::default()).with_modal_split(&plant, &t.x, &t.u).unwrap();
+        let settings = IntegratorSettings { follow, ..IntegratorSettings::default() };
+        let mut integ = Dopri5::new(settings).with_modal_split(&plant, &t.x, &t.u).unwrap();
         let mut x = x0;
         let (mut worst, mut moves) = (0.0f64, 0);
         for k in 0..n {
@@ -310,15 +318,24 @@ fn off_design_flights_follow_the_flight_and_match_dop853() {
             let u = lqr.control(&x);
             integ.integrate(&plant, &mut x, &u, h).unwrap();
             moves += usize::from(integ.split_reference() != before);
-            worst = worst.max(scaled_diff(&x, &reference[k + 1]));
+            if stated > 0.0 {
+                worst = worst.max(scaled_diff(&x, &reference[k + 1]));
+            }
         }
         let per_interval = integ.evaluations as f64 / n as f64;
-        eprintln!("Ma {mach0}: 30 s {worst:.2e} (stated {stated:.1e}), {per_interval:.2} rhs per interval, {moves} re-linearizations");
-        assert!(worst <= 1.5 * stated, "Ma {mach0}: 30 s {worst:e} vs stated {stated:e}");
-        assert!(per_interval <= 7.5, "Ma {mach0}: {per_interval} right-hand sides per interval");
-        assert!(moves >= 3, "Ma {mach0}: the split moved {moves} times");
-        // The split's last reference is near the design point the LQR flew the plant to.
-        let (x_ref, _) = integ.split_reference().unwrap();
-        assert!((x_ref[0] - lqr.x_trim[0]).abs() < 15.0, "Ma {mach0}: split at v = {}", x_ref[0]);
+        let case = format!("Ma {mach0}, follow {follow}");
+        eprintln!("{case}: 30 s {worst:.2e} (stated {stated:.1e}), {per_interval:.2} rhs per interval, {moves} re-linearizations");
+        if stated > 0.0 {
+            assert!(worst <= 1.5 * stated && worst >= stated / 1.5, "{case}: 30 s {worst:e} vs stated {stated:e}");
+        }
+        assert!((per_interval - stated_rhs).abs() <= 0.05, "{case}: {per_interval} right-hand sides per interval");
+        if follow {
+            assert!(moves >= 3, "{case}: the split moved {moves} times");
+            // The split's last reference is near the design point the LQR flew the plant to.
+            let (x_ref, _) = integ.split_reference().unwrap();
+            assert!((x_ref[0] - lqr.x_trim[0]).abs() < 15.0, "{case}: split at v = {}", x_ref[0]);
+        } else {
+            assert_eq!(moves, 0, "{case}");
+        }
     }
 }

@@ -7,8 +7,8 @@
 //! second order in the deviation. The affine and linear parts are integrated exactly (the
 //! matrix exponentials e^{±L c_i dt} of the stage offsets), and Runge-Kutta only sees R, which is
 //! small and varies on the rigid body's time scale. The aeroelastic oscillators (up to
-//! 97.8 rad/s, ω h = 0.49 at 5 ms) then no longer set the step size: 8.4 instead of 13.5
-//! right-hand sides per 5 ms interval at the same tolerance, with a smaller error. Step sizes are
+//! 97.8 rad/s, ω h = 0.49 at 5 ms) then no longer set the step size: 8.1 instead of 13.5
+//! right-hand sides per 5 ms interval at the same tolerance (1e-9), with a smaller error. Step sizes are
 //! h/2^k (halved on rejection, doubled when the estimate allows and the step lands on the coarser
 //! grid), so the exponentials of each level are computed once per reference. A factor built on
 //! the structural oscillators alone was measured first (that code was not kept) and was worse
@@ -31,7 +31,7 @@
 //! (S-10.5) (s = (10 m/s, 0.01 rad, 0.01 rad/s, 10 m, 0.01 rad, 0.1, 1/s, ...)): a step is
 //! accepted when max_i |err_i| / (tol · s_i) ≤ 1. The default tolerance 1e-8 was chosen by
 //! measurement against a plain Dormand-Prince reference at tolerance 1e-14 (`cargo run --release
-//! --example accuracy`, README "Integrator accuracy"). A 5 ms step along the flexible closed loop
+//! --example accuracy`, docs/model.md "Integrator accuracy"). A 5 ms step along the flexible closed loop
 //! is then within 3.9e-10 of s, and the whole 30 s loop within 8.3e-10 of s, at 7.1 right-hand
 //! sides per step; the campaigns' off-design flights (Ma 7.8 and 8.2 starts, the Ma 8 LQR) within
 //! 7.3e-9 and 2.5e-9 over 30 s (`tests/integrator.rs` asserts all four against DOP853). The
@@ -61,6 +61,12 @@ pub struct IntegratorSettings {
     /// plain Dormand-Prince (the independent reference of `examples/accuracy.rs`).
     #[serde(default = "yes")]
     pub modal_split: bool,
+    /// Linearize the modal split again as the flight moves away from its reference
+    /// ([`RELINEARIZE_DEVIATION`]); `false` holds it at the caller's reference point (the method
+    /// before it followed the flight, kept for the measurements that compare the two:
+    /// `examples/profile_rhs.rs`, `tests/integrator.rs`).
+    #[serde(default = "yes")]
+    pub follow: bool,
 }
 
 fn yes() -> bool {
@@ -69,7 +75,7 @@ fn yes() -> bool {
 
 impl Default for IntegratorSettings {
     fn default() -> Self {
-        IntegratorSettings { tolerance: 1e-8, max_steps: 100_000, modal_split: true }
+        IntegratorSettings { tolerance: 1e-8, max_steps: 100_000, modal_split: true, follow: true }
     }
 }
 
@@ -101,14 +107,16 @@ pub struct Dopri5 {
 
 /// How far, in units of the per-state scale ([`SCALE`]: 10 m/s, 0.01 rad, 10 m), the flight may
 /// move from the modal split's reference in v, α or h before the split is linearized again at
-/// the communication point. Measured (`cargo run --release --example profile_rhs -- evals`): with
-/// the reference fixed at the start trim, a flight from Ma 7.8 or 8.2 that the Ma 8 LQR brings to
-/// its design point takes about 13 right-hand sides per 5 ms interval instead of 7.3 (the
-/// remainder's error at one 5 ms step then just exceeds the tolerance, and every interval takes
-/// two), and the tracking scenario's climb about 12. Following the flight at one scale unit
-/// brings both to 7.0 to 7.3 at some ten re-linearizations (about 0.1 ms each) per 30 s flight;
-/// two units still left some starts at 9 to 10. The states that set the aerodynamics (v, α, h)
-/// decide; q, θ and the modes only move the point within them.
+/// the communication point. `cargo run --release --example profile_rhs -- evals` prints the
+/// right-hand sides per 5 ms interval and the re-linearizations, following and held
+/// ([`IntegratorSettings::follow`]): held at the start trim, a flight from Ma 7.8 or 8.2 that the
+/// Ma 8 LQR brings to its design point took about 13 instead of 7.3 (the remainder's error at one
+/// 5 ms step then just exceeds the tolerance, and every interval takes two); following at one
+/// scale unit, 7.1 to 7.3 at some ten re-linearizations per 30 s flight
+/// (`tests/integrator.rs::off_design_flights_follow_the_flight_and_match_dop853` asserts both
+/// sides). The tracking climb went from 11.9 to 7.0 (the changelog, 2026-12-24). Two units were
+/// tried while choosing and left some starts at 9 to 10 (not kept as a setting). The states that
+/// set the aerodynamics (v, α, h) decide; q, θ and the modes only move the point within them.
 pub const RELINEARIZE_DEVIATION: f64 = 1.0;
 
 /// The states whose distance from the split's reference decides ([`RELINEARIZE_DEVIATION`]):
@@ -293,7 +301,7 @@ impl Dopri5 {
     /// 1/(tol·s_i) for the first `n` states (the error norm's weights). After the split has been
     /// dropped, or where it could not be set up, the plain method runs at a tenth of the
     /// tolerance, which gives it the split's
-    /// accuracy over a 30 s loop (README "Integrator accuracy": plain at 1e-9 is within 2.2e-8
+    /// accuracy over a 30 s loop (docs/model.md "Integrator accuracy": plain at 1e-9 is within 2.2e-8
     /// of the scale, plain at 1e-8 only within 2.1e-7).
     fn inv_scale(&self, n: usize) -> [f64; N_STATES] {
         let tol = if self.split_dropped() || self.fallback.is_some() {
@@ -369,10 +377,14 @@ impl Dopri5 {
 
     /// At a communication point: linearize the split again at (`x`, `u`) when the flight has
     /// moved more than [`RELINEARIZE_DEVIATION`] from its reference. Where the new point cannot
-    /// be linearized, the old split stays (it is still exact in its linear part, only less
-    /// effective), and the next interval tries again.
+    /// be linearized, the old split stays (the method stays exact; only the remainder the
+    /// stages see is larger), and the next interval tries again: a cost (13 tangent passes per
+    /// interval, about the price of two intervals) while the state stays there, not a change of
+    /// path. A flight that moves a scale unit per interval (|α̇| above 2 rad/s at 5 ms, which the
+    /// verdict's q limit ends first) is linearized at every interval; with a 0.5 s host step a
+    /// climb of 20 m/s does that, at about a fifth of the interval's own cost.
     fn follow(&mut self, veh: &Vehicle, x: &State, u: &Input) {
-        let Some(sp) = self.split.as_ref() else { return };
+        let Some(sp) = self.split.as_ref().filter(|_| self.settings.follow) else { return };
         let moved = RELINEARIZE_STATES.iter().any(|&i| (x[i] - sp.x_ref[i]).abs() > RELINEARIZE_DEVIATION * SCALE[i]);
         if moved && let Ok(next) = ModalSplit::at(veh, x, u) {
             self.split = Some(Box::new(next));

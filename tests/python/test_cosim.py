@@ -224,7 +224,7 @@ def test_container_fmu(tmp_path, waverider):
     assert x.shape == ref[:, 1:12].shape
     err = np.max(np.abs(x - ref[:, 1:12]) / fmu_loop.SCALE)
     print(f"container FMU vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
-    # Identical inputs: README "Integrator accuracy" promises agreement to 1e-15 or better
+    # Identical inputs: docs/model.md "Integrator accuracy" promises agreement to 1e-15 or better
     # (measured: 5.4e-20).
     assert err <= 1e-15, err
     assert verdict(r["time"], x, flex_trim(waverider)) == "converged"
@@ -293,7 +293,7 @@ def test_libcosim_climb(tmp_path, source):
     err = np.max(np.abs(x[:, :11] - ref[1:, 1:12]) / fmu_loop.SCALE)
     print(f"libcosim climb ({source}) vs native jacobi --first-input trim: max |dx|/s = {err:.2e}")
     # As for the regulator loop above (same bound): both are error-controlled solutions of the same
-    # sampled-data loop, within 8.3e-10 of s of the exact one (README "Integrator accuracy"), and
+    # sampled-data loop, within 8.3e-10 of s of the exact one (docs/model.md "Integrator accuracy"), and
     # libcosim's integer-nanosecond times can move the integrator's step decisions by an ulp
     # (measured over the 200 s climb: 1.5e-9). A wrong connection, ordering, first input or
     # reference differs by 1e-3 of the scale or more (a first input computed at the wrong

@@ -41,7 +41,7 @@ def test_plant_alone_with_input_table_equals_native(tmp_path):
     got = np.column_stack([res[n] for n in fmu_loop.STATES])
     # fmpy interpolates the table at its own (accumulated) communication times: ~1e-16 apart, so
     # the integrator's h/2^k step decisions may differ on a few intervals; both solutions are
-    # within the integrator's accuracy (3.9e-10 of s per step, README "Integrator accuracy").
+    # within the integrator's accuracy (3.9e-10 of s per step, docs/model.md "Integrator accuracy").
     err = np.max(np.abs(got - ref[:, 1:12]) / fmu_loop.SCALE)
     print(f"plant alone, fmpy input table vs native: max |dx|/s = {err:.2e}")
     assert err <= 1e-8, err
@@ -59,7 +59,7 @@ def test_closed_loop_equals_native_and_verdict(tmp_path, case):
     assert rows.shape == ref.shape
     err = np.max(np.abs(rows[:, 1:] - ref[:, 1:]) / np.concatenate([fmu_loop.SCALE, [1.0, 1.0]]))
     print(f"{case}: fmpy loop vs native: max |d|/s = {err:.2e}")
-    # Identical inputs at identical communication times (k h on both sides): README "Integrator
+    # Identical inputs at identical communication times (k h on both sides): docs/model.md "Integrator
     # accuracy" promises agreement to 1e-15 or better (measured: 5e-20 at most).
     assert err <= 1e-15, err
     v = fmu_loop.verdict(r, n_states=5 if modes == 0 else 11)

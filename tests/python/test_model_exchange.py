@@ -3,7 +3,7 @@
 Open loop, 1 s, a small perturbation (dv0 = 1 m/s, dalpha0 = 1e-3 rad), inputs held at the
 trim of the plant's own model. CVode runs at rtol 1e-10 (atol = rtol x nominal, the per-state
 scale); the CS plant's default tolerance is 1e-8 of the same scale per step (3.9e-10 measured,
-README "Integrator accuracy"). The open-loop plant is unstable (+3.1 / +5.1 1/s), so local
+docs/model.md "Integrator accuracy"). The open-loop plant is unstable (+3.1 / +5.1 1/s), so local
 errors grow ~20x over the second: the comparison is at 1e-5 of the per-state scale (observed,
 printed with `pytest -s`: 7.2e-7, dominated by CVode)."""
 
