@@ -201,8 +201,8 @@
   </Derivatives>
   <InitialUnknowns>
     <!-- Written by hand (tests/python/test_dependencies.py measures them): the outputs read the inputs
-         and every parameter (the grid, the design model, the weights, the limits); der(int_v) = v_ref -
-         v and der(int_h) = h_ref - h no parameter; flyable_points and closed_loop_max_re (over the
+         and every parameter (the grid, the design model, the weights, the limits); der(int_v) = v -
+         v_ref and der(int_h) = h - h_ref no parameter; flyable_points and closed_loop_max_re (over the
          flyable grid points, which the limits choose too) are left without a list: every parameter. -->
     <Unknown index="14" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 16 17 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41"/>
     <Unknown index="15" dependencies="1 2 3 4 5 6 7 8 9 10 11 12 13 16 17 20 21 22 23 24 25 26 27 28 29 30 31 32 33 34 35 36 37 38 39 41"/>

@@ -3,7 +3,7 @@
 //! HypersonicVehicle (controller phi, delta_e -> actuators phi_cmd, delta_e_cmd; actuators phi,
 //! delta_e -> plant), the actuators at their defaults (docs/actuators.md).
 
-use crate::parts::{connectors, controller_params, plant_params, ssd_head, ssd_tail, write_ssp_archive};
+use crate::parts::{Entries, connectors, controller_params, plant_params, ssd_head, ssd_tail, write_ssp_archive};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use waverider::model::actuators::{ACTUATOR_NAMES, Actuators};
@@ -58,7 +58,7 @@ pub fn write_ssp(out: &Path) -> R<PathBuf> {
     }
     ssd_tail(&mut ssd, &id, waverider::sim::SimConfig::default().duration);
     let parts: Vec<_> = comps.iter().map(|(inst, fmu, _, _, params)| (*inst, *fmu, params.as_slice())).collect();
-    write_ssp_archive(out, NAME, &ssd, &parts)
+    write_ssp_archive(out, NAME, &ssd, &parts, Entries::PerComponent)
 }
 
 /// libcosim's OspSystemStructure.xml with the FMUs beside it (as `write_osp`).

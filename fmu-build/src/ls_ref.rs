@@ -23,7 +23,8 @@
 use crate::parts::{R, attr, esc, plant_params};
 use std::fmt::Write as _;
 use waverider::analysis::lqi::IntegralWeights;
-use waverider::analysis::schedule::{Schedule, default_grid};
+use waverider::analysis::margins::default_schedule;
+use waverider::analysis::schedule::Schedule;
 use waverider::analysis::{Weights, design};
 use waverider::fmi::slave::Kind;
 use waverider::fmi::states::Standard;
@@ -178,17 +179,8 @@ fn lqr_reference(flexible: bool, input: &Table) -> R<Table> {
 
 /// LqiScheduled's Co-Simulation outputs: the limited u* of the law at the first reference, then
 /// [`LqiController::try_step`] at each row (state, v_ref, h_ref) over the step.
-fn lqi_reference(input: &Table) -> R<Table> {
-    let (machs, alts) = default_grid();
-    let schedule = Schedule::design(
-        &Vehicle::new(Params::default())?,
-        &machs,
-        &alts,
-        &Weights::default(),
-        &IntegralWeights::default(),
-        &OUTPUT_LIMITS,
-    )?;
-    let mut c = LqiController::new(Law::Scheduled(Box::new(schedule)), OUTPUT_LIMITS)?;
+fn lqi_reference(schedule: &Schedule, input: &Table) -> R<Table> {
+    let mut c = LqiController::new(Law::Scheduled(Box::new(schedule.clone())), OUTPUT_LIMITS)?;
     let first = &input.rows[0];
     let mut us = vec![limited(c.law_at(first[12], first[13])?.2)];
     for row in &input.rows[..input.rows.len() - 1] {
@@ -305,34 +297,34 @@ pub fn default_parameters(xml: &str) -> R<Vec<Param>> {
     Ok(out)
 }
 
+/// A parameter set of FMI-LS-REF ([`crate::parts::ssv`], with its description).
 fn ssv(name: &str, description: &str, params: &[Param]) -> String {
-    let mut x = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
-         version=\"1.0\" name=\"{name}\" description=\"{}\">\n  <ssv:Parameters>\n",
-        esc(description)
-    );
-    for p in params {
-        let _ = writeln!(
-            x,
-            "    <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
-            p.name,
-            p.ty,
-            esc(&p.value)
-        );
-    }
-    x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
-    x
+    crate::parts::ssv(name, Some(description), params.iter().map(|p| (p.name.as_str(), p.ty, p.value.as_str())))
 }
 
-/// The plant's open-loop input of the cross-check, and its reference (the controllers' input).
+/// What several FMUs' files share: the plant's open-loop input of the cross-check and its
+/// reference (the controllers' input), the trim input, and the flexible design's gain schedule on
+/// the default grid ([`default_schedule`]: LqiScheduled's defaults), designed once for
+/// LqiScheduled's reference and its documentation's table.
 pub struct Shared {
     cross_check: Table,
     trim: Input,
+    pub schedule: Schedule,
 }
 
 pub fn shared() -> R<Shared> {
     let (p, d) = CROSS_CHECK_INPUT;
-    Ok(Shared { cross_check: native_open_loop(Input::new(p, d), [0.0; 5], 1.0)?, trim: trim_input()? })
+    Ok(Shared {
+        cross_check: native_open_loop(Input::new(p, d), [0.0; 5], 1.0)?,
+        trim: trim_input()?,
+        schedule: default_design(Params::default())?,
+    })
+}
+
+/// The LQI gain schedule of the design model `p` on the default grid with the default weights
+/// and limits (LqiScheduled's defaults).
+pub fn default_design(p: Params) -> R<Schedule> {
+    Ok(default_schedule(&Vehicle::new(p)?, &Weights::default(), &IntegralWeights::default(), &OUTPUT_LIMITS)?)
 }
 
 const MADE_BY_PLANT: &str = "waverider simulate --plant flexible --controller none --inputs <name>_in.csv --step 0.005 \
@@ -425,7 +417,7 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
                 parameter_set: "default.ssv",
                 stop: 1.0,
                 tolerance: 1e-9,
-                reference: lqi_reference(&input)?,
+                reference: lqi_reference(&sh.schedule, &input)?,
                 input: Some(input),
                 made_by: "waverider::analysis::schedule::Schedule::design on the default grid and weights, then \
                           LqiController::try_step on each recorded row (fmu-build, fmu-build/src/ls_ref.rs)",

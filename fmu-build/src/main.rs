@@ -26,18 +26,19 @@ mod ls_ref;
 mod parts;
 mod ssd;
 
-use parts::{R, attr, connectors, controller_params, esc, plant_params, ssd_head, ssd_tail, ssv, write_ssp_archive};
+use parts::{
+    Entries, R, attr, connectors, controller_params, esc, plant_params, ssd_head, ssd_tail, write_ssp_archive,
+};
 use quick_xml::Reader;
 use quick_xml::events::Event;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
-use waverider::analysis::lqi::IntegralWeights;
-use waverider::analysis::schedule::{Schedule, default_grid};
+use waverider::analysis::schedule::default_grid;
 use waverider::analysis::{Weights, design};
 use waverider::model::{INPUT_NAMES, Params, STATE_NAMES, Vehicle};
 use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
-use waverider::sim::tracking::{OUTPUT_LIMITS, TrackingScenario};
+use waverider::sim::tracking::TrackingScenario;
 use waverider::sim::{Scenario, SimConfig};
 
 const FMUS: [(&str, &str); 6] = [
@@ -168,20 +169,13 @@ fn gain_table(flexible: bool) -> R<String> {
     Ok(t)
 }
 
-fn schedule_table() -> R<String> {
+/// LqiScheduled's table: the flexible design's schedule (`sh`, designed once) and the rigid's.
+fn schedule_table(sh: &ls_ref::Shared) -> R<String> {
     let mut t = String::from(
         "<table><tr><th>design model</th><th>grid</th><th>flyable points</th><th>closed-loop max Re [1/s]</th></tr>\n",
     );
     let (machs, alts) = default_grid();
-    for (label, p) in [("rigid", Params::rigid()), ("flexible (default)", Params::default())] {
-        let s = Schedule::design(
-            &Vehicle::new(p)?,
-            &machs,
-            &alts,
-            &Weights::default(),
-            &IntegralWeights::default(),
-            &OUTPUT_LIMITS,
-        )?;
+    for (label, s) in [("rigid", &ls_ref::default_design(Params::rigid())?), ("flexible (default)", &sh.schedule)] {
         writeln!(
             t,
             "<tr><td>{label}</td><td>Ma {}..{} x {}..{} m ({} points)</td><td>{}</td><td>{:.4}</td></tr>",
@@ -386,23 +380,9 @@ fn write_ssp(out: &Path, name: &str, controller: &str) -> R<PathBuf> {
         );
     }
     ssd_tail(&mut ssd, &id, SimConfig::default().duration);
-    let dir = out.join("ssp");
-    std::fs::create_dir_all(&dir)?;
-    let path = dir.join(format!("{name}.ssp"));
-    let mut z = zip::ZipWriter::new(std::fs::File::create(&path)?);
-    let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    z.start_file("SystemStructure.ssd", opts)?;
-    z.write_all(ssd.as_bytes())?;
-    for fmu in ["HypersonicVehicle", controller] {
-        z.start_file(format!("resources/{fmu}.fmu"), opts)?;
-        z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
-    }
-    z.start_file("resources/plant.ssv", opts)?;
-    z.write_all(ssv("plant", &plant_params()).as_bytes())?;
-    z.start_file("resources/controller.ssv", opts)?;
-    z.write_all(ssv("controller", &controller_params()).as_bytes())?;
-    z.finish()?;
-    Ok(path)
+    let (plant, ctrl) = (plant_params(), controller_params());
+    let components = [("plant", "HypersonicVehicle", plant.as_slice()), ("controller", controller, ctrl.as_slice())];
+    write_ssp_archive(out, name, &ssd, &components, Entries::FmusFirst)
 }
 
 /// libcosim's OspSystemStructure.xml with the FMUs beside it.
@@ -548,7 +528,7 @@ fn write_climb_ssp(out: &Path) -> R<PathBuf> {
     }
     ssd_tail(&mut ssd, &id, waverider::sim::tracking::HORIZON_B);
     let parts: Vec<_> = comps.iter().map(|(inst, fmu, _, _, params)| (*inst, *fmu, params.as_slice())).collect();
-    write_ssp_archive(out, CLIMB, &ssd, &parts)
+    write_ssp_archive(out, CLIMB, &ssd, &parts, Entries::PerComponent)
 }
 
 /// dist/osp/climb-lqi-scheduled/ (like write_osp).
@@ -606,7 +586,7 @@ fn run() -> R<()> {
         let results = match id {
             "HypersonicVehicle" => loops.clone(),
             "LqrRigid" => gain_table(false)?,
-            "LqiScheduled" => schedule_table()?,
+            "LqiScheduled" => schedule_table(&shared)?,
             "Command" | "Actuators" => String::new(),
             _ => gain_table(true)?,
         };

@@ -43,15 +43,29 @@ pub fn controller_params() -> Vec<(&'static str, &'static str, String)> {
     vec![("mach0", "Real", format!("{DESIGN_MACH:?}")), ("h0", "Real", format!("{DESIGN_ALTITUDE:?}"))]
 }
 
-pub fn ssv(name: &str, params: &[(&str, &str, String)]) -> String {
+/// An SSP 1.0 parameter set (.ssv) named `name`, with `description` if given, of the parameters
+/// (name, SSV type, value): the one SSV writer of the SSPs' bindings and of FMI-LS-REF's
+/// parameter sets (`ls_ref.rs`).
+pub fn ssv<'a>(
+    name: &str,
+    description: Option<&str>,
+    params: impl IntoIterator<Item = (&'a str, &'a str, &'a str)>,
+) -> String {
+    let description = description.map(|d| format!(" description=\"{}\"", esc(d))).unwrap_or_default();
     let mut x = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" version=\"1.0\" name=\"{name}\">\n  <ssv:Parameters>\n"
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
+         version=\"1.0\" name=\"{name}\"{description}>\n  <ssv:Parameters>\n"
     );
     for (n, ty, v) in params {
-        let _ = writeln!(x, "    <ssv:Parameter name=\"{n}\"><ssv:{ty} value=\"{v}\"/></ssv:Parameter>");
+        let _ = writeln!(x, "    <ssv:Parameter name=\"{n}\"><ssv:{ty} value=\"{}\"/></ssv:Parameter>", esc(v));
     }
     x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
     x
+}
+
+/// The (name, type, value) triples of a binding list, as [`ssv`] reads them.
+pub fn triples<'a>(params: &'a [(&'a str, &'a str, String)]) -> impl Iterator<Item = (&'a str, &'a str, &'a str)> {
+    params.iter().map(|(n, ty, v)| (*n, *ty, v.as_str()))
 }
 
 pub fn connectors(outputs: &[&str], inputs: &[&str]) -> String {
@@ -86,27 +100,56 @@ pub fn ssd_tail(ssd: &mut String, id: &str, duration: f64) {
     ssd.push_str("</ssd:SystemStructureDescription>\n");
 }
 
+/// The order of a [`write_ssp_archive`]'s entries after `SystemStructure.ssd` (kept per archive
+/// so that every shipped `.ssp` stays byte for byte what it was).
+#[derive(Clone, Copy)]
+pub enum Entries {
+    /// Per component: its FMU, then its `.ssv` (the climb and the actuated loop).
+    PerComponent,
+    /// Every component's FMU, then every `.ssv` (the two regulator loops).
+    FmusFirst,
+}
+
 /// The SSP archive `out/ssp/<name>.ssp`: `SystemStructure.ssd`, then per component (instance,
-/// FMU, parameter bindings) its FMU under `resources/` and its `.ssv`.
+/// FMU, parameter bindings) its FMU under `resources/` and its `resources/<instance>.ssv`, in
+/// the order `entries` says. The one writer of every `.ssp` fmu-build makes.
 pub fn write_ssp_archive(
     out: &std::path::Path,
     name: &str,
     ssd: &str,
     components: &[(&str, &str, &[(&str, &str, String)])],
+    entries: Entries,
 ) -> R<std::path::PathBuf> {
     use std::io::Write as _;
     let dir = out.join("ssp");
     std::fs::create_dir_all(&dir)?;
     let path = dir.join(format!("{name}.ssp"));
+    let fmu = |fmu: &str| -> R<(String, Vec<u8>)> {
+        Ok((format!("resources/{fmu}.fmu"), std::fs::read(out.join(format!("{fmu}.fmu")))?))
+    };
+    let set = |inst: &str, params: &[(&str, &str, String)]| {
+        (format!("resources/{inst}.ssv"), ssv(inst, None, triples(params)).into_bytes())
+    };
+    let mut files = vec![("SystemStructure.ssd".to_string(), ssd.as_bytes().to_vec())];
+    match entries {
+        Entries::PerComponent => {
+            for (inst, f, params) in components {
+                files.push(fmu(f)?);
+                files.push(set(inst, params));
+            }
+        }
+        Entries::FmusFirst => {
+            for (_, f, _) in components {
+                files.push(fmu(f)?);
+            }
+            files.extend(components.iter().map(|(inst, _, params)| set(inst, params)));
+        }
+    }
     let mut z = zip::ZipWriter::new(std::fs::File::create(&path)?);
     let opts = zip::write::SimpleFileOptions::default().compression_method(zip::CompressionMethod::Deflated);
-    z.start_file("SystemStructure.ssd", opts)?;
-    z.write_all(ssd.as_bytes())?;
-    for (inst, fmu, params) in components {
-        z.start_file(format!("resources/{fmu}.fmu"), opts)?;
-        z.write_all(&std::fs::read(out.join(format!("{fmu}.fmu")))?)?;
-        z.start_file(format!("resources/{inst}.ssv"), opts)?;
-        z.write_all(ssv(inst, params).as_bytes())?;
+    for (file, bytes) in files {
+        z.start_file(file, opts)?;
+        z.write_all(&bytes)?;
     }
     z.finish()?;
     Ok(path)
