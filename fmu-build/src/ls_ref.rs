@@ -37,7 +37,7 @@ use waverider::sim::tracking::{Law, LqiController, OUTPUT_LIMITS};
 /// The folder of the layered standard inside the FMU.
 pub const DIR: &str = "extra/org.fmi-standard.fmi-ls-ref";
 /// The communication step of every experiment (the SSPs' and the cross-check's).
-const STEP: f64 = 0.005;
+pub const STEP: f64 = 0.005;
 /// The plant's constant, off-trim inputs of the cross-check experiment (phi, delta_e).
 const CROSS_CHECK_INPUT: (f64, f64) = (0.30, 0.58);
 /// The importer's solver tolerance (Model Exchange), the FMI Cross-Check's `RelTol`.
@@ -331,7 +331,7 @@ const MADE_BY_PLANT: &str = "waverider simulate --plant flexible --controller no
                              --duration <stopTime> --dv0 .. --dtheta0 (the parameter set's perturbation)";
 
 /// A parameter set besides `default.ssv`: file name, description, values.
-type ParameterSet = (&'static str, String, Vec<Param>);
+pub type ParameterSet = (&'static str, String, Vec<Param>);
 
 /// The experiments of FMU `id` and the parameter sets besides `default.ssv`.
 fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>, Vec<ParameterSet>)> {
@@ -515,9 +515,21 @@ struct Related {
 /// The files of FMU `id` (path in the archive, bytes): the manifest, what it names, and
 /// `documentation/fmi-ls-ref.html`. `xml` is the FMU's model description.
 pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec<u8>)>> {
-    let (platform, standard) = if fmi3 { ("x86_64-linux", Standard::Fmi3) } else { ("linux64", Standard::Fmi2) };
     let defaults = default_parameters(xml)?;
     let (exps, sets) = experiments(id, sh, &defaults)?;
+    assemble(id, &defaults, &exps, &sets, fmi3)
+}
+
+/// The files of FMU `id` from its default parameters, experiments and further parameter sets:
+/// the one writer of every FMU's FMI-LS-REF files (the container's too: `container.rs`).
+pub fn assemble(
+    id: &str,
+    defaults: &[Param],
+    exps: &[Experiment],
+    sets: &[ParameterSet],
+    fmi3: bool,
+) -> R<Vec<(String, Vec<u8>)>> {
+    let (platform, standard) = if fmi3 { ("x86_64-linux", Standard::Fmi3) } else { ("linux64", Standard::Fmi2) };
     let mut out: Vec<(String, Vec<u8>)> = vec![];
     let mut related: Vec<Related> = vec![];
     let mut put = |name: String, bytes: Vec<u8>| out.push((format!("{DIR}/{name}"), bytes));
@@ -525,7 +537,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
         |e: &Experiment| vec![(format!("experiment:{}", e.name), format!("a file of the experiment {}.csv", e.name))];
     let default_description =
         format!("{id}'s default parameters (every parameter's start value in modelDescription.xml)");
-    put("default.ssv".into(), ssv("default", &default_description, &defaults).into_bytes());
+    put("default.ssv".into(), ssv("default", &default_description, defaults).into_bytes());
     related.push(Related {
         ty: "application/x-ssp-parameter-set",
         source: "default.ssv".into(),
@@ -533,7 +545,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
         description: default_description,
         labels: vec![("variant:default".into(), "the FMU's start values".into())],
     });
-    for (file, description, params) in &sets {
+    for (file, description, params) in sets {
         put(file.to_string(), ssv(file.trim_end_matches(".ssv"), description, params).into_bytes());
         related.push(Related {
             ty: "application/x-ssp-parameter-set",
@@ -543,7 +555,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
             labels: vec![],
         });
     }
-    for e in &exps {
+    for e in exps {
         put(format!("{}.csv", e.name), e.file().into_bytes());
         related.push(Related {
             ty: "text/csv",
@@ -607,7 +619,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
         labels: vec![],
     });
     out.push((format!("{DIR}/fmi-ls-manifest.xml"), manifest(&related).into_bytes()));
-    out.push(("documentation/fmi-ls-ref.html".into(), html(id, &exps, &sets, fmi3).into_bytes()));
+    out.push(("documentation/fmi-ls-ref.html".into(), html(id, exps, sets, fmi3).into_bytes()));
     Ok(out)
 }
 

@@ -22,6 +22,7 @@
 //! Usage: `fmu-build [--lib target/release/libwaverider.so] [--out dist]` from the repository root.
 
 mod actuated;
+mod container;
 mod ls_ref;
 mod parts;
 mod ssd;
@@ -603,5 +604,6 @@ fn run() -> R<()> {
     println!("wrote {}", write_climb_osp(&out)?.display());
     println!("wrote {}", actuated::write_ssp(&out)?.display());
     println!("wrote {}", actuated::write_osp(&out)?.display());
+    println!("wrote {}", container::write(&out)?.display());
     Ok(())
 }

@@ -132,6 +132,11 @@ def plant_tolerance_is_the_measured_one(e, worst, host):
 def test_experiment_replays_in_fmpy_from_the_archive(fmu, name):
     e = experiment(fmu, name)
     assert e.keys["fmiType"] == "CoSimulation" and e.start == 0.0 and e.step == 0.005
+    # Every experiment (the container's too: one writer, fmu-build) has every key of the form,
+    # relativeTolerance the FMI Cross-Check's RelTol.
+    assert set(e.keys) - {"input"} == {"fmiType", "startTime", "stopTime", "stepSize", "relativeTolerance",
+                                       "parameterSet", "reference", "tolerance"}, e.keys
+    assert float(e.keys["relativeTolerance"]) == 1e-6
     assert len(e.reference) == round(e.stop / e.step) + 1
     worst = ls_ref.mismatch(ls_ref.replay_fmpy(fmu, e), e)
     assert worst.ratio <= 1.0, worst
@@ -169,6 +174,22 @@ def test_plant_references_are_waverider_simulate(tmp_path):
         assert len(cli) == len(e.reference)
         for c in ["time", *e.outputs]:
             assert np.array_equal(cli[c], e.reference[c]), (name, c)
+
+
+def test_container_reference_is_waverider_simulate(tmp_path):
+    """The container's reference (fmu-build) is `waverider simulate --controller flexible
+    --ordering jacobi --first-input trim` at its parameter set, to the last digit."""
+    (e,) = ls_ref.experiments(CONTAINER)
+    p = e.parameters
+    subprocess.run([str(EXE), "simulate", "--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi",
+                    "--first-input", "trim", "--mach", repr(p["mach0"]), "--altitude", repr(p["h0"]),
+                    "--dv0", repr(p["dv0"]), "--dalpha0", repr(p["dalpha0"]), "--step", repr(e.step),
+                    "--duration", repr(e.stop), "--csv", str(tmp_path / "out.csv"), "--json"],
+                   check=True, capture_output=True)
+    cli = read_csv(tmp_path / "out.csv")
+    assert len(cli) == len(e.reference) and set(e.outputs) == set(cli.dtype.names) - {"time"}
+    for c in ["time", *e.outputs]:
+        assert np.array_equal(cli[c], e.reference[c]), c
 
 
 @pytest.mark.parametrize("name,design", [("LqrRigid", "rigid"), ("LqrFlexible", "flexible")])
