@@ -114,8 +114,12 @@ def add_ls_ref(fmu: Path, parameters: dict[str, float]) -> None:
     if not ssv.is_file():
         raise SystemExit(f"make_container: {ssv} is missing; run fmu-build first (make fmus)")
     ns = {"ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues"}
-    written = {p.get("name"): float(p.find("ssv:Real", ns).get("value"))
-               for p in ElementTree.parse(ssv).getroot().iterfind("ssv:Parameters/ssv:Parameter", ns)}
+    written: dict[str, float] = {}
+    for p in ElementTree.parse(ssv).getroot().iterfind("ssv:Parameters/ssv:Parameter", ns):
+        real = p.find("ssv:Real", ns)
+        if real is None:
+            raise SystemExit(f"make_container: {ssv}: parameter {p.get('name')} is not a Real")
+        written[p.get("name", "")] = float(real.get("value", "nan"))
     if written != parameters:
         raise SystemExit(f"make_container: the container's parameters {parameters} are not those of {ssv}: {written}")
     index = ("<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>ClosedLoopLqrFlexible</title></head><body>\n"
