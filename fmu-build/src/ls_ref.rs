@@ -23,7 +23,8 @@
 use crate::parts::{R, attr, esc, plant_params};
 use std::fmt::Write as _;
 use waverider::analysis::lqi::IntegralWeights;
-use waverider::analysis::schedule::{Schedule, default_grid};
+use waverider::analysis::margins::default_schedule;
+use waverider::analysis::schedule::Schedule;
 use waverider::analysis::{Weights, design};
 use waverider::fmi::slave::Kind;
 use waverider::fmi::states::Standard;
@@ -36,7 +37,7 @@ use waverider::sim::tracking::{Law, LqiController, OUTPUT_LIMITS};
 /// The folder of the layered standard inside the FMU.
 pub const DIR: &str = "extra/org.fmi-standard.fmi-ls-ref";
 /// The communication step of every experiment (the SSPs' and the cross-check's).
-const STEP: f64 = 0.005;
+pub const STEP: f64 = 0.005;
 /// The plant's constant, off-trim inputs of the cross-check experiment (phi, delta_e).
 const CROSS_CHECK_INPUT: (f64, f64) = (0.30, 0.58);
 /// The importer's solver tolerance (Model Exchange), the FMI Cross-Check's `RelTol`.
@@ -178,17 +179,8 @@ fn lqr_reference(flexible: bool, input: &Table) -> R<Table> {
 
 /// LqiScheduled's Co-Simulation outputs: the limited u* of the law at the first reference, then
 /// [`LqiController::try_step`] at each row (state, v_ref, h_ref) over the step.
-fn lqi_reference(input: &Table) -> R<Table> {
-    let (machs, alts) = default_grid();
-    let schedule = Schedule::design(
-        &Vehicle::new(Params::default())?,
-        &machs,
-        &alts,
-        &Weights::default(),
-        &IntegralWeights::default(),
-        &OUTPUT_LIMITS,
-    )?;
-    let mut c = LqiController::new(Law::Scheduled(Box::new(schedule)), OUTPUT_LIMITS)?;
+fn lqi_reference(schedule: &Schedule, input: &Table) -> R<Table> {
+    let mut c = LqiController::new(Law::Scheduled(Box::new(schedule.clone())), OUTPUT_LIMITS)?;
     let first = &input.rows[0];
     let mut us = vec![limited(c.law_at(first[12], first[13])?.2)];
     for row in &input.rows[..input.rows.len() - 1] {
@@ -305,41 +297,41 @@ pub fn default_parameters(xml: &str) -> R<Vec<Param>> {
     Ok(out)
 }
 
+/// A parameter set of FMI-LS-REF ([`crate::parts::ssv`], with its description).
 fn ssv(name: &str, description: &str, params: &[Param]) -> String {
-    let mut x = format!(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet xmlns:ssv=\"http://ssp-standard.org/SSP1/SystemStructureParameterValues\" \
-         version=\"1.0\" name=\"{name}\" description=\"{}\">\n  <ssv:Parameters>\n",
-        esc(description)
-    );
-    for p in params {
-        let _ = writeln!(
-            x,
-            "    <ssv:Parameter name=\"{}\"><ssv:{} value=\"{}\"/></ssv:Parameter>",
-            p.name,
-            p.ty,
-            esc(&p.value)
-        );
-    }
-    x.push_str("  </ssv:Parameters>\n</ssv:ParameterSet>\n");
-    x
+    crate::parts::ssv(name, Some(description), params.iter().map(|p| (p.name.as_str(), p.ty, p.value.as_str())))
 }
 
-/// The plant's open-loop input of the cross-check, and its reference (the controllers' input).
+/// What several FMUs' files share: the plant's open-loop input of the cross-check and its
+/// reference (the controllers' input), the trim input, and the flexible design's gain schedule on
+/// the default grid ([`default_schedule`]: LqiScheduled's defaults), designed once for
+/// LqiScheduled's reference and its documentation's table.
 pub struct Shared {
     cross_check: Table,
     trim: Input,
+    pub schedule: Schedule,
 }
 
 pub fn shared() -> R<Shared> {
     let (p, d) = CROSS_CHECK_INPUT;
-    Ok(Shared { cross_check: native_open_loop(Input::new(p, d), [0.0; 5], 1.0)?, trim: trim_input()? })
+    Ok(Shared {
+        cross_check: native_open_loop(Input::new(p, d), [0.0; 5], 1.0)?,
+        trim: trim_input()?,
+        schedule: default_design(Params::default())?,
+    })
+}
+
+/// The LQI gain schedule of the design model `p` on the default grid with the default weights
+/// and limits (LqiScheduled's defaults).
+pub fn default_design(p: Params) -> R<Schedule> {
+    Ok(default_schedule(&Vehicle::new(p)?, &Weights::default(), &IntegralWeights::default(), &OUTPUT_LIMITS)?)
 }
 
 const MADE_BY_PLANT: &str = "waverider simulate --plant flexible --controller none --inputs <name>_in.csv --step 0.005 \
                              --duration <stopTime> --dv0 .. --dtheta0 (the parameter set's perturbation)";
 
 /// A parameter set besides `default.ssv`: file name, description, values.
-type ParameterSet = (&'static str, String, Vec<Param>);
+pub type ParameterSet = (&'static str, String, Vec<Param>);
 
 /// The experiments of FMU `id` and the parameter sets besides `default.ssv`.
 fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>, Vec<ParameterSet>)> {
@@ -425,7 +417,7 @@ fn experiments(id: &str, sh: &Shared, defaults: &[Param]) -> R<(Vec<Experiment>,
                 parameter_set: "default.ssv",
                 stop: 1.0,
                 tolerance: 1e-9,
-                reference: lqi_reference(&input)?,
+                reference: lqi_reference(&sh.schedule, &input)?,
                 input: Some(input),
                 made_by: "waverider::analysis::schedule::Schedule::design on the default grid and weights, then \
                           LqiController::try_step on each recorded row (fmu-build, fmu-build/src/ls_ref.rs)",
@@ -523,9 +515,21 @@ struct Related {
 /// The files of FMU `id` (path in the archive, bytes): the manifest, what it names, and
 /// `documentation/fmi-ls-ref.html`. `xml` is the FMU's model description.
 pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec<u8>)>> {
-    let (platform, standard) = if fmi3 { ("x86_64-linux", Standard::Fmi3) } else { ("linux64", Standard::Fmi2) };
     let defaults = default_parameters(xml)?;
     let (exps, sets) = experiments(id, sh, &defaults)?;
+    assemble(id, &defaults, &exps, &sets, fmi3)
+}
+
+/// The files of FMU `id` from its default parameters, experiments and further parameter sets:
+/// the one writer of every FMU's FMI-LS-REF files (the container's too: `container.rs`).
+pub fn assemble(
+    id: &str,
+    defaults: &[Param],
+    exps: &[Experiment],
+    sets: &[ParameterSet],
+    fmi3: bool,
+) -> R<Vec<(String, Vec<u8>)>> {
+    let (platform, standard) = if fmi3 { ("x86_64-linux", Standard::Fmi3) } else { ("linux64", Standard::Fmi2) };
     let mut out: Vec<(String, Vec<u8>)> = vec![];
     let mut related: Vec<Related> = vec![];
     let mut put = |name: String, bytes: Vec<u8>| out.push((format!("{DIR}/{name}"), bytes));
@@ -533,7 +537,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
         |e: &Experiment| vec![(format!("experiment:{}", e.name), format!("a file of the experiment {}.csv", e.name))];
     let default_description =
         format!("{id}'s default parameters (every parameter's start value in modelDescription.xml)");
-    put("default.ssv".into(), ssv("default", &default_description, &defaults).into_bytes());
+    put("default.ssv".into(), ssv("default", &default_description, defaults).into_bytes());
     related.push(Related {
         ty: "application/x-ssp-parameter-set",
         source: "default.ssv".into(),
@@ -541,7 +545,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
         description: default_description,
         labels: vec![("variant:default".into(), "the FMU's start values".into())],
     });
-    for (file, description, params) in &sets {
+    for (file, description, params) in sets {
         put(file.to_string(), ssv(file.trim_end_matches(".ssv"), description, params).into_bytes());
         related.push(Related {
             ty: "application/x-ssp-parameter-set",
@@ -551,7 +555,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
             labels: vec![],
         });
     }
-    for e in &exps {
+    for e in exps {
         put(format!("{}.csv", e.name), e.file().into_bytes());
         related.push(Related {
             ty: "text/csv",
@@ -615,7 +619,7 @@ pub fn files(id: &str, xml: &str, fmi3: bool, sh: &Shared) -> R<Vec<(String, Vec
         labels: vec![],
     });
     out.push((format!("{DIR}/fmi-ls-manifest.xml"), manifest(&related).into_bytes()));
-    out.push(("documentation/fmi-ls-ref.html".into(), html(id, &exps, &sets, fmi3).into_bytes()));
+    out.push(("documentation/fmi-ls-ref.html".into(), html(id, exps, sets, fmi3).into_bytes()));
     Ok(out)
 }
 
