@@ -47,6 +47,8 @@ __all__ = [
     "simulate",
     "validate_run",
     "envelope",
+    "margins",
+    "lpv",
     "ENVELOPE_COLUMNS",
     "ModelError",
     "NoTrimError",

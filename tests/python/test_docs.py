@@ -18,6 +18,7 @@ root. An unmarked block of any other language fails the test. Fences are found a
 them: backticks or tildes, indented (in a list) or not (tests/python/docblocks.py); anchors are
 the ids Python-Markdown's toc extension gives the headings, configured as mkdocs.yml configures it.
 """
+import inspect
 import json
 import os
 import pathlib
@@ -311,6 +312,27 @@ def test_the_link_check_reports_a_broken_anchor(tmp_path):
                    "page.md: other.md#twice_2: no heading with that anchor"], bad
 
 
+def not_exported(package) -> "list[str]":
+    """The functions and classes of the package `waverider` (defined in it or one of its modules,
+    `waverider.margins` from `waverider.robustness` say) bound at its top level under a public
+    name but missing from its `__all__`."""
+    return sorted(n for n, obj in vars(package).items()
+                  if not n.startswith("_")
+                  and (inspect.isclass(obj) or inspect.isfunction(obj) or inspect.isbuiltin(obj))
+                  and str(getattr(obj, "__module__", "")).startswith("waverider") and n not in package.__all__)
+
+
+def test_the_export_checks_catch_a_missing_name():
+    """Negative control of the book's test: a function bound at the top level but left out of
+    `__all__` is reported (a module, a private name and one in `__all__` are not)."""
+    import types
+    import waverider
+    fake = types.ModuleType("waverider")
+    fake.__all__ = ["simulate"]
+    fake.simulate, fake.margins, fake._private, fake.json = waverider.simulate, waverider.margins, waverider.lpv, json
+    assert not_exported(fake) == ["margins"]
+
+
 def test_the_book_builds_without_warnings(tmp_path):
     """`mkdocs build --strict` (the book of `make docs` without the cargo doc step, whose
     absence the hook answers with one page): no warning, every page of docs/ in the nav."""
@@ -322,13 +344,15 @@ def test_the_book_builds_without_warnings(tmp_path):
         assert (tmp_path / "site" / page).is_file(), page
     ids = set(re.findall(r'id="([^"]+)"', (tmp_path / "site" / "api" / "python.html").read_text()))
     import waverider
-    shown = {i.rsplit(".", 1)[-1] for i in ids if i.startswith("waverider.")}
-    assert [n for n in waverider.__all__ if n not in shown] == [], "waverider.__all__ not in the reference"
+    assert not_exported(waverider) == [], "public names of waverider missing from waverider.__all__"
+    # each under its own top-level id (mkdocstrings shows the names of `__all__` as members of
+    # `::: waverider`; `waverider.robustness.margins` alone would not be the name a user imports)
+    assert [n for n in waverider.__all__ if f"waverider.{n}" not in ids] == [], "waverider.__all__ not in the reference"
     vehicle = {"trim", "linearize", "lqr", "rhs", "rhs_batch", "outputs", "intermediates", "modes", "statespace"}
     assert {f"waverider._native.Vehicle.{m}" for m in vehicle - {"modes", "statespace"}} <= ids
     assert {"waverider.Vehicle.modes", "waverider.Vehicle.statespace", "waverider._native.Trim.x",
             "waverider._native.Lqr.K", "waverider.robustness.margins", "waverider.robustness.lpv",
-            "waverider.ls_ref", "waverider.fmu", "waverider.campaign"} <= ids
+            "waverider.margins", "waverider.lpv", "waverider.ls_ref", "waverider.fmu", "waverider.campaign"} <= ids
 
 
 def test_the_native_stubs_carry_the_runtime_docstrings():
