@@ -77,6 +77,9 @@ SEPARATE_BENCHES = {
 }
 #: The keys a results file must have (`collect` writes them); an older file without them is refused.
 REQUIRED = ("command", "since_utc", "criterion_declared", "collected_utc", "commit", "machine", "criterion", "python")
+#: The keys a SEPARATE_BENCHES file must have: its table says when and at which commit it was
+#: measured (it is taken whatever its date), so a file without them is refused, not shown as "?".
+SEPARATE_REQUIRED = ("utc", "commit")
 
 
 BENCH_SOURCES = ROOT / "benches"
@@ -154,6 +157,19 @@ def python_results(folder: pathlib.Path, since: str = "") -> dict:
     return {name: {"file": f.name, "results": json.loads(f.read_text())} for name, (_, f) in sorted(newest.items())}
 
 
+def separate_problems(python: dict) -> "list[str]":
+    """The SEPARATE_BENCHES entries of `python` (a results file's "python") without their `utc` or
+    `commit`, as messages naming the file and what it lacks."""
+    bad = []
+    for name in SEPARATE_BENCHES:
+        if name in python:
+            absent = [k for k in SEPARATE_REQUIRED if not python[name]["results"].get(k)]
+            if absent:
+                bad.append(f"{python[name]['file']}: no {', '.join(absent)} (the table of {name} says when and at "
+                           f"which commit it was measured); rerun `{SEPARATE_BENCHES[name]}`")
+    return bad
+
+
 def collect(a: argparse.Namespace) -> int:
     dirs = [pathlib.Path(d) for d in (a.criterion or [ROOT / "target" / "criterion"])]
     if a.since and not re.fullmatch(r"\d{8}T\d{6}Z", a.since):
@@ -170,6 +186,9 @@ def collect(a: argparse.Namespace) -> int:
         "criterion": criterion(dirs, a.since or ""),
         "python": python_results(a.python_results, a.since or ""),
     }
+    bad = separate_problems(data["python"])
+    if bad:
+        raise SystemExit(f"{a.out} not written: " + "; ".join(bad))
     a.out.write_text(json.dumps(data, indent=1) + "\n")
     missing = [k for k in data["criterion_declared"] if k not in data["criterion"]]
     absent = [n for n in PYTHON_BENCHES if n not in data["python"]]
@@ -189,6 +208,9 @@ def load(path: pathlib.Path) -> dict:
     if absent:
         raise SystemExit(f"{path}: not a results file of `bench_report.py collect` (no {', '.join(absent)}); "
                          f"run `make bench` to write one")
+    bad = separate_problems(data["python"])
+    if bad:
+        raise SystemExit(f"{path}: incomplete: " + "; ".join(bad))
     return data
 
 
@@ -245,7 +267,7 @@ def render(data: dict) -> str:
     for name, entry in list(regular.items()) + list(separate.items()):
         r = entry["results"]
         if name in SEPARATE_BENCHES:
-            lines += ["", f"Not part of `make bench`, measured {r.get('utc', '?')} at commit `{str(r.get('commit', '?'))[:12]}`:"]
+            lines += ["", f"Not part of `make bench`, measured {r['utc']} at commit `{r['commit'][:12]}`:"]
         lines += ["", f"**{name}** (`{r.get('command', PYTHON_BENCHES.get(name, name))}`, file `{entry['file']}`):", "",
                   "| figure | value |", "|---|---|"]
         for k, v in flatten(r):

@@ -482,8 +482,10 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     estimate(crit, "stale", 10.0, old)
     res.mkdir()
     for name, val in [("bench_python-20300101T000000Z", 1.0), ("bench_python-20300102T000000Z", 2.0),
-                      ("bench_lpv-20200101T000000Z", 3.0), ("bench_campaign_large-20200101T000000Z", 4.0)]:
+                      ("bench_lpv-20200101T000000Z", 3.0)]:
         (res / f"{name}.json").write_text(json.dumps({"command": "x", "figures": {"f": val}}))
+    stamped = {"command": "x", "utc": "2020-01-01T00:00:00Z", "commit": "0123456789abcdef", "figures": {"f": 4.0}}
+    (res / "bench_campaign_large-20200101T000000Z.json").write_text(json.dumps(stamped))
     out = tmp_path / "bench.json"
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--criterion", str(crit),
                         "--since", "20290101T000000Z", "--sources", str(srcs), "--python-results", str(res),
@@ -506,7 +508,25 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     assert "| grp/inner | `grp/inner` | 2.5 ms | 2.25 ms .. 2.75 ms |" in text
     assert "| `figures.f` | 2 |" in text
     assert "Not in this results file (rerun `make bench`): `stale`." in text
-    assert "Not part of `make bench`, measured ?" in text and text.index("**bench_python**") < text.index("**bench_campaign_large**")
+    assert "Not part of `make bench`, measured 2020-01-01T00:00:00Z at commit `0123456789ab`:" in text
+    assert text.index("**bench_python**") < text.index("**bench_campaign_large**")
+    # a large campaign's file without its date or commit is refused (by collect, and in a results file)
+    unstamped = {k: v for k, v in stamped.items() if k != "commit"}
+    (res / "bench_campaign_large-20200101T000000Z.json").write_text(json.dumps(unstamped))
+    out.unlink()
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--criterion", str(crit),
+                        "--since", "20290101T000000Z", "--sources", str(srcs), "--python-results", str(res),
+                        "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode != 0 and not out.exists(), r.stderr
+    assert "bench_campaign_large-20200101T000000Z.json: no commit" in r.stderr, r.stderr
+    undated = json.loads(json.dumps(data))
+    del undated["python"]["bench_campaign_large"]["results"]["utc"]
+    (tmp_path / "undated.json").write_text(json.dumps(undated))
+    refused = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "check", "--results",
+                              str(tmp_path / "undated.json")], capture_output=True, text=True)
+    assert refused.returncode != 0 and "undated.json: incomplete: bench_campaign_large-20200101T000000Z.json: no utc" \
+        in refused.stderr, refused.stderr
+    assert "rerun `make bench-campaign-large" in refused.stderr
     older = dict(data)
     del older["since_utc"], older["criterion_declared"]
     (tmp_path / "older.json").write_text(json.dumps(older))
