@@ -58,8 +58,9 @@ type C64 = Complex<f64>;
 
 /// The default sampling step of the sampled-data loop \[s\] (`margins --step`, Python's
 /// `margins(step=...)`, `envelope --margins`, the paper's section): 5 ms, the step the FMUs'
-/// closed loops are flown at (the run settings' default communication step).
-pub const DEFAULT_STEP: f64 = 0.005;
+/// closed loops are flown at: the run settings' default communication step itself
+/// ([`crate::settings::ranges::STEP_DEFAULT`], which `SimConfig::default()` takes too).
+pub const DEFAULT_STEP: f64 = crate::settings::ranges::STEP_DEFAULT;
 
 /// Lowest frequency of the grid [rad/s].
 pub const W_MIN: f64 = 1e-4;

@@ -16,6 +16,9 @@ pub const MACH_MIN: f64 = 1.0;
 pub const ALTITUDE: RangeInclusive<f64> = 0.0..=ALTITUDE_MAX;
 /// The integrator tolerance range (relative to the per-state scale), see the module doc.
 pub const TOLERANCE: RangeInclusive<f64> = 1e-14..=1e-3;
+/// The default communication step \[s\] (`--step`, `SimConfig::default().step`), also the margins'
+/// default sampling step (`analysis::margins::DEFAULT_STEP`): the one definition of the 5 ms.
+pub const STEP_DEFAULT: f64 = 0.005;
 /// The largest communication step \[s\]: a tenth of the verdict's window.
 pub const STEP_MAX: f64 = VerdictRule::for_reference(Reference::Trim).window / 10.0;
 /// The longest sampling step of the margins' sampled-data loop \[s\] (`margins --step`).

@@ -45,6 +45,7 @@ fn listed_defaults_are_the_defaults() {
     let grid = |a: Arg| parse_range(SIMULATE_SETTINGS.iter().find(|s| s.arg == a).unwrap().default).unwrap();
     assert_eq!((grid(Arg::GridMach), grid(Arg::GridAltitude)), (dm, dh));
     assert_eq!(ALTITUDE_MAX, 85999.0, "the table's and messages' 85999");
+    assert_eq!(crate::analysis::margins::DEFAULT_STEP, cfg.step, "the margins' default step is the run's");
 }
 
 #[test]

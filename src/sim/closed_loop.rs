@@ -128,7 +128,7 @@ pub const OUTPUT_LIMITS: [f64; 4] = [0.0, 2.0, -0.5, 1.2];
 impl Default for SimConfig {
     fn default() -> Self {
         SimConfig {
-            step: 0.005,
+            step: crate::settings::ranges::STEP_DEFAULT,
             duration: 30.0,
             ordering: Ordering::GaussSeidel,
             integrator: IntegratorSettings::default(),
