@@ -13,11 +13,13 @@ macro_rules! book {
          Documentation: the book in docs/ (make docs: target/book/index.html)"
     };
 }
-/// --mach and --altitude for the commands at one flight condition.
-macro_rules! point {
-    () => {
-        "Flight condition: --mach M (default 8) and --altitude H [m] (default 26000), numbers.\n"
-    };
+/// The after-help of a command at one flight condition: --mach and --altitude with the design
+/// point (`sim::start::DESIGN_MACH`, `DESIGN_ALTITUDE`) as the default, then `more` and the book.
+fn point_help(more: &str) -> String {
+    format!(
+        "Flight condition: --mach M (default {DESIGN_MACH}) and --altitude H [m] (default {DESIGN_ALTITUDE}), numbers.\n{more}{}",
+        book!()
+    )
 }
 /// --mach and --altitude for the commands over a grid (the defaults: `analysis::envelope::ENVELOPE_GRID`).
 fn grid_help() -> String {
@@ -60,19 +62,19 @@ pub(crate) enum Command {
     #[command(after_help = concat!("Flight condition: --mach and --altitude are refused (the state --x holds v and h).\n", book!()))]
     Eval(crate::eval::EvalArgs),
     /// Trim state and inputs at the flight condition
-    #[command(after_help = concat!(point!(), book!()))]
+    #[command(after_help = point_help(""))]
     Trim,
     /// A and B about the trim: (S-10.2) central differences, or --exact dual numbers
-    #[command(after_help = concat!(point!(), book!()))]
+    #[command(after_help = point_help(""))]
     Linearize(crate::linearize::LinearizeArgs),
     /// Open-loop eigenvalues with damping, natural frequency and mode name
-    #[command(after_help = concat!(point!(), book!()))]
+    #[command(after_help = point_help(""))]
     Modes(crate::modes::ModesArgs),
     /// LQR (or --integral LQI) gain, u = u* + K (x - x*), and closed-loop eigenvalues
-    #[command(after_help = concat!(point!(), weights!(), book!()))]
+    #[command(after_help = point_help(weights!()))]
     Lqr(crate::lqr::LqrArgs),
     /// Native sampled-data closed loop (MODEL.md S-10.5)
-    #[command(after_help = concat!(point!(), weights!(), book!()))]
+    #[command(after_help = point_help(weights!()))]
     Simulate(Box<crate::simulate::SimArgs>),
     /// The nominal and tracking scenarios and the verdict rule, for loops flown elsewhere
     #[command(after_help = concat!("Flight condition: --mach and --altitude do not apply (the scenarios' own).\n", book!()))]
@@ -87,7 +89,7 @@ pub(crate) enum Command {
     #[command(after_help = grid_help())]
     Lpv(crate::lpv::LpvArgs),
     /// Stability margins at the plant input (loop-at-a-time, disk, delay)
-    #[command(after_help = concat!(point!(), book!()))]
+    #[command(after_help = point_help(""))]
     Margins(crate::margins::MarginsArgs),
     /// The paper's Tables 1-5 and Figs. 5-9 beside the model's, as a Markdown report
     #[command(after_help = concat!("Flight condition: --mach and --altitude do not apply (the paper's points).\n", book!()))]
@@ -120,14 +122,18 @@ pub(crate) fn resolve_flight_condition(cli: &mut Cli) -> Result<(), String> {
 /// The help line of --mach and of --altitude in the subcommand `name`'s own help: the flags are
 /// global (one definition in [`Common`], read by [`resolve_flight_condition`]), but what they take
 /// differs: a number, a grid (envelope, lpv), or nothing.
-fn condition_help(name: &str) -> (&'static str, &'static str) {
+/// The defaults are the constants' (the envelope's grid, the design point), so the help cannot drift.
+fn condition_help(name: &str) -> (String, String) {
+    use waverider::analysis::envelope::envelope_grid_text as grid;
+    let both = |text: &str| (text.to_string(), text.to_string());
     match name {
-        "envelope" | "lpv" => {
-            ("Mach grid A:B:STEP (default 6:10:0.25)", "Altitude grid A:B:STEP [m] (default 20000:34000:500)")
-        }
-        "eval" => ("Refused here: the state --x holds v and h", "Refused here: the state --x holds v and h"),
-        "scenario" | "verdict" | "paper" => ("Does not apply to this command", "Does not apply to this command"),
-        _ => ("Mach number (default 8)", "Altitude [m] (default 26000)"),
+        "envelope" | "lpv" => (
+            format!("Mach grid A:B:STEP (default {})", grid(0)),
+            format!("Altitude grid A:B:STEP [m] (default {})", grid(1)),
+        ),
+        "eval" => both("Refused here: the state --x holds v and h"),
+        "scenario" | "verdict" | "paper" => both("Does not apply to this command"),
+        _ => (format!("Mach number (default {DESIGN_MACH})"), format!("Altitude [m] (default {DESIGN_ALTITUDE})")),
     }
 }
 

@@ -5,16 +5,19 @@
 
 use clap::{Args, ValueEnum};
 use waverider::model::{Params, Vehicle};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::settings::ScenarioError;
 use waverider::settings::{self as settings, ControllerKind, Purpose, RunSettings, Validated};
 
 #[derive(Args, Clone)]
 pub(crate) struct Common {
-    /// Mach number (default 8); a grid A:B:STEP for envelope, lpv
-    #[arg(long = "mach", global = true, allow_hyphen_values = true, value_name = "M")]
+    // the help: the design point from its constant (a doc comment would be a literal)
+    #[arg(long = "mach", global = true, allow_hyphen_values = true, value_name = "M",
+          help = format!("Mach number (default {DESIGN_MACH}); a grid A:B:STEP for envelope, lpv"))]
     pub(crate) mach_arg: Option<String>,
-    /// Altitude [m] (default 26000); a grid for envelope, lpv
-    #[arg(long = "altitude", global = true, allow_hyphen_values = true, value_name = "H")]
+    // the help: as --mach
+    #[arg(long = "altitude", global = true, allow_hyphen_values = true, value_name = "H",
+          help = format!("Altitude [m] (default {DESIGN_ALTITUDE}); a grid for envelope, lpv"))]
     pub(crate) altitude_arg: Option<String>,
     /// --mach as a number (every command but `envelope`).
     #[arg(skip)]
