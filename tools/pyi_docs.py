@@ -10,11 +10,18 @@ The one text of each docstring is the Rust `///` comment of its #[pyfunction], #
 tool puts that text into the stub (replacing the one there), and tests/python/test_docs.py checks
 that the two are equal, so they cannot drift. Run it after changing a docstring in Rust and
 rebuilding the module (`make python-package`).
+
+`--check` also walks the native module itself: a member of it (a function, class or constant, the
+`_`-prefixed helpers the package calls included) or a public member of one of its classes (a
+`Vehicle` method, a `Trim` getter) that the stub does not declare is reported, and so is a stub
+item the module does not have; the stub has to be edited by hand for those (this tool only
+rewrites docstrings).
 """
 import ast
 import inspect
 import pathlib
 import sys
+import types
 from typing import Any, Iterator, Optional
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
@@ -30,6 +37,49 @@ def stub_items(tree: ast.Module) -> "Iterator[tuple[str, ast.AST]]":
                 for sub in node.body:
                     if isinstance(sub, ast.FunctionDef):
                         yield f"{node.name}.{sub.name}", sub
+
+
+def stub_names(tree: ast.Module) -> "set[str]":
+    """The dotted names the stub declares: its classes, functions and methods, and the names it
+    assigns or annotates at the top level (``DEFAULTS: dict``) or in a class body."""
+    names = {dotted for dotted, _ in stub_items(tree)}
+
+    def assigned(body: "list[ast.stmt]", prefix: str) -> None:
+        for node in body:
+            targets = [node.target] if isinstance(node, ast.AnnAssign) else getattr(node, "targets", [])
+            if isinstance(node, (ast.AnnAssign, ast.Assign)):
+                names.update(prefix + t.id for t in targets if isinstance(t, ast.Name))
+            if isinstance(node, ast.ClassDef) and not prefix:
+                assigned(node.body, node.name + ".")
+    assigned(tree.body, "")
+    return names
+
+
+def missing(text: str, module: Any) -> "list[str]":
+    """What the stub and the module do not share: each member of the module (every name but the
+    dunders and imported modules) and each public member of its classes that the stub lacks, and
+    each class, function or method of the stub that the module lacks."""
+    have = stub_names(ast.parse(text))
+    runtime = set()
+    for name, obj in vars(module).items():
+        if name.startswith("__") or isinstance(obj, types.ModuleType):
+            continue
+        runtime.add(name)
+        if isinstance(obj, type):
+            runtime.update(f"{name}.{m}" for m in vars(obj) if not m.startswith("_"))
+    bad = [f"{n}: in the native module, missing from the stub" for n in sorted(runtime - have)]
+    # the stub's classes, functions and methods (not its type aliases, `FloatArray`)
+    bad += [f"{n}: in the stub, not in the native module" for n, _ in stub_items(ast.parse(text)) if not _found(module, n)]
+    return bad
+
+
+def _found(module: Any, dotted: str) -> bool:
+    obj = module
+    for part in dotted.split("."):
+        if not hasattr(obj, part):
+            return False
+        obj = getattr(obj, part)
+    return True
 
 
 def runtime_doc(module: Any, dotted: str) -> Optional[str]:
@@ -98,8 +148,8 @@ def main() -> int:
     from waverider import _native
     text = STUB.read_text()
     if "--check" in sys.argv[1:]:
-        bad = mismatches(text, _native)
-        print("\n".join(bad) or f"{STUB}: every docstring is the runtime's")
+        bad = missing(text, _native) + mismatches(text, _native)
+        print("\n".join(bad) or f"{STUB}: every member of the module is in it, each docstring the runtime's")
         return 1 if bad else 0
     STUB.write_text(rewrite(text, _native))
     bad = mismatches(STUB.read_text(), _native)

@@ -358,7 +358,8 @@ def test_the_book_builds_without_warnings(tmp_path):
 def test_the_native_stubs_carry_the_runtime_docstrings():
     """python/waverider/_native.pyi's docstrings (what the Python reference shows) are the native
     module's own `__doc__`, item by item (tools/pyi_docs.py copies them); an item of the stub with a
-    differing or missing docstring fails, and so does a changed stub."""
+    differing or missing docstring fails, and so does a changed stub; a member of the module (or a
+    public member of one of its classes) missing from the stub fails too."""
     sys.path.insert(0, str(ROOT / "tools"))
     try:
         import pyi_docs
@@ -372,6 +373,22 @@ def test_the_native_stubs_carry_the_runtime_docstrings():
     assert {"Vehicle.trim", "Vehicle.rhs_batch", "Trim.x", "Lqr.K", "ModelError", "validate_run"} <= set(names)
     changed = text.replace('"""Flight Mach number."""', '"""Flight Mach number (stale)."""')
     assert changed != text and pyi_docs.mismatches(changed, _native) == ["Trim.mach: the stub's docstring differs from the runtime __doc__"]
+    # every member of the module (and of its classes) is in the stub: the module itself is walked
+    assert pyi_docs.missing(text, _native) == []
+    tree = __import__("ast").parse(text)
+    lines = text.split("\n")
+    nodes = dict(pyi_docs.stub_items(tree))
+    cut = [nodes["validate_run"], nodes["Vehicle.lqr"]] + [n for n in tree.body if getattr(n, "target", None)
+                                                         and getattr(n.target, "id", "") == "DEFAULTS"]
+    for node in sorted(cut, key=lambda n: n.lineno, reverse=True):
+        first = min([node.lineno] + [d.lineno for d in getattr(node, "decorator_list", [])])
+        del lines[first - 1:node.end_lineno]
+    lacking = "\n".join(lines) + "\ndef gone() -> None: ...\n"
+    assert pyi_docs.missing(lacking, _native) == [
+        "DEFAULTS: in the native module, missing from the stub",
+        "Vehicle.lqr: in the native module, missing from the stub",
+        "validate_run: in the native module, missing from the stub",
+        "gone: in the stub, not in the native module"]
 
 
 def test_performance_tables_equal_their_results_file(tmp_path):
