@@ -162,7 +162,12 @@ def test_fmpy_ssp_runner_actuated_loop_equals_the_native_loop(tmp_path, delay):
         params.parameters.append(Parameter(name="actuators.input_delay", type="Real", value=str(delay)))
     r = simulate_ssp(str(ACT_SSP), stop_time=10.0, step_size=H, parameter_set=params)
     x = np.column_stack([r[f"plant.{n}"] for n in fmu_loop.STATES])
-    assert len(r) >= 2000  # fmpy's accumulated time: 2000 steps, or one past 10 s (test_cosim.py)
+    # fmpy's runner steps and appends a row while its time, accumulated as time += H from 0, is below
+    # the stop time: in floating point 0.005 summed 2000 times is 10.000000000000163, not below 10,
+    # so exactly 2000 rows, the last stamped ~9.995 whose next time is >= 10 (the 30 s loop's 6000
+    # sums end below 30, hence its 6001 rows: test_cosim.py).
+    assert len(r) == 2000, len(r)
+    assert abs(r["time"][-1] - (10.0 - H)) < 1e-9 and r["time"][-1] + H >= 10.0
     args = ("--plant", "flexible", "--controller", "flexible", "--ordering", "jacobi", "--duration", "10",
             "--actuator", f"input_delay={delay}")
     ref = native(tmp_path, *args, "--first-input", "zero")
