@@ -44,12 +44,15 @@ use std::collections::{BTreeSet, HashMap, HashSet};
 /// only through its states' InitialUnknowns (the plant's, in its InitialUnknowns section).
 pub const THROUGH_STATES: &str = "build_deps: the outputs read the parameters through the states";
 
+/// One ModelStructure section's unknowns: (index, dependencies; None: the attribute is left out).
+type Unknowns = Vec<(usize, Option<Vec<usize>>)>;
+
 /// `text` (an FMI 2.0 description) with every InitialUnknown's `dependencies` filled in.
 pub fn with_initial_dependencies(text: &str) -> String {
     let mut causality: Vec<String> = Vec::new();
     let mut states: HashSet<usize> = HashSet::new();
     // section -> index -> dependencies (None: the attribute is left out)
-    let mut structure: HashMap<String, Vec<(usize, Option<Vec<usize>>)>> = HashMap::new();
+    let mut structure: HashMap<String, Unknowns> = HashMap::new();
     let mut section = String::new();
     let mut reader = Reader::from_str(text);
     loop {

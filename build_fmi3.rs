@@ -403,7 +403,7 @@ pub fn render_text(path: &Path, text: &str) -> (String, Vec<Var3>) {
         }
         write!(xml, "\n  providesAdjointDerivatives=\"{directional}\"\n  {extra}/>\n").unwrap();
     }
-    xml.push_str(section(&text, "UnitDefinitions"));
+    xml.push_str(section(text, "UnitDefinitions"));
     xml.push('\n');
     let enums: Vec<_> = scalars.iter().filter_map(|s| enumeration_of(s.name())).collect();
     if !enums.is_empty() {
@@ -417,9 +417,9 @@ pub fn render_text(path: &Path, text: &str) -> (String, Vec<Var3>) {
         }
         xml.push_str("</TypeDefinitions>\n");
     }
-    xml.push_str(&section(&text, "LogCategories").replace("every fmi2 call", "every FMI call"));
+    xml.push_str(&section(text, "LogCategories").replace("every fmi2 call", "every FMI call"));
     xml.push('\n');
-    xml.push_str(section(&text, "DefaultExperiment"));
+    xml.push_str(section(text, "DefaultExperiment"));
     xml.push_str("\n<ModelVariables>\n");
     xml.push_str(&xml_vars);
     xml.push_str("</ModelVariables>\n");

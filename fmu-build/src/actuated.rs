@@ -13,10 +13,12 @@ pub const NAME: &str = "closed-loop-lqr-flexible-actuated";
 const DESCRIPTION: &str = "HypersonicVehicle (flexible, Ma 8 / 26 km, dv0 = +10 m/s, dalpha0 = +0.01 rad) in closed loop with LqrFlexible through the Actuators (servo, fuel valve, input delay; defaults)";
 
 type Binding = (&'static str, &'static str, String);
+/// (instance, FMU, outputs, inputs, bindings).
+type Component = (&'static str, &'static str, Vec<&'static str>, Vec<&'static str>, Vec<Binding>);
 type R<T> = Result<T, Box<dyn std::error::Error>>;
 
-/// (instance, FMU, outputs, inputs, bindings).
-fn components() -> Vec<(&'static str, &'static str, Vec<&'static str>, Vec<&'static str>, Vec<Binding>)> {
+/// The three components (see [`Component`]).
+fn components() -> Vec<Component> {
     let act: Vec<Binding> =
         ACTUATOR_NAMES.iter().zip(Actuators::default().values()).map(|(n, v)| (*n, "Real", format!("{v:?}"))).collect();
     vec![

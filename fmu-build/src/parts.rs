@@ -86,13 +86,16 @@ pub fn ssd_tail(ssd: &mut String, id: &str, duration: f64) {
     ssd.push_str("</ssd:SystemStructureDescription>\n");
 }
 
+/// A component of an SSP archive: (instance, FMU, parameter bindings (name, type, value)).
+pub type ArchiveComponent<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str, String)]);
+
 /// The SSP archive `out/ssp/<name>.ssp`: `SystemStructure.ssd`, then per component (instance,
 /// FMU, parameter bindings) its FMU under `resources/` and its `.ssv`.
 pub fn write_ssp_archive(
     out: &std::path::Path,
     name: &str,
     ssd: &str,
-    components: &[(&str, &str, &[(&str, &str, String)])],
+    components: &[ArchiveComponent<'_>],
 ) -> R<std::path::PathBuf> {
     use std::io::Write as _;
     let dir = out.join("ssp");
