@@ -125,9 +125,13 @@ omsimulator:
 	@tools/omsimulator.sh
 
 # With ../shared/tools/omsimulator present (CI) the OMSimulator tests must run, not skip.
+# cargo test leaves out waverider-py (no Rust tests; `wheel` builds it): with it, numpy's and
+# pyo3's features (num-complex "default", syn's "extra-traits") would be unified into the library's
+# dependencies, so the test build and `make build` (--exclude waverider-py) would each rebuild
+# the waverider lib, CLI and fmu-build after the other (serde's "alloc": Cargo.toml).
 test: fmus wheel xmllint
 	@if [ -d $(OMS_SHARED) ]; then $(MAKE) --no-print-directory omsimulator; fi
-	$(CARGO) test --workspace --release
+	$(CARGO) test --workspace --exclude waverider-py --release
 	RUSTDOCFLAGS="-D warnings" $(CARGO) doc --release --no-deps --lib -p waverider
 	WAVERIDER_REQUIRE_WHEEL=1 WAVERIDER_REQUIRE_OMSIMULATOR=$$([ -d $(OMS_SHARED) ] && echo 1) $(PY) -m pytest -q tests/python
 
