@@ -110,6 +110,9 @@ pub enum Entries {
     FmusFirst,
 }
 
+/// A component of an SSP archive: (instance, FMU, parameter bindings (name, type, value)).
+pub type ArchiveComponent<'a> = (&'a str, &'a str, &'a [(&'a str, &'a str, String)]);
+
 /// The SSP archive `out/ssp/<name>.ssp`: `SystemStructure.ssd`, then per component (instance,
 /// FMU, parameter bindings) its FMU under `resources/` and its `resources/<instance>.ssv`, in
 /// the order `entries` says. The one writer of every `.ssp` fmu-build makes.
@@ -117,7 +120,7 @@ pub fn write_ssp_archive(
     out: &std::path::Path,
     name: &str,
     ssd: &str,
-    components: &[(&str, &str, &[(&str, &str, String)])],
+    components: &[ArchiveComponent<'_>],
     entries: Entries,
 ) -> R<std::path::PathBuf> {
     use std::io::Write as _;

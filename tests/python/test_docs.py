@@ -18,6 +18,7 @@ root. An unmarked block of any other language fails the test. Fences are found a
 them: backticks or tildes, indented (in a list) or not (tests/python/docblocks.py); anchors are
 the ids Python-Markdown's toc extension gives the headings, configured as mkdocs.yml configures it.
 """
+import inspect
 import json
 import os
 import pathlib
@@ -311,6 +312,27 @@ def test_the_link_check_reports_a_broken_anchor(tmp_path):
                    "page.md: other.md#twice_2: no heading with that anchor"], bad
 
 
+def not_exported(package) -> "list[str]":
+    """The functions and classes of the package `waverider` (defined in it or one of its modules,
+    `waverider.margins` from `waverider.robustness` say) bound at its top level under a public
+    name but missing from its `__all__`."""
+    return sorted(n for n, obj in vars(package).items()
+                  if not n.startswith("_")
+                  and (inspect.isclass(obj) or inspect.isfunction(obj) or inspect.isbuiltin(obj))
+                  and str(getattr(obj, "__module__", "")).startswith("waverider") and n not in package.__all__)
+
+
+def test_the_export_checks_catch_a_missing_name():
+    """Negative control of the book's test: a function bound at the top level but left out of
+    `__all__` is reported (a module, a private name and one in `__all__` are not)."""
+    import types
+    import waverider
+    fake = types.ModuleType("waverider")
+    fake.__all__ = ["simulate"]
+    fake.simulate, fake.margins, fake._private, fake.json = waverider.simulate, waverider.margins, waverider.lpv, json
+    assert not_exported(fake) == ["margins"]
+
+
 def test_the_book_builds_without_warnings(tmp_path):
     """`mkdocs build --strict` (the book of `make docs` without the cargo doc step, whose
     absence the hook answers with one page): no warning, every page of docs/ in the nav."""
@@ -322,19 +344,22 @@ def test_the_book_builds_without_warnings(tmp_path):
         assert (tmp_path / "site" / page).is_file(), page
     ids = set(re.findall(r'id="([^"]+)"', (tmp_path / "site" / "api" / "python.html").read_text()))
     import waverider
-    shown = {i.rsplit(".", 1)[-1] for i in ids if i.startswith("waverider.")}
-    assert [n for n in waverider.__all__ if n not in shown] == [], "waverider.__all__ not in the reference"
+    assert not_exported(waverider) == [], "public names of waverider missing from waverider.__all__"
+    # each under its own top-level id (mkdocstrings shows the names of `__all__` as members of
+    # `::: waverider`; `waverider.robustness.margins` alone would not be the name a user imports)
+    assert [n for n in waverider.__all__ if f"waverider.{n}" not in ids] == [], "waverider.__all__ not in the reference"
     vehicle = {"trim", "linearize", "lqr", "rhs", "rhs_batch", "outputs", "intermediates", "modes", "statespace"}
     assert {f"waverider._native.Vehicle.{m}" for m in vehicle - {"modes", "statespace"}} <= ids
     assert {"waverider.Vehicle.modes", "waverider.Vehicle.statespace", "waverider._native.Trim.x",
             "waverider._native.Lqr.K", "waverider.robustness.margins", "waverider.robustness.lpv",
-            "waverider.ls_ref", "waverider.fmu", "waverider.campaign"} <= ids
+            "waverider.margins", "waverider.lpv", "waverider.ls_ref", "waverider.fmu", "waverider.campaign"} <= ids
 
 
 def test_the_native_stubs_carry_the_runtime_docstrings():
     """python/waverider/_native.pyi's docstrings (what the Python reference shows) are the native
     module's own `__doc__`, item by item (tools/pyi_docs.py copies them); an item of the stub with a
-    differing or missing docstring fails, and so does a changed stub."""
+    differing or missing docstring fails, and so does a changed stub; a member of the module (or a
+    public member of one of its classes) missing from the stub fails too."""
     sys.path.insert(0, str(ROOT / "tools"))
     try:
         import pyi_docs
@@ -348,6 +373,22 @@ def test_the_native_stubs_carry_the_runtime_docstrings():
     assert {"Vehicle.trim", "Vehicle.rhs_batch", "Trim.x", "Lqr.K", "ModelError", "validate_run"} <= set(names)
     changed = text.replace('"""Flight Mach number."""', '"""Flight Mach number (stale)."""')
     assert changed != text and pyi_docs.mismatches(changed, _native) == ["Trim.mach: the stub's docstring differs from the runtime __doc__"]
+    # every member of the module (and of its classes) is in the stub: the module itself is walked
+    assert pyi_docs.missing(text, _native) == []
+    tree = __import__("ast").parse(text)
+    lines = text.split("\n")
+    nodes = dict(pyi_docs.stub_items(tree))
+    cut = [nodes["validate_run"], nodes["Vehicle.lqr"]] + [n for n in tree.body if getattr(n, "target", None)
+                                                         and getattr(n.target, "id", "") == "DEFAULTS"]
+    for node in sorted(cut, key=lambda n: n.lineno, reverse=True):
+        first = min([node.lineno] + [d.lineno for d in getattr(node, "decorator_list", [])])
+        del lines[first - 1:node.end_lineno]
+    lacking = "\n".join(lines) + "\ndef gone() -> None: ...\n"
+    assert pyi_docs.missing(lacking, _native) == [
+        "DEFAULTS: in the native module, missing from the stub",
+        "Vehicle.lqr: in the native module, missing from the stub",
+        "validate_run: in the native module, missing from the stub",
+        "gone: in the stub, not in the native module"]
 
 
 def test_performance_tables_equal_their_results_file(tmp_path):
@@ -458,8 +499,10 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     estimate(crit, "stale", 10.0, old)
     res.mkdir()
     for name, val in [("bench_python-20300101T000000Z", 1.0), ("bench_python-20300102T000000Z", 2.0),
-                      ("bench_lpv-20200101T000000Z", 3.0), ("bench_campaign_large-20200101T000000Z", 4.0)]:
+                      ("bench_lpv-20200101T000000Z", 3.0)]:
         (res / f"{name}.json").write_text(json.dumps({"command": "x", "figures": {"f": val}}))
+    stamped = {"command": "x", "utc": "2020-01-01T00:00:00Z", "commit": "0123456789abcdef", "figures": {"f": 4.0}}
+    (res / "bench_campaign_large-20200101T000000Z.json").write_text(json.dumps(stamped))
     out = tmp_path / "bench.json"
     r = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--criterion", str(crit),
                         "--since", "20290101T000000Z", "--sources", str(srcs), "--python-results", str(res),
@@ -482,7 +525,25 @@ def test_collect_keeps_what_one_run_measured(tmp_path):
     assert "| grp/inner | `grp/inner` | 2.5 ms | 2.25 ms .. 2.75 ms |" in text
     assert "| `figures.f` | 2 |" in text
     assert "Not in this results file (rerun `make bench`): `stale`." in text
-    assert "Not part of `make bench`, measured ?" in text and text.index("**bench_python**") < text.index("**bench_campaign_large**")
+    assert "Not part of `make bench`, measured 2020-01-01T00:00:00Z at commit `0123456789ab`:" in text
+    assert text.index("**bench_python**") < text.index("**bench_campaign_large**")
+    # a large campaign's file without its date or commit is refused (by collect, and in a results file)
+    unstamped = {k: v for k, v in stamped.items() if k != "commit"}
+    (res / "bench_campaign_large-20200101T000000Z.json").write_text(json.dumps(unstamped))
+    out.unlink()
+    r = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "collect", "--criterion", str(crit),
+                        "--since", "20290101T000000Z", "--sources", str(srcs), "--python-results", str(res),
+                        "--out", str(out)], capture_output=True, text=True)
+    assert r.returncode != 0 and not out.exists(), r.stderr
+    assert "bench_campaign_large-20200101T000000Z.json: no commit" in r.stderr, r.stderr
+    undated = json.loads(json.dumps(data))
+    del undated["python"]["bench_campaign_large"]["results"]["utc"]
+    (tmp_path / "undated.json").write_text(json.dumps(undated))
+    refused = subprocess.run([sys.executable, str(ROOT / "tools" / "bench_report.py"), "check", "--results",
+                              str(tmp_path / "undated.json")], capture_output=True, text=True)
+    assert refused.returncode != 0 and "undated.json: incomplete: bench_campaign_large-20200101T000000Z.json: no utc" \
+        in refused.stderr, refused.stderr
+    assert "rerun `make bench-campaign-large" in refused.stderr
     older = dict(data)
     del older["since_utc"], older["criterion_declared"]
     (tmp_path / "older.json").write_text(json.dumps(older))
