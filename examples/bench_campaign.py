@@ -162,9 +162,13 @@ def throughput(a: argparse.Namespace) -> dict[str, Any]:
         marginal = (long["runs"] - rec["runs"]) / extra
         fixed = rec["seconds"] - rec["runs"] / marginal
         if fixed < 0:
-            raise SystemExit(f"{key}: a negative fixed cost ({fixed:.2f} s: {rec['runs']} runs in {rec['seconds']} s, "
-                             f"{long['runs']} in {long['seconds']} s): the two campaigns ran at different speeds; "
-                             "rerun on a quiet machine")
+            # The two campaigns' runs did not cost alike per run (the later samples of the 3n-run
+            # one dearer: a track flight's cost varies with its sample), so the split into a
+            # fixed cost and a rate does not hold for this configuration: said in the file, and
+            # the whole-campaign rates are the figures to read.
+            rec["marginal_note"] = (f"negative fixed cost ({fixed:.2f} s): the runs of the two campaigns did not cost "
+                                    "alike per run; read the whole-campaign runs_per_s")
+            print(f"{key}: {rec['marginal_note']}", flush=True)
         rec["long"] = {k: long[k] for k in ("runs", "seconds", "runs_per_s", "process_wall_s", "load_average_before",
                                              "load_average_after")}
         rec["marginal_runs_per_s"] = round(marginal, 2)
