@@ -73,10 +73,16 @@ fn evals() {
         let v = Vehicle::new(Params::default()).unwrap();
         let lqr = design(&v, 8.0, 26000.0, &Weights::default()).unwrap();
         for follow in [true, false] {
-            println!("the modal split {}:", if follow { "following the flight (the default)" } else { "held at the start trim" });
+            println!(
+                "the modal split {}:",
+                if follow { "following the flight (the default)" } else { "held at the start trim" }
+            );
             for mach0 in [7.8, 7.9, 8.0, 8.1, 8.2] {
                 let (e, t) = evaluations_with(mach0, &lqr, None, 1e-8, follow).unwrap();
-                println!("mach0 {mach0}: {e:.2} right-hand sides per 5 ms interval, {:.0} ns a right-hand side", t * 1e9);
+                println!(
+                    "mach0 {mach0}: {e:.2} right-hand sides per 5 ms interval, {:.0} ns a right-hand side",
+                    t * 1e9
+                );
             }
         }
     }

@@ -324,7 +324,9 @@ fn off_design_flights_follow_the_flight_and_match_dop853() {
         }
         let per_interval = integ.evaluations as f64 / n as f64;
         let case = format!("Ma {mach0}, follow {follow}");
-        eprintln!("{case}: 30 s {worst:.2e} (stated {stated:.1e}), {per_interval:.2} rhs per interval, {moves} re-linearizations");
+        eprintln!(
+            "{case}: 30 s {worst:.2e} (stated {stated:.1e}), {per_interval:.2} rhs per interval, {moves} re-linearizations"
+        );
         if stated > 0.0 {
             assert!(worst <= 1.5 * stated && worst >= stated / 1.5, "{case}: 30 s {worst:e} vs stated {stated:e}");
         }

@@ -5,9 +5,9 @@
 
 use clap::{Args, ValueEnum};
 use waverider::model::{Params, Vehicle};
-use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 use waverider::settings::ScenarioError;
 use waverider::settings::{self as settings, ControllerKind, Purpose, RunSettings, Validated};
+use waverider::sim::start::{DESIGN_ALTITUDE, DESIGN_MACH};
 
 #[derive(Args, Clone)]
 pub(crate) struct Common {

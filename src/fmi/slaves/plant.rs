@@ -565,12 +565,13 @@ impl Slave for PlantSlave {
 
     fn restore(&mut self, snap: serde_json::Value) -> Result<()> {
         let s: PlantSnapshot = decode(snap, "HypersonicVehicle")?;
-        let finite = s.u.iter()
-            .chain(s.run.iter().flat_map(|r| {
-                let split = r.split_reference.iter().flat_map(|(x, u)| x.iter().chain(u.iter()));
-                r.x.iter().chain(r.diag.iter().flatten()).chain(split)
-            }))
-            .all(|v| v.is_finite());
+        let finite =
+            s.u.iter()
+                .chain(s.run.iter().flat_map(|r| {
+                    let split = r.split_reference.iter().flat_map(|(x, u)| x.iter().chain(u.iter()));
+                    r.x.iter().chain(r.diag.iter().flatten()).chain(split)
+                }))
+                .all(|v| v.is_finite());
         let step_sizes_ok = s.run.as_ref().is_none_or(|r| {
             r.step_sizes.len() <= crate::sim::integrator::MAX_STEP_SIZES + 1
                 && r.step_sizes.iter().all(|h| h.is_finite() && *h > 0.0)
